@@ -1,0 +1,133 @@
+// safewalk::planner — plain C++ mirrors of the wire types (idl/safewalk.idl).
+//
+// The planner knows no DDS: the service converts these to and from the
+// generated types, the batch evaluator uses them directly. Field names and
+// meanings are those of the IDL. Units SI, world frame, xy plane.
+// Header-only, so that DDS clients can use it without linking the planner.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace safewalk::planner {
+
+using Vec2 = Eigen::Vector2d;
+
+enum class Side : std::uint8_t { Left, Right };
+inline const char* to_string(Side side) { return side == Side::Left ? "left" : "right"; }
+inline Side other(Side s) { return s == Side::Left ? Side::Right : Side::Left; }
+
+/// A foot on the ground: centre, yaw, which foot; on the ground from
+/// start_time for duration seconds.
+struct Footstep {
+  Vec2 position = Vec2::Zero();
+  double theta = 0.0;
+  Side side = Side::Left;
+  double start_time = 0.0;
+  double duration = 0.8;
+};
+
+struct Person {
+  std::uint32_t id = 0;
+  Vec2 position = Vec2::Zero();
+  Vec2 velocity = Vec2::Zero();
+  double radius = 0.5;
+};
+
+/// Everybody perceived at `stamp`. A negative uncertainty means "not given":
+/// the planner's configured D_p / D_v are used (7.37).
+struct CrowdObservation {
+  std::uint64_t seq = 0;
+  double stamp = 0.0;
+  double position_uncertainty = -1.0;  ///< D_p, m
+  double velocity_uncertainty = -1.0;  ///< D_v, m/s
+  std::vector<Person> people;
+};
+
+enum class GoalMode : std::uint8_t { Velocity, Position, Stop };
+inline const char* to_string(GoalMode mode) {
+  switch (mode) {
+    case GoalMode::Velocity: return "GOAL_VELOCITY";
+    case GoalMode::Position: return "GOAL_POSITION";
+    case GoalMode::Stop: return "GOAL_STOP";
+  }
+  return "GOAL_UNKNOWN";
+}
+
+struct WalkGoal {
+  std::uint64_t seq = 0;
+  GoalMode mode = GoalMode::Velocity;
+  Vec2 velocity = Vec2::Zero();  ///< GOAL_VELOCITY: reference CoM velocity
+  Vec2 position = Vec2::Zero();  ///< GOAL_POSITION: where to stop
+  double max_speed = 0.0;        ///< GOAL_POSITION: speed cap (<= 0: configured default)
+};
+
+struct RobotState {
+  std::uint64_t seq = 0;
+  double stamp = 0.0;
+  Vec2 com = Vec2::Zero();
+  Vec2 com_velocity = Vec2::Zero();
+  Vec2 com_acceleration = Vec2::Zero();
+  Footstep support;
+  double step_elapsed = 0.0;  ///< time since `support` touched down, s
+};
+
+enum class PlanStatus : std::uint8_t {
+  Walking,
+  Stopping,
+  EmergencyStop,
+  CollisionMitigation,
+  InvalidInput,
+  NoGoal,
+  SolverFailure
+};
+inline const char* to_string(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::Walking: return "PLAN_WALKING";
+    case PlanStatus::Stopping: return "PLAN_STOPPING";
+    case PlanStatus::EmergencyStop: return "PLAN_EMERGENCY_STOP";
+    case PlanStatus::CollisionMitigation: return "PLAN_COLLISION_MITIGATION";
+    case PlanStatus::InvalidInput: return "PLAN_INVALID_INPUT";
+    case PlanStatus::NoGoal: return "PLAN_NO_GOAL";
+    case PlanStatus::SolverFailure: return "PLAN_SOLVER_FAILURE";
+  }
+  return "PLAN_UNKNOWN";
+}
+
+struct PlanSample {
+  double time = 0.0;
+  Vec2 com = Vec2::Zero();
+  Vec2 com_velocity = Vec2::Zero();
+  Vec2 com_acceleration = Vec2::Zero();
+  Vec2 cop = Vec2::Zero();
+  Vec2 jerk = Vec2::Zero();  ///< applied over [time, time + tau]
+};
+
+struct SolveStats {
+  double solve_ms = 0.0;
+  std::uint32_t iterations = 0;
+  std::uint32_t active_set_changes = 0;
+  std::uint32_t levels = 0;
+};
+
+/// The plan answering one RobotState; same shape as the wire's WalkPlan.
+struct Plan {
+  std::uint64_t state_seq = 0;
+  double stamp = 0.0;
+  PlanStatus status = PlanStatus::NoGoal;
+  std::string message;
+  std::int32_t collision_delay = -1;       ///< samples; -1: no collision predicted
+  double collision_velocity_robot = 0.0;   ///< n . c_dot at the predicted collision
+  double collision_velocity_person = 0.0;  ///< -n . m_dot at the predicted collision
+  std::string strategy;
+  double tau = 0.1;
+  double obstacle_clearance = 1e9;         ///< m; 1e9 when no obstacle in range
+  std::vector<PlanSample> samples;         ///< samples[0] = the state answered
+  std::vector<Footstep> footsteps;         ///< footsteps[0] = the current support foot
+  SolveStats stats;
+};
+
+}  // namespace safewalk::planner

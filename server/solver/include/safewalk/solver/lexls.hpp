@@ -1,0 +1,169 @@
+// safewalk::solver — dense lexicographic least-squares programming (thesis ch. 5).
+//
+// Problem 2 (5.8): given levels 1..P of rows  lb_i <= A_i x <= ub_i  (an
+// equality has lb = ub, a one-sided row an infinite bound, a row with both
+// bounds infinite is inactive and costs nothing), find x that
+//
+//     lex minimize ( ||v_1||^2, ..., ||v_P||^2 )
+//     subject to     lb_i <= A_i x - v_i <= ub_i,
+//
+// i.e. minimize the violation of level 1 in the least-squares sense, then the
+// violation of level 2 among the minimizers of level 1, and so on. A level may
+// also carry simple bounds x_lb <= x <= x_ub (treated as rows of that level).
+// Settings::regularization adds a last level  lambda * x = 0  (damping, 5.17).
+//
+// This header is the contract; it knows nothing about robots.
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace safewalk::solver {
+
+inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+/// Outcome of a solve. NotRun until a solve has been attempted.
+enum class Status : std::uint8_t {
+  NotRun,          ///< no solve yet
+  Solved,          ///< lexicographic optimum found (to the tolerances)
+  MaxIterations,   ///< iteration or active-set-change limit hit: x is the best iterate
+  TimeLimit,       ///< Settings::time_limit hit: x is the best iterate
+  NumericalError,  ///< factorization broke down: x is the best iterate
+  InvalidInput     ///< malformed problem: Info::message says what and where; x is zero
+};
+
+/// Lower-case name of a status ("solved", "max_iterations", ...).
+const char* to_string(Status status);
+
+/// State of one row (or one simple bound) in an active set.
+enum class Bound : std::int8_t {
+  Inactive = 0,  ///< the row is strictly inside its bounds (no term, no constraint)
+  Lower = 1,     ///< held at lb: an equality  a x = lb  (satisfied or violated)
+  Upper = 2,     ///< held at ub: an equality  a x = ub
+  Equality = 3   ///< lb == ub
+};
+
+/// One priority level. Sizes: A is m x n, lb and ub have m entries; x_lb and
+/// x_ub are both empty (no simple bounds) or both have n entries.
+struct Level {
+  Eigen::MatrixXd A;
+  Eigen::VectorXd lb;
+  Eigen::VectorXd ub;
+  Eigen::VectorXd x_lb;
+  Eigen::VectorXd x_ub;
+};
+
+/// A lexicographic problem: n variables, levels in priority order (levels[0]
+/// first). Callers that solve every control period keep one Problem and
+/// overwrite its entries: a Problem of unchanged sizes is reused without
+/// reallocation.
+struct Problem {
+  int num_variables = 0;
+  std::vector<Level> levels;
+};
+
+/// An active set, laid out like the problem: rows[i][r] is row r of level i;
+/// bounds[i][j] is simple bound j of level i (empty when the level has none).
+/// Returned by every solve; a caller may edit it (e.g. shift it by one MPC
+/// sample) and pass it back as a warm start.
+struct ActiveSet {
+  std::vector<std::vector<Bound>> rows;
+  std::vector<std::vector<Bound>> bounds;
+};
+
+/// Warm start: an explicit input, never hidden state. Either pointer may be
+/// null. A guess that does not fit the problem's sizes, or that is not
+/// consistent with the data, is repaired (rows dropped), never trusted blindly.
+struct WarmStart {
+  const ActiveSet* active_set = nullptr;
+  const Eigen::VectorXd* x = nullptr;
+};
+
+/// Tunables, validated once (validate() / the solver's constructor).
+struct Settings {
+  double feasibility_tolerance = 1e-9;  ///< |violation| below this counts as satisfied (scaled by row norm)
+  double dual_tolerance = 1e-9;         ///< multiplier sign threshold for deactivation
+  double rank_tolerance = 1e-10;        ///< relative pivot threshold of the factorizations
+  int max_iterations = 10000;           ///< iterations over all levels
+  int max_active_set_changes = 10000;   ///< activations + deactivations
+  double time_limit = 0.0;              ///< seconds; 0 = none
+  double regularization = 0.0;          ///< damping lambda >= 0 of (5.17); 0 = no last level
+
+  /// Empty when valid, else a message naming the bad setting and its value.
+  std::string validate() const;
+};
+
+struct Info {
+  Status status = Status::NotRun;
+  int iterations = 0;
+  int activations = 0;
+  int deactivations = 0;
+  int active_set_changes = 0;  ///< activations + deactivations (the thesis's "factorizations")
+  double setup_time_s = 0.0;   ///< time spent checking and preparing the problem
+  double solve_time_s = 0.0;   ///< time spent iterating
+  std::string message;         ///< InvalidInput: what is wrong and where; empty otherwise
+};
+
+struct Result {
+  Eigen::VectorXd x;
+  /// violation[i] = A_i x - clamp(A_i x, lb_i, ub_i): the v_i of (5.8b).
+  std::vector<Eigen::VectorXd> violation;
+  /// bound_violation[i]: the same for the simple bounds of level i (empty if none).
+  std::vector<Eigen::VectorXd> bound_violation;
+  /// squared_norm[i] = ||v_i||^2 + ||bound_violation_i||^2.
+  std::vector<double> squared_norm;
+  ActiveSet active_set;
+  Info info;
+};
+
+/// Checks sizes, NaN/inf in A and in finite bounds, lb > ub. Empty when the
+/// problem is well formed, else e.g. "level 2 row 7: lb (3) > ub (1)".
+std::string check_problem(const Problem& problem);
+
+/// Recomputes violations and squared norms of x for the problem (no solve).
+void evaluate(const Problem& problem, const Eigen::VectorXd& x, Result& result);
+
+/// The fast solver. Buffers are sized by the first solve of a given shape (or
+/// by reserve()); later solves of problems no larger do not allocate.
+/// Deterministic: identical inputs give bit-identical outputs.
+class LexLsSolver {
+ public:
+  /// Throws std::invalid_argument when settings.validate() is not empty.
+  explicit LexLsSolver(const Settings& settings = {});
+  ~LexLsSolver();
+  LexLsSolver(LexLsSolver&&) noexcept;
+  LexLsSolver& operator=(LexLsSolver&&) noexcept;
+
+  /// Sizes every buffer for problems up to n variables and rows_per_level.
+  void reserve(int num_variables, const std::vector<int>& rows_per_level);
+
+  /// Solves; never throws on bad data (InvalidInput instead).
+  const Result& solve(const Problem& problem, const WarmStart& warm_start = {});
+
+  const Settings& settings() const;
+  const Result& result() const;
+
+ private:
+  struct Impl;
+  Impl* impl_;
+};
+
+/// Reference implementation of Algorithm 1 (cascade of QPs): one QP per level
+/// with the earlier levels' optimal violations fixed (5.16). Slow, simple,
+/// used as the tests' oracle. Same Settings/Result contract.
+class CascadeSolver {
+ public:
+  explicit CascadeSolver(const Settings& settings = {});
+  const Result& solve(const Problem& problem, const WarmStart& warm_start = {});
+  const Result& result() const { return result_; }
+
+ private:
+  Settings settings_;
+  Result result_;
+};
+
+}  // namespace safewalk::solver
