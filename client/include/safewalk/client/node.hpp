@@ -1,0 +1,135 @@
+// safewalk::client — typed DDS publishers and subscribers of the safewalk
+// topics, with the project's QoS (config/qos.xml).
+//
+//   safewalk::client::Node node(/*domain_id=*/0);
+//   safewalk::client::Writer<safewalk::RobotState> states(node);
+//   safewalk::client::Reader<safewalk::WalkPlan> plans(node);
+//   states.wait_for_match(std::chrono::seconds(5));
+//   states.write(state);
+//   std::optional<safewalk::WalkPlan> plan = plans.wait_for_sample(std::chrono::seconds(1));
+//
+// A Node owns one DomainParticipant (with one Publisher and one Subscriber);
+// Writers and Readers keep their Node's participant alive, so they may be
+// destroyed in any order. Every constructor throws DdsError when a DDS entity
+// cannot be created; the message names the entity, the topic and the profile.
+#pragma once
+
+#include "safewalk/client/topics.hpp"
+
+#include <chrono>
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+namespace eprosima::fastdds::dds {
+class DomainParticipant;
+}
+
+namespace safewalk::client {
+
+/// A DDS entity could not be created, a QoS file not loaded, a write failed.
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The QoS profile file to load: `explicit_path` when not empty, else
+/// $SAFEWALK_QOS_FILE when set and not empty, else the config/qos.xml of the
+/// source tree (baked in at build time). Throws DdsError when the chosen file
+/// is not readable (the message says which rule chose it).
+std::string resolve_qos_file(const std::string& explicit_path = "");
+
+/// The build-time default (source tree's config/qos.xml).
+const char* default_qos_file();
+
+using Duration = std::chrono::steady_clock::duration;
+
+class Node {
+ public:
+  /// Loads the QoS profiles (resolve_qos_file(qos_file)) and creates a
+  /// participant on `domain_id` (0..232) with the safewalk_participant profile.
+  explicit Node(int domain_id, const std::string& qos_file = "");
+  ~Node();
+  Node(Node&&) noexcept;
+  Node& operator=(Node&&) noexcept;
+
+  int domain_id() const;
+  /// The QoS file actually loaded.
+  const std::string& qos_file() const;
+  /// The underlying participant, for plain Fast DDS use.
+  eprosima::fastdds::dds::DomainParticipant* participant() const;
+
+  struct Impl;  // shared with Writer/Reader (keeps the participant alive)
+
+ private:
+  std::shared_ptr<Impl> impl_;
+  template <class T>
+  friend class Writer;
+  template <class T>
+  friend class Reader;
+};
+
+/// Publishes T on TopicTraits<T>::topic with TopicTraits<T>::writer_profile.
+/// T is one of safewalk::RobotState, CrowdObservation, WalkGoal, WalkPlan.
+template <class T>
+class Writer {
+ public:
+  /// Throws DdsError. `profile` overrides the data_writer profile.
+  explicit Writer(Node& node, const std::string& profile = TopicTraits<T>::writer_profile);
+  ~Writer();
+  Writer(Writer&&) noexcept;
+  Writer& operator=(Writer&&) noexcept;
+
+  /// Publishes one sample; throws DdsError when Fast DDS refuses it.
+  void write(const T& sample);
+
+  /// Blocks until at least `count` readers are matched; false on timeout.
+  bool wait_for_match(Duration timeout, int count = 1) const;
+  int matched() const;
+
+  /// Reliable topics: blocks until every matched reader acknowledged every
+  /// sample written so far (so that, e.g., the crowd of period k is in the
+  /// server's queue before state k is written); false on timeout.
+  bool wait_for_acknowledgments(Duration timeout) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Subscribes to T on TopicTraits<T>::topic with TopicTraits<T>::reader_profile.
+/// Either a callback receives every valid sample (called on a Fast DDS thread,
+/// in arrival order; keep it short), or, without callback, samples are queued
+/// (unbounded) and taken with take()/wait_for_sample().
+template <class T>
+class Reader {
+ public:
+  using Callback = std::function<void(T&&)>;
+
+  /// Throws DdsError. `profile` overrides the data_reader profile.
+  explicit Reader(Node& node, Callback callback = {},
+                  const std::string& profile = TopicTraits<T>::reader_profile);
+  ~Reader();
+  Reader(Reader&&) noexcept;
+  Reader& operator=(Reader&&) noexcept;
+
+  /// Next queued sample (no callback mode), or nullopt at once.
+  std::optional<T> take();
+  /// Next queued sample, waiting up to `timeout`; nullopt on timeout.
+  std::optional<T> wait_for_sample(Duration timeout);
+  /// Samples waiting in the queue.
+  std::size_t queued() const;
+
+  /// Blocks until at least `count` writers are matched; false on timeout.
+  bool wait_for_match(Duration timeout, int count = 1) const;
+  int matched() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace safewalk::client

@@ -1,0 +1,59 @@
+// safewalk-server — the planning service on DDS (see server_app.hpp).
+//
+//   safewalk-server [--config FILE] [--domain N] [--robot-id ID] [--strategy NAME]
+//                   [--map FILE] [--qos FILE]
+//
+// Runs until SIGINT/SIGTERM, then exits 0. Any start-up failure (config,
+// strategy, map, DDS) is one line on stderr and exit status 1.
+#include "safewalk/service/server_app.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <csignal>
+#include <iostream>
+#include <pthread.h>
+#include <thread>
+
+int main(int argc, char** argv) {
+  CLI::App cli{"safewalk-server: walking MPC for a biped robot in a crowd, over DDS"};
+  safewalk::service::ServerOptions options;
+  cli.add_option("--config", options.config_file, "planner YAML")
+      ->default_str(safewalk::service::default_config_file());
+  cli.add_option("--domain", options.domain_id, "DDS domain id (0..232)")->capture_default_str();
+  cli.add_option("--robot-id", options.robot_id, "robot to plan for")->capture_default_str();
+  cli.add_option("--strategy", options.strategy,
+                 "emergency_stop | deferrable_stop | mitigation | mitigation_relaxed | collision_first "
+                 "(default: the config's)");
+  cli.add_option("--map", options.map_file, "OctoMap of static obstacles (default: the config's)");
+  cli.add_option("--qos", options.qos_file, "QoS profile XML (default: $SAFEWALK_QOS_FILE, else config/qos.xml)");
+  CLI11_PARSE(cli, argc, argv);
+
+  // SIGINT/SIGTERM are blocked in every thread (DDS threads inherit the mask)
+  // and taken by one thread that stops the application.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+
+  try {
+    safewalk::service::ServerApp app(options);
+    std::thread signal_thread([&] {
+      int signal = 0;
+      sigwait(&stop_signals, &signal);
+      app.stop();
+    });
+    try {
+      app.run();
+    } catch (...) {
+      pthread_kill(signal_thread.native_handle(), SIGTERM);  // wake it, then rethrow
+      signal_thread.join();
+      throw;
+    }
+    signal_thread.join();
+  } catch (const std::exception& e) {
+    std::cerr << "safewalk-server: " << e.what() << '\n';
+    return 1;
+  }
+  return 0;
+}
