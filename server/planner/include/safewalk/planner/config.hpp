@@ -52,7 +52,9 @@ struct MpcParams {
   int samples_per_step = 8;     ///< N_s: fixed step duration N_s * tau
   int horizon_samples = 18;     ///< N (H = N tau)
   int min_horizon_samples = 8;  ///< N_min of the deferrable stop (4.27)
-  double max_jerk = 1e3;        ///< |jerk| bound per axis, m/s^3 (keeps the problem bounded)
+  double max_jerk = 0.0;        ///< |jerk| bound per axis, m/s^3; 0 = unbounded (as the thesis)
+  double state_margin = 0.10;   ///< a state whose CoM is farther than this outside the
+                                ///< support foot's kinematic region (7.11b) is refused, m
   double step_duration() const { return tau * samples_per_step; }
 };
 
@@ -79,6 +81,7 @@ struct GoalParams {
   double max_goal_distance = 1000;  ///< m; farther position goals are refused
   double position_tolerance = 0.10; ///< m; goal reached when the CoM is this close and at rest
   double stop_speed = 0.05;         ///< m/s: "at rest"
+  double approach_time = 2.0;       ///< s: GOAL_POSITION reference speed = min(max_speed, distance / approach_time)
 };
 
 struct PlannerConfig {

@@ -1,0 +1,62 @@
+# safewalk-server configuration. Units: SI (m, s, m/s). Every key is optional:
+# missing keys take the defaults of server/planner/include/safewalk/planner/config.hpp,
+# which are the values below (thesis tables 8.1-8.2).
+
+# Safe navigation strategy (chapter 4): emergency_stop | deferrable_stop |
+# mitigation | mitigation_relaxed | collision_first. --strategy overrides.
+strategy: mitigation
+
+# OctoMap of static obstacles (.bt/.ot); empty = none. --map overrides.
+# Relative paths are resolved against this file's folder, then the map search path.
+map: ""
+
+robot:                 # table 8.1 (HRP-2-like)
+  com_height: 0.80     # c_z, m; omega = sqrt(gravity / com_height)
+  gravity: 9.81        # m/s^2
+  foot_length: 0.24    # l, m, along the foot's x axis (7.11a); table 8.1 prints (w,l)=(0.24,0.14), see DESIGN.md
+  foot_width: 0.14     # w, m, across the foot (7.11a), lateral gap of (7.11c)
+  stride_W: 0.30       # W, m, lateral size of the CoM kinematic region (7.11b)
+  stride_L: 0.30       # L, m, forward size of the CoM kinematic region (7.11b)
+  d0: 0.01             # m, feet separation (7.11c)
+  robot_radius: 0.50   # D_robot, m
+  person_radius: 0.50  # D_person, m (used when a Person's radius is 0)
+  obstacle_radius: 0.50  # m, radius of the body cylinder against static obstacles (default D_robot)
+  body_height: 1.50    # m, height of that cylinder
+
+mpc:                   # table 8.2
+  tau: 0.1             # s, sampling period = control period
+  samples_per_step: 8  # N_s; step duration N_s * tau = 0.8 s (fixed for now)
+  horizon_samples: 18  # N; horizon H = N * tau = 1.8 s (table 8.4)
+  min_horizon_samples: 8  # N_min of the deferrable stop (4.27)
+  max_jerk: 0.0        # m/s^3 per axis; 0 = unbounded, as in the thesis
+  state_margin: 0.10   # m; states whose CoM is farther outside the support foot's region are refused
+
+weights:               # objectives (7.55), relative squared weights of the last level
+  velocity: 1.0        # CoM velocity tracking
+  cop_centre: 0.1      # CoP at the centre of the support foot
+  jerk: 0.0001         # CoM jerk (smoothness, regularization)
+  capture_point: 0.1   # p_N = xi_N (7.51) as an objective
+  comfort: 1.0         # distance >= comfort_distance from every person in view (soft)
+
+crowd:
+  fov: 4.0                   # D_fov, m (4.3): people whose body intersects this disc are considered
+  position_uncertainty: 0.0  # D_p, m, used when an observation gives none (negative)
+  velocity_uncertainty: 0.0  # D_v, m/s, idem (7.37)
+  comfort_distance: 1.5      # d_ref, m, CoM to person centre (7.55)
+  max_people: 256            # larger observations are refused (PLAN_INVALID_INPUT)
+
+goal:
+  default_max_speed: 0.5     # m/s, GOAL_POSITION without max_speed (table 8.2 reference)
+  max_speed_limit: 2.0       # m/s; faster goals are impossible and refused
+  max_goal_distance: 1000.0  # m; farther position goals are refused
+  position_tolerance: 0.10   # m; a position goal is reached within this distance
+  stop_speed: 0.05           # m/s; "at rest"
+  approach_time: 2.0         # s; reference speed = min(max_speed, distance / approach_time)
+
+solver:
+  feasibility_tolerance: 1.0e-9
+  dual_tolerance: 1.0e-9
+  max_iterations: 10000
+  max_active_set_changes: 10000
+  time_limit: 0.0            # s per solve; 0 = none
+  regularization: 0.0        # damping lambda of (5.17); 0 = none (the jerk objective regularizes)

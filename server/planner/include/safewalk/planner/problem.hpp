@@ -1,0 +1,143 @@
+// safewalk::planner — the MPC problem builder: rows of the walking problem,
+// grouped per sample, assembled into the levels of a safe navigation strategy.
+//
+// Decision variables (n = 2N + 2J):  U = (jerk_x[0..N-1], jerk_y[0..N-1],
+// s_x[1..J], s_y[1..J]) — the CoM jerks and the positions of the next J
+// footsteps (footstep 0 is the support foot, fixed). Step duration and
+// orientation are fixed for now (table 8.2); they enter only through the
+// footstep schedule (which foot supports sample i) and the foot frame angle,
+// so that Safe SQP can later make them variables by linearizing these rows.
+//
+// Row groups (one per sample i = 1..N):
+//   F_i  feasibility: CoP in the support foot (7.11a), CoM in its kinematic
+//        region (7.11b), the step that starts at i placed by (7.11c), and at
+//        i = N the terminal capture-point constraint (7.54) ("stop at the end")
+//   O_i  static obstacle halfspace at sample i (hard in every strategy)
+//   C_i  collision avoidance with each predicted person (C.7, 7.37)
+//   J    objectives (7.55): velocity tracking, CoP centred, jerk, capture
+//        point p_N = xi_N, comfort distance d_ref (soft inequality)
+// Strategies stack them (chapter 4, DESIGN.md):
+//   emergency_stop / deferrable_stop (Hierarchy 1): {F, O, C} > J
+//   mitigation (Hierarchy 3):          {F, O} > C_1 > ... > C_N > J
+//   mitigation_relaxed (Hierarchy 4):  {F_1, C_1, O} > {F_2, C_2} > ... > {F_N, C_N} > J
+//   collision_first (Hierarchy 5):     {C, O} > F_1 > ... > F_N > J
+#pragma once
+
+#include "safewalk/planner/config.hpp"
+#include "safewalk/planner/model.hpp"
+#include "safewalk/planner/types.hpp"
+#include "safewalk/solver/lexls.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace safewalk::planner {
+
+/// Shape of the levels of a strategy.
+enum class Hierarchy : std::uint8_t { PassiveSafety, TimeMitigation, Relaxed, CollisionFirst };
+Hierarchy hierarchy_of(Strategy s);
+
+/// What a row is, so that its active-set state can be carried to the next
+/// period (shifted by one sample) and its violation attributed.
+enum RowKind : std::uint8_t {
+  kCopX, kCopY, kComX, kComY, kStep, kTermX, kTermY, kUnusedX, kUnusedY,
+  kObstacle, kPerson,
+  kVelX, kVelY, kCentreX, kCentreY, kJerkX, kJerkY, kCpX, kCpY, kComfort,
+  kNumRowKinds
+};
+struct RowTag {
+  std::int16_t sample = 0;
+  std::uint8_t kind = 0;
+  std::int16_t slot = 0;
+};
+
+/// A person predicted over the horizon, in a stable slot.
+struct PredictedPerson {
+  bool active = false;
+  std::uint32_t id = 0;
+  Vec2 position = Vec2::Zero();  ///< at sample 0
+  Vec2 velocity = Vec2::Zero();  ///< constant (4.9)
+  double radius = 0.5;           ///< D_person
+  /// Linearization normal per sample (from the robot's side towards the
+  /// robot, C.7): normals[i] for i = 1..N.
+  std::vector<Vec2> normals;
+};
+
+/// A separating halfspace normal . c >= offset for one sample.
+struct SampleHalfspace {
+  bool active = false;
+  Vec2 normal = Vec2::Zero();
+  double offset = 0.0;
+};
+
+/// Everything one period's rows depend on (filled by the planner).
+struct PeriodData {
+  AxisState x0x = AxisState::Zero(), x0y = AxisState::Zero();
+  Footstep support;
+  double step_elapsed = 0.0;
+  int active_horizon = 0;       ///< samples constrained (deferrable stop: <= N)
+  std::vector<Vec2> velocity_ref;      ///< per sample 1..N (index i)
+  std::vector<PredictedPerson> people; ///< slots
+  std::vector<SampleHalfspace> obstacles;  ///< per sample 1..N
+  double position_uncertainty = 0.0;   ///< D_p
+  double velocity_uncertainty = 0.0;   ///< D_v
+};
+
+/// Builds and holds the lexicographic problem of one hierarchy, for a given
+/// horizon and number of person slots. Sizes never change after
+/// construction, so refilling every period does not allocate.
+class ProblemBuilder {
+ public:
+  ProblemBuilder(const PlannerConfig& config, Hierarchy hierarchy, int person_slots);
+
+  /// Fills every level from `data`.
+  void build(const PeriodData& data);
+
+  int num_variables() const { return n_; }
+  int horizon() const { return N_; }
+  int footstep_variables() const { return J_; }
+  int person_slots() const { return P_; }
+  Hierarchy hierarchy() const { return hierarchy_; }
+  const solver::Problem& problem() const { return problem_; }
+  const std::vector<std::vector<RowTag>>& tags() const { return tags_; }
+  const Prediction& prediction() const { return pred_; }
+
+  /// Index of foot (0 = support) on the ground at sample i, given the phase.
+  int foot_at(int i, double step_elapsed) const;
+  /// Number of footsteps after the support foot that start within the horizon.
+  int footsteps_used(double step_elapsed) const;
+
+  /// Index of the variable of footstep j (1..J), axis 0 = x, 1 = y.
+  int step_var(int j, int axis) const { return 2 * N_ + axis * J_ + (j - 1); }
+  /// Levels that must hold exactly for the plan to be safe to follow.
+  int hard_level() const { return 0; }
+  /// The level holding C_i (collision at sample i); -1 when C_i shares a
+  /// level (Hierarchy 1 and 5).
+  int collision_level(int i) const;
+
+  /// Max violation of the collision rows of sample i at x (0 when satisfied),
+  /// and the slot that attains it.
+  double collision_violation(const PeriodData& data, const Eigen::VectorXd& x, int i, int* slot) const;
+  /// Max violation of the rows of level `level` at x.
+  double level_violation(const Eigen::VectorXd& x, int level) const;
+
+ private:
+  enum class Group : std::uint8_t { Feasibility, Obstacle, Collision, Objective };
+  struct Block {
+    Group group;
+    int sample;  ///< 1..N; 0 for the objective block (all samples)
+  };
+  int rows_of(const Block& b) const;
+  void write_block(const Block& b, const PeriodData& data, solver::Level& L, int r0,
+                   std::vector<RowTag>& tags) const;
+
+  PlannerConfig config_;
+  Hierarchy hierarchy_;
+  int N_ = 0, J_ = 0, P_ = 0, n_ = 0;
+  Prediction pred_;
+  std::vector<std::vector<Block>> layout_;
+  solver::Problem problem_;
+  std::vector<std::vector<RowTag>> tags_;
+};
+
+}  // namespace safewalk::planner

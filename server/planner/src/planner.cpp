@@ -1,0 +1,528 @@
+#include "safewalk/planner/planner.hpp"
+
+#include "safewalk/planner/problem.hpp"
+#include "validation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <sstream>
+
+namespace safewalk::planner {
+namespace {
+
+constexpr double kViolationTolerance = 1e-6;  // m: a hard row counts as met below this
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+Vec2 unit_or(const Vec2& v, const Vec2& fallback) {
+  const double n = v.norm();
+  return n > 1e-9 ? Vec2(v / n) : fallback;
+}
+
+}  // namespace
+
+// One hierarchy's problem with its solver and warm-start memory.
+struct Slot {
+  std::unique_ptr<ProblemBuilder> builder;
+  solver::LexLsSolver solver;
+  solver::ActiveSet warm_set;
+  Eigen::VectorXd warm_x;
+  // Active-set memory of the last solve, indexed by (sample, kind, slot).
+  std::vector<solver::Bound> memory;
+  bool has_memory = false;
+  Slot(const PlannerConfig& c, Hierarchy h, int persons)
+      : builder(std::make_unique<ProblemBuilder>(c, h, persons)), solver(c.solver) {
+    const auto& p = builder->problem();
+    warm_set.rows.resize(p.levels.size());
+    warm_set.bounds.resize(p.levels.size());
+    for (std::size_t l = 0; l < p.levels.size(); ++l) warm_set.rows[l].assign(p.levels[l].A.rows(), solver::Bound::Inactive);
+    warm_x = Eigen::VectorXd::Zero(builder->num_variables());
+    memory.assign(index(builder->horizon() + 1, kNumRowKinds, 0) + 1, solver::Bound::Inactive);
+  }
+  int index(int sample, int kind, int slot) const {
+    return (sample * kNumRowKinds + kind) * std::max(1, builder->person_slots() + 1) + slot;
+  }
+};
+
+struct Planner::Impl {
+  PlannerConfig cfg;
+  std::shared_ptr<const obstacles::ObstacleMap> map;
+  int N = 0;
+  double T = 0.8;
+
+  bool has_goal = false;
+  WalkGoal goal;
+  CrowdObservation crowd;
+  std::string pending_rejection;  // reason of the last rejected goal/crowd
+
+  // Person slots: stable across periods (ids), so that warm starts carry.
+  int person_capacity = 8;
+  std::vector<std::uint32_t> slot_ids;
+  std::vector<bool> slot_used;
+
+  std::map<Hierarchy, std::unique_ptr<Slot>> slots;
+  PeriodData data;
+
+  Plan plan;
+  Plan previous;        // last published plan (normals, warm start, shift)
+  bool has_previous = false;
+  Plan last_feasible;   // last plan whose hard level held (emergency stop)
+  bool has_last_feasible = false;
+  std::uint64_t plan_count = 0;
+
+  Impl(const PlannerConfig& c, std::shared_ptr<const obstacles::ObstacleMap> m) : cfg(c), map(std::move(m)) {
+    if (auto e = cfg.validate(); !e.empty()) throw ConfigError(e);
+    N = cfg.mpc.horizon_samples;
+    T = cfg.mpc.step_duration();
+    data.velocity_ref.assign(N + 1, Vec2::Zero());
+    data.obstacles.assign(N + 1, SampleHalfspace{});
+    resize_people(person_capacity);
+  }
+
+  void resize_people(int capacity) {
+    person_capacity = capacity;
+    slot_ids.assign(capacity, 0);
+    slot_used.assign(capacity, false);
+    data.people.assign(capacity, PredictedPerson{});
+    for (auto& p : data.people) p.normals.assign(N + 1, Vec2(-1.0, 0.0));
+    slots.clear();  // rebuilt with the new number of rows
+  }
+
+  Slot& slot_for(Hierarchy h) {
+    auto it = slots.find(h);
+    if (it == slots.end()) it = slots.emplace(h, std::make_unique<Slot>(cfg, h, person_capacity)).first;
+    return *it->second;
+  }
+
+  // ---- per-period data --------------------------------------------------------
+
+  // Previous plan's predicted CoM at absolute time t (its last sample beyond).
+  Vec2 previous_com_at(double t, const Vec2& fallback) const {
+    if (!has_previous || previous.samples.empty()) return fallback;
+    const double k = (t - previous.samples.front().time) / cfg.mpc.tau;
+    const int idx = std::clamp(static_cast<int>(std::lround(k)), 0, static_cast<int>(previous.samples.size()) - 1);
+    return previous.samples[idx].com;
+  }
+
+  void predict_people(const RobotState& s) {
+    const double dp = crowd.position_uncertainty >= 0 ? crowd.position_uncertainty : cfg.crowd.position_uncertainty;
+    const double dv = crowd.velocity_uncertainty >= 0 ? crowd.velocity_uncertainty : cfg.crowd.velocity_uncertainty;
+    data.position_uncertainty = dp;
+    data.velocity_uncertainty = dv;
+    // Who is in the field of view (4.3): the body intersects the FoV disc.
+    int in_view = 0;
+    for (const Person& p : crowd.people) {
+      const double r = p.radius > 0 ? p.radius : cfg.robot.person_radius;
+      if ((p.position - s.com).norm() <= cfg.crowd.fov + r) ++in_view;
+    }
+    if (in_view > person_capacity) {
+      int cap = person_capacity;
+      while (cap < in_view) cap *= 2;
+      resize_people(std::min(cap, std::max(cfg.crowd.max_people, 1)));
+    }
+    // Keep slots of people still in view, free the others.
+    std::vector<bool>& keep = scratch_keep;
+    keep.assign(person_capacity, false);
+    const double dt = crowd.stamp - s.stamp;  // observation time relative to the state
+    for (const Person& p : crowd.people) {
+      const double r = p.radius > 0 ? p.radius : cfg.robot.person_radius;
+      const Vec2 pos_now = p.position - dt * p.velocity;  // bring to the state's time
+      if ((pos_now - s.com).norm() > cfg.crowd.fov + r) continue;
+      int slot = -1;
+      for (int k = 0; k < person_capacity; ++k)
+        if (slot_used[k] && slot_ids[k] == p.id && !keep[k]) { slot = k; break; }
+      const bool seen_before = slot >= 0;
+      if (slot < 0)
+        for (int k = 0; k < person_capacity; ++k)
+          if (!slot_used[k] && !keep[k]) { slot = k; break; }
+      if (slot < 0) continue;  // capacity bound by max_people
+      keep[slot] = true;
+      slot_used[slot] = true;
+      slot_ids[slot] = p.id;
+      PredictedPerson& q = data.people[slot];
+      q.active = true;
+      q.id = p.id;
+      q.position = pos_now;
+      q.velocity = p.velocity;
+      q.radius = r;
+      // Normals (C.7): from the previous plan's CoM at the same time; a person
+      // seen for the first time (or the first plan) uses the current normal.
+      const Vec2 current = unit_or(s.com - pos_now, Vec2(-1.0, 0.0));
+      for (int i = 1; i <= N; ++i) {
+        const double t = i * cfg.mpc.tau;
+        const Vec2 m = pos_now + t * p.velocity;
+        q.normals[i] = (seen_before && has_previous) ? unit_or(previous_com_at(s.stamp + t, s.com) - m, current)
+                                                     : current;
+      }
+    }
+    for (int k = 0; k < person_capacity; ++k) {
+      if (!keep[k]) {
+        slot_used[k] = false;
+        data.people[k].active = false;
+      }
+    }
+  }
+  std::vector<bool> scratch_keep;
+
+  // Reference velocity per sample, and whether the robot is stopping.
+  bool set_velocity_reference(const RobotState& s) {
+    bool stopping = false;
+    for (int i = 0; i <= N; ++i) data.velocity_ref[i].setZero();
+    if (!has_goal) return false;
+    switch (goal.mode) {
+      case GoalMode::Velocity:
+        for (int i = 1; i <= N; ++i) data.velocity_ref[i] = goal.velocity;
+        break;
+      case GoalMode::Stop: stopping = true; break;
+      case GoalMode::Position: {
+        const double vmax = goal.max_speed > 0 ? goal.max_speed : cfg.goal.default_max_speed;
+        if ((goal.position - s.com).norm() < cfg.goal.position_tolerance) {
+          stopping = true;
+          break;
+        }
+        for (int i = 1; i <= N; ++i) {
+          const Vec2 c = previous_com_at(s.stamp + i * cfg.mpc.tau, s.com);
+          const Vec2 e = goal.position - c;
+          const double dist = e.norm();
+          const double speed = std::min(vmax, dist / cfg.goal.approach_time);
+          data.velocity_ref[i] = dist > 1e-9 ? Vec2(e / dist * speed) : Vec2::Zero();
+        }
+        break;
+      }
+    }
+    return stopping;
+  }
+
+  // ---- solving ----------------------------------------------------------------
+
+  // Shift of the previous plan to this state, in samples (1 in lockstep).
+  int shift_samples(const RobotState& s) const {
+    if (!has_previous || previous.samples.empty()) return -1;
+    return static_cast<int>(std::lround((s.stamp - previous.samples.front().time) / cfg.mpc.tau));
+  }
+
+  void prepare_warm_start(Slot& sl, int shift, int foot_shift) {
+    ProblemBuilder& b = *sl.builder;
+    const int n = b.num_variables();
+    if (!sl.has_memory || shift < 0 || shift > N) {
+      for (auto& lv : sl.warm_set.rows) std::fill(lv.begin(), lv.end(), solver::Bound::Inactive);
+      sl.warm_x.setZero();
+      return;
+    }
+    const auto& tags = b.tags();
+    for (std::size_t l = 0; l < tags.size(); ++l)
+      for (std::size_t r = 0; r < tags[l].size(); ++r) {
+        const RowTag& t = tags[l][r];
+        const int from = t.sample + shift;
+        sl.warm_set.rows[l][r] = (t.sample == 0 || from <= N) ? sl.memory[sl.index(t.sample == 0 ? 0 : from, t.kind, t.slot)]
+                                                             : solver::Bound::Inactive;
+      }
+    // x: jerks shifted by `shift` samples, footsteps by the number of steps taken.
+    Eigen::VectorXd& x = sl.warm_x;
+    Eigen::VectorXd old = x;  // small (n ~ 40); only on the warm path
+    for (int axis = 0; axis < 2; ++axis)
+      for (int i = 0; i < N; ++i) x(axis * N + i) = old(axis * N + std::min(i + shift, N - 1));
+    const int J = b.footstep_variables();
+    for (int axis = 0; axis < 2; ++axis)
+      for (int j = 1; j <= J; ++j) x(b.step_var(j, axis)) = old(b.step_var(std::min(j + foot_shift, J), axis));
+    (void)n;
+  }
+
+  void remember(Slot& sl, const solver::Result& r) {
+    const auto& tags = sl.builder->tags();
+    for (std::size_t l = 0; l < tags.size() && l < r.active_set.rows.size(); ++l)
+      for (std::size_t k = 0; k < tags[l].size() && k < r.active_set.rows[l].size(); ++k) {
+        const RowTag& t = tags[l][k];
+        sl.memory[sl.index(t.sample, t.kind, t.slot)] = r.active_set.rows[l][k];
+      }
+    sl.warm_x = r.x;
+    sl.has_memory = true;
+  }
+
+  const solver::Result& solve(Slot& sl, int active_horizon, int shift, int foot_shift) {
+    data.active_horizon = active_horizon;
+    sl.builder->build(data);
+    prepare_warm_start(sl, shift, foot_shift);
+    solver::WarmStart ws{&sl.warm_set, &sl.warm_x};
+    const solver::Result& r = sl.solver.solve(sl.builder->problem(), ws);
+    return r;
+  }
+
+  bool usable(const solver::Result& r) const {
+    return r.info.status == solver::Status::Solved || r.info.status == solver::Status::MaxIterations ||
+           r.info.status == solver::Status::TimeLimit;
+  }
+
+  // ---- plan output ------------------------------------------------------------
+
+  void write_plan_from(const ProblemBuilder& b, const Eigen::VectorXd& x, const RobotState& s, int horizon) {
+    const Prediction& P = b.prediction();
+    const double w2 = cfg.robot.omega() * cfg.robot.omega();
+    plan.samples.resize(horizon + 1);
+    for (int i = 0; i <= horizon; ++i) {
+      PlanSample& ps = plan.samples[i];
+      ps.time = s.stamp + i * cfg.mpc.tau;
+      const auto ux = x.segment(0, N), uy = x.segment(N, N);
+      ps.com = {P.F_pos.row(i).dot(data.x0x) + P.G_pos.row(i).dot(ux), P.F_pos.row(i).dot(data.x0y) + P.G_pos.row(i).dot(uy)};
+      ps.com_velocity = {P.F_vel.row(i).dot(data.x0x) + P.G_vel.row(i).dot(ux),
+                         P.F_vel.row(i).dot(data.x0y) + P.G_vel.row(i).dot(uy)};
+      ps.com_acceleration = {P.F_acc.row(i).dot(data.x0x) + P.G_acc.row(i).dot(ux),
+                             P.F_acc.row(i).dot(data.x0y) + P.G_acc.row(i).dot(uy)};
+      ps.cop = ps.com - ps.com_acceleration / w2;
+      ps.jerk = i < horizon ? Vec2(ux(i), uy(i)) : Vec2::Zero();
+    }
+    const int used = b.foot_at(horizon, s.step_elapsed);
+    plan.footsteps.resize(used + 1);
+    const double start0 = s.stamp - s.step_elapsed;
+    for (int j = 0; j <= used; ++j) {
+      Footstep& f = plan.footsteps[j];
+      f.position = j == 0 ? s.support.position : Vec2(x(b.step_var(j, 0)), x(b.step_var(j, 1)));
+      f.theta = s.support.theta;
+      f.side = (j % 2 == 0) ? s.support.side : other(s.support.side);
+      f.start_time = start0 + j * T;
+      f.duration = T;
+    }
+  }
+
+  // Passive safety: follow the last safe plan (its horizon shrinks). Returns
+  // false when there is none left to follow.
+  bool follow_last_feasible(const RobotState& s) {
+    if (!has_last_feasible) return false;
+    const auto& L = last_feasible;
+    const int k = static_cast<int>(std::lround((s.stamp - L.samples.front().time) / cfg.mpc.tau));
+    if (k < 0 || k >= static_cast<int>(L.samples.size()) - 1) return false;
+    plan.samples.assign(L.samples.begin() + k, L.samples.end());
+    plan.footsteps.clear();
+    for (const Footstep& f : L.footsteps)
+      if (f.start_time + f.duration > s.stamp + 1e-9) plan.footsteps.push_back(f);
+    return true;
+  }
+
+  // Maximal collision delay (definition 4) of the solution x: the first sample
+  // whose collision rows stay violated, with the predicted collision velocities.
+  void collision_report(const ProblemBuilder& b, const Eigen::VectorXd& x, const RobotState& s, int horizon) {
+    plan.collision_delay = -1;
+    plan.collision_velocity_robot = 0.0;
+    plan.collision_velocity_person = 0.0;
+    const Prediction& P = b.prediction();
+    for (int i = 1; i <= horizon; ++i) {
+      int k = -1;
+      if (b.collision_violation(data, x, i, &k) <= kViolationTolerance || k < 0) continue;
+      plan.collision_delay = i;
+      const PredictedPerson& p = data.people[k];
+      const Vec2 c(P.F_pos.row(i).dot(data.x0x) + P.G_pos.row(i).dot(x.segment(0, N)),
+                   P.F_pos.row(i).dot(data.x0y) + P.G_pos.row(i).dot(x.segment(N, N)));
+      const Vec2 cd(P.F_vel.row(i).dot(data.x0x) + P.G_vel.row(i).dot(x.segment(0, N)),
+                    P.F_vel.row(i).dot(data.x0y) + P.G_vel.row(i).dot(x.segment(N, N)));
+      const Vec2 m = p.position + i * cfg.mpc.tau * p.velocity;
+      const Vec2 n = unit_or(m - c, -p.normals[i]);  // robot -> person
+      plan.collision_velocity_robot = n.dot(cd);
+      plan.collision_velocity_person = -n.dot(p.velocity);
+      break;
+    }
+    (void)s;
+  }
+
+  void fill_stats(const solver::Result& r, int levels, std::chrono::steady_clock::time_point t0) {
+    plan.stats.iterations += static_cast<std::uint32_t>(r.info.iterations);
+    plan.stats.active_set_changes += static_cast<std::uint32_t>(r.info.active_set_changes);
+    plan.stats.levels = static_cast<std::uint32_t>(levels);
+    plan.stats.solve_ms = 1e3 * seconds_since(t0);
+  }
+
+  const Plan& run(const RobotState& s) {
+    const auto t0 = std::chrono::steady_clock::now();
+    plan.state_seq = s.seq;
+    plan.stamp = s.stamp;
+    plan.strategy = to_string(cfg.strategy);
+    plan.tau = cfg.mpc.tau;
+    plan.message.clear();
+    plan.collision_delay = -1;
+    plan.collision_velocity_robot = plan.collision_velocity_person = 0.0;
+    plan.obstacle_clearance = 1e9;
+    plan.stats = SolveStats{};
+    plan.samples.clear();
+    plan.footsteps.clear();
+
+    if (std::string why = validate_state(s, cfg); !why.empty()) {
+      plan.status = PlanStatus::InvalidInput;
+      plan.message = why;
+      plan.stats.solve_ms = 1e3 * seconds_since(t0);
+      return plan;
+    }
+
+    data.x0x = AxisState(s.com.x(), s.com_velocity.x(), s.com_acceleration.x());
+    data.x0y = AxisState(s.com.y(), s.com_velocity.y(), s.com_acceleration.y());
+    data.support = s.support;
+    data.step_elapsed = s.step_elapsed;
+    predict_people(s);
+    const bool stopping = set_velocity_reference(s);
+    for (auto& h : data.obstacles) h.active = false;
+
+    const int shift = shift_samples(s);
+    int foot_shift = 0;
+    if (has_previous && !previous.footsteps.empty())
+      foot_shift = static_cast<int>(std::lround(((s.stamp - s.step_elapsed) - previous.footsteps.front().start_time) / T));
+    foot_shift = std::max(0, foot_shift);
+
+    const Hierarchy h = hierarchy_of(cfg.strategy);
+    bool emergency = false;
+    std::string detail;
+    if (h == Hierarchy::PassiveSafety) {
+      Slot& sl = slot_for(h);
+      const int n_min = cfg.strategy == Strategy::DeferrableStop ? cfg.mpc.min_horizon_samples : N;
+      bool found = false;
+      for (int Na = N; Na >= n_min; --Na) {
+        const solver::Result& r = solve(sl, Na, shift, foot_shift);
+        fill_stats(r, static_cast<int>(r.squared_norm.size()), t0);
+        if (!usable(r)) continue;
+        if (sl.builder->level_violation(r.x, 0) <= kViolationTolerance) {
+          remember(sl, r);
+          write_plan_from(*sl.builder, r.x, s, Na);
+          found = true;
+          if (Na < N) detail = "horizon shortened to " + std::to_string(Na) + " samples (deferrable stop)";
+          break;
+        }
+      }
+      if (!found) {
+        emergency = true;
+        // The alarm: how far ahead the collision is, from the hierarchy of time.
+        Slot& diag = slot_for(Hierarchy::TimeMitigation);
+        const solver::Result& r = solve(diag, N, shift, foot_shift);
+        fill_stats(r, static_cast<int>(r.squared_norm.size()), t0);
+        if (usable(r)) {
+          remember(diag, r);
+          collision_report(*diag.builder, r.x, s, N);
+        }
+      }
+    } else {
+      Slot& sl = slot_for(h);
+      const solver::Result& r = solve(sl, N, shift, foot_shift);
+      fill_stats(r, static_cast<int>(r.squared_norm.size()), t0);
+      const bool hard_ok = usable(r) && hard_level_holds(*sl.builder, r.x);
+      if (hard_ok) {
+        remember(sl, r);
+        write_plan_from(*sl.builder, r.x, s, N);
+        collision_report(*sl.builder, r.x, s, N);
+      } else {
+        emergency = true;
+        if (!usable(r)) detail = std::string("solver: ") + solver::to_string(r.info.status);
+      }
+    }
+
+    if (emergency) {
+      const int delay = plan.collision_delay;
+      const double vr = plan.collision_velocity_robot, vp = plan.collision_velocity_person;
+      if (follow_last_feasible(s)) {
+        plan.status = PlanStatus::EmergencyStop;
+      } else if (!stand_still(s)) {
+        plan.status = PlanStatus::SolverFailure;
+        plan.message = "no safe plan and no previous plan to follow" + (detail.empty() ? "" : ": " + detail);
+        plan.stats.solve_ms = 1e3 * seconds_since(t0);
+        return finish(s, t0);
+      } else {
+        plan.status = PlanStatus::EmergencyStop;
+      }
+      plan.collision_delay = delay;
+      plan.collision_velocity_robot = vr;
+      plan.collision_velocity_person = vp;
+      std::ostringstream msg;
+      msg << "emergency stop: following the last safe plan";
+      if (delay >= 0) msg << "; collision predicted in " << delay << " samples";
+      if (!detail.empty()) msg << "; " << detail;
+      plan.message = msg.str();
+    } else {
+      has_last_feasible = true;
+      last_feasible = plan;
+      if (plan.collision_delay >= 0) plan.status = PlanStatus::CollisionMitigation;
+      else if (!has_goal) plan.status = PlanStatus::NoGoal;
+      else if (stopping) plan.status = PlanStatus::Stopping;
+      else plan.status = PlanStatus::Walking;
+      plan.message = detail;
+      if (plan.collision_delay >= 0)
+        plan.message = "collision predicted in " + std::to_string(plan.collision_delay) + " samples; mitigating";
+    }
+    return finish(s, t0);
+  }
+
+  bool hard_level_holds(const ProblemBuilder& b, const Eigen::VectorXd& x) const {
+    // Hierarchy 3: feasibility + obstacles + stop. Hierarchies 4 and 5 relax
+    // feasibility by design; what they must never relax is the obstacle rows.
+    if (b.hierarchy() == Hierarchy::TimeMitigation) return b.level_violation(x, 0) <= kViolationTolerance;
+    return true;
+  }
+
+  // The last safe plan ran out: plan a stop ignoring people (passive safety:
+  // the robot stands), still within every robot constraint.
+  bool stand_still(const RobotState& s) {
+    for (auto& p : data.people) p.active = false;
+    for (auto& v : data.velocity_ref) v.setZero();
+    Slot& sl = slot_for(Hierarchy::PassiveSafety);
+    const solver::Result& r = solve(sl, N, -1, 0);
+    if (!usable(r) || sl.builder->level_violation(r.x, 0) > kViolationTolerance) return false;
+    write_plan_from(*sl.builder, r.x, s, N);
+    has_last_feasible = true;
+    last_feasible = plan;
+    return true;
+  }
+
+  const Plan& finish(const RobotState& s, std::chrono::steady_clock::time_point t0) {
+    (void)s;
+    if (!pending_rejection.empty()) {
+      plan.message = pending_rejection + (plan.message.empty() ? "" : "; " + plan.message);
+      plan.status = PlanStatus::InvalidInput;
+      pending_rejection.clear();
+    }
+    plan.stats.solve_ms = 1e3 * seconds_since(t0);
+    previous = plan;
+    has_previous = !plan.samples.empty();
+    ++plan_count;
+    return plan;
+  }
+};
+
+Planner::Planner(const PlannerConfig& config, std::shared_ptr<const obstacles::ObstacleMap> map)
+    : impl_(std::make_unique<Impl>(config, std::move(map))) {}
+Planner::~Planner() = default;
+Planner::Planner(Planner&&) noexcept = default;
+Planner& Planner::operator=(Planner&&) noexcept = default;
+
+std::string Planner::set_goal(const WalkGoal& goal) {
+  std::string why = validate_goal(goal, impl_->cfg);
+  if (!why.empty()) {
+    impl_->pending_rejection = "goal rejected (previous goal kept): " + why;
+    return why;
+  }
+  impl_->goal = goal;
+  impl_->has_goal = true;
+  return {};
+}
+
+std::string Planner::set_crowd(const CrowdObservation& crowd) {
+  std::string why = validate_crowd(crowd, impl_->cfg);
+  if (!why.empty()) {
+    impl_->pending_rejection = "crowd rejected (previous observation kept): " + why;
+    return why;
+  }
+  impl_->crowd = crowd;
+  return {};
+}
+
+const Plan& Planner::plan(const RobotState& state) { return impl_->run(state); }
+
+void Planner::reset() {
+  impl_->has_goal = false;
+  impl_->crowd = CrowdObservation{};
+  impl_->has_previous = impl_->has_last_feasible = false;
+  impl_->pending_rejection.clear();
+  for (auto& [h, sl] : impl_->slots) sl->has_memory = false;
+}
+
+const PlannerConfig& Planner::config() const { return impl_->cfg; }
+
+}  // namespace safewalk::planner

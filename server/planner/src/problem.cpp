@@ -1,0 +1,339 @@
+#include "safewalk/planner/problem.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace safewalk::planner {
+namespace {
+constexpr double kInf = solver::kInfinity;
+constexpr int kFeasibilityRows = 7;  // cop x/y, com x/y, step, terminal x/y
+constexpr int kObjectiveRowsPerSample = 6;  // vel x/y, centre x/y, jerk x/y
+}  // namespace
+
+Hierarchy hierarchy_of(Strategy s) {
+  switch (s) {
+    case Strategy::EmergencyStop:
+    case Strategy::DeferrableStop: return Hierarchy::PassiveSafety;
+    case Strategy::Mitigation: return Hierarchy::TimeMitigation;
+    case Strategy::MitigationRelaxed: return Hierarchy::Relaxed;
+    case Strategy::CollisionFirst: return Hierarchy::CollisionFirst;
+  }
+  return Hierarchy::TimeMitigation;
+}
+
+ProblemBuilder::ProblemBuilder(const PlannerConfig& config, Hierarchy hierarchy, int person_slots)
+    : config_(config), hierarchy_(hierarchy) {
+  N_ = config.mpc.horizon_samples;
+  const int Ns = config.mpc.samples_per_step;
+  // Largest foot index over samples 1..N for a phase in [0, (Ns-1) tau].
+  J_ = (Ns - 1 + N_) / Ns;
+  P_ = std::max(0, person_slots);
+  n_ = 2 * N_ + 2 * J_;
+  pred_ = Prediction(N_, config.mpc.tau, config.robot.omega());
+
+  // Level layout of the hierarchy.
+  auto F = [](int i) { return Block{Group::Feasibility, i}; };
+  auto O = [](int i) { return Block{Group::Obstacle, i}; };
+  auto C = [](int i) { return Block{Group::Collision, i}; };
+  const Block objectives{Group::Objective, 0};
+  layout_.clear();
+  switch (hierarchy_) {
+    case Hierarchy::PassiveSafety: {
+      std::vector<Block> hard;
+      for (int i = 1; i <= N_; ++i) hard.insert(hard.end(), {F(i), O(i), C(i)});
+      layout_.push_back(hard);
+      layout_.push_back({objectives});
+      break;
+    }
+    case Hierarchy::TimeMitigation: {
+      std::vector<Block> hard;
+      for (int i = 1; i <= N_; ++i) hard.insert(hard.end(), {F(i), O(i)});
+      layout_.push_back(hard);
+      for (int i = 1; i <= N_; ++i) layout_.push_back({C(i)});
+      layout_.push_back({objectives});
+      break;
+    }
+    case Hierarchy::Relaxed: {
+      std::vector<Block> first{F(1), C(1)};
+      for (int i = 1; i <= N_; ++i) first.push_back(O(i));
+      layout_.push_back(first);
+      for (int i = 2; i <= N_; ++i) layout_.push_back({F(i), C(i)});
+      layout_.push_back({objectives});
+      break;
+    }
+    case Hierarchy::CollisionFirst: {
+      std::vector<Block> first;
+      for (int i = 1; i <= N_; ++i) first.insert(first.end(), {C(i), O(i)});
+      layout_.push_back(first);
+      for (int i = 1; i <= N_; ++i) layout_.push_back({F(i)});
+      layout_.push_back({objectives});
+      break;
+    }
+  }
+
+  problem_.num_variables = n_;
+  problem_.levels.assign(layout_.size(), solver::Level{});
+  tags_.assign(layout_.size(), {});
+  for (std::size_t l = 0; l < layout_.size(); ++l) {
+    int m = 0;
+    for (const Block& b : layout_[l]) m += rows_of(b);
+    solver::Level& L = problem_.levels[l];
+    L.A = Eigen::MatrixXd::Zero(m, n_);
+    L.lb = Eigen::VectorXd::Constant(m, -kInf);
+    L.ub = Eigen::VectorXd::Constant(m, kInf);
+    tags_[l].resize(m);
+  }
+}
+
+int ProblemBuilder::rows_of(const Block& b) const {
+  switch (b.group) {
+    case Group::Feasibility: return kFeasibilityRows + (b.sample == 1 ? 2 * J_ : 0);
+    case Group::Obstacle: return 1;
+    case Group::Collision: return P_;
+    case Group::Objective: return N_ * (kObjectiveRowsPerSample + P_) + 2;
+  }
+  return 0;
+}
+
+int ProblemBuilder::foot_at(int i, double step_elapsed) const {
+  const double T = config_.mpc.step_duration();
+  const int j = static_cast<int>(std::floor((step_elapsed + i * config_.mpc.tau) / T + 1e-9));
+  return std::clamp(j, 0, J_);
+}
+
+int ProblemBuilder::footsteps_used(double step_elapsed) const { return foot_at(N_, step_elapsed); }
+
+int ProblemBuilder::collision_level(int i) const {
+  if (hierarchy_ == Hierarchy::TimeMitigation) return i;       // levels 1..N
+  if (hierarchy_ == Hierarchy::Relaxed) return i == 1 ? 0 : i - 1;
+  return -1;
+}
+
+void ProblemBuilder::build(const PeriodData& data) {
+  for (std::size_t l = 0; l < layout_.size(); ++l) {
+    solver::Level& L = problem_.levels[l];
+    int r = 0;
+    for (const Block& b : layout_[l]) {
+      write_block(b, data, L, r, tags_[l]);
+      r += rows_of(b);
+    }
+  }
+}
+
+// Writes the rows of one block at rows r0.. of level L. Every row is fully
+// rewritten (coefficients and bounds) so stale data never leaks between
+// periods; rows that do not apply this period are made free (-inf, +inf).
+void ProblemBuilder::write_block(const Block& b, const PeriodData& d, solver::Level& L, int r0,
+                                 std::vector<RowTag>& tags) const {
+  const auto& R = config_.robot;
+  const int N = N_;
+  const int i = b.sample;
+  const double ct = std::cos(d.support.theta), st = std::sin(d.support.theta);
+  const Vec2 s0 = d.support.position;
+  int r = r0;
+
+  auto begin_row = [&](RowKind kind, int sample, int slot) -> int {
+    L.A.row(r).setZero();
+    L.lb(r) = -kInf;
+    L.ub(r) = kInf;
+    tags[r] = RowTag{static_cast<std::int16_t>(sample), static_cast<std::uint8_t>(kind),
+                     static_cast<std::int16_t>(slot)};
+    return r++;
+  };
+  // Row: (ca, sa) . (q_i - s_j) in [lo, hi], q_i = F[i] x0 + G[i] U per axis,
+  // s_j the foot on the ground (j = 0: the fixed support foot).
+  auto point_minus_foot = [&](RowKind kind, int sample, const Eigen::MatrixXd& F,
+                              const Eigen::MatrixXd& G, int j, double ca, double sa, double lo,
+                              double hi) {
+    const int row = begin_row(kind, sample, 0);
+    L.A.block(row, 0, 1, N) = ca * G.row(sample);
+    L.A.block(row, N, 1, N) = sa * G.row(sample);
+    double constant = ca * F.row(sample).dot(d.x0x) + sa * F.row(sample).dot(d.x0y);
+    if (j == 0) {
+      constant -= ca * s0.x() + sa * s0.y();
+    } else {
+      L.A(row, step_var(j, 0)) -= ca;
+      L.A(row, step_var(j, 1)) -= sa;
+    }
+    L.lb(row) = lo - constant;
+    L.ub(row) = hi - constant;
+  };
+  auto side_of = [&](int j) { return (j % 2 == 0) ? d.support.side : other(d.support.side); };
+  const bool in_horizon = i >= 1 && i <= d.active_horizon;
+
+  switch (b.group) {
+    case Group::Feasibility: {
+      const int j = foot_at(i, d.step_elapsed);
+      if (!in_horizon) {
+        for (int k = 0; k < kFeasibilityRows; ++k) begin_row(RowKind(kCopX + k), i, 0);
+      } else {
+        const double hl = 0.5 * R.foot_length, hw = 0.5 * R.foot_width;
+        // (7.11a) CoP in the support foot, in the foot frame.
+        point_minus_foot(kCopX, i, pred_.F_cop, pred_.G_cop, j, ct, st, -hl, hl);
+        point_minus_foot(kCopY, i, pred_.F_cop, pred_.G_cop, j, -st, ct, -hw, hw);
+        // (7.11b) CoM in the kinematic region: inward of the support foot.
+        const bool left = side_of(j) == Side::Left;
+        point_minus_foot(kComX, i, pred_.F_pos, pred_.G_pos, j, ct, st, -0.5 * R.stride_L,
+                         0.5 * R.stride_L);
+        point_minus_foot(kComY, i, pred_.F_pos, pred_.G_pos, j, -st, ct, left ? -R.stride_W : 0.0,
+                         left ? 0.0 : R.stride_W);
+        // (7.11c) the step that starts at sample i: on the other side of the
+        // previous foot, at least w + d0 away laterally (previous foot frame).
+        const int row = begin_row(kStep, i, 0);
+        if (j >= 1 && foot_at(i - 1, d.step_elapsed) == j - 1) {
+          L.A(row, step_var(j, 0)) = -st;
+          L.A(row, step_var(j, 1)) = ct;
+          double constant = 0.0;
+          if (j - 1 == 0) constant = -(-st * s0.x() + ct * s0.y());
+          else {
+            L.A(row, step_var(j - 1, 0)) += st;
+            L.A(row, step_var(j - 1, 1)) -= ct;
+          }
+          const double gap = R.foot_width + R.d0;
+          if (side_of(j - 1) == Side::Left) L.ub(row) = -gap - constant;
+          else L.lb(row) = gap - constant;
+        }
+        // (7.54) terminal: the capture point in the last foot.
+        if (i == d.active_horizon) {
+          point_minus_foot(kTermX, i, pred_.F_cp, pred_.G_cp, j, ct, st, -hl, hl);
+          point_minus_foot(kTermY, i, pred_.F_cp, pred_.G_cp, j, -st, ct, -hw, hw);
+        } else {
+          begin_row(kTermX, i, 0);
+          begin_row(kTermY, i, 0);
+        }
+      }
+      if (i == 1) {
+        // Footstep variables that do not start within the horizon: pinned to 0.
+        const int used = footsteps_used(d.step_elapsed);
+        const int horizon_used = foot_at(d.active_horizon, d.step_elapsed);
+        for (int jj = 1; jj <= J_; ++jj) {
+          for (int axis = 0; axis < 2; ++axis) {
+            const int row = begin_row(axis == 0 ? kUnusedX : kUnusedY, 0, jj);
+            if (jj > std::min(used, horizon_used)) {
+              L.A(row, step_var(jj, axis)) = 1.0;
+              L.lb(row) = L.ub(row) = 0.0;
+            }
+          }
+        }
+      }
+      break;
+    }
+    case Group::Obstacle: {
+      const int row = begin_row(kObstacle, i, 0);
+      if (in_horizon && i < static_cast<int>(d.obstacles.size()) && d.obstacles[i].active) {
+        const SampleHalfspace& h = d.obstacles[i];
+        L.A.block(row, 0, 1, N) = h.normal.x() * pred_.G_pos.row(i);
+        L.A.block(row, N, 1, N) = h.normal.y() * pred_.G_pos.row(i);
+        const double constant =
+            h.normal.x() * pred_.F_pos.row(i).dot(d.x0x) + h.normal.y() * pred_.F_pos.row(i).dot(d.x0y);
+        L.lb(row) = h.offset - constant;
+      }
+      break;
+    }
+    case Group::Collision: {
+      const double t = i * config_.mpc.tau;
+      for (int k = 0; k < P_; ++k) {
+        const int row = begin_row(kPerson, i, k);
+        if (!in_horizon || k >= static_cast<int>(d.people.size()) || !d.people[k].active) continue;
+        const PredictedPerson& p = d.people[k];
+        const Vec2 m = p.position + t * p.velocity;  // (4.9) constant velocity
+        const Vec2 n = p.normals[i];
+        // (7.37) the predicted radius grows with the uncertainty.
+        const double D = R.robot_radius + p.radius + d.position_uncertainty + d.velocity_uncertainty * t;
+        // (C.7) n . (c_i - m_i) >= D
+        L.A.block(row, 0, 1, N) = n.x() * pred_.G_pos.row(i);
+        L.A.block(row, N, 1, N) = n.y() * pred_.G_pos.row(i);
+        const double constant = n.x() * pred_.F_pos.row(i).dot(d.x0x) + n.y() * pred_.F_pos.row(i).dot(d.x0y);
+        L.lb(row) = n.dot(m) + D - constant;
+      }
+      break;
+    }
+    case Group::Objective: {
+      const auto& W = config_.weights;
+      const double wv = std::sqrt(W.velocity), wc = std::sqrt(W.cop_centre), wj = std::sqrt(W.jerk),
+                   wcp = std::sqrt(W.capture_point), wf = std::sqrt(W.comfort);
+      for (int s = 1; s <= N; ++s) {
+        const bool active = s <= d.active_horizon;
+        const int j = foot_at(s, d.step_elapsed);
+        for (int axis = 0; axis < 2; ++axis) {
+          const AxisState& x0 = axis == 0 ? d.x0x : d.x0y;
+          // velocity tracking: c_dot_i = c_dot_ref
+          int row = begin_row(axis == 0 ? kVelX : kVelY, s, 0);
+          if (active) {
+            L.A.block(row, axis * N, 1, N) = wv * pred_.G_vel.row(s);
+            L.lb(row) = L.ub(row) = wv * (d.velocity_ref[s](axis) - pred_.F_vel.row(s).dot(x0));
+          }
+          // CoP centred in the foot: p_i = s_j
+          row = begin_row(axis == 0 ? kCentreX : kCentreY, s, 0);
+          if (active) {
+            L.A.block(row, axis * N, 1, N) = wc * pred_.G_cop.row(s);
+            double constant = pred_.F_cop.row(s).dot(x0);
+            if (j == 0) constant -= s0(axis);
+            else L.A(row, step_var(j, axis)) = -wc;
+            L.lb(row) = L.ub(row) = -wc * constant;
+          }
+          // jerk u_{s-1} = 0 (smoothness and regularization), on every sample
+          row = begin_row(axis == 0 ? kJerkX : kJerkY, s, 0);
+          L.A(row, axis * N + (s - 1)) = wj;
+          L.lb(row) = L.ub(row) = 0.0;
+        }
+        // comfort distance: n . (c_s - m_s) >= d_ref (soft)
+        const double t = s * config_.mpc.tau;
+        for (int k = 0; k < P_; ++k) {
+          const int row = begin_row(kComfort, s, k);
+          if (!active || W.comfort <= 0.0 || k >= static_cast<int>(d.people.size()) || !d.people[k].active)
+            continue;
+          const PredictedPerson& p = d.people[k];
+          const Vec2 m = p.position + t * p.velocity;
+          const Vec2 n = p.normals[s];
+          L.A.block(row, 0, 1, N) = wf * n.x() * pred_.G_pos.row(s);
+          L.A.block(row, N, 1, N) = wf * n.y() * pred_.G_pos.row(s);
+          const double constant = n.x() * pred_.F_pos.row(s).dot(d.x0x) + n.y() * pred_.F_pos.row(s).dot(d.x0y);
+          L.lb(row) = wf * (n.dot(m) + config_.crowd.comfort_distance - constant);
+        }
+      }
+      // (7.51) as an objective: p_N = xi_N at the end of the active horizon.
+      const int Na = d.active_horizon;
+      for (int axis = 0; axis < 2; ++axis) {
+        const AxisState& x0 = axis == 0 ? d.x0x : d.x0y;
+        const int row = begin_row(axis == 0 ? kCpX : kCpY, Na, 0);
+        L.A.block(row, axis * N, 1, N) = wcp * (pred_.G_cop.row(Na) - pred_.G_cp.row(Na));
+        L.lb(row) = L.ub(row) = -wcp * (pred_.F_cop.row(Na) - pred_.F_cp.row(Na)).dot(x0);
+      }
+      break;
+    }
+  }
+}
+
+double ProblemBuilder::collision_violation(const PeriodData& d, const Eigen::VectorXd& x, int i,
+                                           int* slot) const {
+  double worst = 0.0;
+  if (slot) *slot = -1;
+  const double t = i * config_.mpc.tau;
+  const double cx = pred_.F_pos.row(i).dot(d.x0x) + pred_.G_pos.row(i).dot(x.segment(0, N_));
+  const double cy = pred_.F_pos.row(i).dot(d.x0y) + pred_.G_pos.row(i).dot(x.segment(N_, N_));
+  for (int k = 0; k < static_cast<int>(d.people.size()) && k < P_; ++k) {
+    const PredictedPerson& p = d.people[k];
+    if (!p.active) continue;
+    const Vec2 m = p.position + t * p.velocity;
+    const double D = config_.robot.robot_radius + p.radius + d.position_uncertainty + d.velocity_uncertainty * t;
+    const double v = D - p.normals[i].dot(Vec2(cx, cy) - m);
+    if (v > worst) {
+      worst = v;
+      if (slot) *slot = k;
+    }
+  }
+  return worst;
+}
+
+double ProblemBuilder::level_violation(const Eigen::VectorXd& x, int level) const {
+  const solver::Level& L = problem_.levels[level];
+  double worst = 0.0;
+  for (int r = 0; r < L.A.rows(); ++r) {
+    const double a = L.A.row(r).dot(x);
+    worst = std::max({worst, L.lb(r) - a, a - L.ub(r)});
+  }
+  return worst;
+}
+
+}  // namespace safewalk::planner
