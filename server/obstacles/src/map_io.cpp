@@ -1,0 +1,276 @@
+// Loading OctoMap files safely and finding them by name.
+//
+// octomap's readers trust their input: on a truncated stream they read
+// indeterminate bytes, and a corrupt node stream can recurse without bound.
+// So the whole file is read into memory and its header and node stream are
+// validated here first; octomap only ever parses data known to be complete.
+#include "map_data.hpp"
+
+#include <octomap/AbstractOcTree.h>
+#include <octomap/OcTree.h>
+
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <sstream>
+
+#ifndef SAFEWALK_MAP_DIR
+#define SAFEWALK_MAP_DIR ""
+#endif
+#ifndef SAFEWALK_CONFIG_MAP_DIR
+#define SAFEWALK_CONFIG_MAP_DIR ""
+#endif
+
+namespace safewalk::obstacles {
+
+namespace {
+
+constexpr const char* kBinaryHeader = "# Octomap OcTree binary file";
+constexpr const char* kFullHeader = "# Octomap OcTree file";
+constexpr int kTreeDepth = 16;  // octomap's fixed maximum depth
+
+[[noreturn]] void fail(const std::string& path, const std::string& why) { throw MapError("map '" + path + "': " + why); }
+
+struct Header {
+  bool binary = false;
+  std::string id;
+  unsigned long long size = 0;
+  double res = 0.0;
+  std::size_t data_offset = 0;  // first byte after the "data" line
+};
+
+// Parses the text header (AbstractOcTree::writeHeader / readHeader format).
+Header parse_header(const std::string& bytes, const std::string& path) {
+  Header h;
+  std::size_t pos = 0;
+  auto next_line = [&](std::string* line) {
+    if (pos >= bytes.size()) return false;
+    std::size_t end = bytes.find('\n', pos);
+    if (end == std::string::npos || end - pos > 256) return false;
+    *line = bytes.substr(pos, end - pos);
+    if (!line->empty() && line->back() == '\r') line->pop_back();
+    pos = end + 1;
+    return true;
+  };
+  std::string line;
+  if (!next_line(&line)) fail(path, "truncated or corrupt (not an OctoMap file: no header line)");
+  if (line.compare(0, std::strlen(kBinaryHeader), kBinaryHeader) == 0)
+    h.binary = true;
+  else if (line.compare(0, std::strlen(kFullHeader), kFullHeader) == 0)
+    h.binary = false;
+  else
+    fail(path, "truncated or corrupt (not an OctoMap file: first line is not '" + std::string(kBinaryHeader) +
+                   "' or '" + kFullHeader + "')");
+  bool have_size = false, have_res = false;
+  for (int lines = 0; lines < 64; ++lines) {
+    if (!next_line(&line)) fail(path, "truncated or corrupt (header ends before 'data')");
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream in(line);
+    std::string token;
+    in >> token;
+    if (token == "data") {
+      if (h.id.empty()) fail(path, "truncated or corrupt (header has no 'id')");
+      if (!have_size || !have_res) fail(path, "truncated or corrupt (header lacks 'size' or 'res')");
+      h.data_offset = pos;
+      return h;
+    } else if (token == "id") {
+      in >> h.id;
+    } else if (token == "size") {
+      in >> h.size;
+      have_size = !in.fail();
+    } else if (token == "res") {
+      in >> h.res;
+      have_res = !in.fail() && std::isfinite(h.res) && h.res > 0.0;
+      if (!have_res) fail(path, "truncated or corrupt (header 'res' is not a positive number)");
+    } else {
+      fail(path, "truncated or corrupt (unknown header field '" + token.substr(0, 32) + "')");
+    }
+  }
+  fail(path, "truncated or corrupt (header too long)");
+}
+
+// Walks a node stream without building anything. Returns "" when valid, else
+// what is wrong. `count` gets the number of nodes (octomap's size()).
+class StreamCheck {
+ public:
+  StreamCheck(const std::string& bytes, std::size_t offset) : p_(bytes.data() + offset), end_(bytes.data() + bytes.size()) {}
+
+  // readBinaryNode format: 2 bytes per inner node, 2 bits per child:
+  // 00 none, 10 free leaf, 01 occupied leaf, 11 inner node (read next).
+  std::string binary(unsigned long long* count) {
+    *count = 1;  // the root
+    return binary_node(0, count);
+  }
+  // readNodesRecurs format (OcTreeNode): float log-odds, 1 byte of child bits.
+  std::string full(unsigned long long* count) {
+    *count = 0;
+    return full_node(0, count);
+  }
+
+ private:
+  std::string binary_node(int depth, unsigned long long* count) {
+    if (end_ - p_ < 2) return "data ends early";
+    const unsigned bits = static_cast<unsigned char>(p_[0]) | (static_cast<unsigned>(static_cast<unsigned char>(p_[1])) << 8);
+    p_ += 2;
+    unsigned inner = 0;
+    for (int i = 0; i < 8; ++i) {
+      const unsigned two = (bits >> (2 * i)) & 3u;
+      if (two != 0) ++*count;
+      if (two == 3) ++inner;
+    }
+    if (inner > 0 && depth + 1 >= kTreeDepth) return "node below the maximum depth";
+    for (unsigned i = 0; i < inner; ++i) {
+      std::string e = binary_node(depth + 1, count);
+      if (!e.empty()) return e;
+    }
+    return "";
+  }
+  std::string full_node(int depth, unsigned long long* count) {
+    if (end_ - p_ < 5) return "data ends early";
+    float value;
+    std::memcpy(&value, p_, sizeof value);
+    const unsigned char children = static_cast<unsigned char>(p_[4]);
+    p_ += 5;
+    ++*count;
+    if (!std::isfinite(value)) return "node value is not a number";
+    if (children != 0 && depth >= kTreeDepth) return "node below the maximum depth";
+    for (int i = 0; i < 8; ++i)
+      if (children & (1u << i)) {
+        std::string e = full_node(depth + 1, count);
+        if (!e.empty()) return e;
+      }
+    return "";
+  }
+  const char* p_;
+  const char* end_;
+};
+
+// Keeps octomap's std::cerr chatter out of the terminal while it reads.
+class CerrCapture {
+ public:
+  CerrCapture() : old_(std::cerr.rdbuf(buffer_.rdbuf())) {}
+  ~CerrCapture() { std::cerr.rdbuf(old_); }
+  std::string text() const { return buffer_.str(); }
+
+ private:
+  std::ostringstream buffer_;
+  std::streambuf* old_;
+};
+
+std::string first_line(const std::string& s) {
+  std::string line = s.substr(0, s.find('\n'));
+  return line.size() > 120 ? line.substr(0, 120) : line;
+}
+
+std::unique_ptr<octomap::OcTree> read_tree(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT || errno == ENOTDIR) fail(path, "file not found");
+    fail(path, std::string("not readable (") + std::strerror(errno) + ")");
+  }
+  if (!S_ISREG(st.st_mode)) fail(path, "not a regular file");
+  std::ifstream file(path, std::ios::binary);
+  if (!file) fail(path, std::string("not readable (") + std::strerror(errno) + ")");
+  std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  if (file.bad()) fail(path, "not readable (read error)");
+  if (bytes.empty()) fail(path, "empty file");
+
+  const Header h = parse_header(bytes, path);
+  if (h.id != "OcTree") fail(path, "not an OcTree (found " + h.id.substr(0, 64) + ")");
+  if (h.size == 0) fail(path, "empty (no occupied voxels)");
+
+  StreamCheck check(bytes, h.data_offset);
+  unsigned long long nodes = 0;
+  const std::string why = h.binary ? check.binary(&nodes) : check.full(&nodes);
+  if (!why.empty()) fail(path, "truncated or corrupt (" + why + ")");
+  if (nodes != h.size) {
+    std::ostringstream s;
+    s << "truncated or corrupt (header says " << h.size << " nodes, data has " << nodes << ")";
+    fail(path, s.str());
+  }
+
+  // The data is complete and well formed: let octomap read it.
+  std::istringstream in(bytes);
+  CerrCapture quiet;
+  if (h.binary) {
+    auto tree = std::make_unique<octomap::OcTree>(h.res);
+    if (!tree->readBinary(in)) fail(path, "truncated or corrupt (octomap: " + first_line(quiet.text()) + ")");
+    return tree;
+  }
+  std::unique_ptr<octomap::AbstractOcTree> any(octomap::AbstractOcTree::read(in));
+  if (!any) fail(path, "truncated or corrupt (octomap: " + first_line(quiet.text()) + ")");
+  auto* tree = dynamic_cast<octomap::OcTree*>(any.get());
+  if (!tree) fail(path, "not an OcTree (found " + any->getTreeType() + ")");
+  any.release();
+  return std::unique_ptr<octomap::OcTree>(tree);
+}
+
+bool is_file(const std::string& p) {
+  struct stat st {};
+  return ::stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+
+bool has_extension(const std::string& name) {
+  const std::size_t slash = name.find_last_of('/');
+  const std::size_t dot = name.find_last_of('.');
+  return dot != std::string::npos && (slash == std::string::npos || dot > slash);
+}
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+}  // namespace
+
+std::shared_ptr<const ObstacleMap> load_map(const std::string& path, const MapOptions& options) {
+  std::unique_ptr<octomap::OcTree> tree;
+  try {
+    tree = read_tree(path);
+  } catch (const MapError&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    fail(path, "truncated or corrupt (out of memory while reading)");
+  } catch (const std::exception& e) {
+    fail(path, std::string("truncated or corrupt (") + e.what() + ")");
+  }
+  return MapFactory::make(std::move(tree), options, path);
+}
+
+std::string generated_map_dir() { return SAFEWALK_MAP_DIR; }
+
+std::string resolve_map_path(const std::string& name, const std::string& relative_to_dir) {
+  if (name.empty()) throw MapError("map '': no map name given");
+  if (ends_with(name, ".yaml") || ends_with(name, ".yml"))
+    throw MapError("map '" + name + "': a map description, not an OctoMap; build it with safewalk-mapgen " +
+                   "(the shipped ones are built into " + generated_map_dir() + ")");
+  std::vector<std::string> dirs;
+  if (name[0] == '/') {
+    dirs.emplace_back("");
+  } else {
+    if (!relative_to_dir.empty()) dirs.push_back(relative_to_dir);
+    dirs.emplace_back(".");
+    if (*SAFEWALK_MAP_DIR) dirs.emplace_back(SAFEWALK_MAP_DIR);
+    if (*SAFEWALK_CONFIG_MAP_DIR) dirs.emplace_back(SAFEWALK_CONFIG_MAP_DIR);
+  }
+  std::vector<std::string> names{name};
+  if (!has_extension(name)) {
+    names.push_back(name + ".bt");
+    names.push_back(name + ".ot");
+  }
+  std::string looked;
+  for (const auto& d : dirs) {
+    for (const auto& n : names) {
+      const std::string candidate = d.empty() ? n : d + "/" + n;
+      if (is_file(candidate)) return candidate;
+    }
+    if (!d.empty()) looked += (looked.empty() ? "" : ", ") + d;
+  }
+  throw MapError("map '" + name + "': file not found" + (looked.empty() ? "" : " (looked in: " + looked + ")"));
+}
+
+}  // namespace safewalk::obstacles

@@ -1,0 +1,49 @@
+// safewalk-mapgen: builds an OctoMap (.bt or .ot) from a readable map
+// description (config/maps/*.yaml; format in docs/obstacles.md).
+//
+//   safewalk-mapgen --in config/maps/corridor.yaml --out build/maps/corridor.bt [--resolution 0.05]
+//
+// Prints one line with what it wrote; on a bad description or an unwritable
+// output prints one line naming the file, line and field, and exits 1.
+#include "safewalk/obstacles/map_description.hpp"
+#include "safewalk/obstacles/obstacle_map.hpp"
+
+#include <CLI/CLI.hpp>
+#include <octomap/OcTree.h>
+
+#include <iostream>
+
+int main(int argc, char** argv) {
+  CLI::App app{"safewalk-mapgen: build an OctoMap from a map description (walls, boxes, pillars, doorways)"};
+  std::string in, out;
+  double resolution = 0.0;
+  bool check = true;
+  app.add_option("--in", in, "map description (YAML)")->required();
+  app.add_option("--out", out, "output OctoMap: .bt (binary) or .ot (full)")->required();
+  app.add_option("--resolution", resolution, "leaf voxel size, m (default: the description's)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("!--no-check", check, "do not reload the written map with load_map");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const auto description = safewalk::obstacles::load_map_description(in);
+    const auto tree = safewalk::obstacles::build_octree(description, resolution);
+    safewalk::obstacles::write_octree(*tree, out);
+    std::size_t voxels = 0;
+    for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it) {
+      const double n = it.getSize() / tree->getResolution();
+      voxels += static_cast<std::size_t>(n * n * n + 0.5);
+    }
+    std::cout << "safewalk-mapgen: " << out << ": " << description.primitives.size() << " primitives, " << voxels
+              << " occupied voxels at " << tree->getResolution() << " m";
+    if (check) {
+      // The map must load as the planner will load it (default MapOptions).
+      const auto map = safewalk::obstacles::load_map(out);
+      std::cout << ", " << map->obstacle_voxels() << " above the floor";
+    }
+    std::cout << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "safewalk-mapgen: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
