@@ -1,0 +1,4 @@
+safewalk_add_test(safewalk_test_planner
+  SOURCES test_model.cpp test_planner.cpp test_crowd.cpp
+  LIBS safewalk::planner)
+target_include_directories(safewalk_test_planner PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

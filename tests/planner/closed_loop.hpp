@@ -1,0 +1,58 @@
+// A minimal robot for planner tests: applies the first jerk of each plan for
+// tau with the closed form and switches the support foot when a step ends.
+// (The full simulator is sim/; this keeps planner tests free of it.)
+#pragma once
+
+#include "safewalk/planner/model.hpp"
+#include "safewalk/planner/planner.hpp"
+
+#include <vector>
+
+namespace safewalk::planner::test {
+
+struct LoopRecord {
+  RobotState state;
+  Plan plan;
+};
+
+inline RobotState standing_state() {
+  RobotState s;
+  s.support.position = Vec2(0.0, 0.05);
+  s.support.side = Side::Left;
+  s.support.duration = 0.8;
+  return s;
+}
+
+/// Advances `s` by one period following `plan` (its first jerk).
+inline void advance(RobotState& s, const Plan& plan, const PlannerConfig& cfg) {
+  const double tau = cfg.mpc.tau;
+  const Vec2 jerk = plan.samples.empty() ? Vec2::Zero() : plan.samples.front().jerk;
+  AxisState x(s.com.x(), s.com_velocity.x(), s.com_acceleration.x());
+  AxisState y(s.com.y(), s.com_velocity.y(), s.com_acceleration.y());
+  x = integrate(x, jerk.x(), tau);
+  y = integrate(y, jerk.y(), tau);
+  s.com = {x(0), y(0)};
+  s.com_velocity = {x(1), y(1)};
+  s.com_acceleration = {x(2), y(2)};
+  s.stamp += tau;
+  s.seq += 1;
+  s.step_elapsed += tau;
+  if (s.step_elapsed >= cfg.mpc.step_duration() - 1e-9) {
+    if (plan.footsteps.size() > 1) s.support = plan.footsteps[1];
+    s.step_elapsed = 0.0;
+  }
+}
+
+/// Runs `steps` periods from `s`; returns every (state, plan) pair.
+inline std::vector<LoopRecord> run_loop(Planner& planner, RobotState s, int steps) {
+  std::vector<LoopRecord> out;
+  out.reserve(steps);
+  for (int k = 0; k < steps; ++k) {
+    const Plan& p = planner.plan(s);
+    out.push_back({s, p});
+    advance(s, p, planner.config());
+  }
+  return out;
+}
+
+}  // namespace safewalk::planner::test

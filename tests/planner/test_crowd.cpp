@@ -1,0 +1,188 @@
+// Walking in a crowd (issue 4): hand-built scenarios with known answers.
+#include "closed_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace safewalk::planner;
+using namespace safewalk::planner::test;
+
+namespace {
+
+PlannerConfig config_for(Strategy s) {
+  PlannerConfig c = load_config(std::string(SAFEWALK_SOURCE_DIR) + "/config/server.yaml");
+  c.strategy = s;
+  return c;
+}
+
+const Strategy kAll[] = {Strategy::EmergencyStop, Strategy::DeferrableStop, Strategy::Mitigation,
+                         Strategy::MitigationRelaxed, Strategy::CollisionFirst};
+
+struct WorldResult {
+  bool collided = false;
+  double collision_time = 0;
+  double robot_velocity = 0;   // n . c_dot, n from robot to person
+  double person_velocity = 0;  // -n . m_dot
+  double first_alarm = -1;
+  double min_clearance = 1e9;  // |c - m| - (D_robot + D_person)
+  std::vector<LoopRecord> run;
+};
+
+// Closed loop with inattentive people (assumption 6) perceived every period;
+// stops at the first collision (section 8.2).
+WorldResult walk(Planner& planner, std::vector<Person> people, double duration, double vx = 0.5) {
+  WalkGoal g;
+  g.mode = GoalMode::Velocity;
+  g.velocity = Vec2(vx, 0);
+  planner.set_goal(g);
+  const PlannerConfig& cfg = planner.config();
+  WorldResult w;
+  RobotState s = standing_state();
+  const int steps = static_cast<int>(std::lround(duration / cfg.mpc.tau));
+  for (int k = 0; k < steps; ++k) {
+    CrowdObservation o;
+    o.seq = k;
+    o.stamp = s.stamp;
+    o.people = people;
+    EXPECT_EQ(planner.set_crowd(o), "");
+    for (const Person& p : people) {
+      const double d = (p.position - s.com).norm();
+      w.min_clearance = std::min(w.min_clearance, d - (cfg.robot.robot_radius + p.radius));
+      if (d < cfg.robot.robot_radius + p.radius) {
+        const Vec2 n = (p.position - s.com) / d;
+        w.collided = true;
+        w.collision_time = s.stamp;
+        w.robot_velocity = n.dot(s.com_velocity);
+        w.person_velocity = -n.dot(p.velocity);
+        return w;
+      }
+    }
+    const Plan& plan = planner.plan(s);
+    EXPECT_NE(plan.status, PlanStatus::InvalidInput) << plan.message;
+    EXPECT_NE(plan.status, PlanStatus::SolverFailure) << plan.message;
+    if (plan.collision_delay >= 0 && w.first_alarm < 0) w.first_alarm = s.stamp;
+    w.run.push_back({s, plan});
+    advance(s, plan, cfg);
+    for (Person& p : people) p.position += cfg.mpc.tau * p.velocity;
+  }
+  return w;
+}
+
+Person person(std::uint32_t id, double x, double y, double vx, double vy) {
+  Person p;
+  p.id = id;
+  p.position = Vec2(x, y);
+  p.velocity = Vec2(vx, vy);
+  p.radius = 0.5;
+  return p;
+}
+
+// A wall of people walking at the robot: nowhere to go.
+std::vector<Person> wall_of_people(double x, double speed) {
+  std::vector<Person> out;
+  for (int k = 0; k < 9; ++k) out.push_back(person(k, x, -4.0 + k * 1.0, -speed, 0.0));
+  return out;
+}
+
+}  // namespace
+
+TEST(Crowd, StandingPersonAheadIsAvoidedUnderEveryStrategy) {
+  for (Strategy s : kAll) {
+    Planner planner(config_for(s));
+    const WorldResult w = walk(planner, {person(1, 3.0, 0.0, 0.0, 0.0)}, 15.0);
+    EXPECT_FALSE(w.collided) << to_string(s) << " collided at t=" << w.collision_time;
+    EXPECT_GE(w.min_clearance, -1e-6) << to_string(s);
+  }
+}
+
+TEST(Crowd, NoCrowdNoAlarmEver) {
+  for (Strategy s : kAll) {
+    Planner planner(config_for(s));
+    const WorldResult w = walk(planner, {}, 10.0);
+    EXPECT_LT(w.first_alarm, 0) << to_string(s);
+    for (const auto& r : w.run) {
+      EXPECT_EQ(r.plan.collision_delay, -1);
+      EXPECT_EQ(r.plan.status, PlanStatus::Walking) << to_string(s) << ": " << r.plan.message;
+    }
+  }
+}
+
+TEST(Crowd, UnavoidableCollisionEmergencyStopHaltsMitigationDelaysLonger) {
+  Planner stop(config_for(Strategy::EmergencyStop));
+  const WorldResult ws = walk(stop, wall_of_people(5.0, 1.0), 20.0);
+  Planner mit(config_for(Strategy::Mitigation));
+  const WorldResult wm = walk(mit, wall_of_people(5.0, 1.0), 20.0);
+  ASSERT_TRUE(ws.collided);
+  ASSERT_TRUE(wm.collided);
+  // Passive safety: the robot is (nearly) at rest when it is hit.
+  EXPECT_NEAR(ws.robot_velocity, 0.0, 0.05);
+  EXPECT_GE(ws.first_alarm, 0.0);
+  bool emergency = false;
+  for (const auto& r : ws.run) emergency |= r.plan.status == PlanStatus::EmergencyStop;
+  EXPECT_TRUE(emergency);
+  // Mitigation walks away: later collision, robot moving away (<= 0).
+  EXPECT_GT(wm.collision_time, ws.collision_time);
+  EXPECT_LE(wm.robot_velocity, 0.0);
+  bool mitigating = false;
+  for (const auto& r : wm.run) mitigating |= r.plan.status == PlanStatus::CollisionMitigation;
+  EXPECT_TRUE(mitigating);
+  RecordProperty("emergency_collision_time", std::to_string(ws.collision_time));
+  RecordProperty("mitigation_collision_time", std::to_string(wm.collision_time));
+  RecordProperty("mitigation_robot_velocity", std::to_string(wm.robot_velocity));
+}
+
+TEST(Crowd, FieldOfViewExcludesPeopleBeyondDfov) {
+  PlannerConfig c = config_for(Strategy::Mitigation);
+  c.crowd.fov = 2.0;
+  Planner near(c), none(c);
+  WalkGoal g;
+  g.mode = GoalMode::Velocity;
+  g.velocity = Vec2(0.5, 0);
+  near.set_goal(g);
+  none.set_goal(g);
+  CrowdObservation o;
+  o.people = {person(1, 3.0, 0.2, -0.5, 0.0)};  // body 2.5 m away: outside a 2 m FoV
+  near.set_crowd(o);
+  const Plan a = near.plan(standing_state());
+  const Plan b = none.plan(standing_state());
+  ASSERT_EQ(a.samples.size(), b.samples.size());
+  for (std::size_t i = 0; i < a.samples.size(); ++i) EXPECT_EQ(a.samples[i].jerk, b.samples[i].jerk);
+  // The same person inside a 4 m FoV changes the plan.
+  c.crowd.fov = 4.0;
+  Planner wide(c);
+  wide.set_goal(g);
+  wide.set_crowd(o);
+  const Plan w = wide.plan(standing_state());
+  double diff = 0;
+  for (std::size_t i = 0; i < w.samples.size(); ++i) diff += (w.samples[i].com - b.samples[i].com).norm();
+  EXPECT_GT(diff, 1e-3);
+}
+
+TEST(Crowd, UncertaintyFromTheObservationOverridesTheConfig) {
+  // A standing person slightly off the path: with D_p = 0.3 (observation) the
+  // robot keeps at least 0.3 m more clearance than the bare radii.
+  PlannerConfig c = config_for(Strategy::Mitigation);
+  c.weights.comfort = 0.0;  // isolate the hard constraint
+  Planner planner(c);
+  WalkGoal g;
+  g.mode = GoalMode::Velocity;
+  g.velocity = Vec2(0.5, 0);
+  planner.set_goal(g);
+  std::vector<Person> people = {person(1, 3.0, 0.3, 0.0, 0.0)};
+  RobotState s = standing_state();
+  double min_gap = 1e9;
+  for (int k = 0; k < 120; ++k) {
+    CrowdObservation o;
+    o.stamp = s.stamp;
+    o.position_uncertainty = 0.3;
+    o.velocity_uncertainty = 0.0;
+    o.people = people;
+    planner.set_crowd(o);
+    const Plan& p = planner.plan(s);
+    ASSERT_NE(p.status, PlanStatus::InvalidInput);
+    min_gap = std::min(min_gap, (s.com - people[0].position).norm());
+    advance(s, p, c);
+  }
+  EXPECT_GE(min_gap, 1.0 + 0.3 - 0.05);  // linearized constraint: small slack allowed
+}

@@ -1,0 +1,268 @@
+// The planner in closed loop (receding horizon, support-foot switches), its
+// acceptance figures, and its handling of bad input.
+#include "closed_loop.hpp"
+#include "safewalk/planner/problem.hpp"
+
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+using namespace safewalk::planner;
+using namespace safewalk::planner::test;
+
+namespace {
+
+PlannerConfig default_config() { return load_config(std::string(SAFEWALK_SOURCE_DIR) + "/config/server.yaml"); }
+
+WalkGoal velocity_goal(double vx) {
+  WalkGoal g;
+  g.mode = GoalMode::Velocity;
+  g.velocity = Vec2(vx, 0);
+  return g;
+}
+
+// (7.11a) and (7.11b) for a state and its support foot, from the equations.
+void expect_state_feasible(const RobotState& s, const PlannerConfig& c, double tol = 1e-6) {
+  const double w2 = c.robot.omega() * c.robot.omega();
+  const Vec2 p = s.com - s.com_acceleration / w2;
+  const double ct = std::cos(s.support.theta), st = std::sin(s.support.theta);
+  auto to_foot = [&](const Vec2& v) {
+    const Vec2 d = v - s.support.position;
+    return Vec2(ct * d.x() + st * d.y(), -st * d.x() + ct * d.y());
+  };
+  const Vec2 pf = to_foot(p), cf = to_foot(s.com);
+  EXPECT_LE(std::abs(pf.x()), 0.5 * c.robot.foot_length + tol) << "CoP outside the foot at t=" << s.stamp;
+  EXPECT_LE(std::abs(pf.y()), 0.5 * c.robot.foot_width + tol) << "CoP outside the foot at t=" << s.stamp;
+  EXPECT_LE(std::abs(cf.x()), 0.5 * c.robot.stride_L + tol) << "CoM outside its region at t=" << s.stamp;
+  if (s.support.side == Side::Left) {
+    EXPECT_LE(cf.y(), tol);
+    EXPECT_GE(cf.y(), -c.robot.stride_W - tol);
+  } else {
+    EXPECT_GE(cf.y(), -tol);
+    EXPECT_LE(cf.y(), c.robot.stride_W + tol);
+  }
+}
+
+double mean_speed_after(const std::vector<LoopRecord>& run, double t0) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& r : run)
+    if (r.state.stamp >= t0) {
+      sum += r.state.com_velocity.x();
+      ++n;
+    }
+  return n ? sum / n : 0.0;
+}
+
+}  // namespace
+
+TEST(Planner, NoGoalStandsAndSaysSo) {
+  Planner planner(default_config());
+  const Plan& p = planner.plan(standing_state());
+  EXPECT_EQ(p.status, PlanStatus::NoGoal);
+  ASSERT_EQ(p.samples.size(), 19u);
+  EXPECT_LT(p.samples.back().com_velocity.norm(), 0.2);
+}
+
+TEST(Planner, TracksThreeTenthsWithinFivePercentAndRespectsConstraints) {
+  const PlannerConfig cfg = default_config();
+  Planner planner(cfg);
+  ASSERT_EQ(planner.set_goal(velocity_goal(0.3)), "");
+  const auto run = run_loop(planner, standing_state(), 200);  // 20 s
+  for (const auto& r : run) {
+    EXPECT_EQ(r.plan.state_seq, r.state.seq);
+    EXPECT_EQ(r.plan.status, PlanStatus::Walking) << r.plan.message;
+    ASSERT_EQ(r.plan.samples.size(), 19u);
+    expect_state_feasible(r.state, cfg);
+  }
+  const double v = mean_speed_after(run, 3.0);
+  RecordProperty("mean_speed_0_3", std::to_string(v));
+  std::printf("mean speed after 3 s with a 0.3 m/s reference: %.4f m/s\n", v);
+  EXPECT_NEAR(v, 0.3, 0.015) << "mean speed after 3 s";
+}
+
+// The largest mean forward speed our formulation allows with fixed 0.8 s
+// steps: level 1 = every constraint of the walking problem (7.11a-c, 7.54) over
+// a long horizon from rest, level 2 = walk as far as possible (c_x(N) >= 1000,
+// unattainable); the speed is averaged over the middle steps (steady gait).
+double speed_cap(const PlannerConfig& base) {
+  PlannerConfig cfg = base;
+  cfg.mpc.horizon_samples = 96;  // 12 steps
+  ProblemBuilder b(cfg, Hierarchy::PassiveSafety, 0);
+  PeriodData d;
+  d.support = standing_state().support;
+  d.active_horizon = cfg.mpc.horizon_samples;
+  d.velocity_ref.assign(cfg.mpc.horizon_samples + 1, Vec2::Zero());
+  d.obstacles.assign(cfg.mpc.horizon_samples + 1, SampleHalfspace{});
+  b.build(d);
+  const int N = cfg.mpc.horizon_samples;
+  safewalk::solver::Problem p;
+  p.num_variables = b.num_variables();
+  p.levels.push_back(b.problem().levels[0]);
+  safewalk::solver::Level far;
+  far.A = Eigen::MatrixXd::Zero(1, p.num_variables);
+  far.A.block(0, 0, 1, N) = b.prediction().G_pos.row(N);
+  far.lb = Eigen::VectorXd::Constant(1, 1000.0);
+  far.ub = Eigen::VectorXd::Constant(1, safewalk::solver::kInfinity);
+  p.levels.push_back(far);
+  safewalk::solver::Settings st;
+  st.regularization = 1e-6;
+  safewalk::solver::LexLsSolver solver(st);
+  const auto& r = solver.solve(p);
+  EXPECT_EQ(r.info.status, safewalk::solver::Status::Solved);
+  EXPECT_LT(r.squared_norm[0], 1e-12);  // feasible
+  const auto& P = b.prediction();
+  const int i0 = 3 * cfg.mpc.samples_per_step, i1 = 9 * cfg.mpc.samples_per_step;
+  const double x0 = P.G_pos.row(i0).dot(r.x.head(N)), x1 = P.G_pos.row(i1).dot(r.x.head(N));
+  return (x1 - x0) / ((i1 - i0) * cfg.mpc.tau);
+}
+
+TEST(Planner, HalfMeterPerSecondWalksAtTheCapWithoutFalling) {
+  const PlannerConfig cfg = default_config();
+  const double cap = speed_cap(cfg);
+  RecordProperty("speed_cap", std::to_string(cap));
+  std::printf("speed cap of the formulation (fixed 0.8 s steps, sampled constraints): %.4f m/s\n", cap);
+  EXPECT_GT(cap, 0.40);
+  EXPECT_LT(cap, 0.50);
+  Planner planner(cfg);
+  ASSERT_EQ(planner.set_goal(velocity_goal(0.5)), "");
+  const auto run = run_loop(planner, standing_state(), 200);
+  for (const auto& r : run) {
+    ASSERT_EQ(r.plan.status, PlanStatus::Walking) << r.plan.message;
+    expect_state_feasible(r.state, cfg);
+  }
+  const double v = mean_speed_after(run, 3.0);
+  RecordProperty("mean_speed_0_5", std::to_string(v));
+  std::printf("mean speed after 3 s with a 0.5 m/s reference: %.4f m/s (%.1f%% of the cap)\n", v, 100 * v / cap);
+  EXPECT_NEAR(v, cap, 0.05 * cap) << "the robot must walk at the cap, within 5%";
+}
+
+TEST(Planner, ReachesAGoalFiveMetresAheadAndStopsCapturable) {
+  const PlannerConfig cfg = default_config();
+  Planner planner(cfg);
+  WalkGoal g;
+  g.mode = GoalMode::Position;
+  g.position = Vec2(5.0, 0.0);
+  g.max_speed = 0.5;
+  ASSERT_EQ(planner.set_goal(g), "");
+  const auto run = run_loop(planner, standing_state(), 300);
+  bool reached = false;
+  for (const auto& r : run) {
+    EXPECT_EQ(r.plan.state_seq, r.state.seq);
+    expect_state_feasible(r.state, cfg);
+    if ((r.state.com - g.position).norm() < cfg.goal.position_tolerance &&
+        r.state.com_velocity.norm() < cfg.goal.stop_speed) {
+      reached = true;
+      // capture point inside the support foot
+      const Vec2 xi = r.state.com + r.state.com_velocity / cfg.robot.omega();
+      const Vec2 d = xi - r.state.support.position;
+      EXPECT_LE(std::abs(d.x()), 0.5 * cfg.robot.foot_length + 1e-6);
+      EXPECT_LE(std::abs(d.y()), 0.5 * cfg.robot.foot_width + 1e-6);
+      EXPECT_EQ(r.plan.status, PlanStatus::Stopping);
+      break;
+    }
+  }
+  EXPECT_TRUE(reached) << "final CoM " << run.back().state.com.transpose();
+}
+
+TEST(Planner, SameInputsGiveIdenticalPlans) {
+  const PlannerConfig cfg = default_config();
+  Planner a(cfg), b(cfg);
+  a.set_goal(velocity_goal(0.4));
+  b.set_goal(velocity_goal(0.4));
+  const auto ra = run_loop(a, standing_state(), 40);
+  const auto rb = run_loop(b, standing_state(), 40);
+  for (std::size_t k = 0; k < ra.size(); ++k)
+    for (std::size_t i = 0; i < ra[k].plan.samples.size(); ++i)
+      ASSERT_EQ(ra[k].plan.samples[i].jerk, rb[k].plan.samples[i].jerk);
+}
+
+TEST(PlannerBadInput, NaNStateIsRefusedAndTheNextStatePlans) {
+  Planner planner(default_config());
+  planner.set_goal(velocity_goal(0.3));
+  RobotState s = standing_state();
+  const Plan ok = planner.plan(s);
+  ASSERT_EQ(ok.status, PlanStatus::Walking);
+  RobotState bad = s;
+  bad.seq = 1;
+  bad.com_velocity.y() = std::numeric_limits<double>::quiet_NaN();
+  const Plan& p = planner.plan(bad);
+  EXPECT_EQ(p.status, PlanStatus::InvalidInput);
+  EXPECT_EQ(p.state_seq, 1u);
+  EXPECT_NE(p.message.find("state.com_velocity.y"), std::string::npos) << p.message;
+  EXPECT_TRUE(p.samples.empty());
+  advance(s, ok, planner.config());
+  s.seq = 2;
+  EXPECT_EQ(planner.plan(s).status, PlanStatus::Walking);
+}
+
+TEST(PlannerBadInput, InfAndFarCoMAndBadPhase) {
+  Planner planner(default_config());
+  planner.set_goal(velocity_goal(0.3));
+  RobotState s = standing_state();
+  s.support.theta = std::numeric_limits<double>::infinity();
+  EXPECT_NE(planner.plan(s).message.find("state.support.theta"), std::string::npos);
+  s = standing_state();
+  s.com = Vec2(2.0, 0.0);
+  const Plan& far = planner.plan(s);
+  EXPECT_EQ(far.status, PlanStatus::InvalidInput);
+  EXPECT_NE(far.message.find("kinematic region"), std::string::npos) << far.message;
+  s = standing_state();
+  s.step_elapsed = 3.0;
+  EXPECT_NE(planner.plan(s).message.find("state.step_elapsed"), std::string::npos);
+  EXPECT_EQ(planner.plan(standing_state()).status, PlanStatus::Walking);
+}
+
+TEST(PlannerBadInput, RejectedGoalKeepsThePreviousOne) {
+  Planner planner(default_config());
+  ASSERT_EQ(planner.set_goal(velocity_goal(0.3)), "");
+  WalkGoal bad = velocity_goal(std::nan(""));
+  EXPECT_NE(planner.set_goal(bad).find("goal.velocity.x"), std::string::npos);
+  WalkGoal fast = velocity_goal(7.0);
+  EXPECT_NE(planner.set_goal(fast).find("impossible goal"), std::string::npos);
+  const Plan& p = planner.plan(standing_state());
+  EXPECT_EQ(p.status, PlanStatus::InvalidInput);
+  EXPECT_NE(p.message.find("previous goal kept"), std::string::npos);
+  ASSERT_FALSE(p.samples.empty());  // still a plan, from the kept goal
+  RobotState s = standing_state();
+  s.seq = 1;
+  const Plan& q = planner.plan(s);
+  EXPECT_EQ(q.status, PlanStatus::Walking);  // reported once, then plans normally
+  EXPECT_GT(q.samples.back().com_velocity.x(), 0.1);  // still walking: the 0.3 m/s goal was kept
+}
+
+TEST(PlannerBadInput, CrowdWithNegativeRadiusOrTooManyPeopleIsRefused) {
+  PlannerConfig cfg = default_config();
+  cfg.crowd.max_people = 10;
+  Planner planner(cfg);
+  planner.set_goal(velocity_goal(0.3));
+  CrowdObservation o;
+  o.people.resize(1);
+  o.people[0].position = Vec2(3, 0);
+  o.people[0].radius = -0.5;
+  EXPECT_NE(planner.set_crowd(o).find("crowd.people[0].radius is negative"), std::string::npos);
+  o.people.assign(11, Person{});
+  EXPECT_NE(planner.set_crowd(o).find("more than crowd.max_people"), std::string::npos);
+  o.people.assign(1, Person{});
+  o.people[0].position = Vec2(std::numeric_limits<double>::infinity(), 0);
+  EXPECT_NE(planner.set_crowd(o).find("crowd.people[0].position.x"), std::string::npos);
+  EXPECT_EQ(planner.plan(standing_state()).status, PlanStatus::InvalidInput);
+}
+
+TEST(PlannerConfigTest, UnknownStrategyAndBadValuesAreNamed) {
+  EXPECT_THROW(parse_strategy("fastest"), ConfigError);
+  try {
+    parse_strategy("fastest");
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown strategy 'fastest'"), std::string::npos);
+  }
+  PlannerConfig c;
+  c.robot.foot_length = -1;
+  EXPECT_NE(c.validate().find("robot.foot_length"), std::string::npos);
+  EXPECT_THROW(load_config("/nonexistent/server.yaml"), ConfigError);
+  for (const char* s : {"emergency_stop", "deferrable_stop", "mitigation", "mitigation_relaxed", "collision_first"})
+    EXPECT_STREQ(to_string(parse_strategy(s)), s);
+}
