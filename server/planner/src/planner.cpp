@@ -1,5 +1,6 @@
 #include "safewalk/planner/planner.hpp"
 
+#include "safewalk/obstacles/obstacle_query.hpp"
 #include "safewalk/planner/problem.hpp"
 #include "validation.hpp"
 
@@ -68,6 +69,12 @@ struct Planner::Impl {
   std::map<Hierarchy, std::unique_ptr<Slot>> slots;
   PeriodData data;
 
+  // Static obstacles: one query object (own buffers), the points it is asked
+  // about and the previous normals (fallback inside obstacles).
+  std::unique_ptr<obstacles::ObstacleQuery> obstacle_query;
+  std::vector<Vec2> obstacle_points, obstacle_fallback, plan_points;
+  std::vector<obstacles::Halfspace> obstacle_out;
+
   Plan plan;
   Plan previous;        // last published plan (normals, warm start, shift)
   bool has_previous = false;
@@ -82,6 +89,49 @@ struct Planner::Impl {
     data.velocity_ref.assign(N + 1, Vec2::Zero());
     data.obstacles.assign(N + 1, SampleHalfspace{});
     resize_people(person_capacity);
+    if (map) {
+      obstacles::QuerySettings qs;
+      qs.radius = cfg.robot.obstacle_radius;
+      obstacle_query = std::make_unique<obstacles::ObstacleQuery>(map, qs);
+      obstacle_points.assign(N + 1, Vec2::Zero());
+      obstacle_fallback.assign(N + 1, Vec2::Zero());
+      obstacle_out.assign(N + 1, obstacles::Halfspace{});
+      plan_points.reserve(N + 1);
+    }
+  }
+
+  // Separating halfspaces against static obstacles (appendix C's idea): each
+  // sample's nearest obstacle point, seen from the previous plan's CoM at the
+  // same time (the current CoM for the first plan).
+  void obstacle_halfspaces(const RobotState& s) {
+    for (auto& h : data.obstacles) h.active = false;
+    if (!obstacle_query) return;
+    for (int i = 1; i <= N; ++i) {
+      obstacle_points[i] = previous_com_at(s.stamp + i * cfg.mpc.tau, s.com);
+      obstacle_fallback[i] = data.obstacles[i].normal;
+    }
+    obstacle_query->halfspaces(obstacle_points.data() + 1, N, obstacle_out.data() + 1, obstacle_fallback.data() + 1);
+    for (int i = 1; i <= N; ++i) {
+      const obstacles::Halfspace& h = obstacle_out[i];
+      data.obstacles[i].active = h.active();
+      data.obstacles[i].normal = h.normal;
+      data.obstacles[i].offset = h.offset;
+    }
+  }
+
+  // FCL check of the plan about to be published; false when it touches.
+  bool verify_plan(std::string* why) {
+    if (!obstacle_query || plan.samples.empty()) return true;
+    plan_points.clear();
+    for (const PlanSample& p : plan.samples) plan_points.push_back(p.com);
+    const obstacles::Clearance c = obstacle_query->verify(plan_points.data(), static_cast<int>(plan_points.size()));
+    plan.obstacle_clearance = c.clearance;
+    if (c.status != obstacles::ClearanceStatus::Contact) return true;
+    std::ostringstream m;
+    m << "plan rejected by the obstacle check: sample " << c.worst << " is " << -c.clearance
+      << " m into a static obstacle";
+    *why = m.str();
+    return false;
   }
 
   void resize_people(int capacity) {
@@ -362,7 +412,7 @@ struct Planner::Impl {
     data.step_elapsed = s.step_elapsed;
     predict_people(s);
     const bool stopping = set_velocity_reference(s);
-    for (auto& h : data.obstacles) h.active = false;
+    obstacle_halfspaces(s);
 
     const int shift = shift_samples(s);
     int foot_shift = 0;
@@ -415,6 +465,13 @@ struct Planner::Impl {
       }
     }
 
+    if (!emergency) {
+      std::string why;
+      if (!verify_plan(&why)) {
+        emergency = true;
+        detail = why;
+      }
+    }
     if (emergency) {
       const int delay = plan.collision_delay;
       const double vr = plan.collision_velocity_robot, vp = plan.collision_velocity_person;
