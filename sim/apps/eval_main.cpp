@@ -1,0 +1,145 @@
+// safewalk-eval — batch evaluation of a controller configuration over seeded
+// crowds, in process (no DDS): section 8.2 of the thesis.
+//
+//   safewalk-eval --strategy mitigation --crowds 100 --seed 1 --persons 16 \
+//       --crowd-speed 0.5 --horizon 1.8 --fov 4 --dp 0 --dv 0 --jobs 2 --out out/eval
+//   safewalk-eval --replay out/eval --crowd 7 --log out/eval/run7.jsonl
+//   safewalk-eval merge --out out/all out/shard0 out/shard1
+#include "safewalk/planner/config.hpp"
+#include "safewalk/sim/evaluation.hpp"
+#include "safewalk/sim/scenario.hpp"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <unistd.h>
+
+namespace {
+
+using namespace safewalk;
+
+// One progress line on stderr, rewritten in place (throttled).
+class ProgressLine {
+ public:
+  ProgressLine() : start_(std::chrono::steady_clock::now()), tty_(isatty(STDERR_FILENO) != 0) {}
+  void operator()(std::size_t done, std::size_t total, std::size_t failures) {
+    const auto now = std::chrono::steady_clock::now();
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double every = tty_ ? 0.2 : 5.0;
+    if (done != total && elapsed - last_ < every) return;
+    last_ = elapsed;
+    const double eta = done ? elapsed / static_cast<double>(done) * static_cast<double>(total - done) : 0.0;
+    std::fprintf(stderr, "%s[safewalk-eval] %zu/%zu runs, %zu failed, %.1f s elapsed, ETA %.0f s   %s",
+                 tty_ ? "\r" : "", done, total, failures, elapsed, eta,
+                 (tty_ && done != total) ? "" : "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_;
+  bool tty_;
+  double last_ = -1e9;
+};
+
+void print_summary(const std::string& summary_text, const std::string& dir) {
+  const auto s = nlohmann::json::parse(summary_text);
+  auto num = [&](const char* key) { return s[key].is_null() ? std::string("-") : s[key].dump(); };
+  std::cout << "runs " << s["runs"] << ", failures " << s["failures"] << " (rate "
+            << num("failure_rate") << "), collisions " << s["collisions"] << " (rate "
+            << num("collision_rate") << ")\n"
+            << "median anticipation time " << num("median_anticipation_time")
+            << " s, median collision velocity robot " << num("median_robot_collision_velocity")
+            << " / person " << num("median_person_collision_velocity") << " m/s, false alarms "
+            << s["false_alarms"] << "\n";
+  if (s["solve_ms"]["count"].get<int>() > 0)
+    std::cout << "solve ms p50 " << s["solve_ms"]["p50"] << " p90 " << s["solve_ms"]["p90"]
+              << " p99 " << s["solve_ms"]["p99"] << " max " << s["solve_ms"]["max"] << "\n";
+  std::cout << "wrote " << dir << "/{runs.csv,summary.json,crowds.jsonl,runs.jsonl,params.json}\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"safewalk-eval: the planner against seeded crowds, in process (thesis 8.2)"};
+  sim::EvalParams p;
+  p.config_file = sim::default_config_file();
+  int jobs = 1;
+  std::string out = "out/eval", shard, replay_dir, log_file;
+  int replay_crowd = -1;
+  app.add_option("--strategy", p.strategy, "safe navigation strategy (default: the configuration's)");
+  app.add_option("--crowds", p.crowds, "number of crowds N")->capture_default_str();
+  app.add_option("--seed", p.seed, "base seed S (crowd i: derived from S and i)")->capture_default_str();
+  app.add_option("--persons", p.persons, "people per crowd M")->capture_default_str();
+  app.add_option("--crowd-speed", p.crowd_speed, "crowd speed V along -x, m/s")->capture_default_str();
+  app.add_option("--horizon", p.horizon, "horizon H, s (N = round(H / tau))")->capture_default_str();
+  app.add_option("--fov", p.fov, "field of view D_fov, m")->capture_default_str();
+  app.add_option("--dp", p.position_uncertainty, "position uncertainty D_p, m")->capture_default_str();
+  app.add_option("--dv", p.velocity_uncertainty, "velocity uncertainty D_v, m/s")->capture_default_str();
+  app.add_option("--duration", p.duration, "run duration, s")->capture_default_str();
+  app.add_option("--ref-speed", p.reference_speed, "reference velocity along +x, m/s")->capture_default_str();
+  app.add_option("--jobs,-j", jobs, "worker threads (results do not depend on it)")->capture_default_str();
+  app.add_option("--out", out, "output folder")->capture_default_str();
+  app.add_option("--shard", shard, "I/K: run the crowds with index % K == I");
+  app.add_option("--config", p.config_file, "planner configuration (YAML)")->capture_default_str();
+  app.add_option("--replay", replay_dir, "replay one run of this evaluation folder");
+  app.add_option("--crowd", replay_crowd, "--replay: crowd index");
+  app.add_option("--log", log_file, "--replay: run log to write (JSON Lines)");
+  auto* merge = app.add_subcommand("merge", "combine shard folders into one evaluation folder");
+  std::string merge_out;
+  std::vector<std::string> shard_dirs;
+  merge->add_option("--out", merge_out, "merged output folder")->required();
+  merge->add_option("shards", shard_dirs, "shard folders")->required();
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (*merge) {
+      sim::merge_outputs(merge_out, shard_dirs);
+      std::ifstream in(merge_out + "/summary.json");
+      std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      print_summary(text, merge_out);
+      return 0;
+    }
+    if (!replay_dir.empty()) {
+      if (replay_crowd < 0 || log_file.empty())
+        throw sim::EvalError("--replay needs --crowd INDEX and --log FILE");
+      const sim::EvalParams params = sim::read_params(replay_dir);
+      const auto crowds = sim::read_crowds(replay_dir);
+      const sim::CrowdRecord* crowd = nullptr;
+      for (const auto& c : crowds)
+        if (c.index == replay_crowd) crowd = &c;
+      if (crowd == nullptr)
+        throw sim::EvalError(replay_dir + "/crowds.jsonl has no crowd " + std::to_string(replay_crowd));
+      std::ofstream log(log_file);
+      if (!log) throw sim::EvalError(log_file + ": cannot write the log");
+      const sim::RunResult r = sim::replay_run(params, *crowd, &log);
+      std::cout << "crowd " << replay_crowd << ": " << sim::to_string(r.outcome);
+      if (r.failed()) std::cout << " (" << sim::to_string(r.failure) << " at t = " << r.failure_time << " s)";
+      std::cout << ", log " << log_file << "\n";
+      return 0;
+    }
+    if (!shard.empty()) {
+      const auto slash = shard.find('/');
+      try {
+        if (slash == std::string::npos) throw std::invalid_argument(shard);
+        p.shard_index = std::stoi(shard.substr(0, slash));
+        p.shard_count = std::stoi(shard.substr(slash + 1));
+      } catch (const std::exception&) {
+        throw sim::EvalError("--shard expects I/K (e.g. 0/4), got '" + shard + "'");
+      }
+    }
+    (void)sim::eval_config(p);  // validates before any work
+    ProgressLine progress;
+    std::vector<sim::CrowdRecord> crowds;
+    const auto rows = sim::run_evaluation(p, jobs, &crowds, std::ref(progress));
+    sim::write_outputs(out, p, crowds, rows);
+    print_summary(sim::summary_json(p, rows), out);
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "safewalk-eval: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,161 @@
+// safewalk-sim — the simulated robot over DDS: publishes its goal, then each
+// period the crowd observation and its state, applies the first jerk of the
+// plan answering it for tau, moves the crowd, detects failures, logs.
+//
+//   safewalk-sim --scenario config/scenarios/demo.yaml [--domain N] [--robot-id ID]
+//                [--duration SEC] [--seed S] [--log FILE] [--realtime] [--config FILE]
+//
+// Exit status 0 when the run completes, whatever happened to the robot (the
+// outcome is in the summary and the log); 1 on errors (bad scenario or
+// configuration, no planner found, DDS failure, interrupted), one line on stderr.
+#include "dds_driver.hpp"
+
+#include "safewalk/planner/config.hpp"
+#include "safewalk/sim/evaluation.hpp"
+#include "safewalk/sim/run_log.hpp"
+#include "safewalk/sim/scenario.hpp"
+#include "safewalk/sim/stats.hpp"
+#include "safewalk/sim/world.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <pthread.h>
+#include <thread>
+
+namespace {
+
+using namespace safewalk;
+
+struct SimOptions {
+  std::string scenario_file;
+  std::string config_file = sim::default_config_file();
+  std::string log_file;
+  std::optional<double> duration;
+  std::optional<std::uint64_t> seed;
+  sim::DdsDriverOptions dds;
+};
+
+// The application object: loads everything in its constructor, runs once.
+class SimApp {
+ public:
+  /// `stop` makes a running run() end (it is polled while waiting for plans).
+  SimApp(const SimOptions& o, const std::atomic<bool>& stop) : options_(o), stop_(stop) {
+    scenario_ = sim::load_scenario(o.scenario_file);
+    if (o.duration) scenario_.duration = *o.duration;
+    if (o.seed) {
+      scenario_.seed = *o.seed;
+      if (scenario_.generator) scenario_.generator->seed = *o.seed;
+    }
+    config_ = o.config_file.empty() ? planner::PlannerConfig{} : planner::load_config(o.config_file);
+    if (!o.log_file.empty()) {
+      const auto parent = std::filesystem::path(o.log_file).parent_path();
+      if (!parent.empty()) std::filesystem::create_directories(parent);
+      log_.open(o.log_file);
+      if (!log_) throw std::runtime_error(o.log_file + ": cannot write the log");
+    }
+    sim::DdsDriverOptions dds = o.dds;
+    dds.tau = config_.mpc.tau;
+    world_ = std::make_unique<sim::World>(scenario_, config_, world_options());
+    driver_ = std::make_unique<sim::DdsDriver>(dds, stop_);
+  }
+
+  sim::RunResult run() {
+    std::unique_ptr<sim::RunLogWriter> writer;
+    if (log_.is_open()) writer = std::make_unique<sim::RunLogWriter>(log_);
+    return world_->run(*driver_, writer.get());
+  }
+  bool stopped() const { return stop_; }
+  const sim::Scenario& scenario() const { return scenario_; }
+
+ private:
+  sim::WorldOptions world_options() const {
+    sim::WorldOptions w;
+    w.strategy = std::string(planner::to_string(config_.strategy)) + " (sim's config; the server's may differ)";
+    return w;
+  }
+
+  SimOptions options_;
+  sim::Scenario scenario_;
+  planner::PlannerConfig config_;
+  std::ofstream log_;
+  const std::atomic<bool>& stop_;
+  std::unique_ptr<sim::World> world_;
+  std::unique_ptr<sim::DdsDriver> driver_;
+};
+
+void print_summary(const sim::Scenario& s, const sim::RunResult& r, const std::string& log) {
+  std::printf("scenario %s: %s", s.name.c_str(), sim::to_string(r.outcome));
+  if (r.failed()) std::printf(" (%s at t = %.1f s: %s)", sim::to_string(r.failure), r.failure_time,
+                              r.failure_detail.c_str());
+  std::printf("\n  %.1f s simulated, distance %.2f m", r.end_time, r.distance);
+  if (r.mean_speed_after_3s) std::printf(", mean speed after 3 s %.3f m/s", *r.mean_speed_after_3s);
+  std::printf("\n  states sent %llu, plans received %llu (stale periods %llu), alarms %d",
+              static_cast<unsigned long long>(r.states_sent),
+              static_cast<unsigned long long>(r.plans_received),
+              static_cast<unsigned long long>(r.plans_stale), r.alarms);
+  if (r.goal_reached_time >= 0) std::printf(", goal reached at %.1f s", r.goal_reached_time);
+  const auto ts = sim::time_stats(r.solve_ms);
+  const auto ws = sim::time_stats(r.wait_ms);
+  if (ts.count)
+    std::printf("\n  solve ms p50 %.2f p99 %.2f max %.2f; round trip ms p50 %.2f max %.2f", ts.p50,
+                ts.p99, ts.max, ws.p50, ws.max);
+  if (!log.empty()) std::printf("\n  log %s", log.c_str());
+  std::printf("\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"safewalk-sim: a simulated biped robot and crowd, planned by safewalk-server over DDS"};
+  SimOptions o;
+  double duration = 0.0;
+  std::uint64_t seed = 0;
+  cli.add_option("--scenario", o.scenario_file, "scenario YAML (config/scenarios/*.yaml)")->required();
+  cli.add_option("--domain", o.dds.domain_id, "DDS domain id (0..232)")->capture_default_str();
+  cli.add_option("--robot-id", o.dds.robot_id, "robot id (DDS key)")->capture_default_str();
+  auto* duration_opt = cli.add_option("--duration", duration, "override the scenario's duration, s");
+  auto* seed_opt = cli.add_option("--seed", seed, "override the scenario's seed (and its crowd generator's)");
+  cli.add_option("--log", o.log_file, "run log to write (JSON Lines)");
+  cli.add_flag("--realtime", o.dds.realtime, "run at 1/tau Hz wall clock, follow the last plan when one is late");
+  cli.add_option("--config", o.config_file, "robot/planner YAML (robot parameters, tau)")->capture_default_str();
+  cli.add_option("--timeout", o.dds.plan_timeout, "s without a plan before 'planner silent'")->capture_default_str();
+  cli.add_option("--discovery-timeout", o.dds.discovery_timeout, "s to find the planner")->capture_default_str();
+  cli.add_option("--qos", o.dds.qos_file, "QoS profile XML (default: $SAFEWALK_QOS_FILE, else config/qos.xml)");
+  CLI11_PARSE(cli, argc, argv);
+  if (*duration_opt) o.duration = duration;
+  if (*seed_opt) o.seed = seed;
+
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);  // DDS threads inherit the mask
+
+  std::atomic<bool> stop{false};
+  std::atomic<bool> done{false};
+  std::thread signal_thread([&] {
+    while (!done) {
+      timespec wait{0, 50 * 1000 * 1000};
+      if (sigtimedwait(&stop_signals, nullptr, &wait) > 0) stop = true;
+    }
+  });
+  int status = 0;
+  try {
+    SimApp app(o, stop);
+    const sim::RunResult r = app.run();
+    if (app.stopped()) throw std::runtime_error("interrupted by a signal");
+    print_summary(app.scenario(), r, o.log_file);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "safewalk-sim: %s\n", e.what());
+    status = 1;
+  }
+  done = true;
+  signal_thread.join();
+  return status;
+}

@@ -1,0 +1,111 @@
+// safewalk::sim — the batch evaluation of section 8.2: one configuration of
+// the controller against N seeded crowds, in process (no DDS).
+//
+// Crowd i has seed derive_seed(seed, i): results do not depend on the number
+// of worker threads nor on sharding. Output folder:
+//   params.json   the parameters (and the configuration file) of the evaluation
+//   crowds.jsonl  one line per crowd: {"index","seed","people":[{id,x,y,vx,vy,radius}]}
+//   runs.jsonl    one line per run: everything in runs.csv plus every solve time
+//   runs.csv      one row per crowd (columns: see kRunsCsvColumns)
+//   summary.json  failure/collision rates, medians, false alarms, solve-time percentiles
+// Available when the sim library is built with safewalk::planner.
+#pragma once
+
+#include "safewalk/planner/config.hpp"
+#include "safewalk/sim/scenario.hpp"
+#include "safewalk/sim/world.hpp"
+
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace safewalk::sim {
+
+/// Bad evaluation parameters or output folders; the message says which.
+class EvalError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct EvalParams {
+  std::string strategy;           ///< "" = the configuration's
+  int crowds = 100;               ///< N
+  std::uint64_t seed = 1;         ///< S
+  int persons = 16;               ///< M
+  double crowd_speed = 0.5;       ///< V (m/s, along -x)
+  double lateral_std = 0.2;       ///< speeds along y ~ N(0, lateral_std^2) (m/s)
+  double horizon = 1.8;           ///< H (s): mpc.horizon_samples = round(H / tau)
+  double fov = 4.0;               ///< D_fov (m)
+  double position_uncertainty = 0.0;  ///< D_p (m), configured; observations give -1
+  double velocity_uncertainty = 0.0;  ///< D_v (m/s)
+  double duration = 20.0;         ///< s
+  double reference_speed = 0.5;   ///< velocity goal along +x (m/s), table 8.2
+  double perception_range = 10.0; ///< m; the planner applies D_fov on top
+  int shard_index = 0;            ///< runs crowds with index % shard_count == shard_index
+  int shard_count = 1;
+  std::string config_file;        ///< "" = built-in defaults
+};
+
+/// The configuration file used when none is given: the source tree's
+/// config/server.yaml when it exists, else "" (built-in defaults).
+std::string default_config_file();
+
+/// Configuration of the evaluation: the file (or defaults) with the
+/// overrides of `params`; throws planner::ConfigError / EvalError.
+planner::PlannerConfig eval_config(const EvalParams& params);
+
+struct CrowdRecord {
+  int index = 0;
+  std::uint64_t seed = 0;
+  std::vector<Person> people;
+};
+
+/// Crowd `index`: generator of section 8.2 over x in [2, 12], y in [-4, 4]
+/// (the 10 x 8 m area ahead of the standing robot) with seed derive_seed(S, index).
+CrowdRecord make_crowd(const EvalParams& params, int index);
+
+/// The run of one crowd: standing start, velocity goal (reference_speed, 0).
+Scenario eval_scenario(const EvalParams& params, const CrowdRecord& crowd);
+
+struct RunRow {
+  int index = 0;
+  std::uint64_t seed = 0;
+  RunResult result;
+};
+
+/// Progress report: runs done, runs in this shard, failures so far.
+using EvalProgress = std::function<void(std::size_t, std::size_t, std::size_t)>;
+
+/// Runs this shard's crowds on `jobs` threads (one Planner each, reset before
+/// every crowd). Rows and crowds are returned in index order.
+std::vector<RunRow> run_evaluation(const EvalParams& params, int jobs,
+                                   std::vector<CrowdRecord>* crowds,
+                                   const EvalProgress& progress = {});
+
+/// One run again, with its full log written to `log` (may be null).
+RunResult replay_run(const EvalParams& params, const CrowdRecord& crowd, std::ostream* log);
+
+/// Columns of runs.csv, in order.
+extern const char* const kRunsCsvColumns;
+
+/// Writes params.json, crowds.jsonl, runs.jsonl, runs.csv, summary.json.
+void write_outputs(const std::string& dir, const EvalParams& params,
+                   const std::vector<CrowdRecord>& crowds, const std::vector<RunRow>& rows);
+
+/// Reads an output folder back (params, crowds, rows); throws EvalError.
+EvalParams read_params(const std::string& dir);
+std::vector<CrowdRecord> read_crowds(const std::string& dir);
+std::vector<RunRow> read_rows(const std::string& dir);
+
+/// Combines shard folders (same parameters but the shard, disjoint indices)
+/// into `out` exactly as one unsharded run writes it; throws EvalError when
+/// parameters differ, an index repeats or is missing.
+void merge_outputs(const std::string& out, const std::vector<std::string>& shard_dirs);
+
+/// summary.json's content.
+std::string summary_json(const EvalParams& params, const std::vector<RunRow>& rows);
+
+}  // namespace safewalk::sim

@@ -1,0 +1,81 @@
+// safewalk::sim — the run log: JSON Lines, one object per line.
+//
+//   {"type":"header","version":1,"tau":..,"scenario":..,"seed":..,"strategy":..,
+//    "map":..|null,"obstacle_radius":..,"duration":..,"driver":..,
+//    "robot":{"com_height","gravity","foot_length","foot_width","stride_W",
+//             "stride_L","d0","robot_radius","person_radius"},
+//    "tolerances":{"constraint":..}}
+//   {"type":"step","t","seq","com","com_vel","com_acc","jerk"([x,y] or null on
+//    the last line / a failed period),"cop","support":{x,y,theta,side,
+//    start_time,duration},"step_elapsed","status"(plan status or null),
+//    "message","collision_delay","reply"("fresh"|"stale"|"silent"|"error"|
+//    "none"),"sample_index","next_footstep"({..}|null),"plan":[first samples
+//    1..n {t,com,cop}],"people":[{id,x,y,vx,vy,radius}],"observed","solve_ms",
+//    "wait_ms"}
+//   {"type":"event","t","kind":"collision"|"failure"|"alarm"|"goal_reached",...}
+//   {"type":"summary",...}
+// Doubles are written in shortest round-trip form, so a reader recomputes the
+// equations from exactly the values the simulator used.
+#pragma once
+
+#include "safewalk/planner/config.hpp"
+#include "safewalk/planner/types.hpp"
+#include "safewalk/sim/driver.hpp"
+#include "safewalk/sim/scenario.hpp"
+#include "safewalk/sim/world.hpp"
+
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace safewalk::sim {
+
+/// One control period as logged.
+struct StepRecord {
+  double t = 0.0;
+  std::uint64_t seq = 0;
+  ComState com;
+  std::optional<Vec2> jerk;               ///< applied over [t, t + tau]; none on the last line
+  double omega = 0.0;                     ///< for cop = com - com_acc / omega^2
+  Footstep support;
+  double step_elapsed = 0.0;
+  PlanReply::Status reply = PlanReply::Status::Silent;
+  bool requested = false;                 ///< a plan was requested this period
+  const planner::Plan* plan = nullptr;    ///< the plan followed (nullptr: none)
+  int sample_index = 0;
+  double wait_ms = 0.0;
+  std::optional<Footstep> next_footstep;
+  const std::vector<Person>* people = nullptr;  ///< everybody at t (ground truth)
+  std::size_t observed = 0;               ///< how many of them were published
+  int logged_plan_samples = 3;
+};
+
+/// One event as logged.
+struct EventRecord {
+  double t = 0.0;
+  std::string kind;                       ///< "collision", "failure", "alarm", "goal_reached"
+  FailureKind failure = FailureKind::None;///< failure: which one
+  std::string detail;                     ///< human-readable: the constraint row and values
+  double margin = 0.0;                    ///< failure: the constraint's signed margin (m)
+  std::optional<CollisionInfo> collision; ///< collision
+  int collision_delay = -1;               ///< alarm: samples
+  std::string status;                     ///< alarm: the plan's status
+  Vec2 position = Vec2::Zero();           ///< goal_reached: CoM
+};
+
+class RunLogWriter {
+ public:
+  /// Writes to `out` (kept by reference; must outlive the writer).
+  explicit RunLogWriter(std::ostream& out);
+  void header(const Scenario& scenario, const planner::PlannerConfig& config,
+              const std::string& strategy, const std::string& driver);
+  void step(const StepRecord& record);
+  void event(const EventRecord& record);
+  void summary(const Scenario& scenario, const RunResult& result);
+
+ private:
+  std::ostream& out_;
+};
+
+}  // namespace safewalk::sim

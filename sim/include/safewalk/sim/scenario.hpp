@@ -1,0 +1,96 @@
+// safewalk::sim — a scenario: where the robot starts, what it is asked to do,
+// who walks around it and what perception reports (config/scenarios/*.yaml).
+//
+// YAML format (units SI; every key but name is optional, defaults in []):
+//   name: demo
+//   duration: 20.0               # s [20]
+//   seed: 1                      # seeds the crowd generator unless it has its own [1]
+//   robot:                       # [the standing start below]
+//     com: [0.0, 0.0]            # m; starts at rest
+//     support: {x: 0.0, y: 0.05, theta: 0.0, side: left}
+//     step_elapsed: 0.0          # s
+//   goal:                        # one goal, from t = 0 [velocity 0.5 m/s along x]
+//     mode: velocity             # velocity | position | stop
+//     velocity: [0.3, 0.0]       # m/s (velocity)
+//     position: [5.0, 0.0]       # m (position)
+//     max_speed: 0.3             # m/s (position; <= 0: the server's default)
+//   goals:                       # or a list of timed goals (instead of goal)
+//     - {t: 0.0, mode: velocity, velocity: [0.3, 0.0]}
+//     - {t: 10.0, mode: stop}
+//   map: office.bt               # static obstacles (resolved by the obstacle library)
+//   crowd:
+//     people:                    # explicit people
+//       - {id: 1, position: [5.0, 0.0], velocity: [-0.5, 0.0], radius: 0.5}
+//     generator:                 # and/or a generated crowd (section 8.2)
+//       persons: 16
+//       speed: 0.5               # m/s, walking along -x
+//       area: [2, -4, 12, 4]     # [xmin, ymin, xmax, ymax], m [10 x 8 m ahead of the robot's start]
+//       lateral_std: 0.2         # m/s
+//       radius: 0.5              # m
+//       seed: 7                  # [the scenario's seed]
+//   perception:
+//     range: 10.0                # m: people whose body meets this circle around the CoM are published
+//     position_uncertainty: -1   # m, D_p sent with each observation (-1: not given)
+//     velocity_uncertainty: -1   # m/s, D_v (-1: not given)
+#pragma once
+
+#include "safewalk/planner/types.hpp"
+#include "safewalk/sim/crowd.hpp"
+#include "safewalk/sim/plant.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace safewalk::sim {
+
+/// Malformed scenario: the message names the file, the key and the value.
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A goal that becomes active at `time` (s).
+struct TimedGoal {
+  double time = 0.0;
+  planner::WalkGoal goal;
+};
+
+struct PerceptionParams {
+  double range = 10.0;                 ///< m
+  double position_uncertainty = -1.0;  ///< D_p (m) in every observation; < 0: not given
+  double velocity_uncertainty = -1.0;  ///< D_v (m/s); < 0: not given
+};
+
+struct Scenario {
+  std::string name = "unnamed";
+  std::string file;                    ///< where it was loaded from ("" if built in code)
+  double duration = 20.0;              ///< s
+  std::uint64_t seed = 1;
+  ComState start_com;                  ///< at rest by default
+  Footstep start_support{Vec2(0.0, 0.05), 0.0, planner::Side::Left, 0.0, 0.8};
+  double start_step_elapsed = 0.0;     ///< s
+  std::vector<TimedGoal> goals;        ///< sorted by time
+  std::string map;                     ///< "" = no map
+  std::vector<Person> people;          ///< explicit people at t = 0
+  std::optional<CrowdGeneratorParams> generator;
+  PerceptionParams perception;
+};
+
+/// The standing start of the project's conventions with a velocity goal
+/// `velocity` from t = 0 and no crowd.
+Scenario make_walk_scenario(const Vec2& velocity, double duration);
+
+/// Reads and validates a scenario file; throws ScenarioError.
+Scenario load_scenario(const std::string& path);
+
+/// Same from YAML text; `origin` names the source in error messages.
+Scenario parse_scenario(const std::string& yaml_text, const std::string& origin);
+
+/// Everybody at t = 0: the explicit people, then the generated ones (ids
+/// continue after the largest explicit id).
+std::vector<Person> initial_crowd(const Scenario& scenario);
+
+}  // namespace safewalk::sim

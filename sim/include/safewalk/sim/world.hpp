@@ -1,0 +1,121 @@
+// safewalk::sim — the world: one robot plant, an inattentive crowd and
+// perception, stepped every tau against a planning driver. The same code runs
+// behind safewalk-sim (DDS driver) and safewalk-eval (in-process driver).
+//
+// One control period at time t (state seq k):
+//   1. due goals are sent; the state at t is checked: collision with a person
+//      (|c - m| < D_robot + D_person), CoP in the support foot (7.11a), CoM in
+//      its region (7.11b), and the last footstep (7.11c) if the feet switched;
+//      a failure (or t = duration) ends the run with a last step line whose
+//      jerk is null;
+//   2. the crowd observation (people whose body meets the perception circle)
+//      then the state are sent; the reply is validated (answers seq k, has
+//      samples, samples[0] is the state, footsteps[0] is the support foot,
+//      finite jerk, status not PLAN_INVALID_INPUT); a silent planner or an
+//      invalid plan ends the run;
+//   3. the step is logged, the alarm raised when collision_delay >= 0 after a
+//      period without, the jerk applied for tau (exact integration), the
+//      support switched to the plan's next footstep when the step ends, and
+//      the people moved at constant velocity.
+// Constraints are checked at the control instants only, like the thesis's
+// constraints at the samples (7.2.1).
+#pragma once
+
+#include "safewalk/planner/config.hpp"
+#include "safewalk/sim/constraints.hpp"
+#include "safewalk/sim/driver.hpp"
+#include "safewalk/sim/plant.hpp"
+#include "safewalk/sim/scenario.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace safewalk::sim {
+
+class RunLogWriter;
+
+struct WorldOptions {
+  /// Slack (m) on (7.11a-c) before a violation counts as a failure: the plan
+  /// satisfies them at solver precision and the plant reproduces the plan's
+  /// model exactly.
+  double constraint_tolerance = 1e-6;
+  /// |samples[0].com - c| (m) above which a plan does not answer the state.
+  double state_match_tolerance = 1e-6;
+  /// End the run at the first failure (thesis 8.2).
+  bool stop_at_failure = true;
+  /// Plan samples (1..n) copied into each step line of the log.
+  int logged_plan_samples = 3;
+  /// Name of the safe navigation strategy for the log header.
+  std::string strategy;
+};
+
+/// The first collision of a run.
+struct CollisionInfo {
+  std::uint32_t person_id = 0;
+  double time = 0.0;
+  Contact contact;
+};
+
+/// Everything a run produced, for the summary and the evaluator.
+struct RunResult {
+  enum class Outcome : std::uint8_t { Completed, Collision, Failure };
+  Outcome outcome = Outcome::Completed;
+  FailureKind failure = FailureKind::None;  ///< the first failure (Collision too)
+  std::string failure_detail;
+  double failure_time = -1.0;               ///< s, -1 when none
+  double end_time = 0.0;                    ///< time of the last state (s)
+  double first_alarm_time = -1.0;           ///< s, -1 when no alarm
+  int alarms = 0;                           ///< rising edges of collision_delay >= 0
+  std::optional<CollisionInfo> collision;
+  double goal_reached_time = -1.0;          ///< s, -1 when not (position goals only)
+  std::uint64_t states_sent = 0;
+  std::uint64_t plans_received = 0;         ///< fresh plans answering their state
+  std::uint64_t plans_stale = 0;            ///< periods that followed an older plan
+  std::vector<double> solve_ms;             ///< plan.stats.solve_ms of every fresh plan
+  std::vector<double> wait_ms;              ///< request-to-answer wall time of every fresh plan
+  double distance = 0.0;                    ///< CoM path length (m)
+  std::optional<double> mean_speed_after_3s;///< |c(T) - c(3)| / (T - 3) (m/s), T > 3 s
+  std::optional<double> mean_forward_speed_after_3s;  ///< (c_x(T) - c_x(3)) / (T - 3)
+  ComState final_com;
+  Footstep final_support;
+  bool capture_point_in_support = false;    ///< xi(T) in the support foot (7.11a rectangle)
+
+  /// anticipation time = failure_time - first_alarm_time (0 when the failure
+  /// was not anticipated); nullopt when the run did not fail.
+  std::optional<double> anticipation_time() const;
+  bool failed() const { return outcome != Outcome::Completed; }
+};
+const char* to_string(RunResult::Outcome outcome);  ///< "completed", "collision", "failure"
+
+class World {
+ public:
+  /// `config` gives the robot's parameters, tau and the goal tolerances.
+  /// Throws ScenarioError when the scenario cannot start (start state outside
+  /// (7.11a-b), crowd generator parameters, duration <= 0).
+  World(Scenario scenario, planner::PlannerConfig config, WorldOptions options = {});
+
+  /// Runs the scenario from its start to its end or to the first failure.
+  /// Writes the header, step, event and summary lines when `log` is given.
+  RunResult run(PlanDriver& driver, RunLogWriter* log = nullptr);
+
+  const Scenario& scenario() const { return scenario_; }
+  const planner::PlannerConfig& config() const { return config_; }
+
+ private:
+  Scenario scenario_;
+  planner::PlannerConfig config_;
+  WorldOptions options_;
+};
+
+/// People whose body (radius, default_radius when not positive) meets the
+/// circle of radius `range` around `com`.
+std::vector<Person> perceive(const std::vector<Person>& people, const Vec2& com, double range,
+                             double default_radius);
+
+/// omega = sqrt(g / c_z) of (7.3), computed here so that the world does not
+/// depend on the planner's implementation.
+double omega_of(const RobotParams& robot);
+
+}  // namespace safewalk::sim

@@ -1,0 +1,201 @@
+#include "safewalk/sim/run_log.hpp"
+
+#include "safewalk/sim/stats.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <ostream>
+
+namespace safewalk::sim {
+
+namespace {
+
+using nlohmann::json;
+
+json vec(const Vec2& v) { return json::array({v.x(), v.y()}); }
+
+json footstep(const Footstep& f) {
+  return {{"x", f.position.x()},   {"y", f.position.y()},        {"theta", f.theta},
+          {"side", planner::to_string(f.side)}, {"start_time", f.start_time},
+          {"duration", f.duration}};
+}
+
+json optional_number(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+json time_or_null(double t) { return t >= 0.0 ? json(t) : json(nullptr); }
+
+const char* reply_name(const StepRecord& r) {
+  if (!r.requested) return "none";
+  switch (r.reply) {
+    case PlanReply::Status::Fresh: return "fresh";
+    case PlanReply::Status::Stale: return "stale";
+    case PlanReply::Status::Silent: return "silent";
+    case PlanReply::Status::Error: return "error";
+  }
+  return "unknown";
+}
+
+json time_stats_json(const std::vector<double>& v) {
+  const TimeStats s = time_stats(v);
+  if (s.count == 0)
+    return {{"count", 0}, {"mean", nullptr}, {"p50", nullptr}, {"p90", nullptr}, {"p99", nullptr},
+            {"max", nullptr}};
+  return {{"count", s.count}, {"mean", s.mean}, {"p50", s.p50}, {"p90", s.p90},
+          {"p99", s.p99},     {"max", s.max}};
+}
+
+}  // namespace
+
+RunLogWriter::RunLogWriter(std::ostream& out) : out_(out) {}
+
+void RunLogWriter::header(const Scenario& scenario, const planner::PlannerConfig& config,
+                          const std::string& strategy, const std::string& driver) {
+  const auto& r = config.robot;
+  json h = {{"type", "header"},
+            {"version", 1},
+            {"tau", config.mpc.tau},
+            {"scenario", scenario.name},
+            {"scenario_file", scenario.file},
+            {"seed", scenario.seed},
+            {"strategy", strategy},
+            {"driver", driver},
+            {"duration", scenario.duration},
+            {"map", scenario.map.empty() ? json(nullptr) : json(scenario.map)},
+            {"obstacle_radius", r.obstacle_radius},
+            {"robot",
+             {{"com_height", r.com_height},
+              {"gravity", r.gravity},
+              {"foot_length", r.foot_length},
+              {"foot_width", r.foot_width},
+              {"stride_W", r.stride_W},
+              {"stride_L", r.stride_L},
+              {"d0", r.d0},
+              {"robot_radius", r.robot_radius},
+              {"person_radius", r.person_radius}}},
+            {"samples_per_step", config.mpc.samples_per_step},
+            {"horizon_samples", config.mpc.horizon_samples},
+            {"fov", config.crowd.fov},
+            {"perception_range", scenario.perception.range}};
+  json goals = json::array();
+  for (const auto& g : scenario.goals)
+    goals.push_back({{"t", g.time},
+                     {"mode", planner::to_string(g.goal.mode)},
+                     {"velocity", vec(g.goal.velocity)},
+                     {"position", vec(g.goal.position)},
+                     {"max_speed", g.goal.max_speed}});
+  h["goals"] = goals;
+  out_ << h.dump() << '\n';
+}
+
+void RunLogWriter::step(const StepRecord& r) {
+  json s = {{"type", "step"},
+            {"t", r.t},
+            {"seq", r.seq},
+            {"com", vec(r.com.position)},
+            {"com_vel", vec(r.com.velocity)},
+            {"com_acc", vec(r.com.acceleration)},
+            {"jerk", r.jerk ? vec(*r.jerk) : json(nullptr)},
+            {"cop", vec(centre_of_pressure(r.com, r.omega))},
+            {"support", footstep(r.support)},
+            {"step_elapsed", r.step_elapsed},
+            {"reply", reply_name(r)},
+            {"sample_index", r.sample_index}};
+  if (r.plan != nullptr) {
+    const planner::Plan& p = *r.plan;
+    s["status"] = planner::to_string(p.status);
+    s["message"] = p.message;
+    s["collision_delay"] = p.collision_delay;
+    s["collision_velocity_robot"] = p.collision_velocity_robot;
+    s["collision_velocity_person"] = p.collision_velocity_person;
+    s["obstacle_clearance"] = p.obstacle_clearance;
+    s["solve_ms"] = p.stats.solve_ms;
+    s["iterations"] = p.stats.iterations;
+    s["plan_samples"] = p.samples.size();
+    json samples = json::array();
+    for (int i = 1; i <= r.logged_plan_samples; ++i) {
+      const std::size_t j = static_cast<std::size_t>(r.sample_index + i);
+      if (j >= p.samples.size()) break;
+      samples.push_back({{"t", p.samples[j].time}, {"com", vec(p.samples[j].com)},
+                         {"cop", vec(p.samples[j].cop)}});
+    }
+    s["plan"] = samples;
+  } else {
+    s["status"] = nullptr;
+    s["message"] = "";
+    s["collision_delay"] = nullptr;
+    s["solve_ms"] = nullptr;
+  }
+  s["wait_ms"] = r.requested ? json(r.wait_ms) : json(nullptr);
+  s["next_footstep"] = r.next_footstep ? footstep(*r.next_footstep) : json(nullptr);
+  json people = json::array();
+  if (r.people != nullptr)
+    for (const auto& p : *r.people)
+      people.push_back({{"id", p.id}, {"x", p.position.x()}, {"y", p.position.y()},
+                        {"vx", p.velocity.x()}, {"vy", p.velocity.y()}, {"radius", p.radius}});
+  s["people"] = people;
+  s["observed"] = r.observed;
+  out_ << s.dump() << '\n';
+}
+
+void RunLogWriter::event(const EventRecord& e) {
+  json j = {{"type", "event"}, {"t", e.t}, {"kind", e.kind}};
+  if (e.kind == "failure") {
+    j["failure"] = to_string(e.failure);
+    j["constraint"] = constraint_name(e.failure);
+    j["margin"] = e.margin;
+    j["detail"] = e.detail;
+  } else if (e.kind == "collision" && e.collision) {
+    const auto& c = e.collision->contact;
+    j["person_id"] = e.collision->person_id;
+    j["distance"] = c.distance;
+    j["penetration"] = -c.clearance;
+    j["normal"] = vec(c.normal);
+    j["robot_velocity"] = c.robot_velocity;
+    j["person_velocity"] = c.person_velocity;
+    j["detail"] = e.detail;
+  } else if (e.kind == "alarm") {
+    j["collision_delay"] = e.collision_delay;
+    j["status"] = e.status;
+  } else if (e.kind == "goal_reached") {
+    j["com"] = vec(e.position);
+  }
+  out_ << j.dump() << '\n';
+}
+
+void RunLogWriter::summary(const Scenario& scenario, const RunResult& r) {
+  json s = {{"type", "summary"},
+            {"scenario", scenario.name},
+            {"outcome", to_string(r.outcome)},
+            {"failure", to_string(r.failure)},
+            {"failure_detail", r.failure_detail},
+            {"failure_time", time_or_null(r.failure_time)},
+            {"duration", r.end_time},
+            {"distance", r.distance},
+            {"final_com", vec(r.final_com.position)},
+            {"final_com_vel", vec(r.final_com.velocity)},
+            {"mean_speed_after_3s", optional_number(r.mean_speed_after_3s)},
+            {"mean_forward_speed_after_3s", optional_number(r.mean_forward_speed_after_3s)},
+            {"failures", r.failed() ? 1 : 0},
+            {"collisions", r.collision ? 1 : 0},
+            {"alarms", r.alarms},
+            {"first_alarm_time", time_or_null(r.first_alarm_time)},
+            {"anticipation_time", optional_number(r.anticipation_time())},
+            {"goal_reached_time", time_or_null(r.goal_reached_time)},
+            {"capture_point_in_support", r.capture_point_in_support},
+            {"states_sent", r.states_sent},
+            {"plans_received", r.plans_received},
+            {"plans_stale", r.plans_stale},
+            {"solve_ms", time_stats_json(r.solve_ms)},
+            {"wait_ms", time_stats_json(r.wait_ms)}};
+  if (r.collision) {
+    s["collision"] = {{"person_id", r.collision->person_id},
+                      {"t", r.collision->time},
+                      {"robot_velocity", r.collision->contact.robot_velocity},
+                      {"person_velocity", r.collision->contact.person_velocity}};
+  } else {
+    s["collision"] = nullptr;
+  }
+  out_ << s.dump() << '\n';
+  out_.flush();
+}
+
+}  // namespace safewalk::sim
