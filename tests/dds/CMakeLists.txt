@@ -1,0 +1,22 @@
+# DDS loopback integration tests. Every test process uses a private domain id
+# derived from its pid (dds_test_support.hpp), so parallel ctest runs and
+# people on the default domain do not hear each other.
+
+# (a) client library round trips, QoS, conversions, JSON.
+safewalk_add_test(test_dds_client
+  SOURCES test_client.cpp
+  LIBS safewalk::client
+  LABELS dds)
+
+# (b)-(d) the real safewalk-server as a separate process. Needs the planner.
+if(TARGET safewalk-server)
+  safewalk_add_test(test_dds_server
+    SOURCES test_server.cpp
+    LIBS safewalk::client
+    LABELS dds)
+  target_compile_definitions(test_dds_server PRIVATE
+    SAFEWALK_SERVER_BIN="$<TARGET_FILE:safewalk-server>")
+  add_dependencies(test_dds_server safewalk-server)
+else()
+  message(STATUS "test_dds_server: skipped (no safewalk-server: safewalk_planner missing)")
+endif()

@@ -1,0 +1,151 @@
+// Helpers of the DDS loopback tests: a private domain id per process, the
+// real safewalk-server as a child process, and well-formed inputs.
+#pragma once
+
+#include "safewalk.h"
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <optional>
+#include <spawn.h>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <sys/wait.h>
+#include <thread>
+#include <fcntl.h>
+#include <unistd.h>
+#include <vector>
+
+extern char** environ;
+
+namespace safewalk::test {
+
+/// A domain id private to this process (gtest_discover_tests runs every case
+/// in its own process): 10..229, so that parallel ctest runs, and people
+/// using the default domain 0, do not hear each other.
+inline int private_domain_id() { return 10 + static_cast<int>(getpid() % 220); }
+
+/// A child process started with posix_spawn; stderr goes to a file.
+/// The destructor kills it (SIGKILL) if it still runs.
+class ChildProcess {
+ public:
+  ChildProcess(const std::string& program, const std::vector<std::string>& args) {
+    stderr_file_ = "/tmp/safewalk-test-" + std::to_string(getpid()) + "-" + std::to_string(++counter()) + ".err";
+    std::vector<std::string> argv_strings{program};
+    argv_strings.insert(argv_strings.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : argv_strings) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 2, stderr_file_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int rc = posix_spawn(&pid_, program.c_str(), &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) throw std::runtime_error("cannot start " + program + ": " + std::to_string(rc));
+  }
+  ~ChildProcess() {
+    if (running()) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+    std::remove(stderr_file_.c_str());
+  }
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+  pid_t pid() const { return pid_; }
+  void signal(int sig) const { kill(pid_, sig); }
+
+  /// True while the process has not exited (reaps it when it has).
+  bool running() {
+    if (status_) return false;
+    int status = 0;
+    if (waitpid(pid_, &status, WNOHANG) == pid_) {
+      status_ = status;
+      return false;
+    }
+    return true;
+  }
+
+  /// waitpid() status once exited within `timeout`, else nullopt.
+  std::optional<int> wait_exit(std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (running()) {
+      if (std::chrono::steady_clock::now() >= deadline) return std::nullopt;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return status_;
+  }
+
+  /// What the process wrote on stderr so far.
+  std::string stderr_text() const {
+    std::ifstream in(stderr_file_);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+
+ private:
+  static int& counter() {
+    static int n = 0;
+    return n;
+  }
+  pid_t pid_ = -1;
+  std::optional<int> status_;
+  std::string stderr_file_;
+};
+
+/// A robot standing on its left foot at the origin, CoM above the foot
+/// (at rest CoP = CoM, so the CoM must lie in the support foot), inward.
+inline safewalk::RobotState standing_state(const std::string& robot_id, std::uint64_t seq) {
+  safewalk::RobotState s;
+  s.robot_id(robot_id);
+  s.seq(seq);
+  s.stamp(0.1 * static_cast<double>(seq));
+  s.com().x(0.0);
+  s.com().y(0.0);
+  s.support().position().x(0.0);
+  s.support().position().y(0.0);
+  s.support().theta(0.0);
+  s.support().side(safewalk::SIDE_LEFT);
+  s.support().start_time(s.stamp());
+  s.support().duration(0.8);
+  s.step_elapsed(0.0);
+  return s;
+}
+
+inline safewalk::WalkGoal velocity_goal(const std::string& robot_id, std::uint64_t seq, double vx) {
+  safewalk::WalkGoal g;
+  g.robot_id(robot_id);
+  g.seq(seq);
+  g.mode(safewalk::GOAL_VELOCITY);
+  g.velocity().x(vx);
+  g.velocity().y(0.0);
+  return g;
+}
+
+inline safewalk::CrowdObservation crowd_of(const std::string& robot_id, std::uint64_t seq, std::size_t people,
+                                           double radius = 0.5) {
+  safewalk::CrowdObservation c;
+  c.robot_id(robot_id);
+  c.seq(seq);
+  c.stamp(0.0);
+  c.position_uncertainty(-1.0);
+  c.velocity_uncertainty(-1.0);
+  c.people().resize(people);
+  for (std::size_t i = 0; i < people; ++i) {
+    safewalk::Person& p = c.people()[i];
+    p.id(static_cast<std::uint32_t>(i));
+    // A line of people far ahead (20 m + 1.5 m apart), walking away.
+    p.position().x(20.0 + 1.5 * static_cast<double>(i % 1000));
+    p.position().y(1.5 * static_cast<double>(i / 1000));
+    p.velocity().x(0.5);
+    p.radius(radius);
+  }
+  return c;
+}
+
+}  // namespace safewalk::test

@@ -1,0 +1,299 @@
+// safewalk::client over DDS loopback: every topic type survives a round trip
+// with the project QoS, transient-local late joiners get the last sample,
+// oversized samples neither abort nor get lost, and the conversions and the
+// JSON encoding keep every field.
+#include "dds_test_support.hpp"
+
+#include "safewalk/client/convert.hpp"
+#include "safewalk/client/json.hpp"
+#include "safewalk/client/node.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <condition_variable>
+#include <cstdlib>
+#include <map>
+#include <mutex>
+
+using namespace std::chrono_literals;
+namespace client = safewalk::client;
+using safewalk::test::private_domain_id;
+
+namespace {
+
+safewalk::WalkPlan sample_plan(std::uint64_t seq) {
+  safewalk::WalkPlan p;
+  p.robot_id("robot");
+  p.seq(seq);
+  p.state_seq(seq + 100);
+  p.stamp(1.25);
+  p.status(safewalk::PLAN_COLLISION_MITIGATION);
+  p.message("a person approaches from the left");
+  p.collision_delay(7);
+  p.collision_velocity_robot(-0.125);
+  p.collision_velocity_person(0.75);
+  p.wire_version(safewalk::WIRE_VERSION);
+  p.strategy("mitigation");
+  p.tau(0.1);
+  p.obstacle_clearance(2.5);
+  for (int i = 0; i < 19; ++i) {
+    safewalk::PlanSample s;
+    s.time(1.25 + 0.1 * i);
+    s.com().x(0.01 * i);
+    s.com().y(-0.02 * i);
+    s.com_velocity().x(0.3);
+    s.com_velocity().y(0.001 * i);
+    s.com_acceleration().x(-0.5);
+    s.com_acceleration().y(0.25);
+    s.cop().x(0.011 * i);
+    s.cop().y(0.05);
+    s.jerk().x(1.5 - i);
+    s.jerk().y(-2.0 + i);
+    p.samples().push_back(s);
+  }
+  for (int i = 0; i < 3; ++i) {
+    safewalk::Footstep f;
+    f.position().x(0.2 * i);
+    f.position().y(i % 2 == 0 ? 0.1 : -0.1);
+    f.theta(0.05 * i);
+    f.side(i % 2 == 0 ? safewalk::SIDE_LEFT : safewalk::SIDE_RIGHT);
+    f.start_time(1.25 + 0.8 * i);
+    f.duration(0.8);
+    p.footsteps().push_back(f);
+  }
+  p.stats().solve_ms(0.42);
+  p.stats().iterations(12);
+  p.stats().active_set_changes(5);
+  p.stats().levels(21);
+  return p;
+}
+
+// Publishes `sample` from one participant and receives it on another.
+template <class T>
+T round_trip(const T& sample) {
+  const int domain = private_domain_id();
+  client::Node pub_node(domain);
+  client::Node sub_node(domain);
+  client::Writer<T> writer(pub_node);
+  client::Reader<T> reader(sub_node);
+  EXPECT_TRUE(writer.wait_for_match(5s));
+  EXPECT_TRUE(reader.wait_for_match(5s));
+  writer.write(sample);
+  auto received = reader.wait_for_sample(10s);
+  EXPECT_TRUE(received.has_value()) << client::TopicTraits<T>::topic;
+  return received.value_or(T());
+}
+
+}  // namespace
+
+TEST(dds_client, RobotStateRoundTrip) {
+  safewalk::RobotState s = safewalk::test::standing_state("robot", 42);
+  s.com_velocity().x(0.3);
+  s.com_acceleration().y(-0.2);
+  s.support().side(safewalk::SIDE_RIGHT);
+  s.support().theta(0.3);
+  s.step_elapsed(0.4);
+  const auto r = round_trip(s);
+  EXPECT_EQ(r, s);
+  EXPECT_EQ(r.seq(), 42u);
+  EXPECT_EQ(r.support().side(), safewalk::SIDE_RIGHT);
+  EXPECT_DOUBLE_EQ(r.step_elapsed(), 0.4);
+}
+
+TEST(dds_client, WalkGoalRoundTrip) {
+  safewalk::WalkGoal g;
+  g.robot_id("robot");
+  g.seq(3);
+  g.mode(safewalk::GOAL_POSITION);
+  g.position().x(4.0);
+  g.position().y(-1.5);
+  g.max_speed(0.4);
+  const auto r = round_trip(g);
+  EXPECT_EQ(r, g);
+  EXPECT_EQ(r.mode(), safewalk::GOAL_POSITION);
+  EXPECT_DOUBLE_EQ(r.position().y(), -1.5);
+}
+
+TEST(dds_client, CrowdRoundTrip) {
+  const auto c = safewalk::test::crowd_of("robot", 9, 12);
+  const auto r = round_trip(c);
+  EXPECT_EQ(r, c);
+  ASSERT_EQ(r.people().size(), 12u);
+  EXPECT_DOUBLE_EQ(r.people()[11].position().x(), 20.0 + 1.5 * 11);
+}
+
+TEST(dds_client, WalkPlanRoundTrip) {
+  const auto p = sample_plan(5);
+  const auto r = round_trip(p);
+  EXPECT_EQ(r, p);
+  EXPECT_EQ(r.samples().size(), 19u);
+  EXPECT_EQ(r.footsteps().size(), 3u);
+  EXPECT_EQ(r.message(), "a person approaches from the left");
+}
+
+// fastddsgen sizes unbounded sequences for 100 elements; 100000 people
+// (4.8 MB, fragmented) must still arrive whole.
+TEST(dds_client, OversizedCrowdArrivesWhole) {
+  const auto c = safewalk::test::crowd_of("robot", 1, 100000);
+  const auto r = round_trip(c);
+  ASSERT_EQ(r.people().size(), 100000u);
+  EXPECT_EQ(r, c);
+}
+
+// fastddsgen 2.3.0 serializes the key into a 260-byte buffer; a longer
+// robot_id threw out of write() before the safe type support.
+TEST(dds_client, LongRobotIdDoesNotThrow) {
+  safewalk::RobotState s = safewalk::test::standing_state(std::string(100000, 'r'), 1);
+  const auto r = round_trip(s);
+  EXPECT_EQ(r.robot_id().size(), 100000u);
+  EXPECT_EQ(r, s);
+}
+
+// Two robot ids are two instances: keep last 1 is per instance.
+TEST(dds_client, GoalsOfTwoRobotsAreTwoInstances) {
+  const int domain = private_domain_id();
+  client::Node pub_node(domain);
+  client::Writer<safewalk::WalkGoal> writer(pub_node);
+  writer.write(safewalk::test::velocity_goal("alice", 1, 0.1));
+  writer.write(safewalk::test::velocity_goal("bob", 1, 0.2));
+  writer.write(safewalk::test::velocity_goal("alice", 2, 0.3));
+  client::Node sub_node(domain);
+  client::Reader<safewalk::WalkGoal> reader(sub_node);  // late joiner
+  std::map<std::string, std::uint64_t> last_seq;
+  for (int i = 0; i < 2; ++i) {
+    auto g = reader.wait_for_sample(10s);
+    ASSERT_TRUE(g.has_value());
+    last_seq[g->robot_id()] = g->seq();
+  }
+  EXPECT_EQ(last_seq["alice"], 2u);
+  EXPECT_EQ(last_seq["bob"], 1u);
+  EXPECT_FALSE(reader.wait_for_sample(300ms).has_value());
+}
+
+// safewalk/plan is transient local, keep last 1: a late joiner gets exactly
+// the last plan.
+TEST(dds_client, LateJoinerGetsTheLastPlan) {
+  const int domain = private_domain_id();
+  client::Node pub_node(domain);
+  client::Writer<safewalk::WalkPlan> writer(pub_node);
+  for (std::uint64_t seq = 1; seq <= 3; ++seq) writer.write(sample_plan(seq));
+  client::Node sub_node(domain);
+  client::Reader<safewalk::WalkPlan> reader(sub_node);
+  auto p = reader.wait_for_sample(10s);
+  ASSERT_TRUE(p.has_value());
+  EXPECT_EQ(*p, sample_plan(3));
+  EXPECT_FALSE(reader.wait_for_sample(300ms).has_value()) << "only the last plan is kept";
+}
+
+// robot_state is volatile: a late joiner gets nothing old.
+TEST(dds_client, LateJoinerGetsNoOldState) {
+  const int domain = private_domain_id();
+  client::Node pub_node(domain);
+  client::Writer<safewalk::RobotState> writer(pub_node);
+  writer.write(safewalk::test::standing_state("robot", 1));
+  client::Node sub_node(domain);
+  client::Reader<safewalk::RobotState> reader(sub_node);
+  ASSERT_TRUE(reader.wait_for_match(5s));
+  EXPECT_FALSE(reader.wait_for_sample(300ms).has_value());
+  writer.write(safewalk::test::standing_state("robot", 2));
+  auto s = reader.wait_for_sample(10s);
+  ASSERT_TRUE(s.has_value());
+  EXPECT_EQ(s->seq(), 2u);
+}
+
+TEST(dds_client, CallbackReceivesEverySampleInOrder) {
+  const int domain = private_domain_id();
+  client::Node node(domain);
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::vector<std::uint64_t> seqs;
+  client::Reader<safewalk::RobotState> reader(node, [&](safewalk::RobotState&& s) {
+    std::lock_guard<std::mutex> lock(mutex);
+    seqs.push_back(s.seq());
+    cv.notify_all();
+  });
+  client::Writer<safewalk::RobotState> writer(node);
+  ASSERT_TRUE(writer.wait_for_match(5s));
+  for (std::uint64_t seq = 1; seq <= 8; ++seq) writer.write(safewalk::test::standing_state("robot", seq));
+  std::unique_lock<std::mutex> lock(mutex);
+  ASSERT_TRUE(cv.wait_for(lock, 10s, [&] { return seqs.size() >= 8; }));
+  EXPECT_EQ(seqs, (std::vector<std::uint64_t>{1, 2, 3, 4, 5, 6, 7, 8}));
+}
+
+TEST(dds_client, QosFileResolution) {
+  EXPECT_THROW(client::resolve_qos_file("/nonexistent/qos.xml"), client::DdsError);
+  const std::string shipped = std::string(SAFEWALK_SOURCE_DIR) + "/config/qos.xml";
+  EXPECT_EQ(client::resolve_qos_file(shipped), shipped);
+  setenv("SAFEWALK_QOS_FILE", "/nonexistent/env-qos.xml", 1);
+  try {
+    client::resolve_qos_file();
+    ADD_FAILURE() << "a missing $SAFEWALK_QOS_FILE must be refused";
+  } catch (const client::DdsError& e) {
+    EXPECT_NE(std::string(e.what()).find("SAFEWALK_QOS_FILE"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(client::Node{private_domain_id()}, client::DdsError);
+  unsetenv("SAFEWALK_QOS_FILE");
+  EXPECT_EQ(client::resolve_qos_file(), client::default_qos_file());
+  EXPECT_THROW(client::Node(233), client::DdsError);
+}
+
+TEST(dds_client, PlanConversionKeepsEveryField) {
+  const auto wire = sample_plan(8);
+  const safewalk::planner::Plan plan = client::from_wire(wire);
+  EXPECT_EQ(plan.status, safewalk::planner::PlanStatus::CollisionMitigation);
+  EXPECT_EQ(plan.state_seq, 108u);
+  ASSERT_EQ(plan.samples.size(), 19u);
+  EXPECT_DOUBLE_EQ(plan.samples[4].jerk.x(), 1.5 - 4);
+  EXPECT_EQ(plan.footsteps[1].side, safewalk::planner::Side::Right);
+  EXPECT_EQ(client::to_wire(plan, "robot", 8), wire);
+}
+
+TEST(dds_client, InputConversionsRoundTrip) {
+  const auto state = safewalk::test::standing_state("r2", 4);
+  EXPECT_EQ(client::to_wire(client::from_wire(state), "r2"), state);
+  safewalk::WalkGoal goal = safewalk::test::velocity_goal("r2", 2, 0.4);
+  goal.mode(safewalk::GOAL_STOP);
+  EXPECT_EQ(client::to_wire(client::from_wire(goal), "r2"), goal);
+  const auto crowd = safewalk::test::crowd_of("r2", 6, 5);
+  EXPECT_EQ(client::to_wire(client::from_wire(crowd), "r2"), crowd);
+}
+
+TEST(dds_client, OutOfRangeEnumIsRefusedNamingTheField) {
+  auto state = safewalk::test::standing_state("robot", 1);
+  state.support().side(static_cast<safewalk::Side>(7));
+  try {
+    client::from_wire(state);
+    ADD_FAILURE() << "side 7 accepted";
+  } catch (const client::InvalidMessage& e) {
+    EXPECT_NE(std::string(e.what()).find("support.side"), std::string::npos) << e.what();
+  }
+  auto goal = safewalk::test::velocity_goal("robot", 1, 0.1);
+  goal.mode(static_cast<safewalk::GoalMode>(99));
+  EXPECT_THROW(client::from_wire(goal), client::InvalidMessage);
+}
+
+TEST(dds_client, JsonHasEveryFieldOfThePlan) {
+  auto wire = sample_plan(2);
+  wire.collision_velocity_person(std::nan(""));
+  const nlohmann::json j = client::to_json(wire);
+  for (const char* key : {"robot_id", "seq", "state_seq", "stamp", "status", "message", "collision_delay",
+                          "collision_velocity_robot", "collision_velocity_person", "wire_version", "strategy",
+                          "tau", "obstacle_clearance", "samples", "footsteps", "stats"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j.size(), 16u);
+  EXPECT_EQ(j["status"], "PLAN_COLLISION_MITIGATION");
+  EXPECT_EQ(j["state_seq"], 102u);
+  EXPECT_TRUE(j["collision_velocity_person"].is_null());
+  ASSERT_EQ(j["samples"].size(), 19u);
+  EXPECT_DOUBLE_EQ(j["samples"][3]["cop"]["x"].get<double>(), 0.011 * 3);
+  EXPECT_DOUBLE_EQ(j["samples"][3]["jerk"]["y"].get<double>(), -2.0 + 3);
+  EXPECT_EQ(j["samples"][0].size(), 6u);
+  EXPECT_EQ(j["footsteps"][1]["side"], "SIDE_RIGHT");
+  EXPECT_EQ(j["footsteps"][0].size(), 5u);
+  EXPECT_EQ(j["stats"]["levels"], 21u);
+  EXPECT_EQ(j["stats"].size(), 4u);
+  // Round trip through text.
+  EXPECT_EQ(nlohmann::json::parse(j.dump()), j);
+}
