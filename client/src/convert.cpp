@@ -44,7 +44,7 @@ planner::PlanStatus from(safewalk::PlanStatus s) {
     case safewalk::PLAN_NO_GOAL: return planner::PlanStatus::NoGoal;
     case safewalk::PLAN_SOLVER_FAILURE: return planner::PlanStatus::SolverFailure;
   }
-  throw InvalidMessage(out_of_range("status", static_cast<std::uint32_t>(s), "PlanStatus", 6));
+  throw InvalidMessage(out_of_range("plan.status", static_cast<std::uint32_t>(s), "PlanStatus", 6));
 }
 
 safewalk::PlanStatus to(planner::PlanStatus s) {
@@ -111,7 +111,7 @@ planner::RobotState from_wire(const safewalk::RobotState& in) {
   out.com = from(in.com());
   out.com_velocity = from(in.com_velocity());
   out.com_acceleration = from(in.com_acceleration());
-  out.support = from(in.support(), "support.side");
+  out.support = from(in.support(), "state.support.side");
   out.step_elapsed = in.step_elapsed();
   return out;
 }
@@ -169,7 +169,7 @@ planner::Plan from_wire(const safewalk::WalkPlan& in) {
   out.samples.reserve(in.samples().size());
   for (const auto& s : in.samples()) out.samples.push_back(from(s));
   out.footsteps.reserve(in.footsteps().size());
-  for (const auto& f : in.footsteps()) out.footsteps.push_back(from(f, "footsteps.side"));
+  for (const auto& f : in.footsteps()) out.footsteps.push_back(from(f, "plan.footsteps.side"));
   out.stats.solve_ms = in.stats().solve_ms();
   out.stats.iterations = in.stats().iterations();
   out.stats.active_set_changes = in.stats().active_set_changes();

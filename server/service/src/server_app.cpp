@@ -5,13 +5,12 @@
 #include "safewalk/client/node.hpp"
 #include "safewalk/planner/planner.hpp"
 
-#if SAFEWALK_SERVICE_WITH_OBSTACLES
-#include SAFEWALK_SERVICE_OBSTACLES_HEADER
-#endif
+#include "safewalk/obstacles/obstacle_map.hpp"
 
 #include <atomic>
 #include <condition_variable>
 #include <deque>
+#include <filesystem>
 #include <mutex>
 #include <variant>
 
@@ -23,27 +22,39 @@ planner::PlannerConfig load_server_config(const ServerOptions& options) {
   const std::string file = options.config_file.empty() ? default_config_file() : options.config_file;
   planner::PlannerConfig config = planner::load_config(file);
   if (!options.strategy.empty()) config.strategy = planner::parse_strategy(options.strategy);
-  if (!options.map_file.empty()) config.map_file = options.map_file;
+  try {
+    // --map is looked up from the current directory, the config's map from
+    // the config file's folder (then the map search path of resolve_map_path).
+    if (!options.map_file.empty()) {
+      config.map_file = obstacles::resolve_map_path(options.map_file);
+    } else if (!config.map_file.empty()) {
+      config.map_file =
+          obstacles::resolve_map_path(config.map_file, std::filesystem::path(file).parent_path().string());
+    }
+  } catch (const obstacles::MapError& e) {
+    throw planner::ConfigError(e.what());
+  }
   if (const std::string problem = config.validate(); !problem.empty()) {
-    throw planner::ConfigError(file + ": " + problem);
+    throw planner::ConfigError("config '" + file + "': " + problem);
   }
   return config;
 }
 
 namespace {
 
-std::shared_ptr<const obstacles::ObstacleMap> load_obstacles(const std::string& map_file) {
-  if (map_file.empty()) return nullptr;
-#if SAFEWALK_SERVICE_WITH_OBSTACLES
+// The static map named by the configuration (none when empty); the body
+// cylinder of the map is the planner's (robot.body_height).
+std::shared_ptr<const obstacles::ObstacleMap> load_obstacles(const planner::PlannerConfig& config) {
+  if (config.map_file.empty()) return nullptr;
+  obstacles::MapOptions options;
+  options.body_height = config.robot.body_height;
   try {
-    return obstacles::load_map(map_file);
-  } catch (const std::exception& e) {
-    throw planner::ConfigError("cannot load map '" + map_file + "': " + e.what());
+    return obstacles::load_map(config.map_file, options);
+  } catch (const obstacles::MapError& e) {
+    throw planner::ConfigError(e.what());
+  } catch (const std::invalid_argument& e) {
+    throw planner::ConfigError("map '" + config.map_file + "': " + e.what());
   }
-#else
-  throw planner::ConfigError("cannot load map '" + map_file +
-                             "': this build has no obstacle support (safewalk_obstacles)");
-#endif
 }
 
 using Event = std::variant<safewalk::RobotState, safewalk::WalkGoal, safewalk::CrowdObservation>;
@@ -141,7 +152,7 @@ ServerApp::ServerApp(const ServerOptions& options) : impl_(std::make_unique<Impl
   Impl& s = *impl_;
   s.options = options;
   s.config = load_server_config(options);
-  s.planner = std::make_unique<planner::Planner>(s.config, load_obstacles(s.config.map_file));
+  s.planner = std::make_unique<planner::Planner>(s.config, load_obstacles(s.config));
 
   s.node = std::make_unique<client::Node>(options.domain_id, options.qos_file);
   s.plans = std::make_unique<client::Writer<safewalk::WalkPlan>>(*s.node);

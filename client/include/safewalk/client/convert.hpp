@@ -19,7 +19,7 @@ namespace safewalk::client {
 
 /// A wire enum holds a value outside its IDL definition (a wire enum is a
 /// 32-bit integer: any value can arrive). The message names the field and
-/// the value, e.g. "support.side: 7 is not a Side (0..1)".
+/// the value, e.g. "state.support.side: 7 is not a Side (0..1)".
 class InvalidMessage : public std::invalid_argument {
  public:
   using std::invalid_argument::invalid_argument;
