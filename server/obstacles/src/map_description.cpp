@@ -282,6 +282,12 @@ MapDescription parse_map_description(const std::string& yaml_text, const std::st
       fail(wf, floor, "'floor' must be true, false or {thickness: m} (got " + dump(floor) + ")");
     }
   }
+  if (d.floor && (d.bounds_min.z() > -0.5 * d.floor_thickness || d.bounds_max.z() < -0.5 * d.floor_thickness)) {
+    std::ostringstream s;
+    s << "the floor slab z in [" << -d.floor_thickness << ", 0] is outside the bounds (z from " << d.bounds_min.z()
+      << " to " << d.bounds_max.z() << ")";
+    fail({source, "floor"}, root["floor"], s.str());
+  }
   const YAML::Node obstacles = root["obstacles"];
   if (obstacles) {
     if (!obstacles.IsSequence()) fail({source, "obstacles"}, obstacles, "'obstacles' must be a list");

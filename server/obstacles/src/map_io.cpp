@@ -150,16 +150,21 @@ class StreamCheck {
   const char* end_;
 };
 
-// Keeps octomap's std::cerr chatter out of the terminal while it reads.
-class CerrCapture {
+// Keeps octomap's chatter (std::cerr warnings, "done." on std::cout) out of
+// the terminal while it reads.
+class StreamCapture {
  public:
-  CerrCapture() : old_(std::cerr.rdbuf(buffer_.rdbuf())) {}
-  ~CerrCapture() { std::cerr.rdbuf(old_); }
-  std::string text() const { return buffer_.str(); }
+  StreamCapture() : old_err_(std::cerr.rdbuf(err_.rdbuf())), old_out_(std::cout.rdbuf(out_.rdbuf())) {}
+  ~StreamCapture() {
+    std::cerr.rdbuf(old_err_);
+    std::cout.rdbuf(old_out_);
+  }
+  std::string text() const { return err_.str(); }
 
  private:
-  std::ostringstream buffer_;
-  std::streambuf* old_;
+  std::ostringstream err_, out_;
+  std::streambuf* old_err_;
+  std::streambuf* old_out_;
 };
 
 std::string first_line(const std::string& s) {
@@ -196,7 +201,7 @@ std::unique_ptr<octomap::OcTree> read_tree(const std::string& path) {
 
   // The data is complete and well formed: let octomap read it.
   std::istringstream in(bytes);
-  CerrCapture quiet;
+  StreamCapture quiet;
   if (h.binary) {
     auto tree = std::make_unique<octomap::OcTree>(h.res);
     if (!tree->readBinary(in)) fail(path, "truncated or corrupt (octomap: " + first_line(quiet.text()) + ")");

@@ -126,7 +126,7 @@ std::shared_ptr<const ObstacleMap> MapFactory::make(std::unique_ptr<octomap::OcT
     any_occupied = true;
     const double size = it.getSize();
     const int n = std::max(1, static_cast<int>(std::lround(size / res)));
-    const octomap::point3d c = it.getCoordinate();
+    const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
     const double lx = c.x() - 0.5 * size, ly = c.y() - 0.5 * size, lz = c.z() - 0.5 * size;
     for (int kz = 0; kz < n; ++kz) {
       const double bottom = lz + kz * res;

@@ -37,8 +37,8 @@ inline void for_ring(int ci, int cj, int k, int ni, int nj, F&& f) {
       const int i0 = clip ? std::max(ci - k, 0) : ci - k, i1 = clip ? std::min(ci + k, ni - 1) : ci + k;
       for (int i = i0; i <= i1; ++i) f(i, j);
     } else {
-      if (!clip || ci - k >= 0) f(ci - k, j);
-      if (k > 0 && (!clip || ci + k < ni)) f(ci + k, j);
+      if (!clip || (ci - k >= 0 && ci - k < ni)) f(ci - k, j);
+      if (k > 0 && (!clip || (ci + k >= 0 && ci + k < ni))) f(ci + k, j);
     }
   }
 }
@@ -200,6 +200,8 @@ struct ObstacleQuery::Impl {
         octree(std::const_pointer_cast<fcl::OcTreed>(map->fcl_octree())) {
     request.enable_nearest_points = true;
     request.enable_signed_distance = false;
+    // FCL's own GJK: the libccd solver allocates two objects per leaf visited.
+    request.gjk_solver_type = fcl::GST_INDEP;
   }
 
   // Signed axis distance (see Halfspace) and the full halfspace of one point.
@@ -240,11 +242,25 @@ struct ObstacleQuery::Impl {
     } else if (e > kOnObstacle) {
       n = (exit - p) / e;
     } else {
-      // On the boundary: from the obstacle cell at p to the free cell at p.
-      const Eigen::Vector2d obstacle_centre = in_cell ? Eigen::Vector2d(g.x0 + (ci + 0.5) * g.res, g.y0 + (cj + 0.5) * g.res)
-                                                      : Eigen::Vector2d(ob.sx + 0.5 * g.res, ob.sy + 0.5 * g.res);
-      const Eigen::Vector2d free_centre(fr.sx + 0.5 * g.res, fr.sy + 0.5 * g.res);
-      n = (free_centre - obstacle_centre).normalized();
+      // On the boundary: the cells around p, probed at p + (+-d, +-d),
+      // vote: towards the free ones, away from the occupied ones (an edge
+      // gives its normal, a corner the diagonal). A tie (checkerboard) falls
+      // back to the direction from the obstacle cell to the free cell.
+      const double d = 0.25 * g.res;
+      for (int sx = -1; sx <= 1; sx += 2)
+        for (int sy = -1; sy <= 1; sy += 2) {
+          const int i = static_cast<int>(std::floor((p.x() + sx * d - g.x0) / g.res));
+          const int j = static_cast<int>(std::floor((p.y() + sy * d - g.y0) / g.res));
+          n += (g.occupied_at(i, j) ? -1.0 : 1.0) * Eigen::Vector2d(sx, sy);
+        }
+      if (n.squaredNorm() > 0.5) {
+        n.normalize();
+      } else {
+        const Eigen::Vector2d obstacle_centre = in_cell ? Eigen::Vector2d(g.x0 + (ci + 0.5) * g.res, g.y0 + (cj + 0.5) * g.res)
+                                                        : Eigen::Vector2d(ob.sx + 0.5 * g.res, ob.sy + 0.5 * g.res);
+        const Eigen::Vector2d free_centre(fr.sx + 0.5 * g.res, fr.sy + 0.5 * g.res);
+        n = (free_centre - obstacle_centre).normalized();
+      }
     }
     h->normal = n;
     h->nearest = exit;

@@ -27,12 +27,13 @@ int main(int argc, char** argv) {
   try {
     const auto description = safewalk::obstacles::load_map_description(in);
     const auto tree = safewalk::obstacles::build_octree(description, resolution);
-    safewalk::obstacles::write_octree(*tree, out);
     std::size_t voxels = 0;
     for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it) {
       const double n = it.getSize() / tree->getResolution();
       voxels += static_cast<std::size_t>(n * n * n + 0.5);
     }
+    if (voxels == 0) throw std::runtime_error(in + ": no voxel inside the bounds: nothing to write");
+    safewalk::obstacles::write_octree(*tree, out);
     std::cout << "safewalk-mapgen: " << out << ": " << description.primitives.size() << " primitives, " << voxels
               << " occupied voxels at " << tree->getResolution() << " m";
     if (check) {

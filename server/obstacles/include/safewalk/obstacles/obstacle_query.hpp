@@ -62,9 +62,11 @@ const char* to_string(SampleStatus s);
 ///    axis), and normal, in this order of preference: the caller's fallback
 ///    normal for that sample when given (e.g. the previous plan's normal),
 ///    else (nearest - p)/|nearest - p| (towards free space), else (on the
-///    boundary) from the centre of the obstacle cell at p to the centre of
-///    the adjacent free cell. The row then asks the sample to move out of
-///    the obstacle by at least the radius.
+///    boundary) the outward normal of the boundary at p: of the face it lies
+///    on, the diagonal at a corner (the cells around p vote: towards the
+///    free ones, away from the occupied ones). The row then asks the sample
+///    to move out of the obstacle by at least the radius. "On" means within
+///    1e-9 m.
 ///  - NoObstacleInRange: normal = 0, offset = 0, distance = range, nearest = p.
 struct Halfspace {
   Eigen::Vector2d normal = Eigen::Vector2d::Zero();

@@ -1,0 +1,203 @@
+// load_map refuses missing, truncated, corrupt, empty and wrong-type files
+// with the documented one-line message; resolve_map_path's search order.
+#include "oracle.hpp"
+
+#include "safewalk/obstacles/obstacle_map.hpp"
+#include "safewalk/obstacles/obstacle_query.hpp"
+
+#include <gtest/gtest.h>
+#include <octomap/ColorOcTree.h>
+#include <octomap/OcTreeStamped.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <regex>
+
+using namespace safewalk::obstacles;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string dir() {
+  const std::string d = oracle::temp_path("io");
+  fs::create_directories(d);
+  return d;
+}
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+void write_bytes(const std::string& path, const std::string& bytes) {
+  std::ofstream f(path, std::ios::binary);
+  f << bytes;
+}
+
+// A valid map with one wall; returns its .bt path.
+std::string valid_bt() {
+  const std::string path = dir() + "/valid.bt";
+  auto tree = oracle::random_map(11, 0.05);
+  EXPECT_TRUE(tree->writeBinary(path));
+  return path;
+}
+
+// The message load_map throws, or "" when it loads.
+std::string refusal(const std::string& path) {
+  try {
+    load_map(path);
+  } catch (const MapError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(obstacles_LoadMap, ValidBinaryAndFullFilesLoadTheSameMap) {
+  const std::string bt = valid_bt();
+  auto tree = oracle::random_map(11, 0.05);
+  const std::string ot = dir() + "/valid.ot";
+  ASSERT_TRUE(tree->write(ot));
+  auto a = load_map(bt), b = load_map(ot);
+  EXPECT_EQ(a->source(), bt);
+  EXPECT_DOUBLE_EQ(a->resolution(), 0.05);
+  std::size_t voxels = 0;  // leaf-resolution voxels of the oracle's boxes
+  for (const auto& box : oracle::obstacle_boxes(*tree))
+    voxels += static_cast<std::size_t>(std::lround((box.x1 - box.x0) / 0.05) * std::lround((box.y1 - box.y0) / 0.05));
+  EXPECT_EQ(a->obstacle_voxels(), voxels);
+  EXPECT_EQ(a->obstacle_voxels(), b->obstacle_voxels());
+  EXPECT_EQ(a->obstacle_cells(), b->obstacle_cells());
+}
+
+TEST(obstacles_LoadMap, MissingFile) {
+  const std::string p = dir() + "/nope.bt";
+  EXPECT_EQ(refusal(p), "map '" + p + "': file not found");
+}
+
+TEST(obstacles_LoadMap, DirectoryIsRefused) { EXPECT_EQ(refusal(dir()), "map '" + dir() + "': not a regular file"); }
+
+TEST(obstacles_LoadMap, EmptyFile) {
+  const std::string p = dir() + "/empty.bt";
+  write_bytes(p, "");
+  EXPECT_EQ(refusal(p), "map '" + p + "': empty file");
+}
+
+TEST(obstacles_LoadMap, TruncatedFilesAreRefusedAtEveryCut) {
+  const std::string bytes = read_bytes(valid_bt());
+  const std::string p = dir() + "/truncated.bt";
+  for (std::size_t cut : {bytes.size() / 2, bytes.size() - 1, std::size_t{20}, std::size_t{70}, bytes.size() * 9 / 10}) {
+    write_bytes(p, bytes.substr(0, cut));
+    const std::string m = refusal(p);
+    EXPECT_EQ(m.rfind("map '" + p + "': truncated or corrupt", 0), 0u) << "cut " << cut << ": " << m;
+  }
+  // the same for the full format
+  auto tree = oracle::random_map(11, 0.05);
+  const std::string ot = dir() + "/full.ot";
+  ASSERT_TRUE(tree->write(ot));
+  const std::string full = read_bytes(ot);
+  write_bytes(p, full.substr(0, full.size() / 2));
+  EXPECT_EQ(refusal(p).rfind("map '" + p + "': truncated or corrupt", 0), 0u) << refusal(p);
+}
+
+TEST(obstacles_LoadMap, RandomBytesAreRefused) {
+  std::mt19937 rng(5);
+  const std::string p = dir() + "/random.bt";
+  std::string header = read_bytes(valid_bt());
+  header = header.substr(0, header.find("data\n") + 5);  // a valid header ...
+  for (int trial = 0; trial < 20; ++trial) {
+    std::string junk(4096, '\0');
+    for (char& c : junk) c = static_cast<char>(rng() & 0xff);
+    write_bytes(p, junk);
+    EXPECT_EQ(refusal(p).rfind("map '" + p + "': truncated or corrupt", 0), 0u) << refusal(p);
+    write_bytes(p, header + junk);  // ... followed by garbage
+    EXPECT_EQ(refusal(p).rfind("map '" + p + "': truncated or corrupt", 0), 0u) << refusal(p);
+  }
+  // a text file that is not an octree
+  write_bytes(p, "resolution: 0.05\nobstacles: []\n");
+  EXPECT_EQ(refusal(p).rfind("map '" + p + "': truncated or corrupt (not an OctoMap file", 0), 0u) << refusal(p);
+}
+
+TEST(obstacles_LoadMap, WrongTreeTypesAreRefused) {
+  const std::string color = dir() + "/color.ot", stamped = dir() + "/stamped.ot", color_bt = dir() + "/color.bt";
+  octomap::ColorOcTree c(0.1);
+  c.updateNode(octomap::point3d(1, 1, 1), true);
+  ASSERT_TRUE(c.write(color));
+  ASSERT_TRUE(c.writeBinary(color_bt));
+  octomap::OcTreeStamped s(0.1);
+  s.updateNode(octomap::point3d(1, 1, 1), true);
+  ASSERT_TRUE(s.write(stamped));
+  EXPECT_EQ(refusal(color), "map '" + color + "': not an OcTree (found ColorOcTree)");
+  EXPECT_EQ(refusal(stamped), "map '" + stamped + "': not an OcTree (found OcTreeStamped)");
+  EXPECT_EQ(refusal(color_bt), "map '" + color_bt + "': not an OcTree (found ColorOcTree)");
+}
+
+TEST(obstacles_LoadMap, EmptyTreeAndFloorOnlyAreRefused) {
+  const std::string empty = dir() + "/empty_tree.bt", floor = dir() + "/floor.bt", freeonly = dir() + "/free.bt";
+  octomap::OcTree e(0.05);
+  ASSERT_TRUE(e.writeBinary(empty));
+  EXPECT_EQ(refusal(empty), "map '" + empty + "': empty (no occupied voxels)");
+  octomap::OcTree f(0.05);
+  for (double x = 0.025; x < 2; x += 0.05)
+    for (double y = 0.025; y < 2; y += 0.05) f.updateNode(octomap::point3d(x, y, -0.025), true);
+  ASSERT_TRUE(f.writeBinary(floor));
+  EXPECT_EQ(refusal(floor).rfind("map '" + floor + "': no occupied voxels above the floor", 0), 0u) << refusal(floor);
+  octomap::OcTree fr(0.05);
+  fr.updateNode(octomap::point3d(1, 1, 1), false);
+  ASSERT_TRUE(fr.writeBinary(freeonly));
+  EXPECT_EQ(refusal(freeonly), "map '" + freeonly + "': empty (no occupied voxels)");
+}
+
+TEST(obstacles_LoadMap, NothingIsPrintedWhileRefusing) {
+  const std::string bytes = read_bytes(valid_bt());
+  const std::string p = dir() + "/quiet.bt";
+  write_bytes(p, bytes.substr(0, bytes.size() / 2));
+  testing::internal::CaptureStderr();
+  testing::internal::CaptureStdout();
+  EXPECT_FALSE(refusal(p).empty());
+  EXPECT_EQ(testing::internal::GetCapturedStdout(), "");
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+}
+
+TEST(obstacles_ResolveMapPath, SearchOrder) {
+  const std::string d = dir() + "/resolve";
+  fs::create_directories(d);
+  const std::string bt = valid_bt();
+  fs::copy_file(bt, d + "/here.bt", fs::copy_options::overwrite_existing);
+  // absolute
+  EXPECT_EQ(resolve_map_path(bt), bt);
+  // relative to the referring file's folder, with and without extension
+  EXPECT_EQ(resolve_map_path("here.bt", d), d + "/here.bt");
+  EXPECT_EQ(resolve_map_path("here", d), d + "/here.bt");
+  // the build's generated maps (safewalk_maps)
+  EXPECT_EQ(resolve_map_path("corridor"), generated_map_dir() + "/corridor.bt");
+  EXPECT_EQ(resolve_map_path("hall.bt", d), generated_map_dir() + "/hall.bt");
+  // not found: one line naming where it looked
+  try {
+    resolve_map_path("nowhere.bt", d);
+    FAIL();
+  } catch (const MapError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("map 'nowhere.bt': file not found (looked in: " + d + ", .", 0), 0u)
+        << e.what();
+  }
+  EXPECT_THROW(resolve_map_path("/abs/nowhere.bt"), MapError);
+  try {
+    resolve_map_path("corridor.yaml");
+    FAIL();
+  } catch (const MapError& e) {
+    EXPECT_NE(std::string(e.what()).find("build it with safewalk-mapgen"), std::string::npos) << e.what();
+  }
+}
+
+TEST(obstacles_ShippedMaps, LoadAndHaveObstacles) {
+  for (const char* name : {"corridor", "doorway", "hall"}) {
+    auto map = load_map(resolve_map_path(name));
+    EXPECT_GT(map->obstacle_voxels(), 1000u) << name;
+    EXPECT_DOUBLE_EQ(map->resolution(), 0.05);
+  }
+  auto hall = load_map(resolve_map_path("hall"));
+  const Bounds2d b = hall->obstacle_bounds();  // 30 x 20 m inside, walls outside
+  EXPECT_NEAR(b.max.x() - b.min.x(), 30.4, 1e-9);
+  EXPECT_NEAR(b.max.y() - b.min.y(), 20.4, 1e-9);
+}
+
+}  // namespace
