@@ -23,6 +23,13 @@ target_link_libraries(safewalk_sim
 target_compile_definitions(safewalk_sim PUBLIC
   SAFEWALK_CONFIG_DIR="${SAFEWALK_SOURCE_CONFIG_DIR}")
 
+# The interpreter of scripts/*.py in tests: Debian's (a pyenv python3 on PATH
+# may not see python3-matplotlib); the checker itself needs the stdlib only.
+find_program(SAFEWALK_SIM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT SAFEWALK_SIM_PYTHON)
+  find_program(SAFEWALK_SIM_PYTHON NAMES python3 REQUIRED)
+endif()
+
 if(TARGET safewalk_planner)
   target_sources(safewalk_sim PRIVATE src/in_process_driver.cpp src/evaluation.cpp)
   target_link_libraries(safewalk_sim PUBLIC safewalk::planner PRIVATE Threads::Threads)

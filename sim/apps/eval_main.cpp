@@ -1,7 +1,7 @@
 // safewalk-eval — batch evaluation of a controller configuration over seeded
 // crowds, in process (no DDS): section 8.2 of the thesis.
 //
-//   safewalk-eval --strategy mitigation --crowds 100 --seed 1 --persons 16 \
+//   safewalk-eval --strategy mitigation --crowds 100 --seed 1 --persons 16
 //       --crowd-speed 0.5 --horizon 1.8 --fov 4 --dp 0 --dv 0 --jobs 2 --out out/eval
 //   safewalk-eval --replay out/eval --crowd 7 --log out/eval/run7.jsonl
 //   safewalk-eval merge --out out/all out/shard0 out/shard1

@@ -57,7 +57,11 @@ std::vector<Person> generate_crowd(const CrowdGeneratorParams& p, std::uint32_t 
       if (++draws > kMaxRedraws)
         throw std::invalid_argument(
             "crowd generator: no position of the area is clear of the robot");
-      person.position = Vec2(rng.uniform(a[0], a[2]), rng.uniform(a[1], a[3]));
+      // Separate statements: the evaluation order of function arguments is
+      // unspecified, and the draws must come in the documented order.
+      const double x = rng.uniform(a[0], a[2]);
+      const double y = rng.uniform(a[1], a[3]);
+      person.position = Vec2(x, y);
     } while ((person.position - p.robot_position).norm() < keep_out);
     person.velocity = Vec2(-p.speed, rng.normal(0.0, p.lateral_std));
     people.push_back(person);

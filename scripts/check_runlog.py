@@ -1,0 +1,339 @@
+#!/usr/bin/python3
+"""Independent checker of safewalk run logs (JSON Lines), from the thesis's
+equations only (no safewalk code): stdlib Python 3.
+
+    check_runlog.py RUN.jsonl [--tol-dynamics 1e-9] [--tol-constraint 1e-6]
+
+Checks, for every step line (the state at t and the jerk applied over
+[t, t + tau]):
+  cop         cop == com - com_acc / omega^2 (7.2b), omega = sqrt(g / c_z)
+              from the header                              (tol-dynamics, m)
+  dynamics    the next step's state == A x + B jerk (7.4a)-(7.5) per axis,
+              also when the support foot switches            (tol-dynamics, relative)
+  time        t and seq advance by tau and 1
+  support     the foot stays put during a step (step_elapsed grows by tau); a
+              switch happens when the step is over, alternates the feet,
+              resets step_elapsed
+  7.11a       the CoP is in the support foot rectangle      (tol-constraint, m)
+  7.11b       the CoM is in the CoM region of the support   (tol-constraint, m)
+  7.11c       each new support foot is at the lateral gap w + d0 from the
+              previous one, on the correct side             (tol-constraint, m)
+  collision   |c - m| < D_robot + D_person is logged as a collision event at
+              the first such step, with n.c_dot and -n.m_dot (n: robot->person)
+  crowd       people move at constant velocity (assumption 6)
+  ending      the run ends at the first failure/collision; a violation of
+              7.11a-c is only allowed at a step that logs it as a failure
+  summary     states_sent / plans_received / outcome agree with the lines
+Exit status 0 when every check passes, 1 at the first violation (named on
+stderr), 2 when the file cannot be read.
+"""
+
+import argparse
+import json
+import math
+import sys
+
+
+class Violation(Exception):
+    pass
+
+
+def fail(lineno, t, check, message):
+    where = "line %d" % lineno + ("" if t is None else " (t = %.3f s)" % t)
+    raise Violation("%s: %s: %s" % (where, check, message))
+
+
+def foot_frame(foot, point):
+    """R(theta)^T (point - s), (7.11)."""
+    c, s = math.cos(foot["theta"]), math.sin(foot["theta"])
+    dx, dy = point[0] - foot["x"], point[1] - foot["y"]
+    return (c * dx + s * dy, -s * dx + c * dy)
+
+
+def box_margin(offset, lo, hi):
+    return min(offset[0] - lo[0], hi[0] - offset[0], offset[1] - lo[1], hi[1] - offset[1])
+
+
+def same_foot(a, b, tol=1e-9):
+    return (a["side"] == b["side"] and abs(a["x"] - b["x"]) <= tol and abs(a["y"] - b["y"]) <= tol
+            and abs(a["theta"] - b["theta"]) <= tol)
+
+
+class Checker:
+    def __init__(self, tol_dyn, tol_con):
+        self.tol_dyn = tol_dyn
+        self.tol_con = tol_con
+        self.header = None
+        self.prev = None          # previous step line (dict) and its line number
+        self.prev_lineno = 0
+        self.pending = []         # (lineno, t, kind, message): violations awaiting their event
+        self.events_at = {}       # t -> list of events at the current step
+        self.steps = 0
+        self.ended = None         # (lineno, kind) of the first failure/collision event
+        self.collision_logged = False
+        self.summary = None
+        self.counts = {"requested": 0, "fresh": 0}
+        self.outcome_events = {"collision": 0, "failure": 0}
+
+    # ---- header ----
+    def on_header(self, lineno, h):
+        if h.get("version") != 1:
+            fail(lineno, None, "header", "unsupported version %r" % h.get("version"))
+        r = h["robot"]
+        self.tau = float(h["tau"])
+        g = float(r.get("gravity", 9.81))
+        self.omega2 = g / float(r["com_height"])  # omega^2 of (7.3)
+        self.l, self.w = float(r["foot_length"]), float(r["foot_width"])
+        self.W, self.L = float(r["stride_W"]), float(r["stride_L"])
+        self.d0 = float(r["d0"])
+        self.D_robot, self.D_person = float(r["robot_radius"]), float(r["person_radius"])
+        self.header = h
+
+    # ---- violations that need an event ----
+    def expect_event(self, lineno, t, kind, message):
+        self.pending.append((lineno, t, kind, message))
+
+    def settle_pending(self):
+        for lineno, t, kind, message in self.pending:
+            events = self.events_at.get(round(t, 9), [])
+            if not any(e.get("kind") == "failure" and e.get("failure") == kind for e in events) and \
+               not (kind == "collision" and any(e.get("kind") == "collision" for e in events)):
+                fail(lineno, t, kind_check(kind), message + " and no %s event is logged" % kind)
+        self.pending = []
+
+    # ---- one step ----
+    def on_step(self, lineno, s):
+        self.settle_pending()
+        if self.ended is not None:
+            fail(lineno, s["t"], "ending", "a step after the %s event of line %d" %
+                 (self.ended[1], self.ended[0]))
+        t = float(s["t"])
+        com, vel, acc = s["com"], s["com_vel"], s["com_acc"]
+        cop = s["cop"]
+        sup = s["support"]
+        # cop (7.2b)
+        for i in range(2):
+            expected = com[i] - acc[i] / self.omega2
+            if abs(cop[i] - expected) > self.tol_dyn * max(1.0, abs(expected)):
+                fail(lineno, t, "cop (7.2b)", "cop[%d] = %.12g but com - com_acc/omega^2 = %.12g" %
+                     (i, cop[i], expected))
+        # 7.11a: |dx| <= l/2, |dy| <= w/2
+        m = box_margin(foot_frame(sup, cop), (-self.l / 2, -self.w / 2), (self.l / 2, self.w / 2))
+        if m < -self.tol_con:
+            self.expect_event(lineno, t, "cop_outside_support",
+                              "the CoP is %.3g m outside the %s support foot (7.11a)" % (-m, sup["side"]))
+        # 7.11b: lateral offset in [-W, 0] on a left foot, [0, W] on a right foot; |dx| <= L/2
+        lo_y, hi_y = (-self.W, 0.0) if sup["side"] == "left" else (0.0, self.W)
+        m = box_margin(foot_frame(sup, com), (-self.L / 2, lo_y), (self.L / 2, hi_y))
+        if m < -self.tol_con:
+            self.expect_event(lineno, t, "com_outside_region",
+                              "the CoM is %.3g m outside its region (7.11b)" % -m)
+        # collisions
+        first = None
+        for p in s.get("people", []):
+            radius = p.get("radius", self.D_person)
+            if radius <= 0:
+                radius = self.D_person
+            d = math.hypot(p["x"] - com[0], p["y"] - com[1])
+            if d < self.D_robot + radius - 1e-9 and not self.collision_logged:
+                if first is None or d - radius < first[1]:
+                    first = (p, d - radius)
+        if first is not None:
+            self.expect_event(lineno, t, "collision", "person %s is within D_robot + D_person" % first[0]["id"])
+        self.people_now = {p["id"]: p for p in s.get("people", [])}
+        self.com_now, self.vel_now = com, vel
+
+        if self.prev is not None:
+            self.check_transition(lineno, self.prev, s)
+        if s.get("reply", "fresh") != "none":
+            self.counts["requested"] += 1
+        if s.get("reply") == "fresh":
+            self.counts["fresh"] += 1
+        self.prev, self.prev_lineno = s, lineno
+        self.steps += 1
+        self.events_at = {}
+
+    def check_transition(self, lineno, a, b):
+        ta, tb = float(a["t"]), float(b["t"])
+        tau = self.tau
+        if abs(tb - ta - tau) > 1e-9 or b["seq"] != a["seq"] + 1:
+            fail(lineno, tb, "time", "step follows t = %.9g (seq %d) but is at t = %.9g (seq %d)" %
+                 (ta, a["seq"], tb, b["seq"]))
+        j = a["jerk"]
+        if j is None:
+            fail(lineno, tb, "ending", "a step after the last one (jerk null at t = %.9g)" % ta)
+        # (7.4a)-(7.5), per axis: x' = A x + B j
+        A = ((1.0, tau, tau * tau / 2.0), (0.0, 1.0, tau), (0.0, 0.0, 1.0))
+        B = (tau ** 3 / 6.0, tau * tau / 2.0, tau)
+        names = ("com", "com_vel", "com_acc")
+        for i in range(2):
+            x = (a["com"][i], a["com_vel"][i], a["com_acc"][i])
+            for r in range(3):
+                expected = sum(A[r][c] * x[c] for c in range(3)) + B[r] * j[i]
+                got = b[names[r]][i]
+                if abs(got - expected) > self.tol_dyn * max(1.0, abs(expected)):
+                    fail(lineno, tb, "dynamics (7.4)", "%s[%d] = %.12g but A x + B jerk = %.12g" %
+                         (names[r], i, got, expected))
+        # support foot
+        sa, sb = a["support"], b["support"]
+        ea, eb = float(a["step_elapsed"]), float(b["step_elapsed"])
+        if same_foot(sa, sb):
+            if abs(eb - (ea + tau)) > 1e-9:
+                fail(lineno, tb, "support", "step_elapsed %.9g after %.9g on the same foot" % (eb, ea))
+        else:
+            if ea + tau < float(sa["duration"]) - 1e-6:
+                fail(lineno, tb, "support", "the support foot changed %.3g s before its step ended" %
+                     (float(sa["duration"]) - ea - tau))
+            if eb > 1e-6 + max(0.0, ea + tau - float(sa["duration"])):
+                fail(lineno, tb, "support", "step_elapsed %.9g on a new foot" % eb)
+            nxt = a.get("next_footstep")
+            if nxt is not None and not same_foot(nxt, sb, 1e-9):
+                fail(lineno, tb, "support", "the new foot is not the plan's next footstep")
+            # 7.11c and alternation
+            if sb["side"] == sa["side"]:
+                self.expect_event(lineno, tb, "step_placement", "two %s feet in a row" % sb["side"])
+            else:
+                lateral = foot_frame(sa, (sb["x"], sb["y"]))[1]
+                gap = self.w + self.d0
+                margin = (-gap - lateral) if sa["side"] == "left" else (lateral - gap)
+                if margin < -self.tol_con:
+                    self.expect_event(lineno, tb, "step_placement",
+                                      "the new %s foot is %.3g m too close laterally (7.11c)" %
+                                      (sb["side"], -margin))
+        # crowd: constant velocity
+        before = {p["id"]: p for p in a.get("people", [])}
+        for p in b.get("people", []):
+            q = before.get(p["id"])
+            if q is None:
+                continue
+            for k, v in (("x", "vx"), ("y", "vy")):
+                expected = q[k] + q[v] * tau
+                if abs(p[k] - expected) > 1e-9 * max(1.0, abs(expected)) or p[v] != q[v]:
+                    fail(lineno, tb, "crowd", "person %s does not move at constant velocity" % p["id"])
+
+    # ---- events ----
+    def on_event(self, lineno, e):
+        t = float(e["t"])
+        if self.prev is None or abs(float(self.prev["t"]) - t) > 1e-9:
+            fail(lineno, t, "event", "event at t = %.9g does not follow the step of its time" % t)
+        self.events_at.setdefault(round(t, 9), []).append(e)
+        kind = e.get("kind")
+        if kind not in ("collision", "failure", "alarm", "goal_reached"):
+            fail(lineno, t, "event", "unknown event kind %r" % kind)
+        if kind == "collision":
+            self.check_collision_event(lineno, t, e)
+            self.collision_logged = True
+        if kind == "failure":
+            self.check_failure_event(lineno, t, e)
+        if kind in ("collision", "failure"):
+            self.outcome_events[kind] += 1
+            if self.ended is None:
+                self.ended = (lineno, kind)
+
+    def check_collision_event(self, lineno, t, e):
+        p = self.people_now.get(e.get("person_id"))
+        if p is None:
+            fail(lineno, t, "collision", "person %r of the event is not in the step" % e.get("person_id"))
+        com, vel = self.com_now, self.vel_now
+        dx, dy = p["x"] - com[0], p["y"] - com[1]
+        d = math.hypot(dx, dy)
+        radius = p.get("radius", self.D_person) if p.get("radius", 0) > 0 else self.D_person
+        if d >= self.D_robot + radius + 1e-9:
+            fail(lineno, t, "collision", "collision logged at distance %.6g >= %.6g" % (d, self.D_robot + radius))
+        n = (dx / d, dy / d) if d > 0 else (1.0, 0.0)
+        robot_v = n[0] * vel[0] + n[1] * vel[1]
+        person_v = -(n[0] * p["vx"] + n[1] * p["vy"])
+        if abs(robot_v - e["robot_velocity"]) > 1e-9 or abs(person_v - e["person_velocity"]) > 1e-9:
+            fail(lineno, t, "collision", "velocities (%.6g, %.6g) logged, n.c_dot = %.6g, -n.m_dot = %.6g" %
+                 (e["robot_velocity"], e["person_velocity"], robot_v, person_v))
+
+    def check_failure_event(self, lineno, t, e):
+        # A logged constraint failure must be a real violation of that constraint.
+        kind = e.get("failure")
+        pending_kinds = {k for (_, pt, k, _) in self.pending if abs(pt - t) <= 1e-9}
+        if kind in ("cop_outside_support", "com_outside_region", "step_placement") and kind not in pending_kinds:
+            fail(lineno, t, kind_check(kind), "a %s failure is logged but the state satisfies it" % kind)
+
+    # ---- summary ----
+    def on_summary(self, lineno, s):
+        self.settle_pending()
+        if s.get("states_sent") != self.counts["requested"]:
+            fail(lineno, None, "summary", "states_sent %r but %d steps requested a plan" %
+                 (s.get("states_sent"), self.counts["requested"]))
+        if s.get("plans_received") != self.counts["fresh"]:
+            fail(lineno, None, "summary", "plans_received %r but %d steps got a fresh plan" %
+                 (s.get("plans_received"), self.counts["fresh"]))
+        expected = "collision" if self.ended and self.ended[1] == "collision" else \
+            ("failure" if self.ended else "completed")
+        if s.get("outcome") != expected:
+            fail(lineno, None, "summary", "outcome %r but the events say %r" % (s.get("outcome"), expected))
+        self.summary = s
+
+
+def kind_check(kind):
+    return {"cop_outside_support": "7.11a", "com_outside_region": "7.11b",
+            "step_placement": "7.11c", "collision": "collision"}.get(kind, kind)
+
+
+def check(path, tol_dyn, tol_con):
+    checker = Checker(tol_dyn, tol_con)
+    with open(path) as f:
+        lines = f.read().splitlines()
+    if not lines:
+        raise Violation("line 1: header: the log is empty")
+    for lineno, text in enumerate(lines, start=1):
+        if not text.strip():
+            continue
+        try:
+            obj = json.loads(text)
+        except ValueError as e:
+            raise Violation("line %d: json: %s" % (lineno, e))
+        kind = obj.get("type")
+        if lineno == 1 and kind != "header":
+            fail(lineno, None, "header", "the first line is not a header")
+        if checker.summary is not None:
+            fail(lineno, None, "summary", "a line after the summary")
+        try:
+            if kind == "header":
+                if lineno != 1:
+                    fail(lineno, None, "header", "a second header")
+                checker.on_header(lineno, obj)
+            elif kind == "step":
+                checker.on_step(lineno, obj)
+            elif kind == "event":
+                checker.on_event(lineno, obj)
+            elif kind == "summary":
+                checker.on_summary(lineno, obj)
+            else:
+                fail(lineno, None, "format", "unknown line type %r" % kind)
+        except (KeyError, TypeError, IndexError) as e:
+            fail(lineno, None, "format", "missing or malformed field: %r" % (e,))
+    if checker.summary is None:
+        raise Violation("line %d: summary: the log has no summary line" % len(lines))
+    return checker
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("log")
+    parser.add_argument("--tol-dynamics", type=float, default=1e-9,
+                        help="relative tolerance of (7.2b) and (7.4), default 1e-9")
+    parser.add_argument("--tol-constraint", type=float, default=1e-6,
+                        help="slack on (7.11a-c) in m, default 1e-6 (the simulator's)")
+    args = parser.parse_args()
+    try:
+        checker = check(args.log, args.tol_dynamics, args.tol_constraint)
+    except OSError as e:
+        print("check_runlog: cannot read %s: %s" % (args.log, e), file=sys.stderr)
+        return 2
+    except Violation as v:
+        print("check_runlog: FAIL %s: %s" % (args.log, v), file=sys.stderr)
+        return 1
+    s = checker.summary
+    print("check_runlog: OK %s: %d steps, outcome %s, states %s, plans %s" %
+          (args.log, checker.steps, s.get("outcome"), s.get("states_sent"), s.get("plans_received")))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

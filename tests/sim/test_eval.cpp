@@ -1,0 +1,171 @@
+// The batch evaluator: determinism whatever the number of threads, sharding
+// + merge == one run, replay == the batch run, and the executable's CLI.
+#include "checker_util.hpp"
+
+#include "safewalk/sim/evaluation.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace safewalk::sim;
+using namespace safewalk::sim::testing;
+using nlohmann::json;
+
+namespace {
+
+EvalParams small_eval() {
+  EvalParams p;
+  p.config_file = default_config_file();
+  p.crowds = 4;
+  p.seed = 3;
+  p.persons = 16;
+  p.crowd_speed = 1.0;
+  p.duration = 6.0;
+  return p;
+}
+
+// What must not depend on threads/shards (solve times are wall-clock).
+json essential(const RunRow& row) {
+  const RunResult& r = row.result;
+  return {row.index, row.seed, to_string(r.outcome), to_string(r.failure), r.failure_time,
+          r.first_alarm_time, r.alarms, r.states_sent, r.plans_received, r.distance,
+          r.collision ? json(r.collision->contact.person_velocity) : json(nullptr)};
+}
+
+std::string text_of(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// runs.csv without its solve-time columns (the last four).
+std::vector<std::string> csv_without_times(const std::filesystem::path& file) {
+  std::vector<std::string> rows;
+  std::istringstream in(text_of(file));
+  std::string line;
+  while (std::getline(in, line)) {
+    for (int k = 0; k < 4; ++k) line = line.substr(0, line.rfind(','));
+    rows.push_back(line);
+  }
+  return rows;
+}
+
+}  // namespace
+
+TEST(Eval, ResultsDoNotDependOnThreadsAndShardsMergeToTheSameOutput) {
+  const EvalParams p = small_eval();
+  std::vector<CrowdRecord> crowds;
+  const auto one = run_evaluation(p, 1, &crowds);
+  const auto two = run_evaluation(p, 2, nullptr);
+  ASSERT_EQ(one.size(), 4u);
+  ASSERT_EQ(two.size(), 4u);
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(essential(one[i]), essential(two[i]));
+    EXPECT_EQ(one[i].result.states_sent, one[i].result.plans_received);
+  }
+
+  const auto dir = scratch_dir("eval");
+  write_outputs((dir / "full").string(), p, crowds, one);
+  for (int shard = 0; shard < 2; ++shard) {
+    EvalParams ps = p;
+    ps.shard_index = shard;
+    ps.shard_count = 2;
+    std::vector<CrowdRecord> shard_crowds;
+    const auto rows = run_evaluation(ps, 1, &shard_crowds);
+    for (const auto& r : rows) EXPECT_EQ(r.index % 2, shard);
+    write_outputs((dir / ("shard" + std::to_string(shard))).string(), ps, shard_crowds, rows);
+  }
+  merge_outputs((dir / "merged").string(), {(dir / "shard1").string(), (dir / "shard0").string()});
+  EXPECT_EQ(text_of(dir / "full" / "crowds.jsonl"), text_of(dir / "merged" / "crowds.jsonl"));
+  EXPECT_EQ(text_of(dir / "full" / "params.json"), text_of(dir / "merged" / "params.json"));
+  EXPECT_EQ(csv_without_times(dir / "full" / "runs.csv"), csv_without_times(dir / "merged" / "runs.csv"));
+  json full = json::parse(text_of(dir / "full" / "summary.json"));
+  json merged = json::parse(text_of(dir / "merged" / "summary.json"));
+  full.erase("solve_ms");
+  merged.erase("solve_ms");
+  EXPECT_EQ(full, merged);
+  // Merging a shard twice or missing one is refused.
+  EXPECT_THROW(merge_outputs((dir / "bad").string(), {(dir / "shard0").string()}), EvalError);
+  EXPECT_THROW(merge_outputs((dir / "bad").string(), {(dir / "shard0").string(), (dir / "shard0").string()}),
+               EvalError);
+
+  // Replay: the stored crowd gives the same run, and its log passes the checker.
+  const auto stored = read_crowds((dir / "full").string());
+  ASSERT_EQ(stored.size(), 4u);
+  const auto log_file = dir / "replay2.jsonl";
+  RunResult replayed;
+  {
+    std::ofstream log(log_file);
+    replayed = replay_run(read_params((dir / "full").string()), stored[2], &log);
+  }
+  EXPECT_EQ(essential(RunRow{2, stored[2].seed, replayed}), essential(one[2]));
+  const CheckResult check = check_runlog(log_file.string());
+  EXPECT_EQ(check.status, 0) << check.output;
+}
+
+TEST(Eval, SummaryFigures) {
+  // Rates and medians from hand-made rows.
+  EvalParams p;
+  std::vector<RunRow> rows(4);
+  for (int i = 0; i < 4; ++i) rows[i].index = i;
+  rows[0].result.outcome = RunResult::Outcome::Collision;
+  rows[0].result.failure = FailureKind::Collision;
+  rows[0].result.failure_time = 5.0;
+  rows[0].result.first_alarm_time = 3.2;
+  rows[0].result.alarms = 1;
+  rows[0].result.collision = CollisionInfo{1, 5.0, {}};
+  rows[0].result.collision->contact.robot_velocity = -0.2;
+  rows[0].result.collision->contact.person_velocity = 0.4;
+  rows[1].result.outcome = RunResult::Outcome::Failure;
+  rows[1].result.failure = FailureKind::CopOutsideSupport;
+  rows[1].result.failure_time = 2.0;  // no alarm: anticipation 0
+  rows[2].result.alarms = 2;          // alarms in a run that did not fail
+  rows[3].result.solve_ms = {1.0, 2.0, 3.0};
+  const json s = json::parse(summary_json(p, rows));
+  EXPECT_DOUBLE_EQ(s["failure_rate"].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(s["collision_rate"].get<double>(), 0.25);
+  EXPECT_NEAR(s["median_anticipation_time"].get<double>(), (1.8 + 0.0) / 2, 1e-12);
+  EXPECT_DOUBLE_EQ(s["median_robot_collision_velocity"].get<double>(), -0.2);
+  EXPECT_DOUBLE_EQ(s["median_person_collision_velocity"].get<double>(), 0.4);
+  EXPECT_EQ(s["false_alarms"], 2);
+  EXPECT_EQ(s["false_alarm_runs"], 1);
+  EXPECT_DOUBLE_EQ(s["solve_ms"]["p50"].get<double>(), 2.0);
+  EXPECT_DOUBLE_EQ(s["solve_ms"]["p90"].get<double>(), 2.8);
+  EXPECT_DOUBLE_EQ(s["solve_ms"]["max"].get<double>(), 3.0);
+  rows.resize(1);
+  rows[0] = RunRow{};
+  const json none = json::parse(summary_json(p, rows));
+  EXPECT_TRUE(none["median_person_collision_velocity"].is_null());
+  EXPECT_TRUE(none["median_anticipation_time"].is_null());
+}
+
+TEST(Eval, CommandLine) {
+  const auto dir = scratch_dir("eval-cli");
+  const std::string exe = SAFEWALK_EVAL_EXE;
+  const auto a = run_command(exe + " --crowds 2 --persons 8 --crowd-speed 0.5 --horizon 1.0 --fov 2"
+                                   " --dp 0.15 --dv 0.05 --duration 3 --seed 5 --jobs 2 --shard 0/2 --out " +
+                             (dir / "s0").string());
+  ASSERT_EQ(a.status, 0) << a.output;
+  const auto b = run_command(exe + " --crowds 2 --persons 8 --crowd-speed 0.5 --horizon 1.0 --fov 2"
+                                   " --dp 0.15 --dv 0.05 --duration 3 --seed 5 --shard 1/2 --out " +
+                             (dir / "s1").string());
+  ASSERT_EQ(b.status, 0) << b.output;
+  const auto m = run_command(exe + " merge --out " + (dir / "all").string() + " " + (dir / "s0").string() +
+                             " " + (dir / "s1").string());
+  ASSERT_EQ(m.status, 0) << m.output;
+  const json s = json::parse(text_of(dir / "all" / "summary.json"));
+  EXPECT_EQ(s["runs"], 2);
+  EXPECT_EQ(s["params"]["persons"], 8);
+  EXPECT_DOUBLE_EQ(s["params"]["position_uncertainty"].get<double>(), 0.15);
+  const auto header = csv_without_times(dir / "all" / "runs.csv").front();
+  EXPECT_EQ(header.rfind("index,seed,outcome,failure_kind,failure_time,first_alarm_time,anticipation_time", 0), 0u);
+  const auto r = run_command(exe + " --replay " + (dir / "all").string() + " --crowd 1 --log " +
+                             (dir / "r1.jsonl").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(check_runlog((dir / "r1.jsonl").string()).status, 0);
+
+  const auto bad = run_command(exe + " --shard 3 --out " + (dir / "x").string());
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("--shard expects I/K"), std::string::npos) << bad.output;
+  const auto strategy = run_command(exe + " --strategy bogus --crowds 1 --out " + (dir / "x").string());
+  EXPECT_NE(strategy.status, 0);
+  EXPECT_NE(strategy.output.find("bogus"), std::string::npos) << strategy.output;
+}
