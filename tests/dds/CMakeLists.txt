@@ -20,3 +20,14 @@ if(TARGET safewalk-server)
 else()
   message(STATUS "test_dds_server: skipped (no safewalk-server: safewalk_planner missing)")
 endif()
+
+# (optional) Cyclone DDS reads Fast DDS plans from the IDL alone.
+find_package(CycloneDDS QUIET)
+option(SAFEWALK_WITH_CYCLONE_INTEROP "Cross-vendor test: a Cyclone DDS subscriber reads Fast DDS plans"
+  ${CycloneDDS_FOUND})
+if(SAFEWALK_WITH_CYCLONE_INTEROP)
+  if(NOT CycloneDDS_FOUND)
+    message(FATAL_ERROR "SAFEWALK_WITH_CYCLONE_INTEROP needs Cyclone DDS: apt-get install cyclonedds-dev cyclonedds-tools")
+  endif()
+  add_subdirectory(cyclone)
+endif()

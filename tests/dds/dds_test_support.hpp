@@ -28,12 +28,14 @@ namespace safewalk::test {
 /// using the default domain 0, do not hear each other.
 inline int private_domain_id() { return 10 + static_cast<int>(getpid() % 220); }
 
-/// A child process started with posix_spawn; stderr goes to a file.
+/// A child process started with posix_spawn; stdout and stderr go to files.
 /// The destructor kills it (SIGKILL) if it still runs.
 class ChildProcess {
  public:
   ChildProcess(const std::string& program, const std::vector<std::string>& args) {
-    stderr_file_ = "/tmp/safewalk-test-" + std::to_string(getpid()) + "-" + std::to_string(++counter()) + ".err";
+    const std::string base = "/tmp/safewalk-test-" + std::to_string(getpid()) + "-" + std::to_string(++counter());
+    stdout_file_ = base + ".out";
+    stderr_file_ = base + ".err";
     std::vector<std::string> argv_strings{program};
     argv_strings.insert(argv_strings.end(), args.begin(), args.end());
     std::vector<char*> argv;
@@ -41,6 +43,7 @@ class ChildProcess {
     argv.push_back(nullptr);
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, stdout_file_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_addopen(&actions, 2, stderr_file_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     const int rc = posix_spawn(&pid_, program.c_str(), &actions, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&actions);
@@ -51,6 +54,7 @@ class ChildProcess {
       kill(pid_, SIGKILL);
       waitpid(pid_, nullptr, 0);
     }
+    std::remove(stdout_file_.c_str());
     std::remove(stderr_file_.c_str());
   }
   ChildProcess(const ChildProcess&) = delete;
@@ -80,21 +84,24 @@ class ChildProcess {
     return status_;
   }
 
-  /// What the process wrote on stderr so far.
-  std::string stderr_text() const {
-    std::ifstream in(stderr_file_);
+  /// What the process wrote on stdout / stderr so far.
+  std::string stdout_text() const { return read(stdout_file_); }
+  std::string stderr_text() const { return read(stderr_file_); }
+
+ private:
+  static std::string read(const std::string& path) {
+    std::ifstream in(path);
     std::stringstream ss;
     ss << in.rdbuf();
     return ss.str();
   }
-
- private:
   static int& counter() {
     static int n = 0;
     return n;
   }
   pid_t pid_ = -1;
   std::optional<int> status_;
+  std::string stdout_file_;
   std::string stderr_file_;
 };
 
@@ -146,6 +153,54 @@ inline safewalk::CrowdObservation crowd_of(const std::string& robot_id, std::uin
     p.radius(radius);
   }
   return c;
+}
+
+/// A plan with every field set to a distinct value (19 samples, 3 steps).
+inline safewalk::WalkPlan sample_plan(std::uint64_t seq) {
+  safewalk::WalkPlan p;
+  p.robot_id("robot");
+  p.seq(seq);
+  p.state_seq(seq + 100);
+  p.stamp(1.25);
+  p.status(safewalk::PLAN_COLLISION_MITIGATION);
+  p.message("a person approaches from the left");
+  p.collision_delay(7);
+  p.collision_velocity_robot(-0.125);
+  p.collision_velocity_person(0.75);
+  p.wire_version(safewalk::WIRE_VERSION);
+  p.strategy("mitigation");
+  p.tau(0.1);
+  p.obstacle_clearance(2.5);
+  for (int i = 0; i < 19; ++i) {
+    safewalk::PlanSample s;
+    s.time(1.25 + 0.1 * i);
+    s.com().x(0.01 * i);
+    s.com().y(-0.02 * i);
+    s.com_velocity().x(0.3);
+    s.com_velocity().y(0.001 * i);
+    s.com_acceleration().x(-0.5);
+    s.com_acceleration().y(0.25);
+    s.cop().x(0.011 * i);
+    s.cop().y(0.05);
+    s.jerk().x(1.5 - i);
+    s.jerk().y(-2.0 + i);
+    p.samples().push_back(s);
+  }
+  for (int i = 0; i < 3; ++i) {
+    safewalk::Footstep f;
+    f.position().x(0.2 * i);
+    f.position().y(i % 2 == 0 ? 0.1 : -0.1);
+    f.theta(0.05 * i);
+    f.side(i % 2 == 0 ? safewalk::SIDE_LEFT : safewalk::SIDE_RIGHT);
+    f.start_time(1.25 + 0.8 * i);
+    f.duration(0.8);
+    p.footsteps().push_back(f);
+  }
+  p.stats().solve_ms(0.42);
+  p.stats().iterations(12);
+  p.stats().active_set_changes(5);
+  p.stats().levels(21);
+  return p;
 }
 
 }  // namespace safewalk::test

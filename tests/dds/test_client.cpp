@@ -22,53 +22,6 @@ using safewalk::test::private_domain_id;
 
 namespace {
 
-safewalk::WalkPlan sample_plan(std::uint64_t seq) {
-  safewalk::WalkPlan p;
-  p.robot_id("robot");
-  p.seq(seq);
-  p.state_seq(seq + 100);
-  p.stamp(1.25);
-  p.status(safewalk::PLAN_COLLISION_MITIGATION);
-  p.message("a person approaches from the left");
-  p.collision_delay(7);
-  p.collision_velocity_robot(-0.125);
-  p.collision_velocity_person(0.75);
-  p.wire_version(safewalk::WIRE_VERSION);
-  p.strategy("mitigation");
-  p.tau(0.1);
-  p.obstacle_clearance(2.5);
-  for (int i = 0; i < 19; ++i) {
-    safewalk::PlanSample s;
-    s.time(1.25 + 0.1 * i);
-    s.com().x(0.01 * i);
-    s.com().y(-0.02 * i);
-    s.com_velocity().x(0.3);
-    s.com_velocity().y(0.001 * i);
-    s.com_acceleration().x(-0.5);
-    s.com_acceleration().y(0.25);
-    s.cop().x(0.011 * i);
-    s.cop().y(0.05);
-    s.jerk().x(1.5 - i);
-    s.jerk().y(-2.0 + i);
-    p.samples().push_back(s);
-  }
-  for (int i = 0; i < 3; ++i) {
-    safewalk::Footstep f;
-    f.position().x(0.2 * i);
-    f.position().y(i % 2 == 0 ? 0.1 : -0.1);
-    f.theta(0.05 * i);
-    f.side(i % 2 == 0 ? safewalk::SIDE_LEFT : safewalk::SIDE_RIGHT);
-    f.start_time(1.25 + 0.8 * i);
-    f.duration(0.8);
-    p.footsteps().push_back(f);
-  }
-  p.stats().solve_ms(0.42);
-  p.stats().iterations(12);
-  p.stats().active_set_changes(5);
-  p.stats().levels(21);
-  return p;
-}
-
 // Publishes `sample` from one participant and receives it on another.
 template <class T>
 T round_trip(const T& sample) {
@@ -124,7 +77,7 @@ TEST(dds_client, CrowdRoundTrip) {
 }
 
 TEST(dds_client, WalkPlanRoundTrip) {
-  const auto p = sample_plan(5);
+  const auto p = safewalk::test::sample_plan(5);
   const auto r = round_trip(p);
   EXPECT_EQ(r, p);
   EXPECT_EQ(r.samples().size(), 19u);
@@ -177,12 +130,12 @@ TEST(dds_client, LateJoinerGetsTheLastPlan) {
   const int domain = private_domain_id();
   client::Node pub_node(domain);
   client::Writer<safewalk::WalkPlan> writer(pub_node);
-  for (std::uint64_t seq = 1; seq <= 3; ++seq) writer.write(sample_plan(seq));
+  for (std::uint64_t seq = 1; seq <= 3; ++seq) writer.write(safewalk::test::sample_plan(seq));
   client::Node sub_node(domain);
   client::Reader<safewalk::WalkPlan> reader(sub_node);
   auto p = reader.wait_for_sample(10s);
   ASSERT_TRUE(p.has_value());
-  EXPECT_EQ(*p, sample_plan(3));
+  EXPECT_EQ(*p, safewalk::test::sample_plan(3));
   EXPECT_FALSE(reader.wait_for_sample(300ms).has_value()) << "only the last plan is kept";
 }
 
@@ -239,7 +192,7 @@ TEST(dds_client, QosFileResolution) {
 }
 
 TEST(dds_client, PlanConversionKeepsEveryField) {
-  const auto wire = sample_plan(8);
+  const auto wire = safewalk::test::sample_plan(8);
   const safewalk::planner::Plan plan = client::from_wire(wire);
   EXPECT_EQ(plan.status, safewalk::planner::PlanStatus::CollisionMitigation);
   EXPECT_EQ(plan.state_seq, 108u);
@@ -274,7 +227,7 @@ TEST(dds_client, OutOfRangeEnumIsRefusedNamingTheField) {
 }
 
 TEST(dds_client, JsonHasEveryFieldOfThePlan) {
-  auto wire = sample_plan(2);
+  auto wire = safewalk::test::sample_plan(2);
   wire.collision_velocity_person(std::nan(""));
   const nlohmann::json j = client::to_json(wire);
   for (const char* key : {"robot_id", "seq", "state_seq", "stamp", "status", "message", "collision_delay",
