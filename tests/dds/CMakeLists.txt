@@ -15,8 +15,9 @@ if(TARGET safewalk-server)
     LIBS safewalk::client
     LABELS dds)
   target_compile_definitions(test_dds_server PRIVATE
-    SAFEWALK_SERVER_BIN="$<TARGET_FILE:safewalk-server>")
-  add_dependencies(test_dds_server safewalk-server)
+    SAFEWALK_SERVER_BIN="$<TARGET_FILE:safewalk-server>"
+    SAFEWALK_LISTEN_BIN="$<TARGET_FILE:safewalk-listen>")
+  add_dependencies(test_dds_server safewalk-server safewalk-listen)
 else()
   message(STATUS "test_dds_server: skipped (no safewalk-server: safewalk_planner missing)")
 endif()

@@ -9,6 +9,8 @@
 #include "dds_test_support.hpp"
 
 #include "safewalk/client/node.hpp"
+
+#include <nlohmann/json.hpp>
 #include "safewalkPubSubTypes.h"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -122,8 +124,12 @@ class dds_server : public ::testing::Test {
   void TearDown() override {
     if (server_ && server_->running()) {
       server_->signal(SIGTERM);
-      server_->wait_exit(5s);
+      const auto status = server_->wait_exit(5s);
+      ASSERT_TRUE(status.has_value()) << "server ignored SIGTERM";
+      EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << "status " << *status;
     }
+    // Bad input is answered on the wire, never printed (nor crashed on).
+    if (server_) EXPECT_EQ(server_->stderr_text(), "");
   }
 
   // Writes and waits until the server has it (reliable: acknowledged).
@@ -233,6 +239,31 @@ TEST_F(dds_server, IgnoresOtherRobots) {
   ASSERT_TRUE(states_->wait_for_acknowledgments(5s));
   expect_plans_normally();
   EXPECT_FALSE(plans_->next(300ms).has_value()) << "a plan answered another robot";
+}
+
+// safewalk-listen, started after the plan was published (transient local),
+// prints that plan as one JSON line with every field.
+TEST_F(dds_server, ListenPrintsTheLastPlanAsJson) {
+  send_goal(safewalk::test::velocity_goal(kRobot, 1, 0.3));
+  const auto plan = plan_for(next_state());
+  ChildProcess listen(SAFEWALK_LISTEN_BIN, {"--domain", std::to_string(domain_), "--robot-id", kRobot, "--count",
+                                           "1", "--timeout", "10"});
+  const auto status = listen.wait_exit(15s);
+  ASSERT_TRUE(status.has_value());
+  ASSERT_TRUE(WIFEXITED(*status));
+  ASSERT_EQ(WEXITSTATUS(*status), 0) << listen.stderr_text();
+  const std::string out = listen.stdout_text();
+  ASSERT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j.size(), 16u);
+  EXPECT_EQ(j["robot_id"], kRobot);
+  EXPECT_EQ(j["seq"], plan.seq());
+  EXPECT_EQ(j["state_seq"], plan.state_seq());
+  EXPECT_EQ(j["strategy"], plan.strategy());
+  ASSERT_EQ(j["samples"].size(), plan.samples().size());
+  EXPECT_DOUBLE_EQ(j["samples"].back()["com"]["x"].get<double>(), plan.samples().back().com().x());
+  EXPECT_EQ(j["footsteps"].size(), plan.footsteps().size());
+  EXPECT_DOUBLE_EQ(j["stats"]["solve_ms"].get<double>(), plan.stats().solve_ms());
 }
 
 // (c) Bad input over DDS.
