@@ -208,16 +208,28 @@ TEST_F(dds_server, AnswersEveryStateWithExactlyOnePlan) {
   EXPECT_FALSE(plans_->next(300ms).has_value()) << "a state was answered twice";
 }
 
-// (b) A burst of states is queued, not dropped: every state answered, in order.
+// (b) A burst of states is queued, not dropped. safewalk/plan is keep last 1,
+// so a subscriber may miss plans replaced before it read them; the server's
+// plan.seq (one per answered state) proves every state was answered, in order.
 TEST_F(dds_server, QueuesABurstOfStatesInOrder) {
   send_goal(safewalk::test::velocity_goal(kRobot, 1, 0.3));
+  const auto first = plan_for(next_state());  // lockstep: plan.seq == 1
+  EXPECT_EQ(first.seq(), 1u);
   constexpr int kBurst = 8;  // the robot_state depth of config/qos.xml
   for (int k = 0; k < kBurst; ++k) states_->write(next_state());
-  for (int k = 1; k <= kBurst; ++k) {
+  std::uint64_t last_state_seq = first.state_seq();
+  std::uint64_t last_seq = first.seq();
+  while (last_state_seq < state_seq_) {
     auto plan = plans_->next(10s);
-    ASSERT_TRUE(plan.has_value()) << "plan " << k << " of the burst missing";
-    EXPECT_EQ(plan->state_seq(), static_cast<std::uint64_t>(k));
+    ASSERT_TRUE(plan.has_value()) << "no plan after state_seq " << last_state_seq;
+    EXPECT_GT(plan->state_seq(), last_state_seq) << "plans out of order or twice";
+    EXPECT_GT(plan->seq(), last_seq);
+    // Answered in order: plan.seq - state_seq is constant (one plan per state).
+    EXPECT_EQ(plan->seq() - first.seq(), plan->state_seq() - first.state_seq());
+    last_state_seq = plan->state_seq();
+    last_seq = plan->seq();
   }
+  EXPECT_EQ(last_seq, 1u + kBurst) << "a state of the burst was not answered";
   EXPECT_FALSE(plans_->next(300ms).has_value());
 }
 
