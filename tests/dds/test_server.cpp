@@ -394,3 +394,8 @@ TEST(dds_server_start, MissingMapIsRefused) {
 TEST(dds_server_start, BadDomainIsRefused) {
   expect_refused({"--domain", "999"}, "999");
 }
+
+TEST(dds_server_start, CorruptMapIsRefused) {
+  const std::string not_a_map = std::string(SAFEWALK_SOURCE_DIR) + "/config/qos.xml";
+  expect_refused({"--domain", std::to_string(safewalk::test::private_domain_id()), "--map", not_a_map}, not_a_map);
+}
