@@ -76,7 +76,9 @@ class SimApp {
  private:
   sim::WorldOptions world_options() const {
     sim::WorldOptions w;
-    w.strategy = std::string(planner::to_string(config_.strategy)) + " (sim's config; the server's may differ)";
+    // The strategy of the sim's configuration; the server's own is in every
+    // step line ("plan_strategy").
+    w.strategy = planner::to_string(config_.strategy);
     return w;
   }
 

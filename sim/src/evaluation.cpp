@@ -283,10 +283,12 @@ std::vector<RunRow> run_evaluation(const EvalParams& params, int jobs,
   std::exception_ptr error;
   auto worker = [&]() {
     try {
-      planner::Planner planner(config);
-      InProcessDriver driver(planner);
       for (std::size_t j = next++; j < crowds.size(); j = next++) {
-        planner.reset();
+        // A fresh Planner per crowd, not one reset() per thread: reset() keeps
+        // the planner's person-slot layout of earlier runs, which changes the
+        // numerics (runs then depend on which crowds a thread ran before).
+        planner::Planner planner(config);
+        InProcessDriver driver(planner);
         World world(eval_scenario(params, crowds[j]), config, options);
         rows[j].index = crowds[j].index;
         rows[j].seed = crowds[j].seed;

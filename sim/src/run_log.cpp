@@ -103,6 +103,7 @@ void RunLogWriter::step(const StepRecord& r) {
     const planner::Plan& p = *r.plan;
     s["status"] = planner::to_string(p.status);
     s["message"] = p.message;
+    s["plan_strategy"] = p.strategy;
     s["collision_delay"] = p.collision_delay;
     s["collision_velocity_robot"] = p.collision_velocity_robot;
     s["collision_velocity_person"] = p.collision_velocity_person;

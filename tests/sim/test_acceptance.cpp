@@ -14,6 +14,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 using namespace safewalk;
 using namespace safewalk::sim;
 using namespace safewalk::sim::testing;
@@ -70,7 +72,14 @@ TEST(Acceptance, GoalFiveMetresAheadIsReachedAndTheRobotStops) {
   EXPECT_GE(r.goal_reached_time, 0.0);
   EXPECT_LE((r.final_com.position - Vec2(5.0, 0.0)).norm(), 0.10);
   EXPECT_LT(r.final_com.velocity.norm(), 0.05);
-  EXPECT_TRUE(r.capture_point_in_support);
+  // Capturability of the final state: xi = c + c_dot / omega in the support foot (7.11a).
+  const double omega = std::sqrt(9.81 / 0.8);
+  const Vec2 xi = r.final_com.position + r.final_com.velocity / omega;
+  const Vec2 offset = in_foot_frame(r.final_support, xi);
+  EXPECT_TRUE(r.capture_point_in_support)
+      << "capture point (" << xi.x() << ", " << xi.y() << ") is at offset (" << offset.x() << ", "
+      << offset.y() << ") from the " << planner::to_string(r.final_support.side)
+      << " support foot; the foot is 0.24 x 0.14 m";
   RecordProperty("goal_reached_time", std::to_string(r.goal_reached_time));
 }
 

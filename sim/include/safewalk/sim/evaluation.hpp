@@ -79,8 +79,9 @@ struct RunRow {
 /// Progress report: runs done, runs in this shard, failures so far.
 using EvalProgress = std::function<void(std::size_t, std::size_t, std::size_t)>;
 
-/// Runs this shard's crowds on `jobs` threads (one Planner each, reset before
-/// every crowd). Rows and crowds are returned in index order.
+/// Runs this shard's crowds on `jobs` threads (a fresh Planner for every
+/// crowd, so that a run is the same whichever thread runs it and after what).
+/// Rows and crowds are returned in index order.
 std::vector<RunRow> run_evaluation(const EvalParams& params, int jobs,
                                    std::vector<CrowdRecord>* crowds,
                                    const EvalProgress& progress = {});

@@ -8,7 +8,7 @@
 //   {"type":"step","t","seq","com","com_vel","com_acc","jerk"([x,y] or null on
 //    the last line / a failed period),"cop","support":{x,y,theta,side,
 //    start_time,duration},"step_elapsed","status"(plan status or null),
-//    "message","collision_delay","reply"("fresh"|"stale"|"silent"|"error"|
+//    "message","plan_strategy","collision_delay","reply"("fresh"|"stale"|"silent"|"error"|
 //    "none"),"sample_index","next_footstep"({..}|null),"plan":[first samples
 //    1..n {t,com,cop}],"people":[{id,x,y,vx,vy,radius}],"observed","solve_ms",
 //    "wait_ms"}
