@@ -1,0 +1,126 @@
+// Allocation-free dense Householder QR helpers working in place on blocks of
+// preallocated buffers (internal to safewalk::solver).
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+
+namespace safewalk::solver::detail {
+
+using MatRef = Eigen::Ref<Eigen::MatrixXd>;
+using VecRef = Eigen::Ref<Eigen::VectorXd>;
+using IdxRef = Eigen::Ref<Eigen::VectorXi>;
+
+/// Householder QR with column pivoting of A (m x c), in place: A P = Q R.
+/// Columns whose original index is < group_end are pivoted first (all of
+/// them, until the remaining ones are dependent), then the others, so that
+/// the first group is preferred when choosing an independent subset.
+/// A column is dependent when its remaining norm is <= rel_tol times its
+/// original norm or <= abs_tol. With pivot == false the columns are taken in
+/// order (no rank decision). Returns the rank r; perm[i] is the original
+/// column at position i; tau[0..r) are the reflector coefficients; the
+/// essential parts are stored below the diagonal. norm2, orig2 and work need
+/// c, c and c entries.
+inline int householder_qr(MatRef A, int group_end, double rel_tol, double abs_tol, bool pivot,
+                          VecRef tau, IdxRef perm, VecRef norm2, VecRef orig2, double* work) {
+  const int m = static_cast<int>(A.rows());
+  const int c = static_cast<int>(A.cols());
+  for (int j = 0; j < c; ++j) {
+    perm[j] = j;
+    norm2[j] = A.col(j).squaredNorm();
+    orig2[j] = norm2[j];
+  }
+  const double rel2 = rel_tol * rel_tol;
+  const double abs2 = abs_tol * abs_tol;
+  int rank = 0;
+  const int kmax = std::min(m, c);
+  for (int group = 0; group < 2 && rank < kmax; ++group) {
+    while (rank < kmax) {
+      int best = -1;
+      if (pivot) {
+        double best_rel = -1.0;
+        for (int j = rank; j < c; ++j) {
+          const bool in_group = (perm[j] < group_end) == (group == 0);
+          if (!in_group || orig2[j] <= 0.0) continue;
+          if (norm2[j] <= abs2 || norm2[j] <= rel2 * orig2[j]) continue;
+          const double rel = norm2[j] / orig2[j];
+          if (rel > best_rel) {
+            best_rel = rel;
+            best = j;
+          }
+        }
+        if (best < 0) break;
+      } else {
+        best = rank;
+      }
+      if (best != rank) {
+        A.col(best).swap(A.col(rank));
+        std::swap(norm2[best], norm2[rank]);
+        std::swap(orig2[best], orig2[rank]);
+        std::swap(perm[best], perm[rank]);
+      }
+      double beta = 0.0;
+      A.col(rank).tail(m - rank).makeHouseholderInPlace(tau[rank], beta);
+      A(rank, rank) = beta;
+      if (rank + 1 < c) {
+        A.block(rank, rank + 1, m - rank, c - rank - 1)
+            .applyHouseholderOnTheLeft(A.col(rank).tail(m - rank - 1), tau[rank], work);
+      }
+      ++rank;
+      if (pivot) {
+        for (int j = rank; j < c; ++j) norm2[j] = A.col(j).tail(m - rank).squaredNorm();
+      }
+    }
+    if (!pivot) break;
+  }
+  return rank;
+}
+
+/// v <- Q^T v with the first r reflectors stored in A (from householder_qr).
+inline void apply_qt(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& tau,
+                     int r, VecRef v, double* work) {
+  const int m = static_cast<int>(A.rows());
+  for (int k = 0; k < r; ++k)
+    v.tail(m - k).applyHouseholderOnTheLeft(A.col(k).tail(m - k - 1), tau[k], work);
+}
+
+/// v <- Q v.
+inline void apply_q(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& tau,
+                    int r, VecRef v, double* work) {
+  const int m = static_cast<int>(A.rows());
+  for (int k = r - 1; k >= 0; --k)
+    v.tail(m - k).applyHouseholderOnTheLeft(A.col(k).tail(m - k - 1), tau[k], work);
+}
+
+/// Z <- last m - r columns of Q (an orthonormal basis of the null space of
+/// the first r pivoted columns' transposes). Z must be m x (m - r).
+inline void form_null_basis(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& tau,
+                            int r, MatRef Z, double* work) {
+  const int m = static_cast<int>(A.rows());
+  Z.setZero();
+  for (int j = 0; j < m - r; ++j) Z(r + j, j) = 1.0;
+  for (int k = r - 1; k >= 0; --k)
+    Z.bottomRows(m - k).applyHouseholderOnTheLeft(A.col(k).tail(m - k - 1), tau[k], work);
+}
+
+/// Solves R^T u = b for the leading r x r upper-triangular R of A (in place on b).
+inline void solve_rt(const Eigen::Ref<const Eigen::MatrixXd>& A, int r, double* b) {
+  for (int i = 0; i < r; ++i) {
+    double s = b[i];
+    for (int j = 0; j < i; ++j) s -= A(j, i) * b[j];
+    b[i] = s / A(i, i);
+  }
+}
+
+/// Solves R u = b for the leading r x r upper-triangular R of A (in place on b).
+inline void solve_r(const Eigen::Ref<const Eigen::MatrixXd>& A, int r, double* b) {
+  for (int i = r - 1; i >= 0; --i) {
+    double s = b[i];
+    for (int j = i + 1; j < r; ++j) s -= A(i, j) * b[j];
+    b[i] = s / A(i, i);
+  }
+}
+
+}  // namespace safewalk::solver::detail

@@ -1,0 +1,544 @@
+// LexLsSolver: cascade of level least-squares problems (Algorithm 1), each
+// solved exactly by a primal active-set method in a null-space basis, with
+// the earlier levels' optimal sets carried as hard constraints and the whole
+// working set passed from level to level and from solve to solve (warm start).
+//
+// Level k, at x feasible for levels < k:   minimize  sum_r dist(a_r x, [lb_r, ub_r])^2
+//   - S  (rows of level k held at a bound): least-squares terms a_r x = b_r;
+//     the multiplier of such a row is its residual (it leaves S when the
+//     residual points inside the bounds).
+//   - W  (rows of earlier levels held at a bound): equality constraints with
+//     sign-checked multipliers. Rows whose optimal violation was nonzero are
+//     fixed at their value (the minimizers of that level, 5.16) and never leave.
+//   - the other rows of levels <= k are blocking constraints of the step.
+// Each iteration: grouped pivoted QR of W^T (fixed rows first) -> particular
+// step + null-space basis Z; complete orthogonal decomposition of A_S Z ->
+// minimum-norm least-squares step; ratio test; multiplier test.
+#include "safewalk/solver/lexls.hpp"
+
+#include "dense_qr.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+namespace safewalk::solver {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+enum RowState : std::int8_t {
+  kFree = 0,      // both bounds infinite: never a term, never a constraint
+  kInactive = 1,  // strictly inside (level k) / hard inequality not in W (levels < k)
+  kLower = 2,     // held at lb: in S (level k) or W (levels < k)
+  kUpper = 3,     // held at ub
+  kEqual = 4,     // lb == ub, in S of its own level
+  kFixed = 5      // earlier level, fixed at its optimal value (equality in W, never leaves)
+};
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+}  // namespace
+
+struct LexLsSolver::Impl {
+  Settings settings;
+  Result result;
+
+  // ---- problem layout (one entry per internal level; the regularization
+  // level, when present, is the last one) ----
+  const Problem* problem = nullptr;
+  int n = 0;
+  int num_levels = 0;  // internal levels (problem levels + regularization)
+  std::vector<int> offset;   // first flattened row of each level; offset[num_levels] = total
+  std::vector<int> rows_a;   // rows of A per level
+  std::vector<int> rows_b;   // simple-bound rows per level
+  std::vector<double> unit;  // coefficient of the simple-bound rows (1, or lambda)
+
+  // ---- flattened per-row data ----
+  Eigen::VectorXd lo, hi, rnorm, tol, ax, ap, fixed;
+  std::vector<std::int8_t> state;
+  std::vector<std::int8_t> held;  // Bound a fixed row was held at
+  std::vector<int> row_level;
+
+  // ---- working buffers ----
+  Eigen::MatrixXd C;    // n x w: working rows of earlier levels (as columns)
+  Eigen::MatrixXd Z;    // n x n: null-space basis
+  Eigen::MatrixXd AST;  // n x q: rows of S (as columns)
+  Eigen::MatrixXd M;    // q x n: A_S Z
+  Eigen::MatrixXd T;    // n x q: second stage of the complete orthogonal decomposition
+  Eigen::VectorXd tauC, tauM, tauT, norm2, orig2, work;
+  Eigen::VectorXi permC, permM, permT;
+  Eigen::VectorXd x, p, ppart, cres, t, delta, g, y, resS, tmp;
+  std::vector<int> widx, sidx;
+
+  int cap_n = -1, cap_rows = -1, cap_level = -1;
+
+  Clock::time_point t_start;
+  Status status = Status::NotRun;
+
+  void ensure_capacity(int nv, int total_rows, int max_level_rows) {
+    if (nv <= cap_n && total_rows <= cap_rows && max_level_rows <= cap_level) return;
+    cap_n = std::max(nv, cap_n);
+    cap_rows = std::max(total_rows, cap_rows);
+    cap_level = std::max(max_level_rows, cap_level);
+    const int N = cap_n, R = std::max(cap_rows, 1), Q = std::max(cap_level, 1);
+    const int W = std::max({N, R, Q}) + 1;
+    lo.resize(R); hi.resize(R); rnorm.resize(R); tol.resize(R); ax.resize(R); ap.resize(R); fixed.resize(R);
+    state.resize(R); held.resize(R); row_level.resize(R);
+    C.resize(N, R); Z.resize(N, N); AST.resize(N, Q); M.resize(Q, N); T.resize(N, Q);
+    tauC.resize(W); tauM.resize(W); tauT.resize(W); norm2.resize(W); orig2.resize(W); work.resize(W);
+    permC.resize(W); permM.resize(W); permT.resize(W);
+    x.resize(N); p.resize(N); ppart.resize(N); cres.resize(W); t.resize(W); delta.resize(N); g.resize(N);
+    y.resize(W); resS.resize(W); tmp.resize(W);
+    widx.resize(R); sidx.resize(Q);
+  }
+
+  // Level k's row r of A, or its simple-bound row.
+  void load_row(int gi, double* out) const {
+    const int k = row_level[gi];
+    const int r = gi - offset[k];
+    if (r < rows_a[k]) {
+      const Eigen::MatrixXd& A = problem->levels[k].A;
+      for (int j = 0; j < n; ++j) out[j] = A(r, j);
+    } else {
+      for (int j = 0; j < n; ++j) out[j] = 0.0;
+      out[r - rows_a[k]] = unit[k];
+    }
+  }
+
+  // ax or ap of every row of level k for the vector v.
+  void level_product(int k, const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
+    const int o = offset[k];
+    if (rows_a[k] > 0) out.segment(o, rows_a[k]).noalias() = problem->levels[k].A * v.head(n);
+    if (rows_b[k] > 0) out.segment(o + rows_a[k], rows_b[k]) = unit[k] * v.head(n);
+  }
+
+  double bound_of(int gi) const {
+    switch (state[gi]) {
+      case kLower: case kEqual: return lo[gi];
+      case kUpper: return hi[gi];
+      case kFixed: return fixed[gi];
+      default: return 0.0;
+    }
+  }
+
+  // Lays out the problem; no allocation when within capacity.
+  void prepare(const Problem& pb) {
+    problem = &pb;
+    n = pb.num_variables;
+    const int P = static_cast<int>(pb.levels.size());
+    const bool reg = settings.regularization > 0.0;
+    num_levels = P + (reg ? 1 : 0);
+    offset.resize(num_levels + 1);
+    rows_a.resize(num_levels);
+    rows_b.resize(num_levels);
+    unit.resize(num_levels);
+    int total = 0, max_level = 0;
+    for (int k = 0; k < num_levels; ++k) {
+      offset[k] = total;
+      if (k < P) {
+        rows_a[k] = static_cast<int>(pb.levels[k].A.rows());
+        rows_b[k] = static_cast<int>(pb.levels[k].x_lb.size());
+        unit[k] = 1.0;
+      } else {
+        rows_a[k] = 0;
+        rows_b[k] = n;
+        unit[k] = settings.regularization;
+      }
+      total += rows_a[k] + rows_b[k];
+      max_level = std::max(max_level, rows_a[k] + rows_b[k]);
+    }
+    offset[num_levels] = total;
+    ensure_capacity(n, total, max_level);
+    for (int k = 0; k < num_levels; ++k) {
+      const int o = offset[k];
+      if (k < P) {
+        const Level& L = pb.levels[k];
+        if (rows_a[k] > 0) {
+          lo.segment(o, rows_a[k]) = L.lb;
+          hi.segment(o, rows_a[k]) = L.ub;
+          rnorm.segment(o, rows_a[k]) = L.A.rowwise().norm();
+        }
+        if (rows_b[k] > 0) {
+          lo.segment(o + rows_a[k], rows_b[k]) = L.x_lb;
+          hi.segment(o + rows_a[k], rows_b[k]) = L.x_ub;
+          rnorm.segment(o + rows_a[k], rows_b[k]).setConstant(1.0);
+        }
+      } else {
+        lo.segment(o, n).setZero();
+        hi.segment(o, n).setZero();
+        rnorm.segment(o, n).setConstant(unit[k]);
+      }
+      for (int r = 0; r < rows_a[k] + rows_b[k]; ++r) {
+        const int gi = o + r;
+        row_level[gi] = k;
+        const bool free = lo[gi] == -kInfinity && hi[gi] == kInfinity;
+        state[gi] = free ? kFree : kInactive;
+        held[gi] = static_cast<std::int8_t>(Bound::Inactive);
+        double b = 0.0;
+        if (std::isfinite(lo[gi])) b = std::abs(lo[gi]);
+        if (std::isfinite(hi[gi])) b = std::max(b, std::abs(hi[gi]));
+        tol[gi] = settings.feasibility_tolerance * std::max(1.0, rnorm[gi] + b);
+      }
+    }
+  }
+
+  bool out_of_budget() {
+    if (result.info.iterations >= settings.max_iterations ||
+        result.info.activations + result.info.deactivations >= settings.max_active_set_changes) {
+      status = Status::MaxIterations;
+      return true;
+    }
+    if (settings.time_limit > 0.0 && seconds_since(t_start) > settings.time_limit) {
+      status = Status::TimeLimit;
+      return true;
+    }
+    return false;
+  }
+
+  // Initial S of level k: equalities, rows violated at x, rows guessed active.
+  // Returns true when some S row has a nonzero residual (the level needs work).
+  bool start_level(int k, const ActiveSet* guess) {
+    level_product(k, x, ax);
+    const int P = static_cast<int>(problem->levels.size());
+    const std::vector<Bound>* grow = nullptr;
+    const std::vector<Bound>* gbnd = nullptr;
+    if (guess != nullptr && k < P) {
+      if (static_cast<int>(guess->rows.size()) > k && static_cast<int>(guess->rows[k].size()) == rows_a[k])
+        grow = &guess->rows[k];
+      if (static_cast<int>(guess->bounds.size()) > k && static_cast<int>(guess->bounds[k].size()) == rows_b[k])
+        gbnd = &guess->bounds[k];
+    }
+    bool work_needed = false;
+    for (int r = 0; r < rows_a[k] + rows_b[k]; ++r) {
+      const int gi = offset[k] + r;
+      if (state[gi] == kFree) continue;
+      std::int8_t s = kInactive;
+      if (lo[gi] == hi[gi]) {
+        s = kEqual;
+      } else {
+        Bound gb = Bound::Inactive;
+        if (r < rows_a[k] && grow) gb = (*grow)[r];
+        if (r >= rows_a[k] && gbnd) gb = (*gbnd)[r - rows_a[k]];
+        if (ax[gi] > hi[gi] + tol[gi]) {
+          s = kUpper;
+          if (gb != Bound::Upper) ++result.info.activations;
+        } else if (ax[gi] < lo[gi] - tol[gi]) {
+          s = kLower;
+          if (gb != Bound::Lower) ++result.info.activations;
+        } else if (gb == Bound::Upper && std::isfinite(hi[gi])) {
+          s = kUpper;
+        } else if (gb == Bound::Lower && std::isfinite(lo[gi])) {
+          s = kLower;
+        }
+      }
+      state[gi] = s;
+      if (s != kInactive) {
+        held[gi] = static_cast<std::int8_t>(s == kLower ? Bound::Lower : s == kUpper ? Bound::Upper : Bound::Equality);
+        if (std::abs(ax[gi] - bound_of(gi)) > tol[gi]) work_needed = true;
+      }
+    }
+    return work_needed;
+  }
+
+  // Level k done: rows with a nonzero optimal violation (and equalities) are
+  // fixed at their value; rows held at a bound with zero violation stay in W.
+  void finish_level(int k) {
+    level_product(k, x, ax);
+    for (int r = 0; r < rows_a[k] + rows_b[k]; ++r) {
+      const int gi = offset[k] + r;
+      const std::int8_t s = state[gi];
+      if (s == kEqual || ((s == kLower || s == kUpper) && std::abs(ax[gi] - bound_of(gi)) > tol[gi])) {
+        state[gi] = kFixed;
+        fixed[gi] = ax[gi];
+      }
+    }
+  }
+
+  // Primal active-set iterations for level k. Returns false when stopped.
+  bool run_level(int k) {
+    const int first_k = offset[k], end_k = offset[k + 1];
+    const double rank_tol = settings.rank_tolerance;
+    while (true) {
+      if (out_of_budget()) return false;
+      ++result.info.iterations;
+
+      // ---- working set of earlier levels: fixed rows first, then held rows ----
+      int w = 0;
+      for (int gi = 0; gi < first_k; ++gi)
+        if (state[gi] == kFixed) widx[w++] = gi;
+      const int w_fixed = w;
+      for (int gi = 0; gi < first_k; ++gi)
+        if (state[gi] == kLower || state[gi] == kUpper) widx[w++] = gi;
+      int q = 0;
+      for (int gi = first_k; gi < end_k; ++gi)
+        if (state[gi] == kLower || state[gi] == kUpper || state[gi] == kEqual) sidx[q++] = gi;
+
+      auto Cw = C.block(0, 0, n, w);
+      for (int j = 0; j < w; ++j) {
+        load_row(widx[j], Cw.col(j).data());
+        cres[j] = bound_of(widx[j]) - ax[widx[j]];
+      }
+      const int rank = detail::householder_qr(Cw, w_fixed, rank_tol, 0.0, true, tauC.head(std::max(w, 1)),
+                                              permC.head(std::max(w, 1)), norm2.head(std::max(w, 1)),
+                                              orig2.head(std::max(w, 1)), work.data());
+      // Held rows that depend on the others are dropped (repair).
+      for (int i = rank; i < w; ++i)
+        if (permC[i] >= w_fixed) {
+          state[widx[permC[i]]] = kInactive;
+          ++result.info.deactivations;
+        }
+      // Particular step: R^T u = (target - a x) of the independent rows, ppart = Q [u; 0].
+      for (int i = 0; i < rank; ++i) y[i] = cres[permC[i]];
+      detail::solve_rt(Cw, rank, y.data());
+      ppart.head(n).setZero();
+      ppart.head(rank) = y.head(rank);
+      detail::apply_q(Cw, tauC, rank, ppart.head(n), work.data());
+
+      // ---- least-squares step of S in the null space ----
+      const int d = n - rank;
+      auto Zd = Z.block(0, 0, n, d);
+      if (rank > 0) detail::form_null_basis(Cw, tauC, rank, Zd, work.data());
+      auto ASt = AST.block(0, 0, n, q);
+      for (int i = 0; i < q; ++i) load_row(sidx[i], ASt.col(i).data());
+      p.head(n) = ppart.head(n);
+      if (q > 0 && d > 0) {
+        auto Md = M.block(0, 0, q, d);
+        if (rank > 0)
+          Md.noalias() = ASt.transpose() * Zd;
+        else
+          Md = ASt.transpose();
+        for (int i = 0; i < q; ++i) t[i] = bound_of(sidx[i]) - ax[sidx[i]];
+        t.head(q).noalias() -= ASt.transpose() * ppart.head(n);
+        double mmax = 0.0;
+        for (int j = 0; j < d; ++j) mmax = std::max(mmax, Md.col(j).norm());
+        const int r2 = detail::householder_qr(Md, d, rank_tol, rank_tol * mmax, true, tauM.head(d), permM.head(d),
+                                              norm2.head(d), orig2.head(d), work.data());
+        detail::apply_qt(Md, tauM.head(d), r2, t.head(q), work.data());
+        delta.head(d).setZero();
+        if (r2 == d) {
+          detail::solve_r(Md, r2, t.data());
+          for (int i = 0; i < d; ++i) delta[permM[i]] = t[i];
+        } else if (r2 > 0) {
+          // Minimum-norm solution: [R11 R12]^T = Q2 [U; 0], solve U^T y = c, w = Q2 [y; 0].
+          auto Tt = T.block(0, 0, d, r2);
+          Tt = Md.topRows(r2).template triangularView<Eigen::Upper>().transpose();
+          detail::householder_qr(Tt, r2, 0.0, 0.0, false, tauT.head(r2), permT.head(r2), norm2.head(r2),
+                                 orig2.head(r2), work.data());
+          y.head(d).setZero();
+          y.head(r2) = t.head(r2);
+          detail::solve_rt(Tt, r2, y.data());
+          detail::apply_q(Tt, tauT.head(r2), r2, y.head(d), work.data());
+          for (int i = 0; i < d; ++i) delta[permM[i]] = y[i];
+        }
+        if (rank > 0)
+          p.head(n).noalias() += Zd * delta.head(d);
+        else
+          p.head(n) += delta.head(d);
+      }
+      if (!p.head(n).allFinite()) {
+        status = Status::NumericalError;
+        return false;
+      }
+
+      // ---- ratio test over the rows of levels <= k that are not held ----
+      const double pnorm = p.head(n).norm();
+      double alpha = 1.0;
+      int block = -1;
+      std::int8_t block_side = kInactive;
+      if (pnorm > 0.0) {
+        for (int j = 0; j <= k; ++j) level_product(j, p, ap);
+        for (int gi = 0; gi < end_k; ++gi) {
+          if (state[gi] != kInactive) continue;
+          const double a = ap[gi];
+          if (std::abs(a) <= 1e-13 * rnorm[gi] * pnorm) continue;
+          double step;
+          std::int8_t side;
+          if (a > 0.0) {
+            if (hi[gi] == kInfinity) continue;
+            step = std::max(0.0, hi[gi] - ax[gi]) / a;
+            side = kUpper;
+          } else {
+            if (lo[gi] == -kInfinity) continue;
+            step = std::max(0.0, ax[gi] - lo[gi]) / (-a);
+            side = kLower;
+          }
+          if (step >= alpha) continue;
+          if (gi < first_k) {
+            // A held row must be independent of W (else it cannot block).
+            if (d == 0) continue;
+            load_row(gi, tmp.data());
+            const double proj = rank > 0 ? (Zd.transpose() * tmp.head(n)).norm() : tmp.head(n).norm();
+            if (proj <= rank_tol * rnorm[gi] * 10.0) continue;
+          }
+          alpha = step;
+          block = gi;
+          block_side = side;
+        }
+      }
+      x.head(n) += alpha * p.head(n);
+      if (pnorm > 0.0)
+        for (int gi = 0; gi < end_k; ++gi)
+          if (state[gi] != kFree) ax[gi] += alpha * ap[gi];
+      if (block >= 0) {
+        state[block] = block_side;
+        held[block] = static_cast<std::int8_t>(block_side == kLower ? Bound::Lower : Bound::Upper);
+        ++result.info.activations;
+        continue;
+      }
+
+      // ---- full step: multiplier test ----
+      bool removed = false;
+      for (int i = 0; i < q; ++i) {
+        const int gi = sidx[i];
+        const double res = ax[gi] - bound_of(gi);
+        if ((state[gi] == kUpper && res < -tol[gi]) || (state[gi] == kLower && res > tol[gi])) {
+          state[gi] = kInactive;
+          ++result.info.deactivations;
+          removed = true;
+        }
+      }
+      if (removed) continue;
+      if (rank > 0 && w > w_fixed && q > 0) {
+        for (int i = 0; i < q; ++i) resS[i] = ax[sidx[i]] - bound_of(sidx[i]);
+        g.head(n).noalias() = ASt * resS.head(q);
+        const double gscale = 1.0 + g.head(n).lpNorm<Eigen::Infinity>();
+        y.head(n) = -g.head(n);
+        detail::apply_qt(Cw, tauC, rank, y.head(n), work.data());
+        detail::solve_r(Cw, rank, y.data());
+        int worst = -1;
+        double worst_val = settings.dual_tolerance;
+        for (int i = 0; i < rank; ++i) {
+          if (permC[i] < w_fixed) continue;
+          const int gi = widx[permC[i]];
+          const double mu = y[i] * rnorm[gi] / gscale;
+          const double wrong = state[gi] == kUpper ? -mu : mu;
+          if (wrong > worst_val) {
+            worst_val = wrong;
+            worst = gi;
+          }
+        }
+        if (worst >= 0) {
+          state[worst] = kInactive;
+          ++result.info.deactivations;
+          continue;
+        }
+      }
+      return true;
+    }
+  }
+
+  void write_active_set() {
+    const int P = static_cast<int>(problem->levels.size());
+    ActiveSet& as = result.active_set;
+    as.rows.resize(P);
+    as.bounds.resize(P);
+    for (int k = 0; k < P; ++k) {
+      as.rows[k].resize(rows_a[k]);
+      as.bounds[k].resize(rows_b[k]);
+      for (int r = 0; r < rows_a[k] + rows_b[k]; ++r) {
+        const int gi = offset[k] + r;
+        Bound b = Bound::Inactive;
+        switch (state[gi]) {
+          case kLower: b = Bound::Lower; break;
+          case kUpper: b = Bound::Upper; break;
+          case kEqual: b = Bound::Equality; break;
+          case kFixed: b = static_cast<Bound>(held[gi]); break;
+          default: break;
+        }
+        if (r < rows_a[k]) as.rows[k][r] = b;
+        else as.bounds[k][r - rows_a[k]] = b;
+      }
+    }
+  }
+
+  const Result& solve(const Problem& pb, const WarmStart& ws) {
+    t_start = Clock::now();
+    Info& info = result.info;
+    info.status = Status::NotRun;
+    info.iterations = info.activations = info.deactivations = info.active_set_changes = 0;
+    info.setup_time_s = info.solve_time_s = 0.0;
+    info.message.clear();
+    status = Status::Solved;
+
+    std::string msg = check_problem(pb);
+    if (!msg.empty()) {
+      info.status = Status::InvalidInput;
+      info.message = std::move(msg);
+      result.x = Eigen::VectorXd::Zero(std::max(pb.num_variables, 0));
+      result.violation.clear();
+      result.bound_violation.clear();
+      result.squared_norm.clear();
+      result.active_set.rows.clear();
+      result.active_set.bounds.clear();
+      info.setup_time_s = seconds_since(t_start);
+      return result;
+    }
+    prepare(pb);
+    if (ws.x != nullptr && ws.x->size() == n && ws.x->allFinite())
+      x.head(n) = *ws.x;
+    else
+      x.head(n).setZero();
+    const auto t_setup = Clock::now();
+    info.setup_time_s = std::chrono::duration<double>(t_setup - t_start).count();
+
+    for (int k = 0; k < num_levels; ++k) {
+      if (start_level(k, ws.active_set) && !run_level(k)) break;
+      finish_level(k);
+    }
+    result.x.resize(n);
+    result.x = x.head(n);
+    evaluate(pb, result.x, result);
+    write_active_set();
+    info.status = status;
+    info.active_set_changes = info.activations + info.deactivations;
+    info.solve_time_s = seconds_since(t_setup);
+    return result;
+  }
+};
+
+LexLsSolver::LexLsSolver(const Settings& settings) : impl_(nullptr) {
+  const std::string e = settings.validate();
+  if (!e.empty()) throw std::invalid_argument("safewalk::solver::Settings: " + e);
+  impl_ = new Impl;
+  impl_->settings = settings;
+}
+
+LexLsSolver::~LexLsSolver() { delete impl_; }
+
+LexLsSolver::LexLsSolver(LexLsSolver&& other) noexcept : impl_(other.impl_) { other.impl_ = nullptr; }
+
+LexLsSolver& LexLsSolver::operator=(LexLsSolver&& other) noexcept {
+  if (this != &other) {
+    delete impl_;
+    impl_ = other.impl_;
+    other.impl_ = nullptr;
+  }
+  return *this;
+}
+
+void LexLsSolver::reserve(int num_variables, const std::vector<int>& rows_per_level) {
+  int total = 0, max_level = 0;
+  for (int r : rows_per_level) {
+    total += r;
+    max_level = std::max(max_level, r);
+  }
+  if (impl_->settings.regularization > 0.0) {
+    total += num_variables;
+    max_level = std::max(max_level, num_variables);
+  }
+  impl_->ensure_capacity(num_variables, total, max_level);
+}
+
+const Result& LexLsSolver::solve(const Problem& problem, const WarmStart& warm_start) {
+  return impl_->solve(problem, warm_start);
+}
+
+const Settings& LexLsSolver::settings() const { return impl_->settings; }
+const Result& LexLsSolver::result() const { return impl_->result; }
+
+}  // namespace safewalk::solver

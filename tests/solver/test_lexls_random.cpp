@@ -1,0 +1,92 @@
+// Seeded random problems: the fast solver agrees with the cascade reference
+// (Algorithm 1) on every level's violation norm, and the optimality
+// conditions recomputed from the data hold at its solution.
+#include "safewalk/solver/lexls.hpp"
+#include "support/kkt_check.hpp"
+#include "support/random_problems.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+namespace sw = safewalk::solver;
+using sw::testing::kkt_residual;
+using sw::testing::problem_scale;
+using sw::testing::random_problem;
+
+namespace {
+
+constexpr double kNormTolerance = 1e-7;  // relative to the problem's scale
+constexpr double kKktTolerance = 1e-6;   // relative stationarity residual
+
+void expect_agreement(unsigned seed, double regularization, const sw::testing::RandomProblemOptions& opt = {}) {
+  const sw::Problem pb = random_problem(seed, opt);
+  sw::Settings settings;
+  settings.regularization = regularization;
+  sw::LexLsSolver fast(settings);
+  sw::CascadeSolver reference(settings);
+  const sw::Result& a = fast.solve(pb);
+  const sw::Result& b = reference.solve(pb);
+  ASSERT_EQ(a.info.status, sw::Status::Solved) << "seed " << seed;
+  ASSERT_EQ(b.info.status, sw::Status::Solved) << "seed " << seed;
+  ASSERT_EQ(a.squared_norm.size(), pb.levels.size());
+  const double scale = problem_scale(pb);
+  for (std::size_t k = 0; k < pb.levels.size(); ++k) {
+    EXPECT_NEAR(std::sqrt(a.squared_norm[k]), std::sqrt(b.squared_norm[k]), kNormTolerance * scale)
+        << "seed " << seed << " level " << k << " n " << pb.num_variables << " of " << pb.levels.size();
+  }
+  EXPECT_LE(kkt_residual(pb, a.x, regularization), kKktTolerance) << "seed " << seed;
+  if (regularization > 0.0) {
+    // Damping makes the solution unique: x itself agrees.
+    EXPECT_LE((a.x - b.x).norm(), 1e-6 * scale * (1.0 + b.x.norm())) << "seed " << seed;
+  }
+}
+
+}  // namespace
+
+TEST(LexLsRandom, AgreesWithCascadeReference) {
+  for (unsigned seed = 1; seed <= 300; ++seed) expect_agreement(seed, 0.0);
+}
+
+TEST(LexLsRandom, AgreesWithCascadeReferenceWithRegularization) {
+  for (unsigned seed = 1001; seed <= 1100; ++seed) expect_agreement(seed, 1e-2);
+}
+
+TEST(LexLsRandom, LargeProblems) {
+  sw::testing::RandomProblemOptions opt;
+  opt.min_variables = 40;
+  opt.max_variables = 80;
+  for (unsigned seed = 5001; seed <= 5020; ++seed) expect_agreement(seed, 0.0, opt);
+}
+
+TEST(LexLsRandom, ZeroVariables) {
+  sw::Problem pb;
+  pb.num_variables = 0;
+  sw::Level L;
+  L.A.resize(3, 0);
+  L.lb = Eigen::Vector3d(-1.0, 2.0, -sw::kInfinity);
+  L.ub = Eigen::Vector3d(1.0, 2.0, -3.0);
+  pb.levels.push_back(L);
+  pb.levels.push_back(sw::Level{});
+  sw::LexLsSolver fast;
+  const sw::Result& r = fast.solve(pb);
+  ASSERT_EQ(r.info.status, sw::Status::Solved);
+  EXPECT_EQ(r.x.size(), 0);
+  EXPECT_DOUBLE_EQ(r.squared_norm[0], 4.0 + 9.0);  // rows 2 (0 vs 2) and 3 (0 vs <= -3)
+  EXPECT_DOUBLE_EQ(r.squared_norm[1], 0.0);
+}
+
+TEST(LexLsRandom, Deterministic) {
+  for (unsigned seed = 1; seed <= 40; ++seed) {
+    const sw::Problem pb = random_problem(seed);
+    sw::LexLsSolver s1, s2;
+    const Eigen::VectorXd x1 = s1.solve(pb).x;
+    s1.solve(random_problem(seed + 777));  // different history in between
+    const Eigen::VectorXd x2 = s1.solve(pb).x;
+    const Eigen::VectorXd x3 = s2.solve(pb).x;
+    ASSERT_EQ(x1.size(), x2.size());
+    EXPECT_EQ(0, std::memcmp(x1.data(), x2.data(), sizeof(double) * x1.size())) << "seed " << seed;
+    EXPECT_EQ(0, std::memcmp(x1.data(), x3.data(), sizeof(double) * x1.size())) << "seed " << seed;
+  }
+}
