@@ -39,6 +39,12 @@ DdsDriver::DdsDriver(const DdsDriverOptions& options, const std::atomic<bool>& s
                                " s (is safewalk-server running with the same --domain?)");
     std::this_thread::sleep_for(kPoll);
   }
+  // Plans are TRANSIENT_LOCAL: the last plan of an earlier session arrives on
+  // matching. Give it a moment, then drop whatever came before our first state.
+  const auto settle = Clock::now() + std::chrono::milliseconds(300);
+  while (plans_->queued() == 0 && Clock::now() < settle) std::this_thread::sleep_for(kPoll);
+  while (plans_->take()) {
+  }
   start_ = Clock::now();
   last_plan_time_ = start_;
 }
@@ -53,14 +59,17 @@ void DdsDriver::send_goal(const planner::WalkGoal& goal) {
 
 void DdsDriver::send_crowd(const planner::CrowdObservation& crowd) { pending_crowd_ = crowd; }
 
-bool DdsDriver::receive_until(std::uint64_t seq, Clock::time_point deadline) {
+bool DdsDriver::receive_until(std::uint64_t seq, double stamp, Clock::time_point deadline) {
   for (;;) {
     if (stop_) return false;
     const auto now = Clock::now();
     if (now >= deadline) return false;
     auto sample = plans_->wait_for_sample(std::min<Clock::duration>(deadline - now, kPoll));
     if (!sample || sample->robot_id() != options_.robot_id) continue;
-    if (last_ && sample->state_seq() < last_->state_seq) continue;  // older than what we have
+    // Not an answer to a state of this session: a state not sent yet (an
+    // earlier session's plan) or older than the plan we already have.
+    if (sample->state_seq() > seq || (last_ && sample->state_seq() < last_->state_seq)) continue;
+    if (sample->state_seq() == seq && sample->stamp() != stamp) continue;
     last_ = client::from_wire(*sample);
     last_plan_time_ = Clock::now();
     if (last_->state_seq == seq) return true;
@@ -88,7 +97,7 @@ PlanReply DdsDriver::request_plan(const planner::RobotState& state) {
   const bool first = !last_;
   const auto deadline =
       options_.realtime && !first ? std::min(period_end, silent_deadline) : silent_deadline;
-  const bool answered = receive_until(state.seq, deadline);
+  const bool answered = receive_until(state.seq, state.stamp, deadline);
   reply.wait_ms = std::chrono::duration<double, std::milli>(Clock::now() - sent).count();
   if (answered && options_.realtime && first)
     start_ = Clock::now() - seconds(static_cast<double>(state.seq + 1) * options_.tau);

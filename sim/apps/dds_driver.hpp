@@ -1,5 +1,8 @@
 // safewalk-sim's driver: the planning service over DDS (safewalk::client).
 //
+// At start, plans already published (TRANSIENT_LOCAL: an earlier session's
+// last plan) are dropped; a plan answers state k when its state_seq is k and
+// its stamp the state's; plans for states not sent yet are ignored.
 // Lockstep (default): each request publishes the buffered crowd observation,
 // waits until the server acknowledged it, publishes the state and waits for
 // the plan with that state_seq (older plans are dropped) up to plan_timeout.
@@ -44,8 +47,8 @@ class DdsDriver final : public PlanDriver {
   std::string name() const override { return options_.realtime ? "dds_realtime" : "dds_lockstep"; }
 
  private:
-  // Takes plans until one answers `seq` or `deadline`; true when answered.
-  bool receive_until(std::uint64_t seq, std::chrono::steady_clock::time_point deadline);
+  // Takes plans until one answers state (seq, stamp) or `deadline`; true when answered.
+  bool receive_until(std::uint64_t seq, double stamp, std::chrono::steady_clock::time_point deadline);
 
   DdsDriverOptions options_;
   const std::atomic<bool>& stop_;

@@ -8,6 +8,7 @@
 #include <csignal>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <chrono>
 #include <thread>
 
 extern char** environ;
@@ -67,6 +68,29 @@ TEST(DdsLoop, SimulatorAndServerWalkTheDemoInLockstep) {
   EXPECT_EQ(summary["states_sent"], 40);
   EXPECT_EQ(summary["plans_received"], 40);
   EXPECT_EQ(lines.front()["driver"], "dds_lockstep");
+  const CheckResult check = check_runlog(log.string());
+  EXPECT_EQ(check.status, 0) << check.output;
+}
+
+TEST(DdsLoop, RealtimeRunFollowsThePlansAtTenHertz) {
+  const int domain = private_domain(3);
+  Server server(domain);
+  ASSERT_TRUE(server.started());
+  const auto log = scratch_dir("dds-rt") / "crowd.jsonl";
+  const auto start = std::chrono::steady_clock::now();
+  const auto r = run_command(sim("--scenario " + std::string(SAFEWALK_SOURCE_DIR) +
+                                 "/config/scenarios/crowd.yaml --duration 2 --realtime --domain " +
+                                 std::to_string(domain) + " --log " + log.string()));
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(server.stop(), 0);
+  EXPECT_GE(wall, 1.9);  // 20 periods of 0.1 s of wall clock
+  const auto lines = read_lines(log);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines.front()["driver"], "dds_realtime");
+  const json& summary = lines.back();
+  EXPECT_EQ(summary["states_sent"], 20);
+  EXPECT_EQ(summary["plans_received"].get<int>() + summary["plans_stale"].get<int>(), 20);
   const CheckResult check = check_runlog(log.string());
   EXPECT_EQ(check.status, 0) << check.output;
 }
