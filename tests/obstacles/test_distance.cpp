@@ -142,45 +142,55 @@ TEST_P(obstacles_RandomMaps, HalfspacesSeparate) {
 }
 
 TEST_P(obstacles_RandomMaps, VerifyEqualsBruteForceAndFcl) {
-  ObstacleQuery q(map_, QuerySettings{});
-  std::mt19937 rng(GetParam().seed);
-  std::uniform_real_distribution<double> ux(0.0, 12.0), uy(0.0, 8.0), ua(-3.14159, 3.14159);
-  for (int path = 0; path < 20; ++path) {
-    // an 18-sample walking path at 0.45 m/s with some sway
-    std::vector<Eigen::Vector2d> pts;
-    const Eigen::Vector2d start(ux(rng), uy(rng));
-    const double a = ua(rng);
-    for (int k = 0; k < 18; ++k)
-      pts.push_back(start + 0.045 * k * Eigen::Vector2d(std::cos(a), std::sin(a)) +
-                    0.04 * std::sin(0.8 * k) * Eigen::Vector2d(-std::sin(a), std::cos(a)));
-    const Clearance c = q.verify(pts.data(), static_cast<int>(pts.size()));
-    double best = 1e18;
-    int worst = -1;
-    for (int k = 0; k < 18; ++k) {
-      const double d = oracle::brute_distance(boxes_, pts[static_cast<std::size_t>(k)]);
-      if (d <= 3.0 && d - kR < best) {
-        best = d - kR;
-        worst = k;
+  for (FclCheck mode : {FclCheck::Octree, FclCheck::Nearest, FclCheck::None}) {
+    SCOPED_TRACE(to_string(mode));
+    QuerySettings settings;
+    settings.fcl_check = mode;
+    ObstacleQuery q(map_, settings);
+    std::mt19937 rng(GetParam().seed);
+    std::uniform_real_distribution<double> ux(0.0, 12.0), uy(0.0, 8.0), ua(-3.14159, 3.14159);
+    for (int path = 0; path < 20; ++path) {
+      // an 18-sample walking path at 0.45 m/s with some sway
+      std::vector<Eigen::Vector2d> pts;
+      const Eigen::Vector2d start(ux(rng), uy(rng));
+      const double a = ua(rng);
+      for (int k = 0; k < 18; ++k)
+        pts.push_back(start + 0.045 * k * Eigen::Vector2d(std::cos(a), std::sin(a)) +
+                      0.04 * std::sin(0.8 * k) * Eigen::Vector2d(-std::sin(a), std::cos(a)));
+      const Clearance c = q.verify(pts.data(), static_cast<int>(pts.size()));
+      double best = 1e18;
+      int worst = -1;
+      for (int k = 0; k < 18; ++k) {
+        const double d = oracle::brute_distance(boxes_, pts[static_cast<std::size_t>(k)]);
+        if (d <= 3.0 && d - kR < best) {
+          best = d - kR;
+          worst = k;
+        }
       }
-    }
-    EXPECT_EQ(c.fcl_mismatches, 0);
-    EXPECT_GE(c.fcl_queries, 1);
-    if (worst < 0) {
-      EXPECT_EQ(c.status, ClearanceStatus::NoObstacleInRange);
-      EXPECT_EQ(c.clearance, kNoObstacleClearance);
-      continue;
-    }
-    if (best > -kR) {  // axis outside the obstacles: clearance = distance - radius
-      EXPECT_EQ(c.worst, worst);
-      EXPECT_NEAR(c.clearance, best, kExact);
-    } else {  // some axis inside: the deepest one (penetration is not in the oracle)
-      ASSERT_GE(c.worst, 0);
-      EXPECT_EQ(oracle::brute_distance(boxes_, pts[static_cast<std::size_t>(c.worst)]), 0.0);
-      EXPECT_LE(c.clearance, -kR);
-    }
-    EXPECT_EQ(c.status, best < -1e-6 ? ClearanceStatus::Contact : ClearanceStatus::Clear);
-    if (best > 1e-6) {
-      EXPECT_NEAR(c.fcl_distance, best, kFcl);
+      EXPECT_EQ(c.fcl_mismatches, 0);
+      if (mode == FclCheck::Octree) {
+        EXPECT_GE(c.fcl_queries, 1);
+      }
+      if (mode == FclCheck::None) {
+        EXPECT_EQ(c.fcl_queries, 0);
+      }
+      if (worst < 0) {
+        EXPECT_EQ(c.status, ClearanceStatus::NoObstacleInRange);
+        EXPECT_EQ(c.clearance, kNoObstacleClearance);
+        continue;
+      }
+      if (best > -kR) {  // axis outside the obstacles: clearance = distance - radius
+        EXPECT_EQ(c.worst, worst);
+        EXPECT_NEAR(c.clearance, best, kExact);
+      } else {  // some axis inside: the deepest one (penetration is not in the oracle)
+        ASSERT_GE(c.worst, 0);
+        EXPECT_EQ(oracle::brute_distance(boxes_, pts[static_cast<std::size_t>(c.worst)]), 0.0);
+        EXPECT_LE(c.clearance, -kR);
+      }
+      EXPECT_EQ(c.status, best < -1e-6 ? ClearanceStatus::Contact : ClearanceStatus::Clear);
+      if (best > 1e-6) {
+        EXPECT_NEAR(c.fcl_distance, best, kFcl);
+      }
     }
   }
 }

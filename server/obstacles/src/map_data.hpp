@@ -13,10 +13,12 @@
 
 namespace safewalk::obstacles {
 
-/// Lower-left corner of one boundary cell's square (side = resolution).
+/// Lower-left corner of one boundary cell's square (side = resolution), and
+/// the centre height of one obstacle voxel of that column (for FCL checks).
 struct CellSquare {
   double x;
   double y;
+  double z;
 };
 
 /// 2D footprint grid of the obstacle voxels at the octree's leaf resolution.

@@ -41,15 +41,21 @@ bool is_body_obstacle(double bottom, double top, const MapOptions& o) {
   return true;
 }
 
-void build_footprint_grid(const std::vector<std::pair<int, int>>& cells, const octomap::OcTree& tree,
-                          FootprintGrid* g) {
+// One obstacle column: key of the cell and of one obstacle voxel in it.
+struct Column {
+  int kx, ky, kz;
+  bool operator<(const Column& o) const { return kx != o.kx ? kx < o.kx : ky != o.ky ? ky < o.ky : kz < o.kz; }
+  bool same_cell(const Column& o) const { return kx == o.kx && ky == o.ky; }
+};
+
+void build_footprint_grid(const std::vector<Column>& cells, const octomap::OcTree& tree, FootprintGrid* g) {
   const double res = tree.getResolution();
-  int kx0 = cells.front().first, kx1 = kx0, ky0 = cells.front().second, ky1 = ky0;
+  int kx0 = cells.front().kx, kx1 = kx0, ky0 = cells.front().ky, ky1 = ky0;
   for (const auto& c : cells) {
-    kx0 = std::min(kx0, c.first);
-    kx1 = std::max(kx1, c.first);
-    ky0 = std::min(ky0, c.second);
-    ky1 = std::max(ky1, c.second);
+    kx0 = std::min(kx0, c.kx);
+    kx1 = std::max(kx1, c.kx);
+    ky0 = std::min(ky0, c.ky);
+    ky1 = std::max(ky1, c.ky);
   }
   g->res = res;
   g->nx = kx1 - kx0 + 1;
@@ -58,7 +64,12 @@ void build_footprint_grid(const std::vector<std::pair<int, int>>& cells, const o
   g->x0 = tree.keyToCoord(static_cast<octomap::key_type>(kx0)) - 0.5 * res;
   g->y0 = tree.keyToCoord(static_cast<octomap::key_type>(ky0)) - 0.5 * res;
   g->occupied.assign(static_cast<std::size_t>(g->nx) * g->ny, 0);
-  for (const auto& c : cells) g->occupied[static_cast<std::size_t>((c.first - kx0) + g->nx * (c.second - ky0))] = 1;
+  std::vector<double> z(g->occupied.size(), 0.0);
+  for (const auto& c : cells) {
+    const std::size_t i = static_cast<std::size_t>((c.kx - kx0) + g->nx * (c.ky - ky0));
+    g->occupied[i] = 1;
+    z[i] = tree.keyToCoord(static_cast<octomap::key_type>(c.kz));
+  }
 
   g->bucket_cells = std::max(1, static_cast<int>(std::lround(kBucketSize / res)));
   g->bucket_size = g->bucket_cells * res;
@@ -83,7 +94,8 @@ void build_footprint_grid(const std::vector<std::pair<int, int>>& cells, const o
   for (int j = 0; j < g->ny; ++j)
     for (int i = 0; i < g->nx; ++i)
       if (is_boundary(i, j))
-        g->squares[static_cast<std::size_t>(fill[bucket_of(i, j)]++)] = {g->x0 + i * res, g->y0 + j * res};
+        g->squares[static_cast<std::size_t>(fill[bucket_of(i, j)]++)] = {
+            g->x0 + i * res, g->y0 + j * res, z[static_cast<std::size_t>(i + g->nx * j)]};
 }
 
 }  // namespace
@@ -146,17 +158,18 @@ std::shared_ptr<const ObstacleMap> MapFactory::make(std::unique_ptr<octomap::OcT
 
   auto obstacle_tree = std::make_shared<octomap::OcTree>(res);
   const float occupied_log_odds = obstacle_tree->getClampingThresMaxLog();
-  std::vector<std::pair<int, int>> cells;
+  std::vector<Column> cells;
   cells.reserve(keys.size());
   for (const auto& k : keys) {
     obstacle_tree->setNodeValue(k, occupied_log_odds, /*lazy_eval=*/true);
-    cells.emplace_back(k[0], k[1]);
+    cells.push_back({k[0], k[1], k[2]});
   }
   obstacle_tree->updateInnerOccupancy();
   obstacle_tree->prune();
   data->obstacle_voxels = keys.size();
   std::sort(cells.begin(), cells.end());
-  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end(), [](const Column& a, const Column& b) { return a.same_cell(b); }),
+              cells.end());
   data->obstacle_cells = cells.size();
 
   build_footprint_grid(cells, *tree, &data->grid);

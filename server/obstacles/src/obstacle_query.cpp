@@ -55,6 +55,7 @@ struct Nearest {
   double d2 = 0.0;
   double qx = 0.0, qy = 0.0;  // nearest point
   double sx = 0.0, sy = 0.0;  // lower-left corner of its cell
+  double sz = 0.0;            // centre height of an obstacle voxel of that cell (obstacle search only)
 };
 
 // Nearest occupied point within `range` of p: exact minimum over the boundary
@@ -93,6 +94,7 @@ Nearest nearest_obstacle(const FootprintGrid& g, double px, double py, double ra
           n.qy = qy;
           n.sx = sq.x;
           n.sy = sq.y;
+          n.sz = sq.z;
         }
       }
     });
@@ -180,6 +182,15 @@ const char* to_string(ClearanceStatus s) {
   return "?";
 }
 
+const char* to_string(FclCheck c) {
+  switch (c) {
+    case FclCheck::None: return "none";
+    case FclCheck::Nearest: return "nearest";
+    case FclCheck::Octree: return "octree";
+  }
+  return "?";
+}
+
 struct ObstacleQuery::Impl {
   std::shared_ptr<const ObstacleMap> map;
   const FootprintGrid* grid = nullptr;
@@ -187,6 +198,7 @@ struct ObstacleQuery::Impl {
   double z_mid = 0.0;  // m, centre of the body band
   fcl::CollisionObjectd cylinder;
   fcl::CollisionObjectd octree;
+  fcl::CollisionObjectd voxel;  // one leaf-resolution obstacle voxel (the nearest), for FCL checks
   fcl::DistanceRequestd request;
   fcl::DistanceResultd result;
   std::vector<double> clearance;  // per-sample buffer of verify()
@@ -197,15 +209,18 @@ struct ObstacleQuery::Impl {
         settings(s),
         z_mid(0.5 * (map->options().floor_clearance + map->options().body_height)),
         cylinder(std::make_shared<fcl::Cylinderd>(s.radius, map->options().body_height - map->options().floor_clearance)),
-        octree(std::const_pointer_cast<fcl::OcTreed>(map->fcl_octree())) {
+        octree(std::const_pointer_cast<fcl::OcTreed>(map->fcl_octree())),
+        voxel(std::make_shared<fcl::Boxd>(map->resolution(), map->resolution(), map->resolution())) {
     request.enable_nearest_points = true;
     request.enable_signed_distance = false;
     // FCL's own GJK: the libccd solver allocates two objects per leaf visited.
     request.gjk_solver_type = fcl::GST_INDEP;
   }
 
-  // Signed axis distance (see Halfspace) and the full halfspace of one point.
-  void halfspace(const Eigen::Vector2d& p, Halfspace* h, const Eigen::Vector2d* fallback) const {
+  // Signed axis distance (see Halfspace) and the full halfspace of one point;
+  // *cell gets the nearest obstacle cell when the point is Clear.
+  void halfspace(const Eigen::Vector2d& p, Halfspace* h, const Eigen::Vector2d* fallback,
+                 Nearest* cell = nullptr) const {
     const FootprintGrid& g = *grid;
     const double R = settings.radius;
     const int ci = static_cast<int>(std::floor((p.x() - g.x0) / g.res));
@@ -223,6 +238,7 @@ struct ObstacleQuery::Impl {
         return;
       }
       const double d = std::sqrt(ob.d2);
+      if (cell != nullptr) *cell = ob;
       if (d > kOnObstacle) {
         h->nearest = Eigen::Vector2d(ob.qx, ob.qy);
         h->normal = (p - h->nearest) / d;
@@ -281,6 +297,16 @@ struct ObstacleQuery::Impl {
     if (nearest_on_map != nullptr) *nearest_on_map = result.nearest_points[0];
     return result.o1 != nullptr;
   }
+
+  // FCL distance between the cylinder at p and the obstacle voxel of cell c.
+  double fcl_voxel(const Eigen::Vector2d& p, const Nearest& c) {
+    cylinder.setTranslation(Eigen::Vector3d(p.x(), p.y(), z_mid));
+    const double h = 0.5 * grid->res;
+    voxel.setTranslation(Eigen::Vector3d(c.sx + h, c.sy + h, c.sz));
+    result.clear();
+    fcl::distance(&cylinder, &voxel, request, result);
+    return result.min_distance;
+  }
 };
 
 ObstacleQuery::ObstacleQuery(std::shared_ptr<const ObstacleMap> map, const QuerySettings& settings) {
@@ -327,27 +353,49 @@ Clearance ObstacleQuery::verify(const Eigen::Vector2d* points, int count) {
     }
   }
   // FCL on the worst sample and on every sample closer than verify_margin;
-  // with nothing in range, on sample 0 against the range.
-  for (int i = 0; i < count; ++i) {
+  // with nothing in range, on sample 0 against the range. See the header.
+  const double tol = s.fcl_tolerance;
+  const bool octree = s.fcl_check == FclCheck::Octree;
+  c.fcl_distance = c.clearance;
+  for (int i = 0; s.fcl_check != FclCheck::None && i < count; ++i) {
     const double exact = m.clearance[static_cast<std::size_t>(i)];
     const bool none = c.worst < 0;
     if (!(i == c.worst || exact < s.verify_margin || (none && i == 0))) continue;
-    const double expected = none ? s.range - s.radius : exact;
-    const double bound = std::max(expected, 0.0) + s.fcl_tolerance;
-    double f = 0.0;
-    const bool found = m.fcl_query(points[i], bound, &f, nullptr);
-    ++c.fcl_queries;
-    if (i == c.worst) c.fcl_distance = found ? f : bound;
-    bool agrees;
-    if (none)
-      agrees = !found;
-    else if (expected > s.fcl_tolerance)
-      agrees = found && std::abs(f - expected) <= s.fcl_tolerance;
-    else
-      agrees = found && f <= s.fcl_tolerance;  // both see contact
+    double f = exact;
+    bool agrees = true;
+    if (none) {
+      // nothing within range: FCL must find nothing closer than range - radius
+      if (!octree) continue;
+      agrees = !m.fcl_query(points[i], s.range - s.radius - tol, &f, nullptr);
+      ++c.fcl_queries;
+    } else if (exact > tol) {
+      // upper bound: FCL's distance to the nearest obstacle voxel ...
+      Halfspace h;
+      Nearest cell;
+      m.halfspace(points[i], &h, nullptr, &cell);
+      f = m.fcl_voxel(points[i], cell);
+      ++c.fcl_queries;
+      agrees = std::abs(f - exact) <= tol;
+      // ... lower bound: FCL finds no octree leaf closer than exact - tol
+      if (octree) {
+        double closer = 0.0;
+        if (m.fcl_query(points[i], exact - tol, &closer, nullptr)) {
+          agrees = false;
+          f = closer;
+        }
+        ++c.fcl_queries;
+      }
+    } else {
+      // contact: FCL finds an overlapping leaf at once (its search stops at the first)
+      const bool found = m.fcl_query(points[i], tol, &f, nullptr);
+      ++c.fcl_queries;
+      agrees = found && f <= tol;
+      if (!found) f = exact;
+    }
+    if (i == c.worst) c.fcl_distance = f;
     if (agrees) continue;
     ++c.fcl_mismatches;
-    if (found && f < exact - s.fcl_tolerance) {  // FCL sees less clearance: keep it (conservative)
+    if (f < exact - tol) {  // FCL sees less clearance: keep it (conservative)
       m.clearance[static_cast<std::size_t>(i)] = f;
       if (c.worst < 0 || f < c.clearance) {
         c.worst = i;

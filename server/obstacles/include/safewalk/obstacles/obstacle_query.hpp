@@ -10,8 +10,8 @@
 // Exactness: distances come from an exact 2D structure precomputed by the map
 // (the xy footprints of the obstacle voxels, boundary cells bucketed on a
 // coarse grid, searched ring by ring with an exact stopping bound), equal to
-// brute force over the voxels and to FCL (cylinder vs fcl::OcTree) at 1e-6 m
-// (tests/obstacles). verify() additionally runs FCL itself (see there).
+// brute force over the voxels (1e-9 m) and to FCL (cylinder vs fcl::OcTree,
+// 1e-5 m) in tests/obstacles. verify() additionally runs FCL itself (see there).
 //
 // Memory: an ObstacleQuery owns its FCL objects and buffers; after the first
 // call with a given count (warm-up) halfspaces() and verify() do not allocate.
@@ -31,12 +31,22 @@ namespace safewalk::obstacles {
 /// sample (same value as planner::Plan::obstacle_clearance's "none").
 constexpr double kNoObstacleClearance = 1e9;
 
+/// How much FCL verify() runs on top of the exact 2D distances (which the
+/// tests prove equal to FCL's cylinder-vs-octree distance within 1e-5 m).
+enum class FclCheck : std::uint8_t {
+  None,     ///< no FCL at run time (~10 us per 18-sample period on the hall)
+  Nearest,  ///< FCL distance from the cylinder to the nearest obstacle voxel of the checked samples (~1 us each)
+  Octree,   ///< Nearest + FCL against the whole fcl::OcTree, seeded (0.1 .. 0.6 ms per sample on the hall)
+};
+const char* to_string(FclCheck c);
+
 /// Validated by the ObstacleQuery constructor (std::invalid_argument naming
 /// the field, the expected and the actual value).
 struct QuerySettings {
   double radius = 0.50;           ///< m, body cylinder radius (obstacle_radius, D_robot); > 0
   double range = 3.0;             ///< m, obstacles farther than this from the axis are ignored; > 0
-  double verify_margin = 0.10;    ///< m; verify() runs FCL on every sample whose clearance is below this
+  FclCheck fcl_check = FclCheck::Octree;  ///< FCL work of verify()
+  double verify_margin = 0.0;     ///< m; verify() also runs FCL on every sample whose clearance is below this
   double fcl_tolerance = 1e-4;    ///< m; |FCL - exact 2D| above this counts as a mismatch in verify()
   double contact_tolerance = 1e-6;///< m; verify() reports Contact when clearance < -contact_tolerance
 };
@@ -121,12 +131,31 @@ class ObstacleQuery {
   double distance(const Eigen::Vector2d& point, Eigen::Vector2d* nearest = nullptr) const;
 
   /// Verifies a plan's CoM samples: the exact clearance of every sample, then
-  /// FCL (fcl::distance of the cylinder against the map's fcl::OcTree, the
-  /// whole tree, its pruning seeded with the exact value + fcl_tolerance, which
-  /// does not change FCL's answer below that bound) on the worst sample and on
-  /// every sample whose clearance is below verify_margin. Where FCL finds less
-  /// clearance than the 2D value (a mismatch, never seen in the tests) the FCL
-  /// value is kept: the result is the min of both. Throws like halfspaces().
+  /// (settings().fcl_check) FCL (fcl::distance of the body cylinder, GJK
+  /// solver GST_INDEP) on the worst sample, on every sample whose clearance
+  /// is below verify_margin, and with nothing in range on sample 0. For a
+  /// sample of exact clearance e:
+  ///  - e > fcl_tolerance: [Nearest, Octree] FCL's distance from the cylinder
+  ///    to the nearest obstacle voxel must be within fcl_tolerance of e
+  ///    (proves FCL's octree distance <= e + tol); [Octree] FCL against the
+  ///    whole fcl::OcTree, its DistanceResult seeded with e - fcl_tolerance,
+  ///    must find no leaf closer (FCL only visits nodes whose box is closer
+  ///    than the seed; proves FCL's octree distance >= e - tol). Together:
+  ///    FCL's own octree distance equals e within tol;
+  ///  - e <= fcl_tolerance (contact): [Nearest, Octree] FCL against the
+  ///    octree must report an overlap (seed fcl_tolerance; FCL stops at the
+  ///    first overlap, cheap);
+  ///  - nothing in range: [Octree] FCL against the octree must find nothing
+  ///    closer than range - radius.
+  /// A failed check counts in fcl_mismatches (never seen in the tests); where
+  /// FCL finds less clearance its value is kept (the result is the min of
+  /// both, conservative). fcl_distance = FCL's value at `worst` (or the exact
+  /// one when FCL did not run there).
+  /// Cost note (measured, FCL 0.7): FCL inflates every octree node's box to
+  /// the cube around its bounding sphere (ConvertBVImpl<AABB, AABB>) before
+  /// pruning, so a seeded octree query near a wall still runs GJK on ~100-200
+  /// leaves; that is the whole cost of the Octree mode.
+  /// Throws like halfspaces(); no allocation after the first call.
   Clearance verify(const Eigen::Vector2d* points, int count);
 
   /// Plain FCL distance between the body cylinder at `point` and the whole
