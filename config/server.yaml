@@ -28,6 +28,7 @@ mpc:                   # table 8.2
   samples_per_step: 8  # N_s; step duration N_s * tau = 0.8 s (fixed for now)
   horizon_samples: 18  # N; horizon H = N * tau = 1.8 s (table 8.4)
   min_horizon_samples: 8  # N_min of the deferrable stop (4.27)
+  terminal_rest: true  # passive safety: at rest (c_dot_N = 0) at the end of the horizon, not only capturable (7.54)
   max_jerk: 0.0        # m/s^3 per axis; 0 = unbounded, as in the thesis
   state_margin: 0.10   # m; states whose CoM is farther outside the support foot's region are refused
 

@@ -115,12 +115,17 @@ TEST(Crowd, UnavoidableCollisionEmergencyStopHaltsMitigationDelaysLonger) {
   const WorldResult wm = walk(mit, wall_of_people(5.0, 1.0), 20.0);
   ASSERT_TRUE(ws.collided);
   ASSERT_TRUE(wm.collided);
-  // Passive safety: the robot is (nearly) at rest when it is hit.
-  EXPECT_NEAR(ws.robot_velocity, 0.0, 0.05);
+  // Passive safety: the alarm goes off, the robot follows its last safe plan
+  // and comes to rest before it is hit (with fixed step timing it then steps
+  // in place, so it may be swaying slowly at the contact).
   EXPECT_GE(ws.first_alarm, 0.0);
-  bool emergency = false;
-  for (const auto& r : ws.run) emergency |= r.plan.status == PlanStatus::EmergencyStop;
-  EXPECT_TRUE(emergency);
+  double halted_at = -1;
+  for (const auto& r : ws.run)
+    if (r.plan.status == PlanStatus::EmergencyStop && r.state.com_velocity.norm() < 0.02 && halted_at < 0)
+      halted_at = r.state.stamp;
+  EXPECT_GE(halted_at, ws.first_alarm);
+  EXPECT_LT(halted_at, ws.collision_time) << "the robot must halt before the collision";
+  EXPECT_LT(std::abs(ws.robot_velocity), 0.1);
   // Mitigation walks away: later collision, robot moving away (<= 0).
   EXPECT_GT(wm.collision_time, ws.collision_time);
   EXPECT_LE(wm.robot_velocity, 0.0);

@@ -120,24 +120,44 @@ double speed_cap(const PlannerConfig& base) {
   return (x1 - x0) / ((i1 - i0) * cfg.mpc.tau);
 }
 
-TEST(Planner, HalfMeterPerSecondWalksAtTheCapWithoutFalling) {
-  const PlannerConfig cfg = default_config();
-  const double cap = speed_cap(cfg);
-  RecordProperty("speed_cap", std::to_string(cap));
-  std::printf("speed cap of the formulation (fixed 0.8 s steps, sampled constraints): %.4f m/s\n", cap);
-  EXPECT_GT(cap, 0.40);
-  EXPECT_LT(cap, 0.50);
+// Mean speed after 3 s of a 20 s closed-loop walk with reference vx.
+double closed_loop_speed(const PlannerConfig& cfg, double vx) {
   Planner planner(cfg);
-  ASSERT_EQ(planner.set_goal(velocity_goal(0.5)), "");
+  EXPECT_EQ(planner.set_goal(velocity_goal(vx)), "");
   const auto run = run_loop(planner, standing_state(), 200);
   for (const auto& r : run) {
-    ASSERT_EQ(r.plan.status, PlanStatus::Walking) << r.plan.message;
+    EXPECT_EQ(r.plan.status, PlanStatus::Walking) << r.plan.message;
     expect_state_feasible(r.state, cfg);
   }
-  const double v = mean_speed_after(run, 3.0);
+  return mean_speed_after(run, 3.0);
+}
+
+TEST(Planner, HalfMeterPerSecondWalksAtTheCapWithoutFalling) {
+  const PlannerConfig cfg = default_config();
+  // The caps of the formulation (docs/planner.md):
+  //  (a) smooth gait: the CoM crosses its region (7.11b), L long, in the
+  //      N_s - 1 sampling intervals of a step, and goes on for one interval
+  //      into the next step: v = L / ((N_s - 1) tau)  (= 0.4286 m/s);
+  //  (b) open loop, sampled constraints, jerk unbounded (QP above): higher,
+  //      reached only by a jerky gait that leaves the region between samples;
+  //  (c) the MPC pushed by an unreachable reference (2 m/s): shows (b).
+  const double smooth_cap = cfg.robot.stride_L / ((cfg.mpc.samples_per_step - 1) * cfg.mpc.tau);
+  const double open_cap = speed_cap(cfg);
+  const double pushed = closed_loop_speed(cfg, 2.0);
+  const double v = closed_loop_speed(cfg, 0.5);
+  RecordProperty("speed_cap_smooth", std::to_string(smooth_cap));
+  RecordProperty("speed_cap_open_loop", std::to_string(open_cap));
+  RecordProperty("speed_pushed_2mps", std::to_string(pushed));
   RecordProperty("mean_speed_0_5", std::to_string(v));
-  std::printf("mean speed after 3 s with a 0.5 m/s reference: %.4f m/s (%.1f%% of the cap)\n", v, 100 * v / cap);
-  EXPECT_NEAR(v, cap, 0.05 * cap) << "the robot must walk at the cap, within 5%";
+  std::printf("speed cap, smooth gait L/((N_s-1) tau): %.4f m/s\n", smooth_cap);
+  std::printf("speed cap, open loop (long horizon, sampled constraints, jerk unbounded): %.4f m/s\n", open_cap);
+  std::printf("mean speed with an unreachable 2 m/s reference (jerky gait): %.4f m/s\n", pushed);
+  std::printf("mean speed after 3 s with a 0.5 m/s reference: %.4f m/s (%.1f%% of the smooth cap)\n", v,
+              100 * v / smooth_cap);
+  EXPECT_GT(open_cap, smooth_cap);
+  EXPECT_LT(open_cap, 0.5);
+  EXPECT_LE(pushed, open_cap + 1e-6);
+  EXPECT_NEAR(v, smooth_cap, 0.05 * smooth_cap) << "the robot must walk at the cap, within 5%";
 }
 
 TEST(Planner, ReachesAGoalFiveMetresAheadAndStopsCapturable) {

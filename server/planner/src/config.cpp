@@ -148,6 +148,7 @@ PlannerConfig load_config(const std::string& path) {
       read(n, "min_horizon_samples", c.mpc.min_horizon_samples, "mpc");
       read(n, "max_jerk", c.mpc.max_jerk, "mpc");
       read(n, "state_margin", c.mpc.state_margin, "mpc");
+      read(n, "terminal_rest", c.mpc.terminal_rest, "mpc");
     }
     if (auto n = root["weights"]) {
       read(n, "velocity", c.weights.velocity, "weights");

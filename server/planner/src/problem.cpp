@@ -6,7 +6,7 @@
 namespace safewalk::planner {
 namespace {
 constexpr double kInf = solver::kInfinity;
-constexpr int kFeasibilityRows = 7;  // cop x/y, com x/y, step, terminal x/y
+constexpr int kFeasibilityRows = 9;  // cop x/y, com x/y, step, terminal x/y, rest x/y
 constexpr int kObjectiveRowsPerSample = 6;  // vel x/y, centre x/y, jerk x/y
 }  // namespace
 
@@ -200,6 +200,14 @@ void ProblemBuilder::write_block(const Block& b, const PeriodData& d, solver::Le
         } else {
           begin_row(kTermX, i, 0);
           begin_row(kTermY, i, 0);
+        }
+        // Passive safety's "stop at the end" as a rest state: c_dot_N = 0.
+        for (int axis = 0; axis < 2; ++axis) {
+          const int row = begin_row(axis == 0 ? kRestX : kRestY, i, 0);
+          if (i == d.active_horizon && hierarchy_ == Hierarchy::PassiveSafety && config_.mpc.terminal_rest) {
+            L.A.block(row, axis * N, 1, N) = pred_.G_vel.row(i);
+            L.lb(row) = L.ub(row) = -pred_.F_vel.row(i).dot(axis == 0 ? d.x0x : d.x0y);
+          }
         }
       }
       if (i == 1) {

@@ -53,6 +53,8 @@ struct MpcParams {
   int horizon_samples = 18;     ///< N (H = N tau)
   int min_horizon_samples = 8;  ///< N_min of the deferrable stop (4.27)
   double max_jerk = 0.0;        ///< |jerk| bound per axis, m/s^3; 0 = unbounded (as the thesis)
+  bool terminal_rest = true;    ///< passive safety: the robot is at rest (c_dot_N = 0) at the
+                                ///< end of the horizon, not only capturable (7.54)
   double state_margin = 0.10;   ///< a state whose CoM is farther than this outside the
                                 ///< support foot's kinematic region (7.11b) is refused, m
   double step_duration() const { return tau * samples_per_step; }

@@ -11,7 +11,8 @@
 // Row groups (one per sample i = 1..N):
 //   F_i  feasibility: CoP in the support foot (7.11a), CoM in its kinematic
 //        region (7.11b), the step that starts at i placed by (7.11c), and at
-//        i = N the terminal capture-point constraint (7.54) ("stop at the end")
+//        i = N the terminal capture-point constraint (7.54) ("stop at the end";
+//        passive safety also asks c_dot_N = 0 when mpc.terminal_rest is set)
 //   O_i  static obstacle halfspace at sample i (hard in every strategy)
 //   C_i  collision avoidance with each predicted person (C.7, 7.37)
 //   J    objectives (7.55): velocity tracking, CoP centred, jerk, capture
@@ -40,7 +41,7 @@ Hierarchy hierarchy_of(Strategy s);
 /// What a row is, so that its active-set state can be carried to the next
 /// period (shifted by one sample) and its violation attributed.
 enum RowKind : std::uint8_t {
-  kCopX, kCopY, kComX, kComY, kStep, kTermX, kTermY, kUnusedX, kUnusedY,
+  kCopX, kCopY, kComX, kComY, kStep, kTermX, kTermY, kRestX, kRestY, kUnusedX, kUnusedY,
   kObstacle, kPerson,
   kVelX, kVelY, kCentreX, kCentreY, kJerkX, kJerkY, kCpX, kCpY, kComfort,
   kNumRowKinds
