@@ -109,8 +109,8 @@ def main():
 
     com = [s["com"] for s in steps]
     cop = [s["cop"] for s in steps]
-    top.plot([c[0] for c in cop], [c[1] for c in cop], "-", color="tab:orange", lw=0.8, label="CoP")
     top.plot([c[0] for c in com], [c[1] for c in com], "-", color="black", lw=1.5, label="CoM")
+    top.plot([c[0] for c in cop], [c[1] for c in cop], ".-", color="tab:orange", lw=0.6, ms=2.5, label="CoP")
 
     # people tracks
     tracks = {}
