@@ -38,7 +38,8 @@ void advance(RobotState& s, const Plan& plan, const PlannerConfig& cfg) {
   s.stamp += cfg.mpc.tau;
   ++s.seq;
   s.step_elapsed += cfg.mpc.tau;
-  if (s.step_elapsed >= cfg.mpc.step_duration() - 1e-9) {
+  if (!plan.footsteps.empty()) s.support.duration = plan.footsteps.front().duration;
+  if (s.step_elapsed >= s.support.duration - 1e-9) {
     if (plan.footsteps.size() > 1) s.support = plan.footsteps[1];
     s.step_elapsed = 0.0;
   }

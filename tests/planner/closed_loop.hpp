@@ -37,7 +37,9 @@ inline void advance(RobotState& s, const Plan& plan, const PlannerConfig& cfg) {
   s.stamp += tau;
   s.seq += 1;
   s.step_elapsed += tau;
-  if (s.step_elapsed >= cfg.mpc.step_duration() - 1e-9) {
+  // The support foot lasts what the plan says (a robot holding still keeps it).
+  if (!plan.footsteps.empty()) s.support.duration = plan.footsteps.front().duration;
+  if (s.step_elapsed >= s.support.duration - 1e-9) {
     if (plan.footsteps.size() > 1) s.support = plan.footsteps[1];
     s.step_elapsed = 0.0;
   }

@@ -160,7 +160,7 @@ TEST(ProblemBuilder, RowsEqualTheConstraintsComputedDirectly) {
     const PredictedPerson& q = f.d.people[0];
     const double t = i * 0.1;
     const Vec2 m = q.position + t * q.velocity;
-    const double D = 0.5 + 0.4 + 0.15 + 0.1 * t;
+    const double D = 0.5 + 0.4 + 0.15 + 0.1 * t + f.cfg.crowd.safety_margin;
     EXPECT_NEAR(LP.A.row(r).dot(x) - LP.lb(r), q.normals[i].dot(c - m) - D, 1e-12);
     EXPECT_TRUE(std::isinf(LP.ub(r)));
     // step placement (7.11c) where a new foot starts

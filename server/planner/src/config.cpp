@@ -94,6 +94,7 @@ std::string PlannerConfig::validate() const {
       {"crowd.position_uncertainty", crowd.position_uncertainty},
       {"crowd.velocity_uncertainty", crowd.velocity_uncertainty},
       {"crowd.comfort_distance", crowd.comfort_distance},
+      {"crowd.safety_margin", crowd.safety_margin},
       {"mpc.max_jerk", mpc.max_jerk},
       {"mpc.state_margin", mpc.state_margin},
   };
@@ -162,6 +163,7 @@ PlannerConfig load_config(const std::string& path) {
       read(n, "position_uncertainty", c.crowd.position_uncertainty, "crowd");
       read(n, "velocity_uncertainty", c.crowd.velocity_uncertainty, "crowd");
       read(n, "comfort_distance", c.crowd.comfort_distance, "crowd");
+      read(n, "safety_margin", c.crowd.safety_margin, "crowd");
       read(n, "max_people", c.crowd.max_people, "crowd");
     }
     if (auto n = root["goal"]) {

@@ -250,6 +250,41 @@ struct Planner::Impl {
 
   // ---- solving ----------------------------------------------------------------
 
+  // Equivalent elapsed time of a T-long step: T minus the time left on the foot.
+  double phase_of(const RobotState& s) const {
+    return std::clamp(T - (s.support.duration - s.step_elapsed), 0.0, T - cfg.mpc.tau);
+  }
+
+  // At rest: no velocity, no acceleration (so the CoP is under the CoM), the
+  // CoM in the support foot.
+  bool at_rest(const RobotState& s) const {
+    if (s.com_velocity.norm() > 1e-3 || s.com_acceleration.norm() > 1e-2) return false;
+    const double ct = std::cos(s.support.theta), st = std::sin(s.support.theta);
+    const Vec2 d = s.com - s.support.position;
+    return std::abs(ct * d.x() + st * d.y()) <= 0.5 * cfg.robot.foot_length &&
+           std::abs(-st * d.x() + ct * d.y()) <= 0.5 * cfg.robot.foot_width;
+  }
+
+  // Standing still on the support foot: constant samples, zero jerk, and the
+  // support foot kept for one more step from now (the sim and any robot
+  // follow footsteps[0].duration), so the robot never has to step from rest
+  // with its CoM over one foot.
+  void write_hold_plan(const RobotState& s) {
+    plan.samples.resize(N + 1);
+    for (int i = 0; i <= N; ++i) {
+      PlanSample& ps = plan.samples[i];
+      ps.time = s.stamp + i * cfg.mpc.tau;
+      ps.com = s.com;
+      ps.com_velocity.setZero();
+      ps.com_acceleration.setZero();
+      ps.cop = s.com;
+      ps.jerk.setZero();
+    }
+    plan.footsteps.assign(1, s.support);
+    plan.footsteps[0].start_time = s.stamp - s.step_elapsed;
+    plan.footsteps[0].duration = s.step_elapsed + T;
+  }
+
   // Shift of the previous plan to this state, in samples (1 in lockstep).
   int shift_samples(const RobotState& s) const {
     if (!has_previous || previous.samples.empty()) return -1;
@@ -326,16 +361,16 @@ struct Planner::Impl {
       ps.cop = ps.com - ps.com_acceleration / w2;
       ps.jerk = i < horizon ? Vec2(ux(i), uy(i)) : Vec2::Zero();
     }
-    const int used = b.foot_at(horizon, s.step_elapsed);
+    const double phase = phase_of(s);
+    const int used = b.foot_at(horizon, phase);
     plan.footsteps.resize(used + 1);
-    const double start0 = s.stamp - s.step_elapsed;
     for (int j = 0; j <= used; ++j) {
       Footstep& f = plan.footsteps[j];
       f.position = j == 0 ? s.support.position : Vec2(x(b.step_var(j, 0)), x(b.step_var(j, 1)));
       f.theta = s.support.theta;
       f.side = (j % 2 == 0) ? s.support.side : other(s.support.side);
-      f.start_time = start0 + j * T;
-      f.duration = T;
+      f.start_time = j == 0 ? s.stamp - s.step_elapsed : s.stamp - phase + j * T;
+      f.duration = j == 0 ? s.support.duration : T;
     }
   }
 
@@ -409,10 +444,25 @@ struct Planner::Impl {
     data.x0x = AxisState(s.com.x(), s.com_velocity.x(), s.com_acceleration.x());
     data.x0y = AxisState(s.com.y(), s.com_velocity.y(), s.com_acceleration.y());
     data.support = s.support;
-    data.step_elapsed = s.step_elapsed;
+    // Phase of the fixed step schedule: the time left on the support foot
+    // decides when the next foot lands (a held support lasts longer than T).
+    data.step_elapsed = phase_of(s);
     predict_people(s);
     const bool stopping = set_velocity_reference(s);
     obstacle_halfspaces(s);
+
+    // Nothing to do and nobody around: a robot at rest stands still.
+    bool anyone = false;
+    for (const auto& p : data.people) anyone |= p.active;
+    if ((!has_goal || stopping) && !anyone && at_rest(s)) {
+      write_hold_plan(s);
+      has_last_feasible = false;
+      plan.status = has_goal ? PlanStatus::Stopping : PlanStatus::NoGoal;
+      plan.message = "standing still";
+      std::string why;
+      verify_plan(&why);
+      return finish(s, t0);
+    }
 
     const int shift = shift_samples(s);
     int foot_shift = 0;
@@ -477,9 +527,16 @@ struct Planner::Impl {
       const double vr = plan.collision_velocity_robot, vp = plan.collision_velocity_person;
       if (follow_last_feasible(s)) {
         plan.status = PlanStatus::EmergencyStop;
+      } else if (at_rest(s)) {
+        // Passive safety at its end: stand still until walking is safe again.
+        write_hold_plan(s);
+        has_last_feasible = false;
+        plan.status = PlanStatus::EmergencyStop;
+        detail = detail.empty() ? "standing still" : detail + "; standing still";
       } else if (!stand_still(s)) {
         plan.status = PlanStatus::SolverFailure;
-        plan.message = "no safe plan and no previous plan to follow" + (detail.empty() ? "" : ": " + detail);
+        plan.message = "no safe plan and no previous plan to follow" + (detail.empty() ? "" : ": " + detail) +
+                       "; " + stand_detail;
         plan.stats.solve_ms = 1e3 * seconds_since(t0);
         return finish(s, t0);
       } else {
@@ -516,12 +573,21 @@ struct Planner::Impl {
 
   // The last safe plan ran out: plan a stop ignoring people (passive safety:
   // the robot stands), still within every robot constraint.
+  std::string stand_detail;
   bool stand_still(const RobotState& s) {
     for (auto& p : data.people) p.active = false;
     for (auto& v : data.velocity_ref) v.setZero();
     Slot& sl = slot_for(Hierarchy::PassiveSafety);
     const solver::Result& r = solve(sl, N, -1, 0);
-    if (!usable(r) || sl.builder->level_violation(r.x, 0) > kViolationTolerance) return false;
+    if (!usable(r) || sl.builder->level_violation(r.x, 0) > kViolationTolerance) {
+      std::ostringstream m;
+      RowTag t;
+      const double v = sl.builder->level_violation(r.x, 0, &t);
+      m << "stopping plan: solver " << solver::to_string(r.info.status) << ", feasibility violated by " << v
+        << " m (" << to_string(RowKind(t.kind)) << " at sample " << t.sample << ")";
+      stand_detail = m.str();
+      return false;
+    }
     write_plan_from(*sl.builder, r.x, s, N);
     has_last_feasible = true;
     last_feasible = plan;

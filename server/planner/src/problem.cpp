@@ -6,7 +6,7 @@
 namespace safewalk::planner {
 namespace {
 constexpr double kInf = solver::kInfinity;
-constexpr int kFeasibilityRows = 9;  // cop x/y, com x/y, step, terminal x/y, rest x/y
+constexpr int kFeasibilityRows = 11;  // cop x/y, com x/y, step, terminal x/y, rest vel x/y, rest acc x/y
 constexpr int kObjectiveRowsPerSample = 6;  // vel x/y, centre x/y, jerk x/y
 }  // namespace
 
@@ -201,12 +201,22 @@ void ProblemBuilder::write_block(const Block& b, const PeriodData& d, solver::Le
           begin_row(kTermX, i, 0);
           begin_row(kTermY, i, 0);
         }
-        // Passive safety's "stop at the end" as a rest state: c_dot_N = 0.
+        // Passive safety's "stop at the end" as a rest state (an equilibrium:
+        // c_dot_N = c_ddot_N = 0, so the CoP is under the CoM, in the foot).
+        // (7.54) alone leaves the CoM accelerating at N, which a robot that
+        // then stands still may not be able to catch.
+        const bool rest = i == d.active_horizon && hierarchy_ == Hierarchy::PassiveSafety && config_.mpc.terminal_rest;
         for (int axis = 0; axis < 2; ++axis) {
-          const int row = begin_row(axis == 0 ? kRestX : kRestY, i, 0);
-          if (i == d.active_horizon && hierarchy_ == Hierarchy::PassiveSafety && config_.mpc.terminal_rest) {
+          const AxisState& x0 = axis == 0 ? d.x0x : d.x0y;
+          int row = begin_row(axis == 0 ? kRestX : kRestY, i, 0);
+          if (rest) {
             L.A.block(row, axis * N, 1, N) = pred_.G_vel.row(i);
-            L.lb(row) = L.ub(row) = -pred_.F_vel.row(i).dot(axis == 0 ? d.x0x : d.x0y);
+            L.lb(row) = L.ub(row) = -pred_.F_vel.row(i).dot(x0);
+          }
+          row = begin_row(axis == 0 ? kRestAccX : kRestAccY, i, 0);
+          if (rest) {
+            L.A.block(row, axis * N, 1, N) = pred_.G_acc.row(i);
+            L.lb(row) = L.ub(row) = -pred_.F_acc.row(i).dot(x0);
           }
         }
       }
@@ -247,7 +257,8 @@ void ProblemBuilder::write_block(const Block& b, const PeriodData& d, solver::Le
         const Vec2 m = p.position + t * p.velocity;  // (4.9) constant velocity
         const Vec2 n = p.normals[i];
         // (7.37) the predicted radius grows with the uncertainty.
-        const double D = R.robot_radius + p.radius + d.position_uncertainty + d.velocity_uncertainty * t;
+        const double D = R.robot_radius + p.radius + d.position_uncertainty + d.velocity_uncertainty * t +
+                         config_.crowd.safety_margin;
         // (C.7) n . (c_i - m_i) >= D
         L.A.block(row, 0, 1, N) = n.x() * pred_.G_pos.row(i);
         L.A.block(row, N, 1, N) = n.y() * pred_.G_pos.row(i);
@@ -324,7 +335,8 @@ double ProblemBuilder::collision_violation(const PeriodData& d, const Eigen::Vec
     const PredictedPerson& p = d.people[k];
     if (!p.active) continue;
     const Vec2 m = p.position + t * p.velocity;
-    const double D = config_.robot.robot_radius + p.radius + d.position_uncertainty + d.velocity_uncertainty * t;
+    const double D = config_.robot.robot_radius + p.radius + d.position_uncertainty + d.velocity_uncertainty * t +
+                     config_.crowd.safety_margin;
     const double v = D - p.normals[i].dot(Vec2(cx, cy) - m);
     if (v > worst) {
       worst = v;
@@ -334,14 +346,28 @@ double ProblemBuilder::collision_violation(const PeriodData& d, const Eigen::Vec
   return worst;
 }
 
-double ProblemBuilder::level_violation(const Eigen::VectorXd& x, int level) const {
+double ProblemBuilder::level_violation(const Eigen::VectorXd& x, int level, RowTag* worst_tag) const {
   const solver::Level& L = problem_.levels[level];
   double worst = 0.0;
   for (int r = 0; r < L.A.rows(); ++r) {
     const double a = L.A.row(r).dot(x);
-    worst = std::max({worst, L.lb(r) - a, a - L.ub(r)});
+    const double v = std::max(L.lb(r) - a, a - L.ub(r));
+    if (v > worst) {
+      worst = v;
+      if (worst_tag) *worst_tag = tags_[level][r];
+    }
   }
   return worst;
+}
+
+const char* to_string(RowKind kind) {
+  static const char* const names[kNumRowKinds] = {
+      "CoP x (7.11a)", "CoP y (7.11a)", "CoM x (7.11b)", "CoM y (7.11b)", "step placement (7.11c)",
+      "capture point x (7.54)", "capture point y (7.54)", "rest velocity x", "rest velocity y",
+      "rest acceleration x", "rest acceleration y", "unused footstep x",
+      "unused footstep y", "static obstacle", "person", "velocity x", "velocity y", "CoP centre x",
+      "CoP centre y", "jerk x", "jerk y", "capture point objective x", "capture point objective y", "comfort"};
+  return kind < kNumRowKinds ? names[kind] : "unknown";
 }
 
 }  // namespace safewalk::planner

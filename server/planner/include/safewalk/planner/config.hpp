@@ -53,7 +53,7 @@ struct MpcParams {
   int horizon_samples = 18;     ///< N (H = N tau)
   int min_horizon_samples = 8;  ///< N_min of the deferrable stop (4.27)
   double max_jerk = 0.0;        ///< |jerk| bound per axis, m/s^3; 0 = unbounded (as the thesis)
-  bool terminal_rest = true;    ///< passive safety: the robot is at rest (c_dot_N = 0) at the
+  bool terminal_rest = true;    ///< passive safety: the robot is at rest (c_dot_N = c_ddot_N = 0) at the
                                 ///< end of the horizon, not only capturable (7.54)
   double state_margin = 0.10;   ///< a state whose CoM is farther than this outside the
                                 ///< support foot's kinematic region (7.11b) is refused, m
@@ -74,6 +74,8 @@ struct CrowdParams {
   double position_uncertainty = 0.0;  ///< D_p, m, when the observation gives none
   double velocity_uncertainty = 0.0;  ///< D_v, m/s, when the observation gives none
   double comfort_distance = 1.5;      ///< d_ref, CoM-to-person-centre, m (7.55)
+  double safety_margin = 0.01;        ///< m added to D(t) (7.37): keeps plans that touch the
+                                      ///< constraint from touching the person by round-off
   int max_people = 256;               ///< larger observations are refused
 };
 

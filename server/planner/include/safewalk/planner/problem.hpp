@@ -12,7 +12,7 @@
 //   F_i  feasibility: CoP in the support foot (7.11a), CoM in its kinematic
 //        region (7.11b), the step that starts at i placed by (7.11c), and at
 //        i = N the terminal capture-point constraint (7.54) ("stop at the end";
-//        passive safety also asks c_dot_N = 0 when mpc.terminal_rest is set)
+//        passive safety also asks c_dot_N = c_ddot_N = 0 when mpc.terminal_rest is set)
 //   O_i  static obstacle halfspace at sample i (hard in every strategy)
 //   C_i  collision avoidance with each predicted person (C.7, 7.37)
 //   J    objectives (7.55): velocity tracking, CoP centred, jerk, capture
@@ -41,11 +41,12 @@ Hierarchy hierarchy_of(Strategy s);
 /// What a row is, so that its active-set state can be carried to the next
 /// period (shifted by one sample) and its violation attributed.
 enum RowKind : std::uint8_t {
-  kCopX, kCopY, kComX, kComY, kStep, kTermX, kTermY, kRestX, kRestY, kUnusedX, kUnusedY,
+  kCopX, kCopY, kComX, kComY, kStep, kTermX, kTermY, kRestX, kRestY, kRestAccX, kRestAccY, kUnusedX, kUnusedY,
   kObstacle, kPerson,
   kVelX, kVelY, kCentreX, kCentreY, kJerkX, kJerkY, kCpX, kCpY, kComfort,
   kNumRowKinds
 };
+const char* to_string(RowKind kind);
 struct RowTag {
   std::int16_t sample = 0;
   std::uint8_t kind = 0;
@@ -119,8 +120,8 @@ class ProblemBuilder {
   /// Max violation of the collision rows of sample i at x (0 when satisfied),
   /// and the slot that attains it.
   double collision_violation(const PeriodData& data, const Eigen::VectorXd& x, int i, int* slot) const;
-  /// Max violation of the rows of level `level` at x.
-  double level_violation(const Eigen::VectorXd& x, int level) const;
+  /// Max violation of the rows of level `level` at x (and which row, if asked).
+  double level_violation(const Eigen::VectorXd& x, int level, RowTag* worst = nullptr) const;
 
  private:
   enum class Group : std::uint8_t { Feasibility, Obstacle, Collision, Objective };
