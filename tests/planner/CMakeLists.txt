@@ -1,4 +1,5 @@
 safewalk_add_test(safewalk_test_planner
-  SOURCES test_model.cpp test_planner.cpp test_crowd.cpp
+  SOURCES test_model.cpp test_planner.cpp test_crowd.cpp test_obstacles.cpp
   LIBS safewalk::planner)
 target_include_directories(safewalk_test_planner PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_dependencies(safewalk_test_planner safewalk_maps)  # the corridor map is built from config/maps
