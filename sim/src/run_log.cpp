@@ -126,6 +126,8 @@ void RunLogWriter::step(const StepRecord& r) {
     s["solve_ms"] = nullptr;
   }
   s["wait_ms"] = r.requested ? json(r.wait_ms) : json(nullptr);
+  s["fallback"] = r.fallback_reason.empty() ? json(nullptr) : json("previous_plan");
+  if (!r.fallback_reason.empty()) s["fallback_reason"] = r.fallback_reason;
   s["next_footstep"] = r.next_footstep ? footstep(*r.next_footstep) : json(nullptr);
   json people = json::array();
   if (r.people != nullptr)

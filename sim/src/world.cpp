@@ -153,6 +153,7 @@ RunResult World::run(PlanDriver& driver, RunLogWriter* log) {
   bool alarm_active = false;
   bool just_switched = false;
   std::optional<Vec2> com_at_3s;
+  std::optional<planner::Plan> last_plan;  // the last plan followed from its sample 0
   planner::CrowdObservation observation;
   observation.position_uncertainty = scenario_.perception.position_uncertainty;
   observation.velocity_uncertainty = scenario_.perception.velocity_uncertainty;
@@ -280,7 +281,27 @@ RunResult World::run(PlanDriver& driver, RunLogWriter* log) {
     record.sample_index = reply.sample_index;
     record.wait_ms = reply.wait_ms;
 
-    const Verdict verdict = validate_reply(reply, state, x, options_.state_match_tolerance);
+    Verdict verdict = validate_reply(reply, state, x, options_.state_match_tolerance);
+    // PLAN_SOLVER_FAILURE means "follow the previous plan" (idl/safewalk.idl):
+    // the robot does so, at the sample of this period, while it lasts.
+    const planner::Plan* followed = reply.plan;
+    int sample_index = reply.sample_index;
+    if (verdict.failure == FailureKind::InvalidPlan && reply.plan != nullptr &&
+        reply.plan->status == planner::PlanStatus::SolverFailure && last_plan) {
+      PlanReply previous;
+      previous.status = PlanReply::Status::Stale;
+      previous.plan = &*last_plan;
+      previous.sample_index = static_cast<int>(k - last_plan->state_seq);
+      const Verdict fallback = validate_reply(previous, state, x, options_.state_match_tolerance);
+      if (fallback.failure == FailureKind::None) {
+        followed = &*last_plan;
+        sample_index = previous.sample_index;
+        record.fallback_reason = "PLAN_SOLVER_FAILURE: " + reply.plan->message;
+        verdict = fallback;
+      } else {
+        verdict.detail += "; the previous plan cannot be followed either (" + fallback.detail + ")";
+      }
+    }
     if (verdict.failure != FailureKind::None) {
       if (reply.status == PlanReply::Status::Fresh && reply.plan) ++result.plans_received;
       EventRecord e;
@@ -296,15 +317,17 @@ RunResult World::run(PlanDriver& driver, RunLogWriter* log) {
       }
       break;
     }
-    const planner::Plan& plan = *reply.plan;
     if (reply.status == PlanReply::Status::Fresh) {
       ++result.plans_received;
-      result.solve_ms.push_back(plan.stats.solve_ms);
+      result.solve_ms.push_back(reply.plan->stats.solve_ms);
       result.wait_ms.push_back(reply.wait_ms);
-    } else {
-      ++result.plans_stale;
     }
-    const Vec2 jerk = plan.samples[static_cast<std::size_t>(reply.sample_index)].jerk;
+    if (reply.status != PlanReply::Status::Fresh || followed != reply.plan) ++result.plans_stale;
+    if (followed == reply.plan && sample_index == 0) last_plan = *reply.plan;  // a copy: the driver's plan changes
+    const planner::Plan& plan = *followed;
+    record.plan = followed;
+    record.sample_index = sample_index;
+    const Vec2 jerk = plan.samples[static_cast<std::size_t>(sample_index)].jerk;
     record.jerk = jerk;
 
     const int f = find_support(plan, plant.support());
@@ -318,7 +341,7 @@ RunResult World::run(PlanDriver& driver, RunLogWriter* log) {
     if (next) record.next_footstep = *next;
 
     // ---- 3. alarm, log, apply ----
-    const int delay = plan.collision_delay >= 0 ? plan.collision_delay - reply.sample_index : -1;
+    const int delay = plan.collision_delay >= 0 ? plan.collision_delay - sample_index : -1;
     const bool alarm = delay >= 0;
     if (alarm && !alarm_active) {
       ++result.alarms;

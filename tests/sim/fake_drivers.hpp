@@ -4,6 +4,7 @@
 #pragma once
 
 #include "safewalk/sim/driver.hpp"
+#include "safewalk/sim/plant.hpp"
 
 #include <functional>
 #include <optional>
@@ -26,6 +27,7 @@ struct Script {
   };
   std::function<void(planner::Plan&)> tamper = [](planner::Plan&) {};
   bool silent = false;
+  int samples = 1;  ///< plan samples: the state, then the jerk held constant (exact integration)
 };
 
 class ScriptedDriver final : public PlanDriver {
@@ -52,6 +54,16 @@ class ScriptedDriver final : public PlanDriver {
     s.com_acceleration = state.com_acceleration;
     s.jerk = script_.jerk(state);
     plan_.samples.push_back(s);
+    ComState x{state.com, state.com_velocity, state.com_acceleration};
+    for (int i = 1; i < script_.samples; ++i) {
+      x = integrate_jerk(x, s.jerk, 0.1);
+      planner::PlanSample next = s;
+      next.time = state.stamp + 0.1 * i;
+      next.com = x.position;
+      next.com_velocity = x.velocity;
+      next.com_acceleration = x.acceleration;
+      plan_.samples.push_back(next);
+    }
     plan_.footsteps.push_back(state.support);
     if (auto next = script_.next(state)) plan_.footsteps.push_back(*next);
     plan_.collision_delay = script_.collision_delay(state);

@@ -206,3 +206,38 @@ TEST(World, GoalsAreSentOnTimeAndPositionGoalsReached) {
   EXPECT_EQ(driver.goals[1].seq, 2u);
   EXPECT_NEAR(r.goal_reached_time, 0.0, 1e-12);  // within 0.10 m and at rest from the start
 }
+
+TEST(World, SolverFailureFollowsThePreviousPlan) {  // idl: PLAN_SOLVER_FAILURE = follow the previous plan
+  Script script;
+  script.samples = 5;
+  script.tamper = [](safewalk::planner::Plan& p) {
+    if (p.state_seq == 5 || p.state_seq == 6) {
+      p.status = safewalk::planner::PlanStatus::SolverFailure;
+      p.message = "max_iterations";
+      p.samples.clear();
+    }
+  };
+  ScriptedDriver driver(script);
+  std::ostringstream text;
+  RunLogWriter log(text);
+  const RunResult r = World(standing(1.0), kConfig).run(driver, &log);
+  EXPECT_EQ(r.outcome, RunResult::Outcome::Completed) << r.failure_detail;
+  EXPECT_EQ(r.plans_received, 10u);
+  EXPECT_EQ(r.plans_stale, 2u);
+  int fallbacks = 0;
+  for (const auto& line : parse_lines(text.str()))
+    if (line["type"] == "step" && line["fallback"] == "previous_plan") {
+      ++fallbacks;
+      EXPECT_EQ(line["sample_index"], line["seq"].get<int>() - 4);  // the plan of state 4
+      EXPECT_EQ(line["fallback_reason"], "PLAN_SOLVER_FAILURE: max_iterations");
+    }
+  EXPECT_EQ(fallbacks, 2);
+
+  Script short_plans = script;  // a previous plan too short to follow: invalid
+  short_plans.samples = 1;
+  ScriptedDriver d2(short_plans);
+  const RunResult e = World(standing(1.0), kConfig).run(d2);
+  EXPECT_EQ(e.failure, FailureKind::InvalidPlan);
+  EXPECT_NEAR(e.failure_time, 0.5, 1e-9);
+  EXPECT_NE(e.failure_detail.find("previous plan cannot be followed"), std::string::npos) << e.failure_detail;
+}

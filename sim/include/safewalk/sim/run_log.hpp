@@ -11,7 +11,8 @@
 //    "message","plan_strategy","collision_delay","reply"("fresh"|"stale"|"silent"|"error"|
 //    "none"),"sample_index","next_footstep"({..}|null),"plan":[first samples
 //    1..n {t,com,cop}],"people":[{id,x,y,vx,vy,radius}],"observed","solve_ms",
-//    "wait_ms"}
+//    "wait_ms","fallback"(null|"previous_plan": a PLAN_SOLVER_FAILURE answer,
+//    the previous plan followed at sample_index),"fallback_reason"}
 //   {"type":"event","t","kind":"collision"|"failure"|"alarm"|"goal_reached",...}
 //   {"type":"summary",...}
 // Doubles are written in shortest round-trip form, so a reader recomputes the
@@ -45,6 +46,7 @@ struct StepRecord {
   const planner::Plan* plan = nullptr;    ///< the plan followed (nullptr: none)
   int sample_index = 0;
   double wait_ms = 0.0;
+  std::string fallback_reason;             ///< why an older plan is followed ("" = not)
   std::optional<Footstep> next_footstep;
   const std::vector<Person>* people = nullptr;  ///< everybody at t (ground truth)
   std::size_t observed = 0;               ///< how many of them were published

@@ -11,8 +11,10 @@
 //   2. the crowd observation (people whose body meets the perception circle)
 //      then the state are sent; the reply is validated (answers seq k, has
 //      samples, samples[0] is the state, footsteps[0] is the support foot,
-//      finite jerk, status not PLAN_INVALID_INPUT); a silent planner or an
-//      invalid plan ends the run;
+//      finite jerk, status not PLAN_INVALID_INPUT); a PLAN_SOLVER_FAILURE
+//      answer without samples makes the robot follow the previous plan at
+//      this period's sample (as the IDL says) while that plan lasts; a silent
+//      planner or an invalid plan ends the run;
 //   3. the step is logged, the alarm raised when collision_delay >= 0 after a
 //      period without, the jerk applied for tau (exact integration), the
 //      support switched to the plan's next footstep when the step ends, and
@@ -72,7 +74,7 @@ struct RunResult {
   double goal_reached_time = -1.0;          ///< s, -1 when not (position goals only)
   std::uint64_t states_sent = 0;
   std::uint64_t plans_received = 0;         ///< fresh plans answering their state
-  std::uint64_t plans_stale = 0;            ///< periods that followed an older plan
+  std::uint64_t plans_stale = 0;            ///< periods that followed an older plan (late or solver failure)
   std::vector<double> solve_ms;             ///< plan.stats.solve_ms of every fresh plan
   std::vector<double> wait_ms;              ///< request-to-answer wall time of every fresh plan
   double distance = 0.0;                    ///< CoM path length (m)
