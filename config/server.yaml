@@ -28,7 +28,7 @@ mpc:                   # table 8.2
   samples_per_step: 8  # N_s; step duration N_s * tau = 0.8 s (fixed for now)
   horizon_samples: 18  # N; horizon H = N * tau = 1.8 s (table 8.4)
   min_horizon_samples: 8  # N_min of the deferrable stop (4.27)
-  terminal_rest: true  # passive safety: at rest (c_dot_N = 0) at the end of the horizon, not only capturable (7.54)
+  terminal_rest: true  # passive safety: at rest (c_dot_N = c_ddot_N = 0) at the end of the horizon, not only capturable (7.54)
   max_jerk: 0.0        # m/s^3 per axis; 0 = unbounded, as in the thesis
   state_margin: 0.10   # m; states whose CoM is farther outside the support foot's region are refused
 
@@ -44,6 +44,7 @@ crowd:
   position_uncertainty: 0.0  # D_p, m, used when an observation gives none (negative)
   velocity_uncertainty: 0.0  # D_v, m/s, idem (7.37)
   comfort_distance: 1.5      # d_ref, m, CoM to person centre (7.55)
+  safety_margin: 0.01        # m added to the collision radius D(t) (7.37) against round-off at contact
   max_people: 256            # larger observations are refused (PLAN_INVALID_INPUT)
 
 goal:
@@ -52,6 +53,7 @@ goal:
   max_goal_distance: 1000.0  # m; farther position goals are refused
   position_tolerance: 0.10   # m; a position goal is reached within this distance
   stop_speed: 0.05           # m/s; "at rest"
+  settle_speed: 0.10         # m/s; a stopping robot slower than this settles on its support foot (no more steps)
   approach_time: 2.0         # s; reference speed = min(max_speed, distance / approach_time)
 
 solver:

@@ -82,6 +82,7 @@ std::string PlannerConfig::validate() const {
       {"goal.position_tolerance", goal.position_tolerance},
       {"goal.stop_speed", goal.stop_speed},       {"crowd.fov", crowd.fov},
       {"goal.approach_time", goal.approach_time},
+      {"goal.settle_speed", goal.settle_speed},
   };
   for (const auto& [key, v] : positives)
     if (auto e = positive(key, v); !e.empty()) return e;
@@ -173,6 +174,7 @@ PlannerConfig load_config(const std::string& path) {
       read(n, "position_tolerance", c.goal.position_tolerance, "goal");
       read(n, "stop_speed", c.goal.stop_speed, "goal");
       read(n, "approach_time", c.goal.approach_time, "goal");
+      read(n, "settle_speed", c.goal.settle_speed, "goal");
     }
     if (auto n = root["solver"]) {
       read(n, "feasibility_tolerance", c.solver.feasibility_tolerance, "solver");

@@ -250,15 +250,23 @@ struct Planner::Impl {
 
   // ---- solving ----------------------------------------------------------------
 
-  // Equivalent elapsed time of a T-long step: T minus the time left on the foot.
-  double phase_of(const RobotState& s) const {
-    return std::clamp(T - (s.support.duration - s.step_elapsed), 0.0, T - cfg.mpc.tau);
+  void forget_plans() {
+    has_previous = has_last_feasible = false;
+    resize_people(8);  // fresh slots and solver memory
   }
+
+  // Equivalent elapsed time of a T-long step: T minus the time left on the
+  // foot; negative while the robot settles on its foot (the foot lasts longer).
+  double phase_of(const RobotState& s) const {
+    return std::clamp(T - (s.support.duration - s.step_elapsed), settle_phase(), T - cfg.mpc.tau);
+  }
+  // Phase that keeps the support foot beyond the horizon.
+  double settle_phase() const { return T - (N + 1) * cfg.mpc.tau; }
 
   // At rest: no velocity, no acceleration (so the CoP is under the CoM), the
   // CoM in the support foot.
   bool at_rest(const RobotState& s) const {
-    if (s.com_velocity.norm() > 1e-3 || s.com_acceleration.norm() > 1e-2) return false;
+    if (s.com_velocity.norm() > 1e-3 || s.com_acceleration.norm() > 1e-3) return false;
     const double ct = std::cos(s.support.theta), st = std::sin(s.support.theta);
     const Vec2 d = s.com - s.support.position;
     return std::abs(ct * d.x() + st * d.y()) <= 0.5 * cfg.robot.foot_length &&
@@ -270,15 +278,21 @@ struct Planner::Impl {
   // follow footsteps[0].duration), so the robot never has to step from rest
   // with its CoM over one foot.
   void write_hold_plan(const RobotState& s) {
+    // Zero jerk from the measured state (at rest to within at_rest()'s
+    // thresholds), so samples[0] is exactly the state answered.
+    const double w2 = cfg.robot.omega() * cfg.robot.omega();
+    AxisState x = data.x0x, y = data.x0y;
     plan.samples.resize(N + 1);
     for (int i = 0; i <= N; ++i) {
       PlanSample& ps = plan.samples[i];
       ps.time = s.stamp + i * cfg.mpc.tau;
-      ps.com = s.com;
-      ps.com_velocity.setZero();
-      ps.com_acceleration.setZero();
-      ps.cop = s.com;
+      ps.com = {x(0), y(0)};
+      ps.com_velocity = {x(1), y(1)};
+      ps.com_acceleration = {x(2), y(2)};
+      ps.cop = ps.com - ps.com_acceleration / w2;
       ps.jerk.setZero();
+      x = integrate(x, 0.0, cfg.mpc.tau);
+      y = integrate(y, 0.0, cfg.mpc.tau);
     }
     plan.footsteps.assign(1, s.support);
     plan.footsteps[0].start_time = s.stamp - s.step_elapsed;
@@ -361,7 +375,7 @@ struct Planner::Impl {
       ps.cop = ps.com - ps.com_acceleration / w2;
       ps.jerk = i < horizon ? Vec2(ux(i), uy(i)) : Vec2::Zero();
     }
-    const double phase = phase_of(s);
+    const double phase = data.step_elapsed;  // the schedule this plan was built with
     const int used = b.foot_at(horizon, phase);
     plan.footsteps.resize(used + 1);
     for (int j = 0; j <= used; ++j) {
@@ -370,7 +384,7 @@ struct Planner::Impl {
       f.theta = s.support.theta;
       f.side = (j % 2 == 0) ? s.support.side : other(s.support.side);
       f.start_time = j == 0 ? s.stamp - s.step_elapsed : s.stamp - phase + j * T;
-      f.duration = j == 0 ? s.support.duration : T;
+      f.duration = j == 0 ? s.step_elapsed + (T - phase) : T;
     }
   }
 
@@ -441,6 +455,10 @@ struct Planner::Impl {
       return plan;
     }
 
+    // A robot whose clock went back started a new session: forget the
+    // previous plans (warm start, normals, emergency plan), keep goal/crowd.
+    if (has_previous && s.stamp < previous.stamp - 1e-9) forget_plans();
+
     data.x0x = AxisState(s.com.x(), s.com_velocity.x(), s.com_acceleration.x());
     data.x0y = AxisState(s.com.y(), s.com_velocity.y(), s.com_acceleration.y());
     data.support = s.support;
@@ -449,6 +467,7 @@ struct Planner::Impl {
     data.step_elapsed = phase_of(s);
     predict_people(s);
     const bool stopping = set_velocity_reference(s);
+    data.stopping = stopping || !has_goal;
     obstacle_halfspaces(s);
 
     // Nothing to do and nobody around: a robot at rest stands still.
@@ -470,49 +489,18 @@ struct Planner::Impl {
       foot_shift = static_cast<int>(std::lround(((s.stamp - s.step_elapsed) - previous.footsteps.front().start_time) / T));
     foot_shift = std::max(0, foot_shift);
 
-    const Hierarchy h = hierarchy_of(cfg.strategy);
-    bool emergency = false;
+    // A robot that is to stop and is slow settles on its support foot: the
+    // schedule keeps that foot for the whole horizon (no more steps), so it
+    // can come to rest over it instead of swaying from foot to foot. When that
+    // is not feasible (the CoM is heading for the other foot), the normal
+    // schedule is used.
+    const bool settle = data.stopping && s.com_velocity.norm() < cfg.goal.settle_speed;
+    bool emergency = true;
     std::string detail;
-    if (h == Hierarchy::PassiveSafety) {
-      Slot& sl = slot_for(h);
-      const int n_min = cfg.strategy == Strategy::DeferrableStop ? cfg.mpc.min_horizon_samples : N;
-      bool found = false;
-      for (int Na = N; Na >= n_min; --Na) {
-        const solver::Result& r = solve(sl, Na, shift, foot_shift);
-        fill_stats(r, static_cast<int>(r.squared_norm.size()), t0);
-        if (!usable(r)) continue;
-        if (sl.builder->level_violation(r.x, 0) <= kViolationTolerance) {
-          remember(sl, r);
-          write_plan_from(*sl.builder, r.x, s, Na);
-          found = true;
-          if (Na < N) detail = "horizon shortened to " + std::to_string(Na) + " samples (deferrable stop)";
-          break;
-        }
-      }
-      if (!found) {
-        emergency = true;
-        // The alarm: how far ahead the collision is, from the hierarchy of time.
-        Slot& diag = slot_for(Hierarchy::TimeMitigation);
-        const solver::Result& r = solve(diag, N, shift, foot_shift);
-        fill_stats(r, static_cast<int>(r.squared_norm.size()), t0);
-        if (usable(r)) {
-          remember(diag, r);
-          collision_report(*diag.builder, r.x, s, N);
-        }
-      }
-    } else {
-      Slot& sl = slot_for(h);
-      const solver::Result& r = solve(sl, N, shift, foot_shift);
-      fill_stats(r, static_cast<int>(r.squared_norm.size()), t0);
-      const bool hard_ok = usable(r) && hard_level_holds(*sl.builder, r.x);
-      if (hard_ok) {
-        remember(sl, r);
-        write_plan_from(*sl.builder, r.x, s, N);
-        collision_report(*sl.builder, r.x, s, N);
-      } else {
-        emergency = true;
-        if (!usable(r)) detail = std::string("solver: ") + solver::to_string(r.info.status);
-      }
+    for (int attempt = settle ? 0 : 1; attempt < 2 && emergency; ++attempt) {
+      data.step_elapsed = attempt == 0 ? settle_phase() : phase_of(s);
+      detail.clear();
+      emergency = solve_strategy(s, shift, foot_shift, detail, t0);
     }
 
     if (!emergency) {
@@ -562,6 +550,57 @@ struct Planner::Impl {
         plan.message = "collision predicted in " + std::to_string(plan.collision_delay) + " samples; mitigating";
     }
     return finish(s, t0);
+  }
+
+  // Solves the strategy's hierarchy for the period; writes the plan and
+  // returns false, or returns true when the plan is not safe to follow.
+  bool solve_strategy(const RobotState& s, int shift, int foot_shift, std::string& detail,
+                      std::chrono::steady_clock::time_point t0) {
+    const Hierarchy h = hierarchy_of(cfg.strategy);
+    bool emergency = false;
+    if (h == Hierarchy::PassiveSafety) {
+      Slot& sl = slot_for(h);
+      const int n_min = cfg.strategy == Strategy::DeferrableStop ? cfg.mpc.min_horizon_samples : N;
+      bool found = false;
+      for (int Na = N; Na >= n_min; --Na) {
+        const solver::Result& r = solve(sl, Na, shift, foot_shift);
+        fill_stats(r, static_cast<int>(r.squared_norm.size()), t0);
+        if (!usable(r)) continue;
+        if (sl.builder->level_violation(r.x, 0) <= kViolationTolerance) {
+          remember(sl, r);
+          write_plan_from(*sl.builder, r.x, s, Na);
+          found = true;
+          if (Na < N) detail = "horizon shortened to " + std::to_string(Na) + " samples (deferrable stop)";
+          break;
+        }
+      }
+      if (!found) {
+        emergency = true;
+        // The alarm: how far ahead the collision is, from the hierarchy of time.
+        Slot& diag = slot_for(Hierarchy::TimeMitigation);
+        const solver::Result& r = solve(diag, N, shift, foot_shift);
+        fill_stats(r, static_cast<int>(r.squared_norm.size()), t0);
+        if (usable(r)) {
+          remember(diag, r);
+          collision_report(*diag.builder, r.x, s, N);
+        }
+      }
+    } else {
+      Slot& sl = slot_for(h);
+      const solver::Result& r = solve(sl, N, shift, foot_shift);
+      fill_stats(r, static_cast<int>(r.squared_norm.size()), t0);
+      const bool hard_ok = usable(r) && hard_level_holds(*sl.builder, r.x);
+      if (hard_ok) {
+        remember(sl, r);
+        write_plan_from(*sl.builder, r.x, s, N);
+        collision_report(*sl.builder, r.x, s, N);
+      } else {
+        emergency = true;
+        if (!usable(r)) detail = std::string("solver: ") + solver::to_string(r.info.status);
+      }
+    }
+
+    return emergency;
   }
 
   bool hard_level_holds(const ProblemBuilder& b, const Eigen::VectorXd& x) const {
@@ -639,11 +678,8 @@ std::string Planner::set_crowd(const CrowdObservation& crowd) {
 const Plan& Planner::plan(const RobotState& state) { return impl_->run(state); }
 
 void Planner::reset() {
-  impl_->has_goal = false;
-  impl_->crowd = CrowdObservation{};
-  impl_->has_previous = impl_->has_last_feasible = false;
-  impl_->pending_rejection.clear();
-  for (auto& [h, sl] : impl_->slots) sl->has_memory = false;
+  // A fresh planner: same results as a newly constructed one.
+  impl_ = std::make_unique<Impl>(impl_->cfg, impl_->map);
 }
 
 const PlannerConfig& Planner::config() const { return impl_->cfg; }

@@ -205,7 +205,8 @@ void ProblemBuilder::write_block(const Block& b, const PeriodData& d, solver::Le
         // c_dot_N = c_ddot_N = 0, so the CoP is under the CoM, in the foot).
         // (7.54) alone leaves the CoM accelerating at N, which a robot that
         // then stands still may not be able to catch.
-        const bool rest = i == d.active_horizon && hierarchy_ == Hierarchy::PassiveSafety && config_.mpc.terminal_rest;
+        const bool rest = i == d.active_horizon &&
+                          ((hierarchy_ == Hierarchy::PassiveSafety && config_.mpc.terminal_rest) || d.stopping);
         for (int axis = 0; axis < 2; ++axis) {
           const AxisState& x0 = axis == 0 ? d.x0x : d.x0y;
           int row = begin_row(axis == 0 ? kRestX : kRestY, i, 0);

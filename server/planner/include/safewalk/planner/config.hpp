@@ -85,6 +85,7 @@ struct GoalParams {
   double max_goal_distance = 1000;  ///< m; farther position goals are refused
   double position_tolerance = 0.10; ///< m; goal reached when the CoM is this close and at rest
   double stop_speed = 0.05;         ///< m/s: "at rest"
+  double settle_speed = 0.10;       ///< m/s: below it a stopping robot settles on its support foot
   double approach_time = 2.0;       ///< s: GOAL_POSITION reference speed = min(max_speed, distance / approach_time)
 };
 

@@ -12,7 +12,7 @@
 //   F_i  feasibility: CoP in the support foot (7.11a), CoM in its kinematic
 //        region (7.11b), the step that starts at i placed by (7.11c), and at
 //        i = N the terminal capture-point constraint (7.54) ("stop at the end";
-//        passive safety also asks c_dot_N = c_ddot_N = 0 when mpc.terminal_rest is set)
+//        passive safety, and any plan that stops, also ask c_dot_N = c_ddot_N = 0)
 //   O_i  static obstacle halfspace at sample i (hard in every strategy)
 //   C_i  collision avoidance with each predicted person (C.7, 7.37)
 //   J    objectives (7.55): velocity tracking, CoP centred, jerk, capture
@@ -78,6 +78,7 @@ struct PeriodData {
   Footstep support;
   double step_elapsed = 0.0;
   int active_horizon = 0;       ///< samples constrained (deferrable stop: <= N)
+  bool stopping = false;        ///< the goal is to stop: end at rest in every hierarchy
   std::vector<Vec2> velocity_ref;      ///< per sample 1..N (index i)
   std::vector<PredictedPerson> people; ///< slots
   std::vector<SampleHalfspace> obstacles;  ///< per sample 1..N
