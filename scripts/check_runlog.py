@@ -3,6 +3,7 @@
 equations only (no safewalk code): stdlib Python 3.
 
     check_runlog.py RUN.jsonl [--tol-dynamics 1e-9] [--tol-constraint 1e-6]
+                    [--map-occupancy FILE.json]
 
 Checks, for every step line (the state at t and the jerk applied over
 [t, t + tau]):
@@ -24,6 +25,14 @@ Checks, for every step line (the state at t and the jerk applied over
   ending      the run ends at the first failure/collision; a violation of
               7.11a-c is only allowed at a step that logs it as a failure
   summary     states_sent / plans_received / outcome agree with the lines
+  obstacles   when the map's 2D occupancy is available (--map-occupancy, else
+              RUN.jsonl.map.json next to the log): every CoM is at least
+              obstacle_radius (header) from every occupied cell (squares of
+              side resolution, from the data alone); closer is only allowed at
+              a step that logs an obstacle_contact failure, whose clearance
+              must be the one recomputed here; a logged
+              measured_obstacle_clearance must equal the recomputed distance
+              minus obstacle_radius                         (tol-constraint, m)
 Exit status 0 when every check passes, 1 at the first violation (named on
 stderr), 2 when the file cannot be read.
 """
@@ -31,6 +40,7 @@ stderr), 2 when the file cannot be read.
 import argparse
 import json
 import math
+import os
 import sys
 
 
@@ -59,8 +69,52 @@ def same_foot(a, b, tol=1e-9):
             and abs(a["theta"] - b["theta"]) <= tol)
 
 
+class Occupancy:
+    """The map's xy footprint: cell (i, j) is the square [ox + i r, ox + (i+1) r] x [oy + j r, ...]."""
+
+    def __init__(self, path):
+        with open(path) as f:
+            o = json.load(f)
+        self.path = path
+        self.res = float(o["resolution"])
+        self.ox, self.oy = float(o["origin"][0]), float(o["origin"][1])
+        self.nx, self.ny = int(o["width"]), int(o["height"])
+        self.data = o["data"]
+        if self.res <= 0 or self.nx < 0 or self.ny < 0 or len(self.data) != self.nx * self.ny:
+            raise ValueError("%s: malformed occupancy (resolution %r, %d x %d, %d values)" %
+                             (path, self.res, self.nx, self.ny, len(self.data)))
+        self.cells = sum(1 for v in self.data if v)
+
+    def cell_distance(self, i, j, x, y):
+        x0, y0 = self.ox + i * self.res, self.oy + j * self.res
+        dx = max(x0 - x, 0.0, x - (x0 + self.res))
+        dy = max(y0 - y, 0.0, y - (y0 + self.res))
+        return math.hypot(dx, dy)
+
+    def nearest(self, x, y, cap):
+        """Distance from (x, y) to the nearest occupied cell, searched ring by
+        ring around the point's cell (a cell of ring k is >= (k - 1) res
+        away); returns cap when none is closer than cap."""
+        i0 = int(math.floor((x - self.ox) / self.res))
+        j0 = int(math.floor((y - self.oy) / self.res))
+        best = cap
+        far = max(abs(i0) + self.nx, abs(j0) + self.ny) + 1
+        k = 0
+        while (k - 1) * self.res <= best and k <= far:
+            for i in range(i0 - k, i0 + k + 1):
+                if i < 0 or i >= self.nx:
+                    continue
+                for j in ((j0 - k, j0 + k) if 0 < k and i not in (i0 - k, i0 + k) else range(j0 - k, j0 + k + 1)):
+                    if 0 <= j < self.ny and self.data[i + self.nx * j]:
+                        d = self.cell_distance(i, j, x, y)
+                        if d < best:
+                            best = d
+            k += 1
+        return best
+
+
 class Checker:
-    def __init__(self, tol_dyn, tol_con):
+    def __init__(self, tol_dyn, tol_con, occupancy=None):
         self.tol_dyn = tol_dyn
         self.tol_con = tol_con
         self.header = None
@@ -74,6 +128,9 @@ class Checker:
         self.summary = None
         self.counts = {"requested": 0, "fresh": 0}
         self.outcome_events = {"collision": 0, "failure": 0}
+        self.occupancy = occupancy
+        self.obstacle_clearance = None   # the current step's recomputed clearance (m) or None
+        self.min_obstacle_clearance = None
 
     # ---- header ----
     def on_header(self, lineno, h):
@@ -87,6 +144,11 @@ class Checker:
         self.W, self.L = float(r["stride_W"]), float(r["stride_L"])
         self.d0 = float(r["d0"])
         self.D_robot, self.D_person = float(r["robot_radius"]), float(r["person_radius"])
+        if self.occupancy is not None:
+            radius = h.get("obstacle_radius")
+            if radius is None or float(radius) <= 0:
+                fail(lineno, None, "obstacles", "the header has no obstacle_radius > 0 (got %r)" % radius)
+            self.R_obstacle = float(radius)
         self.header = h
 
     # ---- violations that need an event ----
@@ -140,6 +202,8 @@ class Checker:
                     first = (p, d - radius)
         if first is not None:
             self.expect_event(lineno, t, "collision", "person %s is within D_robot + D_person" % first[0]["id"])
+        if self.occupancy is not None:
+            self.check_obstacles(lineno, t, s, com)
         self.people_now = {p["id"]: p for p in s.get("people", [])}
         self.com_now, self.vel_now = com, vel
 
@@ -152,6 +216,27 @@ class Checker:
         self.prev, self.prev_lineno = s, lineno
         self.steps += 1
         self.events_at = {}
+
+    def check_obstacles(self, lineno, t, s, com):
+        R = self.R_obstacle
+        cap = R + 1.0  # m: farther distances are not recomputed exactly
+        d = self.occupancy.nearest(com[0], com[1], cap)
+        clearance = d - R
+        self.obstacle_clearance = clearance if d < cap else None
+        if self.min_obstacle_clearance is None or clearance < self.min_obstacle_clearance:
+            self.min_obstacle_clearance = clearance
+        if clearance < -self.tol_con:
+            self.expect_event(lineno, t, "obstacle_contact",
+                              "the CoM (%.6g, %.6g) is %.6g m from an occupied cell, less than obstacle_radius %.6g"
+                              % (com[0], com[1], d, R))
+        logged = s.get("measured_obstacle_clearance")
+        if logged is not None:
+            if d < cap and abs(float(logged) - clearance) > self.tol_con:
+                fail(lineno, t, "obstacles", "measured_obstacle_clearance %.9g but the occupancy gives %.9g" %
+                     (float(logged), clearance))
+            if d >= cap and float(logged) < cap - R - self.tol_con:
+                fail(lineno, t, "obstacles", "measured_obstacle_clearance %.9g but no occupied cell is within %.3g m"
+                     % (float(logged), cap))
 
     def check_transition(self, lineno, a, b):
         ta, tb = float(a["t"]), float(b["t"])
@@ -253,6 +338,14 @@ class Checker:
         pending_kinds = {k for (_, pt, k, _) in self.pending if abs(pt - t) <= 1e-9}
         if kind in ("cop_outside_support", "com_outside_region", "step_placement") and kind not in pending_kinds:
             fail(lineno, t, kind_check(kind), "a %s failure is logged but the state satisfies it" % kind)
+        if kind == "obstacle_contact" and self.occupancy is not None:
+            if kind not in pending_kinds:
+                fail(lineno, t, "obstacles", "an obstacle_contact failure is logged but the CoM is clear of the map")
+            logged = e.get("clearance")
+            if logged is None or self.obstacle_clearance is None or \
+                    abs(float(logged) - self.obstacle_clearance) > self.tol_con:
+                fail(lineno, t, "obstacles", "obstacle_contact clearance %r but the occupancy gives %r" %
+                     (logged, self.obstacle_clearance))
 
     # ---- summary ----
     def on_summary(self, lineno, s):
@@ -272,11 +365,26 @@ class Checker:
 
 def kind_check(kind):
     return {"cop_outside_support": "7.11a", "com_outside_region": "7.11b",
-            "step_placement": "7.11c", "collision": "collision"}.get(kind, kind)
+            "step_placement": "7.11c", "collision": "collision",
+            "obstacle_contact": "obstacles"}.get(kind, kind)
 
 
-def check(path, tol_dyn, tol_con):
-    checker = Checker(tol_dyn, tol_con)
+def occupancy_file(path, explicit):
+    """--map-occupancy, else the sidecar RUN.jsonl.map.json when it exists, else None."""
+    if explicit:
+        return explicit
+    sidecar = path + ".map.json"
+    return sidecar if os.path.isfile(sidecar) else None
+
+
+def check(path, tol_dyn, tol_con, occupancy_path=None):
+    occupancy = None
+    if occupancy_path is not None:
+        try:
+            occupancy = Occupancy(occupancy_path)
+        except (KeyError, TypeError, IndexError, ValueError) as e:
+            raise Violation("occupancy: %s: malformed: %s" % (occupancy_path, e))
+    checker = Checker(tol_dyn, tol_con, occupancy)
     with open(path) as f:
         lines = f.read().splitlines()
     if not lines:
@@ -320,9 +428,12 @@ def main():
                         help="relative tolerance of (7.2b) and (7.4), default 1e-9")
     parser.add_argument("--tol-constraint", type=float, default=1e-6,
                         help="slack on (7.11a-c) in m, default 1e-6 (the simulator's)")
+    parser.add_argument("--map-occupancy", default=None,
+                        help="2D occupancy JSON of the map (default: LOG.map.json when it exists)")
     args = parser.parse_args()
     try:
-        checker = check(args.log, args.tol_dynamics, args.tol_constraint)
+        occupancy = occupancy_file(args.log, args.map_occupancy)
+        checker = check(args.log, args.tol_dynamics, args.tol_constraint, occupancy)
     except OSError as e:
         print("check_runlog: cannot read %s: %s" % (args.log, e), file=sys.stderr)
         return 2
@@ -330,8 +441,15 @@ def main():
         print("check_runlog: FAIL %s: %s" % (args.log, v), file=sys.stderr)
         return 1
     s = checker.summary
-    print("check_runlog: OK %s: %d steps, outcome %s, states %s, plans %s" %
-          (args.log, checker.steps, s.get("outcome"), s.get("states_sent"), s.get("plans_received")))
+    obstacles = ""
+    if checker.occupancy is not None:
+        obstacles = ", obstacles checked against %d cells (smallest clearance %.4f m)" % (
+            checker.occupancy.cells, checker.min_obstacle_clearance if checker.min_obstacle_clearance is not None
+            else float("nan"))
+    elif checker.header is not None and checker.header.get("map"):
+        obstacles = ", obstacles not checked (no occupancy file)"
+    print("check_runlog: OK %s: %d steps, outcome %s, states %s, plans %s%s" %
+          (args.log, checker.steps, s.get("outcome"), s.get("states_sent"), s.get("plans_received"), obstacles))
     return 0
 
 

@@ -1,7 +1,8 @@
 # safewalk::sim — simulated robot + crowd world, scenarios, run logs;
 # safewalk-eval (batch, in process) and safewalk-sim (over DDS).
 #
-# The world itself needs only the planner's header-only types; the in-process
+# The world itself needs only the planner's header-only types and the
+# obstacle library (static maps: wall contact, the map's footprint); the in-process
 # driver, the evaluator and the executables need the planner library, and
 # safewalk-sim the DDS client library. Those parts are built when the targets
 # exist (they land one at a time).
@@ -18,7 +19,7 @@ add_library(safewalk::sim ALIAS safewalk_sim)
 target_include_directories(safewalk_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(safewalk_sim
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen safewalk::obstacles
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_definitions(safewalk_sim PUBLIC
   SAFEWALK_CONFIG_DIR="${SAFEWALK_SOURCE_CONFIG_DIR}")

@@ -7,7 +7,8 @@ add_library(safewalk_obstacles
   src/obstacle_map.cpp
   src/map_io.cpp
   src/obstacle_query.cpp
-  src/map_description.cpp)
+  src/map_description.cpp
+  src/footprint.cpp)
 add_library(safewalk::obstacles ALIAS safewalk_obstacles)
 target_include_directories(safewalk_obstacles
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -4,9 +4,13 @@
 //   safewalk-eval --strategy mitigation --crowds 100 --seed 1 --persons 16
 //       --crowd-speed 0.5 --horizon 1.8 --fov 4 --dp 0 --dv 0 --jobs 2 --out out/eval
 //   safewalk-eval --replay out/eval --crowd 7 --log out/eval/run7.jsonl
+//   safewalk-eval --map hall ...     static obstacles for every run (name or path of an OctoMap);
+//                                    --replay then also writes LOG.map.json (the map's footprint)
 //   safewalk-eval merge --out out/all out/shard0 out/shard1
 #include "safewalk/planner/config.hpp"
+#include "safewalk/obstacles/obstacle_map.hpp"
 #include "safewalk/sim/evaluation.hpp"
+#include "safewalk/sim/run_log.hpp"
 #include "safewalk/sim/scenario.hpp"
 
 #include <CLI/CLI.hpp>
@@ -85,6 +89,7 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "output folder")->capture_default_str();
   app.add_option("--shard", shard, "I/K: run the crowds with index % K == I");
   app.add_option("--config", p.config_file, "planner configuration (YAML)")->capture_default_str();
+  app.add_option("--map", p.map, "static obstacles of every run: OctoMap name or path (e.g. corridor)");
   app.add_option("--replay", replay_dir, "replay one run of this evaluation folder");
   app.add_option("--crowd", replay_crowd, "--replay: crowd index");
   app.add_option("--log", log_file, "--replay: run log to write (JSON Lines)");
@@ -116,6 +121,8 @@ int main(int argc, char** argv) {
       std::ofstream log(log_file);
       if (!log) throw sim::EvalError(log_file + ": cannot write the log");
       const sim::RunResult r = sim::replay_run(params, *crowd, &log);
+      if (!params.map.empty())
+        sim::write_map_sidecar(*sim::eval_map(params, sim::eval_config(params)), log_file);
       std::cout << "crowd " << replay_crowd << ": " << sim::to_string(r.outcome);
       if (r.failed()) std::cout << " (" << sim::to_string(r.failure) << " at t = " << r.failure_time << " s)";
       std::cout << ", log " << log_file << "\n";
@@ -131,7 +138,14 @@ int main(int argc, char** argv) {
         throw sim::EvalError("--shard expects I/K (e.g. 0/4), got '" + shard + "'");
       }
     }
-    (void)sim::eval_config(p);  // validates before any work
+    if (!p.map.empty()) {
+      try {
+        p.map = obstacles::resolve_map_path(p.map);  // stored resolved: --replay works from anywhere
+      } catch (const obstacles::MapError& e) {
+        throw sim::EvalError(e.what());
+      }
+    }
+    (void)sim::eval_map(p, sim::eval_config(p));  // validates before any work
     ProgressLine progress;
     std::vector<sim::CrowdRecord> crowds;
     const auto rows = sim::run_evaluation(p, jobs, &crowds, std::ref(progress));

@@ -4,10 +4,23 @@
 //
 //   safewalk-sim --scenario config/scenarios/demo.yaml [--domain N] [--robot-id ID]
 //                [--duration SEC] [--seed S] [--log FILE] [--realtime] [--config FILE]
+//                [--log-plan-samples N]
+//   safewalk-sim --scenario config/scenarios/corridor.yaml --print-map
+//
+// A scenario with a map (`map: corridor`): the map is resolved from the
+// scenario's folder and loaded before anything else (a missing or corrupt map
+// is an error); wall contact of the body cylinder is a failure; with --log,
+// the map's xy footprint is written next to the log (LOG.map.json) for
+// scripts/plot_run.py and scripts/check_runlog.py. The server must plan with
+// the same map (safewalk-server --map "$(safewalk-sim --scenario S --print-map)"):
+// a server without it is detected from its plans and is an error.
+// --print-map prints the resolved map file (nothing when the scenario has
+// none) and exits.
 //
 // Exit status 0 when the run completes, whatever happened to the robot (the
-// outcome is in the summary and the log); 1 on errors (bad scenario or
-// configuration, no planner found, DDS failure, interrupted), one line on stderr.
+// outcome is in the summary and the log); 1 on errors (bad scenario, map or
+// configuration, no planner found, a planner without the scenario's map, DDS
+// failure, interrupted), one line on stderr.
 #include "dds_driver.hpp"
 
 #include "safewalk/planner/config.hpp"
@@ -38,6 +51,7 @@ struct SimOptions {
   std::string log_file;
   std::optional<double> duration;
   std::optional<std::uint64_t> seed;
+  int logged_plan_samples = 3;
   sim::DdsDriverOptions dds;
 };
 
@@ -61,7 +75,8 @@ class SimApp {
     }
     sim::DdsDriverOptions dds = o.dds;
     dds.tau = config_.mpc.tau;
-    world_ = std::make_unique<sim::World>(scenario_, config_, world_options());
+    world_ = std::make_unique<sim::World>(scenario_, config_, world_options());  // loads the map
+    if (world_->map() && !o.log_file.empty()) sim::write_map_sidecar(*world_->map(), o.log_file);
     driver_ = std::make_unique<sim::DdsDriver>(dds, stop_);
   }
 
@@ -79,6 +94,7 @@ class SimApp {
     // The strategy of the sim's configuration; the server's own is in every
     // step line ("plan_strategy").
     w.strategy = planner::to_string(config_.strategy);
+    w.logged_plan_samples = options_.logged_plan_samples;
     return w;
   }
 
@@ -102,6 +118,7 @@ void print_summary(const sim::Scenario& s, const sim::RunResult& r, const std::s
               static_cast<unsigned long long>(r.plans_received),
               static_cast<unsigned long long>(r.plans_stale), r.alarms);
   if (r.goal_reached_time >= 0) std::printf(", goal reached at %.1f s", r.goal_reached_time);
+  if (r.min_obstacle_clearance) std::printf("\n  smallest obstacle clearance %.3f m", *r.min_obstacle_clearance);
   const auto ts = sim::time_stats(r.solve_ms);
   const auto ws = sim::time_stats(r.wait_ms);
   if (ts.count)
@@ -129,7 +146,22 @@ int main(int argc, char** argv) {
   cli.add_option("--timeout", o.dds.plan_timeout, "s without a plan before 'planner silent'")->capture_default_str();
   cli.add_option("--discovery-timeout", o.dds.discovery_timeout, "s to find the planner")->capture_default_str();
   cli.add_option("--qos", o.dds.qos_file, "QoS profile XML (default: $SAFEWALK_QOS_FILE, else config/qos.xml)");
+  cli.add_option("--log-plan-samples", o.logged_plan_samples, "plan samples copied into each step line (-1: all)")
+      ->capture_default_str()
+      ->check(CLI::Range(-1, 1000));
+  bool print_map = false;
+  cli.add_flag("--print-map", print_map, "print the scenario's map file (resolved; nothing if none) and exit");
   CLI11_PARSE(cli, argc, argv);
+  if (print_map) {
+    try {
+      const std::string map = sim::resolve_scenario_map(sim::load_scenario(o.scenario_file));
+      if (!map.empty()) std::printf("%s\n", map.c_str());
+      return 0;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "safewalk-sim: %s\n", e.what());
+      return 1;
+    }
+  }
   if (*duration_opt) o.duration = duration;
   if (*seed_opt) o.seed = seed;
 
@@ -153,6 +185,7 @@ int main(int argc, char** argv) {
     const sim::RunResult r = app.run();
     if (app.stopped()) throw std::runtime_error("interrupted by a signal");
     print_summary(app.scenario(), r, o.log_file);
+    if (r.failure == sim::FailureKind::PlannerWithoutMap) throw std::runtime_error(r.failure_detail);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "safewalk-sim: %s\n", e.what());
     status = 1;

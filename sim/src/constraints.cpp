@@ -15,6 +15,8 @@ const char* to_string(FailureKind kind) {
     case FailureKind::StepPlacement: return "step_placement";
     case FailureKind::PlannerSilent: return "planner_silent";
     case FailureKind::InvalidPlan: return "invalid_plan";
+    case FailureKind::ObstacleContact: return "obstacle_contact";
+    case FailureKind::PlannerWithoutMap: return "planner_without_map";
   }
   return "unknown";
 }

@@ -47,7 +47,8 @@ json params_json(const EvalParams& p) {
           {"perception_range", p.perception_range},
           {"shard_index", p.shard_index},
           {"shard_count", p.shard_count},
-          {"config_file", p.config_file}};
+          {"config_file", p.config_file},
+          {"map", p.map}};
 }
 
 EvalParams params_from_json(const json& j) {
@@ -68,6 +69,7 @@ EvalParams params_from_json(const json& j) {
   p.shard_index = j.at("shard_index").get<int>();
   p.shard_count = j.at("shard_count").get<int>();
   p.config_file = j.at("config_file").get<std::string>();
+  p.map = j.value("map", std::string());  // folders written before maps have none
   return p;
 }
 
@@ -134,7 +136,8 @@ RunResult::Outcome outcome_from(const std::string& s) {
 FailureKind failure_from(const std::string& s) {
   for (auto k : {FailureKind::None, FailureKind::Collision, FailureKind::CopOutsideSupport,
                  FailureKind::ComOutsideRegion, FailureKind::StepPlacement,
-                 FailureKind::PlannerSilent, FailureKind::InvalidPlan})
+                 FailureKind::PlannerSilent, FailureKind::InvalidPlan, FailureKind::ObstacleContact,
+                 FailureKind::PlannerWithoutMap})
     if (s == to_string(k)) return k;
   throw EvalError("unknown failure kind '" + s + "'");
 }
@@ -252,12 +255,27 @@ CrowdRecord make_crowd(const EvalParams& p, int index) {
   return c;
 }
 
+std::shared_ptr<const obstacles::ObstacleMap> eval_map(const EvalParams& p,
+                                                       const planner::PlannerConfig& config) {
+  if (p.map.empty()) return nullptr;
+  obstacles::MapOptions options;
+  options.body_height = config.robot.body_height;
+  try {
+    return obstacles::load_map(obstacles::resolve_map_path(p.map), options);
+  } catch (const obstacles::MapError& e) {
+    throw EvalError(e.what());
+  } catch (const std::invalid_argument& e) {
+    throw EvalError("map '" + p.map + "': " + e.what());
+  }
+}
+
 Scenario eval_scenario(const EvalParams& p, const CrowdRecord& crowd) {
   Scenario s = make_walk_scenario(Vec2(p.reference_speed, 0.0), p.duration);
   s.name = "eval_crowd_" + std::to_string(crowd.index);
   s.seed = crowd.seed;
   s.people = crowd.people;
   s.perception.range = p.perception_range;
+  s.map = p.map;
   // Observations give no uncertainty: the configured D_p, D_v are used.
   s.perception.position_uncertainty = -1.0;
   s.perception.velocity_uncertainty = -1.0;
@@ -268,6 +286,7 @@ std::vector<RunRow> run_evaluation(const EvalParams& params, int jobs,
                                    std::vector<CrowdRecord>* crowds_out,
                                    const EvalProgress& progress) {
   const planner::PlannerConfig config = eval_config(params);
+  const auto map = eval_map(params, config);  // one immutable map shared by every run
   std::vector<int> indices;
   for (int i = params.shard_index; i < params.crowds; i += params.shard_count) indices.push_back(i);
   std::vector<CrowdRecord> crowds;
@@ -287,9 +306,9 @@ std::vector<RunRow> run_evaluation(const EvalParams& params, int jobs,
         // A fresh Planner per crowd, not one reset() per thread: reset() keeps
         // the planner's person-slot layout of earlier runs, which changes the
         // numerics (runs then depend on which crowds a thread ran before).
-        planner::Planner planner(config);
+        planner::Planner planner(config, map);
         InProcessDriver driver(planner);
-        World world(eval_scenario(params, crowds[j]), config, options);
+        World world(eval_scenario(params, crowds[j]), config, options, map);
         rows[j].index = crowds[j].index;
         rows[j].seed = crowds[j].seed;
         rows[j].result = world.run(driver, nullptr);
@@ -316,11 +335,12 @@ std::vector<RunRow> run_evaluation(const EvalParams& params, int jobs,
 
 RunResult replay_run(const EvalParams& params, const CrowdRecord& crowd, std::ostream* log) {
   const planner::PlannerConfig config = eval_config(params);
-  planner::Planner planner(config);
+  const auto map = eval_map(params, config);
+  planner::Planner planner(config, map);
   InProcessDriver driver(planner);
   WorldOptions options;
   options.strategy = planner::to_string(config.strategy);
-  World world(eval_scenario(params, crowd), config, options);
+  World world(eval_scenario(params, crowd), config, options, map);
   if (log == nullptr) return world.run(driver, nullptr);
   RunLogWriter writer(*log);
   return world.run(driver, &writer);

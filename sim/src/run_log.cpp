@@ -2,6 +2,8 @@
 
 #include "safewalk/sim/stats.hpp"
 
+#include "safewalk/obstacles/footprint.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <ostream>
@@ -45,10 +47,18 @@ json time_stats_json(const std::vector<double>& v) {
 
 }  // namespace
 
+std::string map_sidecar_path(const std::string& log_file) { return log_file + ".map.json"; }
+
+void write_map_sidecar(const obstacles::ObstacleMap& map, const std::string& log_file) {
+  obstacles::write_footprint_json(obstacles::obstacle_footprint(map), map_sidecar_path(log_file), map.source());
+}
+
 RunLogWriter::RunLogWriter(std::ostream& out) : out_(out) {}
 
 void RunLogWriter::header(const Scenario& scenario, const planner::PlannerConfig& config,
-                          const std::string& strategy, const std::string& driver) {
+                          const std::string& strategy, const std::string& driver,
+                          const std::string& map_file) {
+  const std::string map = map_file.empty() ? scenario.map : map_file;
   const auto& r = config.robot;
   json h = {{"type", "header"},
             {"version", 1},
@@ -59,7 +69,7 @@ void RunLogWriter::header(const Scenario& scenario, const planner::PlannerConfig
             {"strategy", strategy},
             {"driver", driver},
             {"duration", scenario.duration},
-            {"map", scenario.map.empty() ? json(nullptr) : json(scenario.map)},
+            {"map", map.empty() ? json(nullptr) : json(map)},
             {"obstacle_radius", r.obstacle_radius},
             {"robot",
              {{"com_height", r.com_height},
@@ -112,7 +122,8 @@ void RunLogWriter::step(const StepRecord& r) {
     s["iterations"] = p.stats.iterations;
     s["plan_samples"] = p.samples.size();
     json samples = json::array();
-    for (int i = 1; i <= r.logged_plan_samples; ++i) {
+    const int logged = r.logged_plan_samples < 0 ? static_cast<int>(p.samples.size()) : r.logged_plan_samples;
+    for (int i = 1; i <= logged; ++i) {
       const std::size_t j = static_cast<std::size_t>(r.sample_index + i);
       if (j >= p.samples.size()) break;
       samples.push_back({{"t", p.samples[j].time}, {"com", vec(p.samples[j].com)},
@@ -136,6 +147,7 @@ void RunLogWriter::step(const StepRecord& r) {
                         {"vx", p.velocity.x()}, {"vy", p.velocity.y()}, {"radius", p.radius}});
   s["people"] = people;
   s["observed"] = r.observed;
+  s["measured_obstacle_clearance"] = optional_number(r.obstacle_clearance);
   out_ << s.dump() << '\n';
 }
 
@@ -146,6 +158,8 @@ void RunLogWriter::event(const EventRecord& e) {
     j["constraint"] = constraint_name(e.failure);
     j["margin"] = e.margin;
     j["detail"] = e.detail;
+    if (e.clearance) j["clearance"] = *e.clearance;
+    if (e.nearest) j["nearest"] = vec(*e.nearest);
   } else if (e.kind == "collision" && e.collision) {
     const auto& c = e.collision->contact;
     j["person_id"] = e.collision->person_id;
@@ -183,6 +197,7 @@ void RunLogWriter::summary(const Scenario& scenario, const RunResult& r) {
             {"first_alarm_time", time_or_null(r.first_alarm_time)},
             {"anticipation_time", optional_number(r.anticipation_time())},
             {"goal_reached_time", time_or_null(r.goal_reached_time)},
+            {"min_obstacle_clearance", optional_number(r.min_obstacle_clearance)},
             {"capture_point_in_support", r.capture_point_in_support},
             {"states_sent", r.states_sent},
             {"plans_received", r.plans_received},

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -301,6 +302,38 @@ std::vector<Person> initial_crowd(const Scenario& s) {
     }
   }
   return people;
+}
+
+namespace {
+
+std::string scenario_origin(const Scenario& s) { return s.file.empty() ? s.name : s.file; }
+
+}  // namespace
+
+std::string resolve_scenario_map(const Scenario& s) {
+  if (s.map.empty()) return "";
+  const std::string folder =
+      s.file.empty() ? std::string() : std::filesystem::path(s.file).parent_path().string();
+  try {
+    return obstacles::resolve_map_path(s.map, folder);
+  } catch (const obstacles::MapError& e) {
+    throw ScenarioError(scenario_origin(s) + ": key 'map': " + e.what());
+  }
+}
+
+std::shared_ptr<const obstacles::ObstacleMap> load_scenario_map(const Scenario& s,
+                                                                const planner::RobotParams& robot) {
+  const std::string path = resolve_scenario_map(s);
+  if (path.empty()) return nullptr;
+  obstacles::MapOptions options;
+  options.body_height = robot.body_height;
+  try {
+    return obstacles::load_map(path, options);
+  } catch (const obstacles::MapError& e) {
+    throw ScenarioError(scenario_origin(s) + ": key 'map': " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(scenario_origin(s) + ": key 'map': map '" + path + "': " + e.what());
+  }
 }
 
 }  // namespace safewalk::sim

@@ -2,6 +2,8 @@
 
 #include "safewalk/sim/run_log.hpp"
 
+#include "safewalk/obstacles/obstacle_query.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <utility>
@@ -105,8 +107,12 @@ std::vector<Person> perceive(const std::vector<Person>& people, const Vec2& com,
   return seen;
 }
 
-World::World(Scenario scenario, planner::PlannerConfig config, WorldOptions options)
-    : scenario_(std::move(scenario)), config_(std::move(config)), options_(std::move(options)) {
+World::World(Scenario scenario, planner::PlannerConfig config, WorldOptions options,
+             std::shared_ptr<const obstacles::ObstacleMap> map)
+    : scenario_(std::move(scenario)),
+      config_(std::move(config)),
+      options_(std::move(options)),
+      map_(std::move(map)) {
   const std::string where = scenario_.file.empty() ? scenario_.name : scenario_.file;
   if (!(scenario_.duration > 0.0))
     throw ScenarioError(where + ": key 'duration': expected > 0, got " +
@@ -129,6 +135,10 @@ World::World(Scenario scenario, planner::PlannerConfig config, WorldOptions opti
     scenario_.generator->robot_radius = robot.robot_radius;
   }
   (void)initial_crowd(scenario_);  // throws ScenarioError on bad generator parameters
+  if (!map_) map_ = load_scenario_map(scenario_, robot);  // nullptr when it names none
+  if (map_ && !(robot.obstacle_radius > 0.0))
+    throw ScenarioError(where + ": the configuration's robot.obstacle_radius must be > 0 with a map, got " +
+                        std::to_string(robot.obstacle_radius));
 }
 
 RunResult World::run(PlanDriver& driver, RunLogWriter* log) {
@@ -144,7 +154,17 @@ RunResult World::run(PlanDriver& driver, RunLogWriter* log) {
     if (p.radius <= 0.0) p.radius = robot.person_radius;
   RobotPlant plant(scenario_.start_com, scenario_.start_support, scenario_.start_step_elapsed, 0.0);
   RunResult result;
-  if (log) log->header(scenario_, config_, options_.strategy, driver.name());
+  if (log) log->header(scenario_, config_, options_.strategy, driver.name(), map_ ? map_->source() : "");
+
+  // The body cylinder against the map: exact 2D distances (obstacle_query.hpp).
+  std::optional<obstacles::ObstacleQuery> walls;
+  if (map_) {
+    obstacles::QuerySettings qs;
+    qs.radius = robot.obstacle_radius;
+    qs.range = options_.obstacle_range;
+    walls.emplace(map_, qs);
+  }
+  bool planner_map_checked = false;
 
   std::size_t next_goal = 0;
   std::uint64_t goal_seq = 0;
@@ -217,6 +237,36 @@ RunResult World::run(PlanDriver& driver, RunLogWriter* log) {
       events.push_back(e);
       fail(kind, t, check.detail);
     };
+    // Static obstacles: the measured clearance of the body cylinder.
+    std::optional<double> wall_clearance;
+    double wall_axis_distance = options_.obstacle_range;
+    if (walls) {
+      Vec2 nearest = x.position;
+      wall_axis_distance = walls->distance(x.position, &nearest);
+      if (wall_axis_distance < options_.obstacle_range) {
+        wall_clearance = wall_axis_distance - robot.obstacle_radius;
+        if (!result.min_obstacle_clearance || *wall_clearance < *result.min_obstacle_clearance)
+          result.min_obstacle_clearance = wall_clearance;
+      }
+      if (!had_failure && wall_clearance && *wall_clearance < -tol) {
+        char detail[256];
+        std::snprintf(detail, sizeof detail,
+                      "the body cylinder (radius %.3g m) at (%.4f, %.4f) is %.4g m into an obstacle of the "
+                      "map (nearest obstacle point (%.4f, %.4f))",
+                      robot.obstacle_radius, x.position.x(), x.position.y(), -*wall_clearance, nearest.x(),
+                      nearest.y());
+        EventRecord e;
+        e.t = t;
+        e.kind = "failure";
+        e.failure = FailureKind::ObstacleContact;
+        e.detail = detail;
+        e.margin = *wall_clearance;
+        e.clearance = wall_clearance;
+        e.nearest = nearest;
+        events.push_back(e);
+        fail(FailureKind::ObstacleContact, t, detail);
+      }
+    }
     if (!had_failure) {
       constraint_failure(FailureKind::CopOutsideSupport,
                          check_cop_in_support(robot, plant.support(), centre_of_pressure(x, omega), tol));
@@ -247,6 +297,7 @@ RunResult World::run(PlanDriver& driver, RunLogWriter* log) {
     record.step_elapsed = plant.step_elapsed();
     record.people = &people;
     record.logged_plan_samples = options_.logged_plan_samples;
+    record.obstacle_clearance = wall_clearance;
     result.end_time = t;
 
     const bool stop_now = (result.failure != FailureKind::None && options_.stop_at_failure);
@@ -300,6 +351,28 @@ RunResult World::run(PlanDriver& driver, RunLogWriter* log) {
         verdict = fallback;
       } else {
         verdict.detail += "; the previous plan cannot be followed either (" + fallback.detail + ")";
+      }
+    }
+    // A map the planner does not know: its plans see no obstacle where the
+    // world has one close to the CoM (samples[0]). Only plans the planner
+    // verifies against its map count (not the emergency fallbacks).
+    const auto verified = [](planner::PlanStatus st) {
+      return st != planner::PlanStatus::EmergencyStop && st != planner::PlanStatus::SolverFailure &&
+             st != planner::PlanStatus::InvalidInput;
+    };
+    if (verdict.failure == FailureKind::None && walls && !planner_map_checked &&
+        reply.status == PlanReply::Status::Fresh && followed == reply.plan && verified(reply.plan->status) &&
+        wall_axis_distance < options_.planner_map_check) {
+      planner_map_checked = true;
+      if (reply.plan->obstacle_clearance >= 0.5 * obstacles::kNoObstacleClearance) {
+        char detail[320];
+        std::snprintf(detail, sizeof detail,
+                      "the plan for state %llu reports no obstacle in range (obstacle_clearance 1e9) but the map "
+                      "'%s' has one %.3f m from the CoM: the planner has no map (start safewalk-server with "
+                      "--map %s)",
+                      static_cast<unsigned long long>(k), map_->source().c_str(), wall_axis_distance,
+                      map_->source().c_str());
+        verdict = {FailureKind::PlannerWithoutMap, detail};
       }
     }
     if (verdict.failure != FailureKind::None) {

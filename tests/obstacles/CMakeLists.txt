@@ -9,3 +9,8 @@ target_compile_definitions(obstacles_mapgen_test PRIVATE SAFEWALK_MAPGEN="$<TARG
 foreach(t obstacles_distance_test obstacles_map_io_test obstacles_mapgen_test obstacles_alloc_test)
   add_dependencies(${t} safewalk_maps safewalk-mapgen)
 endforeach()
+# The 2D footprint (obstacle_footprint, write_footprint_json, mapgen --occupancy).
+safewalk_add_test(obstacles_footprint_test SOURCES test_footprint.cpp
+  LIBS ${OBSTACLE_TEST_LIBS} nlohmann_json::nlohmann_json LABELS obstacles)
+target_compile_definitions(obstacles_footprint_test PRIVATE SAFEWALK_MAPGEN="$<TARGET_FILE:safewalk-mapgen>")
+add_dependencies(obstacles_footprint_test safewalk_maps safewalk-mapgen)

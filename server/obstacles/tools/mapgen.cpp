@@ -2,9 +2,14 @@
 // description (config/maps/*.yaml; format in docs/obstacles.md).
 //
 //   safewalk-mapgen --in config/maps/corridor.yaml --out build/maps/corridor.bt [--resolution 0.05]
+//                   [--occupancy corridor.json]
+//
+// --occupancy also writes the xy footprint of the obstacle voxels (default
+// MapOptions) as JSON (footprint.hpp), e.g. for scripts/plot_run.py.
 //
 // Prints one line with what it wrote; on a bad description or an unwritable
 // output prints one line naming the file, line and field, and exits 1.
+#include "safewalk/obstacles/footprint.hpp"
 #include "safewalk/obstacles/map_description.hpp"
 #include "safewalk/obstacles/obstacle_map.hpp"
 
@@ -15,13 +20,14 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"safewalk-mapgen: build an OctoMap from a map description (walls, boxes, pillars, doorways)"};
-  std::string in, out;
+  std::string in, out, occupancy;
   double resolution = 0.0;
   bool check = true;
   app.add_option("--in", in, "map description (YAML)")->required();
   app.add_option("--out", out, "output OctoMap: .bt (binary) or .ot (full)")->required();
   app.add_option("--resolution", resolution, "leaf voxel size, m (default: the description's)")
       ->check(CLI::PositiveNumber);
+  app.add_option("--occupancy", occupancy, "also write the xy footprint of the obstacle voxels (JSON)");
   app.add_flag("!--no-check", check, "do not reload the written map with load_map");
   CLI11_PARSE(app, argc, argv);
   try {
@@ -36,10 +42,15 @@ int main(int argc, char** argv) {
     safewalk::obstacles::write_octree(*tree, out);
     std::cout << "safewalk-mapgen: " << out << ": " << description.primitives.size() << " primitives, " << voxels
               << " occupied voxels at " << tree->getResolution() << " m";
-    if (check) {
+    if (check || !occupancy.empty()) {
       // The map must load as the planner will load it (default MapOptions).
       const auto map = safewalk::obstacles::load_map(out);
       std::cout << ", " << map->obstacle_voxels() << " above the floor";
+      if (!occupancy.empty()) {
+        const auto footprint = safewalk::obstacles::obstacle_footprint(*map);
+        safewalk::obstacles::write_footprint_json(footprint, occupancy, out);
+        std::cout << ", footprint " << footprint.occupied_cells() << " cells in " << occupancy;
+      }
     }
     std::cout << "\n";
   } catch (const std::exception& e) {

@@ -26,10 +26,13 @@ enum class FailureKind : std::uint8_t {
   ComOutsideRegion,   ///< (7.11b) violated: leg kinematics
   StepPlacement,      ///< (7.11c) violated or feet not alternating
   PlannerSilent,      ///< no plan for the state within the timeout
-  InvalidPlan         ///< empty, malformed or refused plan
+  InvalidPlan,        ///< empty, malformed or refused plan
+  ObstacleContact,    ///< the body cylinder (obstacle_radius) touches a static obstacle of the map
+  PlannerWithoutMap   ///< the scenario has a map but the plans show the planner has none
 };
 /// "none", "collision", "cop_outside_support", "com_outside_region",
-/// "step_placement", "planner_silent", "invalid_plan".
+/// "step_placement", "planner_silent", "invalid_plan", "obstacle_contact",
+/// "planner_without_map".
 const char* to_string(FailureKind kind);
 /// Equation of the thesis a kind stands for ("7.11a", ...; "" if none).
 const char* constraint_name(FailureKind kind);

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -47,6 +48,10 @@ struct EvalParams {
   int shard_index = 0;            ///< runs crowds with index % shard_count == shard_index
   int shard_count = 1;
   std::string config_file;        ///< "" = built-in defaults
+  /// Static obstacles of every run: an OctoMap name or path
+  /// (obstacles::resolve_map_path from the current directory; safewalk-eval
+  /// stores the resolved path); "" = none. The planner gets the same map.
+  std::string map;
 };
 
 /// The configuration file used when none is given: the source tree's
@@ -56,6 +61,12 @@ std::string default_config_file();
 /// Configuration of the evaluation: the file (or defaults) with the
 /// overrides of `params`; throws planner::ConfigError / EvalError.
 planner::PlannerConfig eval_config(const EvalParams& params);
+
+/// The evaluation's map loaded as the planner reads it (body_height of
+/// `config`); nullptr when params.map is empty. Throws EvalError with the
+/// obstacles::MapError's line.
+std::shared_ptr<const obstacles::ObstacleMap> eval_map(const EvalParams& params,
+                                                       const planner::PlannerConfig& config);
 
 struct CrowdRecord {
   int index = 0;
@@ -67,7 +78,8 @@ struct CrowdRecord {
 /// (the 10 x 8 m area ahead of the standing robot) with seed derive_seed(S, index).
 CrowdRecord make_crowd(const EvalParams& params, int index);
 
-/// The run of one crowd: standing start, velocity goal (reference_speed, 0).
+/// The run of one crowd: standing start, velocity goal (reference_speed, 0),
+/// map = params.map.
 Scenario eval_scenario(const EvalParams& params, const CrowdRecord& crowd);
 
 struct RunRow {

@@ -1,7 +1,7 @@
 // safewalk::sim — the run log: JSON Lines, one object per line.
 //
 //   {"type":"header","version":1,"tau":..,"scenario":..,"seed":..,"strategy":..,
-//    "map":..|null,"obstacle_radius":..,"duration":..,"driver":..,
+//    "map":..|null (the map file, resolved),"obstacle_radius":..,"duration":..,"driver":..,
 //    "robot":{"com_height","gravity","foot_length","foot_width","stride_W",
 //             "stride_L","d0","robot_radius","person_radius"},
 //    "tolerances":{"constraint":..}}
@@ -12,8 +12,13 @@
 //    "none"),"sample_index","next_footstep"({..}|null),"plan":[first samples
 //    1..n {t,com,cop}],"people":[{id,x,y,vx,vy,radius}],"observed","solve_ms",
 //    "wait_ms","fallback"(null|"previous_plan": a PLAN_SOLVER_FAILURE answer,
-//    the previous plan followed at sample_index),"fallback_reason"}
+//    the previous plan followed at sample_index),"fallback_reason",
+//    "obstacle_clearance" (the plan's, when a plan is followed; 1e9: none in
+//    its range),"measured_obstacle_clearance" (the state's body cylinder to
+//    the map, m; null without a map or beyond the world's obstacle_range)}
 //   {"type":"event","t","kind":"collision"|"failure"|"alarm"|"goal_reached",...}
+//     a failure "obstacle_contact" also has "clearance" (m, < 0) and "nearest"
+//     (the obstacle point nearest to the CoM axis, [x, y])
 //   {"type":"summary",...}
 // Doubles are written in shortest round-trip form, so a reader recomputes the
 // equations from exactly the values the simulator used.
@@ -50,7 +55,8 @@ struct StepRecord {
   std::optional<Footstep> next_footstep;
   const std::vector<Person>* people = nullptr;  ///< everybody at t (ground truth)
   std::size_t observed = 0;               ///< how many of them were published
-  int logged_plan_samples = 3;
+  std::optional<double> obstacle_clearance;  ///< measured (m), see the file comment
+  int logged_plan_samples = 3;            ///< -1: all of them
 };
 
 /// One event as logged.
@@ -64,14 +70,27 @@ struct EventRecord {
   int collision_delay = -1;               ///< alarm: samples
   std::string status;                     ///< alarm: the plan's status
   Vec2 position = Vec2::Zero();           ///< goal_reached: CoM
+  std::optional<double> clearance;        ///< obstacle_contact: distance - obstacle_radius (m)
+  std::optional<Vec2> nearest;            ///< obstacle_contact: nearest obstacle point
 };
+
+/// The occupancy sidecar of a run log with a map: `log_file` + ".map.json",
+/// where scripts/plot_run.py and scripts/check_runlog.py look for it.
+std::string map_sidecar_path(const std::string& log_file);
+
+/// Writes the xy footprint of the map's obstacle voxels
+/// (obstacles::write_footprint_json) to map_sidecar_path(log_file). Throws
+/// std::runtime_error("cannot write ...").
+void write_map_sidecar(const obstacles::ObstacleMap& map, const std::string& log_file);
 
 class RunLogWriter {
  public:
   /// Writes to `out` (kept by reference; must outlive the writer).
   explicit RunLogWriter(std::ostream& out);
+  /// `map_file`: the resolved map file ("" = no map; the scenario's map name
+  /// is written when it has one but no file is given).
   void header(const Scenario& scenario, const planner::PlannerConfig& config,
-              const std::string& strategy, const std::string& driver);
+              const std::string& strategy, const std::string& driver, const std::string& map_file = "");
   void step(const StepRecord& record);
   void event(const EventRecord& record);
   void summary(const Scenario& scenario, const RunResult& result);

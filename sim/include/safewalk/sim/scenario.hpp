@@ -17,7 +17,9 @@
 //   goals:                       # or a list of timed goals (instead of goal)
 //     - {t: 0.0, mode: velocity, velocity: [0.3, 0.0]}
 //     - {t: 10.0, mode: stop}
-//   map: office.bt               # static obstacles (resolved by the obstacle library)
+//   map: corridor                # static obstacles: an OctoMap name or path, resolved by
+//                                # obstacles::resolve_map_path from the scenario's folder
+//                                # ("corridor" -> <build>/maps/corridor.bt)
 //   crowd:
 //     people:                    # explicit people
 //       - {id: 1, position: [5.0, 0.0], velocity: [-0.5, 0.0], radius: 0.5}
@@ -34,11 +36,14 @@
 //     velocity_uncertainty: -1   # m/s, D_v (-1: not given)
 #pragma once
 
+#include "safewalk/obstacles/obstacle_map.hpp"
+#include "safewalk/planner/config.hpp"
 #include "safewalk/planner/types.hpp"
 #include "safewalk/sim/crowd.hpp"
 #include "safewalk/sim/plant.hpp"
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -88,6 +93,18 @@ Scenario load_scenario(const std::string& path);
 
 /// Same from YAML text; `origin` names the source in error messages.
 Scenario parse_scenario(const std::string& yaml_text, const std::string& origin);
+
+/// The file of the scenario's map: obstacles::resolve_map_path(scenario.map,
+/// folder of scenario.file); "" when the scenario names no map. Throws
+/// ScenarioError "<file>: key 'map': map '<name>': file not found (looked in: ...)".
+std::string resolve_scenario_map(const Scenario& scenario);
+
+/// Loads the scenario's map as the planner reads it (MapOptions with
+/// body_height = robot.body_height); nullptr when the scenario names no map.
+/// Throws ScenarioError "<file>: key 'map': <the obstacles::MapError>" for a
+/// missing, unreadable, corrupt or empty map (one line).
+std::shared_ptr<const obstacles::ObstacleMap> load_scenario_map(const Scenario& scenario,
+                                                                const planner::RobotParams& robot);
 
 /// Everybody at t = 0: the explicit people, then the generated ones (ids
 /// continue after the largest explicit id).

@@ -4,8 +4,11 @@
 //
 // One control period at time t (state seq k):
 //   1. due goals are sent; the state at t is checked: collision with a person
-//      (|c - m| < D_robot + D_person), CoP in the support foot (7.11a), CoM in
-//      its region (7.11b), and the last footstep (7.11c) if the feet switched;
+//      (|c - m| < D_robot + D_person), contact with a static obstacle of the
+//      map (the body cylinder of radius obstacle_radius around the CoM against
+//      the obstacle voxels: obstacles::ObstacleQuery::distance - radius <
+//      -constraint_tolerance), CoP in the support foot (7.11a), CoM in its
+//      region (7.11b), and the last footstep (7.11c) if the feet switched;
 //      a failure (or t = duration) ends the run with a last step line whose
 //      jerk is null;
 //   2. the crowd observation (people whose body meets the perception circle)
@@ -14,7 +17,10 @@
 //      finite jerk, status not PLAN_INVALID_INPUT); a PLAN_SOLVER_FAILURE
 //      answer without samples makes the robot follow the previous plan at
 //      this period's sample (as the IDL says) while that plan lasts; a silent
-//      planner or an invalid plan ends the run;
+//      planner or an invalid plan ends the run, and so does a fresh plan that
+//      reports no obstacle in range (obstacle_clearance = 1e9) while the map
+//      has one within planner_map_check of the CoM: the planner has no map
+//      (safewalk-server started without --map);
 //   3. the step is logged, the alarm raised when collision_delay >= 0 after a
 //      period without, the jerk applied for tau (exact integration), the
 //      support switched to the plan's next footstep when the step ends, and
@@ -30,6 +36,7 @@
 #include "safewalk/sim/scenario.hpp"
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,10 +54,17 @@ struct WorldOptions {
   double state_match_tolerance = 1e-6;
   /// End the run at the first failure (thesis 8.2).
   bool stop_at_failure = true;
-  /// Plan samples (1..n) copied into each step line of the log.
+  /// Plan samples (1..n) copied into each step line of the log; -1 = all.
   int logged_plan_samples = 3;
   /// Name of the safe navigation strategy for the log header.
   std::string strategy;
+  /// m: the measured obstacle clearance is computed within this distance of
+  /// the CoM axis (farther: logged null).
+  double obstacle_range = 10.0;
+  /// m, axis distance: a fresh plan reporting no obstacle in range while an
+  /// obstacle is closer than this to the CoM means the planner has no map (its
+  /// range is 3 m and samples[0] is the CoM).
+  double planner_map_check = 2.5;
 };
 
 /// The first collision of a run.
@@ -72,6 +86,10 @@ struct RunResult {
   int alarms = 0;                           ///< rising edges of collision_delay >= 0
   std::optional<CollisionInfo> collision;
   double goal_reached_time = -1.0;          ///< s, -1 when not (position goals only)
+  /// m: smallest measured clearance of the body cylinder to the map's
+  /// obstacles over the logged states (distance - obstacle_radius);
+  /// nullopt without a map or when nothing was ever within obstacle_range.
+  std::optional<double> min_obstacle_clearance;
   std::uint64_t states_sent = 0;
   std::uint64_t plans_received = 0;         ///< fresh plans answering their state
   std::uint64_t plans_stale = 0;            ///< periods that followed an older plan (late or solver failure)
@@ -93,10 +111,15 @@ const char* to_string(RunResult::Outcome outcome);  ///< "completed", "collision
 
 class World {
  public:
-  /// `config` gives the robot's parameters, tau and the goal tolerances.
-  /// Throws ScenarioError when the scenario cannot start (start state outside
-  /// (7.11a-b), crowd generator parameters, duration <= 0).
-  World(Scenario scenario, planner::PlannerConfig config, WorldOptions options = {});
+  /// `config` gives the robot's parameters (obstacle_radius, body_height),
+  /// tau and the goal tolerances. `map`: the static obstacles; when null and
+  /// the scenario names a map, it is loaded here (load_scenario_map). Give the
+  /// same map to the planner (map()). Throws ScenarioError when the scenario
+  /// cannot start (start state outside (7.11a-b), crowd generator parameters,
+  /// duration <= 0, a missing or corrupt map). A start in contact with an
+  /// obstacle is not refused: it is the run's failure at t = 0.
+  World(Scenario scenario, planner::PlannerConfig config, WorldOptions options = {},
+        std::shared_ptr<const obstacles::ObstacleMap> map = nullptr);
 
   /// Runs the scenario from its start to its end or to the first failure.
   /// Writes the header, step, event and summary lines when `log` is given.
@@ -104,11 +127,14 @@ class World {
 
   const Scenario& scenario() const { return scenario_; }
   const planner::PlannerConfig& config() const { return config_; }
+  /// The static map of the run (nullptr: none); map()->source() is its file.
+  const std::shared_ptr<const obstacles::ObstacleMap>& map() const { return map_; }
 
  private:
   Scenario scenario_;
   planner::PlannerConfig config_;
   WorldOptions options_;
+  std::shared_ptr<const obstacles::ObstacleMap> map_;
 };
 
 /// People whose body (radius, default_radius when not positive) meets the
