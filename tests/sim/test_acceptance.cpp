@@ -3,8 +3,13 @@
 //  - demo (0.3 m/s reference): mean speed within 5 % after the first 3 s;
 //  - goal_5m: the goal is reached, the robot stops with its capture point in
 //    the support foot;
-//  - every state is answered by a plan.
+//  - every state is answered by a plan;
+//  - corridor (map): the goal at the far end is reached, every logged CoM is
+//    at least obstacle_radius from every obstacle voxel (brute force over the
+//    octree's leaves, map_oracle.hpp), and so is every plan sample;
+//  - doorway_crowd (map + people): no wall contact (people may be hit).
 #include "checker_util.hpp"
+#include "map_oracle.hpp"
 
 #include "safewalk/planner/planner.hpp"
 #include "safewalk/sim/evaluation.hpp"
@@ -25,6 +30,9 @@ namespace {
 struct Outcome {
   RunResult result;
   CheckResult check;
+  std::filesystem::path log;
+  std::string map_file;  ///< "" without a map
+  planner::PlannerConfig config;
 };
 
 Outcome run_scenario(const std::string& name) {
@@ -33,19 +41,55 @@ Outcome run_scenario(const std::string& name) {
   const std::string config_file = default_config_file();
   const planner::PlannerConfig config =
       config_file.empty() ? planner::PlannerConfig{} : planner::load_config(config_file);
-  planner::Planner planner(config);
-  InProcessDriver driver(planner);
   WorldOptions options;
   options.strategy = planner::to_string(config.strategy);
-  const auto file = scratch_dir("acceptance") / (name + ".jsonl");
+  options.logged_plan_samples = -1;  // every sample of every plan, for the map checks
+  World world(scenario, config, options);  // loads the scenario's map, if any
+  planner::Planner planner(config, world.map());
+  InProcessDriver driver(planner);
   Outcome o;
-  {
-    std::ofstream out(file);
-    RunLogWriter log(out);
-    o.result = World(scenario, config, options).run(driver, &log);
+  o.config = config;
+  o.log = scratch_dir("acceptance") / (name + ".jsonl");
+  if (world.map()) {
+    o.map_file = world.map()->source();
+    write_map_sidecar(*world.map(), o.log.string());
   }
-  o.check = check_runlog(file.string());
+  {
+    std::ofstream out(o.log);
+    RunLogWriter log(out);
+    o.result = world.run(driver, &log);
+  }
+  o.check = check_runlog(o.log.string());
   return o;
+}
+
+// Smallest brute-force clearance (distance - obstacle_radius) of every logged
+// CoM and, when `plan_samples`, of every logged plan sample; with where it is.
+struct MapClearance {
+  double com = 1e9, plan = 1e9;
+  double com_t = -1.0;
+  int states = 0, samples = 0;
+};
+MapClearance brute_clearance(const Outcome& o) {
+  const MapOracle oracle(o.map_file, o.config.robot.body_height);
+  const double R = o.config.robot.obstacle_radius;
+  MapClearance c;
+  for (const auto& l : read_lines(o.log)) {
+    if (l["type"] != "step") continue;
+    const Vec2 com(l["com"][0].get<double>(), l["com"][1].get<double>());
+    const double d = oracle.distance(com) - R;
+    ++c.states;
+    if (d < c.com) {
+      c.com = d;
+      c.com_t = l["t"].get<double>();
+    }
+    if (l.contains("plan"))
+      for (const auto& p : l["plan"]) {
+        ++c.samples;
+        c.plan = std::min(c.plan, oracle.distance(Vec2(p["com"][0].get<double>(), p["com"][1].get<double>())) - R);
+      }
+  }
+  return c;
 }
 
 }  // namespace
@@ -100,4 +144,68 @@ TEST(Acceptance, CrowdRunLogIsConsistent) {
   // Whatever happens in the crowd, a failure is never the planner's silence.
   EXPECT_NE(o.result.failure, FailureKind::PlannerSilent);
   EXPECT_NE(o.result.failure, FailureKind::InvalidPlan) << o.result.failure_detail;
+}
+
+TEST(AcceptanceMaps, CorridorIsWalkedToItsGoalClearOfEveryObstacleVoxel) {
+  const Outcome o = run_scenario("corridor");
+  const RunResult& r = o.result;
+  ASSERT_FALSE(o.map_file.empty());
+  EXPECT_EQ(o.check.status, 0) << o.check.output;
+  EXPECT_NE(o.check.output.find("obstacles checked"), std::string::npos) << o.check.output;
+  EXPECT_EQ(r.outcome, RunResult::Outcome::Completed) << r.failure_detail;
+  EXPECT_EQ(r.plans_received, r.states_sent);
+  EXPECT_GE(r.goal_reached_time, 0.0);
+  EXPECT_LE((r.final_com.position - Vec2(12.0, 0.0)).norm(), o.config.goal.position_tolerance);
+  bool goal_event = false;
+  for (const auto& l : read_lines(o.log)) goal_event |= l["type"] == "event" && l["kind"] == "goal_reached";
+  EXPECT_TRUE(goal_event);
+  const MapClearance c = brute_clearance(o);
+  EXPECT_GT(c.states, 300);
+  EXPECT_GT(c.samples, 300 * 10);
+  EXPECT_GE(c.com, -1e-6) << "CoM into an obstacle at t = " << c.com_t;
+  EXPECT_GE(c.plan, -1e-6);
+  EXPECT_LT(c.com, 0.05);  // the single pillar at (6, -0.55) is passed close
+  ASSERT_TRUE(r.min_obstacle_clearance.has_value());
+  EXPECT_NEAR(*r.min_obstacle_clearance, c.com, 1e-9);  // the world's ObstacleQuery = brute force
+  RecordProperty("goal_reached_time", std::to_string(r.goal_reached_time));
+  RecordProperty("min_obstacle_clearance", std::to_string(c.com));
+}
+
+TEST(AcceptanceMaps, DoorwayCrowdHasNoWallContact) {
+  const Outcome o = run_scenario("doorway_crowd");
+  const RunResult& r = o.result;
+  ASSERT_FALSE(o.map_file.empty());
+  EXPECT_EQ(o.check.status, 0) << o.check.output;
+  EXPECT_NE(r.failure, FailureKind::ObstacleContact) << r.failure_detail;
+  EXPECT_NE(r.failure, FailureKind::PlannerWithoutMap) << r.failure_detail;
+  EXPECT_NE(r.failure, FailureKind::PlannerSilent);
+  EXPECT_NE(r.failure, FailureKind::InvalidPlan) << r.failure_detail;
+  const MapClearance c = brute_clearance(o);
+  EXPECT_GE(c.com, -1e-6) << "CoM into a wall at t = " << c.com_t;
+  EXPECT_GE(c.plan, -1e-6);
+  RecordProperty("outcome", to_string(r.outcome));
+  RecordProperty("min_obstacle_clearance", std::to_string(c.com));
+}
+
+TEST(AcceptanceMaps, CheckerFailsWhenTheCorridorLogIsMovedIntoAWall) {
+  const Outcome o = run_scenario("corridor");
+  ASSERT_EQ(o.check.status, 0) << o.check.output;
+  // Shift the whole walk 1.3 m to the left (CoM, CoP, feet, plan): the
+  // dynamics still hold, but the body crosses the left wall (face y = 1.7).
+  auto lines = read_lines(o.log);
+  for (auto& l : lines) {
+    if (l["type"] != "step") continue;
+    l["com"][1] = l["com"][1].get<double>() + 1.3;
+    l["cop"][1] = l["cop"][1].get<double>() + 1.3;
+    l["support"]["y"] = l["support"]["y"].get<double>() + 1.3;
+    if (!l["next_footstep"].is_null()) l["next_footstep"]["y"] = l["next_footstep"]["y"].get<double>() + 1.3;
+    l["measured_obstacle_clearance"] = nullptr;
+  }
+  const auto file = o.log.parent_path() / "corridor-shifted.jsonl";
+  write_lines(file, lines);
+  std::filesystem::copy_file(map_sidecar_path(o.log.string()), map_sidecar_path(file.string()),
+                             std::filesystem::copy_options::overwrite_existing);
+  const CheckResult c = check_runlog(file.string());
+  EXPECT_EQ(c.status, 1) << c.output;
+  EXPECT_NE(c.output.find("obstacles: the CoM"), std::string::npos) << c.output;
 }
