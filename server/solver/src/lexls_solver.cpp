@@ -200,7 +200,9 @@ struct LexLsSolver::Impl {
     return false;
   }
 
-  // Initial S of level k: equalities, rows violated at x, rows guessed active.
+  // Initial S of level k: equalities, rows violated at x, rows guessed active
+  // that are at their bound at x (a guessed row strictly inside is left to
+  // the ratio test: pulling it to its bound would be an artificial target).
   // Returns true when some S row has a nonzero residual (the level needs work).
   bool start_level(int k, const ActiveSet* guess) {
     level_product(k, x, ax);
@@ -230,9 +232,9 @@ struct LexLsSolver::Impl {
         } else if (ax[gi] < lo[gi] - tol[gi]) {
           s = kLower;
           if (gb != Bound::Lower) ++result.info.activations;
-        } else if (gb == Bound::Upper && std::isfinite(hi[gi])) {
-          s = kUpper;
-        } else if (gb == Bound::Lower && std::isfinite(lo[gi])) {
+        } else if (gb == Bound::Upper && std::isfinite(hi[gi]) && ax[gi] >= hi[gi] - tol[gi]) {
+          s = kUpper;  // guessed and at its bound: held there
+        } else if (gb == Bound::Lower && std::isfinite(lo[gi]) && ax[gi] <= lo[gi] + tol[gi]) {
           s = kLower;
         }
       }
@@ -281,7 +283,10 @@ struct LexLsSolver::Impl {
       auto Cw = C.block(0, 0, n, w);
       for (int j = 0; j < w; ++j) {
         load_row(widx[j], Cw.col(j).data());
+        // A row within its tolerance of the target is not snapped: with a
+        // nearly dependent working set, snapping round-off would be a huge step.
         cres[j] = bound_of(widx[j]) - ax[widx[j]];
+        if (std::abs(cres[j]) <= tol[widx[j]]) cres[j] = 0.0;
       }
       const int rank = detail::householder_qr(Cw, w_fixed, rank_tol, 0.0, true, tauC.head(std::max(w, 1)),
                                               permC.head(std::max(w, 1)), norm2.head(std::max(w, 1)),
@@ -314,8 +319,10 @@ struct LexLsSolver::Impl {
           Md = ASt.transpose();
         for (int i = 0; i < q; ++i) t[i] = bound_of(sidx[i]) - ax[sidx[i]];
         t.head(q).noalias() -= ASt.transpose() * ppart.head(n);
+        // Rank threshold on the scale of the rows of S (not of A_S Z, which is
+        // round-off when S lies in the span of W).
         double mmax = 0.0;
-        for (int j = 0; j < d; ++j) mmax = std::max(mmax, Md.col(j).norm());
+        for (int i = 0; i < q; ++i) mmax = std::max(mmax, rnorm[sidx[i]]);
         const int r2 = detail::householder_qr(Md, d, rank_tol, rank_tol * mmax, true, tauM.head(d), permM.head(d),
                                               norm2.head(d), orig2.head(d), work.data());
         detail::apply_qt(Md, tauM.head(d), r2, t.head(q), work.data());
@@ -397,9 +404,21 @@ struct LexLsSolver::Impl {
         const int gi = sidx[i];
         const double res = ax[gi] - bound_of(gi);
         if ((state[gi] == kUpper && res < -tol[gi]) || (state[gi] == kLower && res > tol[gi])) {
-          state[gi] = kInactive;
+          // Its multiplier (the residual) points inside: release it, or hold
+          // it at the other bound when the step took it across the interval.
           ++result.info.deactivations;
           removed = true;
+          if (state[gi] == kUpper && ax[gi] < lo[gi] - tol[gi]) {
+            state[gi] = kLower;
+            held[gi] = static_cast<std::int8_t>(Bound::Lower);
+            ++result.info.activations;
+          } else if (state[gi] == kLower && ax[gi] > hi[gi] + tol[gi]) {
+            state[gi] = kUpper;
+            held[gi] = static_cast<std::int8_t>(Bound::Upper);
+            ++result.info.activations;
+          } else {
+            state[gi] = kInactive;
+          }
         }
       }
       if (removed) continue;

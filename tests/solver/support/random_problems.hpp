@@ -29,8 +29,11 @@ inline Problem random_problem(unsigned seed, const RandomProblemOptions& opt = {
   Problem pb;
   // Mostly small problems, some large, some n = 0.
   const int kind = pick(0, 9);
-  int n = kind == 0 ? 0 : kind <= 5 ? pick(1, 12) : kind <= 8 ? pick(10, 40) : pick(40, opt.max_variables);
-  if (opt.min_variables >= 0) n = pick(opt.min_variables, opt.max_variables);
+  int n = 0;
+  if (opt.min_variables >= 0)
+    n = pick(opt.min_variables, opt.max_variables);
+  else
+    n = kind == 0 ? 0 : kind <= 5 ? pick(1, 12) : kind <= 8 ? pick(10, 40) : pick(40, opt.max_variables);
   pb.num_variables = n;
   const int P = pick(1, opt.max_levels);
   Eigen::VectorXd x_feas(n);

@@ -1,0 +1,101 @@
+// Once set up for a problem size, solve() does not touch the heap: global
+// operator new/delete are replaced in this test binary by counting versions.
+#include "safewalk/solver/lexls.hpp"
+#include "support/random_problems.hpp"
+#include "support/walking_mpc.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <functional>
+#include <new>
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // false positive on replaced operators
+#endif
+
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<bool> g_counting{false};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return operator new(size); }
+void operator delete(void* p) noexcept {
+  if (p != nullptr && g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  std::free(p);
+}
+void operator delete[](void* p) noexcept { operator delete(p); }
+void operator delete(void* p, std::size_t) noexcept { operator delete(p); }
+void operator delete[](void* p, std::size_t) noexcept { operator delete(p); }
+
+namespace sw = safewalk::solver;
+
+namespace {
+
+long count_during(const std::function<void()>& f) {
+  g_allocations = 0;
+  g_counting = true;
+  f();
+  g_counting = false;
+  return g_allocations.load();
+}
+
+}  // namespace
+
+TEST(LexLsAlloc, CountingAllocatorSeesAllocations) {
+  // The instrument works: a vector allocation is counted.
+  const long n = count_during([] { std::vector<double> v(100); (void)v; });
+  EXPECT_GE(n, 1);
+}
+
+TEST(LexLsAlloc, WalkingMpcSolvesDoNotAllocate) {
+  for (bool hot : {false, true}) {
+    sw::testing::WalkingMpcOptions o;
+    o.hierarchy_of_time = hot;
+    sw::testing::WalkingMpc mpc(o);
+    sw::Problem pb;
+    sw::LexLsSolver solver;
+    Eigen::VectorXd x_guess;
+    sw::ActiveSet as_guess;
+    for (int k = 0; k < 20; ++k) {
+      mpc.build(pb);
+      sw::WarmStart ws;
+      if (k > 0) ws = {&as_guess, &x_guess};
+      const long allocations = count_during([&] { solver.solve(pb, ws); });
+      if (k > 0) {
+        EXPECT_EQ(allocations, 0) << (hot ? "hierarchy" : "two levels") << " period " << k;
+      }
+      EXPECT_EQ(solver.result().info.status, sw::Status::Solved);
+      mpc.shift(solver.result().x, solver.result().active_set, x_guess, as_guess);
+      mpc.advance(solver.result().x);
+    }
+  }
+}
+
+TEST(LexLsAlloc, RandomProblemsDoNotAllocateOnceSized) {
+  for (unsigned seed = 1; seed <= 40; ++seed) {
+    const sw::Problem pb = sw::testing::random_problem(seed);
+    sw::Settings s;
+    s.regularization = seed % 2 ? 1e-3 : 0.0;
+    sw::LexLsSolver solver(s);
+    solver.solve(pb);  // sizes the buffers
+    const long allocations = count_during([&] { solver.solve(pb); });
+    EXPECT_EQ(allocations, 0) << "seed " << seed;
+  }
+}
+
+TEST(LexLsAlloc, ReserveSizesTheBuffers) {
+  const sw::Problem pb = sw::testing::random_problem(11);
+  sw::LexLsSolver solver;
+  std::vector<int> rows;
+  for (const sw::Level& L : pb.levels) rows.push_back(static_cast<int>(L.A.rows() + L.x_lb.size()));
+  solver.reserve(pb.num_variables, rows);
+  solver.solve(pb);  // result vectors are sized here
+  EXPECT_EQ(count_during([&] { solver.solve(pb); }), 0);
+}

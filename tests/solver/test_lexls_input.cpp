@@ -1,0 +1,158 @@
+// Bad input gets InvalidInput with a message naming what is wrong and where;
+// limits return the best iterate, flagged; settings are validated once.
+#include "safewalk/solver/lexls.hpp"
+#include "support/random_problems.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace sw = safewalk::solver;
+
+namespace {
+
+sw::Problem small_problem() {
+  sw::Problem pb;
+  pb.num_variables = 3;
+  sw::Level L;
+  L.A = Eigen::MatrixXd::Identity(2, 3);
+  L.lb = Eigen::Vector2d(0.0, -1.0);
+  L.ub = Eigen::Vector2d(1.0, 1.0);
+  pb.levels.push_back(L);
+  pb.levels.push_back(L);
+  return pb;
+}
+
+void expect_invalid(const sw::Problem& pb, const std::string& message) {
+  EXPECT_EQ(sw::check_problem(pb), message);
+  sw::LexLsSolver fast;
+  const sw::Result& r = fast.solve(pb);
+  EXPECT_EQ(r.info.status, sw::Status::InvalidInput);
+  EXPECT_EQ(r.info.message, message);
+  EXPECT_EQ(r.x.size(), std::max(pb.num_variables, 0));
+  if (r.x.size() > 0) {
+    EXPECT_EQ(r.x.norm(), 0.0);
+  }
+  sw::CascadeSolver reference;
+  EXPECT_EQ(reference.solve(pb).info.status, sw::Status::InvalidInput);
+  EXPECT_EQ(reference.result().info.message, message);
+}
+
+}  // namespace
+
+TEST(LexLsInput, ValidProblemHasNoMessage) { EXPECT_EQ(sw::check_problem(small_problem()), ""); }
+
+TEST(LexLsInput, NegativeVariables) {
+  sw::Problem pb = small_problem();
+  pb.num_variables = -2;
+  expect_invalid(pb, "num_variables (-2) < 0");
+}
+
+TEST(LexLsInput, WrongColumns) {
+  sw::Problem pb = small_problem();
+  pb.levels[1].A = Eigen::MatrixXd::Identity(2, 4);
+  expect_invalid(pb, "level 1: A has 4 columns, expected num_variables = 3");
+}
+
+TEST(LexLsInput, WrongBoundSizes) {
+  sw::Problem pb = small_problem();
+  pb.levels[0].lb = Eigen::Vector3d::Zero();
+  expect_invalid(pb, "level 0: lb has 3 entries, expected 2 (the rows of A)");
+  pb = small_problem();
+  pb.levels[1].ub.resize(0);
+  expect_invalid(pb, "level 1: ub has 0 entries, expected 2 (the rows of A)");
+  pb = small_problem();
+  pb.levels[1].x_lb = Eigen::Vector3d::Zero();
+  expect_invalid(pb, "level 1: x_lb has 3 entries and x_ub 0, expected both 0 or both num_variables = 3");
+}
+
+TEST(LexLsInput, NonFiniteMatrix) {
+  sw::Problem pb = small_problem();
+  pb.levels[1].A(1, 2) = std::numeric_limits<double>::quiet_NaN();
+  expect_invalid(pb, "level 1 row 1 column 2: A is NaN");
+  pb = small_problem();
+  pb.levels[0].A(0, 1) = -sw::kInfinity;
+  expect_invalid(pb, "level 0 row 0 column 1: A is inf");
+}
+
+TEST(LexLsInput, BadBounds) {
+  sw::Problem pb = small_problem();
+  pb.levels[1].lb[1] = 3.0;
+  expect_invalid(pb, "level 1 row 1: lb (3) > ub (1)");
+  pb = small_problem();
+  pb.levels[0].ub[0] = std::numeric_limits<double>::quiet_NaN();
+  expect_invalid(pb, "level 0 row 0: ub is NaN");
+  pb = small_problem();
+  pb.levels[0].lb[1] = sw::kInfinity;
+  expect_invalid(pb, "level 0 row 1: lb is +inf");
+  pb = small_problem();
+  pb.levels[0].ub[1] = -sw::kInfinity;
+  expect_invalid(pb, "level 0 row 1: ub is -inf");
+  pb = small_problem();
+  pb.levels[1].x_lb = Eigen::Vector3d(0.0, 2.0, 0.0);
+  pb.levels[1].x_ub = Eigen::Vector3d(1.0, 1.0, 1.0);
+  expect_invalid(pb, "level 1 bound 1: x_lb (2) > x_ub (1)");
+}
+
+TEST(LexLsInput, SettingsAreValidated) {
+  sw::Settings s;
+  EXPECT_EQ(s.validate(), "");
+  s.regularization = -1.0;
+  EXPECT_EQ(s.validate(), "regularization (-1) must be finite and >= 0");
+  EXPECT_THROW(sw::LexLsSolver{s}, std::invalid_argument);
+  EXPECT_THROW(sw::CascadeSolver{s}, std::invalid_argument);
+  s = {};
+  s.max_iterations = 0;
+  EXPECT_EQ(s.validate(), "max_iterations (0) must be >= 1");
+  s = {};
+  s.feasibility_tolerance = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(s.validate(), "");
+}
+
+TEST(LexLsInput, NotRunBeforeSolve) {
+  sw::LexLsSolver s;
+  EXPECT_EQ(s.result().info.status, sw::Status::NotRun);
+  EXPECT_STREQ(sw::to_string(sw::Status::NotRun), "not_run");
+  EXPECT_STREQ(sw::to_string(sw::Status::InvalidInput), "invalid_input");
+}
+
+TEST(LexLsInput, IterationLimitReturnsBestIterateFlagged) {
+  sw::testing::RandomProblemOptions opt;
+  opt.min_variables = 20;
+  opt.max_variables = 30;
+  int limited = 0;
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    const sw::Problem pb = sw::testing::random_problem(seed, opt);
+    sw::LexLsSolver full;
+    const sw::Result& done = full.solve(pb);
+    if (done.info.iterations < 3) continue;
+    sw::Settings s;
+    s.max_iterations = done.info.iterations / 2;
+    sw::LexLsSolver limited_solver(s);
+    const sw::Result& r = limited_solver.solve(pb);
+    EXPECT_EQ(r.info.status, sw::Status::MaxIterations);
+    ASSERT_EQ(r.x.size(), pb.num_variables);
+    EXPECT_TRUE(r.x.allFinite());
+    // The reported violations are those of the returned x.
+    sw::Result check;
+    sw::evaluate(pb, r.x, check);
+    for (std::size_t k = 0; k < pb.levels.size(); ++k) EXPECT_EQ(check.squared_norm[k], r.squared_norm[k]);
+    ++limited;
+  }
+  EXPECT_GT(limited, 5);
+}
+
+TEST(LexLsInput, TimeLimitIsFlagged) {
+  sw::testing::RandomProblemOptions opt;
+  opt.min_variables = 60;
+  opt.max_variables = 80;
+  sw::Settings s;
+  s.time_limit = 1e-9;
+  sw::LexLsSolver solver(s);
+  const sw::Problem pb = sw::testing::random_problem(3, opt);
+  const sw::Result& r = solver.solve(pb);
+  EXPECT_EQ(r.info.status, sw::Status::TimeLimit);
+  EXPECT_TRUE(r.x.allFinite());
+}

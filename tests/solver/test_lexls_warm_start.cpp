@@ -1,0 +1,116 @@
+// Warm start: re-solving a perturbed problem from the previous active set
+// (and x) takes fewer active-set changes than a cold solve, on families of
+// problems; the warm-started answer is the same lexicographic optimum.
+#include "safewalk/solver/lexls.hpp"
+#include "support/kkt_check.hpp"
+#include "support/random_problems.hpp"
+#include "support/walking_mpc.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace sw = safewalk::solver;
+
+namespace {
+
+void expect_same_norms(const sw::Result& a, const sw::Result& b, double scale, const std::string& what) {
+  ASSERT_EQ(a.squared_norm.size(), b.squared_norm.size());
+  for (std::size_t k = 0; k < a.squared_norm.size(); ++k)
+    EXPECT_NEAR(std::sqrt(a.squared_norm[k]), std::sqrt(b.squared_norm[k]), 1e-7 * scale) << what << " level " << k;
+}
+
+}  // namespace
+
+TEST(LexLsWarmStart, PerturbedRandomProblems) {
+  sw::testing::RandomProblemOptions opt;
+  opt.min_variables = 10;
+  opt.max_variables = 40;
+  int total_cold = 0, total_warm = 0, members = 0;
+  for (unsigned seed = 1; seed <= 60; ++seed) {
+    const sw::Problem pb = sw::testing::random_problem(seed, opt);
+    sw::LexLsSolver solver;
+    const sw::Result first = solver.solve(pb);
+    ASSERT_EQ(first.info.status, sw::Status::Solved);
+    // Perturb the bounds slightly.
+    sw::Problem perturbed = pb;
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1e-3, 1e-3);
+    for (sw::Level& L : perturbed.levels)
+      for (int r = 0; r < L.lb.size(); ++r) {
+        const double d = u(rng);
+        if (std::isfinite(L.lb[r])) L.lb[r] += d;
+        if (std::isfinite(L.ub[r])) L.ub[r] += d;
+      }
+    const sw::Result cold = solver.solve(perturbed);
+    const sw::Result warm = solver.solve(perturbed, {&first.active_set, &first.x});
+    ASSERT_EQ(warm.info.status, sw::Status::Solved);
+    expect_same_norms(cold, warm, sw::testing::problem_scale(pb), "seed " + std::to_string(seed));
+    if (cold.info.active_set_changes == 0) continue;
+    ++members;
+    total_cold += cold.info.active_set_changes;
+    total_warm += warm.info.active_set_changes;
+    EXPECT_LE(warm.info.active_set_changes, cold.info.active_set_changes) << "seed " << seed;
+  }
+  EXPECT_GE(members, 30);
+  EXPECT_LT(total_warm * 3, total_cold) << "warm " << total_warm << " cold " << total_cold;
+}
+
+TEST(LexLsWarmStart, WalkingMpcShiftedGuess) {
+  for (bool hot : {false, true}) {
+    sw::testing::WalkingMpcOptions o;
+    o.hierarchy_of_time = hot;
+    sw::testing::WalkingMpc mpc(o);
+    sw::Problem pb;
+    sw::LexLsSolver warm_solver, cold_solver;
+    Eigen::VectorXd x_guess;
+    sw::ActiveSet as_guess;
+    int total_cold = 0, total_warm = 0, fewer = 0, periods = 0, unsolved = 0;
+    for (int k = 0; k < 40; ++k) {
+      mpc.build(pb);
+      const sw::Result& cold = cold_solver.solve(pb);
+      sw::WarmStart ws;
+      if (k > 0) ws = {&as_guess, &x_guess};
+      const sw::Result& warm = warm_solver.solve(pb, ws);
+      ASSERT_EQ(cold.info.status, sw::Status::Solved) << "period " << k;
+      if (warm.info.status != sw::Status::Solved) {
+        // Known limitation (docs/solver.md): rare cycling among degenerate
+        // working sets in the 20-level hierarchy; the best iterate is flagged.
+        EXPECT_TRUE(hot) << "period " << k << ": " << sw::to_string(warm.info.status);
+        EXPECT_EQ(warm.info.status, sw::Status::MaxIterations);
+        ++unsolved;
+        mpc.shift(cold.x, cold.active_set, x_guess, as_guess);
+        mpc.advance(cold.x);
+        continue;
+      }
+      // Both are lexicographic optima by the recomputed optimality conditions.
+      EXPECT_LE(sw::testing::kkt_residual(pb, warm.x), 1e-6) << "period " << k;
+      EXPECT_LE(sw::testing::kkt_residual(pb, cold.x), 1e-6) << "period " << k;
+      if (!hot) expect_same_norms(cold, warm, 10.0, "period " + std::to_string(k));
+      if (k >= 5) {  // after the start-up transient
+        ++periods;
+        total_cold += cold.info.active_set_changes;
+        total_warm += warm.info.active_set_changes;
+        fewer += warm.info.active_set_changes < cold.info.active_set_changes;
+      }
+      mpc.shift(warm.x, warm.active_set, x_guess, as_guess);
+      mpc.advance(warm.x);
+    }
+    EXPECT_LE(unsolved, 2);
+    EXPECT_GE(fewer, periods * 9 / 10) << (hot ? "hierarchy" : "two levels");
+    EXPECT_LT(total_warm * 2, total_cold) << (hot ? "hierarchy" : "two levels");
+  }
+}
+
+TEST(LexLsWarmStart, BadGuessIsRepaired) {
+  const sw::Problem pb = sw::testing::random_problem(7);
+  sw::LexLsSolver solver;
+  const sw::Result cold = solver.solve(pb);
+  sw::ActiveSet junk;
+  junk.rows.assign(pb.levels.size() + 3, std::vector<sw::Bound>(2, sw::Bound::Upper));  // wrong shape
+  Eigen::VectorXd wrong_x = Eigen::VectorXd::Constant(pb.num_variables + 1, 1.0);
+  const sw::Result warm = solver.solve(pb, {&junk, &wrong_x});
+  ASSERT_EQ(warm.info.status, sw::Status::Solved);
+  expect_same_norms(cold, warm, sw::testing::problem_scale(pb), "junk guess");
+}
