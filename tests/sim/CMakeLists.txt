@@ -20,10 +20,10 @@ endif()
 if(TARGET safewalk-sim AND TARGET safewalk-server)
   safewalk_add_test(test_sim_dds
     SOURCES test_dds_loop.cpp
-    LIBS nlohmann_json::nlohmann_json
+    LIBS safewalk::sim nlohmann_json::nlohmann_json
     LABELS sim dds)
   target_compile_definitions(test_sim_dds PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}"
     SAFEWALK_SIM_EXE="$<TARGET_FILE:safewalk-sim>"
     SAFEWALK_SERVER_EXE="$<TARGET_FILE:safewalk-server>")
-  add_dependencies(test_sim_dds safewalk-sim safewalk-server)
+  add_dependencies(test_sim_dds safewalk-sim safewalk-server safewalk_maps)
 endif()

@@ -1,7 +1,11 @@
 // safewalk-server and safewalk-sim as separate processes on a private DDS
 // domain: the run completes, every state gets its plan, the log passes the
-// checker; and the sim's error paths exit non-zero with one clear line.
+// checker; the corridor (safewalk-server --map corridor) is walked to its goal
+// clear of every obstacle voxel (brute force over the octree, map_oracle.hpp);
+// and the sim's error paths exit non-zero with one clear line (no planner, a
+// bad scenario, a missing map, a server without the scenario's map).
 #include "checker_util.hpp"
+#include "map_oracle.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,6 +19,7 @@ extern char** environ;
 
 using namespace safewalk::sim::testing;
 using nlohmann::json;
+using Vec2 = Eigen::Vector2d;
 
 namespace {
 
@@ -23,9 +28,10 @@ int private_domain(int offset) { return 1 + (static_cast<int>(getpid()) * 3 + of
 
 class Server {
  public:
-  explicit Server(int domain) {
+  explicit Server(int domain, const std::vector<std::string>& extra = {}) {
     const std::string d = std::to_string(domain);
     std::vector<std::string> args = {SAFEWALK_SERVER_EXE, "--domain", d};
+    args.insert(args.end(), extra.begin(), extra.end());
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -47,6 +53,16 @@ class Server {
 };
 
 std::string sim(const std::string& args) { return std::string(SAFEWALK_SIM_EXE) + " " + args; }
+
+std::string scenario_file(const std::string& name) {
+  return std::string(SAFEWALK_SOURCE_DIR) + "/config/scenarios/" + name + ".yaml";
+}
+
+int count_lines(const std::string& text) {
+  int n = 0;
+  for (char c : text) n += c == '\n';
+  return n;
+}
 
 }  // namespace
 
@@ -110,4 +126,103 @@ TEST(DdsLoop, BadScenarioIsAClearError) {
                                  std::to_string(private_domain(2))));
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("goal.mode"), std::string::npos) << r.output;
+}
+
+TEST(DdsLoop, CorridorOverDdsReachesItsGoalClearOfEveryObstacleVoxel) {
+  // The server plans with the scenario's map, found the way scripts/demo does.
+  const auto printed = run_command(sim("--scenario " + scenario_file("corridor") + " --print-map"));
+  ASSERT_EQ(printed.status, 0) << printed.output;
+  const std::string map_file = printed.output.substr(0, printed.output.find('\n'));
+  ASSERT_TRUE(std::filesystem::exists(map_file)) << printed.output;
+  const int domain = private_domain(4);
+  Server server(domain, {"--map", "corridor"});
+  ASSERT_TRUE(server.started());
+  const auto log = scratch_dir("dds-corridor") / "corridor.jsonl";
+  const auto r = run_command(sim("--scenario " + scenario_file("corridor") + " --log-plan-samples -1 --domain " +
+                                 std::to_string(domain) + " --log " + log.string()));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("scenario corridor: completed"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("goal reached at"), std::string::npos) << r.output;
+  EXPECT_EQ(server.stop(), 0);
+
+  const auto lines = read_lines(log);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines.front()["map"], map_file);
+  const double R = lines.front()["obstacle_radius"].get<double>();
+  EXPECT_EQ(R, 0.5);
+  const json& summary = lines.back();
+  EXPECT_EQ(summary["outcome"], "completed");
+  EXPECT_EQ(summary["plans_received"], summary["states_sent"]);
+  EXPECT_FALSE(summary["goal_reached_time"].is_null());
+  EXPECT_TRUE(std::filesystem::exists(log.string() + ".map.json"));
+  const CheckResult check = check_runlog(log.string());
+  EXPECT_EQ(check.status, 0) << check.output;
+  EXPECT_NE(check.output.find("obstacles checked"), std::string::npos) << check.output;
+
+  const MapOracle oracle(map_file);
+  double com_min = 1e9, plan_min = 1e9;
+  int states = 0, samples = 0, with_obstacle_in_plan = 0;
+  for (const auto& l : lines) {
+    if (l["type"] != "step") continue;
+    ++states;
+    com_min = std::min(com_min, oracle.distance(Vec2(l["com"][0].get<double>(), l["com"][1].get<double>())) - R);
+    if (!l.contains("plan")) continue;
+    EXPECT_EQ(l["plan"].size() + 1, l["plan_samples"].get<std::size_t>());  // all samples but the state
+    if (l["obstacle_clearance"].get<double>() < 1e8) ++with_obstacle_in_plan;  // the server has the map
+    for (const auto& p : l["plan"]) {
+      ++samples;
+      plan_min = std::min(plan_min, oracle.distance(Vec2(p["com"][0].get<double>(), p["com"][1].get<double>())) - R);
+    }
+  }
+  EXPECT_GT(states, 300);
+  EXPECT_GT(samples, 300 * 10);
+  EXPECT_EQ(with_obstacle_in_plan, states - 1);  // every plan sees the corridor's walls
+  EXPECT_GE(com_min, -1e-6);
+  EXPECT_GE(plan_min, -1e-6);
+  RecordProperty("min_com_clearance", std::to_string(com_min));
+  RecordProperty("min_plan_clearance", std::to_string(plan_min));
+}
+
+TEST(DdsLoop, ServerWithoutTheScenariosMapIsAClearError) {
+  const int domain = private_domain(5);
+  Server server(domain);  // no --map
+  ASSERT_TRUE(server.started());
+  const auto log = scratch_dir("dds-nomap") / "corridor.jsonl";
+  const auto r = run_command(sim("--scenario " + scenario_file("corridor") + " --domain " + std::to_string(domain) +
+                                 " --log " + log.string()));
+  EXPECT_EQ(server.stop(), 0);
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("safewalk-sim: the plan for state 0 reports no obstacle in range"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("start safewalk-server with --map"), std::string::npos) << r.output;
+  const auto lines = read_lines(log);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines.back()["failure"], "planner_without_map");
+  const CheckResult check = check_runlog(log.string());
+  EXPECT_EQ(check.status, 0) << check.output;
+}
+
+TEST(DdsLoop, MissingMapIsAClearError) {
+  const auto dir = scratch_dir("dds-missing-map");
+  std::ofstream(dir / "lost.yaml") << "name: lost\nmap: no_such_map\n";
+  // Before any DDS entity: no server needed, nothing else printed.
+  const auto r = run_command(sim("--scenario " + (dir / "lost.yaml").string() + " --discovery-timeout 1 --domain " +
+                                 std::to_string(private_domain(6))));
+  EXPECT_NE(r.status, 0);
+  EXPECT_EQ(count_lines(r.output), 1) << r.output;
+  EXPECT_EQ(r.output.find("safewalk-sim: " + (dir / "lost.yaml").string() +
+                          ": key 'map': map 'no_such_map': file not found (looked in: "),
+            0u)
+      << r.output;
+  const auto printed = run_command(sim("--scenario " + (dir / "lost.yaml").string() + " --print-map"));
+  EXPECT_NE(printed.status, 0);
+  EXPECT_EQ(count_lines(printed.output), 1) << printed.output;
+  // A corrupt map file next to the scenario: same, with load_map's reason.
+  std::ofstream(dir / "broken.bt") << "not an octomap\n";
+  std::ofstream(dir / "broken.yaml") << "name: broken\nmap: broken.bt\n";
+  const auto b = run_command(sim("--scenario " + (dir / "broken.yaml").string() + " --domain " +
+                                 std::to_string(private_domain(6))));
+  EXPECT_NE(b.status, 0);
+  EXPECT_EQ(count_lines(b.output), 1) << b.output;
+  EXPECT_NE(b.output.find("key 'map': map '" + (dir / "broken.bt").string() + "': "), std::string::npos) << b.output;
 }
