@@ -48,13 +48,13 @@ long count_during(const std::function<void()>& f) {
 
 }  // namespace
 
-TEST(LexLsAlloc, CountingAllocatorSeesAllocations) {
+TEST(solver_alloc, CountingAllocatorSeesAllocations) {
   // The instrument works: a vector allocation is counted.
   const long n = count_during([] { std::vector<double> v(100); (void)v; });
   EXPECT_GE(n, 1);
 }
 
-TEST(LexLsAlloc, WalkingMpcSolvesDoNotAllocate) {
+TEST(solver_alloc, WalkingMpcSolvesDoNotAllocate) {
   for (bool hot : {false, true}) {
     sw::testing::WalkingMpcOptions o;
     o.hierarchy_of_time = hot;
@@ -78,7 +78,7 @@ TEST(LexLsAlloc, WalkingMpcSolvesDoNotAllocate) {
   }
 }
 
-TEST(LexLsAlloc, RandomProblemsDoNotAllocateOnceSized) {
+TEST(solver_alloc, RandomProblemsDoNotAllocateOnceSized) {
   for (unsigned seed = 1; seed <= 40; ++seed) {
     const sw::Problem pb = sw::testing::random_problem(seed);
     sw::Settings s;
@@ -90,7 +90,7 @@ TEST(LexLsAlloc, RandomProblemsDoNotAllocateOnceSized) {
   }
 }
 
-TEST(LexLsAlloc, ReserveSizesTheBuffers) {
+TEST(solver_alloc, ReserveSizesTheBuffers) {
   const sw::Problem pb = sw::testing::random_problem(11);
   sw::LexLsSolver solver;
   std::vector<int> rows;

@@ -42,21 +42,21 @@ void expect_invalid(const sw::Problem& pb, const std::string& message) {
 
 }  // namespace
 
-TEST(LexLsInput, ValidProblemHasNoMessage) { EXPECT_EQ(sw::check_problem(small_problem()), ""); }
+TEST(solver_input, ValidProblemHasNoMessage) { EXPECT_EQ(sw::check_problem(small_problem()), ""); }
 
-TEST(LexLsInput, NegativeVariables) {
+TEST(solver_input, NegativeVariables) {
   sw::Problem pb = small_problem();
   pb.num_variables = -2;
   expect_invalid(pb, "num_variables (-2) < 0");
 }
 
-TEST(LexLsInput, WrongColumns) {
+TEST(solver_input, WrongColumns) {
   sw::Problem pb = small_problem();
   pb.levels[1].A = Eigen::MatrixXd::Identity(2, 4);
   expect_invalid(pb, "level 1: A has 4 columns, expected num_variables = 3");
 }
 
-TEST(LexLsInput, WrongBoundSizes) {
+TEST(solver_input, WrongBoundSizes) {
   sw::Problem pb = small_problem();
   pb.levels[0].lb = Eigen::Vector3d::Zero();
   expect_invalid(pb, "level 0: lb has 3 entries, expected 2 (the rows of A)");
@@ -68,7 +68,7 @@ TEST(LexLsInput, WrongBoundSizes) {
   expect_invalid(pb, "level 1: x_lb has 3 entries and x_ub 0, expected both 0 or both num_variables = 3");
 }
 
-TEST(LexLsInput, NonFiniteMatrix) {
+TEST(solver_input, NonFiniteMatrix) {
   sw::Problem pb = small_problem();
   pb.levels[1].A(1, 2) = std::numeric_limits<double>::quiet_NaN();
   expect_invalid(pb, "level 1 row 1 column 2: A is NaN");
@@ -77,7 +77,7 @@ TEST(LexLsInput, NonFiniteMatrix) {
   expect_invalid(pb, "level 0 row 0 column 1: A is inf");
 }
 
-TEST(LexLsInput, BadBounds) {
+TEST(solver_input, BadBounds) {
   sw::Problem pb = small_problem();
   pb.levels[1].lb[1] = 3.0;
   expect_invalid(pb, "level 1 row 1: lb (3) > ub (1)");
@@ -96,7 +96,7 @@ TEST(LexLsInput, BadBounds) {
   expect_invalid(pb, "level 1 bound 1: x_lb (2) > x_ub (1)");
 }
 
-TEST(LexLsInput, SettingsAreValidated) {
+TEST(solver_input, SettingsAreValidated) {
   sw::Settings s;
   EXPECT_EQ(s.validate(), "");
   s.regularization = -1.0;
@@ -111,14 +111,14 @@ TEST(LexLsInput, SettingsAreValidated) {
   EXPECT_NE(s.validate(), "");
 }
 
-TEST(LexLsInput, NotRunBeforeSolve) {
+TEST(solver_input, NotRunBeforeSolve) {
   sw::LexLsSolver s;
   EXPECT_EQ(s.result().info.status, sw::Status::NotRun);
   EXPECT_STREQ(sw::to_string(sw::Status::NotRun), "not_run");
   EXPECT_STREQ(sw::to_string(sw::Status::InvalidInput), "invalid_input");
 }
 
-TEST(LexLsInput, IterationLimitReturnsBestIterateFlagged) {
+TEST(solver_input, IterationLimitReturnsBestIterateFlagged) {
   sw::testing::RandomProblemOptions opt;
   opt.min_variables = 20;
   opt.max_variables = 30;
@@ -144,7 +144,7 @@ TEST(LexLsInput, IterationLimitReturnsBestIterateFlagged) {
   EXPECT_GT(limited, 5);
 }
 
-TEST(LexLsInput, TimeLimitIsFlagged) {
+TEST(solver_input, TimeLimitIsFlagged) {
   sw::testing::RandomProblemOptions opt;
   opt.min_variables = 60;
   opt.max_variables = 80;

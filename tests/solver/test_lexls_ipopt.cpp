@@ -42,7 +42,7 @@ bool expect_same_objectives(const sw::Problem& pb, const char* what, unsigned se
 
 }  // namespace
 
-TEST(LexLsIpopt, SingleLevelProblems) {
+TEST(solver_ipopt, SingleLevelProblems) {
   sw::testing::RandomProblemOptions opt;
   opt.max_levels = 1;
   opt.min_variables = 1;
@@ -52,7 +52,7 @@ TEST(LexLsIpopt, SingleLevelProblems) {
   EXPECT_GE(compared, 36);  // Ipopt converged on (almost) all
 }
 
-TEST(LexLsIpopt, CascadeLevelByLevel) {
+TEST(solver_ipopt, CascadeLevelByLevel) {
   sw::testing::RandomProblemOptions opt;
   opt.max_levels = 4;
   opt.min_variables = 1;
@@ -64,7 +64,7 @@ TEST(LexLsIpopt, CascadeLevelByLevel) {
   EXPECT_GE(compared, 24);
 }
 
-TEST(LexLsIpopt, WalkingMpcProblems) {
+TEST(solver_ipopt, WalkingMpcProblems) {
   for (bool hot : {false, true}) {
     sw::testing::WalkingMpcOptions o;
     o.hierarchy_of_time = hot;

@@ -45,22 +45,22 @@ void expect_agreement(unsigned seed, double regularization, const sw::testing::R
 
 }  // namespace
 
-TEST(LexLsRandom, AgreesWithCascadeReference) {
+TEST(solver_random, AgreesWithCascadeReference) {
   for (unsigned seed = 1; seed <= 300; ++seed) expect_agreement(seed, 0.0);
 }
 
-TEST(LexLsRandom, AgreesWithCascadeReferenceWithRegularization) {
+TEST(solver_random, AgreesWithCascadeReferenceWithRegularization) {
   for (unsigned seed = 1001; seed <= 1100; ++seed) expect_agreement(seed, 1e-2);
 }
 
-TEST(LexLsRandom, LargeProblems) {
+TEST(solver_random, LargeProblems) {
   sw::testing::RandomProblemOptions opt;
   opt.min_variables = 40;
   opt.max_variables = 80;
   for (unsigned seed = 5001; seed <= 5020; ++seed) expect_agreement(seed, 0.0, opt);
 }
 
-TEST(LexLsRandom, ZeroVariables) {
+TEST(solver_random, ZeroVariables) {
   sw::Problem pb;
   pb.num_variables = 0;
   sw::Level L;
@@ -77,7 +77,7 @@ TEST(LexLsRandom, ZeroVariables) {
   EXPECT_DOUBLE_EQ(r.squared_norm[1], 0.0);
 }
 
-TEST(LexLsRandom, Deterministic) {
+TEST(solver_random, Deterministic) {
   for (unsigned seed = 1; seed <= 40; ++seed) {
     const sw::Problem pb = random_problem(seed);
     sw::LexLsSolver s1, s2;

@@ -23,7 +23,7 @@ void expect_same_norms(const sw::Result& a, const sw::Result& b, double scale, c
 
 }  // namespace
 
-TEST(LexLsWarmStart, PerturbedRandomProblems) {
+TEST(solver_warm_start, PerturbedRandomProblems) {
   sw::testing::RandomProblemOptions opt;
   opt.min_variables = 10;
   opt.max_variables = 40;
@@ -57,7 +57,7 @@ TEST(LexLsWarmStart, PerturbedRandomProblems) {
   EXPECT_LT(total_warm * 3, total_cold) << "warm " << total_warm << " cold " << total_cold;
 }
 
-TEST(LexLsWarmStart, WalkingMpcShiftedGuess) {
+TEST(solver_warm_start, WalkingMpcShiftedGuess) {
   for (bool hot : {false, true}) {
     sw::testing::WalkingMpcOptions o;
     o.hierarchy_of_time = hot;
@@ -103,7 +103,7 @@ TEST(LexLsWarmStart, WalkingMpcShiftedGuess) {
   }
 }
 
-TEST(LexLsWarmStart, BadGuessIsRepaired) {
+TEST(solver_warm_start, BadGuessIsRepaired) {
   const sw::Problem pb = sw::testing::random_problem(7);
   sw::LexLsSolver solver;
   const sw::Result cold = solver.solve(pb);
