@@ -8,9 +8,13 @@ when an occupancy sidecar is available) and the speed against time.
 Needs Debian's python3-matplotlib (sudo apt-get install python3-matplotlib)
 and should run with /usr/bin/python3: a pyenv python3 does not see it.
 
-Static obstacles (hook): when the header names a map, a 2D occupancy grid is
-read from --map-occupancy, else from RUN.jsonl.map.json, else from the map's
-path with the extension .occupancy.json (relative to config/maps). Format:
+Static obstacles: when the header names a map, a 2D occupancy grid is read
+from --map-occupancy, else from RUN.jsonl.map.json (written by safewalk-sim
+and safewalk-eval --replay next to the log), else from the map's path with
+the extension .occupancy.json (relative to config/maps), and drawn from
+above with the body cylinder (obstacle_radius) where the robot came closest
+to it. Format (safewalk::obstacles::write_footprint_json,
+safewalk-mapgen --occupancy):
 {"resolution": m, "origin": [x, y] (lower-left corner), "width": nx,
  "height": ny, "data": [row-major, y rows from origin, 0 free / 1 occupied]}.
 """
@@ -90,12 +94,18 @@ def main():
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(11, 9), gridspec_kw={"height_ratios": [3, 1.3]})
 
     occupancy = load_occupancy(header, args.log, args.map_occupancy)
+    map_extent = None
     if occupancy is not None:
         res, (ox, oy) = occupancy["resolution"], occupancy["origin"]
         nx, ny, data = occupancy["width"], occupancy["height"], occupancy["data"]
         grid = [[data[j * nx + i] for i in range(nx)] for j in range(ny)]
-        top.imshow(grid, origin="lower", extent=(ox, ox + nx * res, oy, oy + ny * res),
-                   cmap="Greys", vmin=0, vmax=1, alpha=0.6, zorder=0)
+        map_extent = (ox, ox + nx * res, oy, oy + ny * res)
+        top.imshow(grid, origin="lower", extent=map_extent, cmap="Greys", vmin=0, vmax=1.2,
+                   alpha=0.8, zorder=0, interpolation="nearest")
+        top.plot([], [], "s", color="dimgray", ms=7, label="obstacles (%s)" % os.path.basename(header.get("map") or "map"))
+    elif header.get("map"):
+        print("plot_run: the log names map %s but no occupancy file was found (RUN.jsonl.map.json): "
+              "obstacles not drawn" % header["map"], file=sys.stderr)
 
     # footsteps: each support foot once
     seen = []
@@ -123,6 +133,15 @@ def main():
         top.add_patch(Circle((x, y), r, fill=False, edgecolor="tab:gray", lw=0.6, alpha=0.7))
     last = steps[-1]
     top.add_patch(Circle(tuple(last["com"]), robot["robot_radius"], fill=False, edgecolor="black", lw=1.0, ls="--"))
+    if map_extent is not None:
+        # the body cylinder against the walls where the robot came closest
+        measured = [(s["measured_obstacle_clearance"], s) for s in steps
+                    if s.get("measured_obstacle_clearance") is not None]
+        if measured:
+            clearance, closest = min(measured, key=lambda m: m[0])
+            top.add_patch(Circle(tuple(closest["com"]), header.get("obstacle_radius", robot["robot_radius"]),
+                                 fill=False, edgecolor="tab:purple", lw=1.0, ls=":",
+                                 label="closest to the map: %.3f m at t = %.1f s" % (clearance, closest["t"])))
 
     for e in events:
         if e["kind"] == "collision":
@@ -143,6 +162,9 @@ def main():
     top.set_aspect("equal")
     xs = [c[0] for c in com] + [p[0] for t in tracks.values() for p in t]
     ys = [c[1] for c in com] + [p[1] for t in tracks.values() for p in t]
+    if map_extent is not None:
+        xs += [map_extent[0] - 0.0, map_extent[1]]
+        ys += [map_extent[2], map_extent[3]]
     top.set_xlim(min(xs) - 1.0, max(xs) + 1.0)
     top.set_ylim(min(ys) - 1.0, max(ys) + 1.0)
     top.set_xlabel("x [m]")
