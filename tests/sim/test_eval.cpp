@@ -169,3 +169,34 @@ TEST(Eval, CommandLine) {
   EXPECT_NE(strategy.status, 0);
   EXPECT_NE(strategy.output.find("bogus"), std::string::npos) << strategy.output;
 }
+
+TEST(Eval, MapIsGivenToThePlannerAndTheWorldAndTheReplayDrawsIt) {
+  const auto dir = scratch_dir("eval-map");
+  const std::string exe = SAFEWALK_EVAL_EXE;
+  const auto a = run_command(exe + " --map doorway --crowds 2 --persons 4 --duration 6 --seed 3 --out " +
+                             (dir / "e").string());
+  ASSERT_EQ(a.status, 0) << a.output;
+  const json params = json::parse(text_of(dir / "e" / "params.json"));
+  const std::string map_file = params["map"].get<std::string>();
+  EXPECT_EQ(map_file, safewalk::obstacles::generated_map_dir() + "/doorway.bt");  // stored resolved
+  const auto r = run_command(exe + " --replay " + (dir / "e").string() + " --crowd 0 --log " +
+                             (dir / "r0.jsonl").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  ASSERT_TRUE(std::filesystem::exists(dir / "r0.jsonl.map.json"));
+  const auto lines = read_lines(dir / "r0.jsonl");
+  EXPECT_EQ(lines.front()["map"], map_file);
+  int with_map = 0;  // the planner has the map: its plans see the room's walls
+  for (const auto& l : lines)
+    if (l["type"] == "step" && l.contains("obstacle_clearance") && l["obstacle_clearance"].get<double>() < 1e8)
+      ++with_map;
+  EXPECT_GT(with_map, 50);
+  EXPECT_FALSE(lines.back()["min_obstacle_clearance"].is_null());
+  EXPECT_NE(lines.back()["failure"], "obstacle_contact");
+  const CheckResult check = check_runlog((dir / "r0.jsonl").string());
+  EXPECT_EQ(check.status, 0) << check.output;
+  EXPECT_NE(check.output.find("obstacles checked"), std::string::npos) << check.output;
+
+  const auto bad = run_command(exe + " --map no_such_map --crowds 1 --out " + (dir / "x").string());
+  EXPECT_NE(bad.status, 0);
+  EXPECT_EQ(bad.output.rfind("safewalk-eval: map 'no_such_map': file not found", 0), 0u) << bad.output;
+}
