@@ -1,0 +1,157 @@
+// safewalk-bench-solver: LexLsSolver on problems shaped like the walking MPC
+// (about 40 variables, about 300 inequality rows), cold and warm-started
+// (previous solution and active set shifted by one sample), against Ipopt on
+// the same problems, in the same run. Families:
+//   one_level_*   : Hierarchy 1 (one constraint level: feasibility + collisions
+//                   + capture point; then the objective level)
+//   hierarchy20_* : the hierarchy of time, 20 levels (feasibility, one
+//                   collision level per sample, objectives)
+// At the end, one line per family:
+//   <family>: <median solver time> vs Ipopt <median Ipopt time>: <ratio>x
+#include "safewalk/solver/lexls.hpp"
+#include "support/ipopt_cascade.hpp"
+#include "support/walking_mpc.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace sw = safewalk::solver;
+
+namespace {
+
+constexpr int kPeriods = 60;  // closed-loop periods recorded per family
+constexpr int kSkip = 5;      // start-up transient (robot at rest) not benchmarked
+
+struct Sample {
+  sw::Problem problem;
+  Eigen::VectorXd x_guess;
+  sw::ActiveSet as_guess;
+};
+
+// A closed-loop run of the MPC: each period's problem with the shifted guess.
+std::vector<Sample> record(bool hierarchy) {
+  sw::testing::WalkingMpcOptions o;
+  o.hierarchy_of_time = hierarchy;
+  sw::testing::WalkingMpc mpc(o);
+  sw::LexLsSolver solver;
+  std::vector<Sample> out;
+  Eigen::VectorXd xg;
+  sw::ActiveSet ag;
+  for (int k = 0; k < kPeriods; ++k) {
+    Sample s;
+    mpc.build(s.problem);
+    sw::WarmStart ws;
+    if (k > 0) ws = {&ag, &xg};
+    const sw::Result& r = solver.solve(s.problem, ws);
+    s.x_guess = xg;
+    s.as_guess = ag;
+    if (k >= kSkip) out.push_back(s);
+    mpc.shift(r.x, r.active_set, xg, ag);
+    mpc.advance(r.x);
+  }
+  return out;
+}
+
+const std::vector<Sample>& family(bool hierarchy) {
+  static const std::vector<Sample> one = record(false);
+  static const std::vector<Sample> twenty = record(true);
+  return hierarchy ? twenty : one;
+}
+
+std::map<std::string, std::vector<double>>& times() {
+  static std::map<std::string, std::vector<double>> t;
+  return t;
+}
+
+void BM_LexLs(benchmark::State& state, bool hierarchy, bool warm, const std::string& name) {
+  const auto& samples = family(hierarchy);
+  sw::LexLsSolver solver;
+  for (const Sample& s : samples) solver.solve(s.problem);  // size the buffers
+  std::vector<double>& t = times()[name];
+  std::size_t i = 0;
+  int changes = 0, statuses_ok = 0;
+  for (auto _ : state) {
+    const Sample& s = samples[i++ % samples.size()];
+    sw::WarmStart ws;
+    if (warm) ws = {&s.as_guess, &s.x_guess};
+    const auto t0 = std::chrono::steady_clock::now();
+    const sw::Result& r = solver.solve(s.problem, ws);
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    benchmark::DoNotOptimize(r.x.data());
+    t.push_back(dt);
+    changes += r.info.active_set_changes;
+    statuses_ok += r.info.status == sw::Status::Solved;
+  }
+  state.counters["changes"] = benchmark::Counter(changes, benchmark::Counter::kAvgIterations);
+  state.counters["solved"] = benchmark::Counter(statuses_ok, benchmark::Counter::kAvgIterations);
+}
+
+void BM_Ipopt(benchmark::State& state, bool hierarchy, const std::string& name) {
+  const auto& samples = family(hierarchy);
+  std::vector<double>& t = times()[name];
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const Sample& s = samples[i++ % samples.size()];
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = sw::testing::solve_with_ipopt(s.problem, 1e-8);
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    benchmark::DoNotOptimize(r.x.data());
+    t.push_back(dt);
+  }
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+std::string human(double s) {
+  char buf[64];
+  if (s < 1e-3) std::snprintf(buf, sizeof buf, "%.1f us", s * 1e6);
+  else std::snprintf(buf, sizeof buf, "%.3f ms", s * 1e3);
+  return buf;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int n_one = static_cast<int>(family(false).size()), n_hot = static_cast<int>(family(true).size());
+  benchmark::RegisterBenchmark("one_level_cold", BM_LexLs, false, false, std::string("one_level_cold"))
+      ->Iterations(20 * n_one)->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("one_level_warm", BM_LexLs, false, true, std::string("one_level_warm"))
+      ->Iterations(20 * n_one)->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("hierarchy20_cold", BM_LexLs, true, false, std::string("hierarchy20_cold"))
+      ->Iterations(5 * n_hot)->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("hierarchy20_warm", BM_LexLs, true, true, std::string("hierarchy20_warm"))
+      ->Iterations(5 * n_hot)->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("one_level_ipopt", BM_Ipopt, false, std::string("ipopt_one"))
+      ->Iterations(n_one)->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("hierarchy20_ipopt", BM_Ipopt, true, std::string("ipopt_hot"))
+      ->Iterations(n_hot)->Unit(benchmark::kMicrosecond);
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+
+  std::printf("\nmedians over %d one-level and %d 20-level closed-loop MPC problems:\n", n_one, n_hot);
+  const struct {
+    const char* fam;
+    const char* ipopt;
+  } rows[] = {{"one_level_cold", "ipopt_one"},
+              {"one_level_warm", "ipopt_one"},
+              {"hierarchy20_cold", "ipopt_hot"},
+              {"hierarchy20_warm", "ipopt_hot"}};
+  for (const auto& r : rows) {
+    if (times()[r.fam].empty() || times()[r.ipopt].empty()) continue;
+    const double a = median(times()[r.fam]), b = median(times()[r.ipopt]);
+    std::printf("%s: %s vs Ipopt %s: %.1fx\n", r.fam, human(a).c_str(), human(b).c_str(), b / a);
+  }
+  return 0;
+}
