@@ -122,6 +122,8 @@ struct Result {
 
 /// Checks sizes, NaN/inf in A and in finite bounds, lb > ub. Empty when the
 /// problem is well formed, else e.g. "level 2 row 7: lb (3) > ub (1)".
+/// Indices are 0-based, as in problem.levels[2].lb[7]; simple bounds are named
+/// "level i bound j". lb = +inf or ub = -inf is invalid; both infinite = free row.
 std::string check_problem(const Problem& problem);
 
 /// Recomputes violations and squared norms of x for the problem (no solve).
