@@ -191,3 +191,22 @@ TEST(Crowd, UncertaintyFromTheObservationOverridesTheConfig) {
   }
   EXPECT_GE(min_gap, 1.0 + 0.3 - 0.05);  // linearized constraint: small slack allowed
 }
+
+TEST(Crowd, LeavingOutPeopleOutOfReachChangesNoPlan) {
+  // mpc.reach_speed prunes the rows of people who cannot be reached; the
+  // pruning must be exact: the same plans as with every row kept.
+  PlannerConfig pruned = config_for(Strategy::Mitigation), full = pruned;
+  full.mpc.reach_speed = 0.0;
+  std::vector<Person> people;
+  for (int k = 0; k < 16; ++k)
+    people.push_back(person(k, 2.0 + 0.6 * k, -4.0 + 0.5 * k, -0.5, 0.02 * (k % 5) - 0.04));
+  Planner a(pruned), b(full);
+  const WorldResult wa = walk(a, people, 6.0);
+  const WorldResult wb = walk(b, people, 6.0);
+  ASSERT_EQ(wa.run.size(), wb.run.size());
+  for (std::size_t k = 0; k < wa.run.size(); ++k) {
+    ASSERT_EQ(wa.run[k].plan.samples.size(), wb.run[k].plan.samples.size());
+    for (std::size_t i = 0; i < wa.run[k].plan.samples.size(); ++i)
+      ASSERT_LT((wa.run[k].plan.samples[i].com - wb.run[k].plan.samples[i].com).norm(), 1e-6) << "period " << k;
+  }
+}

@@ -86,6 +86,7 @@ struct Fixture {
   PlannerConfig cfg;
   PeriodData d;
   Fixture() {
+    cfg.mpc.reach_speed = 0.0;  // keep every row: this fixture checks them all
     d.x0x = AxisState(0.02, 0.3, 0.1);
     d.x0y = AxisState(-0.01, 0.05, -0.2);
     d.support.position = Vec2(0.05, 0.04);

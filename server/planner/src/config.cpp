@@ -98,6 +98,7 @@ std::string PlannerConfig::validate() const {
       {"crowd.safety_margin", crowd.safety_margin},
       {"mpc.max_jerk", mpc.max_jerk},
       {"mpc.state_margin", mpc.state_margin},
+      {"mpc.reach_speed", mpc.reach_speed},
   };
   for (const auto& [key, v] : non_negatives)
     if (auto e = non_negative(key, v); !e.empty()) return e;
@@ -151,6 +152,7 @@ PlannerConfig load_config(const std::string& path) {
       read(n, "max_jerk", c.mpc.max_jerk, "mpc");
       read(n, "state_margin", c.mpc.state_margin, "mpc");
       read(n, "terminal_rest", c.mpc.terminal_rest, "mpc");
+      read(n, "reach_speed", c.mpc.reach_speed, "mpc");
     }
     if (auto n = root["weights"]) {
       read(n, "velocity", c.weights.velocity, "weights");

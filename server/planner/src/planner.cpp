@@ -533,6 +533,10 @@ struct Planner::Impl {
       plan.collision_delay = delay;
       plan.collision_velocity_robot = vr;
       plan.collision_velocity_person = vp;
+      // The clearance reported is that of the samples actually sent.
+      std::string contact;
+      plan.obstacle_clearance = 1e9;
+      if (!verify_plan(&contact)) detail = detail.empty() ? contact : detail + "; " + contact;
       std::ostringstream msg;
       msg << "emergency stop: following the last safe plan";
       if (delay >= 0) msg << "; collision predicted in " << delay << " samples";

@@ -95,6 +95,17 @@ int ProblemBuilder::rows_of(const Block& b) const {
   return 0;
 }
 
+// A person row n.(c_i - m_i) >= D (n fixed) can only be active if some
+// reachable CoM violates it. The CoM is no faster than mpc.reach_speed, so
+// c_i is in ball(c_0, reach_speed t) and min n.(c_i - m_i) over that ball is
+// n.(c_0 - m_i) - reach_speed t: when that exceeds D the row is met by every
+// reachable c_i and is left free (an exact pruning, given the speed bound).
+bool ProblemBuilder::out_of_reach(const PeriodData& d, const Vec2& m, const Vec2& n, double D, double t) const {
+  if (config_.mpc.reach_speed <= 0.0) return false;
+  const Vec2 c0(d.x0x(0), d.x0y(0));
+  return n.dot(c0 - m) - config_.mpc.reach_speed * t > D + 1e-9;
+}
+
 int ProblemBuilder::foot_at(int i, double step_elapsed) const {
   const double T = config_.mpc.step_duration();
   const int j = static_cast<int>(std::floor((step_elapsed + i * config_.mpc.tau) / T + 1e-9));
@@ -260,6 +271,7 @@ void ProblemBuilder::write_block(const Block& b, const PeriodData& d, solver::Le
         // (7.37) the predicted radius grows with the uncertainty.
         const double D = R.robot_radius + p.radius + d.position_uncertainty + d.velocity_uncertainty * t +
                          config_.crowd.safety_margin;
+        if (out_of_reach(d, m, n, D, t)) continue;  // cannot be active: left free
         // (C.7) n . (c_i - m_i) >= D
         L.A.block(row, 0, 1, N) = n.x() * pred_.G_pos.row(i);
         L.A.block(row, N, 1, N) = n.y() * pred_.G_pos.row(i);
@@ -306,6 +318,7 @@ void ProblemBuilder::write_block(const Block& b, const PeriodData& d, solver::Le
           const PredictedPerson& p = d.people[k];
           const Vec2 m = p.position + t * p.velocity;
           const Vec2 n = p.normals[s];
+          if (out_of_reach(d, m, n, config_.crowd.comfort_distance, t)) continue;
           L.A.block(row, 0, 1, N) = wf * n.x() * pred_.G_pos.row(s);
           L.A.block(row, N, 1, N) = wf * n.y() * pred_.G_pos.row(s);
           const double constant = n.x() * pred_.F_pos.row(s).dot(d.x0x) + n.y() * pred_.F_pos.row(s).dot(d.x0y);

@@ -131,6 +131,7 @@ class ProblemBuilder {
     int sample;  ///< 1..N; 0 for the objective block (all samples)
   };
   int rows_of(const Block& b) const;
+  bool out_of_reach(const PeriodData& d, const Vec2& m, const Vec2& n, double D, double t) const;
   void write_block(const Block& b, const PeriodData& data, solver::Level& L, int r0,
                    std::vector<RowTag>& tags) const;
 
