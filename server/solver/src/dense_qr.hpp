@@ -21,8 +21,8 @@ using IdxRef = Eigen::Ref<Eigen::VectorXi>;
 /// original norm or <= abs_tol. With pivot == false the columns are taken in
 /// order (no rank decision). Returns the rank r; perm[i] is the original
 /// column at position i; tau[0..r) are the reflector coefficients; the
-/// essential parts are stored below the diagonal. norm2, orig2 and work need
-/// c, c and c entries.
+/// essential parts are stored below the diagonal. norm2 and orig2 need c
+/// entries, work max(c, 2c) entries (2c when pivoting).
 inline int householder_qr(MatRef A, int group_end, double rel_tol, double abs_tol, bool pivot,
                           VecRef tau, IdxRef perm, VecRef norm2, VecRef orig2, double* work) {
   const int m = static_cast<int>(A.rows());
@@ -60,6 +60,7 @@ inline int householder_qr(MatRef A, int group_end, double rel_tol, double abs_to
         std::swap(norm2[best], norm2[rank]);
         std::swap(orig2[best], orig2[rank]);
         std::swap(perm[best], perm[rank]);
+        if (rank > 0) std::swap(work[c + best], work[c + rank]);
       }
       double beta = 0.0;
       A.col(rank).tail(m - rank).makeHouseholderInPlace(tau[rank], beta);
@@ -70,7 +71,21 @@ inline int householder_qr(MatRef A, int group_end, double rel_tol, double abs_to
       }
       ++rank;
       if (pivot) {
-        for (int j = rank; j < c; ++j) norm2[j] = A.col(j).tail(m - rank).squaredNorm();
+        // Downdate the remaining norms (O(c) instead of O(m c)); recompute a
+        // norm exactly once it has lost six digits since its last exact
+        // value (kept in ref2 = work[c..2c)), so that the rank decisions at
+        // rel_tol ~ 1e-10 see an accurate value.
+        double* ref2 = work + c;
+        if (rank == 1)
+          for (int j = 0; j < c; ++j) ref2[j] = orig2[j];
+        for (int j = rank; j < c; ++j) {
+          const double a = A(rank - 1, j);
+          norm2[j] -= a * a;
+          if (norm2[j] <= 1e-6 * ref2[j]) {
+            norm2[j] = A.col(j).tail(m - rank).squaredNorm();
+            ref2[j] = norm2[j];
+          }
+        }
       }
     }
     if (!pivot) break;

@@ -90,7 +90,7 @@ struct LexLsSolver::Impl {
     lo.resize(R); hi.resize(R); rnorm.resize(R); tol.resize(R); ax.resize(R); ap.resize(R); fixed.resize(R);
     state.resize(R); held.resize(R); row_level.resize(R);
     C.resize(N, R); Z.resize(N, N); AST.resize(N, Q); M.resize(Q, N); T.resize(N, Q);
-    tauC.resize(W); tauM.resize(W); tauT.resize(W); norm2.resize(W); orig2.resize(W); work.resize(W);
+    tauC.resize(W); tauM.resize(W); tauT.resize(W); norm2.resize(W); orig2.resize(W); work.resize(2 * W + 2);
     permC.resize(W); permM.resize(W); permT.resize(W);
     x.resize(N); p.resize(N); ppart.resize(N); cres.resize(W); t.resize(W); delta.resize(N); g.resize(N);
     y.resize(W); resS.resize(W); tmp.resize(W);
