@@ -74,6 +74,9 @@ struct LexLsSolver::Impl {
   Eigen::VectorXi permC, permM, permT;
   Eigen::VectorXd x, p, ppart, cres, t, delta, g, y, resS, tmp;
   std::vector<int> widx, sidx;
+  Eigen::MatrixXd SR;   // q x n: A_S of a level whose S is all equalities (reduced once to R)
+  Eigen::VectorXd cS, tauS;
+  Eigen::VectorXi permS;
 
   int cap_n = -1, cap_rows = -1, cap_level = -1;
 
@@ -95,6 +98,7 @@ struct LexLsSolver::Impl {
     x.resize(N); p.resize(N); ppart.resize(N); cres.resize(W); t.resize(W); delta.resize(N); g.resize(N);
     y.resize(W); resS.resize(W); tmp.resize(W);
     widx.resize(R); sidx.resize(Q);
+    SR.resize(Q, N); cS.resize(Q); tauS.resize(W); permS.resize(W);
   }
 
   // Level k's row r of A, or its simple-bound row.
@@ -265,6 +269,36 @@ struct LexLsSolver::Impl {
   bool run_level(int k) {
     const int first_k = offset[k], end_k = offset[k + 1];
     const double rank_tol = settings.rank_tolerance;
+    // A level whose S is all equalities (e.g. the objective level) keeps S
+    // for good: its q rows are reduced once to R (n x n) and c = Q^T b, since
+    // ||A_S x - b||^2 = ||R x - c_1||^2 + ||c_2||^2; every iteration then
+    // works on n rows instead of q.
+    bool reduced = false;
+    {
+      int q0 = 0;
+      bool all_equal = true;
+      for (int gi = first_k; gi < end_k; ++gi) {
+        if (state[gi] == kFree) continue;
+        if (state[gi] != kEqual) all_equal = false;
+        ++q0;
+      }
+      if (all_equal && q0 > n && n > 0) {
+        auto Sq = SR.block(0, 0, q0, n);
+        int i = 0;
+        for (int gi = first_k; gi < end_k; ++gi) {
+          if (state[gi] == kFree) continue;
+          load_row(gi, tmp.data());
+          Sq.row(i) = tmp.head(n).transpose();
+          cS[i] = lo[gi];
+          ++i;
+        }
+        detail::householder_qr(Sq, 0, 0.0, 0.0, false, tauS.head(n), permS.head(n), norm2.head(n), orig2.head(n),
+                               work.data());
+        detail::apply_qt(Sq, tauS.head(n), n, cS.head(q0), work.data());
+        AST.block(0, 0, n, n) = Sq.topRows(n).template triangularView<Eigen::Upper>().transpose();
+        reduced = true;
+      }
+    }
     while (true) {
       if (out_of_budget()) return false;
       ++result.info.iterations;
@@ -308,24 +342,32 @@ struct LexLsSolver::Impl {
       const int d = n - rank;
       auto Zd = Z.block(0, 0, n, d);
       if (rank > 0) detail::form_null_basis(Cw, tauC, rank, Zd, work.data());
-      auto ASt = AST.block(0, 0, n, q);
-      for (int i = 0; i < q; ++i) load_row(sidx[i], ASt.col(i).data());
+      const int qm = reduced ? n : q;  // rows of the least-squares system
+      auto ASt = AST.block(0, 0, n, qm);
+      if (!reduced)
+        for (int i = 0; i < q; ++i) load_row(sidx[i], ASt.col(i).data());
       p.head(n) = ppart.head(n);
       if (q > 0 && d > 0) {
-        auto Md = M.block(0, 0, q, d);
+        auto Md = M.block(0, 0, qm, d);
         if (rank > 0)
           Md.noalias() = ASt.transpose() * Zd;
         else
           Md = ASt.transpose();
-        for (int i = 0; i < q; ++i) t[i] = bound_of(sidx[i]) - ax[sidx[i]];
-        t.head(q).noalias() -= ASt.transpose() * ppart.head(n);
+        if (reduced) {
+          tmp.head(n) = x.head(n) + ppart.head(n);
+          t.head(n) = cS.head(n);
+          t.head(n).noalias() -= ASt.transpose() * tmp.head(n);
+        } else {
+          for (int i = 0; i < q; ++i) t[i] = bound_of(sidx[i]) - ax[sidx[i]];
+          t.head(q).noalias() -= ASt.transpose() * ppart.head(n);
+        }
         // Rank threshold on the scale of the rows of S (not of A_S Z, which is
         // round-off when S lies in the span of W).
         double mmax = 0.0;
         for (int i = 0; i < q; ++i) mmax = std::max(mmax, rnorm[sidx[i]]);
         const int r2 = detail::householder_qr(Md, d, rank_tol, rank_tol * mmax, true, tauM.head(d), permM.head(d),
                                               norm2.head(d), orig2.head(d), work.data());
-        detail::apply_qt(Md, tauM.head(d), r2, t.head(q), work.data());
+        detail::apply_qt(Md, tauM.head(d), r2, t.head(qm), work.data());
         delta.head(d).setZero();
         if (r2 == d) {
           detail::solve_r(Md, r2, t.data());
@@ -423,8 +465,13 @@ struct LexLsSolver::Impl {
       }
       if (removed) continue;
       if (rank > 0 && w > w_fixed && q > 0) {
-        for (int i = 0; i < q; ++i) resS[i] = ax[sidx[i]] - bound_of(sidx[i]);
-        g.head(n).noalias() = ASt * resS.head(q);
+        if (reduced) {
+          resS.head(n) = -cS.head(n);
+          resS.head(n).noalias() += ASt.transpose() * x.head(n);
+        } else {
+          for (int i = 0; i < q; ++i) resS[i] = ax[sidx[i]] - bound_of(sidx[i]);
+        }
+        g.head(n).noalias() = ASt * resS.head(qm);
         const double gscale = 1.0 + g.head(n).lpNorm<Eigen::Infinity>();
         y.head(n) = -g.head(n);
         detail::apply_qt(Cw, tauC, rank, y.head(n), work.data());
