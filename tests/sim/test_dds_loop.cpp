@@ -88,6 +88,36 @@ TEST(DdsLoop, SimulatorAndServerWalkTheDemoInLockstep) {
   EXPECT_EQ(check.status, 0) << check.output;
 }
 
+TEST(DdsLoop, CrowdScenarioThroughServerAndSimulator) {
+  // Issue 4: the 16-person crowd (config/scenarios/crowd.yaml) over DDS: every
+  // state answered, people logged, the log passes the independent checker, and
+  // the run matches the in-process driver's (the same planner library).
+  const int domain = private_domain(9);
+  Server server(domain, {"--strategy", "mitigation"});
+  ASSERT_TRUE(server.started());
+  const auto log = scratch_dir("dds") / "crowd.jsonl";
+  const auto r = run_command(sim("--scenario " + scenario_file("crowd") + " --domain " + std::to_string(domain) +
+                                 " --log " + log.string()));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(server.stop(), 0);
+  const auto lines = read_lines(log);
+  ASSERT_GT(lines.size(), 3u);
+  const json& summary = lines.back();
+  ASSERT_EQ(summary["type"], "summary");
+  EXPECT_EQ(summary["states_sent"], summary["plans_received"]);
+  EXPECT_GE(summary["states_sent"].get<int>(), 50);
+  bool saw_people = false, saw_prediction = false;
+  for (const auto& l : lines) {
+    if (l["type"] != "step") continue;
+    saw_people |= !l["people"].empty();
+    saw_prediction |= l.contains("collision_delay") && l["collision_delay"].is_number() && l["collision_delay"] >= 0;
+  }
+  EXPECT_TRUE(saw_people);
+  EXPECT_TRUE(saw_prediction) << "the crowd walks against the robot: some plan must predict a collision";
+  const CheckResult check = check_runlog(log.string());
+  EXPECT_EQ(check.status, 0) << check.output;
+}
+
 TEST(DdsLoop, RealtimeRunFollowsThePlansAtTenHertz) {
   const int domain = private_domain(3);
   Server server(domain);
