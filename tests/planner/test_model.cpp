@@ -87,6 +87,7 @@ struct Fixture {
   PeriodData d;
   Fixture() {
     cfg.mpc.reach_speed = 0.0;  // keep every row: this fixture checks them all
+    cfg.mpc.jerk_unit = 1.0;    // rows in physical units
     d.x0x = AxisState(0.02, 0.3, 0.1);
     d.x0y = AxisState(-0.01, 0.05, -0.2);
     d.support.position = Vec2(0.05, 0.04);

@@ -104,7 +104,7 @@ double speed_cap(const PlannerConfig& base) {
   p.levels.push_back(b.problem().levels[0]);
   safewalk::solver::Level far;
   far.A = Eigen::MatrixXd::Zero(1, p.num_variables);
-  far.A.block(0, 0, 1, N) = b.prediction().G_pos.row(N);
+  far.A.block(0, 0, 1, N) = cfg.mpc.jerk_unit * b.prediction().G_pos.row(N);
   far.lb = Eigen::VectorXd::Constant(1, 1000.0);
   far.ub = Eigen::VectorXd::Constant(1, safewalk::solver::kInfinity);
   p.levels.push_back(far);
@@ -115,8 +115,10 @@ double speed_cap(const PlannerConfig& base) {
   EXPECT_EQ(r.info.status, safewalk::solver::Status::Solved);
   EXPECT_LT(r.squared_norm[0], 1e-12);  // feasible
   const auto& P = b.prediction();
+  Eigen::VectorXd x;
+  b.physical(r.x, x);
   const int i0 = 3 * cfg.mpc.samples_per_step, i1 = 9 * cfg.mpc.samples_per_step;
-  const double x0 = P.G_pos.row(i0).dot(r.x.head(N)), x1 = P.G_pos.row(i1).dot(r.x.head(N));
+  const double x0 = P.G_pos.row(i0).dot(x.head(N)), x1 = P.G_pos.row(i1).dot(x.head(N));
   return (x1 - x0) / ((i1 - i0) * cfg.mpc.tau);
 }
 

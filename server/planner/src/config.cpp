@@ -75,7 +75,7 @@ std::string PlannerConfig::validate() const {
       {"robot.stride_W", robot.stride_W},         {"robot.stride_L", robot.stride_L},
       {"robot.robot_radius", robot.robot_radius}, {"robot.person_radius", robot.person_radius},
       {"robot.obstacle_radius", robot.obstacle_radius}, {"robot.body_height", robot.body_height},
-      {"mpc.tau", mpc.tau},                       {"weights.velocity", weights.velocity},
+      {"mpc.tau", mpc.tau},                       {"mpc.jerk_unit", mpc.jerk_unit},                       {"weights.velocity", weights.velocity},
       {"goal.default_max_speed", goal.default_max_speed},
       {"goal.max_speed_limit", goal.max_speed_limit},
       {"goal.max_goal_distance", goal.max_goal_distance},
@@ -153,6 +153,7 @@ PlannerConfig load_config(const std::string& path) {
       read(n, "state_margin", c.mpc.state_margin, "mpc");
       read(n, "terminal_rest", c.mpc.terminal_rest, "mpc");
       read(n, "reach_speed", c.mpc.reach_speed, "mpc");
+      read(n, "jerk_unit", c.mpc.jerk_unit, "mpc");
     }
     if (auto n = root["weights"]) {
       read(n, "velocity", c.weights.velocity, "weights");

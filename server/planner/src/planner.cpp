@@ -359,6 +359,13 @@ struct Planner::Impl {
 
   // ---- plan output ------------------------------------------------------------
 
+  // The solution in physical units (jerks in m/s^3), in a reused buffer.
+  Eigen::VectorXd x_physical;
+  const Eigen::VectorXd& phys(const ProblemBuilder& b, const Eigen::VectorXd& x) {
+    b.physical(x, x_physical);
+    return x_physical;
+  }
+
   void write_plan_from(const ProblemBuilder& b, const Eigen::VectorXd& x, const RobotState& s, int horizon) {
     const Prediction& P = b.prediction();
     const double w2 = cfg.robot.omega() * cfg.robot.omega();
@@ -572,7 +579,7 @@ struct Planner::Impl {
         if (!usable(r)) continue;
         if (sl.builder->level_violation(r.x, 0) <= kViolationTolerance) {
           remember(sl, r);
-          write_plan_from(*sl.builder, r.x, s, Na);
+          write_plan_from(*sl.builder, phys(*sl.builder, r.x), s, Na);
           found = true;
           if (Na < N) detail = "horizon shortened to " + std::to_string(Na) + " samples (deferrable stop)";
           break;
@@ -586,7 +593,7 @@ struct Planner::Impl {
         fill_stats(r, static_cast<int>(r.squared_norm.size()), t0);
         if (usable(r)) {
           remember(diag, r);
-          collision_report(*diag.builder, r.x, s, N);
+          collision_report(*diag.builder, phys(*diag.builder, r.x), s, N);
         }
       }
     } else {
@@ -596,8 +603,8 @@ struct Planner::Impl {
       const bool hard_ok = usable(r) && hard_level_holds(*sl.builder, r.x);
       if (hard_ok) {
         remember(sl, r);
-        write_plan_from(*sl.builder, r.x, s, N);
-        collision_report(*sl.builder, r.x, s, N);
+        write_plan_from(*sl.builder, phys(*sl.builder, r.x), s, N);
+        collision_report(*sl.builder, phys(*sl.builder, r.x), s, N);
       } else {
         emergency = true;
         if (!usable(r)) detail = std::string("solver: ") + solver::to_string(r.info.status);
@@ -631,7 +638,7 @@ struct Planner::Impl {
       stand_detail = m.str();
       return false;
     }
-    write_plan_from(*sl.builder, r.x, s, N);
+    write_plan_from(*sl.builder, phys(*sl.builder, r.x), s, N);
     has_last_feasible = true;
     last_feasible = plan;
     return true;

@@ -121,6 +121,7 @@ int ProblemBuilder::collision_level(int i) const {
 }
 
 void ProblemBuilder::build(const PeriodData& data) {
+  const double unit = config_.mpc.jerk_unit;
   for (std::size_t l = 0; l < layout_.size(); ++l) {
     solver::Level& L = problem_.levels[l];
     int r = 0;
@@ -128,7 +129,13 @@ void ProblemBuilder::build(const PeriodData& data) {
       write_block(b, data, L, r, tags_[l]);
       r += rows_of(b);
     }
+    if (unit != 1.0) L.A.leftCols(2 * N_) *= unit;  // rows are written in m/s^3
   }
+}
+
+void ProblemBuilder::physical(const Eigen::VectorXd& x, Eigen::VectorXd& out) const {
+  out = x;
+  out.head(2 * N_) *= config_.mpc.jerk_unit;
 }
 
 // Writes the rows of one block at rows r0.. of level L. Every row is fully

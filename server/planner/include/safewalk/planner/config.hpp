@@ -55,6 +55,8 @@ struct MpcParams {
   double max_jerk = 0.0;        ///< |jerk| bound per axis, m/s^3; 0 = unbounded (as the thesis)
   bool terminal_rest = true;    ///< passive safety: the robot is at rest (c_dot_N = c_ddot_N = 0) at the
                                 ///< end of the horizon, not only capturable (7.54)
+  double jerk_unit = 10.0;      ///< m/s^3: unit of the jerk variables given to the solver
+                                ///< (scaling only; the plan does not depend on it)
   double reach_speed = 2.0;     ///< m/s, bound on the CoM speed used to leave out the rows of
                                 ///< people out of reach (exact pruning; 0 = keep every row)
   double state_margin = 0.10;   ///< a state whose CoM is farther than this outside the

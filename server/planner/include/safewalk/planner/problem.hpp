@@ -96,6 +96,12 @@ class ProblemBuilder {
   /// Fills every level from `data`.
   void build(const PeriodData& data);
 
+  /// The solver works in scaled variables: a jerk variable is the jerk in
+  /// units of mpc.jerk_unit (m/s^3), so that jerks and footsteps (m) are of
+  /// the same order and minimum-norm steps are well scaled. physical(x)
+  /// returns the jerks in m/s^3 and the footsteps in m (into `out`, sized n).
+  void physical(const Eigen::VectorXd& x, Eigen::VectorXd& out) const;
+
   int num_variables() const { return n_; }
   int horizon() const { return N_; }
   int footstep_variables() const { return J_; }
