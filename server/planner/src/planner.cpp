@@ -202,12 +202,19 @@ struct Planner::Impl {
       q.radius = r;
       // Normals (C.7): from the previous plan's CoM at the same time; a person
       // seen for the first time (or the first plan) uses the current normal.
+      // So does a sample where the previous plan itself entered the person's
+      // predicted disc (a mitigating plan may): there the previous CoM can be
+      // on the far side of the person, and its normal would push the robot
+      // through the person instead of away.
       const Vec2 current = unit_or(s.com - pos_now, Vec2(-1.0, 0.0));
       for (int i = 1; i <= N; ++i) {
         const double t = i * cfg.mpc.tau;
         const Vec2 m = pos_now + t * p.velocity;
-        q.normals[i] = (seen_before && has_previous) ? unit_or(previous_com_at(s.stamp + t, s.com) - m, current)
-                                                     : current;
+        q.normals[i] = current;
+        if (!seen_before || !has_previous) continue;
+        const Vec2 c_prev = previous_com_at(s.stamp + t, s.com);
+        const double D = cfg.robot.robot_radius + r + dp + dv * t + cfg.crowd.safety_margin;
+        if ((c_prev - m).norm() >= D) q.normals[i] = unit_or(c_prev - m, current);
       }
     }
     for (int k = 0; k < person_capacity; ++k) {
