@@ -41,7 +41,10 @@ struct Slot {
     const auto& p = builder->problem();
     warm_set.rows.resize(p.levels.size());
     warm_set.bounds.resize(p.levels.size());
-    for (std::size_t l = 0; l < p.levels.size(); ++l) warm_set.rows[l].assign(p.levels[l].A.rows(), solver::Bound::Inactive);
+    for (std::size_t l = 0; l < p.levels.size(); ++l) {
+      warm_set.rows[l].assign(p.levels[l].A.rows(), solver::Bound::Inactive);
+      warm_set.bounds[l].assign(p.levels[l].x_lb.size(), solver::Bound::Inactive);
+    }
     warm_x = Eigen::VectorXd::Zero(builder->num_variables());
     memory.assign(index(builder->horizon() + 1, kNumRowKinds, 0) + 1, solver::Bound::Inactive);
   }

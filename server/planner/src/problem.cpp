@@ -74,6 +74,15 @@ ProblemBuilder::ProblemBuilder(const PlannerConfig& config, Hierarchy hierarchy,
   problem_.num_variables = n_;
   problem_.levels.assign(layout_.size(), solver::Level{});
   tags_.assign(layout_.size(), {});
+  // Jerk bounds (7.58h), hard: simple bounds of the first level.
+  if (config_.mpc.max_jerk > 0.0) {
+    const double bound = config_.mpc.max_jerk / config_.mpc.jerk_unit;
+    solver::Level& L0 = problem_.levels[0];
+    L0.x_lb = Eigen::VectorXd::Constant(n_, -kInf);
+    L0.x_ub = Eigen::VectorXd::Constant(n_, kInf);
+    L0.x_lb.head(2 * N_).setConstant(-bound);
+    L0.x_ub.head(2 * N_).setConstant(bound);
+  }
   for (std::size_t l = 0; l < layout_.size(); ++l) {
     int m = 0;
     for (const Block& b : layout_[l]) m += rows_of(b);
