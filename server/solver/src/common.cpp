@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace safewalk::solver {
 
@@ -97,6 +98,9 @@ std::string check_problem(const Problem& problem) {
                     static_cast<int>(L.x_lb.size()), static_cast<int>(L.x_ub.size()), n);
       return buf;
     }
+    // Fast paths (vectorized, every solve): only a level that fails them is
+    // scanned element by element for the message.
+    if (!L.A.allFinite())
     for (int c = 0; c < L.A.cols(); ++c)
       for (int r = 0; r < m; ++r)
         if (!std::isfinite(L.A(r, c))) {
@@ -104,6 +108,11 @@ std::string check_problem(const Problem& problem) {
                         std::isnan(L.A(r, c)) ? "NaN" : "inf");
           return buf;
         }
+    // lb <= ub (false for NaN), lb < +inf, ub > -inf: what check_bounds accepts.
+    const bool rows_ok = m == 0 || ((L.lb.array() <= L.ub.array()).all() &&
+                                    (L.lb.array() < std::numeric_limits<double>::infinity()).all() &&
+                                    (L.ub.array() > -std::numeric_limits<double>::infinity()).all());
+    if (!rows_ok)
     for (int r = 0; r < m; ++r) {
       std::string e = check_bounds(L.lb[r], L.ub[r], "lb", "ub");
       if (!e.empty()) return where(i, "row", r) + e;
