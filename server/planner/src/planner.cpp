@@ -36,6 +36,8 @@ struct Slot {
   // Active-set memory of the last solve, indexed by (sample, kind, slot).
   std::vector<solver::Bound> memory;
   bool has_memory = false;
+  double memory_stamp = 0.0;       // state stamp of the remembered solve
+  double memory_step_start = 0.0;  // start time of its support foot
   Slot(const PlannerConfig& c, Hierarchy h, int persons)
       : builder(std::make_unique<ProblemBuilder>(c, h, persons)), solver(c.solver) {
     const auto& p = builder->problem();
@@ -65,7 +67,7 @@ struct Planner::Impl {
   std::string pending_rejection;  // reason of the last rejected goal/crowd
 
   // Person slots: stable across periods (ids), so that warm starts carry.
-  int person_capacity = 8;
+  int person_capacity = 0;  // person slots (rows); grows, doubling, with the crowd in view
   std::vector<std::uint32_t> slot_ids;
   std::vector<bool> slot_used;
 
@@ -175,7 +177,7 @@ struct Planner::Impl {
     }
     if (in_view > person_capacity) {
       int cap = person_capacity;
-      while (cap < in_view) cap *= 2;
+      while (cap < in_view) cap = std::max(2 * cap, 4);
       resize_people(std::min(cap, std::max(cfg.crowd.max_people, 1)));
     }
     // Keep slots of people still in view, free the others.
@@ -228,6 +230,7 @@ struct Planner::Impl {
     }
   }
   std::vector<bool> scratch_keep;
+  double now_stamp = 0.0, now_step_start = 0.0;  // the state being planned
 
   // Reference velocity per sample, and whether the robot is stopping.
   bool set_velocity_reference(const RobotState& s) {
@@ -262,7 +265,7 @@ struct Planner::Impl {
 
   void forget_plans() {
     has_previous = has_last_feasible = false;
-    resize_people(8);  // fresh slots and solver memory
+    resize_people(0);  // fresh slots and solver memory
   }
 
   // Equivalent elapsed time of a T-long step: T minus the time left on the
@@ -351,11 +354,19 @@ struct Planner::Impl {
       }
     sl.warm_x = r.x;
     sl.has_memory = true;
+    sl.memory_stamp = now_stamp;
+    sl.memory_step_start = now_step_start;
   }
 
-  const solver::Result& solve(Slot& sl, int active_horizon, int shift, int foot_shift) {
+  // Warm start of a slot from its own last solve (a slot may sit unused
+  // while another hierarchy plans): shifted by the samples and the steps
+  // elapsed since then.
+  const solver::Result& solve(Slot& sl, int active_horizon, int /*shift*/, int /*foot_shift*/) {
     data.active_horizon = active_horizon;
     sl.builder->build(data);
+    const int shift = sl.has_memory ? static_cast<int>(std::lround((now_stamp - sl.memory_stamp) / cfg.mpc.tau)) : -1;
+    const int foot_shift =
+        sl.has_memory ? std::max(0, static_cast<int>(std::lround((now_step_start - sl.memory_step_start) / T))) : 0;
     prepare_warm_start(sl, shift, foot_shift);
     solver::WarmStart ws{&sl.warm_set, &sl.warm_x};
     const solver::Result& r = sl.solver.solve(sl.builder->problem(), ws);
@@ -476,6 +487,8 @@ struct Planner::Impl {
     // previous plans (warm start, normals, emergency plan), keep goal/crowd.
     if (has_previous && s.stamp < previous.stamp - 1e-9) forget_plans();
 
+    now_stamp = s.stamp;
+    now_step_start = s.stamp - s.step_elapsed;
     data.x0x = AxisState(s.com.x(), s.com_velocity.x(), s.com_acceleration.x());
     data.x0y = AxisState(s.com.y(), s.com_velocity.y(), s.com_acceleration.y());
     data.support = s.support;
@@ -577,7 +590,14 @@ struct Planner::Impl {
   // returns false, or returns true when the plan is not safe to follow.
   bool solve_strategy(const RobotState& s, int shift, int foot_shift, std::string& detail,
                       std::chrono::steady_clock::time_point t0) {
-    const Hierarchy h = hierarchy_of(cfg.strategy);
+    Hierarchy h = hierarchy_of(cfg.strategy);
+    // Nobody in view: Hierarchy 3's N collision levels are empty, and the
+    // two-level problem {F, O} > objectives has exactly the same solution.
+    if (h == Hierarchy::TimeMitigation) {
+      bool anyone = false;
+      for (const auto& p : data.people) anyone |= p.active;
+      if (!anyone) h = Hierarchy::Plain;
+    }
     bool emergency = false;
     if (h == Hierarchy::PassiveSafety) {
       Slot& sl = slot_for(h);
@@ -627,7 +647,8 @@ struct Planner::Impl {
   bool hard_level_holds(const ProblemBuilder& b, const Eigen::VectorXd& x) const {
     // Hierarchy 3: feasibility + obstacles + stop. Hierarchies 4 and 5 relax
     // feasibility by design; what they must never relax is the obstacle rows.
-    if (b.hierarchy() == Hierarchy::TimeMitigation) return b.level_violation(x, 0) <= kViolationTolerance;
+    if (b.hierarchy() == Hierarchy::TimeMitigation || b.hierarchy() == Hierarchy::Plain)
+      return b.level_violation(x, 0) <= kViolationTolerance;
     return true;
   }
 

@@ -61,6 +61,13 @@ ProblemBuilder::ProblemBuilder(const PlannerConfig& config, Hierarchy hierarchy,
       layout_.push_back({objectives});
       break;
     }
+    case Hierarchy::Plain: {
+      std::vector<Block> hard;
+      for (int i = 1; i <= N_; ++i) hard.insert(hard.end(), {F(i), O(i)});
+      layout_.push_back(hard);
+      layout_.push_back({objectives});
+      break;
+    }
     case Hierarchy::CollisionFirst: {
       std::vector<Block> first;
       for (int i = 1; i <= N_; ++i) first.insert(first.end(), {C(i), O(i)});

@@ -35,7 +35,9 @@
 namespace safewalk::planner {
 
 /// Shape of the levels of a strategy.
-enum class Hierarchy : std::uint8_t { PassiveSafety, TimeMitigation, Relaxed, CollisionFirst };
+/// Plain: {F, O} > objectives, what Hierarchy 3 reduces to when nobody is in
+/// view (its collision levels are then empty and constrain nothing).
+enum class Hierarchy : std::uint8_t { PassiveSafety, TimeMitigation, Relaxed, CollisionFirst, Plain };
 Hierarchy hierarchy_of(Strategy s);
 
 /// What a row is, so that its active-set state can be carried to the next
