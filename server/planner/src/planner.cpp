@@ -36,6 +36,7 @@ struct Slot {
   // Active-set memory of the last solve, indexed by (sample, kind, slot).
   std::vector<solver::Bound> memory;
   bool has_memory = false;
+  Eigen::VectorXd shift_buffer;    // scratch of prepare_warm_start
   double memory_stamp = 0.0;       // state stamp of the remembered solve
   double memory_step_start = 0.0;  // start time of its support foot
   Slot(const PlannerConfig& c, Hierarchy h, int persons)
@@ -48,6 +49,7 @@ struct Slot {
       warm_set.bounds[l].assign(p.levels[l].x_lb.size(), solver::Bound::Inactive);
     }
     warm_x = Eigen::VectorXd::Zero(builder->num_variables());
+    shift_buffer = warm_x;
     memory.assign(index(builder->horizon() + 1, kNumRowKinds, 0) + 1, solver::Bound::Inactive);
   }
   int index(int sample, int kind, int slot) const {
@@ -336,7 +338,8 @@ struct Planner::Impl {
       }
     // x: jerks shifted by `shift` samples, footsteps by the number of steps taken.
     Eigen::VectorXd& x = sl.warm_x;
-    Eigen::VectorXd old = x;  // small (n ~ 40); only on the warm path
+    Eigen::VectorXd& old = sl.shift_buffer;  // sized once: no allocation per period
+    old = x;
     for (int axis = 0; axis < 2; ++axis)
       for (int i = 0; i < N; ++i) x(axis * N + i) = old(axis * N + std::min(i + shift, N - 1));
     const int J = b.footstep_variables();

@@ -1,0 +1,59 @@
+// The control loop does not allocate: once the problem sizes have been seen,
+// a period of steady walking (build + solve + plan) touches no heap.
+#include "closed_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<bool> g_counting{false};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace safewalk::planner;
+using namespace safewalk::planner::test;
+
+TEST(PlannerAlloc, TheCounterSeesAllocations) {
+  g_allocations = 0;
+  g_counting = true;
+  std::vector<double>* v = new std::vector<double>(64);
+  g_counting = false;
+  delete v;
+  EXPECT_GE(g_allocations.load(), 2);
+}
+
+TEST(PlannerAlloc, SteadyWalkingPeriodsDoNotAllocate) {
+  for (Strategy strategy : {Strategy::Mitigation, Strategy::EmergencyStop}) {
+    PlannerConfig cfg = load_config(std::string(SAFEWALK_SOURCE_DIR) + "/config/server.yaml");
+    cfg.strategy = strategy;
+    Planner planner(cfg);
+    WalkGoal g;
+    g.velocity = Vec2(0.3, 0.0);
+    planner.set_goal(g);
+    RobotState s = standing_state();
+    for (int k = 0; k < 40; ++k) advance(s, planner.plan(s), cfg);  // warm-up: every phase seen
+    long worst = 0;
+    for (int k = 0; k < 80; ++k) {
+      g_allocations = 0;
+      g_counting = true;
+      const Plan& p = planner.plan(s);
+      g_counting = false;
+      worst = std::max(worst, g_allocations.load());
+      ASSERT_EQ(p.status, PlanStatus::Walking);
+      advance(s, p, cfg);
+    }
+    EXPECT_EQ(worst, 0) << to_string(strategy) << ": heap allocations in a control period";
+  }
+}
