@@ -78,6 +78,15 @@ struct LexLsSolver::Impl {
   Eigen::VectorXd cS, tauS;
   Eigen::VectorXi permS;
 
+  // ---- W = the working rows of earlier levels, as an updated QR of their
+  // transposes: C = Qw [Rw; 0], columns fixed rows first (wf of them), then
+  // held rows, wr columns in all; Z = the last n - wr columns of Qw. Kept
+  // from iteration to iteration and from level to level of one solve. ----
+  Eigen::MatrixXd Qw, Rw;
+  std::vector<int> wcol, wpos;    // column -> row; row -> column or -1
+  std::vector<char> implied;      // fixed row dependent on the other fixed rows (not a column)
+  int wr = 0, wf = 0;
+
   int cap_n = -1, cap_rows = -1, cap_level = -1;
 
   Clock::time_point t_start;
@@ -99,6 +108,7 @@ struct LexLsSolver::Impl {
     y.resize(W); resS.resize(W); tmp.resize(W);
     widx.resize(R); sidx.resize(Q);
     SR.resize(Q, N); cS.resize(Q); tauS.resize(W); permS.resize(W);
+    Qw.resize(N, N); Rw.resize(N, N); wcol.resize(N + 1); wpos.resize(R); implied.resize(R);
   }
 
   // Level k's row r of A, or its simple-bound row.
@@ -187,8 +197,12 @@ struct LexLsSolver::Impl {
         if (std::isfinite(lo[gi])) b = std::abs(lo[gi]);
         if (std::isfinite(hi[gi])) b = std::max(b, std::abs(hi[gi]));
         tol[gi] = settings.feasibility_tolerance * std::max(1.0, rnorm[gi] + b);
+        wpos[gi] = -1;
+        implied[gi] = 0;
       }
     }
+    Qw.block(0, 0, n, n).setIdentity();
+    wr = wf = 0;
   }
 
   bool out_of_budget() {
@@ -265,6 +279,118 @@ struct LexLsSolver::Impl {
     }
   }
 
+  // ---- updates of the QR of W ----
+
+  // Rotation of rows (i, i+1) of Rw (columns from c0) and columns (i, i+1) of
+  // Qw that zeroes Rw(i + 1, col).
+  void w_rotate(int i, int col, int c0) {
+    const double a = Rw(i, col), b = Rw(i + 1, col);
+    if (b == 0.0) return;
+    const double h = std::hypot(a, b), c = a / h, s = b / h;
+    for (int j = c0; j < wr; ++j) {
+      const double u = Rw(i, j), v = Rw(i + 1, j);
+      Rw(i, j) = c * u + s * v;
+      Rw(i + 1, j) = -s * u + c * v;
+    }
+    Rw(i + 1, col) = 0.0;
+    for (int r = 0; r < n; ++r) {
+      const double u = Qw(r, i), v = Qw(r, i + 1);
+      Qw(r, i) = c * u + s * v;
+      Qw(r, i + 1) = -s * u + c * v;
+    }
+  }
+
+  // Removes column pos; the columns after it move one to the left.
+  void w_delete(int pos) {
+    wpos[wcol[pos]] = -1;
+    for (int j = pos; j + 1 < wr; ++j) {
+      Rw.col(j).head(j + 2) = Rw.col(j + 1).head(j + 2);
+      wcol[j] = wcol[j + 1];
+      wpos[wcol[j]] = j;
+    }
+    --wr;
+    if (pos < wf) --wf;
+    for (int j = pos; j < wr; ++j) w_rotate(j, j, j);
+    Rw.col(wr).head(wr + 1).setZero();
+  }
+
+  // Inserts row gi as column pos (<= wr). The columns that then depend on
+  // the columns before them leave: the new one (returns false), later held
+  // rows (dropped: the repair) or later fixed rows (implied by the others).
+  bool w_insert(int gi, int pos, bool fixed_row) {
+    if (wr == n) {
+      // Full rank: a held row depends on the columns; a fixed row may not
+      // depend on the fixed ones alone: take the held columns out, insert it,
+      // and put them back (those that now depend leave).
+      if (!fixed_row || wf == n) return false;
+      int nh = 0;
+      for (int j = wf; j < wr; ++j) widx[nh++] = wcol[j];
+      while (wr > wf) w_delete(wr - 1);
+      const bool ok = w_insert(gi, wf, true);
+      for (int i = 0; i < nh; ++i)
+        if (!w_insert(widx[i], wr, false)) {
+          state[widx[i]] = kInactive;
+          ++result.info.deactivations;
+        }
+      return ok;
+    }
+    load_row(gi, tmp.data());
+    auto u = Rw.col(wr);
+    u.head(n).noalias() = Qw.block(0, 0, n, n).transpose() * tmp.head(n);
+    if (wr + 1 < n) {
+      double tau_h = 0.0, beta = 0.0;
+      auto tail = u.segment(wr, n - wr);
+      tail.makeHouseholderInPlace(tau_h, beta);
+      // Qw[:, wr:] <- Qw[:, wr:] H, with H = I - tau v v^T, v = [1; essential].
+      auto Qt = Qw.block(0, wr, n, n - wr);
+      Qt.applyHouseholderOnTheRight(tail.tail(n - wr - 1), tau_h, work.data());
+      tail.setZero();
+      tail[0] = beta;
+    }
+    wcol[wr] = gi;
+    wpos[gi] = wr;
+    ++wr;
+    for (int j = wr - 1; j > pos; --j) {  // move it to pos
+      Rw.col(j).head(wr).swap(Rw.col(j - 1).head(wr));
+      std::swap(wcol[j], wcol[j - 1]);
+      wpos[wcol[j]] = j;
+      wpos[wcol[j - 1]] = j - 1;
+    }
+    for (int i = wr - 2; i >= pos; --i) w_rotate(i, pos, pos);
+    if (fixed_row) ++wf;
+    if (std::abs(Rw(pos, pos)) <= settings.rank_tolerance * rnorm[gi]) {
+      w_delete(pos);
+      return false;
+    }
+    for (int j = pos + 1; j < wr;) {
+      const int gj = wcol[j];
+      if (std::abs(Rw(j, j)) > settings.rank_tolerance * rnorm[gj]) {
+        ++j;
+        continue;
+      }
+      w_delete(j);
+      if (state[gj] == kFixed) {
+        implied[gj] = 1;
+      } else {
+        state[gj] = kInactive;
+        ++result.info.deactivations;
+      }
+    }
+    return true;
+  }
+
+  // Brings the factorization up to date with the rows of levels < k that a
+  // finished level fixed or left held.
+  void w_sync(int first_k) {
+    for (int gi = 0; gi < first_k; ++gi)
+      if (state[gi] == kFixed && wpos[gi] < 0 && !implied[gi] && !w_insert(gi, wf, true)) implied[gi] = 1;
+    for (int gi = 0; gi < first_k; ++gi)
+      if ((state[gi] == kLower || state[gi] == kUpper) && wpos[gi] < 0 && !w_insert(gi, wr, false)) {
+        state[gi] = kInactive;
+        ++result.info.deactivations;
+      }
+  }
+
   // Primal active-set iterations for level k. Returns false when stopped.
   bool run_level(int k) {
     const int first_k = offset[k], end_k = offset[k + 1];
@@ -299,49 +425,36 @@ struct LexLsSolver::Impl {
         reduced = true;
       }
     }
+    w_sync(first_k);
+    // Anti-cycling: after a run of zero-length steps (a degenerate vertex),
+    // the smallest-index rule (Bland) chooses the row that leaves W.
+    int zero_steps = 0;
     while (true) {
       if (out_of_budget()) return false;
       ++result.info.iterations;
 
-      // ---- working set of earlier levels: fixed rows first, then held rows ----
-      int w = 0;
-      for (int gi = 0; gi < first_k; ++gi)
-        if (state[gi] == kFixed) widx[w++] = gi;
-      const int w_fixed = w;
-      for (int gi = 0; gi < first_k; ++gi)
-        if (state[gi] == kLower || state[gi] == kUpper) widx[w++] = gi;
+      // ---- working set of earlier levels (the updated QR of W) ----
       int q = 0;
       for (int gi = first_k; gi < end_k; ++gi)
         if (state[gi] == kLower || state[gi] == kUpper || state[gi] == kEqual) sidx[q++] = gi;
-
-      auto Cw = C.block(0, 0, n, w);
-      for (int j = 0; j < w; ++j) {
-        load_row(widx[j], Cw.col(j).data());
+      const int rank = wr;
+      // Particular step: Rw^T u = (target - a x) of the columns, ppart = Qw [u; 0].
+      for (int j = 0; j < rank; ++j) {
+        const int gj = wcol[j];
         // A row within its tolerance of the target is not snapped: with a
         // nearly dependent working set, snapping round-off would be a huge step.
-        cres[j] = bound_of(widx[j]) - ax[widx[j]];
-        if (std::abs(cres[j]) <= tol[widx[j]]) cres[j] = 0.0;
+        y[j] = bound_of(gj) - ax[gj];
+        if (std::abs(y[j]) <= tol[gj]) y[j] = 0.0;
       }
-      const int rank = detail::householder_qr(Cw, w_fixed, rank_tol, 0.0, true, tauC.head(std::max(w, 1)),
-                                              permC.head(std::max(w, 1)), norm2.head(std::max(w, 1)),
-                                              orig2.head(std::max(w, 1)), work.data());
-      // Held rows that depend on the others are dropped (repair).
-      for (int i = rank; i < w; ++i)
-        if (permC[i] >= w_fixed) {
-          state[widx[permC[i]]] = kInactive;
-          ++result.info.deactivations;
-        }
-      // Particular step: R^T u = (target - a x) of the independent rows, ppart = Q [u; 0].
-      for (int i = 0; i < rank; ++i) y[i] = cres[permC[i]];
-      detail::solve_rt(Cw, rank, y.data());
-      ppart.head(n).setZero();
-      ppart.head(rank) = y.head(rank);
-      detail::apply_q(Cw, tauC, rank, ppart.head(n), work.data());
+      detail::solve_rt(Rw, rank, y.data());
+      if (rank > 0)
+        ppart.head(n).noalias() = Qw.block(0, 0, n, rank) * y.head(rank);
+      else
+        ppart.head(n).setZero();
 
       // ---- least-squares step of S in the null space ----
       const int d = n - rank;
-      auto Zd = Z.block(0, 0, n, d);
-      if (rank > 0) detail::form_null_basis(Cw, tauC, rank, Zd, work.data());
+      auto Zd = Qw.block(0, rank, n, d);
       const int qm = reduced ? n : q;  // rows of the least-squares system
       auto ASt = AST.block(0, 0, n, qm);
       if (!reduced)
@@ -433,10 +546,12 @@ struct LexLsSolver::Impl {
       if (pnorm > 0.0)
         for (int gi = 0; gi < end_k; ++gi)
           if (state[gi] != kFree) ax[gi] += alpha * ap[gi];
+      zero_steps = alpha * pnorm == 0.0 ? zero_steps + 1 : 0;
       if (block >= 0) {
         state[block] = block_side;
         held[block] = static_cast<std::int8_t>(block_side == kLower ? Bound::Lower : Bound::Upper);
         ++result.info.activations;
+        if (block < first_k && !w_insert(block, wr, false)) state[block] = kInactive;  // (independent by the test above)
         continue;
       }
 
@@ -464,7 +579,7 @@ struct LexLsSolver::Impl {
         }
       }
       if (removed) continue;
-      if (rank > 0 && w > w_fixed && q > 0) {
+      if (rank > wf && q > 0) {
         if (reduced) {
           resS.head(n) = -cS.head(n);
           resS.head(n).noalias() += ASt.transpose() * x.head(n);
@@ -473,23 +588,24 @@ struct LexLsSolver::Impl {
         }
         g.head(n).noalias() = ASt * resS.head(qm);
         const double gscale = 1.0 + g.head(n).lpNorm<Eigen::Infinity>();
-        y.head(n) = -g.head(n);
-        detail::apply_qt(Cw, tauC, rank, y.head(n), work.data());
-        detail::solve_r(Cw, rank, y.data());
+        y.head(rank).noalias() = -(Qw.block(0, 0, n, rank).transpose() * g.head(n));
+        detail::solve_r(Rw, rank, y.data());
         int worst = -1;
         double worst_val = settings.dual_tolerance;
-        for (int i = 0; i < rank; ++i) {
-          if (permC[i] < w_fixed) continue;
-          const int gi = widx[permC[i]];
-          const double mu = y[i] * rnorm[gi] / gscale;
+        for (int j = wf; j < rank; ++j) {
+          const int gi = wcol[j];
+          const double mu = y[j] * rnorm[gi] / gscale;
           const double wrong = state[gi] == kUpper ? -mu : mu;
-          if (wrong > worst_val) {
+          if (wrong > settings.dual_tolerance && zero_steps > 4 && (worst < 0 || gi < worst)) {
+            worst = gi;
+          } else if (wrong > worst_val && zero_steps <= 4) {
             worst_val = wrong;
             worst = gi;
           }
         }
         if (worst >= 0) {
           state[worst] = kInactive;
+          w_delete(wpos[worst]);
           ++result.info.deactivations;
           continue;
         }
