@@ -1,6 +1,12 @@
-// Ipopt as an independent solver: single-level problems and the cascade
-// solved level by level with Ipopt agree with LexLsSolver on the objective
-// values ||v_k||^2 to 1e-6 relative.
+// Ipopt as an independent solver: on single-level problems and on the
+// cascade solved level by level with Ipopt, the objective values ||v_k||^2
+// agree with LexLsSolver's to 1e-6 relative, on every level. The cascade is
+// checked two ways: Ipopt's own cascade (each level's minimizers fixed from
+// Ipopt's solution: fully independent), and anchored (each level solved by
+// Ipopt over the earlier levels' minimizer sets taken at LexLsSolver's
+// optimum, so each level's optimal value is verified on its own). Ipopt runs
+// with exact bounds (bound_relax_factor 0, constr_viol_tol 1e-10) and
+// without the dependent fixed equalities (support/ipopt_cascade.cpp).
 #include "safewalk/solver/lexls.hpp"
 #include "support/ipopt_cascade.hpp"
 #include "support/random_problems.hpp"
@@ -18,23 +24,18 @@ using sw::testing::solve_with_ipopt;
 namespace {
 
 constexpr double kRelative = 1e-6;
-// Below the first level, Ipopt's cascade fixes each level's minimizers from
-// its own interior-point solution (accurate to ~1e-8), and that error is
-// amplified by the later levels: the comparison there is looser.
-constexpr double kRelativeLowerLevels = 1e-4;
 
 // Returns false when Ipopt itself did not converge (then nothing is compared).
-bool expect_same_objectives(const sw::Problem& pb, const char* what, unsigned seed) {
+bool expect_same_objectives(const sw::Problem& pb, const char* what, unsigned seed, bool anchored = false) {
   sw::LexLsSolver solver;
   const sw::Result& r = solver.solve(pb);
   EXPECT_EQ(r.info.status, sw::Status::Solved) << what << " seed " << seed;
-  const auto ip = solve_with_ipopt(pb);
+  const auto ip = solve_with_ipopt(pb, 1e-12, 1e-7, anchored ? &r.x : nullptr);
   if (!ip.ok) return false;
   EXPECT_EQ(ip.objective.size(), pb.levels.size());
   for (std::size_t k = 0; k < pb.levels.size(); ++k) {
     const double a = r.squared_norm[k], b = ip.objective[k];
-    const double rel = k == 0 ? kRelative : kRelativeLowerLevels;
-    EXPECT_LE(std::abs(a - b), rel * std::max({1.0, std::abs(a), std::abs(b)}))
+    EXPECT_LE(std::abs(a - b), kRelative * std::max({1.0, std::abs(a), std::abs(b)}))
         << what << " seed " << seed << " level " << k << ": lexls " << a << " ipopt " << b;
   }
   return true;
@@ -49,7 +50,7 @@ TEST(solver_ipopt, SingleLevelProblems) {
   opt.max_variables = 30;
   int compared = 0;
   for (unsigned seed = 1; seed <= 40; ++seed) compared += expect_same_objectives(random_problem(seed, opt), "single", seed);
-  EXPECT_GE(compared, 36);  // Ipopt converged on (almost) all
+  EXPECT_GE(compared, 40);
 }
 
 TEST(solver_ipopt, CascadeLevelByLevel) {
@@ -57,11 +58,22 @@ TEST(solver_ipopt, CascadeLevelByLevel) {
   opt.max_levels = 4;
   opt.min_variables = 1;
   opt.max_variables = 20;
-  // Ipopt may fail on the degenerate (duplicated / rank-deficient) equality
-  // sets that fixing the earlier levels creates; those cases are skipped.
+  // A problem on which Ipopt itself reports a failure is not compared; with
+  // the dependent fixed equalities left out, that is 1 of these 30.
   int compared = 0;
   for (unsigned seed = 101; seed <= 130; ++seed) compared += expect_same_objectives(random_problem(seed, opt), "cascade", seed);
-  EXPECT_GE(compared, 24);
+  EXPECT_GE(compared, 29);
+}
+
+TEST(solver_ipopt, CascadeAnchoredEveryLevelTo1e6) {
+  sw::testing::RandomProblemOptions opt;
+  opt.max_levels = 4;
+  opt.min_variables = 1;
+  opt.max_variables = 20;
+  int compared = 0;
+  for (unsigned seed = 101; seed <= 130; ++seed)
+    compared += expect_same_objectives(random_problem(seed, opt), "anchored cascade", seed, true);
+  EXPECT_GE(compared, 29);
 }
 
 TEST(solver_ipopt, WalkingMpcProblems) {
@@ -76,6 +88,7 @@ TEST(solver_ipopt, WalkingMpcProblems) {
       const sw::Result& r = solver.solve(pb);
       if (k % 6 == 5) {
         EXPECT_TRUE(expect_same_objectives(pb, hot ? "mpc hierarchy" : "mpc", k));
+        EXPECT_TRUE(expect_same_objectives(pb, hot ? "mpc hierarchy (anchored)" : "mpc (anchored)", k, true));
       }
       mpc.advance(r.x);
     }

@@ -135,7 +135,7 @@ class LevelQp : public Ipopt::TNLP {
 
 }  // namespace
 
-IpoptCascadeResult solve_with_ipopt(const Problem& problem, double tol, double fix_tol) {
+IpoptCascadeResult solve_with_ipopt(const Problem& problem, double tol, double fix_tol, const Eigen::VectorXd* anchor) {
   IpoptCascadeResult out;
   const int n = problem.num_variables;
   Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
@@ -150,6 +150,11 @@ IpoptCascadeResult solve_with_ipopt(const Problem& problem, double tol, double f
   app->Options()->SetStringValue("jac_c_constant", "yes");
   app->Options()->SetStringValue("jac_d_constant", "yes");
   app->Options()->SetStringValue("mu_strategy", "adaptive");
+  // Exact constraints: Ipopt relaxes bounds by 1e-8 (relative) by default and
+  // accepts constraint violations up to 1e-4; the lower levels' optimal values
+  // are sensitive to both (the fixed rows of 5.16 are equalities).
+  app->Options()->SetNumericValue("bound_relax_factor", 0.0);
+  app->Options()->SetNumericValue("constr_viol_tol", 1e-10);
   if (app->Initialize() != Ipopt::Solve_Succeeded) return out;
   out.ok = true;
   for (const Level& L : problem.levels) {
@@ -178,7 +183,27 @@ IpoptCascadeResult solve_with_ipopt(const Problem& problem, double tol, double f
     }
     double objective = 0.0;
     if (q > 0) {
-      Ipopt::SmartPtr<LevelQp> nlp = new LevelQp(R, rlb, rub, H, hlo, hhi, x);
+      // The earlier levels' rows, with the dependent equalities left out:
+      // they are implied (every fixed value comes from one point), and a
+      // rank-deficient equality Jacobian makes Ipopt stall or stop early.
+      std::vector<int> eq, keep_h;
+      for (int i = 0; i < H.rows(); ++i) (hlo[i] == hhi[i] ? eq : keep_h).push_back(i);
+      if (!eq.empty()) {
+        Eigen::MatrixXd Et(n, eq.size());
+        for (std::size_t j = 0; j < eq.size(); ++j) Et.col(j) = H.row(eq[j]).transpose() / std::max(1e-300, H.row(eq[j]).norm());
+        Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(Et);
+        qr.setThreshold(1e-10);
+        qr.compute(Et);
+        for (int j = 0; j < qr.rank(); ++j) keep_h.push_back(eq[qr.colsPermutation().indices()[j]]);
+      }
+      Eigen::MatrixXd Hf(keep_h.size(), n);
+      Eigen::VectorXd hflo(keep_h.size()), hfhi(keep_h.size());
+      for (std::size_t i = 0; i < keep_h.size(); ++i) {
+        Hf.row(i) = H.row(keep_h[i]);
+        hflo[i] = hlo[keep_h[i]];
+        hfhi[i] = hhi[keep_h[i]];
+      }
+      Ipopt::SmartPtr<LevelQp> nlp = new LevelQp(R, rlb, rub, Hf, hflo, hfhi, x);
       const auto t0 = std::chrono::steady_clock::now();
       app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
       out.time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -192,8 +217,9 @@ IpoptCascadeResult solve_with_ipopt(const Problem& problem, double tol, double f
     H.conservativeResize(h0 + q, n);
     hlo.conservativeResize(h0 + q);
     hhi.conservativeResize(h0 + q);
+    const Eigen::VectorXd& xm = anchor != nullptr ? *anchor : x;
     for (int i = 0; i < q; ++i) {
-      const double ax = n > 0 ? R.row(i).dot(x) : 0.0;
+      const double ax = n > 0 ? R.row(i).dot(xm) : 0.0;
       const double v = ax > rub[i] ? ax - rub[i] : ax < rlb[i] ? ax - rlb[i] : 0.0;
       double b = 0.0;
       if (std::isfinite(rlb[i])) b = std::abs(rlb[i]);

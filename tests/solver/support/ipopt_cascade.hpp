@@ -22,6 +22,13 @@ struct IpoptCascadeResult {
 /// Solves the problem level by level with Ipopt (tol: Ipopt's tolerance).
 /// Rows of earlier levels with a violation above fix_tol (relative to the
 /// row's scale) or equalities become equalities at their optimal value.
-IpoptCascadeResult solve_with_ipopt(const Problem& problem, double tol = 1e-12, double fix_tol = 1e-7);
+/// With anchor == nullptr, "optimal" is Ipopt's own solution of that level
+/// (a fully independent cascade, whose error grows from level to level).
+/// With an anchor (another solver's lexicographic optimum), the earlier
+/// levels' minimizer sets are taken at the anchor, and Ipopt solves each
+/// level independently over them: every level's optimal value is then
+/// checked on its own, without the cascade's accumulated error.
+IpoptCascadeResult solve_with_ipopt(const Problem& problem, double tol = 1e-12, double fix_tol = 1e-7,
+                                    const Eigen::VectorXd* anchor = nullptr);
 
 }  // namespace safewalk::solver::testing
