@@ -17,6 +17,7 @@
 #include "safewalk/solver/lexls.hpp"
 
 #include "dense_qr.hpp"
+#include "updated_qr.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -79,13 +80,21 @@ struct LexLsSolver::Impl {
   Eigen::VectorXi permS;
 
   // ---- W = the working rows of earlier levels, as an updated QR of their
-  // transposes: C = Qw [Rw; 0], columns fixed rows first (wf of them), then
-  // held rows, wr columns in all; Z = the last n - wr columns of Qw. Kept
-  // from iteration to iteration and from level to level of one solve. ----
-  Eigen::MatrixXd Qw, Rw;
-  std::vector<int> wcol, wpos;    // column -> row; row -> column or -1
+  // transposes (fixed rows first, wf of them, then held rows); Z = the last
+  // n - rank columns of its Q. Kept from iteration to iteration and from level
+  // to level of one solve. ----
+  detail::UpdatedQR wqr;
   std::vector<char> implied;      // fixed row dependent on the other fixed rows (not a column)
-  int wr = 0, wf = 0;
+  int wf = 0;
+  // ---- S of a level without W (Z = I): its rows' QR, updated from iteration
+  // to iteration; rows that depend on the factorized ones are kept apart ----
+  detail::UpdatedQR sqr;
+  std::vector<char> sdep;         // row of S that depends on sqr's rows
+  std::vector<int> didx;          // those rows, this iteration
+  std::vector<char> sflag;        // row in S this iteration
+  std::vector<int> sord;          // row -> its index in sidx
+  Eigen::MatrixXd G, B;           // stacked [B; I] of the dependent rows' correction; B, one column per dependent row
+  int s_level = -1;               // level sqr describes (-1: none)
 
   int cap_n = -1, cap_rows = -1, cap_level = -1;
 
@@ -108,7 +117,9 @@ struct LexLsSolver::Impl {
     y.resize(W); resS.resize(W); tmp.resize(W);
     widx.resize(R); sidx.resize(Q);
     SR.resize(Q, N); cS.resize(Q); tauS.resize(W); permS.resize(W);
-    Qw.resize(N, N); Rw.resize(N, N); wcol.resize(N + 1); wpos.resize(R); implied.resize(R);
+    wqr.reserve(N, R); implied.resize(R);
+    sqr.reserve(N, R); sdep.resize(R); didx.resize(R); G.resize(2 * N + 1, N + 1); B.resize(N, R);
+    sflag.assign(R, 0); sord.resize(R);
   }
 
   // Level k's row r of A, or its simple-bound row.
@@ -197,12 +208,14 @@ struct LexLsSolver::Impl {
         if (std::isfinite(lo[gi])) b = std::abs(lo[gi]);
         if (std::isfinite(hi[gi])) b = std::max(b, std::abs(hi[gi]));
         tol[gi] = settings.feasibility_tolerance * std::max(1.0, rnorm[gi] + b);
-        wpos[gi] = -1;
         implied[gi] = 0;
+        sdep[gi] = 0;
       }
     }
-    Qw.block(0, 0, n, n).setIdentity();
-    wr = wf = 0;
+    wqr.reset(n);
+    sqr.reset(n);
+    wf = 0;
+    s_level = -1;
   }
 
   bool out_of_budget() {
@@ -281,90 +294,41 @@ struct LexLsSolver::Impl {
 
   // ---- updates of the QR of W ----
 
-  // Rotation of rows (i, i+1) of Rw (columns from c0) and columns (i, i+1) of
-  // Qw that zeroes Rw(i + 1, col).
-  void w_rotate(int i, int col, int c0) {
-    const double a = Rw(i, col), b = Rw(i + 1, col);
-    if (b == 0.0) return;
-    const double h = std::hypot(a, b), c = a / h, s = b / h;
-    for (int j = c0; j < wr; ++j) {
-      const double u = Rw(i, j), v = Rw(i + 1, j);
-      Rw(i, j) = c * u + s * v;
-      Rw(i + 1, j) = -s * u + c * v;
-    }
-    Rw(i + 1, col) = 0.0;
-    for (int r = 0; r < n; ++r) {
-      const double u = Qw(r, i), v = Qw(r, i + 1);
-      Qw(r, i) = c * u + s * v;
-      Qw(r, i + 1) = -s * u + c * v;
-    }
-  }
-
-  // Removes column pos; the columns after it move one to the left.
   void w_delete(int pos) {
-    wpos[wcol[pos]] = -1;
-    for (int j = pos; j + 1 < wr; ++j) {
-      Rw.col(j).head(j + 2) = Rw.col(j + 1).head(j + 2);
-      wcol[j] = wcol[j + 1];
-      wpos[wcol[j]] = j;
-    }
-    --wr;
+    wqr.erase(pos);
     if (pos < wf) --wf;
-    for (int j = pos; j < wr; ++j) w_rotate(j, j, j);
-    Rw.col(wr).head(wr + 1).setZero();
   }
 
-  // Inserts row gi as column pos (<= wr). The columns that then depend on
-  // the columns before them leave: the new one (returns false), later held
-  // rows (dropped: the repair) or later fixed rows (implied by the others).
+  // Inserts row gi as column pos. The columns that then depend on the columns
+  // before them leave: the new one (returns false), later held rows (dropped:
+  // the repair) or later fixed rows (implied by the others).
   bool w_insert(int gi, int pos, bool fixed_row) {
-    if (wr == n) {
+    if (wqr.size() == n) {
       // Full rank: a held row depends on the columns; a fixed row may not
       // depend on the fixed ones alone: take the held columns out, insert it,
       // and put them back (those that now depend leave).
       if (!fixed_row || wf == n) return false;
       int nh = 0;
-      for (int j = wf; j < wr; ++j) widx[nh++] = wcol[j];
-      while (wr > wf) w_delete(wr - 1);
+      for (int j = wf; j < wqr.size(); ++j) widx[nh++] = wqr.id(j);
+      while (wqr.size() > wf) w_delete(wqr.size() - 1);
       const bool ok = w_insert(gi, wf, true);
       for (int i = 0; i < nh; ++i)
-        if (!w_insert(widx[i], wr, false)) {
+        if (!w_insert(widx[i], wqr.size(), false)) {
           state[widx[i]] = kInactive;
           ++result.info.deactivations;
         }
       return ok;
     }
     load_row(gi, tmp.data());
-    auto u = Rw.col(wr);
-    u.head(n).noalias() = Qw.block(0, 0, n, n).transpose() * tmp.head(n);
-    if (wr + 1 < n) {
-      double tau_h = 0.0, beta = 0.0;
-      auto tail = u.segment(wr, n - wr);
-      tail.makeHouseholderInPlace(tau_h, beta);
-      // Qw[:, wr:] <- Qw[:, wr:] H, with H = I - tau v v^T, v = [1; essential].
-      auto Qt = Qw.block(0, wr, n, n - wr);
-      Qt.applyHouseholderOnTheRight(tail.tail(n - wr - 1), tau_h, work.data());
-      tail.setZero();
-      tail[0] = beta;
-    }
-    wcol[wr] = gi;
-    wpos[gi] = wr;
-    ++wr;
-    for (int j = wr - 1; j > pos; --j) {  // move it to pos
-      Rw.col(j).head(wr).swap(Rw.col(j - 1).head(wr));
-      std::swap(wcol[j], wcol[j - 1]);
-      wpos[wcol[j]] = j;
-      wpos[wcol[j - 1]] = j - 1;
-    }
-    for (int i = wr - 2; i >= pos; --i) w_rotate(i, pos, pos);
+    wqr.insert(tmp.data(), gi, pos);
     if (fixed_row) ++wf;
-    if (std::abs(Rw(pos, pos)) <= settings.rank_tolerance * rnorm[gi]) {
+    if (std::abs(wqr.diagonal(pos)) <= settings.rank_tolerance * rnorm[gi]) {
       w_delete(pos);
       return false;
     }
-    for (int j = pos + 1; j < wr;) {
-      const int gj = wcol[j];
-      if (std::abs(Rw(j, j)) > settings.rank_tolerance * rnorm[gj]) {
+    for (int j = pos + 1; j < wqr.size();) {
+      const int gj = wqr.id(j);
+      if (std::abs(wqr.diagonal(j)) > settings.rank_tolerance * rnorm[gj]) {
         ++j;
         continue;
       }
@@ -383,12 +347,101 @@ struct LexLsSolver::Impl {
   // finished level fixed or left held.
   void w_sync(int first_k) {
     for (int gi = 0; gi < first_k; ++gi)
-      if (state[gi] == kFixed && wpos[gi] < 0 && !implied[gi] && !w_insert(gi, wf, true)) implied[gi] = 1;
+      if (state[gi] == kFixed && wqr.position(gi) < 0 && !implied[gi] && !w_insert(gi, wf, true)) implied[gi] = 1;
     for (int gi = 0; gi < first_k; ++gi)
-      if ((state[gi] == kLower || state[gi] == kUpper) && wpos[gi] < 0 && !w_insert(gi, wr, false)) {
+      if ((state[gi] == kLower || state[gi] == kUpper) && wqr.position(gi) < 0 && !w_insert(gi, wqr.size(), false)) {
         state[gi] = kInactive;
         ++result.info.deactivations;
       }
+  }
+
+  // Minimum-norm least-squares solution delta of A_S delta = t at a level
+  // without W (Z = I), from the updated QR of the independent rows I of S
+  // (A_I^T = Q1 R), kept from iteration to iteration of the level. A row d
+  // that depends on them (a_d = A_I^T b_d, b_d = R^-1 Q1^T a_d) enters through
+  // y = A_I delta: minimize ||y - t_I||^2 + sum_d (b_d . y - t_d)^2, solved as
+  // y = t_I + B w with w from a stacked least-squares problem in nd unknowns,
+  // then delta = Q1 R^-T y. The rows of S are the columns of ASt, the targets
+  // t. Returns false (the caller's pivoted factorization is used) when R is
+  // too ill-conditioned for B.
+  bool s_solve(int k, int q) {
+    const double rank_tol = settings.rank_tolerance;
+    if (s_level != k) {
+      sqr.reset(n);
+      for (int gi = offset[k]; gi < offset[k + 1]; ++gi) sdep[gi] = 0;
+      s_level = k;
+    }
+    auto ASt = AST.block(0, 0, n, q);
+    for (int i = 0; i < q; ++i) {
+      sflag[sidx[i]] = 1;
+      sord[sidx[i]] = i;
+    }
+    // Rows that left S.
+    bool erased = false;
+    for (int j = sqr.size() - 1; j >= 0; --j)
+      if (!sflag[sqr.id(j)]) {
+        sqr.erase(j);
+        erased = true;
+      }
+    for (int gi = offset[k]; gi < offset[k + 1]; ++gi)
+      if (sdep[gi] && !sflag[gi]) sdep[gi] = 0;
+    auto try_insert = [&](int gi) {
+      if (sqr.size() == n) return false;
+      const int j = sqr.size();
+      sqr.insert(ASt.col(sord[gi]).data(), gi, j);
+      if (std::abs(sqr.diagonal(j)) > rank_tol * rnorm[gi]) return true;
+      sqr.erase(j);
+      return false;
+    };
+    // Dependent rows may have become independent; then the new rows.
+    if (erased)
+      for (int i = 0; i < q; ++i)
+        if (sdep[sidx[i]] && try_insert(sidx[i])) sdep[sidx[i]] = 0;
+    for (int i = 0; i < q; ++i) {
+      const int gi = sidx[i];
+      if (sqr.position(gi) < 0 && !sdep[gi] && !try_insert(gi)) sdep[gi] = 1;
+    }
+    for (int i = 0; i < q; ++i) sflag[sidx[i]] = 0;
+
+    const int r = sqr.size();
+    const auto Q1 = sqr.Q().leftCols(r);
+    int nd = 0;
+    for (int i = 0; i < q; ++i)
+      if (sdep[sidx[i]]) didx[nd++] = sidx[i];
+    for (int j = 0; j < r; ++j) y[j] = t[sord[sqr.id(j)]];
+    if (nd > 0 && r > 0) {
+      // R must be well conditioned for B = R^-1 Q1^T A_D to be accurate;
+      // else the pivoted factorization of the caller takes this iteration.
+      double dmin = kInfinity, dmax = 0.0;
+      for (int j = 0; j < r; ++j) {
+        dmin = std::min(dmin, std::abs(sqr.diagonal(j)));
+        dmax = std::max(dmax, std::abs(sqr.diagonal(j)));
+      }
+      if (nd > n || dmin < 1e-6 * dmax) return false;
+      auto Bd = B.block(0, 0, r, nd);
+      for (int j = 0; j < nd; ++j) {
+        Bd.col(j).noalias() = Q1.transpose() * ASt.col(sord[didx[j]]);
+        detail::solve_r(sqr.R(), r, Bd.col(j).data());
+      }
+      // y = t_I + B w, w = argmin ||B w + t_I||^2 + ||w - t_D||^2 (a stacked
+      // least-squares problem whose singular values are >= 1).
+      auto St = G.block(0, 0, r + nd, nd);
+      St.topRows(r) = Bd;
+      St.bottomRows(nd).setIdentity();
+      for (int j = 0; j < r; ++j) resS[j] = -y[j];
+      for (int j = 0; j < nd; ++j) resS[r + j] = t[sord[didx[j]]];
+      detail::householder_qr(St, 0, 0.0, 0.0, false, tauT.head(nd), permT.head(nd), norm2.head(nd), orig2.head(nd),
+                             work.data());
+      detail::apply_qt(St, tauT.head(nd), nd, resS.head(r + nd), work.data());
+      detail::solve_r(St, nd, resS.data());
+      y.head(r).noalias() += Bd * resS.head(nd);
+    }
+    detail::solve_rt(sqr.R(), r, y.data());
+    if (r > 0)
+      delta.head(n).noalias() = Q1 * y.head(r);
+    else
+      delta.head(n).setZero();
+    return true;
   }
 
   // Primal active-set iterations for level k. Returns false when stopped.
@@ -437,24 +490,24 @@ struct LexLsSolver::Impl {
       int q = 0;
       for (int gi = first_k; gi < end_k; ++gi)
         if (state[gi] == kLower || state[gi] == kUpper || state[gi] == kEqual) sidx[q++] = gi;
-      const int rank = wr;
-      // Particular step: Rw^T u = (target - a x) of the columns, ppart = Qw [u; 0].
+      const int rank = wqr.size();
+      // Particular step: R^T u = (target - a x) of the columns, ppart = Q [u; 0].
       for (int j = 0; j < rank; ++j) {
-        const int gj = wcol[j];
+        const int gj = wqr.id(j);
         // A row within its tolerance of the target is not snapped: with a
         // nearly dependent working set, snapping round-off would be a huge step.
         y[j] = bound_of(gj) - ax[gj];
         if (std::abs(y[j]) <= tol[gj]) y[j] = 0.0;
       }
-      detail::solve_rt(Rw, rank, y.data());
+      detail::solve_rt(wqr.R(), rank, y.data());
       if (rank > 0)
-        ppart.head(n).noalias() = Qw.block(0, 0, n, rank) * y.head(rank);
+        ppart.head(n).noalias() = wqr.Q().leftCols(rank) * y.head(rank);
       else
         ppart.head(n).setZero();
 
       // ---- least-squares step of S in the null space ----
       const int d = n - rank;
-      auto Zd = Qw.block(0, rank, n, d);
+      const auto Zd = wqr.Q().rightCols(d);
       const int qm = reduced ? n : q;  // rows of the least-squares system
       auto ASt = AST.block(0, 0, n, qm);
       if (!reduced)
@@ -478,6 +531,10 @@ struct LexLsSolver::Impl {
         // round-off when S lies in the span of W).
         double mmax = 0.0;
         for (int i = 0; i < q; ++i) mmax = std::max(mmax, rnorm[sidx[i]]);
+        if (rank == 0 && !reduced && s_solve(k, q)) {
+          p.head(n) += delta.head(n);
+          goto step_done;
+        }
         const int r2 = detail::householder_qr(Md, d, rank_tol, rank_tol * mmax, true, tauM.head(d), permM.head(d),
                                               norm2.head(d), orig2.head(d), work.data());
         detail::apply_qt(Md, tauM.head(d), r2, t.head(qm), work.data());
@@ -502,6 +559,7 @@ struct LexLsSolver::Impl {
         else
           p.head(n) += delta.head(d);
       }
+    step_done:
       if (!p.head(n).allFinite()) {
         status = Status::NumericalError;
         return false;
@@ -551,7 +609,7 @@ struct LexLsSolver::Impl {
         state[block] = block_side;
         held[block] = static_cast<std::int8_t>(block_side == kLower ? Bound::Lower : Bound::Upper);
         ++result.info.activations;
-        if (block < first_k && !w_insert(block, wr, false)) state[block] = kInactive;  // (independent by the test above)
+        if (block < first_k && !w_insert(block, wqr.size(), false)) state[block] = kInactive;  // (independent by the test above)
         continue;
       }
 
@@ -588,12 +646,12 @@ struct LexLsSolver::Impl {
         }
         g.head(n).noalias() = ASt * resS.head(qm);
         const double gscale = 1.0 + g.head(n).lpNorm<Eigen::Infinity>();
-        y.head(rank).noalias() = -(Qw.block(0, 0, n, rank).transpose() * g.head(n));
-        detail::solve_r(Rw, rank, y.data());
+        y.head(rank).noalias() = -(wqr.Q().leftCols(rank).transpose() * g.head(n));
+        detail::solve_r(wqr.R(), rank, y.data());
         int worst = -1;
         double worst_val = settings.dual_tolerance;
         for (int j = wf; j < rank; ++j) {
-          const int gi = wcol[j];
+          const int gi = wqr.id(j);
           const double mu = y[j] * rnorm[gi] / gscale;
           const double wrong = state[gi] == kUpper ? -mu : mu;
           if (wrong > settings.dual_tolerance && zero_steps > 4 && (worst < 0 || gi < worst)) {
@@ -605,7 +663,7 @@ struct LexLsSolver::Impl {
         }
         if (worst >= 0) {
           state[worst] = kInactive;
-          w_delete(wpos[worst]);
+          w_delete(wqr.position(worst));
           ++result.info.deactivations;
           continue;
         }
