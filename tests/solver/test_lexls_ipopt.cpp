@@ -26,7 +26,8 @@ namespace {
 constexpr double kRelative = 1e-6;
 
 // Returns false when Ipopt itself did not converge (then nothing is compared).
-bool expect_same_objectives(const sw::Problem& pb, const char* what, unsigned seed, bool anchored = false) {
+bool expect_same_objectives(const sw::Problem& pb, const char* what, unsigned seed, bool anchored = false,
+                            double relative = kRelative) {
   sw::LexLsSolver solver;
   const sw::Result& r = solver.solve(pb);
   EXPECT_EQ(r.info.status, sw::Status::Solved) << what << " seed " << seed;
@@ -35,7 +36,7 @@ bool expect_same_objectives(const sw::Problem& pb, const char* what, unsigned se
   EXPECT_EQ(ip.objective.size(), pb.levels.size());
   for (std::size_t k = 0; k < pb.levels.size(); ++k) {
     const double a = r.squared_norm[k], b = ip.objective[k];
-    EXPECT_LE(std::abs(a - b), kRelative * std::max({1.0, std::abs(a), std::abs(b)}))
+    EXPECT_LE(std::abs(a - b), relative * std::max({1.0, std::abs(a), std::abs(b)}))
         << what << " seed " << seed << " level " << k << ": lexls " << a << " ipopt " << b;
   }
   return true;
@@ -87,7 +88,11 @@ TEST(solver_ipopt, WalkingMpcProblems) {
       mpc.build(pb);
       const sw::Result& r = solver.solve(pb);
       if (k % 6 == 5) {
-        EXPECT_TRUE(expect_same_objectives(pb, hot ? "mpc hierarchy" : "mpc", k));
+        // Ipopt's own cascade over 20 levels: a row whose violation is near the
+        // fixing threshold (1e-7) can be fixed by Ipopt's iterate and not by
+        // ours, and the last level is sensitive to it (seen: 2e-6). The
+        // anchored check below holds every level to 1e-6.
+        EXPECT_TRUE(expect_same_objectives(pb, hot ? "mpc hierarchy" : "mpc", k, false, hot ? 1e-5 : kRelative));
         EXPECT_TRUE(expect_same_objectives(pb, hot ? "mpc hierarchy (anchored)" : "mpc (anchored)", k, true));
       }
       mpc.advance(r.x);
