@@ -147,7 +147,7 @@ TEST(Crowd, FieldOfViewExcludesPeopleBeyondDfov) {
   near.set_goal(g);
   none.set_goal(g);
   CrowdObservation o;
-  o.people = {person(1, 3.0, 0.2, -0.5, 0.0)};  // body 2.5 m away: outside a 2 m FoV
+  o.people = {person(1, 3.0, 0.2, -1.0, 0.0)};  // body 2.5 m away: outside a 2 m FoV
   near.set_crowd(o);
   const Plan a = near.plan(standing_state());
   const Plan b = none.plan(standing_state());
@@ -209,4 +209,32 @@ TEST(Crowd, LeavingOutPeopleOutOfReachChangesNoPlan) {
     for (std::size_t i = 0; i < wa.run[k].plan.samples.size(); ++i)
       ASSERT_LT((wa.run[k].plan.samples[i].com - wb.run[k].plan.samples[i].com).norm(), 1e-6) << "period " << k;
   }
+}
+
+// "Stop at the end" (x_N in T_Omega) in the first level of Hierarchy 3, as
+// in Hierarchies 1, 4, 5: every plan of the mitigation strategy ends at
+// rest, with people in view and without (the two-level reduction).
+TEST(Crowd, MitigationPlansEndAtRest) {
+  for (bool crowd : {false, true}) {
+    Planner planner(config_for(Strategy::Mitigation));
+    std::vector<Person> people;
+    if (crowd) people = {person(1, 4.0, 1.6, -0.5, 0.0), person(2, 6.0, -1.8, -0.5, 0.1)};
+    const WorldResult w = walk(planner, people, 6.0);
+    ASSERT_FALSE(w.collided);
+    double speed = 0;
+    for (const auto& r : w.run) {
+      ASSERT_FALSE(r.plan.samples.empty());
+      if (r.plan.status != PlanStatus::Walking && r.plan.status != PlanStatus::CollisionMitigation) continue;
+      EXPECT_LT(r.plan.samples.back().com_velocity.norm(), 1e-6) << "crowd " << crowd << " t " << r.state.stamp;
+      EXPECT_LT(r.plan.samples.back().com_acceleration.norm(), 1e-6) << "crowd " << crowd << " t " << r.state.stamp;
+      speed = std::max(speed, r.state.com_velocity.x());
+    }
+    EXPECT_GT(speed, 0.3) << "crowd " << crowd << ": the robot still walks";
+  }
+  // terminal_rest: false keeps (7.54) only: the horizon ends walking.
+  PlannerConfig c = config_for(Strategy::Mitigation);
+  c.mpc.terminal_rest = false;
+  Planner planner(c);
+  const WorldResult w = walk(planner, {}, 4.0);
+  EXPECT_GT(w.run.back().plan.samples.back().com_velocity.norm(), 0.1);
 }

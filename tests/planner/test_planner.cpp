@@ -253,7 +253,8 @@ TEST(PlannerBadInput, RejectedGoalKeepsThePreviousOne) {
   s.seq = 1;
   const Plan& q = planner.plan(s);
   EXPECT_EQ(q.status, PlanStatus::Walking);  // reported once, then plans normally
-  EXPECT_GT(q.samples.back().com_velocity.x(), 0.1);  // still walking: the 0.3 m/s goal was kept
+  // Still walking (the 0.3 m/s goal was kept): moving mid-horizon (plans end at rest, x_N in T_Omega).
+  EXPECT_GT(q.samples[q.samples.size() / 2].com_velocity.x(), 0.1);
 }
 
 TEST(PlannerBadInput, CrowdWithNegativeRadiusOrTooManyPeopleIsRefused) {

@@ -235,12 +235,14 @@ void ProblemBuilder::write_block(const Block& b, const PeriodData& d, solver::Le
           begin_row(kTermX, i, 0);
           begin_row(kTermY, i, 0);
         }
-        // Passive safety's "stop at the end" as a rest state (an equilibrium:
+        // "Stop at the end" (x_N in T_Omega) as a rest state (an equilibrium:
         // c_dot_N = c_ddot_N = 0, so the CoP is under the CoM, in the foot).
         // (7.54) alone leaves the CoM accelerating at N, which a robot that
-        // then stands still may not be able to catch.
-        const bool rest = i == d.active_horizon &&
-                          ((hierarchy_ == Hierarchy::PassiveSafety && config_.mpc.terminal_rest) || d.stopping);
+        // then stands still may not be able to catch. Every hierarchy of
+        // chapter 4 has the stop with the feasibility of x_N: Hierarchy 1 and
+        // 3 in their first level, 4 at level N, 5 at level N+1 (and Plain is
+        // Hierarchy 3 with nobody in view).
+        const bool rest = i == d.active_horizon && (config_.mpc.terminal_rest || d.stopping);
         for (int axis = 0; axis < 2; ++axis) {
           const AxisState& x0 = axis == 0 ? d.x0x : d.x0y;
           int row = begin_row(axis == 0 ? kRestX : kRestY, i, 0);
