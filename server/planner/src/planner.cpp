@@ -208,20 +208,27 @@ struct Planner::Impl {
       q.velocity = p.velocity;
       q.radius = r;
       // Normals (C.7): from the previous plan's CoM at the same time; a person
-      // seen for the first time (or the first plan) uses the current normal.
-      // So does a sample where the previous plan itself entered the person's
-      // predicted disc (a mitigating plan may): there the previous CoM can be
-      // on the far side of the person, and its normal would push the robot
-      // through the person instead of away.
+      // seen for the first time (or the first plan) uses the current normal,
+      // and so does a sample beyond the previous plan's end (its last CoM
+      // stands for it) that is in the disc. A sample where the previous plan
+      // itself entered the person's predicted disc (a mitigating plan may)
+      // cannot use the previous CoM: it can be on the far side of the person,
+      // and its normal would push the robot through the person instead of
+      // away. There the current CoM stands for c_i, against the person's
+      // prediction m_i at that sample: normal(c_0 - m_i). (normal(c_0 - m_0),
+      // used before, linearized a person walking past the robot as if they
+      // stayed beside it.)
       const Vec2 current = unit_or(s.com - pos_now, Vec2(-1.0, 0.0));
       for (int i = 1; i <= N; ++i) {
         const double t = i * cfg.mpc.tau;
         const Vec2 m = pos_now + t * p.velocity;
         q.normals[i] = current;
-        if (!seen_before || !has_previous) continue;
+        if (!seen_before || !has_previous || previous.samples.empty()) continue;
         const Vec2 c_prev = previous_com_at(s.stamp + t, s.com);
         const double D = cfg.robot.robot_radius + r + dp + dv * t + cfg.crowd.safety_margin;
+        const bool covered = s.stamp + t <= previous.samples.back().time + 1e-9;  // else: its last sample
         if ((c_prev - m).norm() >= D) q.normals[i] = unit_or(c_prev - m, current);
+        else if (covered) q.normals[i] = unit_or(s.com - m, current);
       }
     }
     for (int k = 0; k < person_capacity; ++k) {
