@@ -409,15 +409,34 @@ struct LexLsSolver::Impl {
     for (int i = 0; i < q; ++i)
       if (sdep[sidx[i]]) didx[nd++] = sidx[i];
     for (int j = 0; j < r; ++j) y[j] = t[sord[sqr.id(j)]];
-    if (nd > 0 && r > 0) {
-      // R must be well conditioned for B = R^-1 Q1^T A_D to be accurate;
-      // else the pivoted factorization of the caller takes this iteration.
-      double dmin = kInfinity, dmax = 0.0;
-      for (int j = 0; j < r; ++j) {
-        dmin = std::min(dmin, std::abs(sqr.diagonal(j)));
-        dmax = std::max(dmax, std::abs(sqr.diagonal(j)));
+    // R must be well conditioned: for B = R^-1 Q1^T A_D to be accurate, and
+    // because the pivoted path cuts directions below rank_tolerance times
+    // the largest row (a threshold this row-by-row factorization does not
+    // apply). Its diagonal does not tell (an unpivoted QR hides
+    // ill-conditioning), so ||R^-1|| is estimated (LINPACK: R^T u = e with
+    // the signs of e chosen to make u grow, then R v = u). Too large: the
+    // pivoted path takes this iteration (a cycle of 1e7-long steps was seen
+    // with a diagonal ratio of 6e-6 and a true condition number of 1e12).
+    if (r > 0) {
+      const Eigen::MatrixXd& R = sqr.R();
+      double rmax = 0.0;
+      for (int j = 0; j < r; ++j) rmax = std::max(rmax, R.col(j).head(j + 1).norm());
+      for (int i = 0; i < r; ++i) {
+        double s_i = 0.0;
+        for (int j = 0; j < i; ++j) s_i += R(j, i) * resS[j];
+        const double e = s_i >= 0.0 ? 1.0 : -1.0;  // |e - s_i| as large as possible
+        resS[i] = (e - s_i) / R(i, i);
       }
-      if (nd > n || dmin < 1e-6 * dmax) return false;
+      const double unorm = resS.head(r).norm();
+      detail::solve_r(R, r, resS.data());
+      const double rinv = resS.head(r).norm() / std::max(unorm, 1e-300);
+      // 1e6: with 1e8 (without dependent rows) the closed-loop MPC test saw
+      // wrong optima (KKT residual 1e-2), the pivoted path's rank decisions
+      // then matter.
+      if (!(rmax * rinv <= 1e6)) return false;
+    }
+    if (nd > 0 && r > 0) {
+      if (nd > n) return false;
       auto Bd = B.block(0, 0, r, nd);
       for (int j = 0; j < nd; ++j) {
         Bd.col(j).noalias() = Q1.transpose() * ASt.col(sord[didx[j]]);
