@@ -28,7 +28,7 @@ mpc:                   # table 8.2
   samples_per_step: 8  # N_s; step duration N_s * tau = 0.8 s (fixed for now)
   horizon_samples: 18  # N; horizon H = N * tau = 1.8 s (table 8.4)
   min_horizon_samples: 8  # N_min of the deferrable stop (4.27)
-  terminal_rest: true  # "stop at the end" (x_N in T_Omega) of Hierarchies 1, 3, 4, 5: at rest (c_dot_N = c_ddot_N = 0) at the end of the horizon, not only capturable (7.54)
+  terminal_rest: true  # "stop at the end" (x_N in T_Omega) of Hierarchies 1, 3, 4, 5 while someone is in view: at rest (c_dot_N = c_ddot_N = 0) at the end of the horizon, not only capturable (7.54); with nobody in view, (7.54) only
   max_jerk: 0.0        # m/s^3 per axis, hard bounds of level 1 (7.58h); 0 = unbounded (section 8.2 gives no value)
   jerk_unit: 10.0      # m/s^3, unit of the jerk variables inside the solver (scaling only)
   reach_speed: 2.0     # m/s, bound on the CoM speed (peaks seen: 0.9): rows of people out of reach are left out; 0 = keep all

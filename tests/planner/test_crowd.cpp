@@ -215,26 +215,40 @@ TEST(Crowd, LeavingOutPeopleOutOfReachChangesNoPlan) {
 // in Hierarchies 1, 4, 5: every plan of the mitigation strategy ends at
 // rest, with people in view and without (the two-level reduction).
 TEST(Crowd, MitigationPlansEndAtRest) {
-  for (bool crowd : {false, true}) {
-    Planner planner(config_for(Strategy::Mitigation));
-    std::vector<Person> people;
-    if (crowd) people = {person(1, 4.0, 1.6, -0.5, 0.0), person(2, 6.0, -1.8, -0.5, 0.1)};
-    const WorldResult w = walk(planner, people, 6.0);
-    ASSERT_FALSE(w.collided);
-    double speed = 0;
-    for (const auto& r : w.run) {
-      ASSERT_FALSE(r.plan.samples.empty());
-      if (r.plan.status != PlanStatus::Walking && r.plan.status != PlanStatus::CollisionMitigation) continue;
-      EXPECT_LT(r.plan.samples.back().com_velocity.norm(), 1e-6) << "crowd " << crowd << " t " << r.state.stamp;
-      EXPECT_LT(r.plan.samples.back().com_acceleration.norm(), 1e-6) << "crowd " << crowd << " t " << r.state.stamp;
-      speed = std::max(speed, r.state.com_velocity.x());
+  // With someone in view, every plan of Hierarchy 3 ends at rest (its stop);
+  // with nobody in view the robot walks as in chapter 7, capturable at N
+  // (7.54) and still moving there.
+  const PlannerConfig cfg = config_for(Strategy::Mitigation);
+  const std::vector<Person> people = {person(1, 4.0, 1.6, -0.5, 0.0), person(2, 6.0, -1.8, -0.5, 0.1)};
+  Planner planner(cfg);
+  const WorldResult w = walk(planner, people, 6.0);
+  ASSERT_FALSE(w.collided);
+  double speed = 0;
+  int in_view = 0;
+  for (const auto& r : w.run) {
+    ASSERT_FALSE(r.plan.samples.empty());
+    if (r.plan.status != PlanStatus::Walking && r.plan.status != PlanStatus::CollisionMitigation) continue;
+    bool seen = false;
+    for (const Person& p : people)
+      seen |= (p.position + r.state.stamp * p.velocity - r.state.com).norm() <= cfg.crowd.fov;
+    const auto& last = r.plan.samples.back();
+    if (seen) {
+      ++in_view;
+      EXPECT_LT(last.com_velocity.norm(), 1e-6) << "t " << r.state.stamp;
+      EXPECT_LT(last.com_acceleration.norm(), 1e-6) << "t " << r.state.stamp;
     }
-    EXPECT_GT(speed, 0.3) << "crowd " << crowd << ": the robot still walks";
+    speed = std::max(speed, r.state.com_velocity.x());
   }
-  // terminal_rest: false keeps (7.54) only: the horizon ends walking.
+  EXPECT_GT(in_view, 10);
+  EXPECT_GT(speed, 0.3) << "the robot still walks";
+  // Nobody in view: the horizon ends walking.
+  Planner alone(cfg);
+  const WorldResult wa = walk(alone, {}, 4.0);
+  EXPECT_GT(wa.run.back().plan.samples.back().com_velocity.norm(), 0.1);
+  // terminal_rest: false keeps (7.54) only, people in view or not: the horizon ends walking.
   PlannerConfig c = config_for(Strategy::Mitigation);
   c.mpc.terminal_rest = false;
-  Planner planner(c);
-  const WorldResult w = walk(planner, {}, 4.0);
-  EXPECT_GT(w.run.back().plan.samples.back().com_velocity.norm(), 0.1);
+  Planner relaxed(c);
+  const WorldResult wr = walk(relaxed, {person(1, 3.0, 1.6, 0.0, 0.0)}, 4.0);
+  EXPECT_GT(wr.run.back().plan.samples.back().com_velocity.norm(), 0.1);
 }

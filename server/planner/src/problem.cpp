@@ -240,9 +240,12 @@ void ProblemBuilder::write_block(const Block& b, const PeriodData& d, solver::Le
         // (7.54) alone leaves the CoM accelerating at N, which a robot that
         // then stands still may not be able to catch. Every hierarchy of
         // chapter 4 has the stop with the feasibility of x_N: Hierarchy 1 and
-        // 3 in their first level, 4 at level N, 5 at level N+1 (and Plain is
-        // Hierarchy 3 with nobody in view).
-        const bool rest = i == d.active_horizon && (config_.mpc.terminal_rest || d.stopping);
+        // 3 in their first level, 4 at level N, 5 at level N+1. With nobody in
+        // view (Plain) the robot walks as in chapter 7, capturable at N (7.54)
+        // without the rest state: no plan is followed to a stop there, and
+        // the rest rows would double the period (0.15 -> 0.30 ms).
+        const bool rest = i == d.active_horizon &&
+                          ((config_.mpc.terminal_rest && hierarchy_ != Hierarchy::Plain) || d.stopping);
         for (int axis = 0; axis < 2; ++axis) {
           const AxisState& x0 = axis == 0 ? d.x0x : d.x0y;
           int row = begin_row(axis == 0 ? kRestX : kRestY, i, 0);

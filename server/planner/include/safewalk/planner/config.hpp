@@ -53,9 +53,10 @@ struct MpcParams {
   int horizon_samples = 18;     ///< N (H = N tau)
   int min_horizon_samples = 8;  ///< N_min of the deferrable stop (4.27)
   double max_jerk = 0.0;        ///< |jerk| bound per axis, m/s^3; 0 = unbounded (as the thesis)
-  bool terminal_rest = true;    ///< "stop at the end" (x_N in T_Omega) of every hierarchy (1, 3, 4, 5):
-                                ///< the robot is at rest (c_dot_N = c_ddot_N = 0) at the end of the
-                                ///< horizon, not only capturable (7.54)
+  bool terminal_rest = true;    ///< "stop at the end" (x_N in T_Omega) of every hierarchy (1, 3, 4, 5)
+                                ///< while someone is in view: the robot is at rest (c_dot_N = c_ddot_N
+                                ///< = 0) at the end of the horizon, not only capturable (7.54); with
+                                ///< nobody in view (Plain), (7.54) only, as the walking of chapter 7
   double jerk_unit = 10.0;      ///< m/s^3: unit of the jerk variables given to the solver
                                 ///< (scaling only; the plan does not depend on it)
   double reach_speed = 2.0;     ///< m/s, bound on the CoM speed used to leave out the rows of
