@@ -152,7 +152,20 @@ struct Planner::Impl {
 
   Slot& slot_for(Hierarchy h) {
     auto it = slots.find(h);
-    if (it == slots.end()) it = slots.emplace(h, std::make_unique<Slot>(cfg, h, person_capacity)).first;
+    if (it == slots.end()) {
+      // The passive-safety strategies solve Hierarchy 3 only to date the
+      // alarm (the maximal collision delay, definition 4). It keeps the
+      // thesis's (7.54) there, without the rest state: with it, no plan
+      // could escape while stopping, and every infeasible Hierarchy 1 (most
+      // of them clear as the person passes) would be reported as a predicted
+      // collision (false alarms 21 -> 62 of 100 crowds, first alarms long
+      // before the failure: figure 8.1's anticipation no longer saturating
+      // at H).
+      PlannerConfig c = cfg;
+      if (h == Hierarchy::TimeMitigation && hierarchy_of(cfg.strategy) == Hierarchy::PassiveSafety)
+        c.mpc.terminal_rest = false;
+      it = slots.emplace(h, std::make_unique<Slot>(c, h, person_capacity)).first;
+    }
     return *it->second;
   }
 
