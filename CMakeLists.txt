@@ -57,7 +57,15 @@ function(safewalk_add_test name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     SAFEWALK_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SAFEWALK_BINARY_DIR="${CMAKE_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  # DDS tests pick a domain from their pid (private_domain()); two processes
+  # can still draw the same one and hear each other (seen in CI: a plan of
+  # one test's server answered the other's robot). They take one ctest lock:
+  # never two DDS tests at a time; the other tests still run beside them.
+  set(_props LABELS "${ARG_LABELS}")
+  if("dds" IN_LIST ARG_LABELS)
+    list(APPEND _props RESOURCE_LOCK safewalk_dds_domains)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${_props})
 endfunction()
 
 # ---- components: one folder = one target = one namespace --------------------
