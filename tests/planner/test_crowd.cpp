@@ -252,3 +252,27 @@ TEST(Crowd, MitigationPlansEndAtRest) {
   const WorldResult wr = walk(relaxed, {person(1, 3.0, 1.6, 0.0, 0.0)}, 4.0);
   EXPECT_GT(wr.run.back().plan.samples.back().com_velocity.norm(), 0.1);
 }
+
+TEST(Crowd, EmergencyStopWithAnEscapeIsNoAlarm) {
+  // A person crossing close ahead, fast: for a few periods the robot cannot
+  // stop clear of them (Hierarchy 1 infeasible: it follows its last safe
+  // plan), but the hierarchy of time could still avoid them, and they pass.
+  // The alarm (collision_delay >= 0, definition 4) is dated by that
+  // diagnostic, which keeps (7.54) without the rest state: with it, every
+  // emergency stop would read as a predicted collision (false alarms).
+  const struct {
+    double x0, y0, vy;
+  } crossings[] = {{1.0, 2.5, -1.2}, {1.3, 3.0, -1.4}};
+  for (const auto& c : crossings) {
+    Planner planner(config_for(Strategy::EmergencyStop));
+    const WorldResult w = walk(planner, {person(1, c.x0, c.y0, 0.0, c.vy)}, 8.0);
+    EXPECT_FALSE(w.collided) << c.x0 << " " << c.y0;
+    int emergencies = 0, alarms = 0;
+    for (const auto& r : w.run) {
+      emergencies += r.plan.status == PlanStatus::EmergencyStop;
+      alarms += r.plan.collision_delay >= 0;
+    }
+    EXPECT_GE(emergencies, 2) << c.x0 << " " << c.y0;
+    EXPECT_EQ(alarms, 0) << c.x0 << " " << c.y0;
+  }
+}
