@@ -6,6 +6,9 @@
 //                   + capture point; then the objective level)
 //   hierarchy20_* : the hierarchy of time, 20 levels (feasibility, one
 //                   collision level per sample, objectives)
+//   walking_*     : Hierarchy 1 with nobody near (the thesis's first scenario
+//                   of section 8.3.3: the walk becomes periodic and the
+//                   shifted guess nearly exact)
 // At the end, one line per family:
 //   <family>: <median solver time> vs Ipopt <median Ipopt time>: <ratio>x
 #include "safewalk/solver/lexls.hpp"
@@ -35,9 +38,12 @@ struct Sample {
 };
 
 // A closed-loop run of the MPC: each period's problem with the shifted guess.
-std::vector<Sample> record(bool hierarchy) {
+enum class Family { OneLevel, Hierarchy20, Walking };
+
+std::vector<Sample> record(Family f) {
   sw::testing::WalkingMpcOptions o;
-  o.hierarchy_of_time = hierarchy;
+  o.hierarchy_of_time = f == Family::Hierarchy20;
+  if (f == Family::Walking) o.people = 0;
   sw::testing::WalkingMpc mpc(o);
   sw::LexLsSolver solver;
   std::vector<Sample> out;
@@ -58,10 +64,11 @@ std::vector<Sample> record(bool hierarchy) {
   return out;
 }
 
-const std::vector<Sample>& family(bool hierarchy) {
-  static const std::vector<Sample> one = record(false);
-  static const std::vector<Sample> twenty = record(true);
-  return hierarchy ? twenty : one;
+const std::vector<Sample>& family(Family f) {
+  static const std::vector<Sample> one = record(Family::OneLevel);
+  static const std::vector<Sample> twenty = record(Family::Hierarchy20);
+  static const std::vector<Sample> walking = record(Family::Walking);
+  return f == Family::OneLevel ? one : f == Family::Hierarchy20 ? twenty : walking;
 }
 
 std::map<std::string, std::vector<double>>& times() {
@@ -69,8 +76,8 @@ std::map<std::string, std::vector<double>>& times() {
   return t;
 }
 
-void BM_LexLs(benchmark::State& state, bool hierarchy, bool warm, const std::string& name) {
-  const auto& samples = family(hierarchy);
+void BM_LexLs(benchmark::State& state, Family fam, bool warm, const std::string& name) {
+  const auto& samples = family(fam);
   sw::LexLsSolver solver;
   for (const Sample& s : samples) solver.solve(s.problem);  // size the buffers
   std::vector<double>& t = times()[name];
@@ -92,8 +99,8 @@ void BM_LexLs(benchmark::State& state, bool hierarchy, bool warm, const std::str
   state.counters["solved"] = benchmark::Counter(statuses_ok, benchmark::Counter::kAvgIterations);
 }
 
-void BM_Ipopt(benchmark::State& state, bool hierarchy, const std::string& name) {
-  const auto& samples = family(hierarchy);
+void BM_Ipopt(benchmark::State& state, Family fam, const std::string& name) {
+  const auto& samples = family(fam);
   std::vector<double>& t = times()[name];
   std::size_t i = 0;
   for (auto _ : state) {
@@ -123,31 +130,44 @@ std::string human(double s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int n_one = static_cast<int>(family(false).size()), n_hot = static_cast<int>(family(true).size());
-  benchmark::RegisterBenchmark("one_level_cold", BM_LexLs, false, false, std::string("one_level_cold"))
-      ->Iterations(20 * n_one)->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("one_level_warm", BM_LexLs, false, true, std::string("one_level_warm"))
-      ->Iterations(20 * n_one)->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("hierarchy20_cold", BM_LexLs, true, false, std::string("hierarchy20_cold"))
-      ->Iterations(5 * n_hot)->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("hierarchy20_warm", BM_LexLs, true, true, std::string("hierarchy20_warm"))
-      ->Iterations(5 * n_hot)->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("one_level_ipopt", BM_Ipopt, false, std::string("ipopt_one"))
-      ->Iterations(n_one)->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("hierarchy20_ipopt", BM_Ipopt, true, std::string("ipopt_hot"))
-      ->Iterations(n_hot)->Unit(benchmark::kMicrosecond);
+  const int n_one = static_cast<int>(family(Family::OneLevel).size());
+  const int n_hot = static_cast<int>(family(Family::Hierarchy20).size());
+  const int n_walk = static_cast<int>(family(Family::Walking).size());
+  using F = Family;
+  const auto us = benchmark::kMicrosecond;
+  benchmark::RegisterBenchmark("one_level_cold", BM_LexLs, F::OneLevel, false, std::string("one_level_cold"))
+      ->Iterations(20 * n_one)->Unit(us);
+  benchmark::RegisterBenchmark("one_level_warm", BM_LexLs, F::OneLevel, true, std::string("one_level_warm"))
+      ->Iterations(20 * n_one)->Unit(us);
+  benchmark::RegisterBenchmark("hierarchy20_cold", BM_LexLs, F::Hierarchy20, false, std::string("hierarchy20_cold"))
+      ->Iterations(5 * n_hot)->Unit(us);
+  benchmark::RegisterBenchmark("hierarchy20_warm", BM_LexLs, F::Hierarchy20, true, std::string("hierarchy20_warm"))
+      ->Iterations(5 * n_hot)->Unit(us);
+  benchmark::RegisterBenchmark("walking_cold", BM_LexLs, F::Walking, false, std::string("walking_cold"))
+      ->Iterations(20 * n_walk)->Unit(us);
+  benchmark::RegisterBenchmark("walking_warm", BM_LexLs, F::Walking, true, std::string("walking_warm"))
+      ->Iterations(20 * n_walk)->Unit(us);
+  benchmark::RegisterBenchmark("one_level_ipopt", BM_Ipopt, F::OneLevel, std::string("ipopt_one"))
+      ->Iterations(n_one)->Unit(us);
+  benchmark::RegisterBenchmark("hierarchy20_ipopt", BM_Ipopt, F::Hierarchy20, std::string("ipopt_hot"))
+      ->Iterations(n_hot)->Unit(us);
+  benchmark::RegisterBenchmark("walking_ipopt", BM_Ipopt, F::Walking, std::string("ipopt_walk"))
+      ->Iterations(n_walk)->Unit(us);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
 
-  std::printf("\nmedians over %d one-level and %d 20-level closed-loop MPC problems:\n", n_one, n_hot);
+  std::printf("\nmedians over %d one-level, %d 20-level and %d walking closed-loop MPC problems:\n", n_one, n_hot,
+              n_walk);
   const struct {
     const char* fam;
     const char* ipopt;
   } rows[] = {{"one_level_cold", "ipopt_one"},
               {"one_level_warm", "ipopt_one"},
               {"hierarchy20_cold", "ipopt_hot"},
-              {"hierarchy20_warm", "ipopt_hot"}};
+              {"hierarchy20_warm", "ipopt_hot"},
+              {"walking_cold", "ipopt_walk"},
+              {"walking_warm", "ipopt_walk"}};
   for (const auto& r : rows) {
     if (times()[r.fam].empty() || times()[r.ipopt].empty()) continue;
     const double a = median(times()[r.fam]), b = median(times()[r.ipopt]);

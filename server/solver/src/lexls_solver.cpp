@@ -355,6 +355,23 @@ struct LexLsSolver::Impl {
       }
   }
 
+  // Estimate of ||R|| ||R^-1|| for the leading r x r upper-triangular R of A
+  // (LINPACK: R^T u = e with the signs of e chosen to make u grow, then R v = u;
+  // O(r^2); uses resS). An unpivoted QR hides ill-conditioning in its diagonal.
+  double condition_estimate(const Eigen::Ref<const Eigen::MatrixXd>& R, int r) {
+    double rmax = 0.0;
+    for (int j = 0; j < r; ++j) rmax = std::max(rmax, R.col(j).head(j + 1).norm());
+    for (int i = 0; i < r; ++i) {
+      double s_i = 0.0;
+      for (int j = 0; j < i; ++j) s_i += R(j, i) * resS[j];
+      const double e = s_i >= 0.0 ? 1.0 : -1.0;  // |e - s_i| as large as possible
+      resS[i] = (e - s_i) / R(i, i);
+    }
+    const double unorm = resS.head(r).norm();
+    detail::solve_r(R, r, resS.data());
+    return rmax * resS.head(r).norm() / std::max(unorm, 1e-300);
+  }
+
   // Minimum-norm least-squares solution delta of A_S delta = t at a level
   // without W (Z = I), from the updated QR of the independent rows I of S
   // (A_I^T = Q1 R), kept from iteration to iteration of the level. A row d
@@ -417,24 +434,9 @@ struct LexLsSolver::Impl {
     // the signs of e chosen to make u grow, then R v = u). Too large: the
     // pivoted path takes this iteration (a cycle of 1e7-long steps was seen
     // with a diagonal ratio of 6e-6 and a true condition number of 1e12).
-    if (r > 0) {
-      const Eigen::MatrixXd& R = sqr.R();
-      double rmax = 0.0;
-      for (int j = 0; j < r; ++j) rmax = std::max(rmax, R.col(j).head(j + 1).norm());
-      for (int i = 0; i < r; ++i) {
-        double s_i = 0.0;
-        for (int j = 0; j < i; ++j) s_i += R(j, i) * resS[j];
-        const double e = s_i >= 0.0 ? 1.0 : -1.0;  // |e - s_i| as large as possible
-        resS[i] = (e - s_i) / R(i, i);
-      }
-      const double unorm = resS.head(r).norm();
-      detail::solve_r(R, r, resS.data());
-      const double rinv = resS.head(r).norm() / std::max(unorm, 1e-300);
-      // 1e6: with 1e8 (without dependent rows) the closed-loop MPC test saw
-      // wrong optima (KKT residual 1e-2), the pivoted path's rank decisions
-      // then matter.
-      if (!(rmax * rinv <= 1e6)) return false;
-    }
+    // 1e6: with 1e8 (without dependent rows) the closed-loop MPC test saw
+    // wrong optima (KKT residual 1e-2); the pivoted path's rank decisions then matter.
+    if (r > 0 && !(condition_estimate(sqr.R(), r) <= 1e6)) return false;
     if (nd > 0 && r > 0) {
       if (nd > n) return false;
       auto Bd = B.block(0, 0, r, nd);
@@ -461,6 +463,34 @@ struct LexLsSolver::Impl {
     else
       delta.head(n).setZero();
     return true;
+  }
+
+  // Minimum-norm least-squares solution delta (d entries) of M delta = t, M
+  // the leading qm x d block of M and t the first qm entries of t (both
+  // overwritten): column-pivoted QR (rank threshold rank_tolerance relative to
+  // the columns, abs_tol absolute) + a second orthogonal stage when rank
+  // deficient (complete orthogonal decomposition).
+  void cod_solve(int qm, int d, double abs_tol) {
+    auto Md = M.block(0, 0, qm, d);
+    const int r2 = detail::householder_qr(Md, d, settings.rank_tolerance, abs_tol, true, tauM.head(d), permM.head(d),
+                                          norm2.head(d), orig2.head(d), work.data());
+    detail::apply_qt(Md, tauM.head(d), r2, t.head(qm), work.data());
+    delta.head(d).setZero();
+    if (r2 == d) {
+      detail::solve_r(Md, r2, t.data());
+      for (int i = 0; i < d; ++i) delta[permM[i]] = t[i];
+    } else if (r2 > 0) {
+      // [R11 R12]^T = Q2 [U; 0], solve U^T y = c, delta = P Q2 [y; 0].
+      auto Tt = T.block(0, 0, d, r2);
+      Tt = Md.topRows(r2).template triangularView<Eigen::Upper>().transpose();
+      detail::householder_qr(Tt, r2, 0.0, 0.0, false, tauT.head(r2), permT.head(r2), norm2.head(r2), orig2.head(r2),
+                             work.data());
+      y.head(d).setZero();
+      y.head(r2) = t.head(r2);
+      detail::solve_rt(Tt, r2, y.data());
+      detail::apply_q(Tt, tauT.head(r2), r2, y.head(d), work.data());
+      for (int i = 0; i < d; ++i) delta[permM[i]] = y[i];
+    }
   }
 
   // Primal active-set iterations for level k. Returns false when stopped.
@@ -554,25 +584,7 @@ struct LexLsSolver::Impl {
           p.head(n) += delta.head(n);
           goto step_done;
         }
-        const int r2 = detail::householder_qr(Md, d, rank_tol, rank_tol * mmax, true, tauM.head(d), permM.head(d),
-                                              norm2.head(d), orig2.head(d), work.data());
-        detail::apply_qt(Md, tauM.head(d), r2, t.head(qm), work.data());
-        delta.head(d).setZero();
-        if (r2 == d) {
-          detail::solve_r(Md, r2, t.data());
-          for (int i = 0; i < d; ++i) delta[permM[i]] = t[i];
-        } else if (r2 > 0) {
-          // Minimum-norm solution: [R11 R12]^T = Q2 [U; 0], solve U^T y = c, w = Q2 [y; 0].
-          auto Tt = T.block(0, 0, d, r2);
-          Tt = Md.topRows(r2).template triangularView<Eigen::Upper>().transpose();
-          detail::householder_qr(Tt, r2, 0.0, 0.0, false, tauT.head(r2), permT.head(r2), norm2.head(r2),
-                                 orig2.head(r2), work.data());
-          y.head(d).setZero();
-          y.head(r2) = t.head(r2);
-          detail::solve_rt(Tt, r2, y.data());
-          detail::apply_q(Tt, tauT.head(r2), r2, y.head(d), work.data());
-          for (int i = 0; i < d; ++i) delta[permM[i]] = y[i];
-        }
+        cod_solve(qm, d, rank_tol * mmax);
         if (rank > 0)
           p.head(n).noalias() += Zd * delta.head(d);
         else
