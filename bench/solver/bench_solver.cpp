@@ -76,9 +76,11 @@ std::map<std::string, std::vector<double>>& times() {
   return t;
 }
 
-void BM_LexLs(benchmark::State& state, Family fam, bool warm, const std::string& name) {
+void BM_LexLs(benchmark::State& state, Family fam, bool warm, const std::string& name, bool identification) {
   const auto& samples = family(fam);
-  sw::LexLsSolver solver;
+  sw::Settings settings;
+  if (!identification) settings.identification_weight = 0.0;
+  sw::LexLsSolver solver(settings);
   for (const Sample& s : samples) solver.solve(s.problem);  // size the buffers
   std::vector<double>& t = times()[name];
   std::size_t i = 0;
@@ -135,18 +137,26 @@ int main(int argc, char** argv) {
   const int n_walk = static_cast<int>(family(Family::Walking).size());
   using F = Family;
   const auto us = benchmark::kMicrosecond;
-  benchmark::RegisterBenchmark("one_level_cold", BM_LexLs, F::OneLevel, false, std::string("one_level_cold"))
+  benchmark::RegisterBenchmark("one_level_cold", BM_LexLs, F::OneLevel, false, std::string("one_level_cold"), true)
       ->Iterations(20 * n_one)->Unit(us);
-  benchmark::RegisterBenchmark("one_level_warm", BM_LexLs, F::OneLevel, true, std::string("one_level_warm"))
+  benchmark::RegisterBenchmark("one_level_warm", BM_LexLs, F::OneLevel, true, std::string("one_level_warm"), true)
       ->Iterations(20 * n_one)->Unit(us);
-  benchmark::RegisterBenchmark("hierarchy20_cold", BM_LexLs, F::Hierarchy20, false, std::string("hierarchy20_cold"))
+  benchmark::RegisterBenchmark("hierarchy20_cold", BM_LexLs, F::Hierarchy20, false, std::string("hierarchy20_cold"), true)
       ->Iterations(5 * n_hot)->Unit(us);
-  benchmark::RegisterBenchmark("hierarchy20_warm", BM_LexLs, F::Hierarchy20, true, std::string("hierarchy20_warm"))
+  benchmark::RegisterBenchmark("hierarchy20_warm", BM_LexLs, F::Hierarchy20, true, std::string("hierarchy20_warm"), true)
       ->Iterations(5 * n_hot)->Unit(us);
-  benchmark::RegisterBenchmark("walking_cold", BM_LexLs, F::Walking, false, std::string("walking_cold"))
+  benchmark::RegisterBenchmark("walking_cold", BM_LexLs, F::Walking, false, std::string("walking_cold"), true)
       ->Iterations(20 * n_walk)->Unit(us);
-  benchmark::RegisterBenchmark("walking_warm", BM_LexLs, F::Walking, true, std::string("walking_warm"))
+  benchmark::RegisterBenchmark("walking_warm", BM_LexLs, F::Walking, true, std::string("walking_warm"), true)
       ->Iterations(20 * n_walk)->Unit(us);
+  // The same two-level families without the identification phase (Settings::identification_weight = 0),
+  // the reference of the phase's speed-up in this process.
+  for (const auto& [fname, fam] : {std::pair<std::string, F>{"one_level", F::OneLevel}, {"walking", F::Walking}})
+    for (const bool warm : {false, true}) {
+      const std::string nm = fname + (warm ? "_warm" : "_cold") + "_no_identification";
+      const int reps = 20 * static_cast<int>(family(fam).size());
+      benchmark::RegisterBenchmark(nm.c_str(), BM_LexLs, fam, warm, nm, false)->Iterations(reps)->Unit(us);
+    }
   benchmark::RegisterBenchmark("one_level_ipopt", BM_Ipopt, F::OneLevel, std::string("ipopt_one"))
       ->Iterations(n_one)->Unit(us);
   benchmark::RegisterBenchmark("hierarchy20_ipopt", BM_Ipopt, F::Hierarchy20, std::string("ipopt_hot"))
@@ -172,6 +182,13 @@ int main(int argc, char** argv) {
     if (times()[r.fam].empty() || times()[r.ipopt].empty()) continue;
     const double a = median(times()[r.fam]), b = median(times()[r.ipopt]);
     std::printf("%s: %s vs Ipopt %s: %.1fx\n", r.fam, human(a).c_str(), human(b).c_str(), b / a);
+  }
+  std::printf("\nidentification phase (two-level problems), median with / without:\n");
+  for (const char* fam : {"one_level_cold", "one_level_warm", "walking_cold", "walking_warm"}) {
+    const std::string ref = std::string(fam) + "_no_identification";
+    if (times()[fam].empty() || times()[ref].empty()) continue;
+    const double a = median(times()[fam]), b = median(times()[ref]);
+    std::printf("%s: %s with, %s without: %.2fx\n", fam, human(a).c_str(), human(b).c_str(), b / a);
   }
   return 0;
 }

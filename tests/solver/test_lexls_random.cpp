@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <random>
 
 namespace sw = safewalk::solver;
 using sw::testing::kkt_residual;
@@ -20,10 +21,10 @@ namespace {
 constexpr double kNormTolerance = 1e-7;  // relative to the problem's scale
 constexpr double kKktTolerance = 1e-6;   // relative stationarity residual
 
-void expect_agreement(unsigned seed, double regularization, const sw::testing::RandomProblemOptions& opt = {}) {
-  const sw::Problem pb = random_problem(seed, opt);
+void expect_agreement(const sw::Problem& pb, unsigned seed, double regularization, double identification) {
   sw::Settings settings;
   settings.regularization = regularization;
+  settings.identification_weight = identification;
   sw::LexLsSolver fast(settings);
   sw::CascadeSolver reference(settings);
   const sw::Result& a = fast.solve(pb);
@@ -43,6 +44,10 @@ void expect_agreement(unsigned seed, double regularization, const sw::testing::R
   }
 }
 
+void expect_agreement(unsigned seed, double regularization, const sw::testing::RandomProblemOptions& opt = {}) {
+  expect_agreement(random_problem(seed, opt), seed, regularization, sw::Settings{}.identification_weight);
+}
+
 }  // namespace
 
 TEST(solver_random, AgreesWithCascadeReference) {
@@ -58,6 +63,55 @@ TEST(solver_random, LargeProblems) {
   opt.min_variables = 40;
   opt.max_variables = 80;
   for (unsigned seed = 5001; seed <= 5020; ++seed) expect_agreement(seed, 0.0, opt);
+}
+
+// Hierarchy-1-shaped problems (constraints, then an all-equality objective)
+// start with the identification phase: with and without it (and with the
+// damping level, which makes single-level problems two-level), the optimum
+// is the reference's.
+TEST(solver_random, TwoLevelProblemsWithAndWithoutIdentification) {
+  for (unsigned seed = 7001; seed <= 7200; ++seed) {
+    const sw::Problem pb = sw::testing::random_two_level_problem(seed);
+    expect_agreement(pb, seed, 0.0, 1e-6);
+    expect_agreement(pb, seed, 0.0, 0.0);
+    expect_agreement(pb, seed, 0.0, 1e-2);
+  }
+  sw::testing::RandomProblemOptions large;
+  large.min_variables = 30;
+  large.max_variables = 60;
+  for (unsigned seed = 7301; seed <= 7320; ++seed)
+    expect_agreement(sw::testing::random_two_level_problem(seed, large), seed, 0.0, 1e-6);
+  sw::testing::RandomProblemOptions one;
+  one.max_levels = 1;
+  for (unsigned seed = 7401; seed <= 7500; ++seed) expect_agreement(random_problem(seed, one), seed, 1e-2, 1e-6);
+}
+
+// From a perturbed problem's solution (x and active set), the same optimum.
+TEST(solver_random, TwoLevelProblemsWarmStartedAgree) {
+  for (unsigned seed = 7601; seed <= 7700; ++seed) {
+    const sw::Problem pb = sw::testing::random_two_level_problem(seed);
+    sw::Problem moved = pb;
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> gauss(0.0, 1e-2);
+    for (auto& L : moved.levels)
+      for (int i = 0; i < L.lb.size(); ++i) {
+        const double d = gauss(rng);
+        if (std::isfinite(L.lb[i])) L.lb[i] += d;
+        if (std::isfinite(L.ub[i])) L.ub[i] += d;
+      }
+    sw::LexLsSolver warm, reference_solver(sw::Settings{});
+    const sw::Result first = warm.solve(moved);
+    ASSERT_EQ(first.info.status, sw::Status::Solved) << "seed " << seed;
+    const sw::Result& a = warm.solve(pb, sw::WarmStart{&first.active_set, &first.x});
+    sw::CascadeSolver reference;
+    const sw::Result& b = reference.solve(pb);
+    ASSERT_EQ(a.info.status, sw::Status::Solved) << "seed " << seed;
+    const double scale = problem_scale(pb);
+    for (std::size_t k = 0; k < pb.levels.size(); ++k)
+      EXPECT_NEAR(std::sqrt(a.squared_norm[k]), std::sqrt(b.squared_norm[k]), kNormTolerance * scale)
+          << "seed " << seed << " level " << k;
+    EXPECT_LE(kkt_residual(pb, a.x, 0.0), kKktTolerance) << "seed " << seed;
+  }
 }
 
 TEST(solver_random, ZeroVariables) {

@@ -114,3 +114,29 @@ TEST(solver_warm_start, BadGuessIsRepaired) {
   ASSERT_EQ(warm.info.status, sw::Status::Solved);
   expect_same_norms(cold, warm, sw::testing::problem_scale(pb), "junk guess");
 }
+
+// The identification phase of two-level problems (Settings::identification_weight):
+// on the closed-loop walking MPC (Hierarchy 1), cold solves with it take far
+// fewer iterations than without, and reach the same optimum.
+TEST(solver_warm_start, IdentificationPhaseShortensColdMpcSolves) {
+  sw::testing::WalkingMpcOptions o;
+  sw::testing::WalkingMpc mpc(o);
+  sw::Settings off;
+  off.identification_weight = 0.0;
+  sw::LexLsSolver with_phase, without_phase(off);
+  sw::Problem pb;
+  long it_with = 0, it_without = 0;
+  for (int k = 0; k < 40; ++k) {
+    mpc.build(pb);
+    const sw::Result& a = with_phase.solve(pb);
+    const sw::Result& b = without_phase.solve(pb);
+    ASSERT_EQ(a.info.status, sw::Status::Solved) << "period " << k;
+    ASSERT_EQ(b.info.status, sw::Status::Solved) << "period " << k;
+    EXPECT_LE(sw::testing::kkt_residual(pb, a.x), 1e-6) << "period " << k;
+    expect_same_norms(a, b, 10.0, "period " + std::to_string(k));
+    it_with += a.info.iterations;
+    it_without += b.info.iterations;
+    mpc.advance(b.x);
+  }
+  EXPECT_LT(it_with * 10, it_without * 7) << it_with << " vs " << it_without;
+}

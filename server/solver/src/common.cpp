@@ -66,6 +66,8 @@ std::string Settings::validate() const {
     return format("time_limit (%g) must be finite and >= 0 (0 = none)", time_limit);
   if (!std::isfinite(regularization) || regularization < 0.0)
     return format("regularization (%g) must be finite and >= 0", regularization);
+  if (!std::isfinite(identification_weight) || identification_weight < 0.0 || identification_weight >= 1.0)
+    return format("identification_weight (%g) must be in [0, 1) (0 = off)", identification_weight);
   return {};
 }
 

@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace safewalk::solver {
@@ -96,6 +97,15 @@ struct LexLsSolver::Impl {
   Eigen::MatrixXd G, B;           // stacked [B; I] of the dependent rows' correction; B, one column per dependent row
   int s_level = -1;               // level sqr describes (-1: none)
 
+  // ---- identification phase of two-level problems (constraints, then an
+  // all-equality objective): Ro, co = the objective reduced to n rows ----
+  Eigen::MatrixXd Ro, H, H0;
+  Eigen::VectorXd co, hg, hp, hr;
+  bool ro_ready = false;              // Ro, co describe the last level of this solve
+  ActiveSet id_guess;                 // the phase's active set, handed to the cascade
+  int probe_limit = 0;                // iterations allowed to the probe of a warm first level
+  bool probe_exhausted = false;
+
   int cap_n = -1, cap_rows = -1, cap_level = -1;
 
   Clock::time_point t_start;
@@ -120,6 +130,7 @@ struct LexLsSolver::Impl {
     wqr.reserve(N, R); implied.resize(R);
     sqr.reserve(N, R); sdep.resize(R); didx.resize(R); G.resize(2 * N + 1, N + 1); B.resize(N, R);
     sflag.assign(R, 0); sord.resize(R);
+    Ro.resize(N, N); H.resize(N, N); H0.resize(N, N); co.resize(N); hg.resize(N); hp.resize(N); hr.resize(N);
   }
 
   // Level k's row r of A, or its simple-bound row.
@@ -219,6 +230,10 @@ struct LexLsSolver::Impl {
   }
 
   bool out_of_budget() {
+    if (result.info.iterations >= probe_limit) {
+      probe_exhausted = true;
+      return true;
+    }
     if (result.info.iterations >= settings.max_iterations ||
         result.info.activations + result.info.deactivations >= settings.max_active_set_changes) {
       status = Status::MaxIterations;
@@ -231,21 +246,25 @@ struct LexLsSolver::Impl {
     return false;
   }
 
+  // The guess for row r of level k (Inactive when the guess does not fit the problem's shape).
+  Bound guessed(int k, int r, const ActiveSet* guess) const {
+    if (guess == nullptr || k >= static_cast<int>(problem->levels.size())) return Bound::Inactive;
+    if (r < rows_a[k]) {
+      if (static_cast<int>(guess->rows.size()) > k && static_cast<int>(guess->rows[k].size()) == rows_a[k])
+        return guess->rows[k][r];
+    } else if (static_cast<int>(guess->bounds.size()) > k &&
+               static_cast<int>(guess->bounds[k].size()) == rows_b[k]) {
+      return guess->bounds[k][r - rows_a[k]];
+    }
+    return Bound::Inactive;
+  }
+
   // Initial S of level k: equalities, rows violated at x, rows guessed active
   // that are at their bound at x (a guessed row strictly inside is left to
   // the ratio test: pulling it to its bound would be an artificial target).
   // Returns true when some S row has a nonzero residual (the level needs work).
   bool start_level(int k, const ActiveSet* guess) {
     level_product(k, x, ax);
-    const int P = static_cast<int>(problem->levels.size());
-    const std::vector<Bound>* grow = nullptr;
-    const std::vector<Bound>* gbnd = nullptr;
-    if (guess != nullptr && k < P) {
-      if (static_cast<int>(guess->rows.size()) > k && static_cast<int>(guess->rows[k].size()) == rows_a[k])
-        grow = &guess->rows[k];
-      if (static_cast<int>(guess->bounds.size()) > k && static_cast<int>(guess->bounds[k].size()) == rows_b[k])
-        gbnd = &guess->bounds[k];
-    }
     bool work_needed = false;
     for (int r = 0; r < rows_a[k] + rows_b[k]; ++r) {
       const int gi = offset[k] + r;
@@ -254,9 +273,7 @@ struct LexLsSolver::Impl {
       if (lo[gi] == hi[gi]) {
         s = kEqual;
       } else {
-        Bound gb = Bound::Inactive;
-        if (r < rows_a[k] && grow) gb = (*grow)[r];
-        if (r >= rows_a[k] && gbnd) gb = (*gbnd)[r - rows_a[k]];
+        const Bound gb = guessed(k, r, guess);
         if (ax[gi] > hi[gi] + tol[gi]) {
           s = kUpper;
           if (gb != Bound::Upper) ++result.info.activations;
@@ -493,6 +510,254 @@ struct LexLsSolver::Impl {
     }
   }
 
+  // ---- identification phase (two-level problems) ----
+  //
+  // A problem of two levels, constraints then an objective made of
+  // equalities only (Hierarchy 1: feasibility and collisions, then the walk's
+  // objectives), is first solved in its weighted form
+  //   F(x) = 1/2 sum_r dist(a_r x, [lb_r, ub_r])^2 + eps/2 ||Ro x - co||^2
+  // (Ro, co: the objective reduced to n rows), which is strictly convex, C1
+  // and piecewise quadratic in x alone, by Newton's method with an exact line
+  // search (the generalized Hessian A_S^T A_S + eps Ro^T Ro, S = the rows
+  // violated at x). For a small eps its minimizer violates exactly the rows
+  // the lexicographic optimum holds at a bound (violated ones, and the ones
+  // the objective pushes against); that set and the point start the exact
+  // cascade, which verifies (or corrects) them in a few iterations. The
+  // active-set walk of the cascade from the shifted guess alone made some 30
+  // blocked steps on the first level (minimum-norm steps of up to 1e5 on
+  // slightly violated guessed rows) and undid them in 50-60 on the second.
+  // Returns false when the phase does not apply or did not converge (the
+  // cascade then starts from the caller's guess, as without it).
+
+  static constexpr int kProbeIterations = 2;
+
+  // identify() applies: two levels, the last one all equalities (at least n).
+  bool identification_applies() const {
+    if (num_levels != 2 || n == 0 || rows_a[0] + rows_b[0] == 0) return false;
+    int q1 = 0;
+    for (int gi = offset[1]; gi < offset[2]; ++gi) {
+      if (state[gi] == kFree) continue;
+      if (lo[gi] != hi[gi]) return false;
+      ++q1;
+    }
+    return q1 >= n;
+  }
+
+  bool reduce_last_level() {
+    ro_ready = false;
+    const int k = num_levels - 1;
+    if (k < 0 || n == 0) return false;
+    int q0 = 0;
+    for (int gi = offset[k]; gi < offset[k + 1]; ++gi) {
+      if (state[gi] == kFree) continue;
+      if (lo[gi] != hi[gi]) return false;
+      ++q0;
+    }
+    if (q0 < n) return false;
+    auto Sq = SR.block(0, 0, q0, n);
+    int i = 0;
+    for (int gi = offset[k]; gi < offset[k + 1]; ++gi) {
+      if (state[gi] == kFree) continue;
+      load_row(gi, tmp.data());
+      Sq.row(i) = tmp.head(n).transpose();
+      cS[i] = lo[gi];
+      ++i;
+    }
+    detail::householder_qr(Sq, 0, 0.0, 0.0, false, tauS.head(n), permS.head(n), norm2.head(n), orig2.head(n),
+                           work.data());
+    detail::apply_qt(Sq, tauS.head(n), n, cS.head(q0), work.data());
+    Ro.block(0, 0, n, n) = Sq.topRows(n).template triangularView<Eigen::Upper>();
+    co.head(n) = cS.head(n);
+    ro_ready = true;
+    return true;
+  }
+
+  // Residual of row gi at value v: v - bound when outside, else 0.
+  double residual_at(int gi, double v) const {
+    if (v > hi[gi]) return v - hi[gi];
+    if (v < lo[gi]) return v - lo[gi];
+    return 0.0;
+  }
+
+  bool identify(const ActiveSet* guess) {
+    if (num_levels != 2 || rows_a[0] + rows_b[0] == 0) return false;
+    if (!reduce_last_level()) return false;
+    const int m0 = offset[1];
+    auto Rv = Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>();
+    // eps: the objective's curvature identification_weight times the
+    // constraints' (mean squared row norms of each)
+    double rows2 = 0.0;
+    int nr = 0;
+    for (int gi = 0; gi < m0; ++gi)
+      if (state[gi] != kFree) {
+        rows2 += rnorm[gi] * rnorm[gi];
+        ++nr;
+      }
+    const double obj2 = Ro.block(0, 0, n, n).squaredNorm();
+    if (nr == 0 || !(obj2 > 0.0)) return false;
+    const double eps = settings.identification_weight * (rows2 / nr) / (obj2 / n);
+    auto Hn = H.block(0, 0, n, n);
+    H0.block(0, 0, n, n).noalias() = Ro.block(0, 0, n, n).transpose() * Rv;  // lower triangle used
+    H0.block(0, 0, n, n) *= eps;
+    const int max_newton = 30;
+    int prev_changes = -1;
+    level_product(0, x, ax);
+    for (int it = 0; it < max_newton; ++it) {
+      if (out_of_budget()) break;
+      // generalized Hessian and gradient
+      hr.head(n).noalias() = Rv * x.head(n);
+      hr.head(n) -= co.head(n);
+      hg.head(n).noalias() = Rv.transpose() * hr.head(n);
+      hg.head(n) *= eps;
+      Hn = H0.block(0, 0, n, n);
+      int changes = 0;
+      for (int gi = 0; gi < m0; ++gi) {
+        if (state[gi] == kFree) continue;
+        double res = residual_at(gi, ax[gi]);
+        std::int8_t s1 = lo[gi] == hi[gi] ? kEqual : res > 0.0 ? kUpper : res < 0.0 ? kLower : kInactive;
+        if (it == 0 && s1 == kInactive) {
+          // The first step is the guess's: its rows are held at their bound
+          // (the Newton step of the guessed active set; the line search
+          // then measures it on F itself).
+          const Bound gb = guessed(0, gi, guess);
+          if (gb == Bound::Upper && std::isfinite(hi[gi])) {
+            res = ax[gi] - hi[gi];
+            s1 = kUpper;
+          } else if (gb == Bound::Lower && std::isfinite(lo[gi])) {
+            res = ax[gi] - lo[gi];
+            s1 = kLower;
+          }
+        }
+        if (s1 != state[gi]) ++changes;
+        state[gi] = s1;
+        if (s1 == kInactive) continue;
+        load_row(gi, tmp.data());
+        Hn.template selfadjointView<Eigen::Lower>().rankUpdate(tmp.head(n));
+        hg.head(n) += res * tmp.head(n);
+      }
+      if (it > 0) result.info.activations += changes;  // S changes of the phase count as working-set changes
+      if (it > 0 && changes == 0 && prev_changes >= 0) break;  // the last full step kept S: x minimizes F
+      // Newton direction: H p = -g (Cholesky in place, lower triangle)
+      if (!cholesky_in_place(Hn)) break;  // (not positive definite: a singular objective)
+      hp.head(n) = -hg.head(n);
+      Hn.template triangularView<Eigen::Lower>().solveInPlace(hp.head(n));
+      Hn.template triangularView<Eigen::Lower>().transpose().solveInPlace(hp.head(n));
+      if (!hp.head(n).allFinite()) break;
+      if (it > 0 && changes == 0 && hp.head(n).norm() <= 1e-9 * (1.0 + x.head(n).norm()))
+        break;  // S kept and the Newton step is round-off: x minimizes F
+      ++result.info.iterations;
+      // exact line search on phi(alpha) = F(x + alpha p)
+      p.head(n) = hp.head(n);
+      level_product(0, p, ap);
+      hr.head(n).noalias() = Rv * p.head(n);  // Ro p
+      const double c2 = eps * hr.head(n).squaredNorm();
+      tmp.head(n).noalias() = Rv * x.head(n);
+      tmp.head(n) -= co.head(n);
+      const double c1 = eps * hr.head(n).dot(tmp.head(n));
+      const double alpha = exact_line_search(m0, c1, c2);
+      if (!(alpha > 0.0)) {
+        if (it == 0) continue;  // the guess's step does not descend: Newton from x itself
+        break;
+      }
+      x.head(n) += alpha * p.head(n);
+      for (int gi = 0; gi < m0; ++gi) ax[gi] += alpha * ap[gi];
+      prev_changes = std::abs(alpha - 1.0) <= 1e-9 ? changes : -1;
+    }
+    // the phase's active set, for the cascade: the rows violated at x
+    id_guess.rows.resize(1);
+    id_guess.bounds.resize(1);
+    id_guess.rows[0].resize(rows_a[0]);
+    id_guess.bounds[0].resize(rows_b[0]);
+    for (int r = 0; r < rows_a[0] + rows_b[0]; ++r) {
+      const int gi = r;
+      Bound b = Bound::Inactive;
+      if (state[gi] != kFree) {
+        const double res = residual_at(gi, ax[gi]);
+        if (lo[gi] == hi[gi]) b = Bound::Equality;
+        else if (res > 0.0) b = Bound::Upper;
+        else if (res < 0.0) b = Bound::Lower;
+      }
+      if (r < rows_a[0]) id_guess.rows[0][r] = b;
+      else id_guess.bounds[0][r - rows_a[0]] = b;
+      if (state[gi] != kFree) state[gi] = kInactive;
+    }
+    return true;  // (a phase stopped early still hands over a better start: F decreased)
+  }
+
+  // In place: the lower triangle of H becomes its Cholesky factor L (H = L L^T),
+  // column by column (left-looking, one matrix-vector product per column).
+  static bool cholesky_in_place(Eigen::Ref<Eigen::MatrixXd> Hm) {
+    const int m = static_cast<int>(Hm.rows());
+    for (int j = 0; j < m; ++j) {
+      if (j > 0) Hm.col(j).tail(m - j).noalias() -= Hm.block(j, 0, m - j, j) * Hm.row(j).head(j).transpose();
+      const double d = Hm(j, j);
+      if (!(d > 0.0)) return false;
+      const double sd = std::sqrt(d);
+      Hm.col(j).tail(m - j) /= sd;
+    }
+    return true;
+  }
+
+  // The minimizer of phi(alpha) = 1/2 sum_r dist(ax_r + alpha ap_r)^2 + c1 alpha + c2 alpha^2 / 2
+  // over alpha > 0 (phi' nondecreasing and piecewise linear): Newton steps on
+  // phi' inside the piece at hand, safeguarded by a bracket.
+  double exact_line_search(int m0, double c1, double c2) const {
+    auto eval = [&](double alpha, double& dphi, double& sl, double& sr, double& bl, double& bh) {
+      dphi = c1 + c2 * alpha;
+      sl = sr = c2;
+      bl = 0.0;
+      bh = kInfinity;
+      for (int gi = 0; gi < m0; ++gi) {
+        if (state[gi] == kFree) continue;
+        const double a = ap[gi];
+        if (a == 0.0) continue;
+        const double v = ax[gi] + alpha * a;
+        const double u = hi[gi], l = lo[gi];
+        if (v > u || v < l) {
+          dphi += a * (v > u ? v - u : v - l);
+          sl += a * a;
+          sr += a * a;
+        } else {
+          if ((v == u && a > 0.0) || (v == l && a < 0.0)) sr += a * a;
+          if ((v == u && a < 0.0) || (v == l && a > 0.0)) sl += a * a;
+        }
+        if (u != kInfinity) {
+          const double b = (u - ax[gi]) / a;
+          if (b > alpha) bh = std::min(bh, b);
+          else if (b < alpha) bl = std::max(bl, b);
+        }
+        if (l != -kInfinity && l != u) {
+          const double b = (l - ax[gi]) / a;
+          if (b > alpha) bh = std::min(bh, b);
+          else if (b < alpha) bl = std::max(bl, b);
+        }
+      }
+    };
+    double dphi, sl, sr, bl, bh;
+    eval(0.0, dphi, sl, sr, bl, bh);
+    if (!(dphi < 0.0)) return 0.0;
+    const double eps = 1e-13 * std::abs(dphi);
+    double a_lo = 0.0, a_hi = kInfinity, alpha = 1.0;
+    for (int it = 0; it < 64; ++it) {
+      eval(alpha, dphi, sl, sr, bl, bh);
+      if (std::abs(dphi) <= eps) return alpha;
+      if (dphi > 0.0) a_hi = alpha;
+      else a_lo = alpha;
+      double c;
+      if (dphi < 0.0) {
+        c = sr > 0.0 ? alpha - dphi / sr : bh;
+        if (sr > 0.0 && c <= bh) return c;
+      } else {
+        c = sl > 0.0 ? alpha - dphi / sl : bl;
+        if (sl > 0.0 && c >= bl) return c;
+      }
+      if (!(c > a_lo && c < a_hi)) c = a_hi == kInfinity ? 2.0 * std::max(alpha, 1.0) : 0.5 * (a_lo + a_hi);
+      if (!std::isfinite(c)) break;
+      alpha = c;
+    }
+    return a_lo;
+  }
+
   // Primal active-set iterations for level k. Returns false when stopped.
   bool run_level(int k) {
     const int first_k = offset[k], end_k = offset[k + 1];
@@ -510,7 +775,11 @@ struct LexLsSolver::Impl {
         if (state[gi] != kEqual) all_equal = false;
         ++q0;
       }
-      if (all_equal && q0 > n && n > 0) {
+      if (all_equal && ro_ready && k == num_levels - 1) {
+        AST.block(0, 0, n, n) = Ro.block(0, 0, n, n).transpose();
+        cS.head(n) = co.head(n);
+        reduced = true;
+      } else if (all_equal && q0 > n && n > 0) {
         auto Sq = SR.block(0, 0, q0, n);
         int i = 0;
         for (int gi = first_k; gi < end_k; ++gi) {
@@ -757,8 +1026,35 @@ struct LexLsSolver::Impl {
     const auto t_setup = Clock::now();
     info.setup_time_s = std::chrono::duration<double>(t_setup - t_start).count();
 
-    for (int k = 0; k < num_levels; ++k) {
-      if (start_level(k, ws.active_set) && !run_level(k)) break;
+    // Two-level problems: the identification phase (identify()). A warm
+    // start first gets a short probe: the cascade's first level from the
+    // guess, a few iterations; when it finishes, the guess was good and the
+    // cascade goes on from there (the phase would only add its own
+    // iterations: a walk without people needs some 5 changes from the
+    // shifted guess); when it does not, the problem restarts with the phase.
+    ro_ready = false;
+    probe_limit = std::numeric_limits<int>::max();
+    probe_exhausted = false;
+    bool identified = false;
+    int k0 = 0;
+    if (settings.identification_weight > 0.0 && identification_applies()) {
+      if (ws.active_set != nullptr && ws.x != nullptr) {
+        probe_limit = result.info.iterations + kProbeIterations;
+        const bool done = !start_level(0, ws.active_set) || run_level(0);
+        probe_limit = std::numeric_limits<int>::max();
+        if (done) {
+          finish_level(0);
+          k0 = 1;
+        } else if (probe_exhausted) {
+          prepare(pb);  // the counters of info are kept
+          if (ws.x->size() == n && ws.x->allFinite()) x.head(n) = *ws.x;
+          else x.head(n).setZero();
+        }
+      }
+      if (k0 == 0 && status == Status::Solved) identified = identify(ws.active_set);
+    }
+    for (int k = k0; k < num_levels && status == Status::Solved; ++k) {
+      if (start_level(k, identified && k == 0 ? &id_guess : ws.active_set) && !run_level(k)) break;
       finish_level(k);
     }
     result.x.resize(n);

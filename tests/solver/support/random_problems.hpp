@@ -105,6 +105,33 @@ inline Problem random_problem(unsigned seed, const RandomProblemOptions& opt = {
   return pb;
 }
 
+/// A problem shaped like Hierarchy 1 (the solver's identification phase):
+/// one constraint level from random_problem (equalities, inequalities,
+/// infeasible, rank-deficient, duplicated rows, simple bounds), then an
+/// objective of equalities only with at least n rows (sometimes rank-deficient).
+inline Problem random_two_level_problem(unsigned seed, const RandomProblemOptions& opt = {}) {
+  RandomProblemOptions one = opt;
+  one.max_levels = 1;
+  one.max_rows_per_level = std::max(opt.max_rows_per_level, 60);
+  Problem pb = random_problem(seed, one);
+  while (pb.levels.size() > 1) pb.levels.pop_back();
+  if (pb.levels.empty()) pb.levels.emplace_back();
+  std::mt19937 rng(seed * 7919u + 17u);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  const int n = pb.num_variables;
+  const int m = n + std::uniform_int_distribution<int>(0, 10)(rng);
+  Level obj;
+  obj.A.resize(m, n);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < n; ++j) obj.A(i, j) = gauss(rng);
+  if (n > 2 && std::uniform_int_distribution<int>(0, 4)(rng) == 0) obj.A.col(n - 1) = obj.A.col(0);  // singular objective
+  obj.lb.resize(m);
+  for (int i = 0; i < m; ++i) obj.lb[i] = gauss(rng);
+  obj.ub = obj.lb;
+  pb.levels.push_back(std::move(obj));
+  return pb;
+}
+
 /// A scale for relative comparisons: 1 + largest finite bound + largest row norm.
 inline double problem_scale(const Problem& pb) {
   double s = 1.0;
