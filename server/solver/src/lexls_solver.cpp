@@ -99,7 +99,7 @@ struct LexLsSolver::Impl {
 
   // ---- identification phase of two-level problems (constraints, then an
   // all-equality objective): Ro, co = the objective reduced to n rows ----
-  Eigen::MatrixXd Ro, H, H0;
+  Eigen::MatrixXd Ro, H, H0, Hs;
   Eigen::VectorXd co, hg, hp, hr;
   bool ro_ready = false;              // Ro, co describe the last level of this solve
   ActiveSet id_guess;                 // the phase's active set, handed to the cascade
@@ -130,7 +130,7 @@ struct LexLsSolver::Impl {
     wqr.reserve(N, R); implied.resize(R);
     sqr.reserve(N, R); sdep.resize(R); didx.resize(R); G.resize(2 * N + 1, N + 1); B.resize(N, R);
     sflag.assign(R, 0); sord.resize(R);
-    Ro.resize(N, N); H.resize(N, N); H0.resize(N, N); co.resize(N); hg.resize(N); hp.resize(N); hr.resize(N);
+    Ro.resize(N, N); H.resize(N, N); H0.resize(N, N); Hs.resize(N, N); co.resize(N); hg.resize(N); hp.resize(N); hr.resize(N);
   }
 
   // Level k's row r of A, or its simple-bound row.
@@ -609,7 +609,11 @@ struct LexLsSolver::Impl {
       hr.head(n) -= co.head(n);
       hg.head(n).noalias() = Rv.transpose() * hr.head(n);
       hg.head(n) *= eps;
-      Hn = H0.block(0, 0, n, n);
+      // Hs = H0 + sum over S of a a^T: rebuilt every few iterations, else
+      // updated by the rows that enter or leave S (lower triangle)
+      auto Hsum = Hs.block(0, 0, n, n);
+      const bool rebuild = it % 8 == 0;
+      if (rebuild) Hsum = H0.block(0, 0, n, n);
       int changes = 0;
       for (int gi = 0; gi < m0; ++gi) {
         if (state[gi] == kFree) continue;
@@ -628,13 +632,16 @@ struct LexLsSolver::Impl {
             s1 = kLower;
           }
         }
+        const bool was_in = state[gi] != kInactive, in = s1 != kInactive;
         if (s1 != state[gi]) ++changes;
         state[gi] = s1;
-        if (s1 == kInactive) continue;
+        if (!in && (rebuild || !was_in)) continue;
         load_row(gi, tmp.data());
-        Hn.template selfadjointView<Eigen::Lower>().rankUpdate(tmp.head(n));
-        hg.head(n) += res * tmp.head(n);
+        if (rebuild ? in : in != was_in)
+          Hsum.template selfadjointView<Eigen::Lower>().rankUpdate(tmp.head(n), in ? 1.0 : -1.0);
+        if (in) hg.head(n) += res * tmp.head(n);
       }
+      Hn.template triangularView<Eigen::Lower>() = Hsum;
       if (it > 0) result.info.activations += changes;  // S changes of the phase count as working-set changes
       if (it > 0 && changes == 0 && prev_changes >= 0) break;  // the last full step kept S: x minimizes F
       // Newton direction: H p = -g (Cholesky in place, lower triangle)
