@@ -595,12 +595,30 @@ struct LexLsSolver::Impl {
       }
     const double obj2 = Ro.block(0, 0, n, n).squaredNorm();
     if (nr == 0 || !(obj2 > 0.0)) return false;
-    const double eps = settings.identification_weight * (rows2 / nr) / (obj2 / n);
+    const double eps_final = settings.identification_weight * (rows2 / nr) / (obj2 / n);
+    // Without a guess, a continuation: eps from 1e4 times its value down by
+    // 100 per stage, each stage from the last one's minimizer (a strongly
+    // weighted objective makes short, well-conditioned Newton steps; one
+    // cold solve of the benchmark's MPC: 690 -> 490 us). With a guess, the
+    // guess is a better start than any weighted stage (365 -> 393 us).
+    double eps = guess == nullptr ? 1e4 * eps_final : eps_final;
     auto Hn = H.block(0, 0, n, n);
-    H0.block(0, 0, n, n).noalias() = Ro.block(0, 0, n, n).transpose() * Rv;  // lower triangle used
-    H0.block(0, 0, n, n) *= eps;
+    auto set_h0 = [&] {
+      H0.block(0, 0, n, n).noalias() = Ro.block(0, 0, n, n).transpose() * Rv;  // lower triangle used
+      H0.block(0, 0, n, n) *= eps;
+    };
+    set_h0();
     const int max_newton = 30;
     int prev_changes = -1;
+    bool force_rebuild = false;
+    auto next_stage = [&] {
+      if (eps <= eps_final) return false;
+      eps = std::max(eps_final, eps * 1e-2);
+      set_h0();
+      force_rebuild = true;
+      prev_changes = -1;
+      return true;
+    };
     level_product(0, x, ax);
     for (int it = 0; it < max_newton; ++it) {
       if (out_of_budget()) break;
@@ -612,7 +630,8 @@ struct LexLsSolver::Impl {
       // Hs = H0 + sum over S of a a^T: rebuilt every few iterations, else
       // updated by the rows that enter or leave S (lower triangle)
       auto Hsum = Hs.block(0, 0, n, n);
-      const bool rebuild = it % 8 == 0;
+      const bool rebuild = it % 8 == 0 || force_rebuild;
+      force_rebuild = false;
       if (rebuild) Hsum = H0.block(0, 0, n, n);
       int changes = 0;
       for (int gi = 0; gi < m0; ++gi) {
@@ -643,15 +662,20 @@ struct LexLsSolver::Impl {
       }
       Hn.template triangularView<Eigen::Lower>() = Hsum;
       if (it > 0) result.info.activations += changes;  // S changes of the phase count as working-set changes
-      if (it > 0 && changes == 0 && prev_changes >= 0) break;  // the last full step kept S: x minimizes F
+      if (it > 0 && changes == 0 && prev_changes >= 0) {  // the last full step kept S: x minimizes F
+        if (next_stage()) { --it; continue; }
+        break;
+      }
       // Newton direction: H p = -g (Cholesky in place, lower triangle)
       if (!cholesky_in_place(Hn)) break;  // (not positive definite: a singular objective)
       hp.head(n) = -hg.head(n);
       Hn.template triangularView<Eigen::Lower>().solveInPlace(hp.head(n));
       Hn.template triangularView<Eigen::Lower>().transpose().solveInPlace(hp.head(n));
       if (!hp.head(n).allFinite()) break;
-      if (it > 0 && changes == 0 && hp.head(n).norm() <= 1e-9 * (1.0 + x.head(n).norm()))
+      if (it > 0 && changes == 0 && hp.head(n).norm() <= 1e-9 * (1.0 + x.head(n).norm())) {
+        if (next_stage()) { --it; continue; }
         break;  // S kept and the Newton step is round-off: x minimizes F
+      }
       ++result.info.iterations;
       // exact line search on phi(alpha) = F(x + alpha p)
       p.head(n) = hp.head(n);
