@@ -100,6 +100,7 @@ struct LexLsSolver::Impl {
   // ---- identification phase of two-level problems (constraints, then an
   // all-equality objective): Ro, co = the objective reduced to n rows ----
   Eigen::MatrixXd Ro, H, H0, Hs;
+  Eigen::VectorXd lsu, lsl;           // breakpoints of the line search's rows
   Eigen::VectorXd co, hg, hp, hr;
   bool ro_ready = false;              // Ro, co describe the last level of this solve
   ActiveSet id_guess;                 // the phase's active set, handed to the cascade
@@ -130,7 +131,7 @@ struct LexLsSolver::Impl {
     wqr.reserve(N, R); implied.resize(R);
     sqr.reserve(N, R); sdep.resize(R); didx.resize(R); G.resize(2 * N + 1, N + 1); B.resize(N, R);
     sflag.assign(R, 0); sord.resize(R);
-    Ro.resize(N, N); H.resize(N, N); H0.resize(N, N); Hs.resize(N, N); co.resize(N); hg.resize(N); hp.resize(N); hr.resize(N);
+    Ro.resize(N, N); H.resize(N, N); H0.resize(N, N); Hs.resize(N, N); lsu.resize(R); lsl.resize(R); co.resize(N); hg.resize(N); hp.resize(N); hr.resize(N);
   }
 
   // Level k's row r of A, or its simple-bound row.
@@ -732,16 +733,26 @@ struct LexLsSolver::Impl {
   // The minimizer of phi(alpha) = 1/2 sum_r dist(ax_r + alpha ap_r)^2 + c1 alpha + c2 alpha^2 / 2
   // over alpha > 0 (phi' nondecreasing and piecewise linear): Newton steps on
   // phi' inside the piece at hand, safeguarded by a bracket.
-  double exact_line_search(int m0, double c1, double c2) const {
+  double exact_line_search(int m0, double c1, double c2) {
+    // the rows that move, and their breakpoints (NaN: none on that side)
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    int cnt = 0;
+    for (int gi = 0; gi < m0; ++gi) {
+      if (state[gi] == kFree || ap[gi] == 0.0) continue;
+      const double inv = 1.0 / ap[gi];
+      widx[cnt] = gi;
+      lsu[cnt] = hi[gi] != kInfinity ? (hi[gi] - ax[gi]) * inv : nan;
+      lsl[cnt] = lo[gi] != -kInfinity && lo[gi] != hi[gi] ? (lo[gi] - ax[gi]) * inv : nan;
+      ++cnt;
+    }
     auto eval = [&](double alpha, double& dphi, double& sl, double& sr, double& bl, double& bh) {
       dphi = c1 + c2 * alpha;
       sl = sr = c2;
       bl = 0.0;
       bh = kInfinity;
-      for (int gi = 0; gi < m0; ++gi) {
-        if (state[gi] == kFree) continue;
+      for (int j = 0; j < cnt; ++j) {
+        const int gi = widx[j];
         const double a = ap[gi];
-        if (a == 0.0) continue;
         const double v = ax[gi] + alpha * a;
         const double u = hi[gi], l = lo[gi];
         if (v > u || v < l) {
@@ -752,16 +763,11 @@ struct LexLsSolver::Impl {
           if ((v == u && a > 0.0) || (v == l && a < 0.0)) sr += a * a;
           if ((v == u && a < 0.0) || (v == l && a > 0.0)) sl += a * a;
         }
-        if (u != kInfinity) {
-          const double b = (u - ax[gi]) / a;
-          if (b > alpha) bh = std::min(bh, b);
-          else if (b < alpha) bl = std::max(bl, b);
-        }
-        if (l != -kInfinity && l != u) {
-          const double b = (l - ax[gi]) / a;
-          if (b > alpha) bh = std::min(bh, b);
-          else if (b < alpha) bl = std::max(bl, b);
-        }
+        const double b1 = lsu[j], b2 = lsl[j];
+        if (b1 > alpha) bh = std::min(bh, b1);
+        else if (b1 < alpha) bl = std::max(bl, b1);
+        if (b2 > alpha) bh = std::min(bh, b2);
+        else if (b2 < alpha) bl = std::max(bl, b2);
       }
     };
     double dphi, sl, sr, bl, bh;
