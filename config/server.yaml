@@ -65,3 +65,4 @@ solver:
   max_active_set_changes: 10000
   time_limit: 0.0            # s per solve; 0 = none
   regularization: 0.0        # damping lambda of (5.17); 0 = none (the jerk objective regularizes)
+  identification_weight: 1.0e-6  # two-level problems start with their weighted form (docs/solver.md); 0 = off

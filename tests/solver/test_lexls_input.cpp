@@ -109,6 +109,13 @@ TEST(solver_input, SettingsAreValidated) {
   s = {};
   s.feasibility_tolerance = std::numeric_limits<double>::quiet_NaN();
   EXPECT_NE(s.validate(), "");
+  s = {};
+  s.identification_weight = 1.0;
+  EXPECT_EQ(s.validate(), "identification_weight (1) must be in [0, 1) (0 = off)");
+  s.identification_weight = -1e-3;
+  EXPECT_EQ(s.validate(), "identification_weight (-0.001) must be in [0, 1) (0 = off)");
+  s.identification_weight = 0.0;
+  EXPECT_EQ(s.validate(), "");
 }
 
 TEST(solver_input, NotRunBeforeSolve) {

@@ -186,6 +186,7 @@ PlannerConfig load_config(const std::string& path) {
       read(n, "max_active_set_changes", c.solver.max_active_set_changes, "solver");
       read(n, "time_limit", c.solver.time_limit, "solver");
       read(n, "regularization", c.solver.regularization, "solver");
+      read(n, "identification_weight", c.solver.identification_weight, "solver");
     }
     std::string strategy;
     read(root, "strategy", strategy, "");
