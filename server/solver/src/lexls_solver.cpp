@@ -164,7 +164,8 @@ struct LexLsSolver::Impl {
   }
 
   // Lays out the problem; no allocation when within capacity.
-  void prepare(const Problem& pb) {
+  // keep_s: the first level's QR of S (sqr) is kept (a restart of the same problem).
+  void prepare(const Problem& pb, bool keep_s = false) {
     problem = &pb;
     n = pb.num_variables;
     const int P = static_cast<int>(pb.levels.size());
@@ -225,9 +226,11 @@ struct LexLsSolver::Impl {
       }
     }
     wqr.reset(n);
-    sqr.reset(n);
     wf = 0;
-    s_level = -1;
+    if (!keep_s) {
+      sqr.reset(n);
+      s_level = -1;
+    }
   }
 
   bool out_of_budget() {
@@ -1083,7 +1086,7 @@ struct LexLsSolver::Impl {
           finish_level(0);
           k0 = 1;
         } else if (probe_exhausted) {
-          prepare(pb);  // the counters of info are kept
+          prepare(pb, true);  // the counters of info are kept, and the probe's QR of S serves again
           if (ws.x->size() == n && ws.x->allFinite()) x.head(n) = *ws.x;
           else x.head(n).setZero();
         }
