@@ -530,8 +530,11 @@ struct LexLsSolver::Impl {
   // active-set walk of the cascade from the shifted guess alone made some 30
   // blocked steps on the first level (minimum-norm steps of up to 1e5 on
   // slightly violated guessed rows) and undid them in 50-60 on the second.
-  // Returns false when the phase does not apply or did not converge (the
-  // cascade then starts from the caller's guess, as without it).
+  // identify() returns false when the phase does not apply (the cascade then
+  // starts from the caller's guess, as without it); a phase stopped early
+  // (iteration budget, a singular objective) still hands over its point,
+  // where F is lower than at the start. Its Newton steps count as iterations
+  // and its changes of S as activations.
 
   static constexpr int kProbeIterations = 2;
 
@@ -547,17 +550,12 @@ struct LexLsSolver::Impl {
     return q1 >= n;
   }
 
-  bool reduce_last_level() {
-    ro_ready = false;
+  // Ro, co: the last level (all equalities, at least n rows: identification_applies())
+  // reduced by a QR, ||A x - b||^2 = ||Ro x - co||^2 + const.
+  void reduce_last_level() {
     const int k = num_levels - 1;
-    if (k < 0 || n == 0) return false;
     int q0 = 0;
-    for (int gi = offset[k]; gi < offset[k + 1]; ++gi) {
-      if (state[gi] == kFree) continue;
-      if (lo[gi] != hi[gi]) return false;
-      ++q0;
-    }
-    if (q0 < n) return false;
+    for (int gi = offset[k]; gi < offset[k + 1]; ++gi) q0 += state[gi] != kFree;
     auto Sq = SR.block(0, 0, q0, n);
     int i = 0;
     for (int gi = offset[k]; gi < offset[k + 1]; ++gi) {
@@ -573,7 +571,6 @@ struct LexLsSolver::Impl {
     Ro.block(0, 0, n, n) = Sq.topRows(n).template triangularView<Eigen::Upper>();
     co.head(n) = cS.head(n);
     ro_ready = true;
-    return true;
   }
 
   // Residual of row gi at value v: v - bound when outside, else 0.
@@ -584,8 +581,8 @@ struct LexLsSolver::Impl {
   }
 
   bool identify(const ActiveSet* guess) {
-    if (num_levels != 2 || rows_a[0] + rows_b[0] == 0) return false;
-    if (!reduce_last_level()) return false;
+    if (!identification_applies()) return false;
+    reduce_last_level();
     const int m0 = offset[1];
     auto Rv = Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>();
     // eps: the objective's curvature identification_weight times the
