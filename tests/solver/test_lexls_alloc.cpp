@@ -99,3 +99,23 @@ TEST(solver_alloc, ReserveSizesTheBuffers) {
   solver.solve(pb);  // result vectors are sized here
   EXPECT_EQ(count_during([&] { solver.solve(pb); }), 0);
 }
+
+// The identification phase's buffers are sized with the others: a solver
+// whose first solve skipped the phase (a warm start whose probe finished)
+// does not allocate when a later solve runs it.
+TEST(solver_alloc, IdentificationPhaseDoesNotAllocateLater) {
+  sw::testing::WalkingMpcOptions o;
+  o.people = 0;
+  sw::testing::WalkingMpc mpc(o);
+  sw::Problem pb;
+  mpc.build(pb);
+  sw::LexLsSolver other;
+  const sw::Result first = other.solve(pb);
+  ASSERT_EQ(first.info.status, sw::Status::Solved);
+  sw::LexLsSolver solver;
+  solver.solve(pb, sw::WarmStart{&first.active_set, &first.x});  // the optimum itself: the probe finishes
+  EXPECT_LE(solver.result().info.iterations, 2);
+  const long allocations = count_during([&] { solver.solve(pb); });  // cold: the phase runs
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(solver.result().info.status, sw::Status::Solved);
+}

@@ -131,7 +131,11 @@ struct LexLsSolver::Impl {
     wqr.reserve(N, R); implied.resize(R);
     sqr.reserve(N, R); sdep.resize(R); didx.resize(R); G.resize(2 * N + 1, N + 1); B.resize(N, R);
     sflag.assign(R, 0); sord.resize(R);
-    Ro.resize(N, N); H.resize(N, N); H0.resize(N, N); Hs.resize(N, N); lsu.resize(R); lsl.resize(R); co.resize(N); hg.resize(N); hp.resize(N); hr.resize(N);
+    Ro.resize(N, N); H.resize(N, N); H0.resize(N, N); Hs.resize(N, N); lsu.resize(R); lsl.resize(R);
+    id_guess.rows.resize(1);
+    id_guess.bounds.resize(1);
+    id_guess.rows[0].reserve(R);
+    id_guess.bounds[0].reserve(R); co.resize(N); hg.resize(N); hp.resize(N); hr.resize(N);
   }
 
   // Level k's row r of A, or its simple-bound row.
@@ -696,8 +700,7 @@ struct LexLsSolver::Impl {
       prev_changes = std::abs(alpha - 1.0) <= 1e-9 ? changes : -1;
     }
     // the phase's active set, for the cascade: the rows violated at x
-    id_guess.rows.resize(1);
-    id_guess.bounds.resize(1);
+    // (within the capacity reserved by ensure_capacity: no allocation)
     id_guess.rows[0].resize(rows_a[0]);
     id_guess.bounds[0].resize(rows_b[0]);
     for (int r = 0; r < rows_a[0] + rows_b[0]; ++r) {
