@@ -132,10 +132,13 @@ struct LexLsSolver::Impl {
     sqr.reserve(N, R); sdep.resize(R); didx.resize(R); G.resize(2 * N + 1, N + 1); B.resize(N, R);
     sflag.assign(R, 0); sord.resize(R);
     Ro.resize(N, N); H.resize(N, N); H0.resize(N, N); Hs.resize(N, N); lsu.resize(R); lsl.resize(R);
-    id_guess.rows.resize(1);
-    id_guess.bounds.resize(1);
-    id_guess.rows[0].reserve(R);
-    id_guess.bounds[0].reserve(R); co.resize(N); hg.resize(N); hp.resize(N); hr.resize(N);
+    co.resize(N); hg.resize(N); hp.resize(N); hr.resize(N);
+    id_guess.rows.resize(2);
+    id_guess.bounds.resize(2);
+    for (int k = 0; k < 2; ++k) {
+      id_guess.rows[k].reserve(R);
+      id_guess.bounds[k].reserve(R);
+    }
   }
 
   // Level k's row r of A, or its simple-bound row.
@@ -520,14 +523,15 @@ struct LexLsSolver::Impl {
 
   // ---- identification phase (two-level problems) ----
   //
-  // A problem of two levels, constraints then an objective made of
-  // equalities only (Hierarchy 1: feasibility and collisions, then the walk's
-  // objectives), is first solved in its weighted form
-  //   F(x) = 1/2 sum_r dist(a_r x, [lb_r, ub_r])^2 + eps/2 ||Ro x - co||^2
-  // (Ro, co: the objective reduced to n rows), which is strictly convex, C1
-  // and piecewise quadratic in x alone, by Newton's method with an exact line
-  // search (the generalized Hessian A_S^T A_S + eps Ro^T Ro, S = the rows
-  // violated at x). For a small eps its minimizer violates exactly the rows
+  // A problem of two levels, constraints then an objective with at least n
+  // equalities (Hierarchy 1: feasibility and collisions, then the walk's
+  // objectives and the soft comfort rows), is first solved in its weighted form
+  //   F(x) = 1/2 sum_{r in level 1} dist(a_r x, [lb_r, ub_r])^2
+  //        + eps/2 (||Ro x - co||^2 + sum_{r in level 2, inequality} dist(a_r x, [lb_r, ub_r])^2)
+  // (Ro, co: the objective's equalities reduced to n rows), which is strictly
+  // convex, C1 and piecewise quadratic in x alone, by Newton's method with an
+  // exact line search (the generalized Hessian sum_S w_r a_r a_r^T + eps
+  // Ro^T Ro, S = the rows violated at x, w_r = 1 or eps). For a small eps its minimizer violates exactly the rows
   // the lexicographic optimum holds at a bound (violated ones, and the ones
   // the objective pushes against); that set and the point start the exact
   // cascade, which verifies (or corrects) them in a few iterations. The
@@ -542,28 +546,31 @@ struct LexLsSolver::Impl {
 
   static constexpr int kProbeIterations = 2;
 
-  // identify() applies: two levels, the last one all equalities (at least n).
+  // identify() applies: two levels, the last one with at least n equalities
+  // (its other rows, one- or two-sided, enter F weighted like the equalities).
   bool identification_applies() const {
     if (num_levels != 2 || n == 0 || rows_a[0] + rows_b[0] == 0) return false;
     int q1 = 0;
-    for (int gi = offset[1]; gi < offset[2]; ++gi) {
-      if (state[gi] == kFree) continue;
-      if (lo[gi] != hi[gi]) return false;
-      ++q1;
-    }
+    for (int gi = offset[1]; gi < offset[2]; ++gi) q1 += state[gi] != kFree && lo[gi] == hi[gi];
     return q1 >= n;
   }
 
-  // Ro, co: the last level (all equalities, at least n rows: identification_applies())
-  // reduced by a QR, ||A x - b||^2 = ||Ro x - co||^2 + const.
+  // Ro, co: the equalities of the last level (at least n: identification_applies())
+  // reduced by a QR, ||A_E x - b_E||^2 = ||Ro x - co||^2 + const. ro_ready
+  // when they are the whole level (run_level then reuses the reduction).
   void reduce_last_level() {
     const int k = num_levels - 1;
     int q0 = 0;
-    for (int gi = offset[k]; gi < offset[k + 1]; ++gi) q0 += state[gi] != kFree;
+    bool all = true;
+    for (int gi = offset[k]; gi < offset[k + 1]; ++gi) {
+      if (state[gi] == kFree) continue;
+      if (lo[gi] == hi[gi]) ++q0;
+      else all = false;
+    }
     auto Sq = SR.block(0, 0, q0, n);
     int i = 0;
     for (int gi = offset[k]; gi < offset[k + 1]; ++gi) {
-      if (state[gi] == kFree) continue;
+      if (state[gi] == kFree || lo[gi] != hi[gi]) continue;
       load_row(gi, tmp.data());
       Sq.row(i) = tmp.head(n).transpose();
       cS[i] = lo[gi];
@@ -574,7 +581,7 @@ struct LexLsSolver::Impl {
     detail::apply_qt(Sq, tauS.head(n), n, cS.head(q0), work.data());
     Ro.block(0, 0, n, n) = Sq.topRows(n).template triangularView<Eigen::Upper>();
     co.head(n) = cS.head(n);
-    ro_ready = true;
+    ro_ready = all;
   }
 
   // Residual of row gi at value v: v - bound when outside, else 0.
@@ -587,7 +594,9 @@ struct LexLsSolver::Impl {
   bool identify(const ActiveSet* guess) {
     if (!identification_applies()) return false;
     reduce_last_level();
+    // m1: the end of the rows F weighs (the objective's inequalities too, when it has some)
     const int m0 = offset[1];
+    const int m1 = ro_ready ? m0 : offset[2];
     auto Rv = Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>();
     // eps: the objective's curvature identification_weight times the
     // constraints' (mean squared row norms of each)
@@ -625,6 +634,7 @@ struct LexLsSolver::Impl {
       return true;
     };
     level_product(0, x, ax);
+    if (m1 > m0) level_product(1, x, ax);
     for (int it = 0; it < max_newton; ++it) {
       if (out_of_budget()) break;
       // generalized Hessian and gradient
@@ -639,15 +649,17 @@ struct LexLsSolver::Impl {
       force_rebuild = false;
       if (rebuild) Hsum = H0.block(0, 0, n, n);
       int changes = 0;
-      for (int gi = 0; gi < m0; ++gi) {
-        if (state[gi] == kFree) continue;
+      for (int gi = 0; gi < m1; ++gi) {
+        const bool second = gi >= m0;  // the objective's inequalities, weighted by eps
+        if (state[gi] == kFree || (second && lo[gi] == hi[gi])) continue;
+        const double w = second ? eps : 1.0;
         double res = residual_at(gi, ax[gi]);
         std::int8_t s1 = lo[gi] == hi[gi] ? kEqual : res > 0.0 ? kUpper : res < 0.0 ? kLower : kInactive;
         if (it == 0 && s1 == kInactive) {
           // The first step is the guess's: its rows are held at their bound
           // (the Newton step of the guessed active set; the line search
           // then measures it on F itself).
-          const Bound gb = guessed(0, gi, guess);
+          const Bound gb = second ? guessed(1, gi - m0, guess) : guessed(0, gi, guess);
           if (gb == Bound::Upper && std::isfinite(hi[gi])) {
             res = ax[gi] - hi[gi];
             s1 = kUpper;
@@ -662,8 +674,8 @@ struct LexLsSolver::Impl {
         if (!in && (rebuild || !was_in)) continue;
         load_row(gi, tmp.data());
         if (rebuild ? in : in != was_in)
-          Hsum.template selfadjointView<Eigen::Lower>().rankUpdate(tmp.head(n), in ? 1.0 : -1.0);
-        if (in) hg.head(n) += res * tmp.head(n);
+          Hsum.template selfadjointView<Eigen::Lower>().rankUpdate(tmp.head(n), in ? w : -w);
+        if (in) hg.head(n) += (w * res) * tmp.head(n);
       }
       Hn.template triangularView<Eigen::Lower>() = Hsum;
       if (it > 0) result.info.activations += changes;  // S changes of the phase count as working-set changes
@@ -685,36 +697,39 @@ struct LexLsSolver::Impl {
       // exact line search on phi(alpha) = F(x + alpha p)
       p.head(n) = hp.head(n);
       level_product(0, p, ap);
+      if (m1 > m0) level_product(1, p, ap);
       hr.head(n).noalias() = Rv * p.head(n);  // Ro p
       const double c2 = eps * hr.head(n).squaredNorm();
       tmp.head(n).noalias() = Rv * x.head(n);
       tmp.head(n) -= co.head(n);
       const double c1 = eps * hr.head(n).dot(tmp.head(n));
-      const double alpha = exact_line_search(m0, c1, c2);
+      const double alpha = exact_line_search(m0, m1, eps, c1, c2);
       if (!(alpha > 0.0)) {
         if (it == 0) continue;  // the guess's step does not descend: Newton from x itself
         break;
       }
       x.head(n) += alpha * p.head(n);
-      for (int gi = 0; gi < m0; ++gi) ax[gi] += alpha * ap[gi];
+      for (int gi = 0; gi < m1; ++gi) ax[gi] += alpha * ap[gi];
       prev_changes = std::abs(alpha - 1.0) <= 1e-9 ? changes : -1;
     }
     // the phase's active set, for the cascade: the rows violated at x
     // (within the capacity reserved by ensure_capacity: no allocation)
-    id_guess.rows[0].resize(rows_a[0]);
-    id_guess.bounds[0].resize(rows_b[0]);
-    for (int r = 0; r < rows_a[0] + rows_b[0]; ++r) {
-      const int gi = r;
-      Bound b = Bound::Inactive;
-      if (state[gi] != kFree) {
-        const double res = residual_at(gi, ax[gi]);
-        if (lo[gi] == hi[gi]) b = Bound::Equality;
-        else if (res > 0.0) b = Bound::Upper;
-        else if (res < 0.0) b = Bound::Lower;
+    for (int k = 0; k < 2; ++k) {
+      id_guess.rows[k].resize(rows_a[k]);
+      id_guess.bounds[k].resize(rows_b[k]);
+      for (int r = 0; r < rows_a[k] + rows_b[k]; ++r) {
+        const int gi = offset[k] + r;
+        Bound b = Bound::Inactive;
+        if (state[gi] != kFree) {
+          const double res = residual_at(gi, ax[gi]);
+          if (lo[gi] == hi[gi]) b = Bound::Equality;
+          else if (res > 0.0) b = Bound::Upper;
+          else if (res < 0.0) b = Bound::Lower;
+          state[gi] = kInactive;
+        }
+        if (r < rows_a[k]) id_guess.rows[k][r] = b;
+        else id_guess.bounds[k][r - rows_a[k]] = b;
       }
-      if (r < rows_a[0]) id_guess.rows[0][r] = b;
-      else id_guess.bounds[0][r - rows_a[0]] = b;
-      if (state[gi] != kFree) state[gi] = kInactive;
     }
     return true;  // (a phase stopped early still hands over a better start: F decreased)
   }
@@ -736,12 +751,13 @@ struct LexLsSolver::Impl {
   // The minimizer of phi(alpha) = 1/2 sum_r dist(ax_r + alpha ap_r)^2 + c1 alpha + c2 alpha^2 / 2
   // over alpha > 0 (phi' nondecreasing and piecewise linear): Newton steps on
   // phi' inside the piece at hand, safeguarded by a bracket.
-  double exact_line_search(int m0, double c1, double c2) {
-    // the rows that move, and their breakpoints (NaN: none on that side)
+  double exact_line_search(int m0, int m1, double w1, double c1, double c2) {
+    // the rows that move, and their breakpoints (NaN: none on that side);
+    // rows m0..m1 (the objective's inequalities) weigh w1
     const double nan = std::numeric_limits<double>::quiet_NaN();
     int cnt = 0;
-    for (int gi = 0; gi < m0; ++gi) {
-      if (state[gi] == kFree || ap[gi] == 0.0) continue;
+    for (int gi = 0; gi < m1; ++gi) {
+      if (state[gi] == kFree || ap[gi] == 0.0 || (gi >= m0 && lo[gi] == hi[gi])) continue;
       const double inv = 1.0 / ap[gi];
       widx[cnt] = gi;
       lsu[cnt] = hi[gi] != kInfinity ? (hi[gi] - ax[gi]) * inv : nan;
@@ -755,16 +771,16 @@ struct LexLsSolver::Impl {
       bh = kInfinity;
       for (int j = 0; j < cnt; ++j) {
         const int gi = widx[j];
-        const double a = ap[gi];
+        const double a = ap[gi], w = gi < m0 ? 1.0 : w1, wa2 = w * a * a;
         const double v = ax[gi] + alpha * a;
         const double u = hi[gi], l = lo[gi];
         if (v > u || v < l) {
-          dphi += a * (v > u ? v - u : v - l);
-          sl += a * a;
-          sr += a * a;
+          dphi += w * a * (v > u ? v - u : v - l);
+          sl += wa2;
+          sr += wa2;
         } else {
-          if ((v == u && a > 0.0) || (v == l && a < 0.0)) sr += a * a;
-          if ((v == u && a < 0.0) || (v == l && a > 0.0)) sl += a * a;
+          if ((v == u && a > 0.0) || (v == l && a < 0.0)) sr += wa2;
+          if ((v == u && a < 0.0) || (v == l && a > 0.0)) sl += wa2;
         }
         const double b1 = lsu[j], b2 = lsl[j];
         if (b1 > alpha) bh = std::min(bh, b1);
@@ -1094,7 +1110,7 @@ struct LexLsSolver::Impl {
       if (k0 == 0 && status == Status::Solved) identified = identify(ws.active_set);
     }
     for (int k = k0; k < num_levels && status == Status::Solved; ++k) {
-      if (start_level(k, identified && k == 0 ? &id_guess : ws.active_set) && !run_level(k)) break;
+      if (start_level(k, identified ? &id_guess : ws.active_set) && !run_level(k)) break;
       finish_level(k);
     }
     result.x.resize(n);

@@ -108,7 +108,8 @@ inline Problem random_problem(unsigned seed, const RandomProblemOptions& opt = {
 /// A problem shaped like Hierarchy 1 (the solver's identification phase):
 /// one constraint level from random_problem (equalities, inequalities,
 /// infeasible, rank-deficient, duplicated rows, simple bounds), then an
-/// objective of equalities only with at least n rows (sometimes rank-deficient).
+/// objective of at least n equalities (sometimes rank-deficient), for half of
+/// the seeds with one- and two-sided rows as well.
 inline Problem random_two_level_problem(unsigned seed, const RandomProblemOptions& opt = {}) {
   RandomProblemOptions one = opt;
   one.max_levels = 1;
@@ -128,6 +129,20 @@ inline Problem random_two_level_problem(unsigned seed, const RandomProblemOption
   obj.lb.resize(m);
   for (int i = 0; i < m; ++i) obj.lb[i] = gauss(rng);
   obj.ub = obj.lb;
+  // Half of them: inequality rows in the objective too (the planner's comfort rows).
+  const int extra = std::uniform_int_distribution<int>(0, 1)(rng) ? std::uniform_int_distribution<int>(1, 12)(rng) : 0;
+  if (extra > 0) {
+    obj.A.conservativeResize(m + extra, n);
+    obj.lb.conservativeResize(m + extra);
+    obj.ub.conservativeResize(m + extra);
+    for (int i = m; i < m + extra; ++i) {
+      for (int j = 0; j < n; ++j) obj.A(i, j) = gauss(rng);
+      const int type = std::uniform_int_distribution<int>(0, 2)(rng);
+      const double c = gauss(rng);
+      obj.lb[i] = type == 1 ? -kInfinity : c;
+      obj.ub[i] = type == 0 ? kInfinity : c + std::abs(gauss(rng));
+    }
+  }
   pb.levels.push_back(std::move(obj));
   return pb;
 }

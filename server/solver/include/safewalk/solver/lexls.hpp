@@ -92,11 +92,11 @@ struct Settings {
   int max_active_set_changes = 10000;   ///< activations + deactivations
   double time_limit = 0.0;              ///< seconds; 0 = none
   double regularization = 0.0;          ///< damping lambda >= 0 of (5.17); 0 = no last level
-  /// Two-level problems whose last level is all equalities (constraints, then
-  /// an objective; or one level and the damping) first solve their weighted
-  /// form, last level times identification_weight (relative to the first
-  /// level's rows), by Newton's method: its point and active set start the
-  /// exact cascade, which verifies or corrects them. 0 = off.
+  /// Two-level problems whose last level has at least n equalities (constraints,
+  /// then an objective; or one level and the damping) first solve their
+  /// weighted form, last level times identification_weight (relative to the
+  /// first level's rows), by Newton's method: its point and active set start
+  /// the exact cascade, which verifies or corrects them. 0 = off.
   double identification_weight = 1e-6;
 
   /// Empty when valid, else a message naming the bad setting and its value.
