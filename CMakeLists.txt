@@ -49,20 +49,24 @@ if(SAFEWALK_BUILD_BENCH)
   find_package(benchmark REQUIRED)
 endif()
 
-# safewalk_add_test(<name> SOURCES <files...> LIBS <targets...> [LABELS <labels>])
+# safewalk_add_test(<name> SOURCES <files...> LIBS <targets...> [LABEL <label>])
 # One helper adds a gtest executable; ctest discovers its cases.
 function(safewalk_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE
     SAFEWALK_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SAFEWALK_BINARY_DIR="${CMAKE_BINARY_DIR}")
-  # DDS tests pick a domain from their pid (private_domain()); two processes
-  # can still draw the same one and hear each other (seen in CI: a plan of
-  # one test's server answered the other's robot). They take one ctest lock:
-  # never two DDS tests at a time; the other tests still run beside them.
-  set(_props LABELS "${ARG_LABELS}")
-  if("dds" IN_LIST ARG_LABELS)
+  # One label per executable: gtest_discover_tests (CMake 3.25) flattens a
+  # list-valued property into its PROPERTIES pairs, so "LABELS sim;dds" once
+  # set LABELS=sim and silently dropped the RESOURCE_LOCK after it.
+  # DDS tests claim a domain no other process holds (tests/support/
+  # private_domain.hpp) and, besides, take one ctest lock: never two DDS tests
+  # at a time (they start servers and time out on discovery); the other tests
+  # still run beside them.
+  set(_props LABELS ${ARG_LABEL})
+  if(ARG_LABEL STREQUAL "dds")
     list(APPEND _props RESOURCE_LOCK safewalk_dds_domains)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${_props})

@@ -1,7 +1,8 @@
-// Helpers of the DDS loopback tests: a private domain id per process, the
+// Helpers of the DDS loopback tests: a private domain id (private_domain.hpp), the
 // real safewalk-server as a child process, and well-formed inputs.
 #pragma once
 
+#include "private_domain.hpp"
 #include "safewalk.h"
 
 #include <chrono>
@@ -22,11 +23,6 @@
 extern char** environ;
 
 namespace safewalk::test {
-
-/// A domain id private to this process (gtest_discover_tests runs every case
-/// in its own process): 10..229, so that parallel ctest runs, and people
-/// using the default domain 0, do not hear each other.
-inline int private_domain_id() { return 10 + static_cast<int>(getpid() % 220); }
 
 /// A child process started with posix_spawn; stdout and stderr go to files.
 /// The destructor kills it (SIGKILL) if it still runs.

@@ -20,6 +20,25 @@ using namespace std::chrono_literals;
 namespace client = safewalk::client;
 using safewalk::test::private_domain_id;
 
+// The domain allocator: two claims of one process differ, a claimed domain's
+// lock cannot be taken by anybody else while we live, and the same index
+// gives the same domain again.
+TEST(PrivateDomain, ClaimsAreDistinctHeldAndStable) {
+  const int a = private_domain_id(0);
+  const int b = private_domain_id(1);
+  EXPECT_NE(a, b);
+  EXPECT_EQ(private_domain_id(0), a);
+  for (const int id : {a, b}) {
+    EXPECT_GE(id, 1);
+    EXPECT_LE(id, 232);
+    const std::string path = "/tmp/safewalk-dds-domain-" + std::to_string(id) + ".lock";
+    const int fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
+    ASSERT_GE(fd, 0) << path;
+    EXPECT_NE(::flock(fd, LOCK_EX | LOCK_NB), 0) << "domain " << id << " is not held";
+    ::close(fd);
+  }
+}
+
 namespace {
 
 // Publishes `sample` from one participant and receives it on another.

@@ -6,6 +6,7 @@
 // bad scenario, a missing map, a server without the scenario's map).
 #include "checker_util.hpp"
 #include "map_oracle.hpp"
+#include "private_domain.hpp"
 
 #include <gtest/gtest.h>
 
@@ -23,8 +24,8 @@ using Vec2 = Eigen::Vector2d;
 
 namespace {
 
-// A domain of this process (parallel ctest runs do not hear each other).
-int private_domain(int offset) { return 1 + (static_cast<int>(getpid()) * 3 + offset) % 230; }
+// The index-th DDS domain held by this process alone (private_domain.hpp).
+int private_domain(int index) { return safewalk::test::private_domain_id(index); }
 
 class Server {
  public:

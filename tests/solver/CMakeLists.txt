@@ -6,14 +6,14 @@ target_include_directories(safewalk_solver_testsupport PUBLIC ${CMAKE_CURRENT_SO
 target_link_libraries(safewalk_solver_testsupport PUBLIC safewalk::solver)
 
 safewalk_add_test(safewalk_solver_random_test SOURCES test_lexls_random.cpp
-  LIBS safewalk_solver_testsupport LABELS solver)
+  LIBS safewalk_solver_testsupport LABEL solver)
 safewalk_add_test(safewalk_solver_warm_start_test SOURCES test_lexls_warm_start.cpp
-  LIBS safewalk_solver_testsupport LABELS solver)
+  LIBS safewalk_solver_testsupport LABEL solver)
 safewalk_add_test(safewalk_solver_input_test SOURCES test_lexls_input.cpp
-  LIBS safewalk_solver_testsupport LABELS solver)
+  LIBS safewalk_solver_testsupport LABEL solver)
 safewalk_add_test(safewalk_solver_alloc_test SOURCES test_lexls_alloc.cpp
-  LIBS safewalk_solver_testsupport LABELS solver)
+  LIBS safewalk_solver_testsupport LABEL solver)
 if(SAFEWALK_WITH_IPOPT)
   safewalk_add_test(safewalk_solver_ipopt_test SOURCES test_lexls_ipopt.cpp support/ipopt_cascade.cpp
-    LIBS safewalk_solver_testsupport PkgConfig::IPOPT LABELS solver)
+    LIBS safewalk_solver_testsupport PkgConfig::IPOPT LABEL solver)
 endif()

@@ -1,0 +1,43 @@
+// A DDS domain id that no other process on this machine holds.
+//
+// Every DDS test (and the server and simulator it starts) runs on a domain of
+// its own, so that parallel ctest runs, two checkouts tested at once and
+// people on the default domain 0 never hear each other. A domain derived from
+// the pid alone is not enough: two processes can draw the same id, and then a
+// plan of one test's server answers the other's robot (seen in CI). The id is
+// claimed with an exclusive flock(2) on /tmp/safewalk-dds-domain-<id>.lock,
+// held until the process exits (the kernel drops it even on a crash).
+#pragma once
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <map>
+#include <stdexcept>
+#include <string>
+
+namespace safewalk::test {
+
+/// The `index`-th private domain of this process (1..232; Fast DDS accepts
+/// ids up to 232). The same index gives the same id for the process's life.
+inline int private_domain_id(int index = 0) {
+  static std::map<int, int> claimed;
+  if (const auto it = claimed.find(index); it != claimed.end()) return it->second;
+  constexpr int kFirst = 1, kCount = 232;
+  const int start = static_cast<int>((getpid() * 7L + index * 13L) % kCount);
+  for (int k = 0; k < kCount; ++k) {
+    const int id = kFirst + (start + k) % kCount;
+    const std::string path = "/tmp/safewalk-dds-domain-" + std::to_string(id) + ".lock";
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {  // kept open: the lock lives as long as we do
+      claimed.emplace(index, id);
+      return id;
+    }
+    ::close(fd);
+  }
+  throw std::runtime_error("private_domain_id: every DDS domain 1..232 is held by another process");
+}
+
+}  // namespace safewalk::test
