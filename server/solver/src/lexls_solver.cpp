@@ -96,6 +96,7 @@ struct LexLsSolver::Impl {
   std::vector<int> sord;          // row -> its index in sidx
   Eigen::MatrixXd G, B;           // stacked [B; I] of the dependent rows' correction; B, one column per dependent row
   int s_level = -1;               // level sqr describes (-1: none)
+  bool s_current = false;         // sqr factorizes exactly this iteration's S (its fast path was taken)
 
   // ---- identification phase of two-level problems (constraints, then an
   // all-equality objective): Ro, co = the objective reduced to n rows ----
@@ -234,6 +235,7 @@ struct LexLsSolver::Impl {
     }
     wqr.reset(n);
     wf = 0;
+    s_current = false;
     if (!keep_s) {
       sqr.reset(n);
       s_level = -1;
@@ -368,6 +370,31 @@ struct LexLsSolver::Impl {
         ++result.info.deactivations;
       }
     }
+    return true;
+  }
+
+  // The first level that fixed nothing (every row of S held at its bound
+  // with zero violation: a feasible level, e.g. a walk with nobody near)
+  // hands its QR of S over as the QR of W: the same rows, factorized by the
+  // same rank test, and well conditioned (s_solve's estimate, else its fast
+  // path is not taken). Saves refactorizing them row by row. False when
+  // anything differs; then w_sync builds W.
+  bool adopt_s_as_w(int first_k) {
+    if (first_k == 0 || wqr.size() != 0 || !s_current || s_level != row_level[first_k - 1]) return false;
+    int held_rows = 0;
+    for (int gi = 0; gi < first_k; ++gi) {
+      const std::int8_t s = state[gi];
+      if (s == kFixed || s == kEqual || sdep[gi]) return false;
+      if (s == kLower || s == kUpper) {
+        if (sqr.position(gi) < 0) return false;
+        ++held_rows;
+      }
+    }
+    if (held_rows != sqr.size()) return false;
+    std::swap(wqr, sqr);
+    sqr.reset(n);
+    s_level = -1;
+    s_current = false;
     return true;
   }
 
@@ -852,13 +879,14 @@ struct LexLsSolver::Impl {
         reduced = true;
       }
     }
-    w_sync(first_k);
+    if (!adopt_s_as_w(first_k)) w_sync(first_k);
     // Anti-cycling: after a run of zero-length steps (a degenerate vertex),
     // the smallest-index rule (Bland) chooses the row that leaves W.
     int zero_steps = 0;
     while (true) {
       if (out_of_budget()) return false;
       ++result.info.iterations;
+      s_current = false;
 
       // ---- working set of earlier levels (the updated QR of W) ----
       int q = 0;
@@ -907,6 +935,7 @@ struct LexLsSolver::Impl {
         for (int i = 0; i < q; ++i) mmax = std::max(mmax, rnorm[sidx[i]]);
         if (rank == 0 && !reduced && s_solve(k, q)) {
           p.head(n) += delta.head(n);
+          s_current = true;
           goto step_done;
         }
         cod_solve(qm, d, rank_tol * mmax);
