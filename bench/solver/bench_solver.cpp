@@ -9,6 +9,8 @@
 //   walking_*     : Hierarchy 1 with nobody near (the thesis's first scenario
 //                   of section 8.3.3: the walk becomes periodic and the
 //                   shifted guess nearly exact)
+//   *_exact_guess : warm-started from the problem's own answer (the floor of
+//                   a warm solve, whatever the guessing)
 // At the end, one line per family:
 //   <family>: <median solver time> vs Ipopt <median Ipopt time>: <ratio>x
 #include "safewalk/solver/lexls.hpp"
@@ -33,8 +35,10 @@ constexpr int kSkip = 5;      // start-up transient (robot at rest) not benchmar
 
 struct Sample {
   sw::Problem problem;
-  Eigen::VectorXd x_guess;
+  Eigen::VectorXd x_guess;  // the previous solution, shifted by one sample
   sw::ActiveSet as_guess;
+  Eigen::VectorXd x_final;  // this problem's own solution: the exact guess
+  sw::ActiveSet as_final;
 };
 
 // A closed-loop run of the MPC: each period's problem with the shifted guess.
@@ -57,6 +61,8 @@ std::vector<Sample> record(Family f) {
     const sw::Result& r = solver.solve(s.problem, ws);
     s.x_guess = xg;
     s.as_guess = ag;
+    s.x_final = r.x;
+    s.as_final = r.active_set;
     if (k >= kSkip) out.push_back(s);
     mpc.shift(r.x, r.active_set, xg, ag);
     mpc.advance(r.x);
@@ -76,7 +82,11 @@ std::map<std::string, std::vector<double>>& times() {
   return t;
 }
 
-void BM_LexLs(benchmark::State& state, Family fam, bool warm, const std::string& name, bool identification) {
+// Cold (no guess), Shifted (the MPC's warm start), Exact (the problem's own
+// final active set and x: the floor of a warm solve, whatever the guessing).
+enum class Start { Cold, Shifted, Exact };
+
+void BM_LexLs(benchmark::State& state, Family fam, Start start, const std::string& name, bool identification) {
   const auto& samples = family(fam);
   sw::Settings settings;
   if (!identification) settings.identification_weight = 0.0;
@@ -88,7 +98,8 @@ void BM_LexLs(benchmark::State& state, Family fam, bool warm, const std::string&
   for (auto _ : state) {
     const Sample& s = samples[i++ % samples.size()];
     sw::WarmStart ws;
-    if (warm) ws = {&s.as_guess, &s.x_guess};
+    if (start == Start::Shifted) ws = {&s.as_guess, &s.x_guess};
+    if (start == Start::Exact) ws = {&s.as_final, &s.x_final};
     const auto t0 = std::chrono::steady_clock::now();
     const sw::Result& r = solver.solve(s.problem, ws);
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -137,17 +148,24 @@ int main(int argc, char** argv) {
   const int n_walk = static_cast<int>(family(Family::Walking).size());
   using F = Family;
   const auto us = benchmark::kMicrosecond;
-  benchmark::RegisterBenchmark("one_level_cold", BM_LexLs, F::OneLevel, false, std::string("one_level_cold"), true)
+  benchmark::RegisterBenchmark("one_level_cold", BM_LexLs, F::OneLevel, Start::Cold, std::string("one_level_cold"), true)
       ->Iterations(20 * n_one)->Unit(us);
-  benchmark::RegisterBenchmark("one_level_warm", BM_LexLs, F::OneLevel, true, std::string("one_level_warm"), true)
+  benchmark::RegisterBenchmark("one_level_warm", BM_LexLs, F::OneLevel, Start::Shifted, std::string("one_level_warm"), true)
       ->Iterations(20 * n_one)->Unit(us);
-  benchmark::RegisterBenchmark("hierarchy20_cold", BM_LexLs, F::Hierarchy20, false, std::string("hierarchy20_cold"), true)
+  benchmark::RegisterBenchmark("hierarchy20_cold", BM_LexLs, F::Hierarchy20, Start::Cold, std::string("hierarchy20_cold"), true)
       ->Iterations(5 * n_hot)->Unit(us);
-  benchmark::RegisterBenchmark("hierarchy20_warm", BM_LexLs, F::Hierarchy20, true, std::string("hierarchy20_warm"), true)
+  benchmark::RegisterBenchmark("hierarchy20_warm", BM_LexLs, F::Hierarchy20, Start::Shifted, std::string("hierarchy20_warm"), true)
       ->Iterations(5 * n_hot)->Unit(us);
-  benchmark::RegisterBenchmark("walking_cold", BM_LexLs, F::Walking, false, std::string("walking_cold"), true)
+  benchmark::RegisterBenchmark("walking_cold", BM_LexLs, F::Walking, Start::Cold, std::string("walking_cold"), true)
       ->Iterations(20 * n_walk)->Unit(us);
-  benchmark::RegisterBenchmark("walking_warm", BM_LexLs, F::Walking, true, std::string("walking_warm"), true)
+  benchmark::RegisterBenchmark("walking_warm", BM_LexLs, F::Walking, Start::Shifted, std::string("walking_warm"), true)
+      ->Iterations(20 * n_walk)->Unit(us);
+  // Warm-started from the exact answer: what a solve costs when nothing is left to find.
+  benchmark::RegisterBenchmark("one_level_exact_guess", BM_LexLs, F::OneLevel, Start::Exact,
+                               std::string("one_level_exact_guess"), true)
+      ->Iterations(20 * n_one)->Unit(us);
+  benchmark::RegisterBenchmark("walking_exact_guess", BM_LexLs, F::Walking, Start::Exact,
+                               std::string("walking_exact_guess"), true)
       ->Iterations(20 * n_walk)->Unit(us);
   // The same two-level families without the identification phase (Settings::identification_weight = 0),
   // the reference of the phase's speed-up in this process.
@@ -155,7 +173,7 @@ int main(int argc, char** argv) {
     for (const bool warm : {false, true}) {
       const std::string nm = fname + (warm ? "_warm" : "_cold") + "_no_identification";
       const int reps = 20 * static_cast<int>(family(fam).size());
-      benchmark::RegisterBenchmark(nm.c_str(), BM_LexLs, fam, warm, nm, false)->Iterations(reps)->Unit(us);
+      benchmark::RegisterBenchmark(nm.c_str(), BM_LexLs, fam, warm ? Start::Shifted : Start::Cold, nm, false)->Iterations(reps)->Unit(us);
     }
   benchmark::RegisterBenchmark("one_level_ipopt", BM_Ipopt, F::OneLevel, std::string("ipopt_one"))
       ->Iterations(n_one)->Unit(us);
@@ -189,6 +207,13 @@ int main(int argc, char** argv) {
     if (times()[fam].empty() || times()[ref].empty()) continue;
     const double a = median(times()[fam]), b = median(times()[ref]);
     std::printf("%s: %s with, %s without: %.2fx\n", fam, human(a).c_str(), human(b).c_str(), b / a);
+  }
+  std::printf("\nwarm start from the shifted guess vs from the exact answer (the floor of a warm solve):\n");
+  for (const char* fam : {"one_level", "walking"}) {
+    const std::string shifted = std::string(fam) + "_warm", exact = std::string(fam) + "_exact_guess";
+    if (times()[shifted].empty() || times()[exact].empty()) continue;
+    const double a = median(times()[shifted]), b = median(times()[exact]);
+    std::printf("%s: %s shifted, %s exact: %.2fx\n", fam, human(a).c_str(), human(b).c_str(), a / b);
   }
   return 0;
 }
