@@ -6,6 +6,9 @@
 #include "safewalk/planner/model.hpp"
 #include "safewalk/planner/planner.hpp"
 
+#include <cmath>
+#include <cstdint>
+#include <random>
 #include <vector>
 
 namespace safewalk::planner::test {
@@ -43,6 +46,25 @@ inline void advance(RobotState& s, const Plan& plan, const PlannerConfig& cfg) {
     if (plan.footsteps.size() > 1) s.support = plan.footsteps[1];
     s.step_elapsed = 0.0;
   }
+}
+
+/// A crowd of `m` people walking against the robot (section 8.2): uniform over
+/// x in [2, 12], y in [-4, 4]; v_x = -0.5, v_y ~ N(0, 0.2) (Box-Muller, so the
+/// same seed gives the same crowd on every platform).
+inline std::vector<Person> oncoming_crowd(int m, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  auto uni = [&] { return (rng() >> 11) * (1.0 / 9007199254740992.0); };
+  std::vector<Person> out;
+  for (int k = 0; k < m; ++k) {
+    Person p;
+    p.id = static_cast<std::uint32_t>(k);
+    p.position = Vec2(2 + 10 * uni(), -4 + 8 * uni());
+    const double u1 = std::max(uni(), 1e-300), u2 = uni();
+    p.velocity = Vec2(-0.5, 0.2 * std::sqrt(-2 * std::log(u1)) * std::cos(6.283185307179586 * u2));
+    p.radius = 0.5;
+    out.push_back(p);
+  }
+  return out;
 }
 
 /// Runs `steps` periods from `s`; returns every (state, plan) pair.

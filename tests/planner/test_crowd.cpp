@@ -276,3 +276,65 @@ TEST(Crowd, EmergencyStopWithAnEscapeIsNoAlarm) {
     EXPECT_EQ(alarms, 0) << c.x0 << " " << c.y0;
   }
 }
+
+namespace {
+
+// The benchmark's closed loop (bench/planner): 20 s episodes of a 16-person
+// oncoming crowd, the people walking through the robot (no stop at a
+// collision), under every strategy. Every period's solve must converge
+// within the solver's limits, and every plan must be finite and physical.
+// (A Hierarchy 4 period of episode 6 once cycled to the change limit after
+// a step of 9e15 from a pivoted QR that was not rank-revealing, and its
+// plan of jerks ~1e17 was published; tests/solver/test_dense_qr.cpp.)
+TEST(Crowd, EveryPeriodOfSixteenPeopleConvergesUnderEveryStrategy) {
+  for (const Strategy strategy : kAll) {
+    Planner planner(config_for(strategy));
+    const PlannerConfig& cfg = planner.config();  // stays valid across reset()
+    WalkGoal g;
+    g.mode = GoalMode::Velocity;
+    g.velocity = Vec2(0.5, 0.0);
+    int periods = 0;
+    for (int episode = 0; episode < 6; ++episode) {
+      planner.reset();
+      planner.set_goal(g);
+      RobotState s = standing_state();
+      std::vector<Person> people = oncoming_crowd(16, 1 + episode);
+      for (int k = 0; k < 200; ++k, ++periods) {
+        CrowdObservation o;
+        o.seq = k;
+        o.stamp = s.stamp;
+        o.people = people;
+        ASSERT_EQ(planner.set_crowd(o), "");
+        const Plan& p = planner.plan(s);
+        const std::string where = to_string(strategy) + std::string(", episode ") + std::to_string(episode) +
+                                  ", period " + std::to_string(k) + ": " + p.message;
+        ASSERT_LT(p.stats.iterations, static_cast<std::uint32_t>(cfg.solver.max_iterations)) << where;
+        ASSERT_LT(p.stats.active_set_changes, static_cast<std::uint32_t>(cfg.solver.max_active_set_changes)) << where;
+        // A relaxed robot may fall (its state leaves the robot's region): the
+        // planner refuses that state, and the run ends there (section 8.2).
+        const bool relaxed = strategy == Strategy::MitigationRelaxed || strategy == Strategy::CollisionFirst;
+        if (relaxed && p.status == PlanStatus::InvalidInput) break;
+        ASSERT_NE(p.status, PlanStatus::InvalidInput) << where;
+        ASSERT_FALSE(p.samples.empty()) << where;
+        // Hierarchies 4 and 5 relax feasibility by design: their optimal
+        // plans may leave every region late in the horizon (Hierarchy 4: a
+        // sample 12.5 m away, jerks of 1.2e3 m/s^3, checked against the
+        // reference cascade; Hierarchy 5: oscillating jerks up to 1e6 m/s^3
+        // that the collision level leaves free and only the last level would
+        // damp), so they get only the bounds that a numerical blow-up (jerks
+        // of 1e17) breaks. The others keep the robot's limits.
+        const double max_jerk = relaxed ? 1e9 : 1e3, max_distance = relaxed ? 1e6 : 2.0;
+        for (const PlanSample& q : p.samples) {
+          ASSERT_TRUE(q.com.allFinite() && q.com_velocity.allFinite() && q.jerk.allFinite()) << where;
+          ASSERT_LT(q.jerk.norm(), max_jerk) << where << " (jerk, m/s^3)";
+          ASSERT_LT((q.com - s.com).norm(), max_distance) << where << " (m from the current CoM within the horizon)";
+        }
+        advance(s, p, cfg);
+        for (Person& q : people) q.position += cfg.mpc.tau * q.velocity;
+      }
+    }
+    EXPECT_GT(periods, 600) << to_string(strategy);
+  }
+}
+
+}  // namespace

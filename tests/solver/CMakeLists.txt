@@ -11,6 +11,9 @@ safewalk_add_test(safewalk_solver_warm_start_test SOURCES test_lexls_warm_start.
   LIBS safewalk_solver_testsupport LABEL solver)
 safewalk_add_test(safewalk_solver_input_test SOURCES test_lexls_input.cpp
   LIBS safewalk_solver_testsupport LABEL solver)
+# The pivoted QR kernel itself (an internal header of server/solver/src).
+safewalk_add_test(safewalk_solver_dense_qr_test SOURCES test_dense_qr.cpp LIBS safewalk::solver LABEL solver)
+target_include_directories(safewalk_solver_dense_qr_test PRIVATE ${CMAKE_SOURCE_DIR}/server/solver/src)
 safewalk_add_test(safewalk_solver_alloc_test SOURCES test_lexls_alloc.cpp
   LIBS safewalk_solver_testsupport LABEL solver)
 if(SAFEWALK_WITH_IPOPT)

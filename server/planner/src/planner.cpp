@@ -743,8 +743,10 @@ std::string Planner::set_crowd(const CrowdObservation& crowd) {
 const Plan& Planner::plan(const RobotState& state) { return impl_->run(state); }
 
 void Planner::reset() {
-  // A fresh planner: same results as a newly constructed one.
-  impl_ = std::make_unique<Impl>(impl_->cfg, impl_->map);
+  // A fresh planner: same results as a newly constructed one. Assigned in
+  // place, so that config() references stay valid across a reset.
+  Impl fresh(impl_->cfg, impl_->map);
+  *impl_ = std::move(fresh);
 }
 
 const PlannerConfig& Planner::config() const { return impl_->cfg; }

@@ -13,7 +13,8 @@ using MatRef = Eigen::Ref<Eigen::MatrixXd>;
 using VecRef = Eigen::Ref<Eigen::VectorXd>;
 using IdxRef = Eigen::Ref<Eigen::VectorXi>;
 
-/// Householder QR with column pivoting of A (m x c), in place: A P = Q R.
+/// Householder QR with column pivoting of A (m x c), in place: A P = Q R;
+/// the pivot is the column of largest remaining norm (rank-revealing).
 /// Columns whose original index is < group_end are pivoted first (all of
 /// them, until the remaining ones are dependent), then the others, so that
 /// the first group is preferred when choosing an independent subset.
@@ -40,14 +41,20 @@ inline int householder_qr(MatRef A, int group_end, double rel_tol, double abs_to
     while (rank < kmax) {
       int best = -1;
       if (pivot) {
-        double best_rel = -1.0;
+        // The largest remaining norm (Businger-Golub), which makes the QR
+        // rank-revealing. Choosing the largest norm *relative to the
+        // column's original one* (as before) is not: every column starts at
+        // 1, so a column of norm 6e-9 was taken first, and a 4 x 22 block
+        // with singular values 0.08, 0.08, 4e-17, 5e-20 got rank 3 and R
+        // diagonal 6e-9, 0.08, 5e-10: a step of 9e15 (a Hierarchy 4 period
+        // of the planner's benchmark that cycled to the change limit).
+        double best_norm = -1.0;
         for (int j = rank; j < c; ++j) {
           const bool in_group = (perm[j] < group_end) == (group == 0);
           if (!in_group || orig2[j] <= 0.0) continue;
           if (norm2[j] <= abs2 || norm2[j] <= rel2 * orig2[j]) continue;
-          const double rel = norm2[j] / orig2[j];
-          if (rel > best_rel) {
-            best_rel = rel;
+          if (norm2[j] > best_norm) {
+            best_norm = norm2[j];
             best = j;
           }
         }
