@@ -137,6 +137,40 @@ TEST(Crowd, UnavoidableCollisionEmergencyStopHaltsMitigationDelaysLonger) {
   RecordProperty("mitigation_robot_velocity", std::to_string(wm.robot_velocity));
 }
 
+// Hierarchies 4 and 5 may give up the robot's feasibility to avoid a
+// collision; their plans then say so in the message. Hierarchy 3 keeps
+// feasibility hard and never does.
+TEST(Crowd, RelaxedPlansSayWhenTheyGiveUpFeasibility) {
+  // The wall walks through the robot (no stop at a collision); the run ends
+  // when the robot has fallen (its state is refused).
+  auto relaxed_messages = [](Strategy st) {
+    Planner planner(config_for(st));
+    WalkGoal g;
+    g.mode = GoalMode::Velocity;
+    g.velocity = Vec2(0.5, 0.0);
+    planner.set_goal(g);
+    std::vector<Person> people = wall_of_people(5.0, 1.0);
+    RobotState s = standing_state();
+    int n = 0;
+    for (int k = 0; k < 150; ++k) {
+      CrowdObservation o;
+      o.seq = k;
+      o.stamp = s.stamp;
+      o.people = people;
+      planner.set_crowd(o);
+      const Plan& p = planner.plan(s);
+      if (p.status == PlanStatus::InvalidInput) break;
+      n += p.message.find("feasibility relaxed") != std::string::npos;
+      advance(s, p, planner.config());
+      for (Person& q : people) q.position += planner.config().mpc.tau * q.velocity;
+    }
+    return n;
+  };
+  EXPECT_GT(relaxed_messages(Strategy::MitigationRelaxed), 0);
+  EXPECT_GT(relaxed_messages(Strategy::CollisionFirst), 0);
+  EXPECT_EQ(relaxed_messages(Strategy::Mitigation), 0);
+}
+
 TEST(Crowd, FieldOfViewExcludesPeopleBeyondDfov) {
   PlannerConfig c = config_for(Strategy::Mitigation);
   c.crowd.fov = 2.0;

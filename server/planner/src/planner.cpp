@@ -604,7 +604,8 @@ struct Planner::Impl {
       else plan.status = PlanStatus::Walking;
       plan.message = detail;
       if (plan.collision_delay >= 0)
-        plan.message = "collision predicted in " + std::to_string(plan.collision_delay) + " samples; mitigating";
+        plan.message = "collision predicted in " + std::to_string(plan.collision_delay) + " samples; mitigating" +
+                       (detail.empty() ? "" : "; " + detail);
     }
     return finish(s, t0);
   }
@@ -658,6 +659,18 @@ struct Planner::Impl {
         remember(sl, r);
         write_plan_from(*sl.builder, phys(*sl.builder, r.x), s, N);
         collision_report(*sl.builder, phys(*sl.builder, r.x), s, N);
+        if (h == Hierarchy::Relaxed || h == Hierarchy::CollisionFirst) {
+          // These hierarchies trade the robot's feasibility for collisions:
+          // say so when the plan does (it may not be walkable: a fall).
+          RowTag t;
+          const double v = sl.builder->feasibility_violation(r.x, &t);
+          if (v > kViolationTolerance) {
+            std::ostringstream m;
+            m << "feasibility relaxed: " << to_string(RowKind(t.kind)) << " at sample " << t.sample << " violated by "
+              << v << " (the plan may not be walkable)";
+            detail = m.str();
+          }
+        }
       } else {
         emergency = true;
         if (!usable(r)) detail = std::string("solver: ") + solver::to_string(r.info.status);

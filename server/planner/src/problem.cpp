@@ -402,6 +402,23 @@ double ProblemBuilder::level_violation(const Eigen::VectorXd& x, int level, RowT
   return worst;
 }
 
+double ProblemBuilder::feasibility_violation(const Eigen::VectorXd& x, RowTag* worst_tag) const {
+  double worst = 0.0;
+  for (std::size_t level = 0; level < problem_.levels.size(); ++level) {
+    const solver::Level& L = problem_.levels[level];
+    for (int r = 0; r < L.A.rows(); ++r) {
+      if (tags_[level][r].kind > kUnusedY) continue;  // kCopX .. kUnusedY: the robot's own rows
+      const double a = L.A.row(r).dot(x);
+      const double v = std::max(L.lb(r) - a, a - L.ub(r));
+      if (v > worst) {
+        worst = v;
+        if (worst_tag) *worst_tag = tags_[level][r];
+      }
+    }
+  }
+  return worst;
+}
+
 const char* to_string(RowKind kind) {
   static const char* const names[kNumRowKinds] = {
       "CoP x (7.11a)", "CoP y (7.11a)", "CoM x (7.11b)", "CoM y (7.11b)", "step placement (7.11c)",

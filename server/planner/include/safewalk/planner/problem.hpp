@@ -131,6 +131,10 @@ class ProblemBuilder {
   double collision_violation(const PeriodData& data, const Eigen::VectorXd& x, int i, int* slot) const;
   /// Max violation of the rows of level `level` at x (and which row, if asked).
   double level_violation(const Eigen::VectorXd& x, int level, RowTag* worst = nullptr) const;
+  /// Max violation at x of the robot's own rows (CoP, CoM region, step
+  /// placement, capture point, rest), whatever their level: what Hierarchies
+  /// 4 and 5 may relax.
+  double feasibility_violation(const Eigen::VectorXd& x, RowTag* worst = nullptr) const;
 
  private:
   enum class Group : std::uint8_t { Feasibility, Obstacle, Collision, Objective };
