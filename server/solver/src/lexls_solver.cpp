@@ -572,7 +572,6 @@ struct LexLsSolver::Impl {
   // and its changes of S as activations.
 
   static constexpr int kProbeIterations = 2;
-  static constexpr int kProbeMaxOffRows = 5;  // guessed rows off their bound beyond which no probe
 
   // identify() applies: two levels, the last one with at least n equalities
   // (its other rows, one- or two-sided, enter F weighted like the equalities).
@@ -1126,20 +1125,7 @@ struct LexLsSolver::Impl {
     if (settings.identification_weight > 0.0 && identification_applies()) {
       if (ws.active_set != nullptr && ws.x != nullptr) {
         probe_limit = result.info.iterations + kProbeIterations;
-        const bool work = start_level(0, ws.active_set);
-        bool done = !work;
-        if (work) {
-          // Held rows away from their bound at the guessed x: a guess of an
-          // infeasible first level (its violated rows) or a shifted guess
-          // that moved. With more than a few, the probe has never been seen
-          // to finish (one-level benchmark: 6 or more always failed; the walk
-          // has 2-3): go to the phase at once.
-          int off = 0;
-          for (int gi = offset[0]; gi < offset[1]; ++gi)
-            if ((state[gi] == kLower || state[gi] == kUpper) && std::abs(ax[gi] - bound_of(gi)) > tol[gi]) ++off;
-          if (off > kProbeMaxOffRows) probe_exhausted = true;
-          else done = run_level(0);
-        }
+        const bool done = !start_level(0, ws.active_set) || run_level(0);
         probe_limit = std::numeric_limits<int>::max();
         if (done) {
           finish_level(0);
