@@ -317,7 +317,7 @@ namespace {
 // oncoming crowd, the people walking through the robot (no stop at a
 // collision), under every strategy. Every period's solve must converge
 // within the solver's limits, and every plan must be finite and physical.
-// (A Hierarchy 4 period of episode 6 once cycled to the change limit after
+// (A Hierarchy 4 period of the sixth episode once cycled to the change limit after
 // a step of 9e15 from a pivoted QR that was not rank-revealing, and its
 // plan of jerks ~1e17 was published; tests/solver/test_dense_qr.cpp.)
 TEST(Crowd, EveryPeriodOfSixteenPeopleConvergesUnderEveryStrategy) {
