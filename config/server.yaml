@@ -47,6 +47,7 @@ crowd:
   velocity_uncertainty: 0.0  # D_v, m/s, idem (7.37)
   comfort_distance: 1.5      # d_ref, m, CoM to person centre (7.55)
   safety_margin: 0.01        # m added to the collision radius D(t) (7.37) against round-off at contact
+  split_uncertainty: false   # Hierarchy 3 only, an extension: C_i with the real discs, then C'_1..C'_N with D_p + D_v t (docs/planner.md)
   max_people: 256            # larger observations are refused (PLAN_INVALID_INPUT)
 
 goal:

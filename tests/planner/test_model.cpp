@@ -186,6 +186,42 @@ TEST(ProblemBuilder, RowsEqualTheConstraintsComputedDirectly) {
   EXPECT_NEAR(b.problem().levels[l].A.row(r).dot(x) - b.problem().levels[l].lb(r), xf + 0.12, 1e-12);
 }
 
+// crowd.split_uncertainty (Hierarchy 3): C_i keeps the real discs, and the
+// levels C'_1..C'_N after them hold the whole D(t) of (7.37).
+TEST(ProblemBuilder, SplitUncertaintyPutsTheMarginInItsOwnLevels) {
+  Fixture f;
+  f.cfg.crowd.split_uncertainty = true;
+  const int N = f.cfg.mpc.horizon_samples;
+  ProblemBuilder b(f.cfg, Hierarchy::TimeMitigation, 1);
+  b.build(f.d);
+  ASSERT_EQ(b.problem().levels.size(), static_cast<std::size_t>(2 * N + 2));  // F > C_1..C_N > C'_1..C'_N > obj
+  Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(b.num_variables(), -0.5, 0.5);
+  const Prediction& P = b.prediction();
+  const PredictedPerson& q = f.d.people[0];
+  for (int i = 1; i <= N; ++i) {
+    const Vec2 c(P.F_pos.row(i).dot(f.d.x0x) + P.G_pos.row(i).dot(x.head(N)),
+                 P.F_pos.row(i).dot(f.d.x0y) + P.G_pos.row(i).dot(x.segment(N, N)));
+    const double t = i * 0.1;
+    const Vec2 m = q.position + t * q.velocity;
+    const double real = 0.5 + 0.4 + f.cfg.crowd.safety_margin, margin = 0.15 + 0.1 * t;
+    int l, r;
+    ASSERT_TRUE(find_row(b, kPerson, i, 0, &l, &r));
+    EXPECT_EQ(l, i);
+    const auto& LC = b.problem().levels[l];
+    EXPECT_NEAR(LC.A.row(r).dot(x) - LC.lb(r), q.normals[i].dot(c - m) - real, 1e-12);
+    ASSERT_TRUE(find_row(b, kPersonMargin, i, 0, &l, &r));
+    EXPECT_EQ(l, N + i);
+    const auto& LM = b.problem().levels[l];
+    EXPECT_NEAR(LM.A.row(r).dot(x) - LM.lb(r), q.normals[i].dot(c - m) - real - margin, 1e-12);
+  }
+  // Other hierarchies ignore it.
+  ProblemBuilder h1(f.cfg, Hierarchy::PassiveSafety, 1);
+  h1.build(f.d);
+  int l, r;
+  ASSERT_TRUE(find_row(h1, kPerson, 1, 0, &l, &r));
+  EXPECT_FALSE(find_row(h1, kPersonMargin, 1, 0, &l, &r));
+}
+
 TEST(ProblemBuilder, FootScheduleFollowsThePhase) {
   PlannerConfig cfg;
   ProblemBuilder b(cfg, Hierarchy::PassiveSafety, 0);

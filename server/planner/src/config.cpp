@@ -169,6 +169,7 @@ PlannerConfig load_config(const std::string& path) {
       read(n, "comfort_distance", c.crowd.comfort_distance, "crowd");
       read(n, "safety_margin", c.crowd.safety_margin, "crowd");
       read(n, "max_people", c.crowd.max_people, "crowd");
+      read(n, "split_uncertainty", c.crowd.split_uncertainty, "crowd");
     }
     if (auto n = root["goal"]) {
       read(n, "default_max_speed", c.goal.default_max_speed, "goal");

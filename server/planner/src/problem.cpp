@@ -35,6 +35,7 @@ ProblemBuilder::ProblemBuilder(const PlannerConfig& config, Hierarchy hierarchy,
   auto F = [](int i) { return Block{Group::Feasibility, i}; };
   auto O = [](int i) { return Block{Group::Obstacle, i}; };
   auto C = [](int i) { return Block{Group::Collision, i}; };
+  auto Cm = [](int i) { return Block{Group::CollisionMargin, i}; };
   const Block objectives{Group::Objective, 0};
   layout_.clear();
   switch (hierarchy_) {
@@ -50,6 +51,8 @@ ProblemBuilder::ProblemBuilder(const PlannerConfig& config, Hierarchy hierarchy,
       for (int i = 1; i <= N_; ++i) hard.insert(hard.end(), {F(i), O(i)});
       layout_.push_back(hard);
       for (int i = 1; i <= N_; ++i) layout_.push_back({C(i)});
+      if (config_.crowd.split_uncertainty)
+        for (int i = 1; i <= N_; ++i) layout_.push_back({Cm(i)});
       layout_.push_back({objectives});
       break;
     }
@@ -106,6 +109,7 @@ int ProblemBuilder::rows_of(const Block& b) const {
     case Group::Feasibility: return kFeasibilityRows + (b.sample == 1 ? 2 * J_ : 0);
     case Group::Obstacle: return 1;
     case Group::Collision: return P_;
+    case Group::CollisionMargin: return P_;
     case Group::Objective: return N_ * (kObjectiveRowsPerSample + P_) + 2;
   }
   return 0;
@@ -288,17 +292,22 @@ void ProblemBuilder::write_block(const Block& b, const PeriodData& d, solver::Le
       }
       break;
     }
-    case Group::Collision: {
+    case Group::Collision:
+    case Group::CollisionMargin: {
       const double t = i * config_.mpc.tau;
+      const bool margin = b.group == Group::CollisionMargin;
+      // With crowd.split_uncertainty (Hierarchy 3), C_i holds the real discs
+      // and C'_i (margin) the whole D(t).
+      const bool with_uncertainty = margin || !(config_.crowd.split_uncertainty && hierarchy_ == Hierarchy::TimeMitigation);
       for (int k = 0; k < P_; ++k) {
-        const int row = begin_row(kPerson, i, k);
+        const int row = begin_row(margin ? kPersonMargin : kPerson, i, k);
         if (!in_horizon || k >= static_cast<int>(d.people.size()) || !d.people[k].active) continue;
         const PredictedPerson& p = d.people[k];
         const Vec2 m = p.position + t * p.velocity;  // (4.9) constant velocity
         const Vec2 n = p.normals[i];
         // (7.37) the predicted radius grows with the uncertainty.
-        const double D = R.robot_radius + p.radius + d.position_uncertainty + d.velocity_uncertainty * t +
-                         config_.crowd.safety_margin;
+        const double uncertainty = with_uncertainty ? d.position_uncertainty + d.velocity_uncertainty * t : 0.0;
+        const double D = R.robot_radius + p.radius + uncertainty + config_.crowd.safety_margin;
         if (out_of_reach(d, m, n, D, t)) continue;  // cannot be active: left free
         // (C.7) n . (c_i - m_i) >= D
         L.A.block(row, 0, 1, N) = n.x() * pred_.G_pos.row(i);
@@ -425,7 +434,7 @@ const char* to_string(RowKind kind) {
       "capture point x (7.54)", "capture point y (7.54)", "rest velocity x", "rest velocity y",
       "rest acceleration x", "rest acceleration y", "unused footstep x",
       "unused footstep y", "static obstacle", "person", "velocity x", "velocity y", "CoP centre x",
-      "CoP centre y", "jerk x", "jerk y", "capture point objective x", "capture point objective y", "comfort"};
+      "CoP centre y", "jerk x", "jerk y", "capture point objective x", "capture point objective y", "comfort", "person (uncertainty margin)"};
   return kind < kNumRowKinds ? names[kind] : "unknown";
 }
 

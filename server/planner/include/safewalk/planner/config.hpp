@@ -83,6 +83,11 @@ struct CrowdParams {
   double safety_margin = 0.01;        ///< m added to D(t) (7.37): keeps plans that touch the
                                       ///< constraint from touching the person by round-off
   int max_people = 256;               ///< larger observations are refused
+  /// Hierarchy 3 only (an extension, not the thesis's hierarchy): C_i keeps
+  /// the real discs (D_robot + D_person + safety_margin); the uncertainty
+  /// margin D_p + D_v t goes to levels C'_1 > ... > C'_N after every C_i and
+  /// before the objectives. false: one level per sample with D(t) of (7.37).
+  bool split_uncertainty = false;
 };
 
 struct GoalParams {

@@ -46,6 +46,7 @@ enum RowKind : std::uint8_t {
   kCopX, kCopY, kComX, kComY, kStep, kTermX, kTermY, kRestX, kRestY, kRestAccX, kRestAccY, kUnusedX, kUnusedY,
   kObstacle, kPerson,
   kVelX, kVelY, kCentreX, kCentreY, kJerkX, kJerkY, kCpX, kCpY, kComfort,
+  kPersonMargin,  // the uncertainty margin of a person (crowd.split_uncertainty)
   kNumRowKinds
 };
 const char* to_string(RowKind kind);
@@ -137,7 +138,7 @@ class ProblemBuilder {
   double feasibility_violation(const Eigen::VectorXd& x, RowTag* worst = nullptr) const;
 
  private:
-  enum class Group : std::uint8_t { Feasibility, Obstacle, Collision, Objective };
+  enum class Group : std::uint8_t { Feasibility, Obstacle, Collision, CollisionMargin, Objective };
   struct Block {
     Group group;
     int sample;  ///< 1..N; 0 for the objective block (all samples)
