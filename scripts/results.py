@@ -45,6 +45,9 @@ def fmt(v, digits=2):
 def tables(root, out_md):
     lines = []
     for strategy, title in TITLES.items():
+        if not any(os.path.exists(os.path.join(root, f"{strategy}_dp{dp}_dv{dv}", "summary.json"))
+                   for dp in DP for dv in DV):
+            continue  # a strategy this run did not include
         lines += [f"### {title}", "",
                   "| D_p [m] | D_v [m/s] | robot v, ours | robot v, thesis | person v, ours | person v, thesis "
                   "| failure %, ours | failure %, thesis | collisions %, ours | other failures | solve p50 / p99 [ms] |",
