@@ -594,6 +594,16 @@ struct LexLsSolver::Impl {
       if (lo[gi] == hi[gi]) ++q0;
       else all = false;
     }
+    reduce_equalities(k, q0);
+    Ro.block(0, 0, n, n) = SR.topLeftCorner(n, n).template triangularView<Eigen::Upper>();
+    co.head(n) = cS.head(n);
+    ro_ready = all;
+  }
+
+  // The q0 (>= n) equalities of level k, reduced by a Householder QR: R in the
+  // upper triangle of SR's first n rows, Q^T b in cS (its first n entries
+  // are c_1 of ||A x - b||^2 = ||R x - c_1||^2 + ||c_2||^2).
+  void reduce_equalities(int k, int q0) {
     auto Sq = SR.block(0, 0, q0, n);
     int i = 0;
     for (int gi = offset[k]; gi < offset[k + 1]; ++gi) {
@@ -606,9 +616,6 @@ struct LexLsSolver::Impl {
     detail::householder_qr(Sq, 0, 0.0, 0.0, false, tauS.head(n), permS.head(n), norm2.head(n), orig2.head(n),
                            work.data());
     detail::apply_qt(Sq, tauS.head(n), n, cS.head(q0), work.data());
-    Ro.block(0, 0, n, n) = Sq.topRows(n).template triangularView<Eigen::Upper>();
-    co.head(n) = cS.head(n);
-    ro_ready = all;
   }
 
   // Residual of row gi at value v: v - bound when outside, else 0.
@@ -863,19 +870,8 @@ struct LexLsSolver::Impl {
         cS.head(n) = co.head(n);
         reduced = true;
       } else if (all_equal && q0 > n && n > 0) {
-        auto Sq = SR.block(0, 0, q0, n);
-        int i = 0;
-        for (int gi = first_k; gi < end_k; ++gi) {
-          if (state[gi] == kFree) continue;
-          load_row(gi, tmp.data());
-          Sq.row(i) = tmp.head(n).transpose();
-          cS[i] = lo[gi];
-          ++i;
-        }
-        detail::householder_qr(Sq, 0, 0.0, 0.0, false, tauS.head(n), permS.head(n), norm2.head(n), orig2.head(n),
-                               work.data());
-        detail::apply_qt(Sq, tauS.head(n), n, cS.head(q0), work.data());
-        AST.block(0, 0, n, n) = Sq.topRows(n).template triangularView<Eigen::Upper>().transpose();
+        reduce_equalities(k, q0);  // every non-free row of the level is an equality (kEqual: lo == hi)
+        AST.block(0, 0, n, n) = SR.topLeftCorner(n, n).template triangularView<Eigen::Upper>().transpose();
         reduced = true;
       }
     }
