@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """Turns safewalk-eval outputs into the thesis's tables and figure.
 
-  results.py tables DIR OUT.md   tables 8.5 / 8.6 beside the thesis's values
+  results.py tables DIR OUT.md [NOTE]
+                                 tables 8.5 / 8.6 beside the thesis's values
+                                 (NOTE: a line written above them)
   results.py fov DIR OUT.png     figure 8.1: failure rate and median
                                  anticipation time against the field of view
 """
@@ -42,8 +44,8 @@ def fmt(v, digits=2):
     return "-" if v is None else f"{v:.{digits}f}"
 
 
-def tables(root, out_md):
-    lines = []
+def tables(root, out_md, note=""):
+    lines = [note, ""] if note else []
     for strategy, title in TITLES.items():
         if not any(os.path.exists(os.path.join(root, f"{strategy}_dp{dp}_dv{dv}", "summary.json"))
                    for dp in DP for dv in DV):
@@ -119,6 +121,9 @@ def fov(root, out_png):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 4 or sys.argv[1] not in ("tables", "fov"):
+    if sys.argv[1:2] == ["tables"] and len(sys.argv) in (4, 5):
+        tables(*sys.argv[2:])
+    elif sys.argv[1:2] == ["fov"] and len(sys.argv) == 4:
+        fov(sys.argv[2], sys.argv[3])
+    else:
         sys.exit(__doc__)
-    (tables if sys.argv[1] == "tables" else fov)(sys.argv[2], sys.argv[3])
