@@ -119,3 +119,26 @@ TEST(solver_alloc, IdentificationPhaseDoesNotAllocateLater) {
   EXPECT_EQ(allocations, 0);
   EXPECT_EQ(solver.result().info.status, sw::Status::Solved);
 }
+
+// Certifying a guess (a warm start from the problem's own answer: one batch
+// factorization, no cascade) does not allocate either.
+TEST(solver_alloc, CertifiedGuessDoesNotAllocate) {
+  for (int people : {0, 4}) {
+    sw::testing::WalkingMpcOptions o;
+    o.people = people;
+    sw::testing::WalkingMpc mpc(o);
+    sw::Problem pb;
+    sw::LexLsSolver solver;
+    int certified = 0;
+    for (int k = 0; k < 20; ++k) {
+      mpc.build(pb);
+      const sw::Result cold = solver.solve(pb);
+      ASSERT_EQ(cold.info.status, sw::Status::Solved);
+      const long allocations = count_during([&] { solver.solve(pb, sw::WarmStart{&cold.active_set, &cold.x}); });
+      EXPECT_EQ(allocations, 0) << people << " people, period " << k;
+      certified += solver.result().info.iterations == 1 && solver.result().info.active_set_changes == 0;
+      mpc.advance(cold.x);
+    }
+    EXPECT_GE(certified, 15) << people << " people";  // the path under test was taken
+  }
+}

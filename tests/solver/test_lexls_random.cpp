@@ -114,6 +114,50 @@ TEST(solver_random, TwoLevelProblemsWarmStartedAgree) {
   }
 }
 
+// Warm-started from its own answer, a two-level problem is certified (one
+// batch factorization, no active-set change) and keeps the reference's
+// optimum; with rows of that answer's active set released (a wrong guess the
+// certification sees with a consistent x), the optimum is still the
+// reference's: a wrong set is never certified.
+TEST(solver_random, TwoLevelProblemsCertifiedFromTheirOwnAnswerOnly) {
+  int certified = 0, total = 0, wrong_tried = 0;
+  for (unsigned seed = 7801; seed <= 7900; ++seed) {
+    const sw::Problem pb = sw::testing::random_two_level_problem(seed);
+    sw::LexLsSolver solver;
+    const sw::Result cold = solver.solve(pb);
+    ASSERT_EQ(cold.info.status, sw::Status::Solved) << "seed " << seed;
+    sw::CascadeSolver reference;
+    const sw::Result& b = reference.solve(pb);
+    const double scale = problem_scale(pb);
+    const sw::Result exact = solver.solve(pb, sw::WarmStart{&cold.active_set, &cold.x});
+    ASSERT_EQ(exact.info.status, sw::Status::Solved) << "seed " << seed;
+    ++total;
+    if (exact.info.iterations == 1 && exact.info.active_set_changes == 0) ++certified;
+    for (std::size_t k = 0; k < pb.levels.size(); ++k)
+      EXPECT_NEAR(std::sqrt(exact.squared_norm[k]), std::sqrt(b.squared_norm[k]), kNormTolerance * scale)
+          << "seed " << seed << " level " << k;
+    // release every third held row of the first level
+    sw::ActiveSet wrong = cold.active_set;
+    int released = 0, held = 0;
+    for (auto& bnd : wrong.rows[0])
+      if (bnd == sw::Bound::Lower || bnd == sw::Bound::Upper)
+        if (held++ % 3 == 0) {
+          bnd = sw::Bound::Inactive;
+          ++released;
+        }
+    if (released == 0) continue;
+    ++wrong_tried;
+    const sw::Result& a = solver.solve(pb, sw::WarmStart{&wrong, &cold.x});
+    ASSERT_EQ(a.info.status, sw::Status::Solved) << "seed " << seed;
+    for (std::size_t k = 0; k < pb.levels.size(); ++k)
+      EXPECT_NEAR(std::sqrt(a.squared_norm[k]), std::sqrt(b.squared_norm[k]), kNormTolerance * scale)
+          << "seed " << seed << " level " << k << " (" << released << " rows released)";
+    EXPECT_LE(kkt_residual(pb, a.x, 0.0), kKktTolerance) << "seed " << seed;
+  }
+  EXPECT_GE(certified, total * 8 / 10) << certified << " of " << total << " exact guesses certified";
+  EXPECT_GE(wrong_tried, 50);
+}
+
 TEST(solver_random, ZeroVariables) {
   sw::Problem pb;
   pb.num_variables = 0;

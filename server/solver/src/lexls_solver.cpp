@@ -572,6 +572,8 @@ struct LexLsSolver::Impl {
   // and its changes of S as activations.
 
   static constexpr int kProbeIterations = 2;
+  static constexpr double kCertifyTolerance = 1e-9;  // relative stationarity residuals certify() accepts
+  static constexpr double kGuessBalance = 1e-6;      // see guess_is_consistent()
 
   // identify() applies: two levels, the last one with at least n equalities
   // (its other rows, one- or two-sided, enter F weighted like the equalities).
@@ -766,6 +768,253 @@ struct LexLsSolver::Impl {
       }
     }
     return true;  // (a phase stopped early still hands over a better start: F decreased)
+  }
+
+  // ---- certification of a candidate active set (two-level problems) ----
+  //
+  // A candidate (the warm start's active set, or the identification phase's)
+  // names the rows of level 1 held at a bound (V) and the rows of level 2
+  // held. certify() computes the lexicographic optimum *of that set* in one
+  // batch and accepts it only when the optimality conditions of both levels
+  // hold, recomputed from the data at the point found:
+  //   level 1: x1 minimizes ||A_V x - b_V||^2 (pivoted QR of A_V^T; the
+  //     residual of dependent rows from the small system in the dependent
+  //     unknowns); V splits into V+ (nonzero residual: violated, fixed at
+  //     its value) and V0 (zero residual: at its bound);
+  //   level 2: x = x1 + Z y, Z the null space of A_V, y the minimum-norm
+  //     least-squares solution of the level's held rows;
+  //   checks: every other row of level 1 within its bounds; every V+ row
+  //     violated on the side it is held; sum_r a_r v_r = 0 over the rows
+  //     violated at x (x minimizes level 1: dist^2 is C1 and convex); the
+  //     level-2 gradient g = -A_V^T mu with mu of the right sign on V0
+  //     (x minimizes level 2 over level 1's minimizers, which are the x with
+  //     A_V+ x fixed and the other rows within their bounds: the violations
+  //     of a least-squares level are the same at all its minimizers); level
+  //     2's held rows outside or at their bound on the held side, its other
+  //     rows inside.
+  // These are the KKT conditions of a convex problem: sufficient. A
+  // candidate that fails any of them is left to the cascade, which is exact
+  // from any start (a failed certification costs one factorization). When
+  // several multiplier vectors exist (dependent rows), only the basic one is
+  // tried; a wrong sign there also goes to the cascade.
+  // Whether the warm start's x looks like the answer of its active set, the
+  // test that a certification of the guess is worth its factorization: on
+  // level 1, every guessed row at or beyond its bound, every other row within
+  // its bounds, and the violations balanced (sum_r a_r v_r = 0: x minimizes
+  // the level's least squares). A problem's own answer passes; a crowd
+  // period's shifted guess violates the rows of the sample that entered the
+  // horizon, and a walk's shifted guess violates two or three guessed rows
+  // slightly without balance (both would fail certification, at 35 us).
+  bool guess_is_consistent(const ActiveSet& guess) {
+    level_product(0, x, ax);
+    g.head(n).setZero();
+    double scale = 0.0;
+    for (int gi = offset[0]; gi < offset[1]; ++gi) {
+      if (state[gi] == kFree) continue;
+      const Bound gb = lo[gi] == hi[gi] ? Bound::Equality : guessed(0, gi - offset[0], &guess);
+      const double v = residual_at(gi, ax[gi]);
+      if (gb == Bound::Inactive) {
+        if (std::abs(v) > tol[gi]) return false;
+        continue;
+      }
+      if (gb == Bound::Upper && ax[gi] < hi[gi] - tol[gi]) return false;
+      if (gb == Bound::Lower && ax[gi] > lo[gi] + tol[gi]) return false;
+      if (std::abs(v) <= tol[gi]) continue;
+      load_row(gi, tmp.data());
+      g.head(n) += v * tmp.head(n);
+      scale += std::abs(v) * rnorm[gi];
+    }
+    return g.head(n).lpNorm<Eigen::Infinity>() <= kGuessBalance * (1.0 + scale);
+  }
+
+  bool certify(const ActiveSet& cand) {
+    if (n == 0 || num_levels != 2) return false;
+    if (certify_set(cand)) return true;
+    for (int gi = offset[0]; gi < offset[2]; ++gi)
+      if (state[gi] != kFree) state[gi] = kInactive;  // as prepare() left them
+    return false;
+  }
+
+  bool certify_set(const ActiveSet& cand) {
+    const int b0 = offset[0], e0 = offset[1], b1 = offset[1], e1 = offset[2];
+    // V, the held rows of level 1, in row order (widx), and the states they would have
+    int m = 0;
+    for (int gi = b0; gi < e0; ++gi) {
+      if (state[gi] == kFree) continue;
+      std::int8_t s = kInactive;
+      if (lo[gi] == hi[gi]) {
+        s = kEqual;
+      } else {
+        const Bound gb = guessed(0, gi - b0, &cand);
+        if (gb == Bound::Upper && std::isfinite(hi[gi])) s = kUpper;
+        else if (gb == Bound::Lower && std::isfinite(lo[gi])) s = kLower;
+      }
+      state[gi] = s;
+      if (s != kInactive) widx[m++] = gi;
+    }
+    if (m == 0) return false;  // a feasible level with nothing held: the cascade costs nothing there
+    auto Cv = C.block(0, 0, n, m);
+    for (int j = 0; j < m; ++j) load_row(widx[j], Cv.col(j).data());
+    const int r1 = detail::householder_qr(Cv, 0, settings.rank_tolerance, 0.0, true, tauC.head(m), permC.head(m),
+                                          norm2.head(m), orig2.head(m), work.data());
+    const int nd = m - r1;  // dependent rows
+    if (r1 == 0 || nd > n) return false;
+    // bb = P^T b; residuals of the least squares: u = bb1 - K s, (I + K^T K) s = K^T bb1 - bb2,
+    // K = R11^-1 R12; the residual of pivoted row i is -(K s)_i (i < r1) or s_(i - r1)
+    for (int i = 0; i < m; ++i) {
+      const int gi = widx[permC[i]];
+      t[i] = state[gi] == kUpper ? hi[gi] : lo[gi];
+    }
+    auto u = y.head(r1);
+    u = t.head(r1);
+    resS.head(m).setZero();
+    if (nd > 0) {
+      auto K = B.block(0, 0, r1, nd);
+      K = Cv.block(0, r1, r1, nd);
+      Cv.topLeftCorner(r1, r1).template triangularView<Eigen::Upper>().solveInPlace(K);
+      auto Hd = Hs.block(0, 0, nd, nd);
+      Hd.template triangularView<Eigen::Lower>() = K.transpose() * K;
+      Hd.diagonal().array() += 1.0;
+      auto sv = resS.segment(r1, nd);
+      sv.noalias() = K.transpose() * t.head(r1);
+      sv -= t.segment(r1, nd);
+      if (!cholesky_in_place(Hd)) return false;
+      Hd.template triangularView<Eigen::Lower>().solveInPlace(sv);
+      Hd.template triangularView<Eigen::Lower>().transpose().solveInPlace(sv);
+      resS.head(r1).noalias() = -(K * sv);
+      u += resS.head(r1);
+    }
+    // x1 = Q [R11^-T u; 0]
+    auto x1 = ppart.head(n);
+    x1.setZero();
+    x1.head(r1) = u;
+    detail::solve_rt(Cv, r1, x1.data());
+    detail::apply_q(Cv, tauC.head(r1), r1, x1, work.data());
+    // V+ / V0, and the sign of every violated row
+    for (int i = 0; i < m; ++i) {
+      const int gi = widx[permC[i]];
+      const double v = resS[i];
+      if (std::abs(v) <= tol[gi]) continue;  // V0
+      // (the check at the point below would see it too: an early exit)
+      if ((state[gi] == kUpper && v < 0.0) || (state[gi] == kLower && v > 0.0)) return false;
+    }
+    // level 2: the held rows (equalities; inequalities the candidate holds)
+    int q2 = 0;
+    for (int gi = b1; gi < e1; ++gi) {
+      if (state[gi] == kFree) continue;
+      std::int8_t s = kInactive;
+      if (lo[gi] == hi[gi]) {
+        s = kEqual;
+      } else {
+        const Bound gb = guessed(1, gi - b1, &cand);
+        if (gb == Bound::Upper && std::isfinite(hi[gi])) s = kUpper;
+        else if (gb == Bound::Lower && std::isfinite(lo[gi])) s = kLower;
+      }
+      state[gi] = s;
+      if (s != kInactive) sidx[q2++] = gi;
+    }
+    const int d = n - r1;
+    auto xs = p.head(n);
+    xs = x1;
+    const bool use_ro = ro_ready;
+    if (d > 0 && q2 > 0) {
+      auto Zd = Z.block(0, 0, n, d);
+      detail::form_null_basis(Cv, tauC.head(r1), r1, Zd, work.data());
+      int qm = 0;
+      if (use_ro) {
+        qm = n;
+        M.block(0, 0, n, d).noalias() = Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>() * Zd;
+        t.head(n) = co.head(n);
+        t.head(n).noalias() -= Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>() * x1;
+      } else {
+        qm = q2;
+        for (int i = 0; i < q2; ++i) {
+          load_row(sidx[i], tmp.data());
+          M.row(i).head(d).noalias() = tmp.head(n).transpose() * Zd;
+          t[i] = (state[sidx[i]] == kUpper ? hi[sidx[i]] : lo[sidx[i]]) - tmp.head(n).dot(x1);
+        }
+      }
+      cod_solve(qm, d, 0.0);
+      xs.noalias() += Zd * delta.head(d);
+    }
+    if (!xs.allFinite()) return false;
+    // checks at xs, from the data
+    level_product(0, xs, ax);
+    level_product(1, xs, ax);
+    g.head(n).setZero();  // level 1's gradient, sum over its violated rows of a_r v_r
+    double g1scale = 0.0;
+    for (int gi = b0; gi < e0; ++gi) {
+      if (state[gi] == kFree) continue;
+      const double v = residual_at(gi, ax[gi]);
+      if (state[gi] == kInactive) {
+        if (std::abs(v) > tol[gi]) return false;
+        continue;
+      }
+      const double dv = ax[gi] - bound_of(gi);  // the residual as held
+      if (std::abs(dv) <= tol[gi]) continue;     // at its bound
+      if (state[gi] != kEqual && std::abs(v - dv) > tol[gi]) return false;  // held on the wrong side
+      load_row(gi, tmp.data());
+      g.head(n) += dv * tmp.head(n);
+      g1scale += std::abs(dv) * rnorm[gi];
+    }
+    if (!(g.head(n).lpNorm<Eigen::Infinity>() <= kCertifyTolerance * (1.0 + g1scale))) return false;
+    // level 2's rows, and its gradient
+    hg.head(n).setZero();
+    for (int gi = b1; gi < e1; ++gi) {
+      if (state[gi] == kFree) continue;
+      const double v = residual_at(gi, ax[gi]);
+      if (state[gi] == kInactive) {
+        if (std::abs(v) > tol[gi]) return false;
+        continue;
+      }
+      const double dv = ax[gi] - bound_of(gi);
+      if (state[gi] == kUpper && dv < -tol[gi]) return false;  // inside: not a term
+      if (state[gi] == kLower && dv > tol[gi]) return false;
+      if (use_ro && state[gi] == kEqual) continue;  // in Ro below
+      load_row(gi, tmp.data());
+      hg.head(n) += dv * tmp.head(n);
+    }
+    if (use_ro) {
+      hr.head(n).noalias() = Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>() * xs;
+      hr.head(n) -= co.head(n);
+      hg.head(n).noalias() += Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>().transpose() * hr.head(n);
+    }
+    // multipliers: A_V^T mu = -g2, basic solution (dependent rows 0)
+    auto c = hp.head(n);
+    c = -hg.head(n);
+    detail::apply_qt(Cv, tauC.head(r1), r1, c, work.data());
+    detail::solve_r(Cv, r1, c.data());
+    const double gscale = 1.0 + hg.head(n).lpNorm<Eigen::Infinity>();
+    double mscale = 0.0;
+    hr.head(n) = hg.head(n);  // the stationarity residual g2 + A_V^T mu
+    for (int i = 0; i < r1; ++i) {
+      const int gi = widx[permC[i]];
+      load_row(gi, tmp.data());
+      hr.head(n) += c[i] * tmp.head(n);
+      mscale = std::max(mscale, std::abs(c[i]) * rnorm[gi]);
+      if (std::abs(ax[gi] - bound_of(gi)) > tol[gi] || state[gi] == kEqual) continue;  // V+: a free multiplier
+      const double mu = c[i] * rnorm[gi] / gscale;
+      if ((state[gi] == kUpper ? -mu : mu) > settings.dual_tolerance) return false;
+    }
+    if (!(hr.head(n).lpNorm<Eigen::Infinity>() <= kCertifyTolerance * (gscale + mscale))) return false;
+    // certified: the states a finished cascade leaves
+    x.head(n) = xs;
+    for (int gi = b0; gi < e0; ++gi) {
+      const std::int8_t s = state[gi];
+      if (s == kFree || s == kInactive) continue;
+      held[gi] = static_cast<std::int8_t>(s == kLower ? Bound::Lower : s == kUpper ? Bound::Upper : Bound::Equality);
+      if (s == kEqual || std::abs(ax[gi] - bound_of(gi)) > tol[gi]) {
+        state[gi] = kFixed;
+        fixed[gi] = ax[gi];
+      }
+    }
+    for (int gi = b1; gi < e1; ++gi) {
+      const std::int8_t s = state[gi];
+      if (s == kLower || s == kUpper || s == kEqual)
+        held[gi] = static_cast<std::int8_t>(s == kLower ? Bound::Lower : s == kUpper ? Bound::Upper : Bound::Equality);
+    }
+    ++result.info.iterations;
+    return true;
   }
 
   // In place: the lower triangle of H becomes its Cholesky factor L (H = L L^T),
@@ -1118,7 +1367,14 @@ struct LexLsSolver::Impl {
     probe_exhausted = false;
     bool identified = false;
     int k0 = 0;
-    if (settings.identification_weight > 0.0 && identification_applies()) {
+    // Two-level problems first try to certify the guess (certify()): a
+    // right guess costs one batch factorization instead of the cascade's.
+    bool certified = false;
+    if (ws.active_set != nullptr && identification_applies() && guess_is_consistent(*ws.active_set))
+      certified = certify(*ws.active_set);
+    if (certified) {
+      k0 = num_levels;
+    } else if (settings.identification_weight > 0.0 && identification_applies()) {
       if (ws.active_set != nullptr && ws.x != nullptr) {
         probe_limit = result.info.iterations + kProbeIterations;
         const bool done = !start_level(0, ws.active_set) || run_level(0);
@@ -1133,6 +1389,8 @@ struct LexLsSolver::Impl {
         }
       }
       if (k0 == 0 && status == Status::Solved) identified = identify(ws.active_set);
+      // the phase's point names the set the cascade would verify: certify it at once
+      if (identified && status == Status::Solved && certify(id_guess)) k0 = num_levels;
     }
     for (int k = k0; k < num_levels && status == Status::Solved; ++k) {
       if (start_level(k, identified ? &id_guess : ws.active_set) && !run_level(k)) break;
