@@ -41,7 +41,10 @@ DV = ["0", "0.05", "0.10"]
 
 
 def fmt(v, digits=2):
-    return "-" if v is None else f"{v:.{digits}f}"
+    if v is None:
+        return "-"
+    text = f"{v:.{digits}f}"
+    return text[1:] if text.startswith("-") and float(text) == 0.0 else text  # no "-0.00" for round-off
 
 
 def tables(root, out_md, note=""):
