@@ -835,23 +835,31 @@ struct LexLsSolver::Impl {
     return false;
   }
 
-  bool certify_set(const ActiveSet& cand) {
-    const int b0 = offset[0], e0 = offset[1], b1 = offset[1], e1 = offset[2];
-    // V, the held rows of level 1, in row order (widx), and the states they would have
+  // States of level k's rows as the candidate holds them (equalities always;
+  // a guessed bound only where it is finite); their indices into out, in row
+  // order. Returns how many.
+  int hold_candidate(int k, const ActiveSet& cand, std::vector<int>& out) {
     int m = 0;
-    for (int gi = b0; gi < e0; ++gi) {
+    for (int gi = offset[k]; gi < offset[k + 1]; ++gi) {
       if (state[gi] == kFree) continue;
       std::int8_t s = kInactive;
       if (lo[gi] == hi[gi]) {
         s = kEqual;
       } else {
-        const Bound gb = guessed(0, gi - b0, &cand);
+        const Bound gb = guessed(k, gi - offset[k], &cand);
         if (gb == Bound::Upper && std::isfinite(hi[gi])) s = kUpper;
         else if (gb == Bound::Lower && std::isfinite(lo[gi])) s = kLower;
       }
       state[gi] = s;
-      if (s != kInactive) widx[m++] = gi;
+      if (s != kInactive) out[m++] = gi;
     }
+    return m;
+  }
+
+  bool certify_set(const ActiveSet& cand) {
+    const int b0 = offset[0], e0 = offset[1], b1 = offset[1], e1 = offset[2];
+    // V, the held rows of level 1, in row order (widx)
+    const int m = hold_candidate(0, cand, widx);
     if (m == 0) return false;  // a feasible level with nothing held: the cascade costs nothing there
     auto Cv = C.block(0, 0, n, m);
     for (int j = 0; j < m; ++j) load_row(widx[j], Cv.col(j).data());
@@ -899,20 +907,7 @@ struct LexLsSolver::Impl {
       if ((state[gi] == kUpper && v < 0.0) || (state[gi] == kLower && v > 0.0)) return false;
     }
     // level 2: the held rows (equalities; inequalities the candidate holds)
-    int q2 = 0;
-    for (int gi = b1; gi < e1; ++gi) {
-      if (state[gi] == kFree) continue;
-      std::int8_t s = kInactive;
-      if (lo[gi] == hi[gi]) {
-        s = kEqual;
-      } else {
-        const Bound gb = guessed(1, gi - b1, &cand);
-        if (gb == Bound::Upper && std::isfinite(hi[gi])) s = kUpper;
-        else if (gb == Bound::Lower && std::isfinite(lo[gi])) s = kLower;
-      }
-      state[gi] = s;
-      if (s != kInactive) sidx[q2++] = gi;
-    }
+    const int q2 = hold_candidate(1, cand, sidx);
     const int d = n - r1;
     auto xs = p.head(n);
     xs = x1;
