@@ -17,11 +17,15 @@ endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
-add_compile_options(-Wall -Wextra)
+option(SAFEWALK_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (.ci/run sets it)" OFF)
+add_compile_options(-Wall -Wextra -Wshadow)
+if(SAFEWALK_WARNINGS_AS_ERRORS)
+  add_compile_options(-Werror)
+endif()
 
 # Where the shipped configuration lives (scenarios, QoS, maps); baked into the
 # executables as their default search root so they run from any directory.
-set(SAFEWALK_SOURCE_CONFIG_DIR ${CMAKE_SOURCE_DIR}/config)
+set(SAFEWALK_SOURCE_CONFIG_DIR ${PROJECT_SOURCE_DIR}/config)
 
 # ---- dependencies (Debian 12 packages) --------------------------------------
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -49,47 +53,46 @@ if(SAFEWALK_BUILD_BENCH)
   find_package(benchmark REQUIRED)
 endif()
 
-# safewalk_add_test(<name> SOURCES <files...> LIBS <targets...> [LABEL <label>])
-# One helper adds a gtest executable; ctest discovers its cases.
+# safewalk_add_test(<name> SOURCES <files...> LIBS <targets...> LABELS <label>...)
+# One helper adds a gtest executable; ctest discovers its cases and gives every
+# case the executable's labels (`ctest -L solver`, `ctest -LE slow`).
+# The labels are set by a script that runs after discovery: gtest_discover_tests
+# (CMake 3.25) writes its PROPERTIES unquoted, so a list-valued LABELS would be
+# flattened into wrong property pairs.
+# DDS tests claim a domain no other process holds (tests/support/
+# private_domain.hpp, an flock on /tmp/safewalk-dds-domain-<id>.lock) and,
+# besides, take one ctest lock: never two DDS tests at a time (they start
+# servers and time out on discovery); the other tests still run beside them.
 function(safewalk_add_test name)
-  cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE
-    SAFEWALK_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SAFEWALK_BINARY_DIR="${CMAKE_BINARY_DIR}")
-  # One label per executable: gtest_discover_tests (CMake 3.25) flattens a
-  # list-valued property into its PROPERTIES pairs, so "LABELS sim;dds" once
-  # set LABELS=sim and silently dropped the RESOURCE_LOCK after it.
-  # DDS tests claim a domain no other process holds (tests/support/
-  # private_domain.hpp) and, besides, take one ctest lock: never two DDS tests
-  # at a time (they start servers and time out on discovery); the other tests
-  # still run beside them.
-  set(_props LABELS ${ARG_LABEL})
-  if(ARG_LABEL STREQUAL "dds")
+    SAFEWALK_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SAFEWALK_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  set(_props)
+  if("dds" IN_LIST ARG_LABELS)
     list(APPEND _props RESOURCE_LOCK safewalk_dds_domains)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${_props})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_LIST ${name}_cases PROPERTIES ${_props})
+  set(_labels_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+  file(WRITE ${_labels_file}
+    "if(${name}_cases)\n  set_tests_properties(\${${name}_cases} PROPERTIES LABELS \"${ARG_LABELS}\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${_labels_file})
 endfunction()
 
 # ---- components: one folder = one target = one namespace --------------------
-# Folders are added when present so that components can land one at a time.
-macro(safewalk_add_component dir)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endmacro()
 if(SAFEWALK_WITH_DDS)
-  safewalk_add_component(idl)
+  add_subdirectory(idl)
 endif()
-safewalk_add_component(server)
+add_subdirectory(server)
 if(SAFEWALK_WITH_DDS)
-  safewalk_add_component(client)
+  add_subdirectory(client)
 endif()
-safewalk_add_component(sim)
+add_subdirectory(sim)
 if(SAFEWALK_BUILD_TESTS)
-  safewalk_add_component(tests)
+  add_subdirectory(tests)
 endif()
 if(SAFEWALK_BUILD_BENCH)
-  safewalk_add_component(bench)
+  add_subdirectory(bench)
 endif()

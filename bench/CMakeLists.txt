@@ -1,5 +1,5 @@
 # Google Benchmark programs (not tests): safewalk-bench-<component>.
-safewalk_add_component(solver)
-safewalk_add_component(obstacles)
-safewalk_add_component(planner)
-safewalk_add_component(dds)
+add_subdirectory(solver)
+add_subdirectory(obstacles)
+add_subdirectory(planner)
+add_subdirectory(dds)

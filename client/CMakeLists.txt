@@ -9,7 +9,7 @@ add_library(safewalk::client ALIAS safewalk_client)
 target_include_directories(safewalk_client PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   # planner/types.hpp is header-only: the client does not link the planner.
-  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/server/planner/include>)
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/server/planner/include>)
 target_link_libraries(safewalk_client PUBLIC
   safewalk::idl Eigen3::Eigen nlohmann_json::nlohmann_json)
 # Last resort of resolve_qos_file(): the source tree's config/qos.xml.

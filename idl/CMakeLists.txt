@@ -20,7 +20,7 @@ add_custom_command(
 
 add_library(safewalk_idl STATIC ${SAFEWALK_IDL_GEN_FILES})
 add_library(safewalk::idl ALIAS safewalk_idl)
-target_include_directories(safewalk_idl PUBLIC $<BUILD_INTERFACE:${SAFEWALK_IDL_GEN_DIR}>)
+target_include_directories(safewalk_idl SYSTEM PUBLIC $<BUILD_INTERFACE:${SAFEWALK_IDL_GEN_DIR}>)
 target_link_libraries(safewalk_idl PUBLIC fastcdr fastrtps)
 # Generated code is not ours to warn about.
 target_compile_options(safewalk_idl PRIVATE -w)

@@ -1,7 +1,7 @@
 # Dependencies point one way: service -> planner -> {solver, obstacles}.
-safewalk_add_component(solver)
-safewalk_add_component(obstacles)
-safewalk_add_component(planner)
+add_subdirectory(solver)
+add_subdirectory(obstacles)
+add_subdirectory(planner)
 if(SAFEWALK_WITH_DDS)
-  safewalk_add_component(service)
+  add_subdirectory(service)
 endif()

@@ -1,8 +1,8 @@
 # One subfolder per component under test; each uses safewalk_add_test().
-safewalk_add_component(solver)
-safewalk_add_component(obstacles)
-safewalk_add_component(planner)
-safewalk_add_component(sim)
+add_subdirectory(solver)
+add_subdirectory(obstacles)
+add_subdirectory(planner)
+add_subdirectory(sim)
 if(SAFEWALK_WITH_DDS)
-  safewalk_add_component(dds)
+  add_subdirectory(dds)
 endif()

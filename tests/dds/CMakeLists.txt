@@ -6,14 +6,14 @@
 safewalk_add_test(test_dds_client
   SOURCES test_client.cpp
   LIBS safewalk::client
-  LABEL dds)
+  LABELS dds)
 
 # (b)-(d) the real safewalk-server as a separate process. Needs the planner.
 if(TARGET safewalk-server)
   safewalk_add_test(test_dds_server
     SOURCES test_server.cpp
     LIBS safewalk::client
-    LABEL dds)
+    LABELS dds)
   target_compile_definitions(test_dds_server PRIVATE
     SAFEWALK_SERVER_BIN="$<TARGET_FILE:safewalk-server>"
     SAFEWALK_LISTEN_BIN="$<TARGET_FILE:safewalk-listen>")

@@ -10,7 +10,7 @@ set_target_properties(safewalk-cyclone-listen PROPERTIES RUNTIME_OUTPUT_DIRECTOR
 safewalk_add_test(test_dds_cyclone_interop
   SOURCES test_cyclone_interop.cpp
   LIBS safewalk::client
-  LABEL dds)
+  LABELS dds)
 target_compile_definitions(test_dds_cyclone_interop PRIVATE
   SAFEWALK_CYCLONE_LISTEN_BIN="$<TARGET_FILE:safewalk-cyclone-listen>")
 add_dependencies(test_dds_cyclone_interop safewalk-cyclone-listen)
