@@ -2,4 +2,6 @@
 add_subdirectory(solver)
 add_subdirectory(obstacles)
 add_subdirectory(planner)
-add_subdirectory(dds)
+if(SAFEWALK_WITH_DDS)
+  add_subdirectory(dds)
+endif()

@@ -1,9 +1,5 @@
 # safewalk-bench-dds: state published -> plan received, minus the server's
 # solve time, on loopback with safewalk-server as a separate process.
-if(NOT TARGET safewalk-server)
-  message(STATUS "safewalk-bench-dds: skipped (no safewalk-server)")
-  return()
-endif()
 add_executable(safewalk-bench-dds bench_dds.cpp)
 target_link_libraries(safewalk-bench-dds PRIVATE safewalk::client benchmark::benchmark)
 target_compile_definitions(safewalk-bench-dds PRIVATE SAFEWALK_SERVER_BIN="$<TARGET_FILE:safewalk-server>")

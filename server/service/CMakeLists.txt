@@ -1,10 +1,5 @@
-# safewalk::service — the DDS node (ServerApp) and safewalk-server.
-# Needs the planner implementation (safewalk_planner) and the map loader
-# (safewalk_obstacles).
-if(NOT TARGET safewalk_planner)
-  message(STATUS "safewalk-server: skipped (no safewalk_planner target yet)")
-  return()
-endif()
+# safewalk::service — the DDS node (ServerApp) and safewalk-server: the
+# planner behind the client library's topics, with the map loader.
 
 add_library(safewalk_service STATIC src/server_app.cpp)
 add_library(safewalk::service ALIAS safewalk_service)

@@ -1,6 +1,6 @@
-# DDS loopback integration tests. Every test process uses a private domain id
-# derived from its pid (dds_test_support.hpp), so parallel ctest runs and
-# people on the default domain do not hear each other.
+# DDS loopback integration tests. Every test process claims a private domain
+# id with an flock (tests/support/private_domain.hpp), so parallel ctest runs
+# and people on the default domain do not hear each other.
 
 # (a) client library round trips, QoS, conversions, JSON.
 safewalk_add_test(test_dds_client
@@ -8,19 +8,15 @@ safewalk_add_test(test_dds_client
   LIBS safewalk::client
   LABELS dds)
 
-# (b)-(d) the real safewalk-server as a separate process. Needs the planner.
-if(TARGET safewalk-server)
-  safewalk_add_test(test_dds_server
-    SOURCES test_server.cpp
-    LIBS safewalk::client
-    LABELS dds)
-  target_compile_definitions(test_dds_server PRIVATE
-    SAFEWALK_SERVER_BIN="$<TARGET_FILE:safewalk-server>"
-    SAFEWALK_LISTEN_BIN="$<TARGET_FILE:safewalk-listen>")
-  add_dependencies(test_dds_server safewalk-server safewalk-listen)
-else()
-  message(STATUS "test_dds_server: skipped (no safewalk-server: safewalk_planner missing)")
-endif()
+# (b)-(d) the real safewalk-server as a separate process.
+safewalk_add_test(test_dds_server
+  SOURCES test_server.cpp
+  LIBS safewalk::client
+  LABELS dds)
+target_compile_definitions(test_dds_server PRIVATE
+  SAFEWALK_SERVER_BIN="$<TARGET_FILE:safewalk-server>"
+  SAFEWALK_LISTEN_BIN="$<TARGET_FILE:safewalk-listen>")
+add_dependencies(test_dds_server safewalk-server safewalk-listen)
 
 # (optional) Cyclone DDS reads Fast DDS plans from the IDL alone.
 find_package(CycloneDDS QUIET)
