@@ -171,7 +171,7 @@ def main():
     top.set_ylabel("y [m]")
     title = "%s (%s)" % (header.get("scenario"), header.get("strategy"))
     if summary is not None:
-        title += ": %s after %.1f s" % (summary.get("outcome"), summary.get("duration", 0.0))
+        title += ": %s after %.1f s" % (summary.get("outcome"), summary.get("end_time", 0.0))
     top.set_title(title)
     top.legend(loc="upper right", fontsize=8)
 

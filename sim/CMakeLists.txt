@@ -1,11 +1,6 @@
-# safewalk::sim — simulated robot + crowd world, scenarios, run logs;
-# safewalk-eval (batch, in process) and safewalk-sim (over DDS).
-#
-# The world itself needs only the planner's header-only types and the
-# obstacle library (static maps: wall contact, the map's footprint); the in-process
-# driver, the evaluator and the executables need the planner library, and
-# safewalk-sim the DDS client library. Those parts are built when the targets
-# exist (they land one at a time).
+# safewalk::sim — simulated robot + crowd world, scenarios, run logs, the
+# batch evaluation; safewalk-eval (batch, in process) and safewalk-sim (over
+# DDS, built with the DDS client: SAFEWALK_WITH_DDS).
 
 add_library(safewalk_sim
   src/plant.cpp
@@ -13,14 +8,22 @@ add_library(safewalk_sim
   src/crowd.cpp
   src/scenario.cpp
   src/stats.cpp
+  src/run_result.cpp
+  src/result_json.cpp
+  src/events.cpp
+  src/reply_check.cpp
+  src/world_run.cpp
   src/world.cpp
-  src/run_log.cpp)
+  src/run_log.cpp
+  src/in_process_driver.cpp
+  src/evaluation.cpp
+  src/eval_io.cpp)
 add_library(safewalk::sim ALIAS safewalk_sim)
 target_include_directories(safewalk_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(safewalk_sim
-  PUBLIC Eigen3::Eigen safewalk::obstacles
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+  PUBLIC Eigen3::Eigen safewalk::obstacles safewalk::planner
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(safewalk_sim PUBLIC
   SAFEWALK_CONFIG_DIR="${SAFEWALK_SOURCE_CONFIG_DIR}")
 
@@ -31,24 +34,10 @@ if(NOT SAFEWALK_SIM_PYTHON)
   find_program(SAFEWALK_SIM_PYTHON NAMES python3 REQUIRED)
 endif()
 
-if(TARGET safewalk_planner)
-  target_sources(safewalk_sim PRIVATE src/in_process_driver.cpp src/evaluation.cpp)
-  target_link_libraries(safewalk_sim PUBLIC safewalk::planner PRIVATE Threads::Threads)
-  target_compile_definitions(safewalk_sim PUBLIC SAFEWALK_SIM_WITH_PLANNER=1)
+add_executable(safewalk-eval apps/eval_main.cpp)
+target_link_libraries(safewalk-eval PRIVATE safewalk::sim CLI11::CLI11)
 
-  add_executable(safewalk-eval apps/eval_main.cpp)
-  target_link_libraries(safewalk-eval PRIVATE safewalk::sim CLI11::CLI11)
-else()
-  # Planner not landed yet: its public headers only (types.hpp is header-only).
-  target_include_directories(safewalk_sim PUBLIC
-    ${PROJECT_SOURCE_DIR}/server/planner/include
-    ${PROJECT_SOURCE_DIR}/server/solver/include)
-  message(STATUS "safewalk_sim: safewalk_planner not found, building the world only")
-endif()
-
-if(TARGET safewalk_planner AND TARGET safewalk_client)
+if(SAFEWALK_WITH_DDS)
   add_executable(safewalk-sim apps/sim_main.cpp apps/dds_driver.cpp)
   target_link_libraries(safewalk-sim PRIVATE safewalk::sim safewalk::client CLI11::CLI11)
-elseif(SAFEWALK_WITH_DDS)
-  message(STATUS "safewalk-sim: needs safewalk_planner and safewalk_client, not built yet")
 endif()

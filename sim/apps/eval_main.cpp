@@ -9,6 +9,7 @@
 //   safewalk-eval merge --out out/all out/shard0 out/shard1
 #include "safewalk/planner/config.hpp"
 #include "safewalk/obstacles/obstacle_map.hpp"
+#include "safewalk/sim/eval_io.hpp"
 #include "safewalk/sim/evaluation.hpp"
 #include "safewalk/sim/run_log.hpp"
 #include "safewalk/sim/scenario.hpp"
@@ -20,6 +21,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <unistd.h>
 
 namespace {
@@ -28,13 +30,16 @@ using namespace safewalk;
 
 // One progress line on stderr, rewritten in place (throttled).
 class ProgressLine {
+  static constexpr double kTtyEvery = 0.2;    // s between lines on a terminal
+  static constexpr double kFileEvery = 5.0;   // s between lines into a file or pipe
+
  public:
   ProgressLine() : start_(std::chrono::steady_clock::now()), tty_(isatty(STDERR_FILENO) != 0) {}
   void operator()(std::size_t done, std::size_t total, std::size_t failures) {
     const auto now = std::chrono::steady_clock::now();
     const double elapsed = std::chrono::duration<double>(now - start_).count();
-    const double every = tty_ ? 0.2 : 5.0;
-    if (done != total && elapsed - last_ < every) return;
+    const double every = tty_ ? kTtyEvery : kFileEvery;
+    if (done != total && last_ && elapsed - *last_ < every) return;
     last_ = elapsed;
     const double eta = done ? elapsed / static_cast<double>(done) * static_cast<double>(total - done) : 0.0;
     std::fprintf(stderr, "%s[safewalk-eval] %zu/%zu runs, %zu failed, %.1f s elapsed, ETA %.0f s   %s",
@@ -46,7 +51,7 @@ class ProgressLine {
  private:
   std::chrono::steady_clock::time_point start_;
   bool tty_;
-  double last_ = -1e9;
+  std::optional<double> last_;  // elapsed s at the last line, none before the first
 };
 
 void print_summary(const std::string& summary_text, const std::string& dir) {
@@ -112,15 +117,10 @@ int main(int argc, char** argv) {
       if (replay_crowd < 0 || log_file.empty())
         throw sim::EvalError("--replay needs --crowd INDEX and --log FILE");
       const sim::EvalParams params = sim::read_params(replay_dir);
-      const auto crowds = sim::read_crowds(replay_dir);
-      const sim::CrowdRecord* crowd = nullptr;
-      for (const auto& c : crowds)
-        if (c.index == replay_crowd) crowd = &c;
-      if (crowd == nullptr)
-        throw sim::EvalError(replay_dir + "/crowds.jsonl has no crowd " + std::to_string(replay_crowd));
+      const sim::CrowdRecord crowd = sim::read_crowd(replay_dir, replay_crowd);
       std::ofstream log(log_file);
       if (!log) throw sim::EvalError(log_file + ": cannot write the log");
-      const sim::RunResult r = sim::replay_run(params, *crowd, &log);
+      const sim::RunResult r = sim::replay_run(params, crowd, &log);
       if (!params.map.empty())
         sim::write_map_sidecar(*sim::eval_map(params, sim::eval_config(params)), log_file);
       std::cout << "crowd " << replay_crowd << ": " << sim::to_string(r.outcome);

@@ -1,10 +1,8 @@
 #include "safewalk/sim/run_log.hpp"
 
-#include "safewalk/sim/stats.hpp"
+#include "result_json.hpp"
 
 #include "safewalk/obstacles/footprint.hpp"
-
-#include <nlohmann/json.hpp>
 
 #include <ostream>
 
@@ -12,18 +10,9 @@ namespace safewalk::sim {
 
 namespace {
 
-using nlohmann::json;
-
-json vec(const Vec2& v) { return json::array({v.x(), v.y()}); }
-
-json footstep(const Footstep& f) {
-  return {{"x", f.position.x()},   {"y", f.position.y()},        {"theta", f.theta},
-          {"side", planner::to_string(f.side)}, {"start_time", f.start_time},
-          {"duration", f.duration}};
-}
-
-json optional_number(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
-json time_or_null(double t) { return t >= 0.0 ? json(t) : json(nullptr); }
+using json_io::json;
+using json_io::footstep_json;
+using json_io::vec;
 
 const char* reply_name(const StepRecord& r) {
   if (!r.requested) return "none";
@@ -34,15 +23,6 @@ const char* reply_name(const StepRecord& r) {
     case PlanReply::Status::Error: return "error";
   }
   return "unknown";
-}
-
-json time_stats_json(const std::vector<double>& v) {
-  const TimeStats s = time_stats(v);
-  if (s.count == 0)
-    return {{"count", 0}, {"mean", nullptr}, {"p50", nullptr}, {"p90", nullptr}, {"p99", nullptr},
-            {"max", nullptr}};
-  return {{"count", s.count}, {"mean", s.mean}, {"p50", s.p50}, {"p90", s.p90},
-          {"p99", s.p99},     {"max", s.max}};
 }
 
 }  // namespace
@@ -105,7 +85,7 @@ void RunLogWriter::step(const StepRecord& r) {
             {"com_acc", vec(r.com.acceleration)},
             {"jerk", r.jerk ? vec(*r.jerk) : json(nullptr)},
             {"cop", vec(centre_of_pressure(r.com, r.omega))},
-            {"support", footstep(r.support)},
+            {"support", footstep_json(r.support)},
             {"step_elapsed", r.step_elapsed},
             {"reply", reply_name(r)},
             {"sample_index", r.sample_index}};
@@ -139,79 +119,52 @@ void RunLogWriter::step(const StepRecord& r) {
   s["wait_ms"] = r.requested ? json(r.wait_ms) : json(nullptr);
   s["fallback"] = r.fallback_reason.empty() ? json(nullptr) : json("previous_plan");
   if (!r.fallback_reason.empty()) s["fallback_reason"] = r.fallback_reason;
-  s["next_footstep"] = r.next_footstep ? footstep(*r.next_footstep) : json(nullptr);
+  s["next_footstep"] = r.next_footstep ? footstep_json(*r.next_footstep) : json(nullptr);
   json people = json::array();
   if (r.people != nullptr)
-    for (const auto& p : *r.people)
-      people.push_back({{"id", p.id}, {"x", p.position.x()}, {"y", p.position.y()},
-                        {"vx", p.velocity.x()}, {"vy", p.velocity.y()}, {"radius", p.radius}});
+    for (const auto& p : *r.people) people.push_back(json_io::person_json(p));
   s["people"] = people;
   s["observed"] = r.observed;
-  s["measured_obstacle_clearance"] = optional_number(r.obstacle_clearance);
+  s["measured_obstacle_clearance"] = json_io::nullable(r.obstacle_clearance);
   out_ << s.dump() << '\n';
 }
 
 void RunLogWriter::event(const EventRecord& e) {
-  json j = {{"type", "event"}, {"t", e.t}, {"kind", e.kind}};
-  if (e.kind == "failure") {
-    j["failure"] = to_string(e.failure);
-    j["constraint"] = constraint_name(e.failure);
-    j["margin"] = e.margin;
-    j["detail"] = e.detail;
-    if (e.clearance) j["clearance"] = *e.clearance;
-    if (e.nearest) j["nearest"] = vec(*e.nearest);
-  } else if (e.kind == "collision" && e.collision) {
-    const auto& c = e.collision->contact;
-    j["person_id"] = e.collision->person_id;
-    j["distance"] = c.distance;
-    j["penetration"] = -c.clearance;
-    j["normal"] = vec(c.normal);
-    j["robot_velocity"] = c.robot_velocity;
-    j["person_velocity"] = c.person_velocity;
-    j["detail"] = e.detail;
-  } else if (e.kind == "alarm") {
-    j["collision_delay"] = e.collision_delay;
-    j["status"] = e.status;
-  } else if (e.kind == "goal_reached") {
-    j["com"] = vec(e.position);
+  json j = {{"type", "event"}, {"t", e.t}, {"kind", to_string(e.kind)}};
+  switch (e.kind) {
+    case EventKind::Failure:
+      j["failure"] = to_string(e.failure);
+      j["constraint"] = constraint_name(e.failure);
+      j["margin"] = e.margin;
+      j["detail"] = e.detail;
+      if (e.clearance) j["clearance"] = *e.clearance;
+      if (e.nearest) j["nearest"] = vec(*e.nearest);
+      break;
+    case EventKind::Collision:
+      if (!e.collision) break;
+      j["person_id"] = e.collision->person_id;
+      j["distance"] = e.collision->contact.distance;
+      j["penetration"] = -e.collision->contact.clearance;
+      j["normal"] = vec(e.collision->contact.normal);
+      j["robot_velocity"] = e.collision->contact.robot_velocity;
+      j["person_velocity"] = e.collision->contact.person_velocity;
+      j["detail"] = e.detail;
+      break;
+    case EventKind::Alarm:
+      j["collision_delay"] = e.collision_delay;
+      j["status"] = planner::to_string(e.status);
+      break;
+    case EventKind::GoalReached:
+      j["com"] = vec(e.position);
+      break;
   }
   out_ << j.dump() << '\n';
 }
 
 void RunLogWriter::summary(const Scenario& scenario, const RunResult& r) {
-  json s = {{"type", "summary"},
-            {"scenario", scenario.name},
-            {"outcome", to_string(r.outcome)},
-            {"failure", to_string(r.failure)},
-            {"failure_detail", r.failure_detail},
-            {"failure_time", time_or_null(r.failure_time)},
-            {"duration", r.end_time},
-            {"distance", r.distance},
-            {"final_com", vec(r.final_com.position)},
-            {"final_com_vel", vec(r.final_com.velocity)},
-            {"mean_speed_after_3s", optional_number(r.mean_speed_after_3s)},
-            {"mean_forward_speed_after_3s", optional_number(r.mean_forward_speed_after_3s)},
-            {"failures", r.failed() ? 1 : 0},
-            {"collisions", r.collision ? 1 : 0},
-            {"alarms", r.alarms},
-            {"first_alarm_time", time_or_null(r.first_alarm_time)},
-            {"anticipation_time", optional_number(r.anticipation_time())},
-            {"goal_reached_time", time_or_null(r.goal_reached_time)},
-            {"min_obstacle_clearance", optional_number(r.min_obstacle_clearance)},
-            {"capture_point_in_support", r.capture_point_in_support},
-            {"states_sent", r.states_sent},
-            {"plans_received", r.plans_received},
-            {"plans_stale", r.plans_stale},
-            {"solve_ms", time_stats_json(r.solve_ms)},
-            {"wait_ms", time_stats_json(r.wait_ms)}};
-  if (r.collision) {
-    s["collision"] = {{"person_id", r.collision->person_id},
-                      {"t", r.collision->time},
-                      {"robot_velocity", r.collision->contact.robot_velocity},
-                      {"person_velocity", r.collision->contact.person_velocity}};
-  } else {
-    s["collision"] = nullptr;
-  }
+  json s = json_io::run_result_json(r, json_io::ResultDetail::Summary);
+  s["type"] = "summary";
+  s["scenario"] = scenario.name;
   out_ << s.dump() << '\n';
   out_.flush();
 }

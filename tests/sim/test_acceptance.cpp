@@ -4,6 +4,10 @@
 //  - goal_5m: the goal is reached, the robot stops with its capture point in
 //    the support foot;
 //  - every state is answered by a plan;
+//  - crowd: every state answered by a fresh plan, never an older one; the
+//    failure, if any, is a collision detected at the first logged instant
+//    the discs overlap (recomputed from the log's own positions), and the
+//    summary agrees with the step and event lines;
 //  - corridor (map): the goal at the far end is reached, every logged CoM is
 //    at least obstacle_radius from every obstacle voxel (brute force over the
 //    octree's leaves, map_oracle.hpp), and so is every plan sample;
@@ -19,11 +23,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 
 using namespace safewalk;
 using namespace safewalk::sim;
 using namespace safewalk::sim::testing;
+using nlohmann::json;
 
 namespace {
 
@@ -128,7 +135,7 @@ TEST(Acceptance, GoalFiveMetresAheadIsReachedAndTheRobotStops) {
 }
 
 TEST(Acceptance, ReferenceSpeedAboveTheCapIsWalkedAtTheCap) {
-  // DESIGN.md: fixed 0.8 s steps and L = 0.30 m cap the mean speed near 0.46 m/s.
+  // Fixed 0.8 s steps and L = 0.30 m cap the mean speed near 0.46 m/s.
   const Outcome o = run_scenario("walk_05");
   EXPECT_EQ(o.check.status, 0) << o.check.output;
   EXPECT_EQ(o.result.outcome, RunResult::Outcome::Completed) << o.result.failure_detail;
@@ -140,10 +147,106 @@ TEST(Acceptance, ReferenceSpeedAboveTheCapIsWalkedAtTheCap) {
 
 TEST(Acceptance, CrowdRunLogIsConsistent) {
   const Outcome o = run_scenario("crowd");
+  const RunResult& r = o.result;
   EXPECT_EQ(o.check.status, 0) << o.check.output;
-  // Whatever happens in the crowd, a failure is never the planner's silence.
-  EXPECT_NE(o.result.failure, FailureKind::PlannerSilent);
-  EXPECT_NE(o.result.failure, FailureKind::InvalidPlan) << o.result.failure_detail;
+  const auto lines = read_lines(o.log);
+  ASSERT_GE(lines.size(), 3u);
+  const json& header = lines.front();
+  const json& summary = lines.back();
+  ASSERT_EQ(summary["type"], "summary");
+  const double robot_radius = header["robot"]["robot_radius"].get<double>();
+
+  // Whatever happens in the crowd, the planner answers every state with a
+  // fresh plan, and the robot never follows an older one.
+  EXPECT_EQ(r.plans_received, r.states_sent);
+  EXPECT_EQ(r.plans_stale, 0u);
+  EXPECT_TRUE(r.failure == FailureKind::None || r.failure == FailureKind::Collision)
+      << to_string(r.failure) << ": " << r.failure_detail;
+
+  // The log's own positions: the first step whose discs overlap
+  // (|c - m| < D_robot + D_person) and the path length, recomputed here.
+  std::size_t steps = 0, requested = 0, fresh = 0;
+  double path = 0.0, last_t = -1.0;
+  std::optional<Vec2> previous_com;
+  std::optional<double> first_contact_t;
+  std::uint32_t first_contact_person = 0;
+  double first_contact_distance = 0.0, first_contact_radii = 0.0;
+  std::vector<json> events;
+  for (const auto& l : lines) {
+    if (l["type"] == "event") events.push_back(l);
+    if (l["type"] != "step") continue;
+    ++steps;
+    last_t = l["t"].get<double>();
+    const Vec2 com(l["com"][0].get<double>(), l["com"][1].get<double>());
+    if (previous_com) path += (com - *previous_com).norm();
+    previous_com = com;
+    if (l["reply"] != "none") {
+      ++requested;
+      EXPECT_EQ(l["reply"], "fresh") << "t = " << last_t;
+      EXPECT_FALSE(l["status"].is_null()) << "t = " << last_t;
+    }
+    if (l["reply"] == "fresh") ++fresh;
+    EXPECT_TRUE(l["fallback"].is_null()) << "t = " << last_t;
+    for (const auto& p : l["people"]) {
+      const double d = (com - Vec2(p["x"].get<double>(), p["y"].get<double>())).norm();
+      if (!first_contact_t && d < robot_radius + p["radius"].get<double>()) {
+        first_contact_t = last_t;
+        first_contact_person = p["id"].get<std::uint32_t>();
+        first_contact_distance = d;
+        first_contact_radii = robot_radius + p["radius"].get<double>();
+      }
+    }
+  }
+
+  // The summary agrees with the step lines.
+  EXPECT_EQ(summary["states_sent"].get<std::size_t>(), requested);
+  EXPECT_EQ(summary["plans_received"].get<std::size_t>(), fresh);
+  EXPECT_EQ(summary["plans_stale"], 0);
+  EXPECT_EQ(requested, steps - 1);  // the last state ends the run unplanned
+  EXPECT_EQ(summary["end_time"].get<double>(), last_t);
+  EXPECT_NEAR(summary["distance"].get<double>(), path, 1e-9);
+  EXPECT_EQ(summary["final_com"], (*std::find_if(lines.rbegin(), lines.rend(),
+                                                 [](const json& l) { return l["type"] == "step"; }))["com"]);
+  int alarms = 0;
+  std::optional<double> first_alarm;
+  for (const auto& e : events)
+    if (e["kind"] == "alarm") {
+      ++alarms;
+      if (!first_alarm) first_alarm = e["t"].get<double>();
+    }
+  EXPECT_EQ(summary["alarms"], alarms);
+  EXPECT_EQ(summary["first_alarm_time"].is_null(), !first_alarm.has_value());
+  if (first_alarm) {
+    EXPECT_EQ(summary["first_alarm_time"].get<double>(), *first_alarm);
+  }
+
+  if (r.failure == FailureKind::None) {
+    // Completed: no contact in the log, no collision event, the whole duration walked.
+    EXPECT_FALSE(first_contact_t.has_value()) << "discs overlap at t = " << *first_contact_t;
+    EXPECT_EQ(summary["outcome"], "completed");
+    EXPECT_TRUE(summary["collision"].is_null());
+    EXPECT_NEAR(last_t, header["duration"].get<double>(), 1e-9);
+    return;
+  }
+  // A collision: detected at the first logged instant the discs overlap,
+  // with the person and distance recomputed from the log.
+  ASSERT_TRUE(first_contact_t.has_value()) << "a collision is reported but no logged discs overlap";
+  EXPECT_EQ(summary["outcome"], "collision");
+  EXPECT_EQ(summary["failure_time"].get<double>(), *first_contact_t);
+  EXPECT_EQ(last_t, *first_contact_t);  // the run stops at its first failure
+  ASSERT_FALSE(summary["collision"].is_null());
+  EXPECT_EQ(summary["collision"]["person_id"], first_contact_person);
+  EXPECT_EQ(summary["collision"]["t"].get<double>(), *first_contact_t);
+  const auto hit = std::find_if(events.begin(), events.end(), [](const json& e) { return e["kind"] == "collision"; });
+  ASSERT_NE(hit, events.end());
+  EXPECT_EQ((*hit)["t"].get<double>(), *first_contact_t);
+  EXPECT_EQ((*hit)["person_id"], first_contact_person);
+  EXPECT_NEAR((*hit)["distance"].get<double>(), first_contact_distance, 1e-12);
+  EXPECT_GT((*hit)["penetration"].get<double>(), 0.0);
+  EXPECT_NEAR((*hit)["penetration"].get<double>(), first_contact_radii - first_contact_distance, 1e-12);
+  ASSERT_TRUE(r.collision.has_value());
+  EXPECT_EQ(r.collision->person_id, first_contact_person);
+  EXPECT_NEAR(r.collision->contact.distance, first_contact_distance, 1e-12);
 }
 
 TEST(AcceptanceMaps, CorridorIsWalkedToItsGoalClearOfEveryObstacleVoxel) {

@@ -1,7 +1,9 @@
-// The batch evaluator: determinism whatever the number of threads, sharding
-// + merge == one run, replay == the batch run, and the executable's CLI.
+// The batch evaluator, closed loop with the real planner: determinism
+// whatever the number of threads, sharding + merge == one run, replay == the
+// batch run, and the executable's CLI.
 #include "checker_util.hpp"
 
+#include "safewalk/sim/eval_io.hpp"
 #include "safewalk/sim/evaluation.hpp"
 
 #include <gtest/gtest.h>
@@ -101,42 +103,6 @@ TEST(Eval, ResultsDoNotDependOnThreadsAndShardsMergeToTheSameOutput) {
   EXPECT_EQ(check.status, 0) << check.output;
 }
 
-TEST(Eval, SummaryFigures) {
-  // Rates and medians from hand-made rows.
-  EvalParams p;
-  std::vector<RunRow> rows(4);
-  for (int i = 0; i < 4; ++i) rows[i].index = i;
-  rows[0].result.outcome = RunResult::Outcome::Collision;
-  rows[0].result.failure = FailureKind::Collision;
-  rows[0].result.failure_time = 5.0;
-  rows[0].result.first_alarm_time = 3.2;
-  rows[0].result.alarms = 1;
-  rows[0].result.collision = CollisionInfo{1, 5.0, {}};
-  rows[0].result.collision->contact.robot_velocity = -0.2;
-  rows[0].result.collision->contact.person_velocity = 0.4;
-  rows[1].result.outcome = RunResult::Outcome::Failure;
-  rows[1].result.failure = FailureKind::CopOutsideSupport;
-  rows[1].result.failure_time = 2.0;  // no alarm: anticipation 0
-  rows[2].result.alarms = 2;          // alarms in a run that did not fail
-  rows[3].result.solve_ms = {1.0, 2.0, 3.0};
-  const json s = json::parse(summary_json(p, rows));
-  EXPECT_DOUBLE_EQ(s["failure_rate"].get<double>(), 0.5);
-  EXPECT_DOUBLE_EQ(s["collision_rate"].get<double>(), 0.25);
-  EXPECT_NEAR(s["median_anticipation_time"].get<double>(), (1.8 + 0.0) / 2, 1e-12);
-  EXPECT_DOUBLE_EQ(s["median_robot_collision_velocity"].get<double>(), -0.2);
-  EXPECT_DOUBLE_EQ(s["median_person_collision_velocity"].get<double>(), 0.4);
-  EXPECT_EQ(s["false_alarms"], 2);
-  EXPECT_EQ(s["false_alarm_runs"], 1);
-  EXPECT_DOUBLE_EQ(s["solve_ms"]["p50"].get<double>(), 2.0);
-  EXPECT_DOUBLE_EQ(s["solve_ms"]["p90"].get<double>(), 2.8);
-  EXPECT_DOUBLE_EQ(s["solve_ms"]["max"].get<double>(), 3.0);
-  rows.resize(1);
-  rows[0] = RunRow{};
-  const json none = json::parse(summary_json(p, rows));
-  EXPECT_TRUE(none["median_person_collision_velocity"].is_null());
-  EXPECT_TRUE(none["median_anticipation_time"].is_null());
-}
-
 TEST(Eval, CommandLine) {
   const auto dir = scratch_dir("eval-cli");
   const std::string exe = SAFEWALK_EVAL_EXE;
@@ -156,7 +122,7 @@ TEST(Eval, CommandLine) {
   EXPECT_EQ(s["params"]["persons"], 8);
   EXPECT_DOUBLE_EQ(s["params"]["position_uncertainty"].get<double>(), 0.15);
   const auto header = csv_without_times(dir / "all" / "runs.csv").front();
-  EXPECT_EQ(header.rfind("index,seed,outcome,failure_kind,failure_time,first_alarm_time,anticipation_time", 0), 0u);
+  EXPECT_EQ(header.rfind("index,seed,outcome,failure,failure_time,first_alarm_time,anticipation_time", 0), 0u);
   const auto r = run_command(exe + " --replay " + (dir / "all").string() + " --crowd 1 --log " +
                              (dir / "r1.jsonl").string());
   ASSERT_EQ(r.status, 0) << r.output;

@@ -2,13 +2,8 @@
 // the controller against N seeded crowds, in process (no DDS).
 //
 // Crowd i has seed derive_seed(seed, i): results do not depend on the number
-// of worker threads nor on sharding. Output folder:
-//   params.json   the parameters (and the configuration file) of the evaluation
-//   crowds.jsonl  one line per crowd: {"index","seed","people":[{id,x,y,vx,vy,radius}]}
-//   runs.jsonl    one line per run: everything in runs.csv plus every solve time
-//   runs.csv      one row per crowd (columns: see kRunsCsvColumns)
-//   summary.json  failure/collision rates, medians, false alarms, solve-time percentiles
-// Available when the sim library is built with safewalk::planner.
+// of worker threads nor on sharding. This unit runs crowds and returns their
+// rows in memory; eval_io.hpp writes and reads the output folder.
 #pragma once
 
 #include "safewalk/planner/config.hpp"
@@ -16,6 +11,7 @@
 #include "safewalk/sim/world.hpp"
 
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <iosfwd>
 #include <memory>
@@ -100,25 +96,5 @@ std::vector<RunRow> run_evaluation(const EvalParams& params, int jobs,
 
 /// One run again, with its full log written to `log` (may be null).
 RunResult replay_run(const EvalParams& params, const CrowdRecord& crowd, std::ostream* log);
-
-/// Columns of runs.csv, in order.
-extern const char* const kRunsCsvColumns;
-
-/// Writes params.json, crowds.jsonl, runs.jsonl, runs.csv, summary.json.
-void write_outputs(const std::string& dir, const EvalParams& params,
-                   const std::vector<CrowdRecord>& crowds, const std::vector<RunRow>& rows);
-
-/// Reads an output folder back (params, crowds, rows); throws EvalError.
-EvalParams read_params(const std::string& dir);
-std::vector<CrowdRecord> read_crowds(const std::string& dir);
-std::vector<RunRow> read_rows(const std::string& dir);
-
-/// Combines shard folders (same parameters but the shard, disjoint indices)
-/// into `out` exactly as one unsharded run writes it; throws EvalError when
-/// parameters differ, an index repeats or is missing.
-void merge_outputs(const std::string& out, const std::vector<std::string>& shard_dirs);
-
-/// summary.json's content.
-std::string summary_json(const EvalParams& params, const std::vector<RunRow>& rows);
 
 }  // namespace safewalk::sim

@@ -1,5 +1,5 @@
 // safewalk::sim — the planner called directly (no DDS): the batch evaluator's
-// driver. Available when the sim library is built with safewalk::planner.
+// driver.
 #pragma once
 
 #include "safewalk/planner/planner.hpp"

@@ -19,7 +19,8 @@
 //   {"type":"event","t","kind":"collision"|"failure"|"alarm"|"goal_reached",...}
 //     a failure "obstacle_contact" also has "clearance" (m, < 0) and "nearest"
 //     (the obstacle point nearest to the CoM axis, [x, y])
-//   {"type":"summary",...}
+//   {"type":"summary","scenario",...the run's result (json_io::run_result_json,
+//    ResultDetail::Summary)}
 // Doubles are written in shortest round-trip form, so a reader recomputes the
 // equations from exactly the values the simulator used.
 #pragma once
@@ -27,9 +28,12 @@
 #include "safewalk/planner/config.hpp"
 #include "safewalk/planner/types.hpp"
 #include "safewalk/sim/driver.hpp"
+#include "safewalk/sim/events.hpp"
+#include "safewalk/sim/plant.hpp"
+#include "safewalk/sim/run_result.hpp"
 #include "safewalk/sim/scenario.hpp"
-#include "safewalk/sim/world.hpp"
 
+#include <cstdint>
 #include <iosfwd>
 #include <optional>
 #include <string>
@@ -57,21 +61,6 @@ struct StepRecord {
   std::size_t observed = 0;               ///< how many of them were published
   std::optional<double> obstacle_clearance;  ///< measured (m), see the file comment
   int logged_plan_samples = 3;            ///< -1: all of them
-};
-
-/// One event as logged.
-struct EventRecord {
-  double t = 0.0;
-  std::string kind;                       ///< "collision", "failure", "alarm", "goal_reached"
-  FailureKind failure = FailureKind::None;///< failure: which one
-  std::string detail;                     ///< human-readable: the constraint row and values
-  double margin = 0.0;                    ///< failure: the constraint's signed margin (m)
-  std::optional<CollisionInfo> collision; ///< collision
-  int collision_delay = -1;               ///< alarm: samples
-  std::string status;                     ///< alarm: the plan's status
-  Vec2 position = Vec2::Zero();           ///< goal_reached: CoM
-  std::optional<double> clearance;        ///< obstacle_contact: distance - obstacle_radius (m)
-  std::optional<Vec2> nearest;            ///< obstacle_contact: nearest obstacle point
 };
 
 /// The occupancy sidecar of a run log with a map: `log_file` + ".map.json",

@@ -2,29 +2,31 @@
 // perception, stepped every tau against a planning driver. The same code runs
 // behind safewalk-sim (DDS driver) and safewalk-eval (in-process driver).
 //
-// One control period at time t (state seq k):
-//   1. due goals are sent; the state at t is checked: collision with a person
-//      (|c - m| < D_robot + D_person), contact with a static obstacle of the
-//      map (the body cylinder of radius obstacle_radius around the CoM against
-//      the obstacle voxels: obstacles::ObstacleQuery::distance - radius <
-//      -constraint_tolerance), CoP in the support foot (7.11a), CoM in its
-//      region (7.11b), and the last footstep (7.11c) if the feet switched;
-//      a failure (or t = duration) ends the run with a last step line whose
-//      jerk is null;
-//   2. the crowd observation (people whose body meets the perception circle)
-//      then the state are sent; the reply is validated (answers seq k, has
-//      samples, samples[0] is the state, footsteps[0] is the support foot,
-//      finite jerk, status not PLAN_INVALID_INPUT); a PLAN_SOLVER_FAILURE
-//      answer without samples makes the robot follow the previous plan at
-//      this period's sample (as the IDL says) while that plan lasts; a silent
-//      planner or an invalid plan ends the run, and so does a fresh plan that
-//      reports no obstacle in range (obstacle_clearance = 1e9) while the map
-//      has one within planner_map_check of the CoM: the planner has no map
-//      (safewalk-server started without --map);
-//   3. the step is logged, the alarm raised when collision_delay >= 0 after a
-//      period without, the jerk applied for tau (exact integration), the
-//      support switched to the plan's next footstep when the step ends, and
-//      the people moved at constant velocity.
+// One control period at time t (state seq k), in three phases (the run's
+// state and the phases: WorldRun in the library's sources):
+//   1. observe and check: due goals are sent; the state at t is checked:
+//      collision with a person (|c - m| < D_robot + D_person), contact with a
+//      static obstacle of the map (the body cylinder of radius
+//      obstacle_radius around the CoM against the obstacle voxels:
+//      obstacles::ObstacleQuery::distance - radius < -constraint_tolerance),
+//      CoP in the support foot (7.11a), CoM in its region (7.11b), and the
+//      last footstep (7.11c) if the feet switched; a failure (or
+//      t = duration) ends the run with a last step line whose jerk is null;
+//   2. exchange with the planner: the crowd observation (people whose body
+//      meets the perception circle) then the state are sent; the reply is
+//      validated (answers seq k, has samples, samples[0] is the state,
+//      footsteps[0] is the support foot, finite jerk, status not
+//      PLAN_INVALID_INPUT); a PLAN_SOLVER_FAILURE answer without samples
+//      makes the robot follow the previous plan at this period's sample (as
+//      the IDL says) while that plan lasts; a silent planner or an invalid
+//      plan ends the run, and so does a fresh plan that reports no obstacle
+//      in range (obstacle_clearance = 1e9) while the map has one within
+//      planner_map_check of the CoM: the planner has no map (safewalk-server
+//      started without --map);
+//   3. apply: the alarm raised when collision_delay >= 0 after a period
+//      without, the step logged, the jerk applied for tau (exact
+//      integration), the support switched to the plan's next footstep when
+//      the step ends, and the people moved at constant velocity.
 // Constraints are checked at the control instants only, like the thesis's
 // constraints at the samples (7.2.1).
 #pragma once
@@ -33,11 +35,10 @@
 #include "safewalk/sim/constraints.hpp"
 #include "safewalk/sim/driver.hpp"
 #include "safewalk/sim/plant.hpp"
+#include "safewalk/sim/run_result.hpp"
 #include "safewalk/sim/scenario.hpp"
 
-#include <cstdint>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -66,48 +67,6 @@ struct WorldOptions {
   /// range is 3 m and samples[0] is the CoM).
   double planner_map_check = 2.5;
 };
-
-/// The first collision of a run.
-struct CollisionInfo {
-  std::uint32_t person_id = 0;
-  double time = 0.0;
-  Contact contact;
-};
-
-/// Everything a run produced, for the summary and the evaluator.
-struct RunResult {
-  enum class Outcome : std::uint8_t { Completed, Collision, Failure };
-  Outcome outcome = Outcome::Completed;
-  FailureKind failure = FailureKind::None;  ///< the first failure (Collision too)
-  std::string failure_detail;
-  double failure_time = -1.0;               ///< s, -1 when none
-  double end_time = 0.0;                    ///< time of the last state (s)
-  double first_alarm_time = -1.0;           ///< s, -1 when no alarm
-  int alarms = 0;                           ///< rising edges of collision_delay >= 0
-  std::optional<CollisionInfo> collision;
-  double goal_reached_time = -1.0;          ///< s, -1 when not (position goals only)
-  /// m: smallest measured clearance of the body cylinder to the map's
-  /// obstacles over the logged states (distance - obstacle_radius);
-  /// nullopt without a map or when nothing was ever within obstacle_range.
-  std::optional<double> min_obstacle_clearance;
-  std::uint64_t states_sent = 0;
-  std::uint64_t plans_received = 0;         ///< fresh plans answering their state
-  std::uint64_t plans_stale = 0;            ///< periods that followed an older plan (late or solver failure)
-  std::vector<double> solve_ms;             ///< plan.stats.solve_ms of every fresh plan
-  std::vector<double> wait_ms;              ///< request-to-answer wall time of every fresh plan
-  double distance = 0.0;                    ///< CoM path length (m)
-  std::optional<double> mean_speed_after_3s;///< |c(T) - c(3)| / (T - 3) (m/s), T > 3 s
-  std::optional<double> mean_forward_speed_after_3s;  ///< (c_x(T) - c_x(3)) / (T - 3)
-  ComState final_com;
-  Footstep final_support;
-  bool capture_point_in_support = false;    ///< xi(T) in the support foot (7.11a rectangle)
-
-  /// anticipation time = failure_time - first_alarm_time (0 when the failure
-  /// was not anticipated); nullopt when the run did not fail.
-  std::optional<double> anticipation_time() const;
-  bool failed() const { return outcome != Outcome::Completed; }
-};
-const char* to_string(RunResult::Outcome outcome);  ///< "completed", "collision", "failure"
 
 class World {
  public:

@@ -1,0 +1,61 @@
+// safewalk::sim — what one run of the world produced: its outcome, the first
+// failure, alarms, counts of states and plans, and the figures of section 8.2.
+// One serializer (result_json in the library's sources) writes it for the run
+// log's summary line and the evaluator's rows.
+#pragma once
+
+#include "safewalk/sim/constraints.hpp"
+#include "safewalk/sim/plant.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace safewalk::sim {
+
+/// The first collision of a run.
+struct CollisionInfo {
+  std::uint32_t person_id = 0;
+  double time = 0.0;
+  Contact contact;
+};
+
+/// Everything a run produced, for the summary and the evaluator.
+struct RunResult {
+  enum class Outcome : std::uint8_t { Completed, Collision, Failure };
+  Outcome outcome = Outcome::Completed;
+  FailureKind failure = FailureKind::None;  ///< the first failure (Collision too)
+  std::string failure_detail;
+  double failure_time = -1.0;               ///< s, -1 when none
+  double end_time = 0.0;                    ///< time of the last state (s)
+  double first_alarm_time = -1.0;           ///< s, -1 when no alarm
+  int alarms = 0;                           ///< rising edges of collision_delay >= 0
+  std::optional<CollisionInfo> collision;
+  double goal_reached_time = -1.0;          ///< s, -1 when not (position goals only)
+  /// m: smallest measured clearance of the body cylinder to the map's
+  /// obstacles over the logged states (distance - obstacle_radius);
+  /// nullopt without a map or when nothing was ever within obstacle_range.
+  std::optional<double> min_obstacle_clearance;
+  std::uint64_t states_sent = 0;
+  std::uint64_t plans_received = 0;         ///< fresh plans answering their state
+  std::uint64_t plans_stale = 0;            ///< periods that followed an older plan (late or solver failure)
+  std::vector<double> solve_ms;             ///< plan.stats.solve_ms of every fresh plan
+  std::vector<double> wait_ms;              ///< request-to-answer wall time of every fresh plan
+  double distance = 0.0;                    ///< CoM path length (m)
+  std::optional<double> mean_speed_after_3s;///< |c(T) - c(3)| / (T - 3) (m/s), T > 3 s
+  std::optional<double> mean_forward_speed_after_3s;  ///< (c_x(T) - c_x(3)) / (T - 3)
+  ComState final_com;
+  Footstep final_support;
+  bool capture_point_in_support = false;    ///< xi(T) in the support foot (7.11a rectangle)
+
+  /// anticipation time = failure_time - first_alarm_time (0 when the failure
+  /// was not anticipated); nullopt when the run did not fail.
+  std::optional<double> anticipation_time() const;
+  bool failed() const { return outcome != Outcome::Completed; }
+  /// A run that did not fail but raised alarms (section 8.2's false alarms).
+  bool false_alarm() const { return !failed() && alarms > 0; }
+};
+const char* to_string(RunResult::Outcome outcome);  ///< "completed", "collision", "failure"
+
+}  // namespace safewalk::sim

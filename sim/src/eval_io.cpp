@@ -1,0 +1,312 @@
+#include "safewalk/sim/eval_io.hpp"
+
+#include "result_json.hpp"
+
+#include "safewalk/sim/stats.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace safewalk::sim {
+
+namespace {
+
+using json_io::json;
+using json_io::nullable;
+namespace fs = std::filesystem;
+
+json params_json(const EvalParams& p) {
+  return {{"strategy", p.strategy},
+          {"crowds", p.crowds},
+          {"seed", p.seed},
+          {"persons", p.persons},
+          {"crowd_speed", p.crowd_speed},
+          {"lateral_std", p.lateral_std},
+          {"horizon", p.horizon},
+          {"fov", p.fov},
+          {"position_uncertainty", p.position_uncertainty},
+          {"velocity_uncertainty", p.velocity_uncertainty},
+          {"duration", p.duration},
+          {"reference_speed", p.reference_speed},
+          {"perception_range", p.perception_range},
+          {"shard_index", p.shard_index},
+          {"shard_count", p.shard_count},
+          {"config_file", p.config_file},
+          {"map", p.map}};
+}
+
+EvalParams params_from_json(const json& j) {
+  EvalParams p;
+  p.strategy = j.at("strategy").get<std::string>();
+  p.crowds = j.at("crowds").get<int>();
+  p.seed = j.at("seed").get<std::uint64_t>();
+  p.persons = j.at("persons").get<int>();
+  p.crowd_speed = j.at("crowd_speed").get<double>();
+  p.lateral_std = j.at("lateral_std").get<double>();
+  p.horizon = j.at("horizon").get<double>();
+  p.fov = j.at("fov").get<double>();
+  p.position_uncertainty = j.at("position_uncertainty").get<double>();
+  p.velocity_uncertainty = j.at("velocity_uncertainty").get<double>();
+  p.duration = j.at("duration").get<double>();
+  p.reference_speed = j.at("reference_speed").get<double>();
+  p.perception_range = j.at("perception_range").get<double>();
+  p.shard_index = j.at("shard_index").get<int>();
+  p.shard_count = j.at("shard_count").get<int>();
+  p.config_file = j.at("config_file").get<std::string>();
+  p.map = j.value("map", std::string());  // folders written before maps have none
+  return p;
+}
+
+json crowd_json(const CrowdRecord& c) {
+  json people = json::array();
+  for (const auto& p : c.people) people.push_back(json_io::person_json(p));
+  return {{"index", c.index}, {"seed", c.seed}, {"people", people}};
+}
+
+CrowdRecord crowd_from_json(const json& j) {
+  CrowdRecord c;
+  c.index = j.at("index").get<int>();
+  c.seed = j.at("seed").get<std::uint64_t>();
+  for (const auto& p : j.at("people")) c.people.push_back(json_io::person_from(p));
+  return c;
+}
+
+json row_json(const RunRow& row) {
+  json j = json_io::run_result_json(row.result, json_io::ResultDetail::Full);
+  j["index"] = row.index;
+  j["seed"] = row.seed;
+  j["false_alarm"] = row.result.false_alarm() ? 1 : 0;
+  return j;
+}
+
+RunRow row_from_json(const json& j) {
+  RunRow row;
+  row.index = j.at("index").get<int>();
+  row.seed = j.at("seed").get<std::uint64_t>();
+  row.result = json_io::run_result_from_json(j);
+  return row;
+}
+
+// The cells of a row's JSON: numbers in shortest round-trip text, strings as
+// they are, null empty; a nested object's keys joined to its own by '_'.
+void csv_cells(const json& j, const std::string& prefix, std::map<std::string, std::string>& cells) {
+  for (const auto& [key, value] : j.items()) {
+    const std::string name = prefix.empty() ? key : prefix + "_" + key;
+    if (value.is_object())
+      csv_cells(value, name, cells);
+    else
+      cells[name] = value.is_null() ? std::string() : value.is_string() ? value.get<std::string>() : value.dump();
+  }
+}
+
+std::vector<json> read_jsonl(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) throw EvalError(file.string() + ": cannot open");
+  std::vector<json> lines;
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.empty()) continue;
+    try {
+      lines.push_back(json::parse(line));
+    } catch (const json::exception& e) {
+      throw EvalError(file.string() + ":" + std::to_string(n) + ": not JSON: " + e.what());
+    }
+  }
+  return lines;
+}
+
+void write_text(const fs::path& file, const std::string& text) {
+  std::ofstream out(file);
+  out << text;
+  if (!out) throw EvalError(file.string() + ": cannot write");
+}
+
+}  // namespace
+
+std::string run_row_jsonl(const RunRow& row) { return row_json(row).dump(); }
+
+std::string run_row_csv(const RunRow& row) {
+  std::map<std::string, std::string> cells;
+  csv_cells(row_json(row), "", cells);
+  if (!row.result.failed()) cells["failure"].clear();
+  std::string line;
+  for (const char* column : kRunsCsvColumns) {
+    if (!line.empty()) line += ',';
+    line += cells[column];
+  }
+  return line;
+}
+
+RunRow run_row_from_jsonl(const std::string& line) {
+  try {
+    return row_from_json(json::parse(line));
+  } catch (const json::exception& e) {
+    throw EvalError(std::string("a runs.jsonl line: ") + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw EvalError(std::string("a runs.jsonl line: ") + e.what());
+  }
+}
+
+std::string summary_json(const EvalParams& params, const std::vector<RunRow>& rows) {
+  std::size_t failures = 0, collisions = 0, false_alarm_runs = 0, alarmed_failures = 0;
+  long long false_alarms = 0;
+  std::uint64_t states = 0, plans = 0;
+  std::vector<double> anticipation, robot_v, person_v, solve, speeds;
+  std::map<std::string, int> kinds;
+  for (const auto& row : rows) {
+    const RunResult& r = row.result;
+    states += r.states_sent;
+    plans += r.plans_received;
+    solve.insert(solve.end(), r.solve_ms.begin(), r.solve_ms.end());
+    if (r.mean_speed_after_3s) speeds.push_back(*r.mean_speed_after_3s);
+    if (r.failed()) {
+      ++failures;
+      ++kinds[to_string(r.failure)];
+      anticipation.push_back(*r.anticipation_time());
+      if (r.first_alarm_time >= 0.0 && r.first_alarm_time <= r.failure_time) ++alarmed_failures;
+    }
+    if (r.collision) {
+      ++collisions;
+      robot_v.push_back(r.collision->contact.robot_velocity);
+      person_v.push_back(r.collision->contact.person_velocity);
+    }
+    if (r.false_alarm()) {
+      ++false_alarm_runs;
+      false_alarms += r.alarms;
+    }
+  }
+  const double n = static_cast<double>(rows.size());
+  auto rate = [&](std::size_t k) { return rows.empty() ? json(nullptr) : json(k / n); };
+  const TimeStats ts = time_stats(solve);
+  json kinds_json = json::object();
+  for (const auto& [k, v] : kinds) kinds_json[k] = v;
+  EvalParams unsharded = params;
+  unsharded.shard_index = 0;
+  unsharded.shard_count = 1;
+  json s = {{"params", params_json(unsharded)},
+            {"runs", rows.size()},
+            {"failures", failures},
+            {"failure_rate", rate(failures)},
+            {"collisions", collisions},
+            {"collision_rate", rate(collisions)},
+            {"failure_kinds", kinds_json},
+            {"anticipated_failures", alarmed_failures},
+            {"median_anticipation_time", nullable(median(anticipation))},
+            {"median_robot_collision_velocity", nullable(median(robot_v))},
+            {"median_person_collision_velocity", nullable(median(person_v))},
+            {"false_alarms", false_alarms},
+            {"false_alarm_runs", false_alarm_runs},
+            {"median_mean_speed_after_3s", nullable(median(speeds))},
+            {"states_sent", states},
+            {"plans_received", plans},
+            {"solve_ms",
+             ts.count == 0 ? json({{"count", 0}})
+                           : json({{"count", ts.count}, {"mean", ts.mean}, {"p50", ts.p50},
+                                   {"p90", ts.p90}, {"p99", ts.p99}, {"max", ts.max}})}};
+  return s.dump(2) + "\n";
+}
+
+void write_outputs(const std::string& dir, const EvalParams& params,
+                   const std::vector<CrowdRecord>& crowds, const std::vector<RunRow>& rows) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw EvalError(dir + ": cannot create the output folder: " + ec.message());
+  const fs::path d(dir);
+  write_text(d / "params.json", params_json(params).dump(2) + "\n");
+  std::ostringstream crowds_text, rows_text, csv;
+  for (const auto& c : crowds) crowds_text << crowd_json(c).dump() << '\n';
+  for (std::size_t c = 0; c < kRunsCsvColumns.size(); ++c) csv << (c ? "," : "") << kRunsCsvColumns[c];
+  csv << '\n';
+  for (const auto& row : rows) {
+    rows_text << run_row_jsonl(row) << '\n';
+    csv << run_row_csv(row) << '\n';
+  }
+  write_text(d / "crowds.jsonl", crowds_text.str());
+  write_text(d / "runs.jsonl", rows_text.str());
+  write_text(d / "runs.csv", csv.str());
+  write_text(d / "summary.json", summary_json(params, rows));
+}
+
+EvalParams read_params(const std::string& dir) {
+  const fs::path file = fs::path(dir) / "params.json";
+  std::ifstream in(file);
+  if (!in) throw EvalError(file.string() + ": cannot open (not an evaluation folder?)");
+  try {
+    return params_from_json(json::parse(in));
+  } catch (const json::exception& e) {
+    throw EvalError(file.string() + ": " + e.what());
+  }
+}
+
+std::vector<CrowdRecord> read_crowds(const std::string& dir) {
+  std::vector<CrowdRecord> crowds;
+  try {
+    for (const auto& j : read_jsonl(fs::path(dir) / "crowds.jsonl")) crowds.push_back(crowd_from_json(j));
+  } catch (const json::exception& e) {
+    throw EvalError(dir + "/crowds.jsonl: " + e.what());
+  }
+  return crowds;
+}
+
+CrowdRecord read_crowd(const std::string& dir, int index) {
+  for (auto& c : read_crowds(dir))
+    if (c.index == index) return c;
+  throw EvalError(dir + "/crowds.jsonl has no crowd " + std::to_string(index));
+}
+
+std::vector<RunRow> read_rows(const std::string& dir) {
+  std::vector<RunRow> rows;
+  try {
+    for (const auto& j : read_jsonl(fs::path(dir) / "runs.jsonl")) rows.push_back(row_from_json(j));
+  } catch (const json::exception& e) {
+    throw EvalError(dir + "/runs.jsonl: " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw EvalError(dir + "/runs.jsonl: " + e.what());
+  }
+  return rows;
+}
+
+void merge_outputs(const std::string& out, const std::vector<std::string>& shard_dirs) {
+  if (shard_dirs.empty()) throw EvalError("merge: no shard folder given");
+  EvalParams merged;
+  json reference;
+  std::map<int, CrowdRecord> crowds;
+  std::map<int, RunRow> rows;
+  for (std::size_t s = 0; s < shard_dirs.size(); ++s) {
+    EvalParams p = read_params(shard_dirs[s]);
+    json key = params_json(p);
+    key.erase("shard_index");
+    key.erase("shard_count");
+    if (s == 0) {
+      merged = p;
+      reference = key;
+    } else if (key != reference) {
+      throw EvalError("merge: " + shard_dirs[s] + " was run with other parameters than " +
+                      shard_dirs[0] + " (" + key.dump() + " vs " + reference.dump() + ")");
+    }
+    for (auto& c : read_crowds(shard_dirs[s]))
+      if (!crowds.emplace(c.index, c).second)
+        throw EvalError("merge: crowd " + std::to_string(c.index) + " appears in two shards");
+    for (auto& r : read_rows(shard_dirs[s]))
+      if (!rows.emplace(r.index, r).second)
+        throw EvalError("merge: run " + std::to_string(r.index) + " appears in two shards");
+  }
+  for (int i = 0; i < merged.crowds; ++i)
+    if (!rows.count(i) || !crowds.count(i))
+      throw EvalError("merge: run " + std::to_string(i) + " of " + std::to_string(merged.crowds) +
+                      " is in none of the shards");
+  merged.shard_index = 0;
+  merged.shard_count = 1;
+  std::vector<CrowdRecord> crowd_list;
+  std::vector<RunRow> row_list;
+  for (auto& [i, c] : crowds) crowd_list.push_back(c);
+  for (auto& [i, r] : rows) row_list.push_back(r);
+  write_outputs(out, merged, crowd_list, row_list);
+}
+
+}  // namespace safewalk::sim
