@@ -70,15 +70,20 @@ void print_summary(const std::string& summary_text, const std::string& dir) {
   std::cout << "wrote " << dir << "/{runs.csv,summary.json,crowds.jsonl,runs.jsonl,params.json}\n";
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"safewalk-eval: the planner against seeded crowds, in process (thesis 8.2)"};
-  sim::EvalParams p;
-  p.config_file = sim::default_config_file();
+// The command line: an evaluation's parameters, or --replay, or merge.
+struct Options {
+  sim::EvalParams params;
   int jobs = 1;
-  std::string out = "out/eval", shard, replay_dir, log_file;
+  std::string out = "out/eval";
+  std::string shard;
+  std::string replay_dir, log_file;
   int replay_crowd = -1;
+  std::string merge_out;
+  std::vector<std::string> shard_dirs;
+};
+
+CLI::App* add_options(CLI::App& app, Options& o) {
+  sim::EvalParams& p = o.params;
   app.add_option("--strategy", p.strategy, "safe navigation strategy (default: the configuration's)");
   app.add_option("--crowds", p.crowds, "number of crowds N")->capture_default_str();
   app.add_option("--seed", p.seed, "base seed S (crowd i: derived from S and i)")->capture_default_str();
@@ -90,68 +95,85 @@ int main(int argc, char** argv) {
   app.add_option("--dv", p.velocity_uncertainty, "velocity uncertainty D_v, m/s")->capture_default_str();
   app.add_option("--duration", p.duration, "run duration, s")->capture_default_str();
   app.add_option("--ref-speed", p.reference_speed, "reference velocity along +x, m/s")->capture_default_str();
-  app.add_option("--jobs,-j", jobs, "worker threads (results do not depend on it)")->capture_default_str();
-  app.add_option("--out", out, "output folder")->capture_default_str();
-  app.add_option("--shard", shard, "I/K: run the crowds with index % K == I");
+  app.add_option("--jobs,-j", o.jobs, "worker threads (results do not depend on it)")->capture_default_str();
+  app.add_option("--out", o.out, "output folder")->capture_default_str();
+  app.add_option("--shard", o.shard, "I/K: run the crowds with index % K == I");
   app.add_option("--config", p.config_file, "planner configuration (YAML)")->capture_default_str();
   app.add_option("--map", p.map, "static obstacles of every run: OctoMap name or path (e.g. corridor)");
-  app.add_option("--replay", replay_dir, "replay one run of this evaluation folder");
-  app.add_option("--crowd", replay_crowd, "--replay: crowd index");
-  app.add_option("--log", log_file, "--replay: run log to write (JSON Lines)");
+  app.add_option("--replay", o.replay_dir, "replay one run of this evaluation folder");
+  app.add_option("--crowd", o.replay_crowd, "--replay: crowd index");
+  app.add_option("--log", o.log_file, "--replay: run log to write (JSON Lines)");
   auto* merge = app.add_subcommand("merge", "combine shard folders into one evaluation folder");
-  std::string merge_out;
-  std::vector<std::string> shard_dirs;
-  merge->add_option("--out", merge_out, "merged output folder")->required();
-  merge->add_option("shards", shard_dirs, "shard folders")->required();
-  CLI11_PARSE(app, argc, argv);
+  merge->add_option("--out", o.merge_out, "merged output folder")->required();
+  merge->add_option("shards", o.shard_dirs, "shard folders")->required();
+  return merge;
+}
 
+int merge(const Options& o) {
+  sim::merge_outputs(o.merge_out, o.shard_dirs);
+  std::ifstream in(o.merge_out + "/summary.json");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  print_summary(text, o.merge_out);
+  return 0;
+}
+
+int replay(const Options& o) {
+  if (o.replay_crowd < 0 || o.log_file.empty()) throw sim::EvalError("--replay needs --crowd INDEX and --log FILE");
+  const sim::EvalParams params = sim::read_params(o.replay_dir);
+  const sim::CrowdRecord crowd = sim::read_crowd(o.replay_dir, o.replay_crowd);
+  std::ofstream log(o.log_file);
+  if (!log) throw sim::EvalError(o.log_file + ": cannot write the log");
+  const sim::RunResult r = sim::replay_run(params, crowd, &log);
+  if (!params.map.empty()) sim::write_map_sidecar(*sim::eval_map(params, sim::eval_config(params)), o.log_file);
+  std::cout << "crowd " << o.replay_crowd << ": " << sim::to_string(r.outcome);
+  if (r.failed()) std::cout << " (" << sim::to_string(r.failure) << " at t = " << r.failure_time << " s)";
+  std::cout << ", log " << o.log_file << "\n";
+  return 0;
+}
+
+// --shard I/K into the parameters.
+void parse_shard(const std::string& shard, sim::EvalParams& p) {
+  const auto slash = shard.find('/');
   try {
-    if (*merge) {
-      sim::merge_outputs(merge_out, shard_dirs);
-      std::ifstream in(merge_out + "/summary.json");
-      std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      print_summary(text, merge_out);
-      return 0;
+    if (slash == std::string::npos) throw std::invalid_argument(shard);
+    p.shard_index = std::stoi(shard.substr(0, slash));
+    p.shard_count = std::stoi(shard.substr(slash + 1));
+  } catch (const std::exception&) {
+    throw sim::EvalError("--shard expects I/K (e.g. 0/4), got '" + shard + "'");
+  }
+}
+
+int evaluate(Options& o) {
+  sim::EvalParams& p = o.params;
+  if (!o.shard.empty()) parse_shard(o.shard, p);
+  if (!p.map.empty()) {
+    try {
+      p.map = obstacles::resolve_map_path(p.map);  // stored resolved: --replay works from anywhere
+    } catch (const obstacles::MapError& e) {
+      throw sim::EvalError(e.what());
     }
-    if (!replay_dir.empty()) {
-      if (replay_crowd < 0 || log_file.empty())
-        throw sim::EvalError("--replay needs --crowd INDEX and --log FILE");
-      const sim::EvalParams params = sim::read_params(replay_dir);
-      const sim::CrowdRecord crowd = sim::read_crowd(replay_dir, replay_crowd);
-      std::ofstream log(log_file);
-      if (!log) throw sim::EvalError(log_file + ": cannot write the log");
-      const sim::RunResult r = sim::replay_run(params, crowd, &log);
-      if (!params.map.empty())
-        sim::write_map_sidecar(*sim::eval_map(params, sim::eval_config(params)), log_file);
-      std::cout << "crowd " << replay_crowd << ": " << sim::to_string(r.outcome);
-      if (r.failed()) std::cout << " (" << sim::to_string(r.failure) << " at t = " << r.failure_time << " s)";
-      std::cout << ", log " << log_file << "\n";
-      return 0;
-    }
-    if (!shard.empty()) {
-      const auto slash = shard.find('/');
-      try {
-        if (slash == std::string::npos) throw std::invalid_argument(shard);
-        p.shard_index = std::stoi(shard.substr(0, slash));
-        p.shard_count = std::stoi(shard.substr(slash + 1));
-      } catch (const std::exception&) {
-        throw sim::EvalError("--shard expects I/K (e.g. 0/4), got '" + shard + "'");
-      }
-    }
-    if (!p.map.empty()) {
-      try {
-        p.map = obstacles::resolve_map_path(p.map);  // stored resolved: --replay works from anywhere
-      } catch (const obstacles::MapError& e) {
-        throw sim::EvalError(e.what());
-      }
-    }
-    (void)sim::eval_map(p, sim::eval_config(p));  // validates before any work
-    ProgressLine progress;
-    std::vector<sim::CrowdRecord> crowds;
-    const auto rows = sim::run_evaluation(p, jobs, &crowds, std::ref(progress));
-    sim::write_outputs(out, p, crowds, rows);
-    print_summary(sim::summary_json(p, rows), out);
-    return 0;
+  }
+  (void)sim::eval_map(p, sim::eval_config(p));  // validates before any work
+  ProgressLine progress;
+  std::vector<sim::CrowdRecord> crowds;
+  const auto rows = sim::run_evaluation(p, o.jobs, &crowds, std::ref(progress));
+  sim::write_outputs(o.out, p, crowds, rows);
+  print_summary(sim::summary_json(p, rows), o.out);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"safewalk-eval: the planner against seeded crowds, in process (thesis 8.2)"};
+  Options o;
+  o.params.config_file = sim::default_config_file();
+  const CLI::App* merge_command = add_options(app, o);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*merge_command) return merge(o);
+    if (!o.replay_dir.empty()) return replay(o);
+    return evaluate(o);
   } catch (const std::exception& e) {
     std::cerr << "safewalk-eval: " << e.what() << "\n";
     return 1;

@@ -153,57 +153,29 @@ RunRow run_row_from_jsonl(const std::string& line) {
 }
 
 std::string summary_json(const EvalParams& params, const std::vector<RunRow>& rows) {
-  std::size_t failures = 0, collisions = 0, false_alarm_runs = 0, alarmed_failures = 0;
-  long long false_alarms = 0;
-  std::uint64_t states = 0, plans = 0;
-  std::vector<double> anticipation, robot_v, person_v, solve, speeds;
-  std::map<std::string, int> kinds;
-  for (const auto& row : rows) {
-    const RunResult& r = row.result;
-    states += r.states_sent;
-    plans += r.plans_received;
-    solve.insert(solve.end(), r.solve_ms.begin(), r.solve_ms.end());
-    if (r.mean_speed_after_3s) speeds.push_back(*r.mean_speed_after_3s);
-    if (r.failed()) {
-      ++failures;
-      ++kinds[to_string(r.failure)];
-      anticipation.push_back(*r.anticipation_time());
-      if (r.first_alarm_time >= 0.0 && r.first_alarm_time <= r.failure_time) ++alarmed_failures;
-    }
-    if (r.collision) {
-      ++collisions;
-      robot_v.push_back(r.collision->contact.robot_velocity);
-      person_v.push_back(r.collision->contact.person_velocity);
-    }
-    if (r.false_alarm()) {
-      ++false_alarm_runs;
-      false_alarms += r.alarms;
-    }
-  }
-  const double n = static_cast<double>(rows.size());
-  auto rate = [&](std::size_t k) { return rows.empty() ? json(nullptr) : json(k / n); };
-  const TimeStats ts = time_stats(solve);
-  json kinds_json = json::object();
-  for (const auto& [k, v] : kinds) kinds_json[k] = v;
+  const EvalSummary figures = summarize(rows);
+  const TimeStats ts = time_stats(figures.solve_ms);
+  json kinds = json::object();
+  for (const auto& [kind, count] : figures.failure_kinds) kinds[to_string(kind)] = count;
   EvalParams unsharded = params;
   unsharded.shard_index = 0;
   unsharded.shard_count = 1;
   json s = {{"params", params_json(unsharded)},
-            {"runs", rows.size()},
-            {"failures", failures},
-            {"failure_rate", rate(failures)},
-            {"collisions", collisions},
-            {"collision_rate", rate(collisions)},
-            {"failure_kinds", kinds_json},
-            {"anticipated_failures", alarmed_failures},
-            {"median_anticipation_time", nullable(median(anticipation))},
-            {"median_robot_collision_velocity", nullable(median(robot_v))},
-            {"median_person_collision_velocity", nullable(median(person_v))},
-            {"false_alarms", false_alarms},
-            {"false_alarm_runs", false_alarm_runs},
-            {"median_mean_speed_after_3s", nullable(median(speeds))},
-            {"states_sent", states},
-            {"plans_received", plans},
+            {"runs", figures.runs},
+            {"failures", figures.failures},
+            {"failure_rate", nullable(figures.failure_rate)},
+            {"collisions", figures.collisions},
+            {"collision_rate", nullable(figures.collision_rate)},
+            {"failure_kinds", kinds},
+            {"anticipated_failures", figures.anticipated_failures},
+            {"median_anticipation_time", nullable(figures.median_anticipation_time)},
+            {"median_robot_collision_velocity", nullable(figures.median_robot_collision_velocity)},
+            {"median_person_collision_velocity", nullable(figures.median_person_collision_velocity)},
+            {"false_alarms", figures.false_alarms},
+            {"false_alarm_runs", figures.false_alarm_runs},
+            {"median_mean_speed_after_3s", nullable(figures.median_mean_speed_after_3s)},
+            {"states_sent", figures.states_sent},
+            {"plans_received", figures.plans_received},
             {"solve_ms",
              ts.count == 0 ? json({{"count", 0}})
                            : json({{"count", ts.count}, {"mean", ts.mean}, {"p50", ts.p50},

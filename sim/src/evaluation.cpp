@@ -3,6 +3,7 @@
 #include "safewalk/planner/planner.hpp"
 #include "safewalk/sim/in_process_driver.hpp"
 #include "safewalk/sim/run_log.hpp"
+#include "safewalk/sim/stats.hpp"
 
 #include <atomic>
 #include <cmath>
@@ -151,6 +152,44 @@ RunResult replay_run(const EvalParams& params, const CrowdRecord& crowd, std::os
   if (log == nullptr) return world.run(driver, nullptr);
   RunLogWriter writer(*log);
   return world.run(driver, &writer);
+}
+
+EvalSummary summarize(const std::vector<RunRow>& rows) {
+  EvalSummary s;
+  std::vector<double> anticipation, robot_v, person_v, speeds;
+  for (const auto& row : rows) {
+    const RunResult& r = row.result;
+    s.states_sent += r.states_sent;
+    s.plans_received += r.plans_received;
+    s.solve_ms.insert(s.solve_ms.end(), r.solve_ms.begin(), r.solve_ms.end());
+    if (r.mean_speed_after_3s) speeds.push_back(*r.mean_speed_after_3s);
+    if (r.failed()) {
+      ++s.failures;
+      ++s.failure_kinds[r.failure];
+      anticipation.push_back(*r.anticipation_time());
+      if (r.first_alarm_time >= 0.0 && r.first_alarm_time <= r.failure_time) ++s.anticipated_failures;
+    }
+    if (r.collision) {
+      ++s.collisions;
+      robot_v.push_back(r.collision->contact.robot_velocity);
+      person_v.push_back(r.collision->contact.person_velocity);
+    }
+    if (r.false_alarm()) {
+      ++s.false_alarm_runs;
+      s.false_alarms += r.alarms;
+    }
+  }
+  s.runs = rows.size();
+  if (!rows.empty()) {
+    const double n = static_cast<double>(rows.size());
+    s.failure_rate = static_cast<double>(s.failures) / n;
+    s.collision_rate = static_cast<double>(s.collisions) / n;
+  }
+  s.median_anticipation_time = median(anticipation);
+  s.median_robot_collision_velocity = median(robot_v);
+  s.median_person_collision_velocity = median(person_v);
+  s.median_mean_speed_after_3s = median(speeds);
+  return s;
 }
 
 }  // namespace safewalk::sim

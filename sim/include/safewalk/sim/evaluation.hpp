@@ -14,7 +14,9 @@
 #include <exception>
 #include <functional>
 #include <iosfwd>
+#include <map>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -93,6 +95,27 @@ using EvalProgress = std::function<void(std::size_t, std::size_t, std::size_t)>;
 std::vector<RunRow> run_evaluation(const EvalParams& params, int jobs,
                                    std::vector<CrowdRecord>* crowds,
                                    const EvalProgress& progress = {});
+
+/// The figures of section 8.2 over a set of runs (summary.json).
+struct EvalSummary {
+  std::size_t runs = 0;
+  std::size_t failures = 0;                ///< runs that failed (collisions too)
+  std::size_t collisions = 0;
+  std::map<FailureKind, int> failure_kinds;///< failed runs per kind
+  std::size_t anticipated_failures = 0;    ///< failures with an alarm at or before them
+  std::optional<double> failure_rate;      ///< failures / runs; nullopt without runs
+  std::optional<double> collision_rate;    ///< collisions / runs
+  std::optional<double> median_anticipation_time;        ///< s, over the failures
+  std::optional<double> median_robot_collision_velocity; ///< m/s, over the collisions
+  std::optional<double> median_person_collision_velocity;
+  long long false_alarms = 0;              ///< alarms in runs that did not fail
+  std::size_t false_alarm_runs = 0;        ///< runs that did not fail but raised alarms
+  std::optional<double> median_mean_speed_after_3s;      ///< m/s
+  std::uint64_t states_sent = 0;
+  std::uint64_t plans_received = 0;
+  std::vector<double> solve_ms;            ///< every fresh plan's solve time, run after run
+};
+EvalSummary summarize(const std::vector<RunRow>& rows);
 
 /// One run again, with its full log written to `log` (may be null).
 RunResult replay_run(const EvalParams& params, const CrowdRecord& crowd, std::ostream* log);
