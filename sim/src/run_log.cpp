@@ -25,6 +25,38 @@ const char* reply_name(const StepRecord& r) {
   return "unknown";
 }
 
+// The followed plan's fields of a step line (nulls when none is followed)
+// and its first logged samples after sample_index.
+void add_plan_fields(const StepRecord& r, json& s) {
+  if (r.plan == nullptr) {
+    s["status"] = nullptr;
+    s["message"] = "";
+    s["collision_delay"] = nullptr;
+    s["solve_ms"] = nullptr;
+    return;
+  }
+  const planner::Plan& p = *r.plan;
+  s["status"] = planner::to_string(p.status);
+  s["message"] = p.message;
+  s["plan_strategy"] = p.strategy;
+  s["collision_delay"] = p.collision_delay;
+  s["collision_velocity_robot"] = p.collision_velocity_robot;
+  s["collision_velocity_person"] = p.collision_velocity_person;
+  s["obstacle_clearance"] = p.obstacle_clearance;
+  s["solve_ms"] = p.stats.solve_ms;
+  s["iterations"] = p.stats.iterations;
+  s["plan_samples"] = p.samples.size();
+  json samples = json::array();
+  const int logged = r.logged_plan_samples < 0 ? static_cast<int>(p.samples.size()) : r.logged_plan_samples;
+  for (int i = 1; i <= logged; ++i) {
+    const std::size_t j = static_cast<std::size_t>(r.sample_index + i);
+    if (j >= p.samples.size()) break;
+    samples.push_back({{"t", p.samples[j].time}, {"com", vec(p.samples[j].com)},
+                       {"cop", vec(p.samples[j].cop)}});
+  }
+  s["plan"] = samples;
+}
+
 }  // namespace
 
 std::string map_sidecar_path(const std::string& log_file) { return log_file + ".map.json"; }
@@ -89,33 +121,7 @@ void RunLogWriter::step(const StepRecord& r) {
             {"step_elapsed", r.step_elapsed},
             {"reply", reply_name(r)},
             {"sample_index", r.sample_index}};
-  if (r.plan != nullptr) {
-    const planner::Plan& p = *r.plan;
-    s["status"] = planner::to_string(p.status);
-    s["message"] = p.message;
-    s["plan_strategy"] = p.strategy;
-    s["collision_delay"] = p.collision_delay;
-    s["collision_velocity_robot"] = p.collision_velocity_robot;
-    s["collision_velocity_person"] = p.collision_velocity_person;
-    s["obstacle_clearance"] = p.obstacle_clearance;
-    s["solve_ms"] = p.stats.solve_ms;
-    s["iterations"] = p.stats.iterations;
-    s["plan_samples"] = p.samples.size();
-    json samples = json::array();
-    const int logged = r.logged_plan_samples < 0 ? static_cast<int>(p.samples.size()) : r.logged_plan_samples;
-    for (int i = 1; i <= logged; ++i) {
-      const std::size_t j = static_cast<std::size_t>(r.sample_index + i);
-      if (j >= p.samples.size()) break;
-      samples.push_back({{"t", p.samples[j].time}, {"com", vec(p.samples[j].com)},
-                         {"cop", vec(p.samples[j].cop)}});
-    }
-    s["plan"] = samples;
-  } else {
-    s["status"] = nullptr;
-    s["message"] = "";
-    s["collision_delay"] = nullptr;
-    s["solve_ms"] = nullptr;
-  }
+  add_plan_fields(r, s);
   s["wait_ms"] = r.requested ? json(r.wait_ms) : json(nullptr);
   s["fallback"] = r.fallback_reason.empty() ? json(nullptr) : json("previous_plan");
   if (!r.fallback_reason.empty()) s["fallback_reason"] = r.fallback_reason;

@@ -23,13 +23,10 @@ namespace safewalk::sim {
 /// Columns of runs.csv, in order. An empty cell is a null (no failure time,
 /// no collision, no solve time) or the failure of a run that did not fail.
 inline constexpr std::array<const char*, 20> kRunsCsvColumns = {
-    "index",           "seed",           "outcome",
-    "failure",         "failure_time",   "first_alarm_time",
-    "anticipation_time", "collision_person_id", "collision_robot_velocity",
-    "collision_person_velocity", "false_alarm", "alarms",
-    "states_sent",     "plans_received", "distance",
-    "mean_speed_after_3s", "solve_ms_p50", "solve_ms_p90",
-    "solve_ms_p99",    "solve_ms_max"};
+    "index", "seed", "outcome", "failure", "failure_time", "first_alarm_time", "anticipation_time",
+    "collision_person_id", "collision_robot_velocity", "collision_person_velocity", "false_alarm", "alarms",
+    "states_sent", "plans_received", "distance", "mean_speed_after_3s",
+    "solve_ms_p50", "solve_ms_p90", "solve_ms_p99", "solve_ms_max"};
 
 /// Writes params.json, crowds.jsonl, runs.jsonl, runs.csv, summary.json.
 void write_outputs(const std::string& dir, const EvalParams& params,
