@@ -56,7 +56,7 @@ EvalParams params_from_json(const json& j) {
   p.shard_index = j.at("shard_index").get<int>();
   p.shard_count = j.at("shard_count").get<int>();
   p.config_file = j.at("config_file").get<std::string>();
-  p.map = j.value("map", std::string());  // folders written before maps have none
+  p.map = j.value("map", std::string());  // optional: no key, no map
   return p;
 }
 
