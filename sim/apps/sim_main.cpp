@@ -128,18 +128,55 @@ void print_summary(const sim::Scenario& s, const sim::RunResult& r, const std::s
   std::printf("\n");
 }
 
-}  // namespace
+// SIGINT and SIGTERM blocked in every thread (the DDS threads, started
+// later, inherit the mask) and waited for by one watcher thread: the first
+// sets `stop`, which a running World::run polls while it waits for plans.
+class SignalWatch {
+ public:
+  static constexpr long kPollNs = 50L * 1000 * 1000;  // how often the watcher checks for its end
 
-int main(int argc, char** argv) {
-  CLI::App cli{"safewalk-sim: a simulated biped robot and crowd, planned by safewalk-server over DDS"};
-  SimOptions o;
+  explicit SignalWatch(std::atomic<bool>& stop) {
+    sigemptyset(&signals_);
+    sigaddset(&signals_, SIGINT);
+    sigaddset(&signals_, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &signals_, nullptr);
+    thread_ = std::thread([this, &stop] {
+      while (!done_) {
+        const timespec wait{0, kPollNs};
+        if (sigtimedwait(&signals_, nullptr, &wait) > 0) stop = true;
+      }
+    });
+  }
+  ~SignalWatch() {
+    done_ = true;
+    thread_.join();
+  }
+  SignalWatch(const SignalWatch&) = delete;
+  SignalWatch& operator=(const SignalWatch&) = delete;
+
+ private:
+  sigset_t signals_;
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
+
+// The command line: the run's options, --duration / --seed overrides, --print-map.
+struct CommandLine {
+  SimOptions options;
   double duration = 0.0;
   std::uint64_t seed = 0;
+  CLI::Option* duration_option = nullptr;
+  CLI::Option* seed_option = nullptr;
+  bool print_map = false;
+};
+
+void add_options(CLI::App& cli, CommandLine& c) {
+  SimOptions& o = c.options;
   cli.add_option("--scenario", o.scenario_file, "scenario YAML (config/scenarios/*.yaml)")->required();
   cli.add_option("--domain", o.dds.domain_id, "DDS domain id (0..232)")->capture_default_str();
   cli.add_option("--robot-id", o.dds.robot_id, "robot id (DDS key)")->capture_default_str();
-  auto* duration_opt = cli.add_option("--duration", duration, "override the scenario's duration, s");
-  auto* seed_opt = cli.add_option("--seed", seed, "override the scenario's seed (and its crowd generator's)");
+  c.duration_option = cli.add_option("--duration", c.duration, "override the scenario's duration, s");
+  c.seed_option = cli.add_option("--seed", c.seed, "override the scenario's seed (and its crowd generator's)");
   cli.add_option("--log", o.log_file, "run log to write (JSON Lines)");
   cli.add_flag("--realtime", o.dds.realtime, "run at 1/tau Hz wall clock, follow the last plan when one is late");
   cli.add_option("--config", o.config_file, "robot/planner YAML (robot parameters, tau)")->capture_default_str();
@@ -149,37 +186,23 @@ int main(int argc, char** argv) {
   cli.add_option("--log-plan-samples", o.logged_plan_samples, "plan samples copied into each step line (-1: all)")
       ->capture_default_str()
       ->check(CLI::Range(-1, 1000));
-  bool print_map = false;
-  cli.add_flag("--print-map", print_map, "print the scenario's map file (resolved; nothing if none) and exit");
-  CLI11_PARSE(cli, argc, argv);
-  if (print_map) {
-    try {
-      const std::string map = sim::resolve_scenario_map(sim::load_scenario(o.scenario_file));
-      if (!map.empty()) std::printf("%s\n", map.c_str());
-      return 0;
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "safewalk-sim: %s\n", e.what());
-      return 1;
-    }
+  cli.add_flag("--print-map", c.print_map, "print the scenario's map file (resolved; nothing if none) and exit");
+}
+
+int print_map(const std::string& scenario_file) {
+  try {
+    const std::string map = sim::resolve_scenario_map(sim::load_scenario(scenario_file));
+    if (!map.empty()) std::printf("%s\n", map.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "safewalk-sim: %s\n", e.what());
+    return 1;
   }
-  if (*duration_opt) o.duration = duration;
-  if (*seed_opt) o.seed = seed;
+}
 
-  sigset_t stop_signals;
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGINT);
-  sigaddset(&stop_signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);  // DDS threads inherit the mask
-
+int simulate(const SimOptions& o) {
   std::atomic<bool> stop{false};
-  std::atomic<bool> done{false};
-  std::thread signal_thread([&] {
-    while (!done) {
-      timespec wait{0, 50 * 1000 * 1000};
-      if (sigtimedwait(&stop_signals, nullptr, &wait) > 0) stop = true;
-    }
-  });
-  int status = 0;
+  const SignalWatch signals(stop);
   try {
     SimApp app(o, stop);
     const sim::RunResult r = app.run();
@@ -188,9 +211,20 @@ int main(int argc, char** argv) {
     if (r.failure == sim::FailureKind::PlannerWithoutMap) throw std::runtime_error(r.failure_detail);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "safewalk-sim: %s\n", e.what());
-    status = 1;
+    return 1;
   }
-  done = true;
-  signal_thread.join();
-  return status;
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"safewalk-sim: a simulated biped robot and crowd, planned by safewalk-server over DDS"};
+  CommandLine c;
+  add_options(cli, c);
+  CLI11_PARSE(cli, argc, argv);
+  if (c.print_map) return print_map(c.options.scenario_file);
+  if (*c.duration_option) c.options.duration = c.duration;
+  if (*c.seed_option) c.options.seed = c.seed;
+  return simulate(c.options);
 }
