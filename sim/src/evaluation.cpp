@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <mutex>
 #include <thread>
 
@@ -90,53 +91,68 @@ Scenario eval_scenario(const EvalParams& p, const CrowdRecord& crowd) {
   return s;
 }
 
-std::vector<RunRow> run_evaluation(const EvalParams& params, int jobs,
-                                   std::vector<CrowdRecord>* crowds_out,
-                                   const EvalProgress& progress) {
-  const planner::PlannerConfig config = eval_config(params);
-  const auto map = eval_map(params, config);  // one immutable map shared by every run
-  std::vector<int> indices;
-  for (int i = params.shard_index; i < params.crowds; i += params.shard_count) indices.push_back(i);
-  std::vector<CrowdRecord> crowds;
-  crowds.reserve(indices.size());
-  for (int i : indices) crowds.push_back(make_crowd(params, i));
-  std::vector<RunRow> rows(indices.size());
+namespace {
 
+// The run of one crowd, the same in the batch and in a replay. A fresh Planner
+// per run, not one reset() per thread: reset() keeps the planner's
+// person-slot layout of earlier runs, which changes the numerics (runs would
+// then depend on which crowds a thread ran before).
+RunResult run_crowd(const EvalParams& params, const planner::PlannerConfig& config,
+                    const std::shared_ptr<const obstacles::ObstacleMap>& map, const CrowdRecord& crowd,
+                    RunLogWriter* log) {
+  planner::Planner planner(config, map);
+  InProcessDriver driver(planner);
   WorldOptions options;
   options.strategy = planner::to_string(config.strategy);
+  World world(eval_scenario(params, crowd), config, options, map);
+  return world.run(driver, log);
+}
+
+// Calls run(j) for j in [0, count) on `jobs` threads (this one included);
+// rethrows the first exception after every thread has stopped.
+void for_each_parallel(std::size_t count, int jobs, const std::function<void(std::size_t)>& run) {
   std::atomic<std::size_t> next{0};
   std::mutex mutex;
-  std::size_t done = 0, failures = 0;
   std::exception_ptr error;
   auto worker = [&]() {
     try {
-      for (std::size_t j = next++; j < crowds.size(); j = next++) {
-        // A fresh Planner per crowd, not one reset() per thread: reset() keeps
-        // the planner's person-slot layout of earlier runs, which changes the
-        // numerics (runs then depend on which crowds a thread ran before).
-        planner::Planner planner(config, map);
-        InProcessDriver driver(planner);
-        World world(eval_scenario(params, crowds[j]), config, options, map);
-        rows[j].index = crowds[j].index;
-        rows[j].seed = crowds[j].seed;
-        rows[j].result = world.run(driver, nullptr);
-        std::lock_guard<std::mutex> lock(mutex);
-        ++done;
-        if (rows[j].result.failed()) ++failures;
-        if (progress) progress(done, crowds.size(), failures);
-      }
+      for (std::size_t j = next++; j < count; j = next++) run(j);
     } catch (...) {
       std::lock_guard<std::mutex> lock(mutex);
       if (!error) error = std::current_exception();
-      next = crowds.size();
+      next = count;
     }
   };
-  const int threads = std::max(1, std::min<int>(jobs, static_cast<int>(crowds.size())));
+  const int threads = std::max(1, std::min<int>(jobs, static_cast<int>(count)));
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
+}
+
+}  // namespace
+
+std::vector<RunRow> run_evaluation(const EvalParams& params, int jobs,
+                                   std::vector<CrowdRecord>* crowds_out,
+                                   const EvalProgress& progress) {
+  const planner::PlannerConfig config = eval_config(params);
+  const auto map = eval_map(params, config);  // one immutable map shared by every run
+  std::vector<CrowdRecord> crowds;
+  for (int i = params.shard_index; i < params.crowds; i += params.shard_count)
+    crowds.push_back(make_crowd(params, i));
+  std::vector<RunRow> rows(crowds.size());
+  std::mutex mutex;
+  std::size_t done = 0, failures = 0;
+  for_each_parallel(crowds.size(), jobs, [&](std::size_t j) {
+    rows[j].index = crowds[j].index;
+    rows[j].seed = crowds[j].seed;
+    rows[j].result = run_crowd(params, config, map, crowds[j], nullptr);
+    std::lock_guard<std::mutex> lock(mutex);
+    ++done;
+    if (rows[j].result.failed()) ++failures;
+    if (progress) progress(done, crowds.size(), failures);
+  });
   if (crowds_out) *crowds_out = std::move(crowds);
   return rows;
 }
@@ -144,14 +160,9 @@ std::vector<RunRow> run_evaluation(const EvalParams& params, int jobs,
 RunResult replay_run(const EvalParams& params, const CrowdRecord& crowd, std::ostream* log) {
   const planner::PlannerConfig config = eval_config(params);
   const auto map = eval_map(params, config);
-  planner::Planner planner(config, map);
-  InProcessDriver driver(planner);
-  WorldOptions options;
-  options.strategy = planner::to_string(config.strategy);
-  World world(eval_scenario(params, crowd), config, options, map);
-  if (log == nullptr) return world.run(driver, nullptr);
+  if (log == nullptr) return run_crowd(params, config, map, crowd, nullptr);
   RunLogWriter writer(*log);
-  return world.run(driver, &writer);
+  return run_crowd(params, config, map, crowd, &writer);
 }
 
 EvalSummary summarize(const std::vector<RunRow>& rows) {
