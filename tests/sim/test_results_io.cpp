@@ -299,10 +299,21 @@ TEST(EvalIo, SummaryFigures) {
   EXPECT_DOUBLE_EQ(s["solve_ms"]["p50"].get<double>(), 2.0);
   EXPECT_DOUBLE_EQ(s["solve_ms"]["p90"].get<double>(), 2.8);
   EXPECT_DOUBLE_EQ(s["solve_ms"]["max"].get<double>(), 3.0);
+  // The same figures in memory, and summary.json's failure kinds by name.
+  const EvalSummary figures = summarize(rows);
+  EXPECT_EQ(figures.runs, 4u);
+  EXPECT_EQ(figures.anticipated_failures, 1u);  // the collision, alarmed at 3.2 s
+  EXPECT_EQ(figures.failure_kinds, (std::map<FailureKind, int>{{FailureKind::Collision, 1},
+                                                                {FailureKind::CopOutsideSupport, 1}}));
+  EXPECT_EQ(s["failure_kinds"], json({{"collision", 1}, {"cop_outside_support", 1}}));
+  EXPECT_EQ(s["anticipated_failures"], 1);
+  EXPECT_EQ(figures.solve_ms, (std::vector<double>{1.0, 2.0, 3.0}));
+  EXPECT_EQ(s["failure_rate"], *figures.failure_rate);
   rows.resize(1);
   rows[0] = RunRow{};
   const json none = json::parse(summary_json(p, rows));
   EXPECT_TRUE(none["median_person_collision_velocity"].is_null());
   EXPECT_TRUE(none["median_anticipation_time"].is_null());
+  EXPECT_TRUE(json::parse(summary_json(p, {}))["failure_rate"].is_null());  // no runs: no rate
 }
 
