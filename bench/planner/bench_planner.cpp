@@ -3,7 +3,7 @@
 // (section 8.2) under each strategy. Google Benchmark times the loop; the
 // per-period distribution (median, p99) is printed at the end.
 #include "closed_loop.hpp"  // tests/planner: the minimal robot and the oncoming crowd, shared with the tests
-#include "safewalk/planner/model.hpp"
+#include "model.hpp"
 #include "safewalk/planner/planner.hpp"
 
 #include <benchmark/benchmark.h>

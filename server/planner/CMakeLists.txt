@@ -4,6 +4,11 @@ add_library(safewalk_planner
   src/config.cpp
   src/model.cpp
   src/problem.cpp
+  src/crowd_prediction.cpp
+  src/warm_start.cpp
+  src/static_obstacles.cpp
+  src/plan_output.cpp
+  src/strategies.cpp
   src/planner.cpp)
 add_library(safewalk::planner ALIAS safewalk_planner)
 target_include_directories(safewalk_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

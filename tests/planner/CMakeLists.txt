@@ -1,8 +1,15 @@
+# Unit tests: the model, the problem's rows, the warm start, single plans.
 safewalk_add_test(test_planner
-  SOURCES test_model.cpp test_planner.cpp test_crowd.cpp test_obstacles.cpp
+  SOURCES test_model.cpp test_warm_start.cpp test_planner.cpp
   LIBS safewalk::planner LABELS planner)
-target_include_directories(test_planner PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-add_dependencies(test_planner safewalk_maps)  # the corridor map is built from config/maps
+target_include_directories(test_planner PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)
+# Closed loop: whole walks, crowds, static obstacles.
+safewalk_add_test(test_planner_closed_loop
+  SOURCES test_walking.cpp test_crowd.cpp test_obstacles.cpp
+  LIBS safewalk::planner LABELS planner slow)
+target_include_directories(test_planner_closed_loop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+  ${PROJECT_SOURCE_DIR}/server/planner/src)
+add_dependencies(test_planner_closed_loop safewalk_maps)  # the corridor map is built from config/maps
 # Separate binary: it replaces the global operator new to count allocations.
 safewalk_add_test(test_planner_alloc SOURCES test_alloc.cpp LIBS safewalk::planner LABELS planner)
-target_include_directories(test_planner_alloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(test_planner_alloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)

@@ -3,15 +3,32 @@
 // (The full simulator is sim/; this keeps planner tests free of it.)
 #pragma once
 
-#include "safewalk/planner/model.hpp"
+#include "model.hpp"
 #include "safewalk/planner/planner.hpp"
 
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace safewalk::planner::test {
+
+/// The shipped configuration (config/server.yaml), with strategy `s`.
+inline PlannerConfig config_for(Strategy s) {
+  PlannerConfig c = load_config(std::string(SAFEWALK_SOURCE_DIR) + "/config/server.yaml");
+  c.strategy = s;
+  return c;
+}
+/// The shipped configuration as it is.
+inline PlannerConfig default_config() { return load_config(std::string(SAFEWALK_SOURCE_DIR) + "/config/server.yaml"); }
+
+inline WalkGoal velocity_goal(double vx) {
+  WalkGoal g;
+  g.mode = GoalMode::Velocity;
+  g.velocity = Vec2(vx, 0);
+  return g;
+}
 
 struct LoopRecord {
   RobotState state;

@@ -1,7 +1,7 @@
 // The CoM model (7.1-7.5) against the closed form, and the problem builder's
 // rows against the constraints (7.11a-c), (7.54), (7.37) computed directly.
-#include "safewalk/planner/model.hpp"
-#include "safewalk/planner/problem.hpp"
+#include "model.hpp"
+#include "problem.hpp"
 
 #include <gtest/gtest.h>
 
@@ -138,15 +138,15 @@ TEST(ProblemBuilder, RowsEqualTheConstraintsComputedDirectly) {
     const Vec2 pf(ct * (p - s).x() + st * (p - s).y(), -st * (p - s).x() + ct * (p - s).y());
     const Vec2 cf(ct * (c - s).x() + st * (c - s).y(), -st * (c - s).x() + ct * (c - s).y());
     int l, r;
-    ASSERT_TRUE(find_row(b, kCopX, i, 0, &l, &r));
+    ASSERT_TRUE(find_row(b, RowKind::CopX, i, 0, &l, &r));
     const auto& L = b.problem().levels[l];
     EXPECT_EQ(l, 0);
     // a x - lb == pf.x + l/2 (row = offset - const; bounds shifted by the same const)
     EXPECT_NEAR(L.A.row(r).dot(x) - L.lb(r), pf.x() + 0.12, 1e-12);
     EXPECT_NEAR(L.ub(r) - L.A.row(r).dot(x), 0.12 - pf.x(), 1e-12);
-    ASSERT_TRUE(find_row(b, kCopY, i, 0, &l, &r));
+    ASSERT_TRUE(find_row(b, RowKind::CopY, i, 0, &l, &r));
     EXPECT_NEAR(b.problem().levels[l].A.row(r).dot(x) - b.problem().levels[l].lb(r), pf.y() + 0.07, 1e-12);
-    ASSERT_TRUE(find_row(b, kComY, i, 0, &l, &r));
+    ASSERT_TRUE(find_row(b, RowKind::ComY, i, 0, &l, &r));
     const bool left = (j % 2 == 0);  // support is left; feet alternate
     const auto& LC = b.problem().levels[l];
     if (left) {
@@ -156,7 +156,7 @@ TEST(ProblemBuilder, RowsEqualTheConstraintsComputedDirectly) {
       EXPECT_NEAR(LC.A.row(r).dot(x) - LC.lb(r), cf.y(), 1e-12);            // offset >= 0
     }
     // collision row (C.7) with (7.37): n.(c - m) >= D(t), in level i
-    ASSERT_TRUE(find_row(b, kPerson, i, 0, &l, &r));
+    ASSERT_TRUE(find_row(b, RowKind::Person, i, 0, &l, &r));
     EXPECT_EQ(l, i);
     const auto& LP = b.problem().levels[l];
     const PredictedPerson& q = f.d.people[0];
@@ -167,7 +167,7 @@ TEST(ProblemBuilder, RowsEqualTheConstraintsComputedDirectly) {
     EXPECT_TRUE(std::isinf(LP.ub(r)));
     // step placement (7.11c) where a new foot starts
     if (j >= 1 && b.foot_at(i - 1, f.d.step_elapsed) == j - 1) {
-      ASSERT_TRUE(find_row(b, kStep, i, 0, &l, &r));
+      ASSERT_TRUE(find_row(b, RowKind::Step, i, 0, &l, &r));
       const Vec2 ds = foot(j) - foot(j - 1);
       const double lateral = -st * ds.x() + ct * ds.y();
       const auto& LS = b.problem().levels[l];
@@ -178,7 +178,7 @@ TEST(ProblemBuilder, RowsEqualTheConstraintsComputedDirectly) {
   }
   // terminal (7.54): capture point in the last foot
   int l, r;
-  ASSERT_TRUE(find_row(b, kTermX, N, 0, &l, &r));
+  ASSERT_TRUE(find_row(b, RowKind::TermX, N, 0, &l, &r));
   const Vec2 xi(P.F_cp.row(N).dot(f.d.x0x) + P.G_cp.row(N).dot(x.head(N)),
                 P.F_cp.row(N).dot(f.d.x0y) + P.G_cp.row(N).dot(x.segment(N, N)));
   const Vec2 s = foot(b.foot_at(N, f.d.step_elapsed));
@@ -205,11 +205,11 @@ TEST(ProblemBuilder, SplitUncertaintyPutsTheMarginInItsOwnLevels) {
     const Vec2 m = q.position + t * q.velocity;
     const double real = 0.5 + 0.4 + f.cfg.crowd.safety_margin, margin = 0.15 + 0.1 * t;
     int l, r;
-    ASSERT_TRUE(find_row(b, kPerson, i, 0, &l, &r));
+    ASSERT_TRUE(find_row(b, RowKind::Person, i, 0, &l, &r));
     EXPECT_EQ(l, i);
     const auto& LC = b.problem().levels[l];
     EXPECT_NEAR(LC.A.row(r).dot(x) - LC.lb(r), q.normals[i].dot(c - m) - real, 1e-12);
-    ASSERT_TRUE(find_row(b, kPersonMargin, i, 0, &l, &r));
+    ASSERT_TRUE(find_row(b, RowKind::PersonMargin, i, 0, &l, &r));
     EXPECT_EQ(l, N + i);
     const auto& LM = b.problem().levels[l];
     EXPECT_NEAR(LM.A.row(r).dot(x) - LM.lb(r), q.normals[i].dot(c - m) - real - margin, 1e-12);
@@ -218,8 +218,8 @@ TEST(ProblemBuilder, SplitUncertaintyPutsTheMarginInItsOwnLevels) {
   ProblemBuilder h1(f.cfg, Hierarchy::PassiveSafety, 1);
   h1.build(f.d);
   int l, r;
-  ASSERT_TRUE(find_row(h1, kPerson, 1, 0, &l, &r));
-  EXPECT_FALSE(find_row(h1, kPersonMargin, 1, 0, &l, &r));
+  ASSERT_TRUE(find_row(h1, RowKind::Person, 1, 0, &l, &r));
+  EXPECT_FALSE(find_row(h1, RowKind::PersonMargin, 1, 0, &l, &r));
 }
 
 TEST(ProblemBuilder, FootScheduleFollowsThePhase) {
@@ -248,4 +248,75 @@ TEST(ProblemBuilder, RefillingDoesNotChangeSizes) {
   EXPECT_EQ(data0, b.problem().levels[0].A.data());  // same buffer: no reallocation
   for (std::size_t l = 0; l < sizes.size(); ++l) EXPECT_EQ(sizes[l], b.problem().levels[l].A.size());
   EXPECT_TRUE(safewalk::solver::check_problem(b.problem()).empty());
+}
+
+// The halfspace row n . c_i >= offset (weight w) against the CoM at sample i
+// integrated step by step with the closed form, and its coefficients
+// against G_pos written out.
+TEST(ProblemBuilder, HalfspaceRowIsTheWeightedHalfspaceOnTheCoM) {
+  const int N = 5, i = 3;
+  const double tau = 0.1, w = 2.0, offset = 1.3;
+  const Prediction P(N, tau, std::sqrt(9.81 / 0.8));
+  const AxisState x0x(0.2, 0.4, -0.3), x0y(-0.1, 0.05, 0.6);
+  const Vec2 n(0.6, 0.8);
+  safewalk::solver::Level L;
+  const int extra = 3;  // footstep columns: left untouched
+  L.A = Eigen::MatrixXd::Zero(2, 2 * N + extra);
+  L.lb = Eigen::VectorXd::Constant(2, -safewalk::solver::kInfinity);
+  L.ub = Eigen::VectorXd::Constant(2, safewalk::solver::kInfinity);
+  write_halfspace_row(P, x0x, x0y, i, n, offset, w, L, 1);
+  // Row 0 untouched.
+  EXPECT_EQ(L.A.row(0).norm(), 0.0);
+  EXPECT_TRUE(std::isinf(L.lb(0)) && L.lb(0) < 0);
+  EXPECT_TRUE(std::isinf(L.ub(1)) && L.ub(1) > 0);
+  EXPECT_EQ(L.A.row(1).tail(extra).norm(), 0.0);
+  // Coefficient of jerk u_k on c_i: tau^3/6 + (i-k-1) tau^3/2 + (i-k-1)^2 tau^3/2
+  // (the jerk's own interval, then the velocity and acceleration it leaves).
+  for (int k = 0; k < N; ++k) {
+    const int m = i - k - 1;
+    const double g = k < i ? std::pow(tau, 3) * (1.0 / 6.0 + 0.5 * m + 0.5 * m * m) : 0.0;
+    EXPECT_NEAR(L.A(1, k), w * n.x() * g, 1e-15) << k;
+    EXPECT_NEAR(L.A(1, N + k), w * n.y() * g, 1e-15) << k;
+  }
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-3, 3);
+  for (int trial = 0; trial < 10; ++trial) {
+    Eigen::VectorXd U(2 * N + extra);
+    for (int k = 0; k < U.size(); ++k) U(k) = u(rng);
+    AxisState x = x0x, y = x0y;
+    for (int k = 0; k < i; ++k) {
+      x = integrate(x, U(k), tau);
+      y = integrate(y, U(N + k), tau);
+    }
+    const double lhs = n.x() * x(0) + n.y() * y(0);
+    // A U >= lb  <=>  w (n . c_i - offset) >= 0
+    EXPECT_NEAR(L.A.row(1).dot(U) - L.lb(1), w * (lhs - offset), 1e-12);
+  }
+}
+
+// The obstacle row O_i is that halfspace with weight 1, in level 0.
+TEST(ProblemBuilder, ObstacleRowIsItsHalfspace) {
+  Fixture f;
+  const int i = 4;
+  f.d.obstacles[i].active = true;
+  f.d.obstacles[i].normal = Vec2(-0.8, 0.6);
+  f.d.obstacles[i].offset = -2.5;
+  ProblemBuilder b(f.cfg, Hierarchy::TimeMitigation, 1);
+  b.build(f.d);
+  int l, r;
+  ASSERT_TRUE(find_row(b, RowKind::Obstacle, i, 0, &l, &r));
+  EXPECT_EQ(l, 0);
+  const auto& L = b.problem().levels[l];
+  safewalk::solver::Level expected;
+  expected.A = Eigen::MatrixXd::Zero(1, b.num_variables());
+  expected.lb = Eigen::VectorXd::Constant(1, -safewalk::solver::kInfinity);
+  expected.ub = Eigen::VectorXd::Constant(1, safewalk::solver::kInfinity);
+  write_halfspace_row(b.prediction(), f.d.x0x, f.d.x0y, i, f.d.obstacles[i].normal, -2.5, 1.0, expected, 0);
+  EXPECT_EQ(L.A.row(r), expected.A.row(0));
+  EXPECT_EQ(L.lb(r), expected.lb(0));
+  EXPECT_TRUE(std::isinf(L.ub(r)));
+  // Inactive samples leave the row free.
+  ASSERT_TRUE(find_row(b, RowKind::Obstacle, i + 1, 0, &l, &r));
+  EXPECT_EQ(b.problem().levels[l].A.row(r).norm(), 0.0);
+  EXPECT_TRUE(std::isinf(b.problem().levels[l].lb(r)));
 }

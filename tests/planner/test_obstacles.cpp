@@ -1,4 +1,4 @@
-// Static obstacles in the walking MPC (issue 5): the obstacle halfspaces are
+// Static obstacles in the walking MPC: the obstacle halfspaces are
 // hard in every strategy, every published plan is verified with FCL.
 #include "closed_loop.hpp"
 
@@ -17,12 +17,6 @@ using namespace safewalk::planner::test;
 namespace obs = safewalk::obstacles;
 
 namespace {
-
-PlannerConfig config_for(Strategy s) {
-  PlannerConfig c = load_config(std::string(SAFEWALK_SOURCE_DIR) + "/config/server.yaml");
-  c.strategy = s;
-  return c;
-}
 
 std::shared_ptr<const obs::ObstacleMap> map_from(const std::string& yaml) {
   const obs::MapDescription d = obs::parse_map_description(yaml, "test");
@@ -67,7 +61,9 @@ TEST(PlannerObstacles, GoalBehindAWallStopsInFrontOfItUnderEveryStrategy) {
       for (const auto& p : r.plan.samples)
         EXPECT_GE(check.distance(p.com) - cfg.robot.obstacle_radius, -1e-6)
             << to_string(s) << " plans through the wall at t=" << r.state.stamp;
-      if (r.plan.status == PlanStatus::Walking) EXPECT_GE(r.plan.obstacle_clearance, -1e-6);
+      if (r.plan.status == PlanStatus::Walking) {
+        EXPECT_GE(r.plan.obstacle_clearance, -1e-6);
+      }
     }
     EXPECT_GE(min_gap, -1e-6) << to_string(s);
     const RobotState& last = run.back().state;

@@ -1,4 +1,4 @@
-#include "safewalk/planner/model.hpp"
+#include "model.hpp"
 
 namespace safewalk::planner {
 

@@ -1,4 +1,4 @@
-#include "safewalk/planner/problem.hpp"
+#include "problem.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,6 +8,11 @@ namespace {
 constexpr double kInf = solver::kInfinity;
 constexpr int kFeasibilityRows = 11;  // cop x/y, com x/y, step, terminal x/y, rest vel x/y, rest acc x/y
 constexpr int kObjectiveRowsPerSample = 6;  // vel x/y, centre x/y, jerk x/y
+constexpr double kConstraintWeight = 1.0;   // weight of a halfspace row that is a constraint (unscaled)
+// Feet alternate from the support foot (j = 0).
+Side side_of_foot(int j, Side support) { return (j % 2 == 0) ? support : other(support); }
+static_assert(row_kind_after(RowKind::CopX, kFeasibilityRows - 1) == RowKind::RestAccY,
+              "the feasibility rows of a sample are the kinds CopX .. RestAccY");
 }  // namespace
 
 Hierarchy hierarchy_of(Strategy s) {
@@ -140,15 +145,37 @@ int ProblemBuilder::collision_level(int i) const {
   return -1;
 }
 
+// Cursor over the rows of one level: begin() fully rewrites the next row
+// (coefficients zero, bounds free, its tag), so stale data never leaks
+// between periods; a row that does not apply this period stays free.
+struct ProblemBuilder::RowWriter {
+  solver::Level& L;
+  std::vector<RowTag>& tags;
+  int r = 0;
+  int begin(RowKind kind, int sample, int slot) {
+    L.A.row(r).setZero();
+    L.lb(r) = -kInf;
+    L.ub(r) = kInf;
+    tags[r] = RowTag{static_cast<std::int16_t>(sample), kind, static_cast<std::int16_t>(slot)};
+    return r++;
+  }
+};
+
+void write_halfspace_row(const Prediction& P, const AxisState& x0x, const AxisState& x0y, int i, const Vec2& n,
+                         double offset, double weight, solver::Level& L, int row) {
+  const int N = P.N;
+  L.A.block(row, 0, 1, N) = weight * n.x() * P.G_pos.row(i);
+  L.A.block(row, N, 1, N) = weight * n.y() * P.G_pos.row(i);
+  const double constant = n.x() * P.F_pos.row(i).dot(x0x) + n.y() * P.F_pos.row(i).dot(x0y);
+  L.lb(row) = weight * (offset - constant);
+}
+
 void ProblemBuilder::build(const PeriodData& data) {
   const double unit = config_.mpc.jerk_unit;
   for (std::size_t l = 0; l < layout_.size(); ++l) {
     solver::Level& L = problem_.levels[l];
-    int r = 0;
-    for (const Block& b : layout_[l]) {
-      write_block(b, data, L, r, tags_[l]);
-      r += rows_of(b);
-    }
+    RowWriter w{L, tags_[l]};
+    for (const Block& b : layout_[l]) write_block(b, data, w);
     if (unit != 1.0) L.A.leftCols(2 * N_) *= unit;  // rows are written in m/s^3
   }
 }
@@ -158,220 +185,245 @@ void ProblemBuilder::physical(const Eigen::VectorXd& x, Eigen::VectorXd& out) co
   out.head(2 * N_) *= config_.mpc.jerk_unit;
 }
 
-// Writes the rows of one block at rows r0.. of level L. Every row is fully
-// rewritten (coefficients and bounds) so stale data never leaks between
-// periods; rows that do not apply this period are made free (-inf, +inf).
-void ProblemBuilder::write_block(const Block& b, const PeriodData& d, solver::Level& L, int r0,
-                                 std::vector<RowTag>& tags) const {
+// Writes the rows_of(b) rows of one block at the writer's position.
+void ProblemBuilder::write_block(const Block& b, const PeriodData& d, RowWriter& w) const {
+  switch (b.group) {
+    case Group::Feasibility: write_feasibility(b.sample, d, w); break;
+    case Group::Obstacle: write_obstacle(b.sample, d, w); break;
+    case Group::Collision: write_collision(b.sample, false, d, w); break;
+    case Group::CollisionMargin: write_collision(b.sample, true, d, w); break;
+    case Group::Objective: write_objectives(d, w); break;
+  }
+}
+
+// F_i: the robot's own rows at sample i, and at i = 1 the pins of the
+// footsteps that do not start within the horizon.
+void ProblemBuilder::write_feasibility(int i, const PeriodData& d, RowWriter& w) const {
   const auto& R = config_.robot;
+  const int j = foot_at(i, d.step_elapsed);
+  if (!in_horizon(i, d)) {
+    for (int k = 0; k < kFeasibilityRows; ++k) w.begin(row_kind_after(RowKind::CopX, k), i, 0);
+  } else {
+    const double ct = std::cos(d.support.theta), st = std::sin(d.support.theta);
+    const double hl = 0.5 * R.foot_length, hw = 0.5 * R.foot_width;
+    // (7.11a) CoP in the support foot, in the foot frame.
+    write_foot_frame_row(RowKind::CopX, i, pred_.F_cop, pred_.G_cop, j, ct, st, -hl, hl, d, w);
+    write_foot_frame_row(RowKind::CopY, i, pred_.F_cop, pred_.G_cop, j, -st, ct, -hw, hw, d, w);
+    // (7.11b) CoM in the kinematic region: inward of the support foot.
+    const bool left = side_of_foot(j, d.support.side) == Side::Left;
+    write_foot_frame_row(RowKind::ComX, i, pred_.F_pos, pred_.G_pos, j, ct, st, -0.5 * R.stride_L, 0.5 * R.stride_L,
+                         d, w);
+    write_foot_frame_row(RowKind::ComY, i, pred_.F_pos, pred_.G_pos, j, -st, ct, left ? -R.stride_W : 0.0,
+                         left ? 0.0 : R.stride_W, d, w);
+    write_step_row(i, j, d, w);
+    write_terminal(i, j, d, w);
+  }
+  if (i == 1) write_footstep_pins(d, w);
+}
+
+// Row: (ca, sa) . (q_i - s_j) in [lo, hi], q_i = F[i] x0 + G[i] U per axis,
+// s_j the foot on the ground (j = 0: the fixed support foot).
+void ProblemBuilder::write_foot_frame_row(RowKind kind, int i, const Eigen::MatrixXd& F, const Eigen::MatrixXd& G,
+                                          int j, double ca, double sa, double lo, double hi, const PeriodData& d,
+                                          RowWriter& w) const {
   const int N = N_;
-  const int i = b.sample;
+  const Vec2 s0 = d.support.position;
+  solver::Level& L = w.L;
+  const int row = w.begin(kind, i, 0);
+  L.A.block(row, 0, 1, N) = ca * G.row(i);
+  L.A.block(row, N, 1, N) = sa * G.row(i);
+  double constant = ca * F.row(i).dot(d.x0x) + sa * F.row(i).dot(d.x0y);
+  if (j == 0) {
+    constant -= ca * s0.x() + sa * s0.y();
+  } else {
+    L.A(row, step_var(j, 0)) -= ca;
+    L.A(row, step_var(j, 1)) -= sa;
+  }
+  L.lb(row) = lo - constant;
+  L.ub(row) = hi - constant;
+}
+
+// (7.11c) the step that starts at sample i: on the other side of the
+// previous foot, at least w + d0 away laterally (previous foot frame). Free
+// at the samples where no step starts.
+void ProblemBuilder::write_step_row(int i, int j, const PeriodData& d, RowWriter& w) const {
+  const auto& R = config_.robot;
   const double ct = std::cos(d.support.theta), st = std::sin(d.support.theta);
   const Vec2 s0 = d.support.position;
-  int r = r0;
+  solver::Level& L = w.L;
+  const int row = w.begin(RowKind::Step, i, 0);
+  if (j < 1 || foot_at(i - 1, d.step_elapsed) != j - 1) return;
+  L.A(row, step_var(j, 0)) = -st;
+  L.A(row, step_var(j, 1)) = ct;
+  double constant = 0.0;
+  if (j - 1 == 0) constant = -(-st * s0.x() + ct * s0.y());
+  else {
+    L.A(row, step_var(j - 1, 0)) += st;
+    L.A(row, step_var(j - 1, 1)) -= ct;
+  }
+  const double gap = R.foot_width + R.d0;
+  if (side_of_foot(j - 1, d.support.side) == Side::Left) L.ub(row) = -gap - constant;
+  else L.lb(row) = gap - constant;
+}
 
-  auto begin_row = [&](RowKind kind, int sample, int slot) -> int {
-    L.A.row(r).setZero();
-    L.lb(r) = -kInf;
-    L.ub(r) = kInf;
-    tags[r] = RowTag{static_cast<std::int16_t>(sample), static_cast<std::uint8_t>(kind),
-                     static_cast<std::int16_t>(slot)};
-    return r++;
-  };
-  // Row: (ca, sa) . (q_i - s_j) in [lo, hi], q_i = F[i] x0 + G[i] U per axis,
-  // s_j the foot on the ground (j = 0: the fixed support foot).
-  auto point_minus_foot = [&](RowKind kind, int sample, const Eigen::MatrixXd& F,
-                              const Eigen::MatrixXd& G, int j, double ca, double sa, double lo,
-                              double hi) {
-    const int row = begin_row(kind, sample, 0);
-    L.A.block(row, 0, 1, N) = ca * G.row(sample);
-    L.A.block(row, N, 1, N) = sa * G.row(sample);
-    double constant = ca * F.row(sample).dot(d.x0x) + sa * F.row(sample).dot(d.x0y);
-    if (j == 0) {
-      constant -= ca * s0.x() + sa * s0.y();
-    } else {
-      L.A(row, step_var(j, 0)) -= ca;
-      L.A(row, step_var(j, 1)) -= sa;
+// The terminal rows of F_i, written (not free) at the end of the active
+// horizon only: (7.54) the capture point in the last foot, and "stop at the
+// end" (x_N in T_Omega) as a rest state (an equilibrium: c_dot_N = c_ddot_N
+// = 0, so the CoP is under the CoM, in the foot). (7.54) alone leaves the
+// CoM accelerating at N, which a robot that then stands still may not be
+// able to catch. Every hierarchy of chapter 4 has the stop with the
+// feasibility of x_N: Hierarchy 1 and 3 in their first level, 4 at level N,
+// 5 at level N+1. With nobody in view (Plain) the robot walks as in chapter
+// 7, capturable at N (7.54) without the rest state: no plan is followed to a
+// stop there, and the rest rows would double the period (0.15 -> 0.30 ms).
+void ProblemBuilder::write_terminal(int i, int j, const PeriodData& d, RowWriter& w) const {
+  const auto& R = config_.robot;
+  const int N = N_;
+  solver::Level& L = w.L;
+  if (i == d.active_horizon) {
+    const double ct = std::cos(d.support.theta), st = std::sin(d.support.theta);
+    const double hl = 0.5 * R.foot_length, hw = 0.5 * R.foot_width;
+    write_foot_frame_row(RowKind::TermX, i, pred_.F_cp, pred_.G_cp, j, ct, st, -hl, hl, d, w);
+    write_foot_frame_row(RowKind::TermY, i, pred_.F_cp, pred_.G_cp, j, -st, ct, -hw, hw, d, w);
+  } else {
+    w.begin(RowKind::TermX, i, 0);
+    w.begin(RowKind::TermY, i, 0);
+  }
+  const bool rest = i == d.active_horizon &&
+                    ((config_.mpc.terminal_rest && hierarchy_ != Hierarchy::Plain) || d.stopping);
+  for (int axis = 0; axis < 2; ++axis) {
+    const AxisState& x0 = axis == 0 ? d.x0x : d.x0y;
+    int row = w.begin(axis == 0 ? RowKind::RestX : RowKind::RestY, i, 0);
+    if (rest) {
+      L.A.block(row, axis * N, 1, N) = pred_.G_vel.row(i);
+      L.lb(row) = L.ub(row) = -pred_.F_vel.row(i).dot(x0);
     }
-    L.lb(row) = lo - constant;
-    L.ub(row) = hi - constant;
-  };
-  auto side_of = [&](int j) { return (j % 2 == 0) ? d.support.side : other(d.support.side); };
-  const bool in_horizon = i >= 1 && i <= d.active_horizon;
+    row = w.begin(axis == 0 ? RowKind::RestAccX : RowKind::RestAccY, i, 0);
+    if (rest) {
+      L.A.block(row, axis * N, 1, N) = pred_.G_acc.row(i);
+      L.lb(row) = L.ub(row) = -pred_.F_acc.row(i).dot(x0);
+    }
+  }
+}
 
-  switch (b.group) {
-    case Group::Feasibility: {
-      const int j = foot_at(i, d.step_elapsed);
-      if (!in_horizon) {
-        for (int k = 0; k < kFeasibilityRows; ++k) begin_row(RowKind(kCopX + k), i, 0);
-      } else {
-        const double hl = 0.5 * R.foot_length, hw = 0.5 * R.foot_width;
-        // (7.11a) CoP in the support foot, in the foot frame.
-        point_minus_foot(kCopX, i, pred_.F_cop, pred_.G_cop, j, ct, st, -hl, hl);
-        point_minus_foot(kCopY, i, pred_.F_cop, pred_.G_cop, j, -st, ct, -hw, hw);
-        // (7.11b) CoM in the kinematic region: inward of the support foot.
-        const bool left = side_of(j) == Side::Left;
-        point_minus_foot(kComX, i, pred_.F_pos, pred_.G_pos, j, ct, st, -0.5 * R.stride_L,
-                         0.5 * R.stride_L);
-        point_minus_foot(kComY, i, pred_.F_pos, pred_.G_pos, j, -st, ct, left ? -R.stride_W : 0.0,
-                         left ? 0.0 : R.stride_W);
-        // (7.11c) the step that starts at sample i: on the other side of the
-        // previous foot, at least w + d0 away laterally (previous foot frame).
-        const int row = begin_row(kStep, i, 0);
-        if (j >= 1 && foot_at(i - 1, d.step_elapsed) == j - 1) {
-          L.A(row, step_var(j, 0)) = -st;
-          L.A(row, step_var(j, 1)) = ct;
-          double constant = 0.0;
-          if (j - 1 == 0) constant = -(-st * s0.x() + ct * s0.y());
-          else {
-            L.A(row, step_var(j - 1, 0)) += st;
-            L.A(row, step_var(j - 1, 1)) -= ct;
-          }
-          const double gap = R.foot_width + R.d0;
-          if (side_of(j - 1) == Side::Left) L.ub(row) = -gap - constant;
-          else L.lb(row) = gap - constant;
-        }
-        // (7.54) terminal: the capture point in the last foot.
-        if (i == d.active_horizon) {
-          point_minus_foot(kTermX, i, pred_.F_cp, pred_.G_cp, j, ct, st, -hl, hl);
-          point_minus_foot(kTermY, i, pred_.F_cp, pred_.G_cp, j, -st, ct, -hw, hw);
-        } else {
-          begin_row(kTermX, i, 0);
-          begin_row(kTermY, i, 0);
-        }
-        // "Stop at the end" (x_N in T_Omega) as a rest state (an equilibrium:
-        // c_dot_N = c_ddot_N = 0, so the CoP is under the CoM, in the foot).
-        // (7.54) alone leaves the CoM accelerating at N, which a robot that
-        // then stands still may not be able to catch. Every hierarchy of
-        // chapter 4 has the stop with the feasibility of x_N: Hierarchy 1 and
-        // 3 in their first level, 4 at level N, 5 at level N+1. With nobody in
-        // view (Plain) the robot walks as in chapter 7, capturable at N (7.54)
-        // without the rest state: no plan is followed to a stop there, and
-        // the rest rows would double the period (0.15 -> 0.30 ms).
-        const bool rest = i == d.active_horizon &&
-                          ((config_.mpc.terminal_rest && hierarchy_ != Hierarchy::Plain) || d.stopping);
-        for (int axis = 0; axis < 2; ++axis) {
-          const AxisState& x0 = axis == 0 ? d.x0x : d.x0y;
-          int row = begin_row(axis == 0 ? kRestX : kRestY, i, 0);
-          if (rest) {
-            L.A.block(row, axis * N, 1, N) = pred_.G_vel.row(i);
-            L.lb(row) = L.ub(row) = -pred_.F_vel.row(i).dot(x0);
-          }
-          row = begin_row(axis == 0 ? kRestAccX : kRestAccY, i, 0);
-          if (rest) {
-            L.A.block(row, axis * N, 1, N) = pred_.G_acc.row(i);
-            L.lb(row) = L.ub(row) = -pred_.F_acc.row(i).dot(x0);
-          }
-        }
+// Footstep variables that do not start within the horizon: pinned to 0.
+void ProblemBuilder::write_footstep_pins(const PeriodData& d, RowWriter& w) const {
+  solver::Level& L = w.L;
+  const int used = footsteps_used(d.step_elapsed);
+  const int horizon_used = foot_at(d.active_horizon, d.step_elapsed);
+  for (int jj = 1; jj <= J_; ++jj) {
+    for (int axis = 0; axis < 2; ++axis) {
+      const int row = w.begin(axis == 0 ? RowKind::UnusedX : RowKind::UnusedY, 0, jj);
+      if (jj > std::min(used, horizon_used)) {
+        L.A(row, step_var(jj, axis)) = 1.0;
+        L.lb(row) = L.ub(row) = 0.0;
       }
-      if (i == 1) {
-        // Footstep variables that do not start within the horizon: pinned to 0.
-        const int used = footsteps_used(d.step_elapsed);
-        const int horizon_used = foot_at(d.active_horizon, d.step_elapsed);
-        for (int jj = 1; jj <= J_; ++jj) {
-          for (int axis = 0; axis < 2; ++axis) {
-            const int row = begin_row(axis == 0 ? kUnusedX : kUnusedY, 0, jj);
-            if (jj > std::min(used, horizon_used)) {
-              L.A(row, step_var(jj, axis)) = 1.0;
-              L.lb(row) = L.ub(row) = 0.0;
-            }
-          }
-        }
-      }
-      break;
     }
-    case Group::Obstacle: {
-      const int row = begin_row(kObstacle, i, 0);
-      if (in_horizon && i < static_cast<int>(d.obstacles.size()) && d.obstacles[i].active) {
-        const SampleHalfspace& h = d.obstacles[i];
-        L.A.block(row, 0, 1, N) = h.normal.x() * pred_.G_pos.row(i);
-        L.A.block(row, N, 1, N) = h.normal.y() * pred_.G_pos.row(i);
-        const double constant =
-            h.normal.x() * pred_.F_pos.row(i).dot(d.x0x) + h.normal.y() * pred_.F_pos.row(i).dot(d.x0y);
-        L.lb(row) = h.offset - constant;
-      }
-      break;
+  }
+}
+
+// O_i: the static obstacle halfspace normal . c_i >= offset at sample i.
+void ProblemBuilder::write_obstacle(int i, const PeriodData& d, RowWriter& w) const {
+  const int row = w.begin(RowKind::Obstacle, i, 0);
+  if (in_horizon(i, d) && i < static_cast<int>(d.obstacles.size()) && d.obstacles[i].active) {
+    const SampleHalfspace& h = d.obstacles[i];
+    write_halfspace_row(pred_, d.x0x, d.x0y, i, h.normal, h.offset, kConstraintWeight, w.L, row);
+  }
+}
+
+// C_i (margin = false) or C'_i (margin = true): one row per person slot,
+// (C.7) n . (c_i - m_i) >= D with D of (7.37). With crowd.split_uncertainty
+// (Hierarchy 3), C_i holds the real discs and C'_i the whole D(t).
+void ProblemBuilder::write_collision(int i, bool margin, const PeriodData& d, RowWriter& w) const {
+  const auto& R = config_.robot;
+  const double t = i * config_.mpc.tau;
+  const bool with_uncertainty =
+      margin || !(config_.crowd.split_uncertainty && hierarchy_ == Hierarchy::TimeMitigation);
+  for (int k = 0; k < P_; ++k) {
+    const int row = w.begin(margin ? RowKind::PersonMargin : RowKind::Person, i, k);
+    if (!in_horizon(i, d) || k >= static_cast<int>(d.people.size()) || !d.people[k].active) continue;
+    const PredictedPerson& p = d.people[k];
+    const Vec2 m = p.position + t * p.velocity;  // (4.9) constant velocity
+    const Vec2 n = p.normals[i];
+    // (7.37) the predicted radius grows with the uncertainty.
+    const double uncertainty = with_uncertainty ? d.position_uncertainty + d.velocity_uncertainty * t : 0.0;
+    const double D = R.robot_radius + p.radius + uncertainty + config_.crowd.safety_margin;
+    if (out_of_reach(d, m, n, D, t)) continue;  // cannot be active: left free
+    write_halfspace_row(pred_, d.x0x, d.x0y, i, n, n.dot(m) + D, kConstraintWeight, w.L, row);
+  }
+}
+
+// J: the objectives (7.55), sample by sample, then (7.51).
+void ProblemBuilder::write_objectives(const PeriodData& d, RowWriter& w) const {
+  for (int s = 1; s <= N_; ++s) {
+    write_tracking(s, d, w);
+    write_comfort(s, d, w);
+  }
+  write_capture_objective(d, w);
+}
+
+// Velocity tracking and CoP centring (within the active horizon) and jerk
+// (every sample) of sample s, per axis.
+void ProblemBuilder::write_tracking(int s, const PeriodData& d, RowWriter& w) const {
+  const auto& W = config_.weights;
+  const int N = N_;
+  const double wv = std::sqrt(W.velocity), wc = std::sqrt(W.cop_centre), wj = std::sqrt(W.jerk);
+  const Vec2 s0 = d.support.position;
+  solver::Level& L = w.L;
+  const bool active = s <= d.active_horizon;
+  const int j = foot_at(s, d.step_elapsed);
+  for (int axis = 0; axis < 2; ++axis) {
+    const AxisState& x0 = axis == 0 ? d.x0x : d.x0y;
+    // velocity tracking: c_dot_i = c_dot_ref
+    int row = w.begin(axis == 0 ? RowKind::VelX : RowKind::VelY, s, 0);
+    if (active) {
+      L.A.block(row, axis * N, 1, N) = wv * pred_.G_vel.row(s);
+      L.lb(row) = L.ub(row) = wv * (d.velocity_ref[s](axis) - pred_.F_vel.row(s).dot(x0));
     }
-    case Group::Collision:
-    case Group::CollisionMargin: {
-      const double t = i * config_.mpc.tau;
-      const bool margin = b.group == Group::CollisionMargin;
-      // With crowd.split_uncertainty (Hierarchy 3), C_i holds the real discs
-      // and C'_i (margin) the whole D(t).
-      const bool with_uncertainty = margin || !(config_.crowd.split_uncertainty && hierarchy_ == Hierarchy::TimeMitigation);
-      for (int k = 0; k < P_; ++k) {
-        const int row = begin_row(margin ? kPersonMargin : kPerson, i, k);
-        if (!in_horizon || k >= static_cast<int>(d.people.size()) || !d.people[k].active) continue;
-        const PredictedPerson& p = d.people[k];
-        const Vec2 m = p.position + t * p.velocity;  // (4.9) constant velocity
-        const Vec2 n = p.normals[i];
-        // (7.37) the predicted radius grows with the uncertainty.
-        const double uncertainty = with_uncertainty ? d.position_uncertainty + d.velocity_uncertainty * t : 0.0;
-        const double D = R.robot_radius + p.radius + uncertainty + config_.crowd.safety_margin;
-        if (out_of_reach(d, m, n, D, t)) continue;  // cannot be active: left free
-        // (C.7) n . (c_i - m_i) >= D
-        L.A.block(row, 0, 1, N) = n.x() * pred_.G_pos.row(i);
-        L.A.block(row, N, 1, N) = n.y() * pred_.G_pos.row(i);
-        const double constant = n.x() * pred_.F_pos.row(i).dot(d.x0x) + n.y() * pred_.F_pos.row(i).dot(d.x0y);
-        L.lb(row) = n.dot(m) + D - constant;
-      }
-      break;
+    // CoP centred in the foot: p_i = s_j
+    row = w.begin(axis == 0 ? RowKind::CentreX : RowKind::CentreY, s, 0);
+    if (active) {
+      L.A.block(row, axis * N, 1, N) = wc * pred_.G_cop.row(s);
+      double constant = pred_.F_cop.row(s).dot(x0);
+      if (j == 0) constant -= s0(axis);
+      else L.A(row, step_var(j, axis)) = -wc;
+      L.lb(row) = L.ub(row) = -wc * constant;
     }
-    case Group::Objective: {
-      const auto& W = config_.weights;
-      const double wv = std::sqrt(W.velocity), wc = std::sqrt(W.cop_centre), wj = std::sqrt(W.jerk),
-                   wcp = std::sqrt(W.capture_point), wf = std::sqrt(W.comfort);
-      for (int s = 1; s <= N; ++s) {
-        const bool active = s <= d.active_horizon;
-        const int j = foot_at(s, d.step_elapsed);
-        for (int axis = 0; axis < 2; ++axis) {
-          const AxisState& x0 = axis == 0 ? d.x0x : d.x0y;
-          // velocity tracking: c_dot_i = c_dot_ref
-          int row = begin_row(axis == 0 ? kVelX : kVelY, s, 0);
-          if (active) {
-            L.A.block(row, axis * N, 1, N) = wv * pred_.G_vel.row(s);
-            L.lb(row) = L.ub(row) = wv * (d.velocity_ref[s](axis) - pred_.F_vel.row(s).dot(x0));
-          }
-          // CoP centred in the foot: p_i = s_j
-          row = begin_row(axis == 0 ? kCentreX : kCentreY, s, 0);
-          if (active) {
-            L.A.block(row, axis * N, 1, N) = wc * pred_.G_cop.row(s);
-            double constant = pred_.F_cop.row(s).dot(x0);
-            if (j == 0) constant -= s0(axis);
-            else L.A(row, step_var(j, axis)) = -wc;
-            L.lb(row) = L.ub(row) = -wc * constant;
-          }
-          // jerk u_{s-1} = 0 (smoothness and regularization), on every sample
-          row = begin_row(axis == 0 ? kJerkX : kJerkY, s, 0);
-          L.A(row, axis * N + (s - 1)) = wj;
-          L.lb(row) = L.ub(row) = 0.0;
-        }
-        // comfort distance: n . (c_s - m_s) >= d_ref (soft)
-        const double t = s * config_.mpc.tau;
-        for (int k = 0; k < P_; ++k) {
-          const int row = begin_row(kComfort, s, k);
-          if (!active || W.comfort <= 0.0 || k >= static_cast<int>(d.people.size()) || !d.people[k].active)
-            continue;
-          const PredictedPerson& p = d.people[k];
-          const Vec2 m = p.position + t * p.velocity;
-          const Vec2 n = p.normals[s];
-          if (out_of_reach(d, m, n, config_.crowd.comfort_distance, t)) continue;
-          L.A.block(row, 0, 1, N) = wf * n.x() * pred_.G_pos.row(s);
-          L.A.block(row, N, 1, N) = wf * n.y() * pred_.G_pos.row(s);
-          const double constant = n.x() * pred_.F_pos.row(s).dot(d.x0x) + n.y() * pred_.F_pos.row(s).dot(d.x0y);
-          L.lb(row) = wf * (n.dot(m) + config_.crowd.comfort_distance - constant);
-        }
-      }
-      // (7.51) as an objective: p_N = xi_N at the end of the active horizon.
-      const int Na = d.active_horizon;
-      for (int axis = 0; axis < 2; ++axis) {
-        const AxisState& x0 = axis == 0 ? d.x0x : d.x0y;
-        const int row = begin_row(axis == 0 ? kCpX : kCpY, Na, 0);
-        L.A.block(row, axis * N, 1, N) = wcp * (pred_.G_cop.row(Na) - pred_.G_cp.row(Na));
-        L.lb(row) = L.ub(row) = -wcp * (pred_.F_cop.row(Na) - pred_.F_cp.row(Na)).dot(x0);
-      }
-      break;
-    }
+    // jerk u_{s-1} = 0 (smoothness and regularization), on every sample
+    row = w.begin(axis == 0 ? RowKind::JerkX : RowKind::JerkY, s, 0);
+    L.A(row, axis * N + (s - 1)) = wj;
+    L.lb(row) = L.ub(row) = 0.0;
+  }
+}
+
+// Comfort distance of sample s: n . (c_s - m_s) >= d_ref per person (soft).
+void ProblemBuilder::write_comfort(int s, const PeriodData& d, RowWriter& w) const {
+  const auto& W = config_.weights;
+  const double wf = std::sqrt(W.comfort);
+  const bool active = s <= d.active_horizon;
+  const double t = s * config_.mpc.tau;
+  for (int k = 0; k < P_; ++k) {
+    const int row = w.begin(RowKind::Comfort, s, k);
+    if (!active || W.comfort <= 0.0 || k >= static_cast<int>(d.people.size()) || !d.people[k].active) continue;
+    const PredictedPerson& p = d.people[k];
+    const Vec2 m = p.position + t * p.velocity;
+    const Vec2 n = p.normals[s];
+    if (out_of_reach(d, m, n, config_.crowd.comfort_distance, t)) continue;
+    write_halfspace_row(pred_, d.x0x, d.x0y, s, n, n.dot(m) + config_.crowd.comfort_distance, wf, w.L, row);
+  }
+}
+
+// (7.51) as an objective: p_N = xi_N at the end of the active horizon.
+void ProblemBuilder::write_capture_objective(const PeriodData& d, RowWriter& w) const {
+  const int N = N_;
+  const double wcp = std::sqrt(config_.weights.capture_point);
+  solver::Level& L = w.L;
+  const int Na = d.active_horizon;
+  for (int axis = 0; axis < 2; ++axis) {
+    const AxisState& x0 = axis == 0 ? d.x0x : d.x0y;
+    const int row = w.begin(axis == 0 ? RowKind::CpX : RowKind::CpY, Na, 0);
+    L.A.block(row, axis * N, 1, N) = wcp * (pred_.G_cop.row(Na) - pred_.G_cp.row(Na));
+    L.lb(row) = L.ub(row) = -wcp * (pred_.F_cop.row(Na) - pred_.F_cp.row(Na)).dot(x0);
   }
 }
 
@@ -416,7 +468,7 @@ double ProblemBuilder::feasibility_violation(const Eigen::VectorXd& x, RowTag* w
   for (std::size_t level = 0; level < problem_.levels.size(); ++level) {
     const solver::Level& L = problem_.levels[level];
     for (int r = 0; r < L.A.rows(); ++r) {
-      if (tags_[level][r].kind > kUnusedY) continue;  // kCopX .. kUnusedY: the robot's own rows
+      if (!is_robot_row(tags_[level][r].kind)) continue;
       const double a = L.A.row(r).dot(x);
       const double v = std::max(L.lb(r) - a, a - L.ub(r));
       if (v > worst) {
@@ -435,7 +487,8 @@ const char* to_string(RowKind kind) {
       "rest acceleration x", "rest acceleration y", "unused footstep x",
       "unused footstep y", "static obstacle", "person", "velocity x", "velocity y", "CoP centre x",
       "CoP centre y", "jerk x", "jerk y", "capture point objective x", "capture point objective y", "comfort", "person (uncertainty margin)"};
-  return kind < kNumRowKinds ? names[kind] : "unknown";
+  const int k = static_cast<int>(kind);
+  return k < kNumRowKinds ? names[k] : "unknown";
 }
 
 }  // namespace safewalk::planner

@@ -44,8 +44,8 @@ class Planner {
   /// Forgets goal, crowd and previous plan.
   void reset();
 
-  /// The configuration; the reference stays valid for the planner's life
-  /// (reset() keeps it: it once dangled after a reset).
+  /// The configuration; the reference stays valid for the planner's life,
+  /// across reset().
   const PlannerConfig& config() const;
 
  private:

@@ -16,6 +16,12 @@ namespace safewalk::planner {
 
 using Vec2 = Eigen::Vector2d;
 
+/// Plan::obstacle_clearance when no static obstacle is within the query
+/// range of any sample (or there is no map), m. Equal to
+/// obstacles::kNoObstacleClearance; compare with a fraction of it (e.g.
+/// clearance >= 0.5 * kNoObstacleClearance), not with equality.
+constexpr double kNoObstacleClearance = 1e9;
+
 enum class Side : std::uint8_t { Left, Right };
 inline const char* to_string(Side side) { return side == Side::Left ? "left" : "right"; }
 inline Side other(Side s) { return s == Side::Left ? Side::Right : Side::Left; }
@@ -124,7 +130,7 @@ struct Plan {
   double collision_velocity_person = 0.0;  ///< -n . m_dot at the predicted collision
   std::string strategy;
   double tau = 0.1;
-  double obstacle_clearance = 1e9;         ///< m; 1e9 when no obstacle in range
+  double obstacle_clearance = kNoObstacleClearance;  ///< m; kNoObstacleClearance when no obstacle in range
   std::vector<PlanSample> samples;         ///< samples[0] = the state answered
   std::vector<Footstep> footsteps;         ///< footsteps[0] = the current support foot
   SolveStats stats;

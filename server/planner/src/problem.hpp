@@ -17,7 +17,8 @@
 //   C_i  collision avoidance with each predicted person (C.7, 7.37)
 //   J    objectives (7.55): velocity tracking, CoP centred, jerk, capture
 //        point p_N = xi_N, comfort distance d_ref (soft inequality)
-// Strategies stack them (chapter 4, DESIGN.md):
+// Strategies stack them into levels (chapter 4 of the thesis, Bohórquez
+// Dorante, 2018; "{A, B}" is one level, ">" a strict priority):
 //   emergency_stop / deferrable_stop (Hierarchy 1): {F, O, C} > J
 //   mitigation (Hierarchy 3):          {F, O} > C_1 > ... > C_N > J
 //   mitigation_relaxed (Hierarchy 4):  {F_1, C_1, O} > {F_2, C_2} > ... > {F_N, C_N} > J
@@ -25,7 +26,7 @@
 #pragma once
 
 #include "safewalk/planner/config.hpp"
-#include "safewalk/planner/model.hpp"
+#include "model.hpp"
 #include "safewalk/planner/types.hpp"
 #include "safewalk/solver/lexls.hpp"
 
@@ -41,18 +42,30 @@ enum class Hierarchy : std::uint8_t { PassiveSafety, TimeMitigation, Relaxed, Co
 Hierarchy hierarchy_of(Strategy s);
 
 /// What a row is, so that its active-set state can be carried to the next
-/// period (shifted by one sample) and its violation attributed.
-enum RowKind : std::uint8_t {
-  kCopX, kCopY, kComX, kComY, kStep, kTermX, kTermY, kRestX, kRestY, kRestAccX, kRestAccY, kUnusedX, kUnusedY,
-  kObstacle, kPerson,
-  kVelX, kVelY, kCentreX, kCentreY, kJerkX, kJerkY, kCpX, kCpY, kComfort,
-  kPersonMargin,  // the uncertainty margin of a person (crowd.split_uncertainty)
-  kNumRowKinds
+/// period (shifted by one sample) and its violation attributed. The robot's
+/// own rows (CopX .. UnusedY) come first: is_robot_row() relies on the order.
+enum class RowKind : std::uint8_t {
+  CopX, CopY, ComX, ComY, Step, TermX, TermY, RestX, RestY, RestAccX, RestAccY, UnusedX, UnusedY,
+  Obstacle, Person,
+  VelX, VelY, CentreX, CentreY, JerkX, JerkY, CpX, CpY, Comfort,
+  PersonMargin  ///< the uncertainty margin of a person (crowd.split_uncertainty)
 };
+/// Number of row kinds (RowKind::PersonMargin is the last).
+constexpr int kNumRowKinds = static_cast<int>(RowKind::PersonMargin) + 1;
 const char* to_string(RowKind kind);
+/// The robot's own rows (CoP, CoM region, step placement, capture point,
+/// rest, unused footsteps): what Hierarchies 4 and 5 may relax.
+constexpr bool is_robot_row(RowKind kind) { return kind <= RowKind::UnusedY; }
+/// The kind `offset` places after `first` in the declaration order.
+constexpr RowKind row_kind_after(RowKind first, int offset) {
+  return static_cast<RowKind>(static_cast<int>(first) + offset);
+}
+
+/// Where a row comes from: sample (0 for the footstep pins), kind, and the
+/// person slot (person and comfort rows) or footstep (footstep pins).
 struct RowTag {
   std::int16_t sample = 0;
-  std::uint8_t kind = 0;
+  RowKind kind = RowKind::CopX;
   std::int16_t slot = 0;
 };
 
@@ -87,7 +100,26 @@ struct PeriodData {
   std::vector<SampleHalfspace> obstacles;  ///< per sample 1..N
   double position_uncertainty = 0.0;   ///< D_p
   double velocity_uncertainty = 0.0;   ///< D_v
+
+  /// Whether some person slot is active (someone is in view).
+  bool anyone_in_view() const {
+    bool anyone = false;
+    for (const auto& p : people) anyone |= p.active;
+    return anyone;
+  }
 };
+
+/// Writes row `row` of L as the halfspace  n . c_i >= offset  on the CoM at
+/// sample i, c_i = F_pos[i] x0 + G_pos[i] U per axis (the form of the
+/// obstacle rows, of the collision rows (C.7) and of the comfort rows), each
+/// side scaled by `weight` (1 for a constraint, the square root of the
+/// objective's weight for an objective):
+///   A(row, jerks x) = (weight n_x) G_pos[i],  A(row, jerks y) = (weight n_y) G_pos[i],
+///   lb(row) = weight (offset - (n_x F_pos[i] x0x + n_y F_pos[i] x0y)).
+/// Only those entries are written: the row is expected cleared (other
+/// columns 0, ub = +inf).
+void write_halfspace_row(const Prediction& P, const AxisState& x0x, const AxisState& x0y, int i, const Vec2& n,
+                         double offset, double weight, solver::Level& L, int row);
 
 /// Builds and holds the lexicographic problem of one hierarchy, for a given
 /// horizon and number of person slots. Sizes never change after
@@ -138,15 +170,31 @@ class ProblemBuilder {
   double feasibility_violation(const Eigen::VectorXd& x, RowTag* worst = nullptr) const;
 
  private:
+  /// The row families of the problem (a level is a list of blocks).
   enum class Group : std::uint8_t { Feasibility, Obstacle, Collision, CollisionMargin, Objective };
   struct Block {
     Group group;
     int sample;  ///< 1..N; 0 for the objective block (all samples)
   };
+  struct RowWriter;  // cursor over the rows of one level (problem.cpp)
+
   int rows_of(const Block& b) const;
   bool out_of_reach(const PeriodData& d, const Vec2& m, const Vec2& n, double D, double t) const;
-  void write_block(const Block& b, const PeriodData& data, solver::Level& L, int r0,
-                   std::vector<RowTag>& tags) const;
+  bool in_horizon(int i, const PeriodData& d) const { return i >= 1 && i <= d.active_horizon; }
+  void write_block(const Block& b, const PeriodData& data, RowWriter& w) const;
+  // Row writers, one per family (F_i, its terminal rows, O_i, C_i, J).
+  void write_feasibility(int i, const PeriodData& d, RowWriter& w) const;
+  void write_foot_frame_row(RowKind kind, int i, const Eigen::MatrixXd& F, const Eigen::MatrixXd& G, int j,
+                            double ca, double sa, double lo, double hi, const PeriodData& d, RowWriter& w) const;
+  void write_step_row(int i, int j, const PeriodData& d, RowWriter& w) const;
+  void write_terminal(int i, int j, const PeriodData& d, RowWriter& w) const;
+  void write_footstep_pins(const PeriodData& d, RowWriter& w) const;
+  void write_obstacle(int i, const PeriodData& d, RowWriter& w) const;
+  void write_collision(int i, bool margin, const PeriodData& d, RowWriter& w) const;
+  void write_objectives(const PeriodData& d, RowWriter& w) const;
+  void write_tracking(int s, const PeriodData& d, RowWriter& w) const;
+  void write_comfort(int s, const PeriodData& d, RowWriter& w) const;
+  void write_capture_objective(const PeriodData& d, RowWriter& w) const;
 
   PlannerConfig config_;
   Hierarchy hierarchy_;

@@ -1,0 +1,85 @@
+// The safe navigation strategies of chapter 4: solving the strategy's
+// hierarchy for a period (with the deferrable stop's shorter horizons and
+// the passive-safety alarm), and the fallbacks of an emergency (the last
+// safe plan, standing still, a new stopping plan).
+#pragma once
+
+#include "plan_output.hpp"
+#include "problem.hpp"
+#include "safewalk/planner/config.hpp"
+#include "safewalk/planner/types.hpp"
+#include "warm_start.hpp"
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+
+namespace safewalk::planner {
+
+/// What solving the strategy's hierarchy gave.
+enum class SolveOutcome : std::uint8_t {
+  SafePlan,      ///< a plan is written whose hard rows hold: it can be followed
+  NoSafePlan,    ///< the hard level cannot hold (a collision or a fall ahead): emergency
+  SolverFailed,  ///< the solver gave no usable solution: emergency
+};
+
+/// What an emergency falls back to.
+enum class Fallback : std::uint8_t {
+  FollowLastSafe,  ///< the rest of the last safe plan (passive safety)
+  Hold,            ///< at rest with no plan left: stand still on the support foot
+  StoppingPlan,    ///< a new stopping plan that ignores people, within the robot's constraints
+  None,            ///< no plan at all (solver failure)
+};
+
+class Strategies {
+ public:
+  explicit Strategies(const PlannerConfig& config) : cfg_(config) {}
+
+  /// Drops the hierarchies' problems and solvers (their sizes follow the
+  /// number of person slots; they are rebuilt on their next use).
+  void drop_problems() { solvers_.clear(); }
+
+  /// Solves the configured strategy for the period `data` (person_slots
+  /// slots) of the state `s`. On SafePlan the plan's samples, footsteps and
+  /// collision report are written; on NoSafePlan the collision report of
+  /// the hierarchy of time may be. Statistics are added in every case;
+  /// `detail` says what is worth saying (a shortened horizon, relaxed
+  /// feasibility, the solver's status).
+  SolveOutcome solve(const RobotState& s, PeriodData& data, int person_slots, const SolveClock& now, Plan& plan,
+                     std::string& detail, Clock::time_point t0);
+
+  /// Emergency: the rest of the last safe plan; at rest, the hold plan; else
+  /// a stop that ignores people (data's people and references are cleared
+  /// for it). Writes the plan's samples and footsteps (not on None; then
+  /// stand_detail() says why the stop failed).
+  Fallback fall_back(const RobotState& s, PeriodData& data, int person_slots, const SolveClock& now, Plan& plan);
+  const std::string& stand_detail() const { return stand_detail_; }
+
+  /// The last safe plan, followed in an emergency.
+  void keep_last_safe(const Plan& plan) {
+    last_safe_ = plan;
+    has_last_safe_ = true;
+  }
+  void forget_last_safe() { has_last_safe_ = false; }
+
+ private:
+  HierarchySolver& solver_for(Hierarchy h, int person_slots);
+  SolveOutcome solve_passive_safety(const RobotState& s, PeriodData& data, int person_slots, const SolveClock& now,
+                                    Plan& plan, std::string& detail, Clock::time_point t0);
+  SolveOutcome solve_hierarchy(Hierarchy h, const RobotState& s, PeriodData& data, int person_slots,
+                               const SolveClock& now, Plan& plan, std::string& detail, Clock::time_point t0);
+  bool hard_level_holds(const ProblemBuilder& b, const Eigen::VectorXd& x) const;
+  bool stand_still(const RobotState& s, PeriodData& data, int person_slots, const SolveClock& now, Plan& plan);
+  // The solution of b in physical units, in a reused buffer.
+  const Eigen::VectorXd& physical(const ProblemBuilder& b, const Eigen::VectorXd& x);
+
+  PlannerConfig cfg_;
+  std::map<Hierarchy, std::unique_ptr<HierarchySolver>> solvers_;
+  Eigen::VectorXd x_physical_;
+  Plan last_safe_;  // last plan whose hard level held
+  bool has_last_safe_ = false;
+  std::string stand_detail_;
+};
+
+}  // namespace safewalk::planner
