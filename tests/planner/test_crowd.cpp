@@ -364,28 +364,65 @@ double clearance_at(const Plan& p, int i, const std::vector<Person>& people, con
   return worst;
 }
 
-struct Extremes {
-  double jerk = 0, distance = 0, dynamics = 0, start = 0, cop1 = 0, clearance1 = 1e300, clearance_all = 1e300;
-  int clear_start = 0, clear1 = 0, plans = 0;
+// What the plans of each strategy guarantee in the oncoming crowd below,
+// beyond being finite (the observed extremes in brackets, over the 6
+// episodes).
+struct Guarantees {
+  // Largest |jerk| per axis, m/s^3, and distance of a sample from the
+  // current CoM, m: the robot's limits for Hierarchies 1 and 3 [90, 1.0];
+  // Hierarchies 4 and 5 relax feasibility by design and their optimal
+  // plans may leave every region late in the horizon, where only the last
+  // level damps the jerks (Hierarchy 4 [2.7e3, 39]; Hierarchy 5 [1.6e8,
+  // 2.3e3]): bounds that a numerical blow-up (jerks of 1e17) breaks.
+  double max_jerk;
+  double max_distance;
+  // Sample 1's CoP outside the foot on the ground, m (7.11a): hard in
+  // Hierarchies 1 and 3 [8e-11]; Hierarchy 4 shares level 1 between F_1 and
+  // C_1 and gives up a few mm of it for a person [3.7e-3]; Hierarchy 5 puts
+  // F_1 below every collision row (no bound).
+  double cop_outside_foot;
+  // Smallest clearance at sample 1 beyond D_robot + D_person + safety margin
+  // when the robot is clear at sample 0, m: the collision rows of sample 1
+  // are hard in Hierarchies 1 [7.6e-4] and 5 [-1e-15] (their disc contains
+  // the linearized halfspace's violation); Hierarchies 3 [-0.032] and 4
+  // [-0.025] may trade them (no bound).
+  double min_clearance_1;
 };
+
+Guarantees guarantees_of(Strategy s) {
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  constexpr double kHard = 1e-6;  // m: a hard row's round-off
+  switch (s) {
+    case Strategy::EmergencyStop:
+    case Strategy::DeferrableStop: return {1e3, 2.0, kHard, -kHard};
+    case Strategy::Mitigation: return {1e3, 2.0, kHard, -kNone};
+    case Strategy::MitigationRelaxed: return {1e4, 1e2, 1e-2, -kNone};
+    case Strategy::CollisionFirst: return {1e9, 1e4, kNone, -kHard};
+  }
+  return {};
+}
 
 // The benchmark's closed loop (bench/planner): 20 s episodes of a 16-person
 // oncoming crowd, the people walking through the robot (no stop at a
 // collision), under every strategy. Every period's solve must converge
-// within the solver's limits, and every plan must be finite and physical.
+// within the solver's limits, and every plan must be finite and physical:
+// samples[0] the state answered (a plan solved this period), the samples
+// consistent with their jerks (7.4a) and their CoP (7.2b), and the
+// strategy's guarantees above.
 // (A Hierarchy 4 period of the sixth episode is the case of
 // tests/solver/test_dense_qr.cpp: with a pivoted QR that is not
 // rank-revealing it takes a step of 9e15, cycles to the change limit and
 // gives a plan of jerks ~1e17.)
 TEST(Crowd, EveryPeriodOfSixteenPeopleConvergesUnderEveryStrategy) {
+  constexpr double kRoundOff = 1e-9;  // relative residual of the model's identities [1.9e-12]
   for (const Strategy strategy : kAll) {
     Planner planner(config_for(strategy));
     const PlannerConfig& cfg = planner.config();  // stays valid across reset()
+    const Guarantees bound = guarantees_of(strategy);
     WalkGoal g;
     g.mode = GoalMode::Velocity;
     g.velocity = Vec2(0.5, 0.0);
-    int periods = 0;
-    Extremes e;
+    int periods = 0, solved = 0;
     for (int episode = 0; episode < 6; ++episode) {
       planner.reset();
       planner.set_goal(g);
@@ -408,34 +445,61 @@ TEST(Crowd, EveryPeriodOfSixteenPeopleConvergesUnderEveryStrategy) {
         if (relaxed && p.status == PlanStatus::InvalidInput) break;
         ASSERT_NE(p.status, PlanStatus::InvalidInput) << where;
         ASSERT_GE(p.samples.size(), 2u) << where;
-        ++e.plans;
         for (const PlanSample& q : p.samples) {
           ASSERT_TRUE(q.com.allFinite() && q.com_velocity.allFinite() && q.jerk.allFinite()) << where;
-          e.jerk = std::max(e.jerk, q.jerk.cwiseAbs().maxCoeff());
-          e.distance = std::max(e.distance, (q.com - s.com).norm());
+          ASSERT_LT(q.jerk.cwiseAbs().maxCoeff(), bound.max_jerk) << where << " (jerk, m/s^3)";
+          ASSERT_LT((q.com - s.com).norm(), bound.max_distance) << where << " (m from the current CoM)";
         }
-        e.dynamics = std::max(e.dynamics, dynamics_residual(p, cfg));
-        if (p.status != PlanStatus::EmergencyStop) {
+        ASSERT_LT(dynamics_residual(p, cfg), kRoundOff) << where;
+        if (p.status == PlanStatus::EmergencyStop) {
+          ASSERT_FALSE(relaxed) << where << " (Hierarchies 4 and 5 publish their plan)";
+        } else {
+          ++solved;
           const PlanSample& q = p.samples[0];
-          e.start = std::max({e.start, (q.com - s.com).norm(), (q.com_velocity - s.com_velocity).norm(),
-                              (q.com_acceleration - s.com_acceleration).norm()});
-          e.cop1 = std::max(e.cop1, cop_outside_foot(p, cfg));
-          const double c0 = clearance_at(p, 0, people, cfg), c1 = clearance_at(p, 1, people, cfg);
-          if (c0 >= 0.0) {
-            ++e.clear_start;
-            e.clearance1 = std::min(e.clearance1, c1);
-            for (std::size_t i = 1; i < p.samples.size(); ++i)
-              e.clearance_all = std::min(e.clearance_all, clearance_at(p, static_cast<int>(i), people, cfg));
-          }
+          ASSERT_LT((q.com - s.com).norm(), kRoundOff) << where;
+          ASSERT_LT((q.com_velocity - s.com_velocity).norm(), kRoundOff) << where;
+          ASSERT_LT((q.com_acceleration - s.com_acceleration).norm(), kRoundOff) << where;
+          ASSERT_LE(cop_outside_foot(p, cfg), bound.cop_outside_foot) << where;
+          if (clearance_at(p, 0, people, cfg) >= 0.0)
+            ASSERT_GE(clearance_at(p, 1, people, cfg), bound.min_clearance_1) << where;
         }
         advance(s, p, cfg);
         for (Person& q : people) q.position += cfg.mpc.tau * q.velocity;
       }
     }
-    std::printf("%s: plans %d jerk %.3g dist %.3g dyn %.3g start %.3g cop1 %.3g clear_start %d clear1 %.3g clear_all %.3g\n",
-                to_string(strategy), e.plans, e.jerk, e.distance, e.dynamics, e.start, e.cop1, e.clear_start,
-                e.clearance1, e.clearance_all);
     EXPECT_GT(periods, 600) << to_string(strategy);
+    EXPECT_GT(solved, 600) << to_string(strategy);
+  }
+}
+
+// Jerk bounds (7.58h) are simple bounds of the first level, which every
+// hierarchy keeps hard: with mpc.max_jerk set, no published jerk exceeds
+// it, even in the hierarchies that relax the robot's feasibility.
+TEST(Crowd, ConfiguredJerkBoundHoldsUnderTheRelaxedStrategies) {
+  for (const Strategy strategy : {Strategy::MitigationRelaxed, Strategy::CollisionFirst}) {
+    PlannerConfig c = config_for(strategy);
+    c.mpc.max_jerk = 50.0;
+    Planner planner(c);
+    planner.set_goal(velocity_goal(0.5));
+    RobotState s = standing_state();
+    std::vector<Person> people = oncoming_crowd(16, 1);
+    double worst = 0.0;
+    int plans = 0;
+    for (int k = 0; k < 200; ++k) {
+      CrowdObservation o;
+      o.stamp = s.stamp;
+      o.people = people;
+      ASSERT_EQ(planner.set_crowd(o), "");
+      const Plan& p = planner.plan(s);
+      if (p.status == PlanStatus::InvalidInput) break;
+      ++plans;
+      for (const PlanSample& q : p.samples) worst = std::max(worst, q.jerk.cwiseAbs().maxCoeff());
+      advance(s, p, c);
+      for (Person& q : people) q.position += c.mpc.tau * q.velocity;
+    }
+    std::printf("%s: jerk bound %g, largest jerk %.9g over %d plans\n", to_string(strategy), c.mpc.max_jerk, worst, plans);
+    EXPECT_GT(plans, 50) << to_string(strategy);
+    EXPECT_LE(worst, c.mpc.max_jerk * (1.0 + 1e-9)) << to_string(strategy);
   }
 }
 

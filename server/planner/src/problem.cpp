@@ -36,7 +36,12 @@ ProblemBuilder::ProblemBuilder(const PlannerConfig& config, Hierarchy hierarchy,
   n_ = 2 * N_ + 2 * J_;
   pred_ = Prediction(N_, config.mpc.tau, config.robot.omega());
 
-  // Level layout of the hierarchy.
+  lay_out_levels();
+  allocate_levels();
+}
+
+// The blocks of each level, in the order of the hierarchy (see problem.hpp).
+void ProblemBuilder::lay_out_levels() {
   auto F = [](int i) { return Block{Group::Feasibility, i}; };
   auto O = [](int i) { return Block{Group::Obstacle, i}; };
   auto C = [](int i) { return Block{Group::Collision, i}; };
@@ -85,7 +90,11 @@ ProblemBuilder::ProblemBuilder(const PlannerConfig& config, Hierarchy hierarchy,
       break;
     }
   }
+}
 
+// Sizes every level for its blocks (rows free until build()) and writes the
+// jerk bounds.
+void ProblemBuilder::allocate_levels() {
   problem_.num_variables = n_;
   problem_.levels.assign(layout_.size(), solver::Level{});
   tags_.assign(layout_.size(), {});

@@ -178,6 +178,8 @@ class ProblemBuilder {
   };
   struct RowWriter;  // cursor over the rows of one level (problem.cpp)
 
+  void lay_out_levels();
+  void allocate_levels();
   int rows_of(const Block& b) const;
   bool out_of_reach(const PeriodData& d, const Vec2& m, const Vec2& n, double D, double t) const;
   bool in_horizon(int i, const PeriodData& d) const { return i >= 1 && i <= d.active_horizon; }
