@@ -460,8 +460,9 @@ TEST(Crowd, EveryPeriodOfSixteenPeopleConvergesUnderEveryStrategy) {
           ASSERT_LT((q.com_velocity - s.com_velocity).norm(), kRoundOff) << where;
           ASSERT_LT((q.com_acceleration - s.com_acceleration).norm(), kRoundOff) << where;
           ASSERT_LE(cop_outside_foot(p, cfg), bound.cop_outside_foot) << where;
-          if (clearance_at(p, 0, people, cfg) >= 0.0)
+          if (clearance_at(p, 0, people, cfg) >= 0.0) {
             ASSERT_GE(clearance_at(p, 1, people, cfg), bound.min_clearance_1) << where;
+          }
         }
         advance(s, p, cfg);
         for (Person& q : people) q.position += cfg.mpc.tau * q.velocity;

@@ -83,7 +83,7 @@ struct Planner::Impl {
     if (outcome == SolveOutcome::SafePlan) {
       std::string why;
       if (!static_obstacles.verify(plan, &why)) {
-        outcome = SolveOutcome::NoSafePlan;
+        outcome = SolveOutcome::ObstacleContact;
         detail = why;
       }
     }

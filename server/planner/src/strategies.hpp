@@ -22,6 +22,7 @@ enum class SolveOutcome : std::uint8_t {
   SafePlan,      ///< a plan is written whose hard rows hold: it can be followed
   NoSafePlan,    ///< the hard level cannot hold (a collision or a fall ahead): emergency
   SolverFailed,  ///< the solver gave no usable solution: emergency
+  ObstacleContact,  ///< (the planner's check after a SafePlan) the plan touches a static obstacle: emergency
 };
 
 /// What an emergency falls back to.
