@@ -30,7 +30,7 @@ struct Planner::Impl {
   PlannerConfig cfg;
   std::shared_ptr<const obstacles::ObstacleMap> map;
   int N = 0;
-  double T = 0.8;
+  double T = 0.0;  // step duration, s (mpc.step_duration())
 
   // Inputs.
   bool has_goal = false;

@@ -8,6 +8,9 @@ namespace {
 constexpr double kInf = solver::kInfinity;
 constexpr int kFeasibilityRows = 11;  // cop x/y, com x/y, step, terminal x/y, rest vel x/y, rest acc x/y
 constexpr int kObjectiveRowsPerSample = 6;  // vel x/y, centre x/y, jerk x/y
+constexpr int kCaptureObjectiveRows = 2;    // p_N = xi_N (7.51), x and y
+constexpr double kReachMargin = 1e-9;          // m: a person row is left free only when met by more than this
+constexpr double kStepFractionEpsilon = 1e-9;  // steps: a sample this close to a step's start is on the new foot
 constexpr double kConstraintWeight = 1.0;   // weight of a halfspace row that is a constraint (unscaled)
 // Feet alternate from the support foot (j = 0).
 Side side_of_foot(int j, Side support) { return (j % 2 == 0) ? support : other(support); }
@@ -124,7 +127,7 @@ int ProblemBuilder::rows_of(const Block& b) const {
     case Group::Obstacle: return 1;
     case Group::Collision: return P_;
     case Group::CollisionMargin: return P_;
-    case Group::Objective: return N_ * (kObjectiveRowsPerSample + P_) + 2;
+    case Group::Objective: return N_ * (kObjectiveRowsPerSample + P_) + kCaptureObjectiveRows;
   }
   return 0;
 }
@@ -137,12 +140,12 @@ int ProblemBuilder::rows_of(const Block& b) const {
 bool ProblemBuilder::out_of_reach(const PeriodData& d, const Vec2& m, const Vec2& n, double D, double t) const {
   if (config_.mpc.reach_speed <= 0.0) return false;
   const Vec2 c0(d.x0x(0), d.x0y(0));
-  return n.dot(c0 - m) - config_.mpc.reach_speed * t > D + 1e-9;
+  return n.dot(c0 - m) - config_.mpc.reach_speed * t > D + kReachMargin;
 }
 
 int ProblemBuilder::foot_at(int i, double step_elapsed) const {
   const double T = config_.mpc.step_duration();
-  const int j = static_cast<int>(std::floor((step_elapsed + i * config_.mpc.tau) / T + 1e-9));
+  const int j = static_cast<int>(std::floor((step_elapsed + i * config_.mpc.tau) / T + kStepFractionEpsilon));
   return std::clamp(j, 0, J_);
 }
 

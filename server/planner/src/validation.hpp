@@ -12,6 +12,9 @@
 namespace safewalk::planner {
 
 namespace detail {
+constexpr double kMaxPersonRadius = 5.0;   // m: a larger body is not a person
+constexpr double kMaxPersonSpeed = 20.0;   // m/s: a faster body is not a person
+constexpr double kMaxSpeedFactor = 10.0;   // a CoM faster than this times goal.max_speed_limit is not walking
 inline std::string bad_number(const std::string& field, double v) {
   std::ostringstream s;
   s << field << " is not a finite number (" << v << ")";
@@ -66,7 +69,7 @@ inline std::string validate_state(const RobotState& s, const PlannerConfig& c) {
       << s.support.position.x() << ", " << s.support.position.y() << ")";
     return m.str();
   }
-  const double speed_limit = 10.0 * c.goal.max_speed_limit;
+  const double speed_limit = detail::kMaxSpeedFactor * c.goal.max_speed_limit;
   if (s.com_velocity.norm() > speed_limit) {
     m << "state.com_velocity |" << s.com_velocity.norm() << "| m/s is beyond any walking speed";
     return m.str();
@@ -120,11 +123,11 @@ inline std::string validate_crowd(const CrowdObservation& o, const PlannerConfig
       m << f << ".radius is negative (" << p.radius << ")";
       return m.str();
     }
-    if (p.radius > 5.0) {
+    if (p.radius > detail::kMaxPersonRadius) {
       m << f << ".radius " << p.radius << " m is not a person";
       return m.str();
     }
-    if (p.velocity.norm() > 20.0) {
+    if (p.velocity.norm() > detail::kMaxPersonSpeed) {
       m << f << ".velocity |" << p.velocity.norm() << "| m/s is not a person's";
       return m.str();
     }
