@@ -26,19 +26,7 @@ bool CrowdPrediction::predict(const CrowdObservation& crowd, const RobotState& s
   const double dv = crowd.velocity_uncertainty >= 0 ? crowd.velocity_uncertainty : cfg_.crowd.velocity_uncertainty;
   data.position_uncertainty = dp;
   data.velocity_uncertainty = dv;
-  // Who is in the field of view (4.3): the body intersects the FoV disc.
-  int in_view = 0;
-  for (const Person& p : crowd.people) {
-    const double r = radius_of(p);
-    if ((p.position - s.com).norm() <= cfg_.crowd.fov + r) ++in_view;
-  }
-  bool resized = false;
-  if (in_view > capacity_) {
-    int cap = capacity_;
-    while (cap < in_view) cap = std::max(2 * cap, kMinGrownCapacity);
-    resize(std::min(cap, std::max(cfg_.crowd.max_people, 1)), data);
-    resized = true;
-  }
+  const bool resized = grow_for(crowd, s, data);
   // Keep slots of people still in view, free the others.
   keep_.assign(capacity_, false);
   const double dt = crowd.stamp - s.stamp;  // observation time relative to the state
@@ -46,23 +34,9 @@ bool CrowdPrediction::predict(const CrowdObservation& crowd, const RobotState& s
     const double r = radius_of(p);
     const Vec2 pos_now = p.position - dt * p.velocity;  // bring to the state's time
     if ((pos_now - s.com).norm() > cfg_.crowd.fov + r) continue;
-    int slot = -1;
-    for (int k = 0; k < capacity_; ++k)
-      if (slot_used_[k] && slot_ids_[k] == p.id && !keep_[k]) {
-        slot = k;
-        break;
-      }
-    const bool seen_before = slot >= 0;
-    if (slot < 0)
-      for (int k = 0; k < capacity_; ++k)
-        if (!slot_used_[k] && !keep_[k]) {
-          slot = k;
-          break;
-        }
+    bool seen_before = false;
+    const int slot = take_slot(p.id, &seen_before);
     if (slot < 0) continue;  // capacity bound by max_people
-    keep_[slot] = true;
-    slot_used_[slot] = true;
-    slot_ids_[slot] = p.id;
     PredictedPerson& q = data.people[slot];
     q.active = true;
     q.id = p.id;
@@ -78,6 +52,45 @@ bool CrowdPrediction::predict(const CrowdObservation& crowd, const RobotState& s
     }
   }
   return resized;
+}
+
+// Who is in the field of view (4.3): the body intersects the FoV disc. More
+// people than slots: the slots double (from kMinGrownCapacity), bounded by
+// crowd.max_people.
+bool CrowdPrediction::grow_for(const CrowdObservation& crowd, const RobotState& s, PeriodData& data) {
+  int in_view = 0;
+  for (const Person& p : crowd.people) {
+    const double r = radius_of(p);
+    if ((p.position - s.com).norm() <= cfg_.crowd.fov + r) ++in_view;
+  }
+  if (in_view <= capacity_) return false;
+  int cap = capacity_;
+  while (cap < in_view) cap = std::max(2 * cap, kMinGrownCapacity);
+  resize(std::min(cap, std::max(cfg_.crowd.max_people, 1)), data);
+  return true;
+}
+
+// The slot of person `id` this period: the one it had (*seen_before), else
+// the first free one; -1 when every slot is taken.
+int CrowdPrediction::take_slot(std::uint32_t id, bool* seen_before) {
+  int slot = -1;
+  for (int k = 0; k < capacity_; ++k)
+    if (slot_used_[k] && slot_ids_[k] == id && !keep_[k]) {
+      slot = k;
+      break;
+    }
+  *seen_before = slot >= 0;
+  if (slot < 0)
+    for (int k = 0; k < capacity_; ++k)
+      if (!slot_used_[k] && !keep_[k]) {
+        slot = k;
+        break;
+      }
+  if (slot < 0) return -1;
+  keep_[slot] = true;
+  slot_used_[slot] = true;
+  slot_ids_[slot] = id;
+  return slot;
 }
 
 // Normals (C.7): from the previous plan's CoM at the same time; a person seen

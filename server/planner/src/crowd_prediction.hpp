@@ -38,6 +38,8 @@ class CrowdPrediction {
  private:
   /// Person radius: the observed one, the configured D_person when not positive.
   double radius_of(const Person& p) const { return p.radius > 0 ? p.radius : cfg_.robot.person_radius; }
+  bool grow_for(const CrowdObservation& crowd, const RobotState& s, PeriodData& data);
+  int take_slot(std::uint32_t id, bool* seen_before);
   void predict_normals(const Person& p, const Vec2& pos_now, double r, bool seen_before, const RobotState& s,
                        const PreviousPlan& previous, double dp, double dv, PredictedPerson& q) const;
 
