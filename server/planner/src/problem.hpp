@@ -17,16 +17,18 @@
 //   C_i  collision avoidance with each predicted person (C.7, 7.37)
 //   J    objectives (7.55): velocity tracking, CoP centred, jerk, capture
 //        point p_N = xi_N, comfort distance d_ref (soft inequality)
-// Strategies stack them into levels (chapter 4 of the thesis, Bohórquez
-// Dorante, 2018; "{A, B}" is one level, ">" a strict priority):
+//   C'_i the uncertainty margin of C_i in its own level (crowd.split_uncertainty)
+// Strategies stack them into levels (chapter 4 of the thesis (Bohórquez
+// Dorante, 2018); "{A, B}" is one level, ">" a strict priority):
 //   emergency_stop / deferrable_stop (Hierarchy 1): {F, O, C} > J
 //   mitigation (Hierarchy 3):          {F, O} > C_1 > ... > C_N > J
+//     with crowd.split_uncertainty:    {F, O} > C_1 > ... > C_N > C'_1 > ... > C'_N > J
 //   mitigation_relaxed (Hierarchy 4):  {F_1, C_1, O} > {F_2, C_2} > ... > {F_N, C_N} > J
 //   collision_first (Hierarchy 5):     {C, O} > F_1 > ... > F_N > J
 #pragma once
 
-#include "safewalk/planner/config.hpp"
 #include "model.hpp"
+#include "safewalk/planner/config.hpp"
 #include "safewalk/planner/types.hpp"
 #include "safewalk/solver/lexls.hpp"
 
