@@ -1,20 +1,18 @@
-// Walking in a crowd (issue 4): hand-built scenarios with known answers.
+// Walking in a crowd: hand-built scenarios with known answers, and the
+// guarantees of every strategy's plans in an oncoming crowd.
 #include "closed_loop.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 
 using namespace safewalk::planner;
 using namespace safewalk::planner::test;
 
 namespace {
-
-PlannerConfig config_for(Strategy s) {
-  PlannerConfig c = load_config(std::string(SAFEWALK_SOURCE_DIR) + "/config/server.yaml");
-  c.strategy = s;
-  return c;
-}
 
 const Strategy kAll[] = {Strategy::EmergencyStop, Strategy::DeferrableStop, Strategy::Mitigation,
                          Strategy::MitigationRelaxed, Strategy::CollisionFirst};
@@ -313,21 +311,118 @@ TEST(Crowd, EmergencyStopWithAnEscapeIsNoAlarm) {
 
 namespace {
 
+// What a published plan's samples are, whatever the strategy: the jerk
+// model (7.4a) from sample to sample with the plan's own jerks, and the CoP
+// of (7.2b). Returns the largest residual, relative to the size of the
+// quantities compared (a jerk of 1e3 m/s^3 over a horizon moves metres).
+double dynamics_residual(const Plan& p, const PlannerConfig& cfg) {
+  const double tau = cfg.mpc.tau, w2 = cfg.robot.omega() * cfg.robot.omega();
+  double worst = 0.0;
+  auto rel = [](double a, double b) { return std::abs(a - b) / (1.0 + std::abs(b)); };
+  for (std::size_t i = 0; i < p.samples.size(); ++i) {
+    const PlanSample& q = p.samples[i];
+    for (int a = 0; a < 2; ++a) worst = std::max(worst, rel(q.cop(a), q.com(a) - q.com_acceleration(a) / w2));
+    if (i + 1 == p.samples.size()) break;
+    const PlanSample& next = p.samples[i + 1];
+    for (int a = 0; a < 2; ++a) {
+      const AxisState x = integrate(AxisState(q.com(a), q.com_velocity(a), q.com_acceleration(a)), q.jerk(a), tau);
+      worst = std::max({worst, rel(x(0), next.com(a)), rel(x(1), next.com_velocity(a)),
+                        rel(x(2), next.com_acceleration(a))});
+    }
+  }
+  return worst;
+}
+
+// The foot on the ground at time t among the plan's footsteps.
+const Footstep* foot_at(const Plan& p, double t) {
+  for (const Footstep& f : p.footsteps)
+    if (t >= f.start_time - 1e-9 && t < f.start_time + f.duration - 1e-9) return &f;
+  return nullptr;
+}
+
+// How far sample 1's CoP is outside the foot on the ground then (7.11a), m.
+double cop_outside_foot(const Plan& p, const PlannerConfig& cfg) {
+  const PlanSample& q = p.samples[1];
+  const Footstep* f = foot_at(p, q.time);
+  if (!f) return std::numeric_limits<double>::infinity();
+  const double ct = std::cos(f->theta), st = std::sin(f->theta);
+  const Vec2 d = q.cop - f->position;
+  const double fx = ct * d.x() + st * d.y(), fy = -st * d.x() + ct * d.y();
+  return std::max({std::abs(fx) - 0.5 * cfg.robot.foot_length, std::abs(fy) - 0.5 * cfg.robot.foot_width, 0.0});
+}
+
+// Smallest clearance at sample i of the plan to the people (constant
+// velocity from now), beyond D = D_robot + D_person + safety margin, m.
+double clearance_at(const Plan& p, int i, const std::vector<Person>& people, const PlannerConfig& cfg) {
+  double worst = std::numeric_limits<double>::infinity();
+  const double t = i * cfg.mpc.tau;
+  for (const Person& q : people) {
+    const Vec2 m = q.position + t * q.velocity;
+    worst = std::min(worst, (p.samples[i].com - m).norm() -
+                                (cfg.robot.robot_radius + q.radius + cfg.crowd.safety_margin));
+  }
+  return worst;
+}
+
+// What the plans of each strategy guarantee in the oncoming crowd below,
+// beyond being finite (the observed extremes in brackets, over the 6
+// episodes).
+struct Guarantees {
+  // Largest |jerk| per axis, m/s^3, and distance of a sample from the
+  // current CoM, m: the robot's limits for Hierarchies 1 and 3 [90, 1.0];
+  // Hierarchies 4 and 5 relax feasibility by design and their optimal
+  // plans may leave every region late in the horizon, where only the last
+  // level damps the jerks (Hierarchy 4 [2.7e3, 39]; Hierarchy 5 [1.6e8,
+  // 2.3e3]): bounds that a numerical blow-up (jerks of 1e17) breaks.
+  double max_jerk;
+  double max_distance;
+  // Sample 1's CoP outside the foot on the ground, m (7.11a): hard in
+  // Hierarchies 1 and 3 [8e-11]; Hierarchy 4 shares level 1 between F_1 and
+  // C_1 and gives up a few mm of it for a person [3.7e-3]; Hierarchy 5 puts
+  // F_1 below every collision row (no bound).
+  double cop_outside_foot;
+  // Smallest clearance at sample 1 beyond D_robot + D_person + safety margin
+  // when the robot is clear at sample 0, m: the collision rows of sample 1
+  // are hard in Hierarchies 1 [7.6e-4] and 5 [-1e-15] (their disc contains
+  // the linearized halfspace's violation); Hierarchies 3 [-0.032] and 4
+  // [-0.025] may trade them (no bound).
+  double min_clearance_1;
+};
+
+Guarantees guarantees_of(Strategy s) {
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  constexpr double kHard = 1e-6;  // m: a hard row's round-off
+  switch (s) {
+    case Strategy::EmergencyStop:
+    case Strategy::DeferrableStop: return {1e3, 2.0, kHard, -kHard};
+    case Strategy::Mitigation: return {1e3, 2.0, kHard, -kNone};
+    case Strategy::MitigationRelaxed: return {1e4, 1e2, 1e-2, -kNone};
+    case Strategy::CollisionFirst: return {1e9, 1e4, kNone, -kHard};
+  }
+  return {};
+}
+
 // The benchmark's closed loop (bench/planner): 20 s episodes of a 16-person
 // oncoming crowd, the people walking through the robot (no stop at a
 // collision), under every strategy. Every period's solve must converge
-// within the solver's limits, and every plan must be finite and physical.
-// (A Hierarchy 4 period of the sixth episode once cycled to the change limit after
-// a step of 9e15 from a pivoted QR that was not rank-revealing, and its
-// plan of jerks ~1e17 was published; tests/solver/test_dense_qr.cpp.)
+// within the solver's limits, and every plan must be finite and physical:
+// samples[0] the state answered (a plan solved this period), the samples
+// consistent with their jerks (7.4a) and their CoP (7.2b), and the
+// strategy's guarantees above.
+// (A Hierarchy 4 period of the sixth episode is the case of
+// tests/solver/test_dense_qr.cpp: with a pivoted QR that is not
+// rank-revealing it takes a step of 9e15, cycles to the change limit and
+// gives a plan of jerks ~1e17.)
 TEST(Crowd, EveryPeriodOfSixteenPeopleConvergesUnderEveryStrategy) {
+  constexpr double kRoundOff = 1e-9;  // relative residual of the model's identities [1.9e-12]
   for (const Strategy strategy : kAll) {
     Planner planner(config_for(strategy));
     const PlannerConfig& cfg = planner.config();  // stays valid across reset()
+    const Guarantees bound = guarantees_of(strategy);
     WalkGoal g;
     g.mode = GoalMode::Velocity;
     g.velocity = Vec2(0.5, 0.0);
-    int periods = 0;
+    int periods = 0, solved = 0;
     for (int episode = 0; episode < 6; ++episode) {
       planner.reset();
       planner.set_goal(g);
@@ -349,25 +444,63 @@ TEST(Crowd, EveryPeriodOfSixteenPeopleConvergesUnderEveryStrategy) {
         const bool relaxed = strategy == Strategy::MitigationRelaxed || strategy == Strategy::CollisionFirst;
         if (relaxed && p.status == PlanStatus::InvalidInput) break;
         ASSERT_NE(p.status, PlanStatus::InvalidInput) << where;
-        ASSERT_FALSE(p.samples.empty()) << where;
-        // Hierarchies 4 and 5 relax feasibility by design: their optimal
-        // plans may leave every region late in the horizon (Hierarchy 4: a
-        // sample 12.5 m away, jerks of 1.2e3 m/s^3, checked against the
-        // reference cascade; Hierarchy 5: oscillating jerks up to 1e6 m/s^3
-        // that the collision level leaves free and only the last level would
-        // damp), so they get only the bounds that a numerical blow-up (jerks
-        // of 1e17) breaks. The others keep the robot's limits.
-        const double max_jerk = relaxed ? 1e9 : 1e3, max_distance = relaxed ? 1e6 : 2.0;
+        ASSERT_GE(p.samples.size(), 2u) << where;
         for (const PlanSample& q : p.samples) {
           ASSERT_TRUE(q.com.allFinite() && q.com_velocity.allFinite() && q.jerk.allFinite()) << where;
-          ASSERT_LT(q.jerk.norm(), max_jerk) << where << " (jerk, m/s^3)";
-          ASSERT_LT((q.com - s.com).norm(), max_distance) << where << " (m from the current CoM within the horizon)";
+          ASSERT_LT(q.jerk.cwiseAbs().maxCoeff(), bound.max_jerk) << where << " (jerk, m/s^3)";
+          ASSERT_LT((q.com - s.com).norm(), bound.max_distance) << where << " (m from the current CoM)";
+        }
+        ASSERT_LT(dynamics_residual(p, cfg), kRoundOff) << where;
+        if (p.status == PlanStatus::EmergencyStop) {
+          ASSERT_FALSE(relaxed) << where << " (Hierarchies 4 and 5 publish their plan)";
+        } else {
+          ++solved;
+          const PlanSample& q = p.samples[0];
+          ASSERT_LT((q.com - s.com).norm(), kRoundOff) << where;
+          ASSERT_LT((q.com_velocity - s.com_velocity).norm(), kRoundOff) << where;
+          ASSERT_LT((q.com_acceleration - s.com_acceleration).norm(), kRoundOff) << where;
+          ASSERT_LE(cop_outside_foot(p, cfg), bound.cop_outside_foot) << where;
+          if (clearance_at(p, 0, people, cfg) >= 0.0) {
+            ASSERT_GE(clearance_at(p, 1, people, cfg), bound.min_clearance_1) << where;
+          }
         }
         advance(s, p, cfg);
         for (Person& q : people) q.position += cfg.mpc.tau * q.velocity;
       }
     }
     EXPECT_GT(periods, 600) << to_string(strategy);
+    EXPECT_GT(solved, 600) << to_string(strategy);
+  }
+}
+
+// Jerk bounds (7.58h) are simple bounds of the first level, which every
+// hierarchy keeps hard: with mpc.max_jerk set, no published jerk exceeds
+// it, even in the hierarchies that relax the robot's feasibility.
+TEST(Crowd, ConfiguredJerkBoundHoldsUnderTheRelaxedStrategies) {
+  for (const Strategy strategy : {Strategy::MitigationRelaxed, Strategy::CollisionFirst}) {
+    PlannerConfig c = config_for(strategy);
+    c.mpc.max_jerk = 50.0;
+    Planner planner(c);
+    planner.set_goal(velocity_goal(0.5));
+    RobotState s = standing_state();
+    std::vector<Person> people = oncoming_crowd(16, 1);
+    double worst = 0.0;
+    int plans = 0;
+    for (int k = 0; k < 200; ++k) {
+      CrowdObservation o;
+      o.stamp = s.stamp;
+      o.people = people;
+      ASSERT_EQ(planner.set_crowd(o), "");
+      const Plan& p = planner.plan(s);
+      if (p.status == PlanStatus::InvalidInput) break;
+      ++plans;
+      for (const PlanSample& q : p.samples) worst = std::max(worst, q.jerk.cwiseAbs().maxCoeff());
+      advance(s, p, c);
+      for (Person& q : people) q.position += c.mpc.tau * q.velocity;
+    }
+    std::printf("%s: jerk bound %g, largest jerk %.9g over %d plans\n", to_string(strategy), c.mpc.max_jerk, worst, plans);
+    EXPECT_GT(plans, 50) << to_string(strategy);
+    EXPECT_LE(worst, c.mpc.max_jerk * (1.0 + 1e-9)) << to_string(strategy);
   }
 }
 
