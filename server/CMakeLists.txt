@@ -1,5 +1,6 @@
-# Dependencies point one way: service -> planner -> {solver, obstacles}.
+# Dependencies point one way: service -> planner -> {solver, obstacles -> yaml}.
 add_subdirectory(solver)
+add_subdirectory(yaml)
 add_subdirectory(obstacles)
 add_subdirectory(planner)
 if(SAFEWALK_WITH_DDS)

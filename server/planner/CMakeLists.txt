@@ -8,4 +8,4 @@ add_library(safewalk_planner
 add_library(safewalk::planner ALIAS safewalk_planner)
 target_include_directories(safewalk_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(safewalk_planner PUBLIC safewalk::solver safewalk::obstacles Eigen3::Eigen PRIVATE yaml-cpp)
+target_link_libraries(safewalk_planner PUBLIC safewalk::solver safewalk::obstacles Eigen3::Eigen PRIVATE safewalk::yaml)

@@ -370,9 +370,9 @@ Clearance ObstacleQuery::verify(const Eigen::Vector2d* points, int count) {
       ++c.fcl_queries;
     } else if (exact > tol) {
       // upper bound: FCL's distance to the nearest obstacle voxel ...
-      Halfspace h;
+      Halfspace nearest_half;
       Nearest cell;
-      m.halfspace(points[i], &h, nullptr, &cell);
+      m.halfspace(points[i], &nearest_half, nullptr, &cell);
       f = m.fcl_voxel(points[i], cell);
       ++c.fcl_queries;
       agrees = std::abs(f - exact) <= tol;

@@ -1,19 +1,18 @@
 #include "safewalk/planner/config.hpp"
 
-#include <yaml-cpp/yaml.h>
+#include "safewalk/yaml/reader.hpp"
 
 #include <cmath>
 #include <filesystem>
+#include <map>
+#include <optional>
 #include <sstream>
+#include <vector>
 
 namespace safewalk::planner {
 namespace {
 
-struct StrategyName {
-  Strategy strategy;
-  const char* name;
-};
-constexpr StrategyName kStrategies[] = {
+constexpr yaml::Name<Strategy> kStrategies[] = {
     {Strategy::EmergencyStop, "emergency_stop"},
     {Strategy::DeferrableStop, "deferrable_stop"},
     {Strategy::Mitigation, "mitigation"},
@@ -21,46 +20,121 @@ constexpr StrategyName kStrategies[] = {
     {Strategy::CollisionFirst, "collision_first"},
 };
 
-// Reads `node[key]` into `value` when present; a non-scalar or unparsable
-// value throws ConfigError naming file and key path.
-template <typename T>
-void read(const YAML::Node& node, const char* key, T& value, const std::string& where) {
-  const YAML::Node child = node[key];
-  if (!child) return;
-  try {
-    value = child.as<T>();
-  } catch (const YAML::Exception&) {
-    std::ostringstream msg;
-    msg << where << "." << key << ": cannot read '" << YAML::Dump(child) << "'";
-    throw ConfigError(msg.str());
-  }
+// The plausible ranges of config.hpp (and config/server.yaml's comments).
+constexpr double kMaxRadius = 5.0;     // m, largest body, person or obstacle-cylinder radius
+constexpr double kMaxWeight = 1e8;     // largest objective weight (relative to the others)
+constexpr int kMaxSolverCount = 10000000;  // largest iteration / active-set-change budget
+
+// One numeric or boolean parameter of server.yaml: where it is and what it accepts.
+struct Param {
+  const char* section;                 // "robot", "mpc", ...
+  const char* key;
+  double* number = nullptr;            // exactly one of number, integer, flag
+  int* integer = nullptr;
+  bool* flag = nullptr;
+  yaml::Range range{};                 // number, integer
+  const double* default_from = nullptr;  // absent: takes this parameter's value (read before it)
+};
+
+Param number(const char* section, const char* key, double& v, yaml::Range range,
+             const double* default_from = nullptr) {
+  Param p{section, key};
+  p.number = &v;
+  p.range = range;
+  p.default_from = default_from;
+  return p;
+}
+Param integer(const char* section, const char* key, int& v, int min, int max) {
+  Param p{section, key};
+  p.integer = &v;
+  p.range = yaml::closed(min, max);
+  return p;
+}
+Param flag(const char* section, const char* key, bool& v) {
+  Param p{section, key};
+  p.flag = &v;
+  return p;
 }
 
-std::string positive(const char* key, double v) {
-  if (std::isfinite(v) && v > 0.0) return {};
-  std::ostringstream msg;
-  msg << key << " must be a positive finite number (got " << v << ")";
-  return msg.str();
+// Every parameter of `c`, in the order of config/server.yaml.
+std::vector<Param> params(PlannerConfig& c) {
+  using yaml::above;
+  using yaml::closed;
+  using yaml::open;
+  using yaml::open_closed;
+  RobotParams& r = c.robot;
+  MpcParams& m = c.mpc;
+  Weights& w = c.weights;
+  CrowdParams& p = c.crowd;
+  GoalParams& g = c.goal;
+  solver::Settings& s = c.solver;
+  return {
+      number("robot", "com_height", r.com_height, closed(0.2, 3.0, "m")),
+      number("robot", "gravity", r.gravity, closed(1.0, 30.0, "m/s^2")),
+      number("robot", "foot_length", r.foot_length, open_closed(0.0, 1.0, "m")),
+      number("robot", "foot_width", r.foot_width, open_closed(0.0, 1.0, "m")),
+      number("robot", "stride_W", r.stride_W, open_closed(0.0, 2.0, "m")),
+      number("robot", "stride_L", r.stride_L, open_closed(0.0, 2.0, "m")),
+      number("robot", "d0", r.d0, closed(0.0, 1.0, "m")),
+      number("robot", "robot_radius", r.robot_radius, open(0.0, kMaxRadius, "m")),
+      number("robot", "person_radius", r.person_radius, open(0.0, kMaxRadius, "m")),
+      number("robot", "obstacle_radius", r.obstacle_radius, open(0.0, kMaxRadius, "m"), &r.robot_radius),
+      number("robot", "body_height", r.body_height, open_closed(0.0, 5.0, "m")),
+      number("mpc", "tau", m.tau, closed(0.01, 1.0, "s")),
+      integer("mpc", "samples_per_step", m.samples_per_step, 1, 100),
+      integer("mpc", "horizon_samples", m.horizon_samples, 2, 200),
+      integer("mpc", "min_horizon_samples", m.min_horizon_samples, 1, 200),
+      flag("mpc", "terminal_rest", m.terminal_rest),
+      number("mpc", "max_jerk", m.max_jerk, closed(0.0, 1e4, "m/s^3")),
+      number("mpc", "jerk_unit", m.jerk_unit, closed(1e-3, 1e4, "m/s^3")),
+      number("mpc", "reach_speed", m.reach_speed, closed(0.0, 10.0, "m/s")),
+      number("mpc", "state_margin", m.state_margin, closed(0.0, 1.0, "m")),
+      number("weights", "velocity", w.velocity, open_closed(0.0, kMaxWeight)),
+      number("weights", "cop_centre", w.cop_centre, closed(0.0, kMaxWeight)),
+      number("weights", "jerk", w.jerk, closed(0.0, kMaxWeight)),
+      number("weights", "capture_point", w.capture_point, closed(0.0, kMaxWeight)),
+      number("weights", "comfort", w.comfort, closed(0.0, kMaxWeight)),
+      number("crowd", "fov", p.fov, open_closed(0.0, 100.0, "m")),
+      number("crowd", "position_uncertainty", p.position_uncertainty, closed(0.0, 5.0, "m")),
+      number("crowd", "velocity_uncertainty", p.velocity_uncertainty, closed(0.0, 5.0, "m/s")),
+      number("crowd", "comfort_distance", p.comfort_distance, closed(0.0, 10.0, "m")),
+      number("crowd", "safety_margin", p.safety_margin, closed(0.0, 1.0, "m")),
+      flag("crowd", "split_uncertainty", p.split_uncertainty),
+      integer("crowd", "max_people", p.max_people, 0, 100000),
+      number("goal", "default_max_speed", g.default_max_speed, open_closed(0.0, 5.0, "m/s")),
+      number("goal", "max_speed_limit", g.max_speed_limit, open_closed(0.0, 5.0, "m/s")),
+      number("goal", "max_goal_distance", g.max_goal_distance, open_closed(0.0, 1e6, "m")),
+      number("goal", "position_tolerance", g.position_tolerance, open_closed(0.0, 5.0, "m")),
+      number("goal", "stop_speed", g.stop_speed, open_closed(0.0, 1.0, "m/s")),
+      number("goal", "settle_speed", g.settle_speed, open_closed(0.0, 1.0, "m/s")),
+      number("goal", "approach_time", g.approach_time, open_closed(0.0, 60.0, "s")),
+      number("solver", "feasibility_tolerance", s.feasibility_tolerance, open_closed(0.0, 1e-2)),
+      number("solver", "dual_tolerance", s.dual_tolerance, open_closed(0.0, 1e-2)),
+      integer("solver", "max_iterations", s.max_iterations, 1, kMaxSolverCount),
+      integer("solver", "max_active_set_changes", s.max_active_set_changes, 0, kMaxSolverCount),
+      number("solver", "time_limit", s.time_limit, closed(0.0, 60.0, "s")),
+      number("solver", "regularization", s.regularization, closed(0.0, 1.0)),
+      number("solver", "identification_weight", s.identification_weight, yaml::Range{0.0, 1.0, false, true, ""}),
+  };
 }
 
-std::string non_negative(const char* key, double v) {
-  if (std::isfinite(v) && v >= 0.0) return {};
-  std::ostringstream msg;
-  msg << key << " must be a non-negative finite number (got " << v << ")";
-  return msg.str();
+std::string number_text(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
 }
 
 }  // namespace
 
 const char* to_string(Strategy s) {
   for (const auto& entry : kStrategies)
-    if (entry.strategy == s) return entry.name;
+    if (entry.value == s) return entry.name;
   return "unknown";
 }
 
 Strategy parse_strategy(const std::string& name) {
   for (const auto& entry : kStrategies)
-    if (name == entry.name) return entry.strategy;
+    if (name == entry.name) return entry.value;
   std::string expected;
   for (const auto& entry : kStrategies) expected += std::string(expected.empty() ? "" : ", ") + entry.name;
   throw ConfigError("unknown strategy '" + name + "' (expected one of: " + expected + ")");
@@ -69,48 +143,16 @@ Strategy parse_strategy(const std::string& name) {
 double RobotParams::omega() const { return std::sqrt(gravity / com_height); }
 
 std::string PlannerConfig::validate() const {
-  const std::pair<const char*, double> positives[] = {
-      {"robot.com_height", robot.com_height},     {"robot.gravity", robot.gravity},
-      {"robot.foot_length", robot.foot_length},   {"robot.foot_width", robot.foot_width},
-      {"robot.stride_W", robot.stride_W},         {"robot.stride_L", robot.stride_L},
-      {"robot.robot_radius", robot.robot_radius}, {"robot.person_radius", robot.person_radius},
-      {"robot.obstacle_radius", robot.obstacle_radius}, {"robot.body_height", robot.body_height},
-      {"mpc.tau", mpc.tau},                       {"mpc.jerk_unit", mpc.jerk_unit},                       {"weights.velocity", weights.velocity},
-      {"goal.default_max_speed", goal.default_max_speed},
-      {"goal.max_speed_limit", goal.max_speed_limit},
-      {"goal.max_goal_distance", goal.max_goal_distance},
-      {"goal.position_tolerance", goal.position_tolerance},
-      {"goal.stop_speed", goal.stop_speed},       {"crowd.fov", crowd.fov},
-      {"goal.approach_time", goal.approach_time},
-      {"goal.settle_speed", goal.settle_speed},
-  };
-  for (const auto& [key, v] : positives)
-    if (auto e = positive(key, v); !e.empty()) return e;
-  const std::pair<const char*, double> non_negatives[] = {
-      {"robot.d0", robot.d0},
-      {"weights.cop_centre", weights.cop_centre},
-      {"weights.jerk", weights.jerk},
-      {"weights.capture_point", weights.capture_point},
-      {"weights.comfort", weights.comfort},
-      {"crowd.position_uncertainty", crowd.position_uncertainty},
-      {"crowd.velocity_uncertainty", crowd.velocity_uncertainty},
-      {"crowd.comfort_distance", crowd.comfort_distance},
-      {"crowd.safety_margin", crowd.safety_margin},
-      {"mpc.max_jerk", mpc.max_jerk},
-      {"mpc.state_margin", mpc.state_margin},
-      {"mpc.reach_speed", mpc.reach_speed},
-  };
-  for (const auto& [key, v] : non_negatives)
-    if (auto e = non_negative(key, v); !e.empty()) return e;
-  if (mpc.samples_per_step < 1)
-    return "mpc.samples_per_step must be >= 1 (got " + std::to_string(mpc.samples_per_step) + ")";
-  if (mpc.horizon_samples < 2 || mpc.horizon_samples > 200)
-    return "mpc.horizon_samples must be in [2, 200] (got " + std::to_string(mpc.horizon_samples) + ")";
-  if (mpc.min_horizon_samples < 1 || mpc.min_horizon_samples > mpc.horizon_samples)
+  PlannerConfig copy = *this;
+  for (const Param& p : params(copy)) {
+    if (p.flag) continue;
+    const double v = p.number ? *p.number : static_cast<double>(*p.integer);
+    if (p.range.contains(v)) continue;
+    return std::string(p.section) + "." + p.key + " must be " + p.range.text() + " (got " + number_text(v) + ")";
+  }
+  if (mpc.min_horizon_samples > mpc.horizon_samples)
     return "mpc.min_horizon_samples must be in [1, horizon_samples] (got " +
            std::to_string(mpc.min_horizon_samples) + ")";
-  if (crowd.max_people < 0 || crowd.max_people > 100000)
-    return "crowd.max_people must be in [0, 100000] (got " + std::to_string(crowd.max_people) + ")";
   if (goal.default_max_speed > goal.max_speed_limit)
     return "goal.default_max_speed exceeds goal.max_speed_limit";
   if (auto e = solver.validate(); !e.empty()) return "solver: " + e;
@@ -119,88 +161,37 @@ std::string PlannerConfig::validate() const {
 
 PlannerConfig load_config(const std::string& path) {
   namespace fs = std::filesystem;
-  if (!fs::exists(path)) throw ConfigError("config '" + path + "': file not found");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError("config '" + path + "': " + e.what());
-  }
-  if (!root.IsMap()) throw ConfigError("config '" + path + "': expected a mapping at the top level");
+  const std::string origin = "config '" + path + "'";
+  if (!fs::exists(path)) throw ConfigError(origin + ": file not found");
   PlannerConfig c;
-  const std::string w = "config '" + path + "': ";
   try {
-    if (auto n = root["robot"]) {
-      read(n, "com_height", c.robot.com_height, "robot");
-      read(n, "gravity", c.robot.gravity, "robot");
-      read(n, "foot_length", c.robot.foot_length, "robot");
-      read(n, "foot_width", c.robot.foot_width, "robot");
-      read(n, "stride_W", c.robot.stride_W, "robot");
-      read(n, "stride_L", c.robot.stride_L, "robot");
-      read(n, "d0", c.robot.d0, "robot");
-      read(n, "robot_radius", c.robot.robot_radius, "robot");
-      read(n, "person_radius", c.robot.person_radius, "robot");
-      c.robot.obstacle_radius = c.robot.robot_radius;  // default D_robot
-      read(n, "obstacle_radius", c.robot.obstacle_radius, "robot");
-      read(n, "body_height", c.robot.body_height, "robot");
+    const yaml::Document doc = yaml::Document::load(path, origin);
+    const yaml::Map root = doc.root();
+    c.strategy = root.choice("strategy", kStrategies, c.strategy);
+    c.map_file = root.text("map", c.map_file);
+    std::map<std::string, std::optional<yaml::Map>> sections;
+    for (const Param& p : params(c)) {
+      auto section = sections.find(p.section);
+      if (section == sections.end()) section = sections.emplace(p.section, root.optional_map(p.section)).first;
+      if (p.default_from) *p.number = *p.default_from;
+      if (!section->second) continue;
+      const yaml::Map& m = *section->second;
+      if (p.number)
+        *p.number = m.number(p.key, p.range, *p.number);
+      else if (p.integer)
+        *p.integer = m.integer(p.key, static_cast<int>(p.range.min), static_cast<int>(p.range.max), *p.integer);
+      else
+        *p.flag = m.boolean(p.key, *p.flag);
     }
-    if (auto n = root["mpc"]) {
-      read(n, "tau", c.mpc.tau, "mpc");
-      read(n, "samples_per_step", c.mpc.samples_per_step, "mpc");
-      read(n, "horizon_samples", c.mpc.horizon_samples, "mpc");
-      read(n, "min_horizon_samples", c.mpc.min_horizon_samples, "mpc");
-      read(n, "max_jerk", c.mpc.max_jerk, "mpc");
-      read(n, "state_margin", c.mpc.state_margin, "mpc");
-      read(n, "terminal_rest", c.mpc.terminal_rest, "mpc");
-      read(n, "reach_speed", c.mpc.reach_speed, "mpc");
-      read(n, "jerk_unit", c.mpc.jerk_unit, "mpc");
-    }
-    if (auto n = root["weights"]) {
-      read(n, "velocity", c.weights.velocity, "weights");
-      read(n, "cop_centre", c.weights.cop_centre, "weights");
-      read(n, "jerk", c.weights.jerk, "weights");
-      read(n, "capture_point", c.weights.capture_point, "weights");
-      read(n, "comfort", c.weights.comfort, "weights");
-    }
-    if (auto n = root["crowd"]) {
-      read(n, "fov", c.crowd.fov, "crowd");
-      read(n, "position_uncertainty", c.crowd.position_uncertainty, "crowd");
-      read(n, "velocity_uncertainty", c.crowd.velocity_uncertainty, "crowd");
-      read(n, "comfort_distance", c.crowd.comfort_distance, "crowd");
-      read(n, "safety_margin", c.crowd.safety_margin, "crowd");
-      read(n, "max_people", c.crowd.max_people, "crowd");
-      read(n, "split_uncertainty", c.crowd.split_uncertainty, "crowd");
-    }
-    if (auto n = root["goal"]) {
-      read(n, "default_max_speed", c.goal.default_max_speed, "goal");
-      read(n, "max_speed_limit", c.goal.max_speed_limit, "goal");
-      read(n, "max_goal_distance", c.goal.max_goal_distance, "goal");
-      read(n, "position_tolerance", c.goal.position_tolerance, "goal");
-      read(n, "stop_speed", c.goal.stop_speed, "goal");
-      read(n, "approach_time", c.goal.approach_time, "goal");
-      read(n, "settle_speed", c.goal.settle_speed, "goal");
-    }
-    if (auto n = root["solver"]) {
-      read(n, "feasibility_tolerance", c.solver.feasibility_tolerance, "solver");
-      read(n, "dual_tolerance", c.solver.dual_tolerance, "solver");
-      read(n, "max_iterations", c.solver.max_iterations, "solver");
-      read(n, "max_active_set_changes", c.solver.max_active_set_changes, "solver");
-      read(n, "time_limit", c.solver.time_limit, "solver");
-      read(n, "regularization", c.solver.regularization, "solver");
-      read(n, "identification_weight", c.solver.identification_weight, "solver");
-    }
-    std::string strategy;
-    read(root, "strategy", strategy, "");
-    if (!strategy.empty()) c.strategy = parse_strategy(strategy);
-    read(root, "map", c.map_file, "");
-  } catch (const ConfigError& e) {
-    throw ConfigError(w + e.what());
+    doc.finish();
+  } catch (const yaml::Error& e) {
+    throw ConfigError(e.what());
   }
   if (!c.map_file.empty() && fs::path(c.map_file).is_relative()) {
     const fs::path candidate = fs::path(path).parent_path() / c.map_file;
     if (fs::exists(candidate)) c.map_file = candidate.string();
   }
-  if (auto e = c.validate(); !e.empty()) throw ConfigError(w + e);
+  if (auto e = c.validate(); !e.empty()) throw ConfigError(origin + ": " + e);
   return c;
 }
 

@@ -1,8 +1,12 @@
 // safewalk::planner — parameters of the robot, the MPC and the strategies.
 //
-// Defaults are the thesis's tables 8.1-8.2; config/server.yaml holds the same
-// values with units and comments. load_config() reads any subset of keys over
-// the defaults and validates the result once.
+// Defaults are the thesis's tables 8.1-8.2 (Bohórquez Dorante, 2018);
+// config/server.yaml holds the same values with units and comments.
+// load_config() reads any subset of keys over the defaults with the strict
+// reader (safewalk::yaml): an unknown or misspelt key, a repeated key, a value
+// of the wrong type or outside its range (the [ranges] below, also in
+// config/server.yaml) is refused with the file, the key, the value, the range
+// and the line. validate() checks the same ranges on a config built in code.
 #pragma once
 
 #include "safewalk/solver/lexls.hpp"
@@ -13,7 +17,9 @@
 namespace safewalk::planner {
 
 /// Thrown for a missing/unreadable/malformed configuration or a bad value;
-/// the message names the file, the key and the value.
+/// the message names the file, the key and the value, e.g.
+///   config 'server.yaml': unknown key 'mpc.horizon_sampels' (expected one of: horizon_samples, ...) (line 23)
+///   config 'server.yaml': key 'mpc.tau': expected in [0.01, 1] s, got '1e-06' (line 22)
 class ConfigError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -31,58 +37,64 @@ const char* to_string(Strategy s);  ///< "emergency_stop", ...
 /// Throws ConfigError("unknown strategy 'x' (expected one of: ...)").
 Strategy parse_strategy(const std::string& name);
 
-/// Table 8.1 (see DESIGN.md for the reading of (w, l)).
+/// Table 8.1 of the thesis. The table prints the foot as (w, l) = (0.24, 0.14);
+/// it is read here as 0.24 m long along the foot's x axis (l) and 0.14 m wide
+/// across it (w): a foot longer than wide, as in (7.11a) and (7.11c).
+/// [ranges] are what load_config accepts.
 struct RobotParams {
-  double com_height = 0.80;     ///< c_z, m
-  double gravity = 9.81;        ///< m/s^2
-  double foot_length = 0.24;    ///< l, along the foot's x axis, m (7.11a)
-  double foot_width = 0.14;     ///< w, across the foot, m (7.11a, 7.11c)
-  double stride_W = 0.30;       ///< W, lateral size of the CoM region, m (7.11b)
-  double stride_L = 0.30;       ///< L, forward size of the CoM region, m (7.11b)
-  double d0 = 0.01;             ///< feet separation, m (7.11c)
-  double robot_radius = 0.50;   ///< D_robot, m
-  double person_radius = 0.50;  ///< D_person (when a Person's radius is not positive), m
-  double obstacle_radius = 0.50;///< radius of the body cylinder against static obstacles, m
-  double body_height = 1.50;    ///< height of that cylinder, m
+  double com_height = 0.80;     ///< c_z, m [0.2, 3]
+  double gravity = 9.81;        ///< m/s^2 [1, 30]
+  double foot_length = 0.24;    ///< l, along the foot's x axis, m (7.11a) (0, 1]
+  double foot_width = 0.14;     ///< w, across the foot, m (7.11a, 7.11c) (0, 1]
+  double stride_W = 0.30;       ///< W, lateral size of the CoM region, m (7.11b) (0, 2]
+  double stride_L = 0.30;       ///< L, forward size of the CoM region, m (7.11b) (0, 2]
+  double d0 = 0.01;             ///< feet separation, m (7.11c) [0, 1]
+  double robot_radius = 0.50;   ///< D_robot, m (0, 5)
+  double person_radius = 0.50;  ///< D_person (when a Person's radius is not positive), m (0, 5)
+  double obstacle_radius = 0.50;///< radius of the body cylinder against static obstacles, m (0, 5);
+                                ///< absent from the file: robot_radius
+  double body_height = 1.50;    ///< height of that cylinder, m (0, 5]
   double omega() const;         ///< sqrt(g / c_z)
 };
 
 struct MpcParams {
-  double tau = 0.1;             ///< sampling period, s
-  int samples_per_step = 8;     ///< N_s: fixed step duration N_s * tau
-  int horizon_samples = 18;     ///< N (H = N tau)
-  int min_horizon_samples = 8;  ///< N_min of the deferrable stop (4.27)
-  double max_jerk = 0.0;        ///< |jerk| bound per axis, m/s^3; 0 = unbounded (as the thesis)
+  double tau = 0.1;             ///< sampling period, s [0.01, 1]
+  int samples_per_step = 8;     ///< N_s: fixed step duration N_s * tau [1, 100]
+  int horizon_samples = 18;     ///< N (H = N tau) [2, 200]
+  int min_horizon_samples = 8;  ///< N_min of the deferrable stop (4.27) [1, horizon_samples]
+  double max_jerk = 0.0;        ///< |jerk| bound per axis, m/s^3; 0 = unbounded (as the thesis) [0, 1e4]
   bool terminal_rest = true;    ///< "stop at the end" (x_N in T_Omega) of every hierarchy (1, 3, 4, 5)
                                 ///< while someone is in view: the robot is at rest (c_dot_N = c_ddot_N
                                 ///< = 0) at the end of the horizon, not only capturable (7.54); with
                                 ///< nobody in view (Plain), (7.54) only, as the walking of chapter 7
   double jerk_unit = 10.0;      ///< m/s^3: unit of the jerk variables given to the solver
-                                ///< (scaling only; the plan does not depend on it)
+                                ///< (scaling only; the plan does not depend on it) [1e-3, 1e4]
   double reach_speed = 2.0;     ///< m/s, bound on the CoM speed used to leave out the rows of
-                                ///< people out of reach (exact pruning; 0 = keep every row)
+                                ///< people out of reach (exact pruning; 0 = keep every row) [0, 10]
   double state_margin = 0.10;   ///< a state whose CoM is farther than this outside the
-                                ///< support foot's kinematic region (7.11b) is refused, m
+                                ///< support foot's kinematic region (7.11b) is refused, m [0, 1]
   double step_duration() const { return tau * samples_per_step; }
 };
 
 /// Weights of the objectives (7.55) in the last level (squared, relative).
+/// Each in [0, 1e8] (velocity (0, 1e8]): larger weights only swamp the others
+/// and the solver's tolerances.
 struct Weights {
-  double velocity = 1.0;        ///< CoM velocity tracking
-  double cop_centre = 1e-1;     ///< CoP at the foot centre
-  double jerk = 1e-4;           ///< jerk (smoothness, regularization)
-  double capture_point = 1e-1;  ///< p_N = xi_N (7.51) as an objective
-  double comfort = 1.0;         ///< distance >= d_ref from people
+  double velocity = 1.0;        ///< CoM velocity tracking (0, 1e8]
+  double cop_centre = 1e-1;     ///< CoP at the foot centre [0, 1e8]
+  double jerk = 1e-4;           ///< jerk (smoothness, regularization) [0, 1e8]
+  double capture_point = 1e-1;  ///< p_N = xi_N (7.51) as an objective [0, 1e8]
+  double comfort = 1.0;         ///< distance >= d_ref from people [0, 1e8]
 };
 
 struct CrowdParams {
-  double fov = 4.0;                   ///< D_fov, m (4.3)
-  double position_uncertainty = 0.0;  ///< D_p, m, when the observation gives none
-  double velocity_uncertainty = 0.0;  ///< D_v, m/s, when the observation gives none
-  double comfort_distance = 1.5;      ///< d_ref, CoM-to-person-centre, m (7.55)
+  double fov = 4.0;                   ///< D_fov, m (4.3) (0, 100]
+  double position_uncertainty = 0.0;  ///< D_p, m, when the observation gives none [0, 5]
+  double velocity_uncertainty = 0.0;  ///< D_v, m/s, when the observation gives none [0, 5]
+  double comfort_distance = 1.5;      ///< d_ref, CoM-to-person-centre, m (7.55) [0, 10]
   double safety_margin = 0.01;        ///< m added to D(t) (7.37): keeps plans that touch the
-                                      ///< constraint from touching the person by round-off
-  int max_people = 256;               ///< larger observations are refused
+                                      ///< constraint from touching the person by round-off [0, 1]
+  int max_people = 256;               ///< larger observations are refused [0, 100000]
   /// Hierarchy 3 only (an extension, not the thesis's hierarchy): C_i keeps
   /// the real discs (D_robot + D_person + safety_margin); the uncertainty
   /// margin D_p + D_v t goes to levels C'_1 > ... > C'_N after every C_i and
@@ -91,13 +103,13 @@ struct CrowdParams {
 };
 
 struct GoalParams {
-  double default_max_speed = 0.5;   ///< m/s, GOAL_POSITION without max_speed
-  double max_speed_limit = 2.0;     ///< m/s; faster goals are impossible and refused
-  double max_goal_distance = 1000;  ///< m; farther position goals are refused
-  double position_tolerance = 0.10; ///< m; goal reached when the CoM is this close and at rest
-  double stop_speed = 0.05;         ///< m/s: "at rest"
-  double settle_speed = 0.10;       ///< m/s: below it a stopping robot settles on its support foot
-  double approach_time = 2.0;       ///< s: GOAL_POSITION reference speed = min(max_speed, distance / approach_time)
+  double default_max_speed = 0.5;   ///< m/s, GOAL_POSITION without max_speed (0, max_speed_limit]
+  double max_speed_limit = 2.0;     ///< m/s; faster goals are impossible and refused (0, 5]
+  double max_goal_distance = 1000;  ///< m; farther position goals are refused (0, 1e6]
+  double position_tolerance = 0.10; ///< m; goal reached when the CoM is this close and at rest (0, 5]
+  double stop_speed = 0.05;         ///< m/s: "at rest" (0, 1]
+  double settle_speed = 0.10;       ///< m/s: below it a stopping robot settles on its support foot (0, 1]
+  double approach_time = 2.0;       ///< s: GOAL_POSITION reference speed = min(max_speed, distance / approach_time) (0, 60]
 };
 
 struct PlannerConfig {
@@ -108,14 +120,18 @@ struct PlannerConfig {
   GoalParams goal;
   Strategy strategy = Strategy::Mitigation;
   std::string map_file;             ///< OctoMap (.bt/.ot); empty = no static obstacles
+  /// Read from the file: feasibility_tolerance, dual_tolerance (0, 1e-2];
+  /// max_iterations [1, 1e7]; max_active_set_changes [0, 1e7]; time_limit
+  /// [0, 60] s; regularization [0, 1]; identification_weight [0, 1).
   solver::Settings solver;
 
-  /// Empty when consistent, else the first problem found (key and value).
+  /// Empty when every value is in its range and consistent, else the first
+  /// problem found: "mpc.tau must be in [0.01, 1] s (got 100)".
   std::string validate() const;
 };
 
-/// Reads a YAML file over the defaults; throws ConfigError. Relative map
-/// paths are resolved against the file's folder.
+/// Reads a YAML file over the defaults; throws ConfigError (one line; see
+/// above). Relative map paths are resolved against the file's folder.
 PlannerConfig load_config(const std::string& path);
 
 }  // namespace safewalk::planner

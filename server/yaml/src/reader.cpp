@@ -1,0 +1,496 @@
+// The strict configuration reader (reader.hpp).
+#include "safewalk/yaml/reader.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <numeric>
+#include <sstream>
+#include <utility>
+#include <vector>
+
+namespace safewalk::yaml {
+
+namespace detail {
+
+// What a document has been asked so far, by mapping.
+struct Opened {
+  std::string label;               // FileLine name of the mapping
+  std::vector<std::string> keys;   // asked, in asking order
+};
+
+struct State {
+  std::string origin;
+  Style style = Style::KeyPath;
+  YAML::Node root;
+  std::map<std::string, Opened> opened;  // key path of a mapping -> what was asked of it
+};
+
+}  // namespace detail
+
+namespace {
+
+using detail::State;
+
+constexpr std::size_t kMaxValueChars = 60;   // a value quoted in a message is cut after this
+constexpr std::size_t kMaxMisspelling = 2;   // edits that make a present key a misspelling of a missing one
+constexpr std::size_t kLettersPerEdit = 3;   // ... and at most one edit per this many letters of the key
+constexpr const char* kTopLabel = "top level";
+
+int line_of(const YAML::Node& n) { return n.IsDefined() && n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
+
+std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+
+std::string flow(const YAML::Node& n) {
+  YAML::Emitter out;
+  out << YAML::Flow << n;
+  std::string s = out.c_str();
+  return s.size() > kMaxValueChars ? s.substr(0, kMaxValueChars) + "..." : s;
+}
+
+// The value as messages quote it: KeyPath 'text' (or nothing), FileLine bare.
+std::string describe(const State& st, const YAML::Node& n) {
+  if (!n.IsDefined() || n.IsNull()) return "nothing";
+  const std::string text = n.IsScalar() ? n.Scalar() : flow(n);
+  return st.style == Style::KeyPath ? "'" + text + "'" : text;
+}
+
+std::string line_suffix(int line) { return line > 0 ? " (line " + std::to_string(line) + ")" : ""; }
+
+std::string file_line(const State& st, int line) {
+  return line > 0 ? st.origin + ":" + std::to_string(line) : st.origin;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  std::iota(row.begin(), row.end(), std::size_t{0});
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+// The expected keys, nearest to `key` first (ties in asking order).
+std::string nearest_first(const std::vector<std::string>& expected, const std::string& key) {
+  std::vector<std::string> sorted = expected;
+  std::stable_sort(sorted.begin(), sorted.end(), [&](const std::string& a, const std::string& b) {
+    return edit_distance(key, a) < edit_distance(key, b);
+  });
+  std::string list;
+  for (const auto& k : sorted) list += (list.empty() ? "" : ", ") + k;
+  return list.empty() ? "none" : list;
+}
+
+[[noreturn]] void unknown_key(const State& st, const std::string& path, const detail::Opened& opened,
+                              const YAML::Node& key_node) {
+  const std::string key = key_node.Scalar();
+  const int line = line_of(key_node);
+  const std::string list = nearest_first(opened.keys, key);
+  if (st.style == Style::KeyPath)
+    throw Error(st.origin + ": unknown key '" + join(path, key) + "' (expected one of: " + list + ")" +
+                    line_suffix(line),
+                join(path, key), line);
+  throw Error(file_line(st, line) + ": " + opened.label + ": unknown field '" + key + "' (expected: " + list + ")",
+              join(path, key), line);
+}
+
+// Refuses repeated and non-text keys anywhere in the tree.
+void check_keys(const State& st, const YAML::Node& node, const std::string& path) {
+  if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) check_keys(st, node[i], path + "[" + std::to_string(i) + "]");
+    return;
+  }
+  if (!node.IsMap()) return;
+  std::map<std::string, int> seen;  // key -> line
+  for (const auto& item : node) {
+    const int line = line_of(item.first);
+    if (!item.first.IsScalar()) {
+      const std::string where = path.empty() ? kTopLabel : path;
+      if (st.style == Style::KeyPath)
+        throw Error(st.origin + ": key '" + flow(item.first) + "' in " + where + ": keys must be plain text" +
+                        line_suffix(line),
+                    path, line);
+      throw Error(file_line(st, line) + ": " + where + ": keys must be plain text (got " + flow(item.first) + ")",
+                  path, line);
+    }
+    const std::string key = item.first.Scalar();
+    const auto [it, fresh] = seen.emplace(key, line);
+    if (!fresh) {
+      const std::string first = std::to_string(it->second);
+      if (st.style == Style::KeyPath)
+        throw Error(st.origin + ": duplicate key '" + join(path, key) + "' (first at line " + first + ")" +
+                        line_suffix(line),
+                    join(path, key), line);
+      throw Error(file_line(st, line) + ": " + (path.empty() ? kTopLabel : path) + ": duplicate field '" + key +
+                      "' (first at line " + first + ")",
+                  join(path, key), line);
+    }
+    check_keys(st, item.second, join(path, key));
+  }
+}
+
+void finish_node(const State& st, const YAML::Node& node, const std::string& path) {
+  if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) finish_node(st, node[i], path + "[" + std::to_string(i) + "]");
+    return;
+  }
+  if (!node.IsMap()) return;
+  const auto opened = st.opened.find(path);
+  if (opened == st.opened.end()) return;  // never read as a mapping: whoever read it refused it already
+  for (const auto& item : node) {
+    const std::string key = item.first.Scalar();
+    const auto& keys = opened->second.keys;
+    if (std::find(keys.begin(), keys.end(), key) == keys.end()) unknown_key(st, path, opened->second, item.first);
+    finish_node(st, item.second, join(path, key));
+  }
+}
+
+std::string number_text(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// yaml-cpp's conversion of a scalar (the one the files were always read
+// with); false for a non-scalar or a text it does not convert.
+template <typename T>
+bool scalar_as(const YAML::Node& n, T* out) {
+  if (!n.IsScalar()) return false;
+  try {
+    *out = n.as<T>();
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+Error::Error(const std::string& message, std::string key, int line)
+    : std::runtime_error(message), key_(std::move(key)), line_(line) {}
+
+bool Range::contains(double v) const {
+  if (!std::isfinite(v)) return false;
+  if (min_open ? !(v > min) : !(v >= min)) return false;
+  if (max_open ? !(v < max) : !(v <= max)) return false;
+  return true;
+}
+
+std::string Range::text() const {
+  const std::string u = *unit ? std::string(" ") + unit : std::string();
+  const bool has_min = std::isfinite(min), has_max = std::isfinite(max);
+  if (!has_min && !has_max) return "a finite number" + u;
+  if (!has_max) return (min_open ? "> " : ">= ") + number_text(min) + u;
+  if (!has_min) return (max_open ? "< " : "<= ") + number_text(max) + u;
+  return std::string("in ") + (min_open ? "(" : "[") + number_text(min) + ", " + number_text(max) +
+         (max_open ? ")" : "]") + u;
+}
+
+// ---- Map --------------------------------------------------------------------
+
+Map::Map(std::shared_ptr<State> state, YAML::Node node, std::string path, std::string label)
+    : state_(std::move(state)), node_(std::move(node)), path_(std::move(path)), label_(std::move(label)) {
+  detail::Opened& o = state_->opened[path_];
+  o.label = label_;
+}
+
+int Map::line() const { return line_of(node_); }
+
+Map Map::labelled(std::string label) const {
+  Map m = *this;
+  m.label_ = std::move(label);
+  state_->opened[path_].label = m.label_;
+  return m;
+}
+
+YAML::Node Map::get(const char* key) const {
+  allow(key);
+  const YAML::Node n = node_[key];
+  return n;
+}
+
+void Map::allow(const char* key) const {
+  auto& keys = state_->opened[path_].keys;
+  if (std::find(keys.begin(), keys.end(), key) == keys.end()) keys.emplace_back(key);
+}
+
+bool Map::has(const char* key) const {
+  const YAML::Node n = get(key);
+  return n.IsDefined() && !n.IsNull();
+}
+
+bool Map::is_map(const char* key) const {
+  const YAML::Node n = get(key);
+  return n.IsDefined() && n.IsMap();
+}
+
+void Map::fail(const char* key, const std::string& what) const {
+  const State& st = *state_;
+  const YAML::Node n = node_[key];
+  const int line = line_of(n) > 0 ? line_of(n) : this->line();
+  const std::string path = join(path_, key);
+  if (st.style == Style::KeyPath)
+    throw Error(st.origin + ": key '" + path + "': " + what + ", got " + describe(st, n) + line_suffix(line), path,
+                line);
+  throw Error(file_line(st, line) + ": " + label_ + ": " + what, path, line);
+}
+
+void Map::fail(const std::string& message) const {
+  const State& st = *state_;
+  if (st.style == Style::KeyPath) throw Error(st.origin + ": " + message + line_suffix(line()), path_, line());
+  throw Error(file_line(st, line()) + ": " + label_ + ": " + message, path_, line());
+}
+
+namespace {
+
+// The value of `key` refused: "expected <expectation>" / "'key' must be <expectation>".
+[[noreturn]] void refuse(const Map& m, const State& st, const char* key, const YAML::Node& n,
+                         const std::string& expectation) {
+  if (st.style == Style::KeyPath) m.fail(key, "expected " + expectation);
+  if (!n.IsDefined() || n.IsNull()) m.fail(key, std::string("missing '") + key + "'");
+  m.fail(key, std::string("'") + key + "' must be " + expectation + " (got " + describe(st, n) + ")");
+}
+
+// A required key is missing. A present key nobody asked about that is a
+// misspelling of it is the better message: it is refused as unknown.
+[[noreturn]] void missing(const Map& m, const State& st, const YAML::Node& map_node, const char* key,
+                          const std::string& expectation) {
+  const auto& opened = st.opened.at(m.path());
+  for (const auto& item : map_node) {
+    const std::string present = item.first.Scalar();
+    if (std::find(opened.keys.begin(), opened.keys.end(), present) != opened.keys.end()) continue;
+    if (edit_distance(present, key) <= std::min(kMaxMisspelling, std::strlen(key) / kLettersPerEdit))
+      unknown_key(st, m.path(), opened, item.first);
+  }
+  refuse(m, st, key, YAML::Node(), expectation);
+}
+
+}  // namespace
+
+double Map::read_number(const YAML::Node& n, const char* key, const Range& range) const {
+  const State& st = *state_;
+  double v = 0.0;
+  const bool ok = scalar_as(n, &v);
+  if (!ok) refuse(*this, st, key, n, "a number");
+  if (!std::isfinite(v)) refuse(*this, st, key, n, "a finite number");
+  if (!range.contains(v))
+    refuse(*this, st, key, n, st.style == Style::KeyPath ? "a number " + range.text() : range.text());
+  return v;
+}
+
+double Map::number(const char* key, const Range& range) const {
+  const YAML::Node n = get(key);
+  const bool bounded = std::isfinite(range.min) || std::isfinite(range.max);
+  if (!n.IsDefined() || n.IsNull())
+    missing(*this, *state_, node_, key, bounded ? "a number " + range.text() : std::string("a number"));
+  return read_number(n, key, range);
+}
+
+double Map::number(const char* key, const Range& range, double fallback) const {
+  return has(key) ? number(key, range) : fallback;
+}
+
+int Map::integer(const char* key, int min, int max) const {
+  const YAML::Node n = get(key);
+  const std::string expectation =
+      "an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]";
+  if (!n.IsDefined() || n.IsNull()) missing(*this, *state_, node_, key, expectation);
+  int v = 0;
+  const bool ok = scalar_as(n, &v);
+  if (!ok || v < min || v > max) refuse(*this, *state_, key, n, expectation);
+  return v;
+}
+
+int Map::integer(const char* key, int min, int max, int fallback) const {
+  return has(key) ? integer(key, min, max) : fallback;
+}
+
+std::uint64_t Map::count(const char* key, std::uint64_t max) const {
+  const YAML::Node n = get(key);
+  if (!n.IsDefined() || n.IsNull()) missing(*this, *state_, node_, key, "a non-negative integer");
+  std::uint64_t v = 0;
+  const bool ok = !n.Scalar().empty() && n.Scalar()[0] != '-' && scalar_as(n, &v);
+  if (!ok) refuse(*this, *state_, key, n, "a non-negative integer");
+  if (v > max) refuse(*this, *state_, key, n, "at most " + std::to_string(max));
+  return v;
+}
+
+std::uint64_t Map::count(const char* key, std::uint64_t max, std::uint64_t fallback) const {
+  return has(key) ? count(key, max) : fallback;
+}
+
+bool Map::boolean(const char* key) const {
+  const YAML::Node n = get(key);
+  if (!n.IsDefined() || n.IsNull()) missing(*this, *state_, node_, key, "true or false");
+  bool v = false;
+  const bool ok = scalar_as(n, &v);
+  if (!ok) refuse(*this, *state_, key, n, "true or false");
+  return v;
+}
+
+bool Map::boolean(const char* key, bool fallback) const { return has(key) ? boolean(key) : fallback; }
+
+std::string Map::text(const char* key) const {
+  const YAML::Node n = get(key);
+  if (!n.IsDefined() || n.IsNull()) missing(*this, *state_, node_, key, "a string");
+  if (!n.IsScalar()) refuse(*this, *state_, key, n, "a string");
+  return n.Scalar();
+}
+
+std::string Map::text(const char* key, const std::string& fallback) const {
+  return has(key) ? text(key) : fallback;
+}
+
+void Map::read_numbers(const char* key, const Range& range, double* out, std::size_t n) const {
+  const State& st = *state_;
+  const YAML::Node node = get(key);
+  const std::string count_text = std::to_string(n);
+  const std::string expectation =
+      st.style == Style::KeyPath ? (n == 2 ? "[x, y] (2 numbers)" : "[x, y, z] (3 numbers)")
+                                 : "a list of " + count_text + " numbers";
+  if (!node.IsDefined() || node.IsNull()) missing(*this, st, node_, key, expectation);
+  if (!node.IsSequence() || node.size() != n) refuse(*this, st, key, node, expectation);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (st.style == Style::FileLine) {
+      // The whole list is quoted: "'to' must be a list of 2 numbers (got [1, a])".
+      if (!scalar_as(node[i], &out[i])) refuse(*this, st, key, node, expectation);
+      if (!std::isfinite(out[i])) refuse(*this, st, key, node, "finite");
+      if (!range.contains(out[i])) refuse(*this, st, key, node, range.text());
+    } else {
+      const List list(state_, node, join(path_, key), label_, key);
+      out[i] = list.number(i, range);
+    }
+  }
+}
+
+std::size_t Map::choose(const char* key, const char* const* names, std::size_t count) const {
+  const YAML::Node n = get(key);
+  std::string list;
+  for (std::size_t i = 0; i < count; ++i)
+    list += std::string(i == 0 ? "" : i + 1 == count ? " or " : ", ") + names[i];
+  if (!n.IsDefined() || n.IsNull()) missing(*this, *state_, node_, key, list);
+  if (n.IsScalar())
+    for (std::size_t i = 0; i < count; ++i)
+      if (n.Scalar() == names[i]) return i;
+  refuse(*this, *state_, key, n, list);
+}
+
+Map Map::map(const char* key) const {
+  const YAML::Node n = get(key);
+  if (!n.IsDefined() || n.IsNull()) missing(*this, *state_, node_, key, "a mapping");
+  if (!n.IsMap()) refuse(*this, *state_, key, n, "a mapping");
+  const std::string path = join(path_, key);
+  return Map(state_, n, path, path);
+}
+
+std::optional<Map> Map::optional_map(const char* key) const {
+  if (!has(key)) return std::nullopt;
+  return map(key);
+}
+
+List Map::list(const char* key) const {
+  const YAML::Node n = get(key);
+  if (!n.IsDefined() || n.IsNull()) missing(*this, *state_, node_, key, "a list");
+  if (!n.IsSequence()) refuse(*this, *state_, key, n, "a list");
+  return List(state_, n, join(path_, key), label_, key);
+}
+
+std::optional<List> Map::optional_list(const char* key) const {
+  if (!has(key)) return std::nullopt;
+  return list(key);
+}
+
+// ---- List -------------------------------------------------------------------
+
+List::List(std::shared_ptr<State> state, YAML::Node node, std::string path, std::string parent_label,
+           std::string key)
+    : state_(std::move(state)),
+      node_(std::move(node)),
+      path_(std::move(path)),
+      parent_label_(std::move(parent_label)),
+      key_(std::move(key)) {}
+
+int List::line() const { return line_of(node_); }
+
+Map List::map(std::size_t i) const {
+  const std::string path = path_ + "[" + std::to_string(i) + "]";
+  const YAML::Node n = node_[i];
+  if (!n.IsMap()) fail(i, "expected a mapping");
+  return Map(state_, n, path, path);
+}
+
+double List::number(std::size_t i, const Range& range) const {
+  const YAML::Node n = node_[i];
+  double v = 0.0;
+  const bool ok = scalar_as(n, &v);
+  if (!ok) fail(i, "expected a number");
+  if (!std::isfinite(v)) fail(i, "expected a finite number");
+  if (!range.contains(v)) fail(i, "expected a number " + range.text());
+  return v;
+}
+
+void List::fail(const std::string& what) const {
+  const State& st = *state_;
+  if (st.style == Style::KeyPath)
+    throw Error(st.origin + ": key '" + path_ + "': " + what + ", got " + describe(st, node_) + line_suffix(line()),
+                path_, line());
+  throw Error(file_line(st, line()) + ": " + parent_label_ + ": '" + key_ + "': " + what + " (got " +
+                  describe(st, node_) + ")",
+              path_, line());
+}
+
+void List::fail(std::size_t i, const std::string& what) const {
+  const State& st = *state_;
+  const YAML::Node n = node_[i];
+  const std::string path = path_ + "[" + std::to_string(i) + "]";
+  const int line = line_of(n) > 0 ? line_of(n) : this->line();
+  if (st.style == Style::KeyPath)
+    throw Error(st.origin + ": key '" + path + "': " + what + ", got " + describe(st, n) + line_suffix(line), path,
+                line);
+  throw Error(file_line(st, line) + ": " + path + ": " + what + " (got " + describe(st, n) + ")", path, line);
+}
+
+// ---- Document ---------------------------------------------------------------
+
+Document::Document(const std::string& text, std::string origin, Style style) : state_(std::make_shared<State>()) {
+  State& st = *state_;
+  st.origin = std::move(origin);
+  st.style = style;
+  try {
+    st.root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    const int line = e.mark.line >= 0 ? e.mark.line + 1 : 0;
+    if (style == Style::KeyPath)
+      throw Error(st.origin + ": not valid YAML: " + e.msg + line_suffix(line), "", line);
+    throw Error(file_line(st, line) + ": not valid YAML (" + e.msg + ")", "", line);
+  }
+  check_keys(st, st.root, "");
+}
+
+Document Document::load(const std::string& path, std::string origin, Style style) {
+  std::ifstream in(path);
+  if (!in) throw Error(origin + ": cannot open the file", "", 0);
+  std::stringstream text;
+  text << in.rdbuf();
+  return Document(text.str(), std::move(origin), style);
+}
+
+bool Document::is_map() const { return state_->root.IsMap(); }
+
+Map Document::root() const {
+  const State& st = *state_;
+  if (!st.root.IsMap()) throw Error(st.origin + ": expected a mapping at the top level", "", line_of(st.root));
+  return Map(state_, st.root, "", kTopLabel);
+}
+
+void Document::finish() const { finish_node(*state_, state_->root, ""); }
+
+}  // namespace safewalk::yaml

@@ -1,0 +1,17 @@
+# Tests of the configuration reader (safewalk::yaml) and of the files it reads:
+# server.yaml (load_config and the executables' one-line refusal).
+safewalk_add_test(test_config_reader SOURCES test_reader.cpp LIBS safewalk::yaml LABELS config)
+
+safewalk_add_test(test_config_server SOURCES test_server_config.cpp LIBS safewalk::planner LABELS config)
+if(TARGET safewalk-server)
+  target_compile_definitions(test_config_server PRIVATE SAFEWALK_SERVER_EXE="$<TARGET_FILE:safewalk-server>")
+  add_dependencies(test_config_server safewalk-server)
+endif()
+if(TARGET safewalk-eval)
+  target_compile_definitions(test_config_server PRIVATE SAFEWALK_EVAL_EXE="$<TARGET_FILE:safewalk-eval>")
+  add_dependencies(test_config_server safewalk-eval)
+endif()
+if(TARGET safewalk-sim)
+  target_compile_definitions(test_config_server PRIVATE SAFEWALK_SIM_EXE="$<TARGET_FILE:safewalk-sim>")
+  add_dependencies(test_config_server safewalk-sim)
+endif()
