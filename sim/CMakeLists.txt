@@ -20,7 +20,7 @@ target_include_directories(safewalk_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(safewalk_sim
   PUBLIC Eigen3::Eigen safewalk::obstacles
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+  PRIVATE safewalk::yaml nlohmann_json::nlohmann_json)
 target_compile_definitions(safewalk_sim PUBLIC
   SAFEWALK_CONFIG_DIR="${SAFEWALK_SOURCE_CONFIG_DIR}")
 

@@ -1,207 +1,153 @@
 #include "safewalk/sim/scenario.hpp"
 
-#include <yaml-cpp/yaml.h>
+#include "safewalk/yaml/reader.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
+#include <limits>
 #include <set>
-#include <sstream>
 
 namespace safewalk::sim {
 
 namespace {
 
-std::string describe(const YAML::Node& node) {
-  if (!node.IsDefined() || node.IsNull()) return "nothing";
-  if (node.IsScalar()) return "'" + node.Scalar() + "'";
-  YAML::Emitter out;
-  out << YAML::Flow << node;
-  return "'" + std::string(out.c_str()) + "'";
-}
+constexpr std::uint64_t kMaxPersons = 100000;  // generated people of one scenario
+constexpr std::uint64_t kMaxSeed = std::numeric_limits<std::uint64_t>::max();
+constexpr std::uint64_t kMaxPersonId = std::numeric_limits<std::uint32_t>::max();
 
-// Reads typed values out of a YAML tree; errors name origin, key and value.
-class Reader {
- public:
-  explicit Reader(std::string origin) : origin_(std::move(origin)) {}
-
-  [[noreturn]] void fail(const std::string& key, const std::string& what,
-                         const YAML::Node& value) const {
-    throw ScenarioError(origin_ + ": key '" + key + "': " + what + ", got " + describe(value));
-  }
-
-  void expect_map(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsMap()) fail(key, "expected a mapping", node);
-  }
-
-  // Unknown keys are errors: a misspelt key would otherwise be silently ignored.
-  void allowed_keys(const YAML::Node& node, const std::string& key,
-                    std::initializer_list<const char*> names) const {
-    for (const auto& item : node) {
-      const std::string name = item.first.as<std::string>();
-      if (std::none_of(names.begin(), names.end(), [&](const char* n) { return name == n; })) {
-        std::string list;
-        for (const char* n : names) list += std::string(list.empty() ? "" : ", ") + n;
-        throw ScenarioError(origin_ + ": unknown key '" + join(key, name) + "' (expected one of: " +
-                            list + ")");
-      }
-    }
-  }
-
-  double number(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(key, "expected a number", node);
-    try {
-      const double v = node.as<double>();
-      if (!std::isfinite(v)) fail(key, "expected a finite number", node);
-      return v;
-    } catch (const YAML::Exception&) {
-      fail(key, "expected a number", node);
-    }
-  }
-
-  double number_or(const YAML::Node& parent, const std::string& parent_key, const char* name,
-                   double fallback) const {
-    const YAML::Node n = parent[name];
-    return n.IsDefined() && !n.IsNull() ? number(n, join(parent_key, name)) : fallback;
-  }
-
-  std::uint64_t unsigned_integer(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(key, "expected a non-negative integer", node);
-    try {
-      if (!node.Scalar().empty() && node.Scalar()[0] == '-')
-        fail(key, "expected a non-negative integer", node);
-      return node.as<std::uint64_t>();
-    } catch (const YAML::Exception&) {
-      fail(key, "expected a non-negative integer", node);
-    }
-  }
-
-  std::string text(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(key, "expected a string", node);
-    return node.Scalar();
-  }
-
-  Vec2 vec2(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsSequence() || node.size() != 2) fail(key, "expected [x, y] (2 numbers)", node);
-    return Vec2(number(node[0], key + "[0]"), number(node[1], key + "[1]"));
-  }
-
-  static std::string join(const std::string& a, const std::string& b) {
-    return a.empty() ? b : a + "." + b;
-  }
-  const std::string& origin() const { return origin_; }
-
- private:
-  std::string origin_;
+constexpr yaml::Name<planner::GoalMode> kGoalModes[] = {
+    {planner::GoalMode::Velocity, "velocity"},
+    {planner::GoalMode::Position, "position"},
+    {planner::GoalMode::Stop, "stop"},
+};
+constexpr yaml::Name<planner::Side> kSides[] = {
+    {planner::Side::Left, "left"},
+    {planner::Side::Right, "right"},
 };
 
-planner::WalkGoal parse_goal(const Reader& r, const YAML::Node& node, const std::string& key,
-                             bool timed, double* time) {
-  r.expect_map(node, key);
-  if (timed)
-    r.allowed_keys(node, key, {"t", "mode", "velocity", "position", "max_speed"});
-  else
-    r.allowed_keys(node, key, {"mode", "velocity", "position", "max_speed"});
-  if (timed) {
-    if (!node["t"].IsDefined()) r.fail(Reader::join(key, "t"), "expected a time (s)", node["t"]);
-    *time = r.number(node["t"], Reader::join(key, "t"));
-    if (*time < 0.0) r.fail(Reader::join(key, "t"), "expected a time >= 0", node["t"]);
+Vec2 vec2(const yaml::Map& m, const char* key) {
+  const auto v = m.numbers<2>(key);
+  return Vec2(v[0], v[1]);
+}
+
+// A goal; timed goals (goals: [...]) also give their time t in s.
+planner::WalkGoal parse_goal(const yaml::Map& node, double* time) {
+  if (time) {
+    if (!node.has("t")) node.fail("t", "expected a time (s)");
+    *time = node.number("t", yaml::finite());
+    if (*time < 0.0) node.fail("t", "expected a time >= 0");
   }
   planner::WalkGoal goal;
-  const std::string mode_key = Reader::join(key, "mode");
-  const std::string mode = node["mode"].IsDefined() ? r.text(node["mode"], mode_key) : "";
-  if (mode == "velocity") {
-    goal.mode = planner::GoalMode::Velocity;
-    if (!node["velocity"].IsDefined())
-      r.fail(Reader::join(key, "velocity"), "a velocity goal needs [vx, vy] (m/s)", node["velocity"]);
-    goal.velocity = r.vec2(node["velocity"], Reader::join(key, "velocity"));
-  } else if (mode == "position") {
-    goal.mode = planner::GoalMode::Position;
-    if (!node["position"].IsDefined())
-      r.fail(Reader::join(key, "position"), "a position goal needs [x, y] (m)", node["position"]);
-    goal.position = r.vec2(node["position"], Reader::join(key, "position"));
-    goal.max_speed = r.number_or(node, key, "max_speed", 0.0);
-  } else if (mode == "stop") {
-    goal.mode = planner::GoalMode::Stop;
-  } else {
-    r.fail(mode_key, "expected velocity, position or stop", node["mode"]);
+  goal.mode = node.choice("mode", kGoalModes);
+  // Every mode may carry the keys of the others (they are not read then).
+  node.allow("velocity");
+  node.allow("position");
+  node.allow("max_speed");
+  if (goal.mode == planner::GoalMode::Velocity) {
+    if (!node.has("velocity")) node.fail("velocity", "a velocity goal needs [vx, vy] (m/s)");
+    goal.velocity = vec2(node, "velocity");
+  } else if (goal.mode == planner::GoalMode::Position) {
+    if (!node.has("position")) node.fail("position", "a position goal needs [x, y] (m)");
+    goal.position = vec2(node, "position");
+    goal.max_speed = node.number("max_speed", yaml::finite(), 0.0);
   }
   return goal;
 }
 
-Footstep parse_support(const Reader& r, const YAML::Node& node, const std::string& key,
-                       Footstep support) {
-  r.expect_map(node, key);
-  r.allowed_keys(node, key, {"x", "y", "theta", "side"});
-  support.position.x() = r.number_or(node, key, "x", support.position.x());
-  support.position.y() = r.number_or(node, key, "y", support.position.y());
-  support.theta = r.number_or(node, key, "theta", support.theta);
-  if (node["side"].IsDefined()) {
-    const std::string side = r.text(node["side"], Reader::join(key, "side"));
-    if (side == "left")
-      support.side = planner::Side::Left;
-    else if (side == "right")
-      support.side = planner::Side::Right;
-    else
-      r.fail(Reader::join(key, "side"), "expected left or right", node["side"]);
-  }
+Footstep parse_support(const yaml::Map& node, Footstep support) {
+  support.position.x() = node.number("x", yaml::finite(), support.position.x());
+  support.position.y() = node.number("y", yaml::finite(), support.position.y());
+  support.theta = node.number("theta", yaml::finite(), support.theta);
+  support.side = node.choice("side", kSides, support.side);
   return support;
 }
 
-void parse_crowd(const Reader& r, const YAML::Node& node, Scenario& s) {
-  r.expect_map(node, "crowd");
-  r.allowed_keys(node, "crowd", {"people", "generator"});
-  if (const YAML::Node people = node["people"]; people.IsDefined() && !people.IsNull()) {
-    if (!people.IsSequence()) r.fail("crowd.people", "expected a list of people", people);
+void parse_crowd(const yaml::Map& node, Scenario& s) {
+  if (const auto people = node.optional_list("people")) {
     std::set<std::uint32_t> ids;
-    for (std::size_t i = 0; i < people.size(); ++i) {
-      const std::string key = "crowd.people[" + std::to_string(i) + "]";
-      const YAML::Node p = people[i];
-      r.expect_map(p, key);
-      r.allowed_keys(p, key, {"id", "position", "velocity", "radius"});
+    for (std::size_t i = 0; i < people->size(); ++i) {
+      const yaml::Map p = people->map(i);
       Person person;
-      person.id = p["id"].IsDefined()
-                      ? static_cast<std::uint32_t>(r.unsigned_integer(p["id"], key + ".id"))
-                      : static_cast<std::uint32_t>(i + 1);
-      if (!ids.insert(person.id).second) r.fail(key + ".id", "duplicate person id", p["id"]);
-      if (!p["position"].IsDefined()) r.fail(key + ".position", "expected [x, y] (m)", p["position"]);
-      person.position = r.vec2(p["position"], key + ".position");
-      person.velocity = p["velocity"].IsDefined() ? r.vec2(p["velocity"], key + ".velocity")
-                                                  : Vec2::Zero();
+      person.id = static_cast<std::uint32_t>(p.count("id", kMaxPersonId, i + 1));
+      if (!ids.insert(person.id).second) p.fail("id", "duplicate person id");
+      if (!p.has("position")) p.fail("position", "expected [x, y] (m)");
+      person.position = vec2(p, "position");
+      person.velocity = p.has("velocity") ? vec2(p, "velocity") : Vec2::Zero();
       // Not positive: the robot configuration's D_person is used.
-      person.radius = r.number_or(p, key, "radius", 0.0);
+      person.radius = p.number("radius", yaml::finite(), 0.0);
       s.people.push_back(person);
     }
   }
-  if (const YAML::Node g = node["generator"]; g.IsDefined() && !g.IsNull()) {
-    const std::string key = "crowd.generator";
-    r.expect_map(g, key);
-    r.allowed_keys(g, key, {"persons", "speed", "area", "lateral_std", "radius", "seed"});
+  if (const auto g = node.optional_map("generator")) {
     CrowdGeneratorParams params;
     const Vec2 c = s.start_com.position;
     params.area = {c.x() + 2.0, c.y() - 4.0, c.x() + 12.0, c.y() + 4.0};  // 10 x 8 m ahead
     params.robot_position = c;
-    if (!g["persons"].IsDefined()) r.fail(key + ".persons", "expected the number of people", g["persons"]);
-    const std::uint64_t persons = r.unsigned_integer(g["persons"], key + ".persons");
-    if (persons > 100000) r.fail(key + ".persons", "expected at most 100000", g["persons"]);
-    params.persons = static_cast<int>(persons);
-    params.speed = r.number_or(g, key, "speed", params.speed);
-    if (const YAML::Node a = g["area"]; a.IsDefined()) {
-      if (!a.IsSequence() || a.size() != 4)
-        r.fail(key + ".area", "expected [xmin, ymin, xmax, ymax] (m)", a);
-      for (std::size_t i = 0; i < 4; ++i)
-        params.area[i] = r.number(a[i], key + ".area[" + std::to_string(i) + "]");
+    if (!g->has("persons")) g->fail("persons", "expected the number of people");
+    params.persons = static_cast<int>(g->count("persons", kMaxPersons));
+    params.speed = g->number("speed", yaml::finite(), params.speed);
+    if (const auto a = g->optional_list("area")) {
+      if (a->size() != params.area.size()) a->fail("expected [xmin, ymin, xmax, ymax] (m)");
+      for (std::size_t i = 0; i < params.area.size(); ++i) params.area[i] = a->number(i);
       if (!(params.area[2] > params.area[0]) || !(params.area[3] > params.area[1]))
-        r.fail(key + ".area", "expected xmin < xmax and ymin < ymax", a);
+        a->fail("expected xmin < xmax and ymin < ymax");
     }
-    params.lateral_std = r.number_or(g, key, "lateral_std", params.lateral_std);
-    if (params.lateral_std < 0.0) r.fail(key + ".lateral_std", "expected >= 0", g["lateral_std"]);
-    params.radius = r.number_or(g, key, "radius", params.radius);
-    if (params.radius <= 0.0) r.fail(key + ".radius", "expected > 0", g["radius"]);
-    params.seed = g["seed"].IsDefined() ? r.unsigned_integer(g["seed"], key + ".seed") : s.seed;
+    params.lateral_std = g->number("lateral_std", yaml::finite(), params.lateral_std);
+    if (params.lateral_std < 0.0) g->fail("lateral_std", "expected >= 0");
+    params.radius = g->number("radius", yaml::finite(), params.radius);
+    if (params.radius <= 0.0) g->fail("radius", "expected > 0");
+    params.seed = g->count("seed", kMaxSeed, s.seed);
     s.generator = params;
   }
+}
+
+Scenario parse(const yaml::Document& doc, const std::string& origin) {
+  const yaml::Map root = doc.root();
+  Scenario s;
+  s.file = origin;
+  s.name = root.text("name", s.name);
+  s.duration = root.number("duration", yaml::finite(), s.duration);
+  if (s.duration <= 0.0) root.fail("duration", "expected a duration > 0 (s)");
+  s.seed = root.count("seed", kMaxSeed, s.seed);
+
+  if (const auto robot = root.optional_map("robot")) {
+    if (robot->has("com")) s.start_com.position = vec2(*robot, "com");
+    if (const auto support = robot->optional_map("support")) s.start_support = parse_support(*support, s.start_support);
+    s.start_step_elapsed = robot->number("step_elapsed", yaml::finite(), 0.0);
+    if (s.start_step_elapsed < 0.0) robot->fail("step_elapsed", "expected >= 0 (s)");
+  }
+
+  const bool one_goal = root.has("goal");
+  if (one_goal && root.has("goals")) root.fail("give either 'goal' or 'goals', not both");
+  if (one_goal) {
+    s.goals.push_back({0.0, parse_goal(root.map("goal"), nullptr)});
+  } else if (const auto goals = root.optional_list("goals")) {
+    if (goals->size() == 0) goals->fail("expected a list of timed goals");
+    for (std::size_t i = 0; i < goals->size(); ++i) {
+      TimedGoal timed;
+      const yaml::Map g = goals->map(i);
+      timed.goal = parse_goal(g, &timed.time);
+      if (!s.goals.empty() && timed.time < s.goals.back().time) g.fail("t", "expected times in increasing order");
+      s.goals.push_back(timed);
+    }
+  } else {
+    s.goals = make_walk_scenario(Vec2(0.5, 0.0), s.duration).goals;  // thesis table 8.2
+  }
+
+  s.map = root.text("map", s.map);
+  if (const auto crowd = root.optional_map("crowd")) parse_crowd(*crowd, s);
+
+  if (const auto p = root.optional_map("perception")) {
+    s.perception.range = p->number("range", yaml::finite(), s.perception.range);
+    if (s.perception.range <= 0.0) p->fail("range", "expected > 0 (m)");
+    s.perception.position_uncertainty =
+        p->number("position_uncertainty", yaml::finite(), s.perception.position_uncertainty);
+    s.perception.velocity_uncertainty =
+        p->number("velocity_uncertainty", yaml::finite(), s.perception.velocity_uncertainty);
+  }
+  doc.finish();
+  return s;
 }
 
 }  // namespace
@@ -218,75 +164,19 @@ Scenario make_walk_scenario(const Vec2& velocity, double duration) {
 }
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& origin) {
-  const Reader r(origin);
-  YAML::Node root;
   try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(origin + ": not valid YAML: " + e.what());
+    return parse(yaml::Document(yaml_text, origin), origin);
+  } catch (const yaml::Error& e) {
+    throw ScenarioError(e.what());
   }
-  if (!root.IsMap()) throw ScenarioError(origin + ": expected a mapping at the top level");
-  r.allowed_keys(root, "", {"name", "duration", "seed", "robot", "goal", "goals", "map", "crowd",
-                            "perception"});
-  Scenario s;
-  s.file = origin;
-  if (root["name"].IsDefined()) s.name = r.text(root["name"], "name");
-  s.duration = r.number_or(root, "", "duration", s.duration);
-  if (s.duration <= 0.0) r.fail("duration", "expected a duration > 0 (s)", root["duration"]);
-  if (root["seed"].IsDefined()) s.seed = r.unsigned_integer(root["seed"], "seed");
-
-  if (const YAML::Node robot = root["robot"]; robot.IsDefined()) {
-    r.expect_map(robot, "robot");
-    r.allowed_keys(robot, "robot", {"com", "support", "step_elapsed"});
-    if (robot["com"].IsDefined()) s.start_com.position = r.vec2(robot["com"], "robot.com");
-    if (robot["support"].IsDefined())
-      s.start_support = parse_support(r, robot["support"], "robot.support", s.start_support);
-    s.start_step_elapsed = r.number_or(robot, "robot", "step_elapsed", 0.0);
-    if (s.start_step_elapsed < 0.0)
-      r.fail("robot.step_elapsed", "expected >= 0 (s)", robot["step_elapsed"]);
-  }
-
-  if (root["goal"].IsDefined() && root["goals"].IsDefined())
-    throw ScenarioError(origin + ": give either 'goal' or 'goals', not both");
-  if (const YAML::Node goal = root["goal"]; goal.IsDefined()) {
-    s.goals.push_back({0.0, parse_goal(r, goal, "goal", false, nullptr)});
-  } else if (const YAML::Node goals = root["goals"]; goals.IsDefined()) {
-    if (!goals.IsSequence() || goals.size() == 0) r.fail("goals", "expected a list of timed goals", goals);
-    for (std::size_t i = 0; i < goals.size(); ++i) {
-      TimedGoal timed;
-      timed.goal = parse_goal(r, goals[i], "goals[" + std::to_string(i) + "]", true, &timed.time);
-      if (!s.goals.empty() && timed.time < s.goals.back().time)
-        r.fail("goals[" + std::to_string(i) + "].t", "expected times in increasing order", goals[i]["t"]);
-      s.goals.push_back(timed);
-    }
-  } else {
-    s.goals = make_walk_scenario(Vec2(0.5, 0.0), s.duration).goals;  // thesis table 8.2
-  }
-
-  if (const YAML::Node map = root["map"]; map.IsDefined() && !map.IsNull())
-    s.map = r.text(map, "map");
-  if (const YAML::Node crowd = root["crowd"]; crowd.IsDefined() && !crowd.IsNull())
-    parse_crowd(r, crowd, s);
-
-  if (const YAML::Node p = root["perception"]; p.IsDefined() && !p.IsNull()) {
-    r.expect_map(p, "perception");
-    r.allowed_keys(p, "perception", {"range", "position_uncertainty", "velocity_uncertainty"});
-    s.perception.range = r.number_or(p, "perception", "range", s.perception.range);
-    if (s.perception.range <= 0.0) r.fail("perception.range", "expected > 0 (m)", p["range"]);
-    s.perception.position_uncertainty =
-        r.number_or(p, "perception", "position_uncertainty", s.perception.position_uncertainty);
-    s.perception.velocity_uncertainty =
-        r.number_or(p, "perception", "velocity_uncertainty", s.perception.velocity_uncertainty);
-  }
-  return s;
 }
 
 Scenario load_scenario(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ScenarioError(path + ": cannot open the scenario file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_scenario(text.str(), path);
+  try {
+    return parse(yaml::Document::load(path, path), path);
+  } catch (const yaml::Error& e) {
+    throw ScenarioError(e.what());
+  }
 }
 
 std::vector<Person> initial_crowd(const Scenario& s) {

@@ -81,7 +81,7 @@ crowd:
 }
 
 TEST(Scenario, ErrorsNameFileKeyAndValue) {
-  EXPECT_EQ(error_of("duration: -3"), "test.yaml: key 'duration': expected a duration > 0 (s), got '-3'");
+  EXPECT_EQ(error_of("duration: -3"), "test.yaml: key 'duration': expected a duration > 0 (s), got '-3' (line 1)");
   const std::string mode = error_of("goal: {mode: run}");
   EXPECT_NE(mode.find("test.yaml"), std::string::npos) << mode;
   EXPECT_NE(mode.find("goal.mode"), std::string::npos) << mode;

@@ -1,7 +1,12 @@
 // safewalk::sim — a scenario: where the robot starts, what it is asked to do,
 // who walks around it and what perception reports (config/scenarios/*.yaml).
 //
-// YAML format (units SI; every key but name is optional, defaults in []):
+// Read by the strict reader (safewalk::yaml): an unknown or repeated key, a
+// value of the wrong type or out of range is refused with the file, the key
+// path, the value and the line, e.g.
+//   demo.yaml: key 'duration': expected a duration > 0 (s), got '-3' (line 2)
+//   demo.yaml: unknown key 'crwd' (expected one of: crowd, ...) (line 7)
+// YAML format (units SI; every key is optional, defaults in []):
 //   name: demo
 //   duration: 20.0               # s [20]
 //   seed: 1                      # seeds the crowd generator unless it has its own [1]
