@@ -16,7 +16,7 @@ target_include_directories(safewalk_obstacles
 target_include_directories(safewalk_obstacles SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(safewalk_obstacles
   PUBLIC Eigen3::Eigen fcl ${OCTOMAP_LIBRARIES}
-  PRIVATE yaml-cpp)
+  PRIVATE safewalk::yaml)
 set(SAFEWALK_MAP_DIR ${CMAKE_BINARY_DIR}/maps CACHE INTERNAL "generated OctoMaps")
 target_compile_definitions(safewalk_obstacles PRIVATE
   SAFEWALK_MAP_DIR="${SAFEWALK_MAP_DIR}"

@@ -172,7 +172,7 @@ TEST(obstacles_MapDescription, BadDescriptionsNameLineAndField) {
   EXPECT_EQ(parse_error(head + "  - {type: pillar, center: [1, 1], radius: abc, height: 1}\n"),
             "m.yaml:4: obstacles[0] (pillar): 'radius' must be a number (got abc)");
   EXPECT_EQ(parse_error(head + "  - {type: pillar, center: [1, 1], radius: 0.2, heigth: 1}\n"),
-            "m.yaml:4: obstacles[0] (pillar): unknown field 'heigth' (expected: base, center, height, name, radius, type)");
+            "m.yaml:4: obstacles[0] (pillar): unknown field 'heigth' (expected: height, center, type, name, radius, base)");
   EXPECT_EQ(parse_error(head + "  - {type: doorway, from: [0, 1], to: [4, 1], thickness: 0.2, height: 2, gap_center: [2, 2], gap_width: 1}\n"),
             "m.yaml:4: obstacles[0] (doorway): 'gap_center' must lie on the wall (it is 1 m off its centre line)");
   EXPECT_EQ(parse_error(head + "  - {type: doorway, from: [0, 1], to: [4, 1], thickness: 0.2, height: 2, gap_center: [3.8, 1], gap_width: 1}\n"),
@@ -180,11 +180,19 @@ TEST(obstacles_MapDescription, BadDescriptionsNameLineAndField) {
   EXPECT_EQ(parse_error(head + "  - {type: pillar, center: [10, 10], radius: 0.2, height: 1}\n"),
             "m.yaml:4: obstacles[0] (pillar): lies entirely outside the bounds");
   EXPECT_EQ(parse_error("resolution: 0\nbounds: {min: [0, 0, 0], max: [5, 5, 2]}\nfloor: true\n"),
-            "m.yaml:1: resolution: 'resolution' must be in (0, 1] m (got 0)");
+            "m.yaml:1: map: 'resolution' must be in (0, 1] m (got 0)");
   EXPECT_EQ(parse_error("resolution: 0.05\nfloor: true\n"), "m.yaml:1: bounds: missing 'bounds: {min: [x, y, z], max: [x, y, z]}'");
   EXPECT_EQ(parse_error("resolution: 0.05\nbounds: {min: [0, 0, 0], max: [5, 5, 2]\n").rfind("m.yaml:", 0), 0u);
   EXPECT_EQ(parse_error("resolution: 0.05\nbounds: {min: [0, 0, 0], max: [5, 5, 2]}\n"),
             "m.yaml:1: map: nothing to build: no 'obstacles' and no 'floor'");
+  EXPECT_EQ(parse_error(head + "  - {type: pillar, center: [1, 1], radius: 0.2, height: 1, radius: 0.3}\n"),
+            "m.yaml:4: obstacles[0]: duplicate field 'radius' (first at line 4)");
+  EXPECT_EQ(parse_error("resolution: 0.05\nbounds: {min: [0, 0, -1], max: [5, 5, 2], maxx: [1, 1, 1]}\nfloor: true\n"),
+            "m.yaml:2: bounds: unknown field 'maxx' (expected: max, min)");
+  EXPECT_EQ(parse_error("resolution: 0.05\nbounds: {min: [0, 0, -1], max: [5, 5, 2]}\nfloor: true\nobstacle: []\n"),
+            "m.yaml:4: map: unknown field 'obstacle' (expected: obstacles, name, bounds, floor, resolution, description)");
+  EXPECT_EQ(parse_error("resolution: 0.05\nbounds: {min: [0, 0, 0], max: [5, 5, 2]}\nfloor: {thickness: -1}\n"),
+            "m.yaml:3: floor: 'thickness' must be > 0 (got -1)");
 }
 
 // The shipped descriptions: the built maps (safewalk_maps) are the

@@ -1,14 +1,14 @@
 // Map descriptions (YAML) -> OctoMap (map_description.hpp, docs/obstacles.md).
 #include "safewalk/obstacles/map_description.hpp"
 
+#include "safewalk/yaml/reader.hpp"
+
 #include <octomap/OcTree.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <set>
 #include <sstream>
 
 namespace safewalk::obstacles {
@@ -16,154 +16,134 @@ namespace safewalk::obstacles {
 namespace {
 
 constexpr double kEps = 1e-9;  // m, boundaries of primitives are inclusive within this
+constexpr double kMaxResolution = 1.0;  // m, coarsest leaf voxel a description may ask for
 
-struct Where {
-  std::string source;
-  std::string what;  // "obstacles[2] (wall)", "bounds", ...
-};
+constexpr const char* kTopLabel = "map";  // FileLine label of the description's top level
 
-[[noreturn]] void fail(const Where& w, const YAML::Node& node, const std::string& message) {
+Eigen::Vector2d vec2(const yaml::Map& m, const char* key) {
+  const auto v = m.numbers<2>(key);
+  return Eigen::Vector2d(v[0], v[1]);
+}
+
+Eigen::Vector3d vec3(const yaml::Map& m, const char* key) {
+  const auto v = m.numbers<3>(key);
+  return Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
+std::string list_text(const Eigen::Vector3d& v) {
   std::ostringstream s;
-  s << w.source;
-  if (node.IsDefined() && node.Mark().line >= 0) s << ":" << node.Mark().line + 1;
-  s << ": " << w.what << ": " << message;
-  throw DescriptionError(s.str());
+  s << "[" << v.x() << ", " << v.y() << ", " << v.z() << "]";
+  return s.str();
 }
 
-std::string dump(const YAML::Node& n) {
-  YAML::Emitter e;
-  e << YAML::Flow << n;
-  std::string s = e.c_str();
-  return s.size() > 60 ? s.substr(0, 60) + "..." : s;
-}
-
-double get_number(const Where& w, const YAML::Node& parent, const char* key, bool required, double fallback) {
-  const YAML::Node n = parent[key];
-  if (!n) {
-    if (required) fail(w, parent, std::string("missing '") + key + "'");
-    return fallback;
-  }
-  double v = 0.0;
-  try {
-    if (!n.IsScalar()) throw YAML::Exception(YAML::Mark::null_mark(), "");
-    v = n.as<double>();
-  } catch (const YAML::Exception&) {
-    fail(w, n, std::string("'") + key + "' must be a number (got " + dump(n) + ")");
-  }
-  if (!std::isfinite(v)) fail(w, n, std::string("'") + key + "' must be finite (got " + dump(n) + ")");
-  return v;
-}
-
-template <int N>
-Eigen::Matrix<double, N, 1> get_vector(const Where& w, const YAML::Node& parent, const char* key) {
-  const YAML::Node n = parent[key];
-  if (!n) fail(w, parent, std::string("missing '") + key + "'");
-  if (!n.IsSequence() || n.size() != N)
-    fail(w, n, std::string("'") + key + "' must be a list of " + std::to_string(N) + " numbers (got " + dump(n) + ")");
-  Eigen::Matrix<double, N, 1> v;
-  for (int i = 0; i < N; ++i) {
-    try {
-      v[i] = n[i].as<double>();
-    } catch (const YAML::Exception&) {
-      fail(w, n, std::string("'") + key + "' must be a list of " + std::to_string(N) + " numbers (got " + dump(n) + ")");
-    }
-    if (!std::isfinite(v[i])) fail(w, n, std::string("'") + key + "' must be finite (got " + dump(n) + ")");
-  }
-  return v;
-}
-
-void positive(const Where& w, const YAML::Node& node, const char* key, double v) {
-  if (!(v > 0.0)) {
-    std::ostringstream s;
-    s << "'" << key << "' must be > 0 (got " << v << ")";
-    fail(w, node[key] ? node[key] : node, s.str());
-  }
-}
-
-void only_keys(const Where& w, const YAML::Node& node, const std::set<std::string>& allowed) {
-  for (const auto& kv : node) {
-    const std::string k = kv.first.as<std::string>();
-    if (!allowed.count(k)) {
-      std::string list;
-      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      fail(w, kv.first, "unknown field '" + k + "' (expected: " + list + ")");
-    }
-  }
-}
-
-Primitive parse_primitive(const std::string& source, const YAML::Node& node, std::size_t index) {
-  Where w{source, "obstacles[" + std::to_string(index) + "]"};
-  if (!node.IsMap()) fail(w, node, "must be a map with a 'type' (got " + dump(node) + ")");
+Primitive parse_primitive(const yaml::Map& element, std::size_t index) {
   Primitive p;
-  p.line = node.Mark().line + 1;
-  const YAML::Node type = node["type"];
-  if (!type || !type.IsScalar()) fail(w, node, "missing 'type' (wall, box, pillar or doorway)");
-  const std::string t = type.as<std::string>();
-  if (node["name"]) p.name = node["name"].as<std::string>();
-  w.what += " (" + t + (p.name.empty() ? "" : " '" + p.name + "'") + ")";
+  p.line = element.line();
+  const std::string t = element.text("type");
+  p.name = element.text("name", "");
+  const yaml::Map m = element.labelled("obstacles[" + std::to_string(index) + "] (" + t +
+                                      (p.name.empty() ? "" : " '" + p.name + "'") + ")");
+  const yaml::Range positive = yaml::above(0.0);
   if (t == "wall" || t == "doorway") {
     p.type = t == "wall" ? Primitive::Type::Wall : Primitive::Type::Doorway;
-    if (p.type == Primitive::Type::Wall)
-      only_keys(w, node, {"type", "name", "from", "to", "thickness", "height", "base"});
-    else
-      only_keys(w, node, {"type", "name", "from", "to", "thickness", "height", "base", "gap_center", "gap_width"});
-    p.from = get_vector<2>(w, node, "from");
-    p.to = get_vector<2>(w, node, "to");
-    p.thickness = get_number(w, node, "thickness", true, 0.0);
-    p.height = get_number(w, node, "height", true, 0.0);
-    p.base = get_number(w, node, "base", false, 0.0);
-    positive(w, node, "thickness", p.thickness);
-    positive(w, node, "height", p.height);
+    p.from = vec2(m, "from");
+    p.to = vec2(m, "to");
+    p.thickness = m.number("thickness", positive);
+    p.base = m.number("base", yaml::finite(), 0.0);  // before the required height: a misspelt
+    p.height = m.number("height", positive);         // height is then refused with every field listed
     const double length = (p.to - p.from).norm();
-    if (!(length > 0.0)) fail(w, node["to"], "'from' and 'to' must differ");
+    if (!(length > 0.0)) m.fail("to", "'from' and 'to' must differ");
     if (p.type == Primitive::Type::Doorway) {
-      p.gap_center = get_vector<2>(w, node, "gap_center");
-      p.gap_width = get_number(w, node, "gap_width", true, 0.0);
-      positive(w, node, "gap_width", p.gap_width);
+      p.gap_center = vec2(m, "gap_center");
+      p.gap_width = m.number("gap_width", positive);
       const Eigen::Vector2d u = (p.to - p.from) / length;
       const Eigen::Vector2d r = p.gap_center - p.from;
       const double along = r.dot(u), across = std::abs(r.x() * u.y() - r.y() * u.x());
       if (across > 0.5 * p.thickness + kEps) {
         std::ostringstream s;
         s << "'gap_center' must lie on the wall (it is " << across << " m off its centre line)";
-        fail(w, node["gap_center"], s.str());
+        m.fail("gap_center", s.str());
       }
       if (along - 0.5 * p.gap_width < -kEps || along + 0.5 * p.gap_width > length + kEps) {
         std::ostringstream s;
         s << "the gap [" << along - 0.5 * p.gap_width << ", " << along + 0.5 * p.gap_width
           << "] m along the wall must lie within the wall's length " << length << " m";
-        fail(w, node["gap_width"], s.str());
+        m.fail("gap_width", s.str());
       }
     }
   } else if (t == "box") {
     p.type = Primitive::Type::Box;
-    only_keys(w, node, {"type", "name", "min", "max", "center", "size"});
-    const bool corners = node["min"] || node["max"], centred = node["center"] || node["size"];
-    if (corners == centred) fail(w, node, "give either 'min' and 'max' or 'center' and 'size'");
+    const bool corners = m.has("min") || m.has("max"), centred = m.has("center") || m.has("size");
+    if (corners == centred) m.fail("give either 'min' and 'max' or 'center' and 'size'");
     if (corners) {
-      p.min = get_vector<3>(w, node, "min");
-      p.max = get_vector<3>(w, node, "max");
+      p.min = vec3(m, "min");
+      p.max = vec3(m, "max");
     } else {
-      const Eigen::Vector3d c = get_vector<3>(w, node, "center"), s = get_vector<3>(w, node, "size");
-      if (!(s.minCoeff() > 0.0)) fail(w, node["size"], "'size' must be > 0 in x, y and z (got " + dump(node["size"]) + ")");
+      const Eigen::Vector3d c = vec3(m, "center"), s = vec3(m, "size");
+      if (!(s.minCoeff() > 0.0)) m.fail("size", "'size' must be > 0 in x, y and z (got " + list_text(s) + ")");
       p.min = c - 0.5 * s;
       p.max = c + 0.5 * s;
     }
-    if (!((p.max - p.min).minCoeff() > 0.0))
-      fail(w, node["max"] ? node["max"] : node, "'max' must be > 'min' in x, y and z");
+    if (!((p.max - p.min).minCoeff() > 0.0)) m.fail(corners ? "max" : "size", "'max' must be > 'min' in x, y and z");
   } else if (t == "pillar") {
     p.type = Primitive::Type::Pillar;
-    only_keys(w, node, {"type", "name", "center", "radius", "height", "base"});
-    p.center = get_vector<2>(w, node, "center");
-    p.radius = get_number(w, node, "radius", true, 0.0);
-    p.height = get_number(w, node, "height", true, 0.0);
-    p.base = get_number(w, node, "base", false, 0.0);
-    positive(w, node, "radius", p.radius);
-    positive(w, node, "height", p.height);
+    p.center = vec2(m, "center");
+    p.radius = m.number("radius", positive);
+    p.base = m.number("base", yaml::finite(), 0.0);
+    p.height = m.number("height", positive);
   } else {
-    fail(w, type, "unknown type '" + t + "' (expected wall, box, pillar or doorway)");
+    m.fail("type", "unknown type '" + t + "' (expected wall, box, pillar or doorway)");
   }
   return p;
+}
+
+MapDescription parse(const yaml::Document& doc, const std::string& source) {
+  MapDescription d;
+  d.source = source;
+  if (!doc.is_map())
+    throw DescriptionError(source + ": " + kTopLabel +
+                           ": the description must be a YAML map with resolution, bounds and obstacles");
+  const yaml::Map root = doc.root().labelled(kTopLabel);
+  root.allow("name");
+  root.allow("description");
+  d.resolution = root.number("resolution", yaml::open_closed(0.0, kMaxResolution, "m"));
+  if (!root.is_map("bounds")) {
+    if (root.has("bounds")) root.fail("bounds", "'bounds' must be {min: [x, y, z], max: [x, y, z]}");
+    throw DescriptionError(source + ":" + std::to_string(root.line()) +
+                           ": bounds: missing 'bounds: {min: [x, y, z], max: [x, y, z]}'");
+  }
+  const yaml::Map bounds = root.map("bounds");
+  d.bounds_min = vec3(bounds, "min");
+  d.bounds_max = vec3(bounds, "max");
+  if (!((d.bounds_max - d.bounds_min).minCoeff() > 0.0)) bounds.fail("max", "'max' must be > 'min' in x, y and z");
+  if (root.is_map("floor")) {
+    d.floor = true;
+    d.floor_thickness = root.map("floor").number("thickness", yaml::above(0.0), d.floor_thickness);
+  } else {
+    d.floor = root.boolean("floor", false);
+  }
+  if (d.floor && (d.bounds_min.z() > -0.5 * d.floor_thickness || d.bounds_max.z() < -0.5 * d.floor_thickness)) {
+    std::ostringstream s;
+    s << "the floor slab z in [" << -d.floor_thickness << ", 0] is outside the bounds (z from " << d.bounds_min.z()
+      << " to " << d.bounds_max.z() << ")";
+    root.fail("floor", s.str());
+  }
+  if (const auto obstacles = root.optional_list("obstacles"))
+    for (std::size_t i = 0; i < obstacles->size(); ++i) d.primitives.push_back(parse_primitive(obstacles->map(i), i));
+  doc.finish();
+  if (d.primitives.empty() && !d.floor) root.fail("nothing to build: no 'obstacles' and no 'floor'");
+  // A primitive wholly outside the bounds is a mistake in the description.
+  for (std::size_t i = 0; i < d.primitives.size(); ++i) {
+    Eigen::Vector3d lo, hi;
+    d.primitives[i].bounding_box(&lo, &hi);
+    if ((hi.array() < d.bounds_min.array()).any() || (lo.array() > d.bounds_max.array()).any()) {
+      std::ostringstream s;
+      s << source << ":" << d.primitives[i].line << ": obstacles[" << i << "] ("
+        << to_string(d.primitives[i].type) << "): lies entirely outside the bounds";
+      throw DescriptionError(s.str());
+    }
+  }
+  return d;
 }
 
 }  // namespace
@@ -237,75 +217,11 @@ bool MapDescription::occupied(const Eigen::Vector3d& p) const {
 }
 
 MapDescription parse_map_description(const std::string& yaml_text, const std::string& source) {
-  YAML::Node root;
   try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    std::ostringstream s;
-    s << source << ":" << e.mark.line + 1 << ": not valid YAML (" << e.msg << ")";
-    throw DescriptionError(s.str());
+    return parse(yaml::Document(yaml_text, source, yaml::Style::FileLine), source);
+  } catch (const yaml::Error& e) {
+    throw DescriptionError(e.what());
   }
-  MapDescription d;
-  d.source = source;
-  Where top{source, "map"};
-  if (!root.IsMap()) fail(top, root, "the description must be a YAML map with resolution, bounds and obstacles");
-  only_keys(top, root, {"name", "description", "resolution", "bounds", "floor", "obstacles"});
-  d.resolution = get_number({source, "resolution"}, root, "resolution", true, 0.0);
-  if (!(d.resolution > 0.0) || d.resolution > 1.0) {
-    std::ostringstream s;
-    s << "'resolution' must be in (0, 1] m (got " << d.resolution << ")";
-    fail({source, "resolution"}, root["resolution"], s.str());
-  }
-  const YAML::Node bounds = root["bounds"];
-  Where wb{source, "bounds"};
-  if (!bounds || !bounds.IsMap()) fail(wb, bounds ? bounds : root, "missing 'bounds: {min: [x, y, z], max: [x, y, z]}'");
-  only_keys(wb, bounds, {"min", "max"});
-  d.bounds_min = get_vector<3>(wb, bounds, "min");
-  d.bounds_max = get_vector<3>(wb, bounds, "max");
-  if (!((d.bounds_max - d.bounds_min).minCoeff() > 0.0)) fail(wb, bounds["max"], "'max' must be > 'min' in x, y and z");
-  if (const YAML::Node floor = root["floor"]) {
-    Where wf{source, "floor"};
-    if (floor.IsScalar()) {
-      bool on = false;
-      try {
-        on = floor.as<bool>();
-      } catch (const YAML::Exception&) {
-        fail(wf, floor, "'floor' must be true, false or {thickness: m} (got " + dump(floor) + ")");
-      }
-      d.floor = on;
-    } else if (floor.IsMap()) {
-      only_keys(wf, floor, {"thickness"});
-      d.floor = true;
-      d.floor_thickness = get_number(wf, floor, "thickness", false, d.floor_thickness);
-      positive(wf, floor, "thickness", d.floor_thickness);
-    } else {
-      fail(wf, floor, "'floor' must be true, false or {thickness: m} (got " + dump(floor) + ")");
-    }
-  }
-  if (d.floor && (d.bounds_min.z() > -0.5 * d.floor_thickness || d.bounds_max.z() < -0.5 * d.floor_thickness)) {
-    std::ostringstream s;
-    s << "the floor slab z in [" << -d.floor_thickness << ", 0] is outside the bounds (z from " << d.bounds_min.z()
-      << " to " << d.bounds_max.z() << ")";
-    fail({source, "floor"}, root["floor"], s.str());
-  }
-  const YAML::Node obstacles = root["obstacles"];
-  if (obstacles) {
-    if (!obstacles.IsSequence()) fail({source, "obstacles"}, obstacles, "'obstacles' must be a list");
-    for (std::size_t i = 0; i < obstacles.size(); ++i) d.primitives.push_back(parse_primitive(source, obstacles[i], i));
-  }
-  if (d.primitives.empty() && !d.floor) fail(top, root, "nothing to build: no 'obstacles' and no 'floor'");
-  // A primitive wholly outside the bounds is a mistake in the description.
-  for (std::size_t i = 0; i < d.primitives.size(); ++i) {
-    Eigen::Vector3d lo, hi;
-    d.primitives[i].bounding_box(&lo, &hi);
-    if ((hi.array() < d.bounds_min.array()).any() || (lo.array() > d.bounds_max.array()).any()) {
-      std::ostringstream s;
-      s << source << ":" << d.primitives[i].line << ": obstacles[" << i << "] ("
-        << to_string(d.primitives[i].type) << "): lies entirely outside the bounds";
-      throw DescriptionError(s.str());
-    }
-  }
-  return d;
 }
 
 MapDescription load_map_description(const std::string& path) {

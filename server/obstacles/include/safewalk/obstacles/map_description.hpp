@@ -24,6 +24,9 @@ namespace safewalk::obstacles {
 
 /// A bad description: "<file>:<line>: <where>: <what> (got <value>)", e.g.
 ///   corridor.yaml:14: obstacles[2] (wall): 'thickness' must be > 0 (got -0.2)
+///   corridor.yaml:14: obstacles[2] (wall): unknown field 'heigth' (expected: height, ...)
+/// The description is read by the strict reader (safewalk::yaml, Style::FileLine):
+/// unknown and repeated fields are refused, expected fields listed nearest first.
 class DescriptionError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
