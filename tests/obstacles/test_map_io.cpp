@@ -9,10 +9,14 @@
 #include <octomap/ColorOcTree.h>
 #include <octomap/OcTreeStamped.h>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <iostream>
 #include <regex>
+#include <thread>
+#include <vector>
 
 using namespace safewalk::obstacles;
 namespace fs = std::filesystem;
@@ -156,6 +160,52 @@ TEST(obstacles_LoadMap, NothingIsPrintedWhileRefusing) {
   EXPECT_FALSE(refusal(p).empty());
   EXPECT_EQ(testing::internal::GetCapturedStdout(), "");
   EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+}
+
+// Loading never swaps std::cout / std::cerr (other threads may be printing):
+// a watcher sees the process's stream buffers unchanged all along while
+// several threads load valid and corrupt maps, and nothing is printed.
+TEST(obstacles_LoadMap, ConcurrentLoadsLeaveTheProcessStreamsAlone) {
+  constexpr int kThreads = 4;
+  constexpr int kLoadsPerThread = 6;
+  // Files of this test only: ctest runs the other cases of this file beside it.
+  const std::string bt = dir() + "/concurrent.bt", ot = dir() + "/concurrent.ot";
+  ASSERT_TRUE(oracle::random_map(11, 0.05)->writeBinary(bt));
+  ASSERT_TRUE(oracle::random_map(11, 0.05)->write(ot));
+  const std::string bytes = read_bytes(bt);
+  const std::string cut = dir() + "/concurrent_cut.bt";
+  write_bytes(cut, bytes.substr(0, bytes.size() - 7));
+  std::streambuf* const out = std::cout.rdbuf();
+  std::streambuf* const err = std::cerr.rdbuf();
+  std::atomic<bool> done{false};
+  std::atomic<int> swapped{0};
+  testing::internal::CaptureStderr();
+  testing::internal::CaptureStdout();
+  std::thread watcher([&] {
+    while (!done) {
+      if (std::cout.rdbuf() != out || std::cerr.rdbuf() != err) ++swapped;
+    }
+  });
+  std::vector<std::thread> loaders;
+  std::atomic<int> loaded{0}, refused{0};
+  for (int t = 0; t < kThreads; ++t)
+    loaders.emplace_back([&] {
+      for (int i = 0; i < kLoadsPerThread; ++i) {
+        try {
+          if (load_map(i % 2 ? ot : bt)->obstacle_voxels() > 0) ++loaded;
+        } catch (const MapError&) {
+        }
+        if (!refusal(cut).empty()) ++refused;
+      }
+    });
+  for (auto& t : loaders) t.join();
+  done = true;
+  watcher.join();
+  EXPECT_EQ(testing::internal::GetCapturedStdout(), "");
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  EXPECT_EQ(swapped.load(), 0);
+  EXPECT_EQ(loaded.load(), kThreads * kLoadsPerThread);
+  EXPECT_EQ(refused.load(), kThreads * kLoadsPerThread);
 }
 
 TEST(obstacles_ResolveMapPath, SearchOrder) {

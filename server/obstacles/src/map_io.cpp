@@ -1,12 +1,14 @@
 // Loading OctoMap files safely and finding them by name.
 //
 // octomap's readers trust their input: on a truncated stream they read
-// indeterminate bytes, and a corrupt node stream can recurse without bound.
-// So the whole file is read into memory and its header and node stream are
-// validated here first; octomap only ever parses data known to be complete.
+// indeterminate bytes, and a corrupt node stream can recurse without bound;
+// its file and header readers also print to std::cout / std::cerr. So the
+// whole file is read into memory, its header is parsed and its node stream
+// validated here, and octomap only parses the node stream, known to be
+// complete, from an in-memory stream: loading maps is thread-safe and prints
+// nothing.
 #include "map_data.hpp"
 
-#include <octomap/AbstractOcTree.h>
 #include <octomap/OcTree.h>
 
 #include <sys/stat.h>
@@ -15,7 +17,6 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <iostream>
 #include <iterator>
 #include <sstream>
 
@@ -150,28 +151,6 @@ class StreamCheck {
   const char* end_;
 };
 
-// Keeps octomap's chatter (std::cerr warnings, "done." on std::cout) out of
-// the terminal while it reads.
-class StreamCapture {
- public:
-  StreamCapture() : old_err_(std::cerr.rdbuf(err_.rdbuf())), old_out_(std::cout.rdbuf(out_.rdbuf())) {}
-  ~StreamCapture() {
-    std::cerr.rdbuf(old_err_);
-    std::cout.rdbuf(old_out_);
-  }
-  std::string text() const { return err_.str(); }
-
- private:
-  std::ostringstream err_, out_;
-  std::streambuf* old_err_;
-  std::streambuf* old_out_;
-};
-
-std::string first_line(const std::string& s) {
-  std::string line = s.substr(0, s.find('\n'));
-  return line.size() > 120 ? line.substr(0, 120) : line;
-}
-
 std::unique_ptr<octomap::OcTree> read_tree(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) {
@@ -199,20 +178,25 @@ std::unique_ptr<octomap::OcTree> read_tree(const std::string& path) {
     fail(path, s.str());
   }
 
-  // The data is complete and well formed: let octomap read it.
+  // The header is parsed and the node stream is complete and well formed:
+  // octomap reads only the node stream, from a stream of ours, into a tree
+  // made with the header's resolution (what readBinary / AbstractOcTree::read
+  // do after their own header parsing, which may print). Nothing it reads can
+  // make it print, and no process-wide stream is touched.
   std::istringstream in(bytes);
-  StreamCapture quiet;
-  if (h.binary) {
-    auto tree = std::make_unique<octomap::OcTree>(h.res);
-    if (!tree->readBinary(in)) fail(path, "truncated or corrupt (octomap: " + first_line(quiet.text()) + ")");
-    return tree;
+  in.seekg(static_cast<std::streamoff>(h.data_offset));
+  auto tree = std::make_unique<octomap::OcTree>(h.res);
+  if (h.binary)
+    tree->readBinaryData(in);
+  else
+    tree->readData(in);
+  if (in.fail()) fail(path, "truncated or corrupt (octomap could not read the node stream)");
+  if (tree->size() != h.size) {
+    std::ostringstream s;
+    s << "truncated or corrupt (header says " << h.size << " nodes, octomap read " << tree->size() << ")";
+    fail(path, s.str());
   }
-  std::unique_ptr<octomap::AbstractOcTree> any(octomap::AbstractOcTree::read(in));
-  if (!any) fail(path, "truncated or corrupt (octomap: " + first_line(quiet.text()) + ")");
-  auto* tree = dynamic_cast<octomap::OcTree*>(any.get());
-  if (!tree) fail(path, "not an OcTree (found " + any->getTreeType() + ")");
-  any.release();
-  return std::unique_ptr<octomap::OcTree>(tree);
+  return tree;
 }
 
 bool is_file(const std::string& p) {
