@@ -1,6 +1,8 @@
 # A 20 s walk at the thesis's reference velocity, 0.5 m/s along x (table 8.2).
-# With fixed 0.8 s steps and L = 0.30 m the robot cannot exceed ~0.46 m/s
-# (see DESIGN.md): expect it to walk at that cap.
+# With fixed 0.8 s steps and L = 0.30 m the robot cannot walk that fast: its
+# CoM crosses its kinematic region (7.11b) in the 7 sampling intervals of a
+# step, which caps the mean speed near 0.43 m/s (docs/planner.md, "The speed
+# cap"): expect it to walk at that cap.
 name: walk_05
 duration: 20.0          # s
 seed: 1

@@ -199,7 +199,7 @@ INSTANTIATE_TEST_SUITE_P(Seeds, obstacles_RandomMaps,
                          ::testing::Values(Case{1, 0.05}, Case{2, 0.05}, Case{3, 0.1}, Case{4, 0.1}, Case{5, 0.05}),
                          [](const auto& info) { return "seed" + std::to_string(info.param.seed); });
 
-// FCL fact from DESIGN.md, checked here: nearest_points[0] is on the octree
+// An FCL fact the distance code relies on, checked here: nearest_points[0] is on the octree
 // whatever the argument order; clear() is needed before reuse.
 TEST(obstacles_FclFacts, NearestPointZeroIsOnTheOctreeInBothOrders) {
   auto tree = std::make_shared<octomap::OcTree>(0.1);
