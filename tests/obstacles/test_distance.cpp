@@ -197,7 +197,7 @@ TEST_P(obstacles_RandomMaps, VerifyEqualsBruteForceAndFcl) {
 
 INSTANTIATE_TEST_SUITE_P(Seeds, obstacles_RandomMaps,
                          ::testing::Values(Case{1, 0.05}, Case{2, 0.05}, Case{3, 0.1}, Case{4, 0.1}, Case{5, 0.05}),
-                         [](const auto& info) { return "seed" + std::to_string(info.param.seed); });
+                         [](const auto& test_info) { return "seed" + std::to_string(test_info.param.seed); });
 
 // An FCL fact the distance code relies on, checked here: nearest_points[0] is on the octree
 // whatever the argument order; clear() is needed before reuse.
