@@ -18,8 +18,8 @@ namespace safewalk::planner {
 
 /// Thrown for a missing/unreadable/malformed configuration or a bad value;
 /// the message names the file, the key and the value, e.g.
-///   config 'server.yaml': unknown key 'mpc.horizon_sampels' (expected one of: horizon_samples, ...) (line 23)
-///   config 'server.yaml': key 'mpc.tau': expected in [0.01, 1] s, got '1e-06' (line 22)
+///   config 'server.yaml': unknown key 'mpc.horizon_sampels' (expected one of: horizon_samples, ...) (line 32)
+///   config 'server.yaml': key 'mpc.tau': expected a number in [0.01, 1] s, got '1e-6' (line 30)
 class ConfigError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
