@@ -201,10 +201,12 @@ TEST(config_Server, TypesDuplicatesAndConsistencyAreChecked) {
   EXPECT_TRUE(contains(refusal(write_config("duplicate", "mpc:\n  tau: 0.1\n  tau: 0.2\n")),
                        "duplicate key 'mpc.tau' (first at line 2) (line 3)"));
   EXPECT_TRUE(contains(refusal(write_config("list", "- tau\n")), "expected a mapping at the top level"));
-  EXPECT_TRUE(contains(refusal(write_config("min_horizon", "mpc: {horizon_samples: 10, min_horizon_samples: 12}\n")),
-                       "mpc.min_horizon_samples must be in [1, horizon_samples] (got 12)"));
+  EXPECT_TRUE(contains(refusal(write_config("min_horizon", "mpc:\n  horizon_samples: 10\n  min_horizon_samples: 12\n")),
+                       "key 'mpc.min_horizon_samples': expected at most mpc.horizon_samples = 10, got '12' (line 3)"));
+  EXPECT_TRUE(contains(refusal(write_config("min_default", "mpc: {horizon_samples: 4}\n")),
+                       "mpc.min_horizon_samples must be in [1, horizon_samples] (got 8)"));
   EXPECT_TRUE(contains(refusal(write_config("speeds", "goal: {default_max_speed: 1.5, max_speed_limit: 1.0}\n")),
-                       "goal.default_max_speed exceeds goal.max_speed_limit"));
+                       "key 'goal.default_max_speed': expected at most goal.max_speed_limit = 1, got '1.5' (line 1)"));
   EXPECT_EQ(refusal("/nonexistent/server.yaml"), "config '/nonexistent/server.yaml': file not found");
   // A null value keeps the default; obstacle_radius defaults to robot_radius.
   const PlannerConfig c = load_config(write_config("null", "mpc:\n  tau:\nrobot: {robot_radius: 0.4}\n"));

@@ -183,6 +183,17 @@ PlannerConfig load_config(const std::string& path) {
       else
         *p.flag = m.boolean(p.key, *p.flag);
     }
+    // The parameters checked against each other, refused at their line when
+    // the file gives them (validate() below words it for a config in code).
+    const auto refuse = [&](const char* section, const char* key, const std::string& what) {
+      const auto& m = sections.at(section);
+      if (m && m->has(key)) m->fail(key, what);
+    };
+    if (c.mpc.min_horizon_samples > c.mpc.horizon_samples)
+      refuse("mpc", "min_horizon_samples",
+             "expected at most mpc.horizon_samples = " + std::to_string(c.mpc.horizon_samples));
+    if (c.goal.default_max_speed > c.goal.max_speed_limit)
+      refuse("goal", "default_max_speed", "expected at most goal.max_speed_limit = " + number_text(c.goal.max_speed_limit));
     doc.finish();
   } catch (const yaml::Error& e) {
     throw ConfigError(e.what());
