@@ -23,8 +23,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A folder of the running test's own: ctest runs the cases of this file as
+// processes side by side, and they write files of the same names.
 std::string dir() {
-  const std::string d = oracle::temp_path("io");
+  const std::string d =
+      oracle::temp_path("io") + "/" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
   fs::create_directories(d);
   return d;
 }
@@ -168,7 +171,6 @@ TEST(obstacles_LoadMap, NothingIsPrintedWhileRefusing) {
 TEST(obstacles_LoadMap, ConcurrentLoadsLeaveTheProcessStreamsAlone) {
   constexpr int kThreads = 4;
   constexpr int kLoadsPerThread = 6;
-  // Files of this test only: ctest runs the other cases of this file beside it.
   const std::string bt = dir() + "/concurrent.bt", ot = dir() + "/concurrent.ot";
   ASSERT_TRUE(oracle::random_map(11, 0.05)->writeBinary(bt));
   ASSERT_TRUE(oracle::random_map(11, 0.05)->write(ot));
