@@ -129,7 +129,9 @@ class dds_server : public ::testing::Test {
       EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << "status " << *status;
     }
     // Bad input is answered on the wire, never printed (nor crashed on).
-    if (server_) EXPECT_EQ(server_->stderr_text(), "");
+    if (server_) {
+      EXPECT_EQ(server_->stderr_text(), "");
+    }
   }
 
   // Writes and waits until the server has it (reliable: acknowledged).

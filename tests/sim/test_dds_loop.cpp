@@ -7,6 +7,7 @@
 #include "checker_util.hpp"
 #include "map_oracle.hpp"
 #include "private_domain.hpp"
+#include "safewalk/planner/types.hpp"
 
 #include <gtest/gtest.h>
 
@@ -199,7 +200,7 @@ TEST(DdsLoop, CorridorOverDdsReachesItsGoalClearOfEveryObstacleVoxel) {
     com_min = std::min(com_min, oracle.distance(Vec2(l["com"][0].get<double>(), l["com"][1].get<double>())) - R);
     if (!l.contains("plan")) continue;
     EXPECT_EQ(l["plan"].size() + 1, l["plan_samples"].get<std::size_t>());  // all samples but the state
-    if (l["obstacle_clearance"].get<double>() < 1e8) ++with_obstacle_in_plan;  // the server has the map
+    if (l["obstacle_clearance"].get<double>() < 0.5 * safewalk::planner::kNoObstacleClearance) ++with_obstacle_in_plan;  // the server has the map
     for (const auto& p : l["plan"]) {
       ++samples;
       plan_min = std::min(plan_min, oracle.distance(Vec2(p["com"][0].get<double>(), p["com"][1].get<double>())) - R);

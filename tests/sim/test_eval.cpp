@@ -153,7 +153,7 @@ TEST(Eval, MapIsGivenToThePlannerAndTheWorldAndTheReplayDrawsIt) {
   EXPECT_EQ(lines.front()["map"], map_file);
   int with_map = 0;  // the planner has the map: its plans see the room's walls
   for (const auto& l : lines)
-    if (l["type"] == "step" && l.contains("obstacle_clearance") && l["obstacle_clearance"].get<double>() < 1e8)
+    if (l["type"] == "step" && l.contains("obstacle_clearance") && l["obstacle_clearance"].get<double>() < 0.5 * safewalk::planner::kNoObstacleClearance)
       ++with_map;
   EXPECT_GT(with_map, 50);
   EXPECT_FALSE(lines.back()["min_obstacle_clearance"].is_null());

@@ -13,7 +13,7 @@
 //    1..n {t,com,cop}],"people":[{id,x,y,vx,vy,radius}],"observed","solve_ms",
 //    "wait_ms","fallback"(null|"previous_plan": a PLAN_SOLVER_FAILURE answer,
 //    the previous plan followed at sample_index),"fallback_reason",
-//    "obstacle_clearance" (the plan's, when a plan is followed; 1e9: none in
+//    "obstacle_clearance" (the plan's, when a plan is followed; kNoObstacleClearance: none in
 //    its range),"measured_obstacle_clearance" (the state's body cylinder to
 //    the map, m; null without a map or beyond the world's obstacle_range)}
 //   {"type":"event","t","kind":"collision"|"failure"|"alarm"|"goal_reached",...}

@@ -20,7 +20,7 @@
 //      makes the robot follow the previous plan at this period's sample (as
 //      the IDL says) while that plan lasts; a silent planner or an invalid
 //      plan ends the run, and so does a fresh plan that reports no obstacle
-//      in range (obstacle_clearance = 1e9) while the map has one within
+//      in range (obstacle_clearance = kNoObstacleClearance) while the map has one within
 //      planner_map_check of the CoM: the planner has no map (safewalk-server
 //      started without --map);
 //   3. apply: the alarm raised when collision_delay >= 0 after a period
