@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <sys/wait.h>
 
 #include <cstdlib>
@@ -23,8 +25,10 @@ namespace {
 
 const std::string kShipped = std::string(SAFEWALK_SOURCE_DIR) + "/config/server.yaml";
 
+// One folder per process: ctest runs the cases of this file in parallel, and
+// they write configs and capture outputs under the same names.
 std::string temp_dir() {
-  const fs::path d = fs::path(SAFEWALK_BINARY_DIR) / "test_config_server";
+  const fs::path d = fs::path(SAFEWALK_BINARY_DIR) / "test_config_server" / std::to_string(::getpid());
   fs::create_directories(d);
   return d.string();
 }
