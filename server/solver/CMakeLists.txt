@@ -1,6 +1,13 @@
 # safewalk::solver — dense lexicographic least squares (thesis ch. 5). No robotics.
 add_library(safewalk_solver
   src/common.cpp
+  src/workspace.cpp
+  src/problem_layout.cpp
+  src/working_set.cpp
+  src/least_squares.cpp
+  src/level_solve.cpp
+  src/identification.cpp
+  src/certification.cpp
   src/lexls_solver.cpp
   src/cascade_solver.cpp)
 add_library(safewalk::solver ALIAS safewalk_solver)

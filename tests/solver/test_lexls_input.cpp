@@ -163,3 +163,55 @@ TEST(solver_input, TimeLimitIsFlagged) {
   EXPECT_EQ(r.info.status, sw::Status::TimeLimit);
   EXPECT_TRUE(r.x.allFinite());
 }
+
+namespace {
+
+// The logic_error message of f(), empty when it does not throw one.
+template <class F>
+std::string logic_error_of(F&& f) {
+  try {
+    f();
+  } catch (const std::logic_error& e) {
+    return e.what();
+  }
+  return {};
+}
+
+}  // namespace
+
+// A moved-from solver: solve() and reserve() throw std::logic_error naming
+// themselves, settings() are the defaults, result() is empty and NotRun; a
+// solver move-assigned to it solves again, bit for bit as before the moves.
+TEST(solver_input, MovedFromSolverHasADocumentedContract) {
+  sw::Settings settings;
+  settings.max_iterations = 1234;
+  const sw::Problem pb = sw::testing::random_problem(17);
+  sw::LexLsSolver a(settings);
+  const Eigen::VectorXd x_ref = a.solve(pb).x;
+  ASSERT_EQ(a.result().info.status, sw::Status::Solved);
+
+  sw::LexLsSolver b(std::move(a));
+  EXPECT_EQ(b.settings().max_iterations, 1234);
+  EXPECT_TRUE(b.result().x == x_ref);
+  const std::string solve_error = logic_error_of([&] { a.solve(pb); });
+  EXPECT_NE(solve_error.find("LexLsSolver::solve"), std::string::npos) << solve_error;
+  EXPECT_NE(solve_error.find("moved from"), std::string::npos) << solve_error;
+  const std::string reserve_error = logic_error_of([&] { a.reserve(3, {2, 2}); });
+  EXPECT_NE(reserve_error.find("LexLsSolver::reserve"), std::string::npos) << reserve_error;
+  EXPECT_EQ(a.settings().max_iterations, sw::Settings{}.max_iterations);
+  EXPECT_EQ(a.result().info.status, sw::Status::NotRun);
+  EXPECT_EQ(a.result().x.size(), 0);
+  EXPECT_TRUE(a.result().active_set.rows.empty());
+
+  a = std::move(b);  // back
+  EXPECT_FALSE(logic_error_of([&] { b.solve(pb); }).empty());
+  EXPECT_EQ(a.settings().max_iterations, 1234);
+  const sw::Result& r = a.solve(pb);
+  ASSERT_EQ(r.info.status, sw::Status::Solved);
+  ASSERT_EQ(r.x.size(), x_ref.size());
+  EXPECT_TRUE(r.x == x_ref);
+
+  b = sw::LexLsSolver{};  // a moved-from solver takes a new one
+  EXPECT_EQ(b.solve(pb).info.status, sw::Status::Solved);
+  EXPECT_TRUE(b.result().x == x_ref);
+}

@@ -48,12 +48,12 @@ class LevelQp : public Ipopt::TNLP {
     }
     return true;
   }
-  bool get_starting_point(Ipopt::Index, bool, Ipopt::Number* x, bool, Ipopt::Number*, Ipopt::Number*, Ipopt::Index,
+  bool get_starting_point(Ipopt::Index, bool, Ipopt::Number* z, bool, Ipopt::Number*, Ipopt::Number*, Ipopt::Index,
                           bool, Ipopt::Number*) override {
-    for (int j = 0; j < n_; ++j) x[j] = x0_[j];
+    for (int j = 0; j < n_; ++j) z[j] = x0_[j];
     for (int i = 0; i < q_; ++i) {
       const double ax = n_ > 0 ? R_.row(i).dot(x0_) : 0.0;
-      x[n_ + i] = ax > rub_[i] ? ax - rub_[i] : ax < rlb_[i] ? ax - rlb_[i] : 0.0;
+      z[n_ + i] = ax > rub_[i] ? ax - rub_[i] : ax < rlb_[i] ? ax - rlb_[i] : 0.0;
     }
     return true;
   }
@@ -68,9 +68,9 @@ class LevelQp : public Ipopt::TNLP {
     return true;
   }
   bool eval_g(Ipopt::Index, const Ipopt::Number* z, bool, Ipopt::Index, Ipopt::Number* g) override {
-    Eigen::Map<const Eigen::VectorXd> x(z, n_);
-    for (int i = 0; i < q_; ++i) g[i] = (n_ > 0 ? R_.row(i).dot(x) : 0.0) - z[n_ + i];
-    for (int i = 0; i < h_; ++i) g[q_ + i] = n_ > 0 ? H_.row(i).dot(x) : 0.0;
+    Eigen::Map<const Eigen::VectorXd> xz(z, n_);
+    for (int i = 0; i < q_; ++i) g[i] = (n_ > 0 ? R_.row(i).dot(xz) : 0.0) - z[n_ + i];
+    for (int i = 0; i < h_; ++i) g[q_ + i] = n_ > 0 ? H_.row(i).dot(xz) : 0.0;
     return true;
   }
   bool eval_jac_g(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index, Ipopt::Index* iRow,

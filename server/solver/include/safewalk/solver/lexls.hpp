@@ -19,6 +19,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -138,6 +139,11 @@ void evaluate(const Problem& problem, const Eigen::VectorXd& x, Result& result);
 /// The fast solver. Buffers are sized by the first solve of a given shape (or
 /// by reserve()); later solves of problems no larger do not allocate.
 /// Deterministic: identical inputs give bit-identical outputs.
+///
+/// Movable, not copyable. A moved-from solver holds nothing: solve() and
+/// reserve() throw std::logic_error (naming the function), settings() returns
+/// default Settings and result() an empty Result (Status::NotRun); destroying
+/// it or move-assigning a solver to it makes it usable again.
 class LexLsSolver {
  public:
   /// Throws std::invalid_argument when settings.validate() is not empty.
@@ -157,7 +163,7 @@ class LexLsSolver {
 
  private:
   struct Impl;
-  Impl* impl_;
+  std::unique_ptr<Impl> impl_;
 };
 
 /// Reference implementation of Algorithm 1 (cascade of QPs): one QP per level

@@ -1,0 +1,93 @@
+// The constants of LexLsSolver's iteration (internal to safewalk::solver), in
+// one place: each with what it is and why it has that value. The user-facing
+// tolerances (feasibility, dual, rank, identification weight) are Settings;
+// these are the fixed choices of the algorithm around them.
+#pragma once
+
+namespace safewalk::solver::detail {
+
+// ---- the level solve (run_level) ----
+
+/// A row whose step component |a p| is at most this times ||a|| ||p|| does not
+/// move along the step: it cannot block it (round-off of a p = 0 would give a
+/// huge or negative step length). Three orders above the unit round-off.
+inline constexpr double kStepNegligible = 1e-13;
+
+/// A held row of an earlier level blocks the step only when its projection
+/// on the null space of W exceeds this times rank_tolerance times its norm:
+/// ten times the threshold W's insertion uses, so that a row accepted as
+/// blocking is then accepted by w_insert's rank test.
+inline constexpr double kBlockingIndependenceFactor = 10.0;
+
+/// After more than this many consecutive zero-length steps (a degenerate
+/// vertex) the multiplier test uses the smallest-index rule (Bland) instead
+/// of the most wrong multiplier, which cannot cycle.
+inline constexpr int kBlandAfterZeroSteps = 4;
+
+/// Largest estimated condition number of the R of S's updated QR for which
+/// the level without W takes s_solve's fast path; above it the pivoted
+/// complete orthogonal decomposition decides the rank. With 1e8 (without
+/// dependent rows) the closed-loop MPC test saw wrong optima (KKT residual
+/// 1e-2); a cycle of 1e7-long steps was seen at a true condition of 1e12.
+inline constexpr double kMaxFastPathCondition = 1e6;
+
+/// Floor of a norm used as a divisor (the condition estimate of a zero R).
+inline constexpr double kTinyNorm = 1e-300;
+
+// ---- the driver ----
+
+/// Iterations allowed to the probe of a warm-started first level before the
+/// identification phase takes over (a good guess finishes in one or two).
+inline constexpr int kProbeIterations = 2;
+
+// ---- certification of a candidate active set ----
+
+/// Relative stationarity residual of both levels that certify() accepts.
+inline constexpr double kCertifyTolerance = 1e-9;
+
+/// Relative balance sum_r a_r v_r of level 1's violations below which the
+/// warm start's x is taken to be its active set's answer (guess_is_consistent):
+/// looser than kCertifyTolerance, since it only decides whether certifying is
+/// worth a factorization.
+inline constexpr double kGuessBalance = 1e-6;
+
+// ---- the identification phase (weighted Newton + exact line search) ----
+
+/// Without a guess, the weight of the objective starts at this times its
+/// final value (a strongly weighted objective makes short, well-conditioned
+/// Newton steps: one cold solve of the benchmark's MPC 690 -> 490 us).
+inline constexpr double kContinuationStart = 1e4;
+
+/// Factor by which the weight decreases from one continuation stage to the next.
+inline constexpr double kContinuationFactor = 1e-2;
+
+/// Newton iterations of the phase (over all stages): it only has to name the
+/// active set; the cascade verifies or corrects it.
+inline constexpr int kMaxNewtonIterations = 30;
+
+/// The generalized Hessian is rebuilt from scratch every this many Newton
+/// iterations (in between it is updated by the rows entering or leaving S):
+/// bounds the round-off the rank-one updates accumulate.
+inline constexpr int kHessianRebuildPeriod = 8;
+
+/// A Newton step at most this times (1 + ||x||) with S unchanged is round-off:
+/// x minimizes the weighted function.
+inline constexpr double kNewtonStepNegligible = 1e-9;
+
+/// A line-search step within this of 1 is a full Newton step (S then stays).
+inline constexpr double kFullStepTolerance = 1e-9;
+
+/// The exact line search stops when |phi'| is at most this times |phi'(0)|.
+inline constexpr double kLineSearchSlopeTolerance = 1e-13;
+
+/// Newton / bracketing steps of the exact line search (phi' is piecewise
+/// linear: a handful of pieces are crossed in practice).
+inline constexpr int kMaxLineSearchSteps = 64;
+
+/// Without an upper bracket the line search's trial step grows by this factor.
+inline constexpr double kLineSearchExpansion = 2.0;
+
+/// Bisection of the bracket when the Newton step on phi' leaves it.
+inline constexpr double kLineSearchBisection = 0.5;
+
+}  // namespace safewalk::solver::detail

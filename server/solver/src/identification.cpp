@@ -1,0 +1,307 @@
+// The identification phase of two-level problems.
+//
+// A problem of two levels, constraints then an objective with at least n
+// equalities (Hierarchy 1: feasibility and collisions, then the walk's
+// objectives and the soft comfort rows), is first solved in its weighted form
+//   F(x) = 1/2 sum_{r in level 1} dist(a_r x, [lb_r, ub_r])^2
+//        + eps/2 (||Ro x - co||^2 + sum_{r in level 2, inequality} dist(a_r x, [lb_r, ub_r])^2)
+// (Ro, co: the objective's equalities reduced to n rows), which is strictly
+// convex, C1 and piecewise quadratic in x alone, by Newton's method with an
+// exact line search (the generalized Hessian sum_S w_r a_r a_r^T + eps
+// Ro^T Ro, S = the rows violated at x, w_r = 1 or eps). For a small eps its
+// minimizer violates exactly the rows the lexicographic optimum holds at a
+// bound (violated ones, and the ones the objective pushes against); that set
+// and the point start the exact cascade, which verifies (or corrects) them in
+// a few iterations. The active-set walk of the cascade from the shifted guess
+// alone made some 30 blocked steps on the first level (minimum-norm steps of
+// up to 1e5 on slightly violated guessed rows) and undid them in 50-60 on the
+// second. identify() returns false when the phase does not apply (the cascade
+// then starts from the caller's guess, as without it); a phase stopped early
+// (iteration budget, a singular objective) still hands over its point, where
+// F is lower than at the start. Its Newton steps count as iterations and its
+// changes of S as activations.
+#include "lexls_impl.hpp"
+
+#include "dense_qr.hpp"
+
+#include <algorithm>
+#include <limits>
+
+namespace safewalk::solver {
+
+// identify() applies: two levels, the last one with at least n equalities
+// (its other rows, one- or two-sided, enter F weighted like the equalities).
+bool LexLsSolver::Impl::identification_applies() const {
+  if (num_levels != 2 || n == 0 || rows_a[0] + rows_b[0] == 0) return false;
+  int q1 = 0;
+  for (int gi = offset[1]; gi < offset[2]; ++gi) q1 += state[gi] != RowState::Free && lo[gi] == hi[gi];
+  return q1 >= n;
+}
+
+// Ro, co: the equalities of the last level (at least n: identification_applies())
+// reduced by a QR, ||A_E x - b_E||^2 = ||Ro x - co||^2 + const. ro_ready
+// when they are the whole level (run_level then reuses the reduction).
+void LexLsSolver::Impl::reduce_last_level() {
+  const int k = num_levels - 1;
+  int q0 = 0;
+  bool all = true;
+  for (int gi = offset[k]; gi < offset[k + 1]; ++gi) {
+    if (state[gi] == RowState::Free) continue;
+    if (lo[gi] == hi[gi]) ++q0;
+    else all = false;
+  }
+  reduce_equalities(k, q0);
+  Ro.block(0, 0, n, n) = SR.topLeftCorner(n, n).template triangularView<Eigen::Upper>();
+  co.head(n) = cS.head(n);
+  ro_ready = all;
+}
+
+// The final weight eps of the objective: identification_weight times the
+// ratio of the constraints' curvature to the objective's (mean squared row
+// norms of each). False when either is empty (the phase does not apply).
+bool LexLsSolver::Impl::identification_eps(int m0, double& eps_final) const {
+  double rows2 = 0.0;
+  int nr = 0;
+  for (int gi = 0; gi < m0; ++gi)
+    if (state[gi] != RowState::Free) {
+      rows2 += rnorm[gi] * rnorm[gi];
+      ++nr;
+    }
+  const double obj2 = Ro.block(0, 0, n, n).squaredNorm();
+  if (nr == 0 || !(obj2 > 0.0)) return false;
+  eps_final = settings.identification_weight * (rows2 / nr) / (obj2 / n);
+  return true;
+}
+
+// H0 = eps Ro^T Ro (lower triangle used).
+void LexLsSolver::Impl::set_objective_hessian(double eps) {
+  auto Rv = Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>();
+  H0.block(0, 0, n, n).noalias() = Ro.block(0, 0, n, n).transpose() * Rv;
+  H0.block(0, 0, n, n) *= eps;
+}
+
+// The Newton system at x: the gradient hg of F, and S (the rows violated at
+// x; at it == 0 also the rows the guess holds) with Hs = H0 + sum over S of
+// w a a^T, rebuilt or updated by the rows that enter or leave S (lower
+// triangle), copied into H. Returns how many rows changed state.
+int LexLsSolver::Impl::newton_system(int it, int m0, int m1, double eps, bool rebuild, const ActiveSet* guess) {
+  auto Rv = Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>();
+  hr.head(n).noalias() = Rv * x.head(n);
+  hr.head(n) -= co.head(n);
+  hg.head(n).noalias() = Rv.transpose() * hr.head(n);
+  hg.head(n) *= eps;
+  auto Hsum = Hs.block(0, 0, n, n);
+  if (rebuild) Hsum = H0.block(0, 0, n, n);
+  int changes = 0;
+  for (int gi = 0; gi < m1; ++gi) {
+    const bool second = gi >= m0;  // the objective's inequalities, weighted by eps
+    if (state[gi] == RowState::Free || (second && lo[gi] == hi[gi])) continue;
+    const double w = second ? eps : 1.0;
+    double res = residual_at(gi, ax[gi]);
+    RowState s1 = lo[gi] == hi[gi] ? RowState::Equal
+                  : res > 0.0      ? RowState::Upper
+                  : res < 0.0      ? RowState::Lower
+                                   : RowState::Inactive;
+    if (it == 0 && s1 == RowState::Inactive) {
+      // The first step is the guess's: its rows are held at their bound
+      // (the Newton step of the guessed active set; the line search
+      // then measures it on F itself).
+      const Bound gb = second ? guessed(1, gi - m0, guess) : guessed(0, gi, guess);
+      if (gb == Bound::Upper && std::isfinite(hi[gi])) {
+        res = ax[gi] - hi[gi];
+        s1 = RowState::Upper;
+      } else if (gb == Bound::Lower && std::isfinite(lo[gi])) {
+        res = ax[gi] - lo[gi];
+        s1 = RowState::Lower;
+      }
+    }
+    const bool was_in = state[gi] != RowState::Inactive, in = s1 != RowState::Inactive;
+    if (s1 != state[gi]) ++changes;
+    state[gi] = s1;
+    if (!in && (rebuild || !was_in)) continue;
+    load_row(gi, tmp.data());
+    if (rebuild ? in : in != was_in)
+      Hsum.template selfadjointView<Eigen::Lower>().rankUpdate(tmp.head(n), in ? w : -w);
+    if (in) hg.head(n) += (w * res) * tmp.head(n);
+  }
+  H.block(0, 0, n, n).template triangularView<Eigen::Lower>() = Hsum;
+  return changes;
+}
+
+// Newton direction hp: H hp = -hg (Cholesky in place, lower triangle).
+// False when H is not positive definite (a singular objective) or hp not finite.
+bool LexLsSolver::Impl::newton_direction() {
+  auto Hn = H.block(0, 0, n, n);
+  if (!cholesky_in_place(Hn)) return false;
+  hp.head(n) = -hg.head(n);
+  Hn.template triangularView<Eigen::Lower>().solveInPlace(hp.head(n));
+  Hn.template triangularView<Eigen::Lower>().transpose().solveInPlace(hp.head(n));
+  return hp.head(n).allFinite();
+}
+
+// The exact line search along p = hp: phi(alpha) = F(x + alpha p), with ap
+// of the rows F weighs; returns its step (0 or less: no descent).
+double LexLsSolver::Impl::newton_step_length(int m0, int m1, double eps) {
+  auto Rv = Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>();
+  p.head(n) = hp.head(n);
+  level_product(0, p, ap);
+  if (m1 > m0) level_product(1, p, ap);
+  hr.head(n).noalias() = Rv * p.head(n);  // Ro p
+  const double c2 = eps * hr.head(n).squaredNorm();
+  tmp.head(n).noalias() = Rv * x.head(n);
+  tmp.head(n) -= co.head(n);
+  const double c1 = eps * hr.head(n).dot(tmp.head(n));
+  return exact_line_search(m0, m1, eps, c1, c2);
+}
+
+bool LexLsSolver::Impl::identify(const ActiveSet* guess) {
+  if (!identification_applies()) return false;
+  reduce_last_level();
+  // m1: the end of the rows F weighs (the objective's inequalities too, when it has some)
+  const int m0 = offset[1];
+  const int m1 = ro_ready ? m0 : offset[2];
+  double eps_final = 0.0;
+  if (!identification_eps(m0, eps_final)) return false;
+  // Without a guess, a continuation: eps from kContinuationStart times its
+  // value down by kContinuationFactor per stage, each stage from the last
+  // one's minimizer. With a guess, the guess is a better start than any
+  // weighted stage (365 -> 393 us).
+  double eps = guess == nullptr ? detail::kContinuationStart * eps_final : eps_final;
+  set_objective_hessian(eps);
+  int prev_changes = -1;
+  bool force_rebuild = false;
+  auto next_stage = [&] {
+    if (eps <= eps_final) return false;
+    eps = std::max(eps_final, eps * detail::kContinuationFactor);
+    set_objective_hessian(eps);
+    force_rebuild = true;
+    prev_changes = -1;
+    return true;
+  };
+  level_product(0, x, ax);
+  if (m1 > m0) level_product(1, x, ax);
+  for (int it = 0; it < detail::kMaxNewtonIterations; ++it) {
+    if (out_of_budget()) break;
+    const bool rebuild = it % detail::kHessianRebuildPeriod == 0 || force_rebuild;
+    force_rebuild = false;
+    const int changes = newton_system(it, m0, m1, eps, rebuild, guess);
+    if (it > 0) result.info.activations += changes;  // S changes of the phase count as working-set changes
+    if (it > 0 && changes == 0 && prev_changes >= 0) {  // the last full step kept S: x minimizes F
+      if (next_stage()) { --it; continue; }
+      break;
+    }
+    if (!newton_direction()) break;
+    if (it > 0 && changes == 0 && hp.head(n).norm() <= detail::kNewtonStepNegligible * (1.0 + x.head(n).norm())) {
+      if (next_stage()) { --it; continue; }
+      break;  // S kept and the Newton step is round-off: x minimizes F
+    }
+    ++result.info.iterations;
+    const double alpha = newton_step_length(m0, m1, eps);
+    if (!(alpha > 0.0)) {
+      if (it == 0) continue;  // the guess's step does not descend: Newton from x itself
+      break;
+    }
+    x.head(n) += alpha * p.head(n);
+    for (int gi = 0; gi < m1; ++gi) ax[gi] += alpha * ap[gi];
+    prev_changes = std::abs(alpha - 1.0) <= detail::kFullStepTolerance ? changes : -1;
+  }
+  write_identified_set();
+  return true;  // (a phase stopped early still hands over a better start: F decreased)
+}
+
+// The phase's active set, for the cascade: the rows violated at x (within
+// the capacity reserved by ensure_capacity: no allocation); the rows' states
+// go back to Inactive.
+void LexLsSolver::Impl::write_identified_set() {
+  for (int k = 0; k < 2; ++k) {
+    id_guess.rows[k].resize(rows_a[k]);
+    id_guess.bounds[k].resize(rows_b[k]);
+    for (int r = 0; r < rows_a[k] + rows_b[k]; ++r) {
+      const int gi = offset[k] + r;
+      Bound b = Bound::Inactive;
+      if (state[gi] != RowState::Free) {
+        const double res = residual_at(gi, ax[gi]);
+        if (lo[gi] == hi[gi]) b = Bound::Equality;
+        else if (res > 0.0) b = Bound::Upper;
+        else if (res < 0.0) b = Bound::Lower;
+        state[gi] = RowState::Inactive;
+      }
+      if (r < rows_a[k]) id_guess.rows[k][r] = b;
+      else id_guess.bounds[k][r - rows_a[k]] = b;
+    }
+  }
+}
+
+// phi'(alpha) of the line search over its cnt moving rows (widx), the slopes
+// sl, sr of phi' left and right of alpha, and the nearest breakpoints bl < alpha < bh.
+void LexLsSolver::Impl::line_search_slope(int cnt, int m0, double w1, double c1, double c2, double alpha,
+                                          LineSearchPoint& pt) const {
+  pt.dphi = c1 + c2 * alpha;
+  pt.sl = pt.sr = c2;
+  pt.bl = 0.0;
+  pt.bh = kInfinity;
+  for (int j = 0; j < cnt; ++j) {
+    const int gi = widx[j];
+    const double a = ap[gi], w = gi < m0 ? 1.0 : w1, wa2 = w * a * a;
+    const double v = ax[gi] + alpha * a;
+    const double u = hi[gi], l = lo[gi];
+    if (v > u || v < l) {
+      pt.dphi += w * a * (v > u ? v - u : v - l);
+      pt.sl += wa2;
+      pt.sr += wa2;
+    } else {
+      if ((v == u && a > 0.0) || (v == l && a < 0.0)) pt.sr += wa2;
+      if ((v == u && a < 0.0) || (v == l && a > 0.0)) pt.sl += wa2;
+    }
+    const double b1 = lsu[j], b2 = lsl[j];
+    if (b1 > alpha) pt.bh = std::min(pt.bh, b1);
+    else if (b1 < alpha) pt.bl = std::max(pt.bl, b1);
+    if (b2 > alpha) pt.bh = std::min(pt.bh, b2);
+    else if (b2 < alpha) pt.bl = std::max(pt.bl, b2);
+  }
+}
+
+// The minimizer of phi(alpha) = 1/2 sum_r dist(ax_r + alpha ap_r)^2 + c1 alpha + c2 alpha^2 / 2
+// over alpha > 0 (phi' nondecreasing and piecewise linear): Newton steps on
+// phi' inside the piece at hand, safeguarded by a bracket.
+double LexLsSolver::Impl::exact_line_search(int m0, int m1, double w1, double c1, double c2) {
+  // the rows that move, and their breakpoints (NaN: none on that side);
+  // rows m0..m1 (the objective's inequalities) weigh w1
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  int cnt = 0;
+  for (int gi = 0; gi < m1; ++gi) {
+    if (state[gi] == RowState::Free || ap[gi] == 0.0 || (gi >= m0 && lo[gi] == hi[gi])) continue;
+    const double inv = 1.0 / ap[gi];
+    widx[cnt] = gi;
+    lsu[cnt] = hi[gi] != kInfinity ? (hi[gi] - ax[gi]) * inv : nan;
+    lsl[cnt] = lo[gi] != -kInfinity && lo[gi] != hi[gi] ? (lo[gi] - ax[gi]) * inv : nan;
+    ++cnt;
+  }
+  LineSearchPoint pt;
+  line_search_slope(cnt, m0, w1, c1, c2, 0.0, pt);
+  if (!(pt.dphi < 0.0)) return 0.0;
+  const double eps = detail::kLineSearchSlopeTolerance * std::abs(pt.dphi);
+  double a_lo = 0.0, a_hi = kInfinity, alpha = 1.0;
+  for (int it = 0; it < detail::kMaxLineSearchSteps; ++it) {
+    line_search_slope(cnt, m0, w1, c1, c2, alpha, pt);
+    if (std::abs(pt.dphi) <= eps) return alpha;
+    if (pt.dphi > 0.0) a_hi = alpha;
+    else a_lo = alpha;
+    double c;
+    if (pt.dphi < 0.0) {
+      c = pt.sr > 0.0 ? alpha - pt.dphi / pt.sr : pt.bh;
+      if (pt.sr > 0.0 && c <= pt.bh) return c;
+    } else {
+      c = pt.sl > 0.0 ? alpha - pt.dphi / pt.sl : pt.bl;
+      if (pt.sl > 0.0 && c >= pt.bl) return c;
+    }
+    if (!(c > a_lo && c < a_hi))
+      c = a_hi == kInfinity ? detail::kLineSearchExpansion * std::max(alpha, 1.0)
+                            : detail::kLineSearchBisection * (a_lo + a_hi);
+    if (!std::isfinite(c)) break;
+    alpha = c;
+  }
+  return a_lo;
+}
+
+}  // namespace safewalk::solver

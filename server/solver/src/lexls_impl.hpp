@@ -1,0 +1,230 @@
+// LexLsSolver's implementation (internal to safewalk::solver): a cascade of
+// level least-squares problems (Algorithm 1 of the thesis (Bohórquez Dorante,
+// 2018)), each solved exactly by a primal active-set method in a null-space
+// basis, with the earlier levels' optimal sets carried as hard constraints and
+// the whole working set passed from level to level and from solve to solve
+// (warm start).
+//
+// Level k, at x feasible for levels < k:   minimize  sum_r dist(a_r x, [lb_r, ub_r])^2
+//   - S  (rows of level k held at a bound): least-squares terms a_r x = b_r;
+//     the multiplier of such a row is its residual (it leaves S when the
+//     residual points inside the bounds).
+//   - W  (rows of earlier levels held at a bound): equality constraints with
+//     sign-checked multipliers. Rows whose optimal violation was nonzero are
+//     fixed at their value (the minimizers of that level, 5.16) and never leave.
+//   - the other rows of levels <= k are blocking constraints of the step.
+//
+// One concern a file:
+//   workspace.hpp / .cpp    the preallocated buffers
+//   problem_layout.cpp      the flattened rows of a problem, the active set written back
+//   working_set.cpp         W and S: insertion, deletion, sync, their updated QRs
+//   least_squares.cpp       the dense solves of a step (S's fast path, the COD, reductions)
+//   level_solve.cpp         one level's active-set iterations (run_level)
+//   identification.cpp      the weighted Newton phase of two-level problems
+//   certification.cpp       certification of a candidate active set
+//   lexls_solver.cpp        the driver (LexLsSolver::solve) and the public class
+#pragma once
+
+#include "safewalk/solver/lexls.hpp"
+
+#include "constants.hpp"
+#include "workspace.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace safewalk::solver {
+
+using detail::RowState;
+
+struct LexLsSolver::Impl : detail::Workspace {
+  using Clock = std::chrono::steady_clock;
+
+  Settings settings;
+  Result result;
+
+  // ---- problem layout (one entry per internal level; the regularization
+  // level, when present, is the last one) ----
+  const Problem* problem = nullptr;
+  int n = 0;
+  int num_levels = 0;        ///< internal levels (problem levels + regularization)
+  std::vector<int> offset;   ///< first flattened row of each level; offset[num_levels] = total
+  std::vector<int> rows_a;   ///< rows of A per level
+  std::vector<int> rows_b;   ///< simple-bound rows per level
+  std::vector<double> unit;  ///< coefficient of the simple-bound rows (1, or lambda)
+  int levels_done = 0;       ///< levels whose optimum the solve reached (Info's residuals)
+
+  // ---- state of W and S's factorizations (buffers in the Workspace) ----
+  int wf = 0;              ///< fixed rows among wqr's columns (they come first)
+  int s_level = -1;        ///< level sqr describes (-1: none)
+  bool s_current = false;  ///< sqr factorizes exactly this iteration's S (its fast path was taken)
+
+  // ---- identification phase ----
+  bool ro_ready = false;         ///< Ro, co describe the whole last level of this solve
+  int probe_limit = 0;           ///< iterations allowed to the probe of a warm first level
+  bool probe_exhausted = false;  ///< the probe stopped at probe_limit
+
+  Clock::time_point t_start;
+  Status status = Status::NotRun;
+
+  static double seconds_since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+
+  // ---- rows (inline: the iteration's inner loops) ----
+
+  /// Level k's row r of A, or its simple-bound row, into out (n entries).
+  void load_row(int gi, double* out) const {
+    const int k = row_level[gi];
+    const int r = gi - offset[k];
+    if (r < rows_a[k]) {
+      const Eigen::MatrixXd& A = problem->levels[k].A;
+      for (int j = 0; j < n; ++j) out[j] = A(r, j);
+    } else {
+      for (int j = 0; j < n; ++j) out[j] = 0.0;
+      out[r - rows_a[k]] = unit[k];
+    }
+  }
+
+  /// ax or ap of every row of level k for the vector v.
+  void level_product(int k, const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
+    const int o = offset[k];
+    if (rows_a[k] > 0) out.segment(o, rows_a[k]).noalias() = problem->levels[k].A * v.head(n);
+    if (rows_b[k] > 0) out.segment(o + rows_a[k], rows_b[k]) = unit[k] * v.head(n);
+  }
+
+  /// The value a held row is held at (0 for a row that is not held).
+  double bound_of(int gi) const {
+    switch (state[gi]) {
+      case RowState::Lower: case RowState::Equal: return lo[gi];
+      case RowState::Upper: return hi[gi];
+      case RowState::Fixed: return fixed[gi];
+      default: return 0.0;
+    }
+  }
+
+  /// Residual of row gi at value v: v - bound when outside, else 0.
+  double residual_at(int gi, double v) const {
+    if (v > hi[gi]) return v - hi[gi];
+    if (v < lo[gi]) return v - lo[gi];
+    return 0.0;
+  }
+
+  /// The guess for row r of level k (Inactive when the guess does not fit the problem's shape).
+  Bound guessed(int k, int r, const ActiveSet* guess) const {
+    if (guess == nullptr || k >= static_cast<int>(problem->levels.size())) return Bound::Inactive;
+    if (r < rows_a[k]) {
+      if (static_cast<int>(guess->rows.size()) > k && static_cast<int>(guess->rows[k].size()) == rows_a[k])
+        return guess->rows[k][r];
+    } else if (static_cast<int>(guess->bounds.size()) > k &&
+               static_cast<int>(guess->bounds[k].size()) == rows_b[k]) {
+      return guess->bounds[k][r - rows_a[k]];
+    }
+    return Bound::Inactive;
+  }
+
+  /// Holds row gi at state s (Lower, Upper or Equal), recording the bound.
+  void hold(int gi, RowState s) {
+    state[gi] = s;
+    held[gi] = detail::bound_of_state(s);
+  }
+
+  /// True (and status set, or probe_exhausted) when an iteration budget is spent.
+  bool out_of_budget();
+
+  // ---- driver (lexls_solver.cpp) ----
+  const Result& solve(const Problem& pb, const WarmStart& ws);
+  const Result& invalid_input(const Problem& pb, std::string msg);
+  void start_point(const WarmStart& ws);
+  /// The first level still to solve after the warm start, certification and identification.
+  int warm_start(const Problem& pb, const WarmStart& ws, bool& identified);
+  int probe_first_level(const Problem& pb, const WarmStart& ws);
+  /// The cascade from level k0; returns the levels whose optimum it reached.
+  int run_levels(int k0, const ActiveSet* guess);
+  void write_result(const Problem& pb);
+
+  // ---- problem layout (problem_layout.cpp) ----
+  /// Lays out the problem; no allocation when within capacity.
+  /// keep_s: the first level's QR of S (sqr) is kept (a restart of the same problem).
+  void prepare(const Problem& pb, bool keep_s = false);
+  void load_level_bounds(int k);
+  void init_level_rows(int k);
+  void write_active_set();
+
+  // ---- working set (working_set.cpp) ----
+  void w_delete(int pos);
+  bool w_insert(int gi, int pos, bool fixed_row);
+  bool w_insert_fixed_at_full_rank(int gi);
+  void w_drop_dependent_after(int pos);
+  bool adopt_s_as_w(int first_k);
+  void w_sync(int first_k);
+  void s_sync(int k, int q);
+  bool s_try_insert(int gi);
+
+  // ---- dense least squares (least_squares.cpp) ----
+  double condition_estimate(const Eigen::Ref<const Eigen::MatrixXd>& R, int r);
+  bool s_solve(int k, int q);
+  void s_correct_dependent(int q, int r, int nd);
+  void cod_solve(int qm, int d, double abs_tol);
+  void reduce_equalities(int k, int q0);
+  static bool cholesky_in_place(Eigen::Ref<Eigen::MatrixXd> Hm);
+
+  // ---- one level (level_solve.cpp) ----
+  bool start_level(int k, const ActiveSet* guess);
+  RowState start_state(int k, int r, const ActiveSet* guess);
+  void finish_level(int k);
+  bool reduce_level_objective(int k);
+  bool run_level(int k);
+  int collect_s(int first_k, int end_k);
+  void particular_step(int rank);
+  void least_squares_step(int k, int q, int rank, bool reduced);
+  struct Blocking {
+    double alpha = 1.0;                     ///< step length
+    int row = -1;                           ///< the blocking row (-1: a full step)
+    RowState side = RowState::Inactive;     ///< the bound it blocks at
+  };
+  Blocking ratio_test(int k, int rank, double pnorm);
+  void take_step(int end_k, double alpha, double pnorm);
+  void activate_blocking(const Blocking& b, int first_k);
+  bool release_s_rows(int q);
+  double w_multipliers(int q, int rank, bool reduced);
+  bool release_w_row(int q, int rank, bool reduced, int zero_steps);
+
+  // ---- identification phase (identification.cpp) ----
+  bool identification_applies() const;
+  void reduce_last_level();
+  bool identification_eps(int m0, double& eps_final) const;
+  void set_objective_hessian(double eps);
+  int newton_system(int it, int m0, int m1, double eps, bool rebuild, const ActiveSet* guess);
+  bool newton_direction();
+  double newton_step_length(int m0, int m1, double eps);
+  bool identify(const ActiveSet* guess);
+  void write_identified_set();
+  /// phi' of the line search at a trial step, its one-sided slopes and the nearest breakpoints.
+  struct LineSearchPoint {
+    double dphi = 0.0;  ///< phi'(alpha)
+    double sl = 0.0;    ///< slope of phi' left of alpha
+    double sr = 0.0;    ///< slope of phi' right of alpha
+    double bl = 0.0;    ///< the nearest breakpoint below alpha (0: none)
+    double bh = 0.0;    ///< the nearest breakpoint above alpha (inf: none)
+  };
+  void line_search_slope(int cnt, int m0, double w1, double c1, double c2, double alpha,
+                         LineSearchPoint& pt) const;
+  double exact_line_search(int m0, int m1, double w1, double c1, double c2);
+
+  // ---- certification (certification.cpp) ----
+  bool guess_is_consistent(const ActiveSet& guess);
+  bool certify(const ActiveSet& cand);
+  int hold_candidate(int k, const ActiveSet& cand, std::vector<int>& out);
+  bool certify_set(const ActiveSet& cand);
+  bool certify_level1_point(int m, int& r1);
+  void certify_level2_point(int q2, int r1);
+  bool certify_level1_conditions();
+  bool certify_level2_conditions();
+  bool certify_multipliers(int r1);
+  void accept_certified();
+
+};
+
+}  // namespace safewalk::solver

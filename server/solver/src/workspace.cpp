@@ -1,0 +1,44 @@
+// Workspace::ensure_capacity: every buffer sized once for the largest problem.
+#include "workspace.hpp"
+
+#include <algorithm>
+
+namespace safewalk::solver::detail {
+
+void Workspace::ensure_capacity(int nv, int total_rows, int max_level_rows, int num_levels) {
+  if (nv > cap_n || num_levels > cap_levels) {
+    cap_levels = std::max(num_levels, cap_levels);
+    const std::size_t size = static_cast<std::size_t>(std::max(cap_levels, 1)) * std::max({nv, cap_n, 1});
+    mult_row.resize(size);
+    mult_val.resize(size);
+    mult_count.assign(std::max(cap_levels, 1), 0);
+  }
+  if (nv <= cap_n && total_rows <= cap_rows && max_level_rows <= cap_level) return;
+  cap_n = std::max(nv, cap_n);
+  cap_rows = std::max(total_rows, cap_rows);
+  cap_level = std::max(max_level_rows, cap_level);
+  const int N = cap_n, R = std::max(cap_rows, 1), Q = std::max(cap_level, 1);
+  const int W = std::max({N, R, Q}) + 1;
+  lo.resize(R); hi.resize(R); rnorm.resize(R); tol.resize(R); ax.resize(R); ap.resize(R); fixed.resize(R);
+  state.resize(R); held.resize(R); row_level.resize(R);
+  C.resize(N, R); Z.resize(N, N); AST.resize(N, Q); M.resize(Q, N); T.resize(N, Q);
+  tauC.resize(W); tauM.resize(W); tauT.resize(W); norm2.resize(W); orig2.resize(W); work.resize(2 * W + 2);
+  permC.resize(W); permM.resize(W); permT.resize(W);
+  x.resize(N); p.resize(N); ppart.resize(N); t.resize(W); delta.resize(N); g.resize(N);
+  y.resize(W); resS.resize(W); tmp.resize(W);
+  widx.resize(R); sidx.resize(Q);
+  SR.resize(Q, N); cS.resize(Q); tauS.resize(W); permS.resize(W);
+  wqr.reserve(N, R); implied.resize(R);
+  sqr.reserve(N, R); sdep.resize(R); didx.resize(R); G.resize(2 * N + 1, N + 1); B.resize(N, R);
+  sflag.assign(R, 0); sord.resize(R);
+  Ro.resize(N, N); H.resize(N, N); H0.resize(N, N); Hs.resize(N, N); lsu.resize(R); lsl.resize(R);
+  co.resize(N); hg.resize(N); hp.resize(N); hr.resize(N);
+  id_guess.rows.resize(2);
+  id_guess.bounds.resize(2);
+  for (int k = 0; k < 2; ++k) {
+    id_guess.rows[k].reserve(R);
+    id_guess.bounds[k].reserve(R);
+  }
+}
+
+}  // namespace safewalk::solver::detail
