@@ -20,6 +20,7 @@ namespace {
 
 constexpr double kNormTolerance = 1e-7;  // relative to the problem's scale
 constexpr double kKktTolerance = 1e-6;   // relative stationarity residual
+constexpr double kPrimalTolerance = 1e-7;  // Info::primal_residual of a solved problem (per row norm)
 
 void expect_agreement(const sw::Problem& pb, unsigned seed, double regularization, double identification) {
   sw::Settings settings;
@@ -187,4 +188,56 @@ TEST(solver_random, Deterministic) {
     EXPECT_EQ(0, std::memcmp(x1.data(), x2.data(), sizeof(double) * x1.size())) << "seed " << seed;
     EXPECT_EQ(0, std::memcmp(x1.data(), x3.data(), sizeof(double) * x1.size())) << "seed " << seed;
   }
+}
+
+// Info's residuals of the returned point: small where the solve finished
+// (and where the independent check of the optimality conditions agrees),
+// cold, with the damping level, two-level with the identification phase,
+// and certified from the problem's own answer.
+TEST(solver_random, ResidualsAreSmallAtSolvedProblems) {
+  auto expect_small = [](const sw::Problem& pb, const sw::Result& r, double regularization, unsigned seed) {
+    ASSERT_EQ(r.info.status, sw::Status::Solved) << "seed " << seed;
+    EXPECT_LE(r.info.primal_residual, kPrimalTolerance) << "seed " << seed;
+    EXPECT_LE(r.info.kkt_residual, kKktTolerance) << "seed " << seed;
+    EXPECT_LE(kkt_residual(pb, r.x, regularization), kKktTolerance) << "seed " << seed;
+  };
+  for (unsigned seed = 1; seed <= 150; ++seed) {
+    const sw::Problem pb = random_problem(seed);
+    sw::LexLsSolver fast;
+    expect_small(pb, fast.solve(pb), 0.0, seed);
+    sw::Settings damped;
+    damped.regularization = 1e-2;
+    sw::LexLsSolver fast_damped(damped);
+    expect_small(pb, fast_damped.solve(pb), 1e-2, seed);
+  }
+  for (unsigned seed = 7001; seed <= 7100; ++seed) {
+    const sw::Problem pb = sw::testing::random_two_level_problem(seed);
+    sw::LexLsSolver fast;
+    const sw::Result cold = fast.solve(pb);
+    expect_small(pb, cold, 0.0, seed);
+    const sw::Result& warm = fast.solve(pb, sw::WarmStart{&cold.active_set, &cold.x});
+    expect_small(pb, warm, 0.0, seed);
+  }
+}
+
+// A solve stopped after one iteration (the identification phase off, so that
+// the cascade's first level is interrupted) returns a point that is not
+// optimal: where the independent check says so, the KKT residual says so too.
+TEST(solver_random, ResidualsAreLargeAtUnfinishedSolves) {
+  constexpr double kFarFromOptimal = 1e-3;
+  int unfinished = 0;
+  for (unsigned seed = 1; seed <= 200; ++seed) {
+    const sw::Problem pb = random_problem(seed);
+    sw::Settings settings;
+    settings.max_iterations = 1;
+    settings.identification_weight = 0.0;
+    sw::LexLsSolver fast(settings);
+    const sw::Result& r = fast.solve(pb);
+    if (r.info.status != sw::Status::MaxIterations) continue;
+    const double independent = kkt_residual(pb, r.x, 0.0);
+    if (independent <= kFarFromOptimal) continue;
+    ++unfinished;
+    EXPECT_GT(r.info.kkt_residual, 0.1 * independent) << "seed " << seed << " (independent check " << independent << ")";
+  }
+  EXPECT_GE(unfinished, 50);
 }

@@ -106,7 +106,7 @@ bool LexLsSolver::Impl::certify_set(const ActiveSet& cand) {
   if (!certify_level1_conditions()) return false;
   if (!certify_level2_conditions()) return false;
   if (!certify_multipliers(r1)) return false;
-  accept_certified();
+  accept_certified(r1);
   return true;
 }
 
@@ -267,10 +267,12 @@ bool LexLsSolver::Impl::certify_multipliers(int r1) {
   return hr.head(n).lpNorm<Eigen::Infinity>() <= detail::kCertifyTolerance * (gscale + mscale);
 }
 
-// Certified: x is the point, and the rows take the states a finished cascade leaves.
-void LexLsSolver::Impl::accept_certified() {
+// Certified: x is the point, and the rows take the states a finished cascade
+// leaves; level 2's multipliers (hp, of V's r1 independent rows) are kept
+// for Info's KKT residual.
+void LexLsSolver::Impl::accept_certified(int r1) {
   x.head(n) = p.head(n);
-  for (int gi = offset[0]; gi < offset[1]; ++gi) {
+  for (int gi = offset[0]; gi < offset[2]; ++gi) {
     const RowState s = state[gi];
     if (s == RowState::Free || s == RowState::Inactive) continue;
     held[gi] = detail::bound_of_state(s);
@@ -279,9 +281,10 @@ void LexLsSolver::Impl::accept_certified() {
       fixed[gi] = ax[gi];
     }
   }
-  for (int gi = offset[1]; gi < offset[2]; ++gi) {
-    const RowState s = state[gi];
-    if (s == RowState::Lower || s == RowState::Upper || s == RowState::Equal) held[gi] = detail::bound_of_state(s);
+  mult_count[1] = r1;
+  for (int i = 0; i < r1; ++i) {
+    mult_row[static_cast<std::size_t>(n) + i] = widx[permC[i]];
+    mult_val[static_cast<std::size_t>(n) + i] = hp[i];
   }
   ++result.info.iterations;
 }

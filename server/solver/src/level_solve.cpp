@@ -122,6 +122,7 @@ bool LexLsSolver::Impl::run_level(int k) {
     }
     if (release_s_rows(q)) continue;
     if (release_w_row(q, rank, reduced, zero_steps)) continue;
+    if (settings.compute_residuals) store_multipliers(k, q, rank, reduced);
     return true;
   }
 }

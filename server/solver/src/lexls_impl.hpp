@@ -22,6 +22,7 @@
 //   level_solve.cpp         one level's active-set iterations (run_level)
 //   identification.cpp      the weighted Newton phase of two-level problems
 //   certification.cpp       certification of a candidate active set
+//   residuals.cpp           Info's primal and KKT residuals of the returned point
 //   lexls_solver.cpp        the driver (LexLsSolver::solve) and the public class
 #pragma once
 
@@ -223,7 +224,14 @@ struct LexLsSolver::Impl : detail::Workspace {
   bool certify_level1_conditions();
   bool certify_level2_conditions();
   bool certify_multipliers(int r1);
-  void accept_certified();
+  void accept_certified(int r1);
+
+  // ---- Info's residuals (residuals.cpp) ----
+  void compute_residuals();
+  double per_row_norm(int gi, double value) const;
+  double primal_residual() const;
+  double level_kkt_residual(int k);
+  void store_multipliers(int k, int q, int rank, bool reduced);
 
 };
 

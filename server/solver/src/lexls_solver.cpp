@@ -34,6 +34,7 @@ const Result& LexLsSolver::Impl::solve(const Problem& pb, const WarmStart& ws) {
   info.status = Status::NotRun;
   info.iterations = info.activations = info.deactivations = info.active_set_changes = 0;
   info.setup_time_s = info.solve_time_s = 0.0;
+  info.primal_residual = info.kkt_residual = 0.0;
   info.message.clear();
   status = Status::Solved;
 
@@ -136,6 +137,7 @@ void LexLsSolver::Impl::write_result(const Problem& pb) {
   write_active_set();
   result.info.status = status;
   result.info.active_set_changes = result.info.activations + result.info.deactivations;
+  if (settings.compute_residuals) compute_residuals();
 }
 
 // ---- the public class ----

@@ -99,6 +99,9 @@ struct Settings {
   /// first level's rows), by Newton's method: its point and active set start
   /// the exact cascade, which verifies or corrects them. 0 = off.
   double identification_weight = 1e-6;
+  /// Info::primal_residual and Info::kkt_residual computed after every solve
+  /// (no allocation; about one product of the levels' rows with x).
+  bool compute_residuals = true;
 
   /// Empty when valid, else a message naming the bad setting and its value.
   std::string validate() const;
@@ -113,6 +116,33 @@ struct Info {
   double setup_time_s = 0.0;   ///< time spent checking and preparing the problem
   double solve_time_s = 0.0;   ///< time spent iterating
   std::string message;         ///< InvalidInput: what is wrong and where; empty otherwise
+
+  /// Primal residual of the returned x: the largest violation, divided by the
+  /// row's norm, of what the levels the solve finished impose on the later
+  /// ones. A row (simple bound, damping row) of such a level that the level's
+  /// optimum satisfies (inside its bounds, or held at a bound with zero
+  /// violation) counts its distance to [lb, ub]; a row the optimum leaves
+  /// violated (and every equality) counts |a x - f|, f its value a x at that
+  /// level's optimum (the fixed violations of 5.16). 0 when no level finished
+  /// (InvalidInput, or a limit hit on the first level).
+  double primal_residual = 0.0;
+  /// KKT (optimality) residual of the returned x, recomputed from the data
+  /// with the solver's multipliers: the largest over the levels k (the
+  /// damping level included) of
+  ///   stationarity     ||g_k + sum_j mu_kj a_j||_2 / s_k;
+  ///   sign             max(0, -mu_kj) ||a_j|| / s_k for a row j held at its
+  ///                    upper bound, max(0, mu_kj) ||a_j|| / s_k at its lower one;
+  ///   complementarity  |mu_kj| ||a_j|| / s_k * |a_j x - b_j| / max(1, ||a_j|| + |b_j|)
+  ///                    for a row j held at its bound b_j;
+  /// where g_k = sum_r v_kr a_r over level k's rows (v_k the violations of
+  /// (5.8b) at x), s_k = 1 + sum_r |v_kr| ||a_r|| (the scale of the tests'
+  /// independent KKT check), and mu_kj the multipliers the solve found for
+  /// level k of the rows j of earlier levels it held (free, no sign, for rows
+  /// those levels left violated and for equalities; held rows with a wrong
+  /// sign make the level not optimal). A level the solve did not finish has
+  /// no multipliers (mu = 0). Both residuals are LexLsSolver's: they are 0
+  /// with Settings::compute_residuals false and in CascadeSolver's results.
+  double kkt_residual = 0.0;
 };
 
 struct Result {
