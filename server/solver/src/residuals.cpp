@@ -39,17 +39,20 @@ double LexLsSolver::Impl::primal_residual() const {
 // fixed), and their complementarity (multiplier times distance to the
 // bound), each relative to the level's scale 1 + sum_r |v_r| ||a_r||.
 double LexLsSolver::Impl::level_kkt_residual(int k) {
-  auto gk = g.head(n);
-  gk.setZero();
+  // v_k into t (free rows: 0), g_k = A_k^T v_k (+ the simple-bound rows' unit v)
+  const int o = offset[k], ma = rows_a[k], mb = rows_b[k];
   double scale = 1.0;
-  for (int gi = offset[k]; gi < offset[k + 1]; ++gi) {
-    if (state[gi] == RowState::Free) continue;
-    const double v = residual_at(gi, ax[gi]);
-    if (v == 0.0) continue;
-    load_row(gi, tmp.data());
-    gk += v * tmp.head(n);
-    scale += std::abs(v) * rnorm[gi];
+  for (int r = 0; r < ma + mb; ++r) {
+    const double v = residual_at(o + r, ax[o + r]);
+    t[r] = v;
+    scale += std::abs(v) * rnorm[o + r];
   }
+  auto gk = g.head(n);
+  if (ma > 0)
+    gk.noalias() = problem->levels[k].A.transpose() * t.head(ma);
+  else
+    gk.setZero();
+  if (mb > 0) gk += unit[k] * t.segment(ma, mb);
   double worst = 0.0;
   const int* rows = mult_row.data() + static_cast<std::size_t>(k) * n;
   const double* vals = mult_val.data() + static_cast<std::size_t>(k) * n;
