@@ -11,6 +11,7 @@
 //                   shifted guess nearly exact)
 //   *_exact_guess : warm-started from the problem's own answer (the floor of
 //                   a warm solve, whatever the guessing)
+// --no_residuals: Settings::compute_residuals off (Info's residuals not computed).
 // At the end, one line per family:
 //   <family>: <median solver time> vs Ipopt <median Ipopt time>: <ratio>x
 #include "safewalk/solver/lexls.hpp"
@@ -86,10 +87,15 @@ std::map<std::string, std::vector<double>>& times() {
 // final active set and x: the floor of a warm solve, whatever the guessing).
 enum class Start { Cold, Shifted, Exact };
 
+// Settings::compute_residuals of the LexLsSolver benchmarks (--no_residuals:
+// off, to measure what Info's residuals cost).
+bool g_compute_residuals = true;
+
 void BM_LexLs(benchmark::State& state, Family fam, Start start, const std::string& name, bool identification) {
   const auto& samples = family(fam);
   sw::Settings settings;
   if (!identification) settings.identification_weight = 0.0;
+  settings.compute_residuals = g_compute_residuals;
   sw::LexLsSolver solver(settings);
   for (const Sample& s : samples) solver.solve(s.problem);  // size the buffers
   std::vector<double>& t = times()[name];
@@ -181,6 +187,13 @@ int main(int argc, char** argv) {
       ->Iterations(n_hot)->Unit(us);
   benchmark::RegisterBenchmark("walking_ipopt", BM_Ipopt, F::Walking, std::string("ipopt_walk"))
       ->Iterations(n_walk)->Unit(us);
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--no_residuals") {
+      g_compute_residuals = false;
+      for (int j = i; j + 1 < argc; ++j) argv[j] = argv[j + 1];
+      --argc;
+      break;
+    }
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

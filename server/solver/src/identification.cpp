@@ -236,29 +236,30 @@ void LexLsSolver::Impl::write_identified_set() {
 // sl, sr of phi' left and right of alpha, and the nearest breakpoints bl < alpha < bh.
 void LexLsSolver::Impl::line_search_slope(int cnt, int m0, double w1, double c1, double c2, double alpha,
                                           LineSearchPoint& pt) const {
-  pt.dphi = c1 + c2 * alpha;
-  pt.sl = pt.sr = c2;
-  pt.bl = 0.0;
-  pt.bh = kInfinity;
+  // (locals, not pt's fields, in the loop: they stay in registers)
+  double dphi = c1 + c2 * alpha;
+  double sl = c2, sr = c2;
+  double bl = 0.0, bh = kInfinity;
   for (int j = 0; j < cnt; ++j) {
     const int gi = widx[j];
     const double a = ap[gi], w = gi < m0 ? 1.0 : w1, wa2 = w * a * a;
     const double v = ax[gi] + alpha * a;
     const double u = hi[gi], l = lo[gi];
     if (v > u || v < l) {
-      pt.dphi += w * a * (v > u ? v - u : v - l);
-      pt.sl += wa2;
-      pt.sr += wa2;
+      dphi += w * a * (v > u ? v - u : v - l);
+      sl += wa2;
+      sr += wa2;
     } else {
-      if ((v == u && a > 0.0) || (v == l && a < 0.0)) pt.sr += wa2;
-      if ((v == u && a < 0.0) || (v == l && a > 0.0)) pt.sl += wa2;
+      if ((v == u && a > 0.0) || (v == l && a < 0.0)) sr += wa2;
+      if ((v == u && a < 0.0) || (v == l && a > 0.0)) sl += wa2;
     }
     const double b1 = lsu[j], b2 = lsl[j];
-    if (b1 > alpha) pt.bh = std::min(pt.bh, b1);
-    else if (b1 < alpha) pt.bl = std::max(pt.bl, b1);
-    if (b2 > alpha) pt.bh = std::min(pt.bh, b2);
-    else if (b2 < alpha) pt.bl = std::max(pt.bl, b2);
+    if (b1 > alpha) bh = std::min(bh, b1);
+    else if (b1 < alpha) bl = std::max(bl, b1);
+    if (b2 > alpha) bh = std::min(bh, b2);
+    else if (b2 < alpha) bl = std::max(bl, b2);
   }
+  pt = {dphi, sl, sr, bl, bh};
 }
 
 // The minimizer of phi(alpha) = 1/2 sum_r dist(ax_r + alpha ap_r)^2 + c1 alpha + c2 alpha^2 / 2

@@ -198,13 +198,16 @@ void LexLsSolver::Impl::least_squares_step(int k, int q, int rank, bool reduced)
 // step alpha <= 1 along p that keeps them within their bounds, and the row
 // that blocks it. Computes ap for those levels.
 LexLsSolver::Impl::Blocking LexLsSolver::Impl::ratio_test(int k, int rank, double pnorm) {
-  Blocking b;
-  if (!(pnorm > 0.0)) return b;
+  if (!(pnorm > 0.0)) return Blocking{};
   const int first_k = offset[k], end_k = offset[k + 1];
   const int d = n - rank;
   const auto Zd = wqr.Q().rightCols(d);
   const double rank_tol = settings.rank_tolerance;
   for (int j = 0; j <= k; ++j) level_product(j, p, ap);
+  // (locals, not a Blocking's fields, in the loop: they stay in registers)
+  double alpha = 1.0;
+  int block = -1;
+  RowState block_side = RowState::Inactive;
   for (int gi = 0; gi < end_k; ++gi) {
     if (state[gi] != RowState::Inactive) continue;
     const double a = ap[gi];
@@ -220,7 +223,7 @@ LexLsSolver::Impl::Blocking LexLsSolver::Impl::ratio_test(int k, int rank, doubl
       step = std::max(0.0, ax[gi] - lo[gi]) / (-a);
       side = RowState::Lower;
     }
-    if (step >= b.alpha) continue;
+    if (step >= alpha) continue;
     if (gi < first_k) {
       // A held row must be independent of W (else it cannot block).
       if (d == 0) continue;
@@ -228,11 +231,11 @@ LexLsSolver::Impl::Blocking LexLsSolver::Impl::ratio_test(int k, int rank, doubl
       const double proj = rank > 0 ? (Zd.transpose() * tmp.head(n)).norm() : tmp.head(n).norm();
       if (proj <= rank_tol * rnorm[gi] * detail::kBlockingIndependenceFactor) continue;
     }
-    b.alpha = step;
-    b.row = gi;
-    b.side = side;
+    alpha = step;
+    block = gi;
+    block_side = side;
   }
-  return b;
+  return Blocking{alpha, block, block_side};
 }
 
 // x += alpha p, and a x of the rows of levels <= k with it.

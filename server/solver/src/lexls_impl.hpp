@@ -232,7 +232,6 @@ struct LexLsSolver::Impl : detail::Workspace {
   double primal_residual() const;
   double level_kkt_residual(int k);
   void store_multipliers(int k, int q, int rank, bool reduced);
-
 };
 
 }  // namespace safewalk::solver

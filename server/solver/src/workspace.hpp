@@ -105,10 +105,11 @@ struct Workspace {
   Eigen::VectorXd hr;   ///< N: Ro x - co, Ro p (certification: the stationarity residual)
   ActiveSet id_guess;   ///< two levels, R rows reserved: the phase's active set, handed to the cascade
 
-  // ---- multipliers kept for Info's residuals (L x N each) ----
-  std::vector<int> mult_row;      ///< row of each nonzero multiplier of level k: [k * N, k * N + mult_count[k])
-  std::vector<double> mult_val;   ///< its value mu (g_k + sum mu a_row = 0 at the optimum)
-  std::vector<int> mult_count;    ///< L: how many level k has
+  // ---- multipliers kept for Info's residuals (L x N entries each; level k
+  // of a problem of n variables at [k n, k n + mult_count[k])) ----
+  std::vector<int> mult_row;     ///< the row of each multiplier level k keeps (a column of W at its optimum)
+  std::vector<double> mult_val;  ///< its value mu (g_k + sum mu a_row = 0 at the optimum)
+  std::vector<int> mult_count;   ///< L: how many level k keeps
 
   int cap_n = -1;      ///< N the buffers hold
   int cap_rows = -1;   ///< R the buffers hold
