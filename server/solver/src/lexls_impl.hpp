@@ -210,8 +210,9 @@ struct LexLsSolver::Impl : detail::Workspace {
     double bl = 0.0;    ///< the nearest breakpoint below alpha (0: none)
     double bh = 0.0;    ///< the nearest breakpoint above alpha (inf: none)
   };
-  void line_search_slope(int cnt, int m0, double w1, double c1, double c2, double alpha,
-                         LineSearchPoint& pt) const;
+  // (inlined into exact_line_search, its only caller: its loop is the phase's hottest)
+  [[gnu::always_inline]] inline void line_search_slope(int cnt, int m0, double w1, double c1, double c2,
+                                                       double alpha, LineSearchPoint& pt) const;
   double exact_line_search(int m0, int m1, double w1, double c1, double c2);
 
   // ---- certification (certification.cpp) ----
