@@ -100,7 +100,10 @@ struct Settings {
   /// the exact cascade, which verifies or corrects them. 0 = off.
   double identification_weight = 1e-6;
   /// Info::primal_residual and Info::kkt_residual computed after every solve
-  /// (no allocation; about one product of the levels' rows with x).
+  /// (no allocation). They cost two products of each level's rows with a
+  /// vector (A x, A^T v) and one row per kept multiplier: some 4 us on the
+  /// walking MPC (40 variables, 300 rows), about 8% of a certified warm solve
+  /// and 1-3% of the others; false leaves both at 0.
   bool compute_residuals = true;
 
   /// Empty when valid, else a message naming the bad setting and its value.
