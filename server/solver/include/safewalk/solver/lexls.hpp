@@ -19,6 +19,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -98,6 +99,12 @@ struct Settings {
   /// first level's rows), by Newton's method: its point and active set start
   /// the exact cascade, which verifies or corrects them. 0 = off.
   double identification_weight = 1e-6;
+  /// Info::primal_residual and Info::kkt_residual computed after every solve
+  /// (no allocation). They cost two products of each level's rows with a
+  /// vector (A x, A^T v) and one row per kept multiplier: some 4 us on the
+  /// walking MPC (40 variables, 300 rows), about 8% of a certified warm solve
+  /// and 1-3% of the others; false leaves both at 0.
+  bool compute_residuals = true;
 
   /// Empty when valid, else a message naming the bad setting and its value.
   std::string validate() const;
@@ -112,6 +119,33 @@ struct Info {
   double setup_time_s = 0.0;   ///< time spent checking and preparing the problem
   double solve_time_s = 0.0;   ///< time spent iterating
   std::string message;         ///< InvalidInput: what is wrong and where; empty otherwise
+
+  /// Primal residual of the returned x: the largest violation, divided by the
+  /// row's norm, of what the levels the solve finished impose on the later
+  /// ones. A row (simple bound, damping row) of such a level that the level's
+  /// optimum satisfies (inside its bounds, or held at a bound with zero
+  /// violation) counts its distance to [lb, ub]; a row the optimum leaves
+  /// violated (and every equality) counts |a x - f|, f its value a x at that
+  /// level's optimum (the fixed violations of 5.16). 0 when no level finished
+  /// (InvalidInput, or a limit hit on the first level).
+  double primal_residual = 0.0;
+  /// KKT (optimality) residual of the returned x, recomputed from the data
+  /// with the solver's multipliers: the largest over the levels k (the
+  /// damping level included) of
+  ///   stationarity     ||g_k + sum_j mu_kj a_j||_2 / s_k;
+  ///   sign             max(0, -mu_kj) ||a_j|| / s_k for a row j held at its
+  ///                    upper bound, max(0, mu_kj) ||a_j|| / s_k at its lower one;
+  ///   complementarity  |mu_kj| ||a_j|| / s_k * |a_j x - b_j| / max(1, ||a_j|| + |b_j|)
+  ///                    for a row j held at its bound b_j;
+  /// where g_k = sum_r v_kr a_r over level k's rows (v_k the violations of
+  /// (5.8b) at x), s_k = 1 + sum_r |v_kr| ||a_r|| (the scale of the tests'
+  /// independent KKT check), and mu_kj the multipliers the solve found for
+  /// level k of the rows j of earlier levels it held (free, no sign, for rows
+  /// those levels left violated and for equalities; held rows with a wrong
+  /// sign make the level not optimal). A level the solve did not finish has
+  /// no multipliers (mu = 0). Both residuals are LexLsSolver's: they are 0
+  /// with Settings::compute_residuals false and in CascadeSolver's results.
+  double kkt_residual = 0.0;
 };
 
 struct Result {
@@ -138,6 +172,11 @@ void evaluate(const Problem& problem, const Eigen::VectorXd& x, Result& result);
 /// The fast solver. Buffers are sized by the first solve of a given shape (or
 /// by reserve()); later solves of problems no larger do not allocate.
 /// Deterministic: identical inputs give bit-identical outputs.
+///
+/// Movable, not copyable. A moved-from solver holds nothing: solve() and
+/// reserve() throw std::logic_error (naming the function), settings() returns
+/// default Settings and result() an empty Result (Status::NotRun); destroying
+/// it or move-assigning a solver to it makes it usable again.
 class LexLsSolver {
  public:
   /// Throws std::invalid_argument when settings.validate() is not empty.
@@ -157,7 +196,7 @@ class LexLsSolver {
 
  private:
   struct Impl;
-  Impl* impl_;
+  std::unique_ptr<Impl> impl_;
 };
 
 /// Reference implementation of Algorithm 1 (cascade of QPs): one QP per level
