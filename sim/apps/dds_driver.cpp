@@ -39,7 +39,7 @@ DdsDriver::DdsDriver(const DdsDriverOptions& options, const std::atomic<bool>& s
                                " s (is safewalk-server running with the same --domain?)");
     std::this_thread::sleep_for(kPoll);
   }
-  // Plans are TRANSIENT_LOCAL: the last plan of an earlier session arrives on
+  // Plans are TRANSIENT_LOCAL: the last plan of an earlier run arrives on
   // matching. Give it a moment, then drop whatever came before our first state.
   const auto settle = Clock::now() + std::chrono::milliseconds(300);
   while (plans_->queued() == 0 && Clock::now() < settle) std::this_thread::sleep_for(kPoll);
@@ -66,8 +66,8 @@ bool DdsDriver::receive_until(std::uint64_t seq, double stamp, Clock::time_point
     if (now >= deadline) return false;
     auto sample = plans_->wait_for_sample(std::min<Clock::duration>(deadline - now, kPoll));
     if (!sample || sample->robot_id() != options_.robot_id) continue;
-    // Not an answer to a state of this session: a state not sent yet (an
-    // earlier session's plan) or older than the plan we already have.
+    // Not an answer to a state of this run: a state not sent yet (a plan
+    // left on the topic by an earlier run) or older than the plan we already have.
     if (sample->state_seq() > seq || (last_ && sample->state_seq() < last_->state_seq)) continue;
     if (sample->state_seq() == seq && sample->stamp() != stamp) continue;
     last_ = client::from_wire(*sample);

@@ -1,6 +1,6 @@
 // safewalk-sim's driver: the planning service over DDS (safewalk::client).
 //
-// At start, plans already published (TRANSIENT_LOCAL: an earlier session's
+// At start, plans already published (TRANSIENT_LOCAL: an earlier run's
 // last plan) are dropped; a plan answers state k when its state_seq is k and
 // its stamp the state's; plans for states not sent yet are ignored.
 // Lockstep (default): each request publishes the buffered crowd observation,

@@ -91,7 +91,7 @@ TEST(DdsLoop, SimulatorAndServerWalkTheDemoInLockstep) {
 }
 
 TEST(DdsLoop, CrowdScenarioThroughServerAndSimulator) {
-  // Issue 4: the 16-person crowd (config/scenarios/crowd.yaml) over DDS: every
+  // The 16-person crowd (config/scenarios/crowd.yaml) over DDS: every
   // state answered, people logged, the log passes the independent checker, and
   // the run matches the in-process driver's (the same planner library).
   const int domain = private_domain(9);

@@ -70,7 +70,7 @@ struct Planner::Impl {
       plan.stats.solve_ms = elapsed_ms(t0);
       return plan;
     }
-    // A robot whose clock went back started a new session: forget the
+    // A robot whose clock went back started a new run: forget the
     // previous plans (warm start, normals, emergency plan), keep goal/crowd.
     if (const Plan* p = previous.get(); p && s.stamp < p->stamp - kClockEpsilon) forget_plans();
 
