@@ -45,7 +45,6 @@ struct Planner::Impl {
   Strategies strategies;
   PreviousPlan previous;  // last published plan
   Plan plan;
-  std::uint64_t plan_count = 0;
 
   Impl(const PlannerConfig& c, std::shared_ptr<const obstacles::ObstacleMap> m)
       : cfg(validated(c)), map(std::move(m)), crowd_prediction(cfg), static_obstacles(cfg, map), strategies(cfg) {
@@ -184,7 +183,6 @@ struct Planner::Impl {
         plan.status = PlanStatus::SolverFailure;
         plan.message = "no safe plan and no previous plan to follow" + (detail.empty() ? "" : ": " + detail) + "; " +
                        strategies.stand_detail();
-        plan.stats.solve_ms = elapsed_ms(t0);
         return finish(t0);
     }
     plan.status = PlanStatus::EmergencyStop;
@@ -224,7 +222,6 @@ struct Planner::Impl {
     }
     plan.stats.solve_ms = elapsed_ms(t0);
     previous.keep(plan);
-    ++plan_count;
     return plan;
   }
 
