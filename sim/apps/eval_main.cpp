@@ -153,7 +153,6 @@ int evaluate(Options& o) {
       throw sim::EvalError(e.what());
     }
   }
-  (void)sim::eval_map(p, sim::eval_config(p));  // validates before any work
   ProgressLine progress;
   std::vector<sim::CrowdRecord> crowds;
   const auto rows = sim::run_evaluation(p, o.jobs, &crowds, std::ref(progress));

@@ -154,7 +154,6 @@ RunRow run_row_from_jsonl(const std::string& line) {
 
 std::string summary_json(const EvalParams& params, const std::vector<RunRow>& rows) {
   const EvalSummary figures = summarize(rows);
-  const TimeStats ts = time_stats(figures.solve_ms);
   json kinds = json::object();
   for (const auto& [kind, count] : figures.failure_kinds) kinds[to_string(kind)] = count;
   EvalParams unsharded = params;
@@ -176,10 +175,7 @@ std::string summary_json(const EvalParams& params, const std::vector<RunRow>& ro
             {"median_mean_speed_after_3s", nullable(figures.median_mean_speed_after_3s)},
             {"states_sent", figures.states_sent},
             {"plans_received", figures.plans_received},
-            {"solve_ms",
-             ts.count == 0 ? json({{"count", 0}})
-                           : json({{"count", ts.count}, {"mean", ts.mean}, {"p50", ts.p50},
-                                   {"p90", ts.p90}, {"p99", ts.p99}, {"max", ts.max}})}};
+            {"solve_ms", json_io::time_stats_json(figures.solve_ms)}};
   return s.dump(2) + "\n";
 }
 

@@ -188,17 +188,13 @@ std::vector<Person> initial_crowd(const Scenario& s) {
       auto generated = generate_crowd(*s.generator, next_id);
       people.insert(people.end(), generated.begin(), generated.end());
     } catch (const std::invalid_argument& e) {
-      throw ScenarioError((s.file.empty() ? s.name : s.file) + ": " + e.what());
+      throw ScenarioError(scenario_origin(s) + ": " + e.what());
     }
   }
   return people;
 }
 
-namespace {
-
 std::string scenario_origin(const Scenario& s) { return s.file.empty() ? s.name : s.file; }
-
-}  // namespace
 
 std::string resolve_scenario_map(const Scenario& s) {
   if (s.map.empty()) return "";

@@ -25,7 +25,7 @@ World::World(Scenario scenario, planner::PlannerConfig config, WorldOptions opti
       config_(std::move(config)),
       options_(std::move(options)),
       map_(std::move(map)) {
-  const std::string where = scenario_.file.empty() ? scenario_.name : scenario_.file;
+  const std::string where = scenario_origin(scenario_);
   if (!(scenario_.duration > 0.0))
     throw ScenarioError(where + ": key 'duration': expected > 0, got " +
                         std::to_string(scenario_.duration));

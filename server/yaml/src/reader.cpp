@@ -159,8 +159,9 @@ std::string number_text(double v) {
   return s.str();
 }
 
-// yaml-cpp's conversion of a scalar (the one the files were always read
-// with); false for a non-scalar or a text it does not convert.
+// yaml-cpp's conversion of a scalar (YAML::convert<T>, so values parse
+// exactly as yaml-cpp reads them); false for a non-scalar or a text it does
+// not convert.
 template <typename T>
 bool scalar_as(const YAML::Node& n, T* out) {
   if (!n.IsScalar()) return false;

@@ -115,4 +115,7 @@ std::shared_ptr<const obstacles::ObstacleMap> load_scenario_map(const Scenario& 
 /// continue after the largest explicit id).
 std::vector<Person> initial_crowd(const Scenario& scenario);
 
+/// Where a scenario comes from, for messages: its file, else its name.
+std::string scenario_origin(const Scenario& scenario);
+
 }  // namespace safewalk::sim
