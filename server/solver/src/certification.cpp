@@ -38,7 +38,8 @@ namespace safewalk::solver {
 // the level's least squares). A problem's own answer passes; a crowd
 // period's shifted guess violates the rows of the sample that entered the
 // horizon, and a walk's shifted guess violates two or three guessed rows
-// slightly without balance (both would fail certification, at 35 us).
+// slightly without balance (both would fail certification, at the cost of a
+// factorization).
 bool LexLsSolver::Impl::guess_is_consistent(const ActiveSet& guess) {
   level_product(0, x, ax);
   g.head(n).setZero();

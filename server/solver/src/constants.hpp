@@ -26,9 +26,9 @@ inline constexpr int kBlandAfterZeroSteps = 4;
 
 /// Largest estimated condition number of the R of S's updated QR for which
 /// the level without W takes s_solve's fast path; above it the pivoted
-/// complete orthogonal decomposition decides the rank. With 1e8 (without
-/// dependent rows) the closed-loop MPC test saw wrong optima (KKT residual
-/// 1e-2); a cycle of 1e7-long steps was seen at a true condition of 1e12.
+/// complete orthogonal decomposition decides the rank. Larger bounds let
+/// ill-conditioned S through the fast path, which then returns wrong optima
+/// (the closed-loop MPC test fails with 1e8; docs/decisions.md).
 inline constexpr double kMaxFastPathCondition = 1e6;
 
 /// Floor of a norm used as a divisor (the condition estimate of a zero R).
@@ -54,8 +54,8 @@ inline constexpr double kGuessBalance = 1e-6;
 // ---- the identification phase (weighted Newton + exact line search) ----
 
 /// Without a guess, the weight of the objective starts at this times its
-/// final value (a strongly weighted objective makes short, well-conditioned
-/// Newton steps: one cold solve of the benchmark's MPC 690 -> 490 us).
+/// final value: a strongly weighted objective makes short, well-conditioned
+/// Newton steps, so a cold solve needs fewer of them.
 inline constexpr double kContinuationStart = 1e4;
 
 /// Factor by which the weight decreases from one continuation stage to the next.

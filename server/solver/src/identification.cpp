@@ -12,10 +12,10 @@
 // minimizer violates exactly the rows the lexicographic optimum holds at a
 // bound (violated ones, and the ones the objective pushes against); that set
 // and the point start the exact cascade, which verifies (or corrects) them in
-// a few iterations. The active-set walk of the cascade from the shifted guess
-// alone made some 30 blocked steps on the first level (minimum-norm steps of
-// up to 1e5 on slightly violated guessed rows) and undid them in 50-60 on the
-// second. identify() returns false when the phase does not apply (the cascade
+// a few iterations, where the cascade's active-set walk from the shifted
+// guess alone takes many blocked steps on the first level (minimum-norm steps
+// on slightly violated guessed rows) that the second level undoes.
+// identify() returns false when the phase does not apply (the cascade
 // then starts from the caller's guess, as without it); a phase stopped early
 // (iteration budget, a singular objective) still hands over its point, where
 // F is lower than at the start. Its Newton steps count as iterations and its
@@ -165,7 +165,7 @@ bool LexLsSolver::Impl::identify(const ActiveSet* guess) {
   // Without a guess, a continuation: eps from kContinuationStart times its
   // value down by kContinuationFactor per stage, each stage from the last
   // one's minimizer. With a guess, the guess is a better start than any
-  // weighted stage (365 -> 393 us).
+  // weighted stage.
   double eps = guess == nullptr ? detail::kContinuationStart * eps_final : eps_final;
   set_objective_hessian(eps);
   int prev_changes = -1;

@@ -80,7 +80,7 @@ void LexLsSolver::Impl::start_point(const WarmStart& ws) {
 // identification phase (identify()); a warm start first gets a short probe:
 // the cascade's first level from the guess, a few iterations; when it
 // finishes, the guess was good and the cascade goes on from there (the phase
-// would only add its own iterations: a walk without people needs some 5
+// would only add its own iterations: a walk without people needs only a few
 // changes from the shifted guess); when it does not, the problem restarts
 // with the phase. Returns the first level the cascade still has to solve;
 // identified: the cascade starts from the phase's active set.
@@ -131,7 +131,6 @@ int LexLsSolver::Impl::run_levels(int k0, const ActiveSet* guess) {
 }
 
 void LexLsSolver::Impl::write_result(const Problem& pb) {
-  result.x.resize(n);
   result.x = x.head(n);
   evaluate(pb, result.x, result);
   write_active_set();

@@ -73,13 +73,13 @@ double LexLsSolver::Impl::level_kkt_residual(int k) {
   return std::max(worst, gk.norm() / scale);
 }
 
-// Level k's multipliers at its optimum, kept for Info's KKT residual: those
-// the multiplier test computed (y, for W's columns), else (W only fixed
-// rows) computed here.
+// Level k's multipliers at its optimum, kept for Info's KKT residual:
+// computed here from the level's final S and W (one triangular solve), so
+// they never depend on what the multiplier test left in y.
 void LexLsSolver::Impl::store_multipliers(int k, int q, int rank, bool reduced) {
   mult_count[k] = 0;
   if (rank == 0 || q == 0) return;  // no W, or a zero gradient (S empty)
-  if (!(rank > wf)) w_multipliers(q, rank, reduced);
+  w_multipliers(q, rank, reduced);
   int* rows = mult_row.data() + static_cast<std::size_t>(k) * n;
   double* vals = mult_val.data() + static_cast<std::size_t>(k) * n;
   for (int j = 0; j < rank; ++j) {

@@ -101,9 +101,8 @@ struct Settings {
   double identification_weight = 1e-6;
   /// Info::primal_residual and Info::kkt_residual computed after every solve
   /// (no allocation). They cost two products of each level's rows with a
-  /// vector (A x, A^T v) and one row per kept multiplier: some 4 us on the
-  /// walking MPC (40 variables, 300 rows), about 8% of a certified warm solve
-  /// and 1-3% of the others; false leaves both at 0.
+  /// vector (A x, A^T v) and one row per kept multiplier (measured in
+  /// docs/performance.md, "Cost of Info's residuals"); false leaves both at 0.
   bool compute_residuals = true;
 
   /// Empty when valid, else a message naming the bad setting and its value.
