@@ -277,10 +277,7 @@ void LexLsSolver::Impl::accept_certified(int r1) {
     const RowState s = state[gi];
     if (s == RowState::Free || s == RowState::Inactive) continue;
     held[gi] = detail::bound_of_state(s);
-    if (s == RowState::Equal || std::abs(ax[gi] - bound_of(gi)) > tol[gi]) {
-      state[gi] = RowState::Fixed;
-      fixed[gi] = ax[gi];
-    }
+    fix_if_off_bound(gi);
   }
   mult_count[1] = r1;
   for (int i = 0; i < r1; ++i) {

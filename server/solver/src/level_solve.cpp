@@ -56,15 +56,7 @@ RowState LexLsSolver::Impl::start_state(int k, int r, const ActiveSet* guess) {
 // fixed at their value; rows held at a bound with zero violation stay in W.
 void LexLsSolver::Impl::finish_level(int k) {
   level_product(k, x, ax);
-  for (int r = 0; r < rows_a[k] + rows_b[k]; ++r) {
-    const int gi = offset[k] + r;
-    const RowState s = state[gi];
-    if (s == RowState::Equal ||
-        ((s == RowState::Lower || s == RowState::Upper) && std::abs(ax[gi] - bound_of(gi)) > tol[gi])) {
-      state[gi] = RowState::Fixed;
-      fixed[gi] = ax[gi];
-    }
-  }
+  for (int r = 0; r < rows_a[k] + rows_b[k]; ++r) fix_if_off_bound(offset[k] + r);
 }
 
 // A level whose S is all equalities (e.g. the objective level) keeps S for

@@ -96,6 +96,17 @@ struct LexLsSolver::Impl : detail::Workspace {
   }
 
   /// The value a held row is held at (0 for a row that is not held).
+  /// End of a level (5.16): a held row that is an equality, or that its
+  /// level's optimum leaves off its bound, is fixed at its value a x.
+  void fix_if_off_bound(int gi) {
+    const RowState s = state[gi];
+    if (s == RowState::Equal ||
+        ((s == RowState::Lower || s == RowState::Upper) && std::abs(ax[gi] - bound_of(gi)) > tol[gi])) {
+      state[gi] = RowState::Fixed;
+      fixed[gi] = ax[gi];
+    }
+  }
+
   double bound_of(int gi) const {
     switch (state[gi]) {
       case RowState::Lower: case RowState::Equal: return lo[gi];
