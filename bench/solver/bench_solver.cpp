@@ -100,7 +100,7 @@ void BM_LexLs(benchmark::State& state, Family fam, Start start, const std::strin
   for (const Sample& s : samples) solver.solve(s.problem);  // size the buffers
   std::vector<double>& t = times()[name];
   std::size_t i = 0;
-  int changes = 0, statuses_ok = 0;
+  int changes = 0, iterations = 0, statuses_ok = 0;
   for (auto _ : state) {
     const Sample& s = samples[i++ % samples.size()];
     sw::WarmStart ws;
@@ -112,9 +112,11 @@ void BM_LexLs(benchmark::State& state, Family fam, Start start, const std::strin
     benchmark::DoNotOptimize(r.x.data());
     t.push_back(dt);
     changes += r.info.active_set_changes;
+    iterations += r.info.iterations;
     statuses_ok += r.info.status == sw::Status::Solved;
   }
   state.counters["changes"] = benchmark::Counter(changes, benchmark::Counter::kAvgIterations);
+  state.counters["iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
   state.counters["solved"] = benchmark::Counter(statuses_ok, benchmark::Counter::kAvgIterations);
 }
 
@@ -173,6 +175,9 @@ int main(int argc, char** argv) {
   benchmark::RegisterBenchmark("walking_exact_guess", BM_LexLs, F::Walking, Start::Exact,
                                std::string("walking_exact_guess"), true)
       ->Iterations(20 * n_walk)->Unit(us);
+  benchmark::RegisterBenchmark("hierarchy20_exact_guess", BM_LexLs, F::Hierarchy20, Start::Exact,
+                               std::string("hierarchy20_exact_guess"), true)
+      ->Iterations(20 * n_hot)->Unit(us);
   // The same two-level families without the identification phase (Settings::identification_weight = 0),
   // the reference of the phase's speed-up in this process.
   for (const auto& [fname, fam] : {std::pair<std::string, F>{"one_level", F::OneLevel}, {"walking", F::Walking}})
@@ -222,11 +227,18 @@ int main(int argc, char** argv) {
     std::printf("%s: %s with, %s without: %.2fx\n", fam, human(a).c_str(), human(b).c_str(), b / a);
   }
   std::printf("\nwarm start from the shifted guess vs from the exact answer (the floor of a warm solve):\n");
-  for (const char* fam : {"one_level", "walking"}) {
+  for (const char* fam : {"one_level", "hierarchy20", "walking"}) {
     const std::string shifted = std::string(fam) + "_warm", exact = std::string(fam) + "_exact_guess";
     if (times()[shifted].empty() || times()[exact].empty()) continue;
     const double a = median(times()[shifted]), b = median(times()[exact]);
     std::printf("%s: %s shifted, %s exact: %.2fx\n", fam, human(a).c_str(), human(b).c_str(), a / b);
+  }
+  // The hierarchy of time from its exact answer against the two-level exact
+  // solve: what certifying 20 levels costs beyond certifying two.
+  if (!times()["hierarchy20_exact_guess"].empty() && !times()["one_level_exact_guess"].empty()) {
+    const double a = median(times()["hierarchy20_exact_guess"]), b = median(times()["one_level_exact_guess"]);
+    std::printf("\nexact guess, 20 levels vs two levels: %s vs %s: %.2fx\n", human(a).c_str(), human(b).c_str(),
+                a / b);
   }
   return 0;
 }

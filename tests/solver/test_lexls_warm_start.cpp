@@ -140,3 +140,89 @@ TEST(solver_warm_start, IdentificationPhaseShortensColdMpcSolves) {
   }
   EXPECT_LT(it_with * 10, it_without * 7) << it_with << " vs " << it_without;
 }
+
+// Certification of many-level guesses: random problems of three to eight
+// levels warm-started from their own answer (exact), from it with two rows
+// changed (nearly exact) and from a random set at x = 0 (wrong) reach the
+// cascade reference's optimum; exact guesses of non-degenerate problems are
+// certified in one pass (no active-set change).
+TEST(solver_warm_start, ManyLevelGuessesExactNearlyExactAndWrong) {
+  sw::testing::RandomProblemOptions opt;
+  opt.min_variables = 4;
+  opt.max_variables = 30;
+  opt.max_levels = 8;
+  int many = 0, certified = 0;
+  for (unsigned seed = 1; seed <= 150; ++seed) {
+    const sw::Problem pb = sw::testing::random_problem(seed, opt);
+    if (pb.levels.size() < 3) continue;
+    ++many;
+    sw::LexLsSolver solver;
+    sw::CascadeSolver reference;
+    const sw::Result ref = reference.solve(pb);
+    ASSERT_EQ(ref.info.status, sw::Status::Solved) << "seed " << seed;
+    const sw::Result first = solver.solve(pb);
+    ASSERT_EQ(first.info.status, sw::Status::Solved) << "seed " << seed;
+    const double scale = sw::testing::problem_scale(pb);
+
+    const sw::Result exact = solver.solve(pb, {&first.active_set, &first.x});
+    ASSERT_EQ(exact.info.status, sw::Status::Solved) << "seed " << seed;
+    expect_same_norms(ref, exact, scale, "exact, seed " + std::to_string(seed));
+    EXPECT_LE(sw::testing::kkt_residual(pb, exact.x), 1e-6) << "exact, seed " << seed;
+    certified += exact.info.active_set_changes == 0 && exact.info.iterations == 1;
+
+    std::mt19937 rng(seed);
+    sw::ActiveSet near = first.active_set;
+    for (int flips = 0; flips < 2; ++flips) {
+      const int k = std::uniform_int_distribution<int>(0, static_cast<int>(near.rows.size()) - 1)(rng);
+      if (near.rows[k].empty()) continue;
+      const int r = std::uniform_int_distribution<int>(0, static_cast<int>(near.rows[k].size()) - 1)(rng);
+      sw::Bound& b = near.rows[k][r];
+      b = b == sw::Bound::Inactive ? (std::isfinite(pb.levels[k].ub[r]) ? sw::Bound::Upper : sw::Bound::Lower)
+                                   : sw::Bound::Inactive;
+    }
+    const sw::Result nearly = solver.solve(pb, {&near, &first.x});
+    ASSERT_EQ(nearly.info.status, sw::Status::Solved) << "seed " << seed;
+    expect_same_norms(ref, nearly, scale, "nearly exact, seed " + std::to_string(seed));
+    EXPECT_LE(sw::testing::kkt_residual(pb, nearly.x), 1e-6) << "nearly exact, seed " << seed;
+
+    sw::ActiveSet wrong = first.active_set;
+    for (auto& level : wrong.rows)
+      for (sw::Bound& b : level) b = static_cast<sw::Bound>(std::uniform_int_distribution<int>(0, 2)(rng));
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(pb.num_variables);
+    const sw::Result wrong_start = solver.solve(pb, {&wrong, &zero});
+    ASSERT_EQ(wrong_start.info.status, sw::Status::Solved) << "seed " << seed;
+    expect_same_norms(ref, wrong_start, scale, "wrong, seed " + std::to_string(seed));
+    EXPECT_LE(sw::testing::kkt_residual(pb, wrong_start.x), 1e-6) << "wrong, seed " << seed;
+  }
+  EXPECT_GE(many, 60);
+  EXPECT_GE(certified * 10, many * 8) << certified << " of " << many << " exact guesses certified";
+}
+
+// The hierarchy of time (20 levels) of the walking MPC from each period's own
+// answer: an optimum by the recomputed optimality conditions (the deep
+// levels' norms are not compared: they move with the feasibility tolerance
+// of the levels above them, as in WalkingMpcShiftedGuess), certified in one
+// pass where the optimum is not degenerate (a share of the periods: see
+// docs/solver.md, "Certification of a candidate active set").
+TEST(solver_warm_start, HierarchyOfTimeFromItsOwnAnswer) {
+  sw::testing::WalkingMpcOptions o;
+  o.hierarchy_of_time = true;
+  sw::testing::WalkingMpc mpc(o);
+  sw::Problem pb;
+  sw::LexLsSolver solver, checker;
+  int periods = 0, certified = 0;
+  for (int k = 0; k < 40; ++k) {
+    mpc.build(pb);
+    const sw::Result cold = solver.solve(pb);
+    ASSERT_EQ(cold.info.status, sw::Status::Solved) << "period " << k;
+    const sw::Result& exact = checker.solve(pb, {&cold.active_set, &cold.x});
+    ASSERT_EQ(exact.info.status, sw::Status::Solved) << "period " << k;
+    EXPECT_LE(sw::testing::kkt_residual(pb, exact.x), 1e-6) << "period " << k;
+    EXPECT_LE(exact.info.kkt_residual, 1e-6) << "period " << k;
+    EXPECT_NEAR(std::sqrt(exact.squared_norm[0]), std::sqrt(cold.squared_norm[0]), 1e-6) << "period " << k;
+    ++periods;
+    certified += exact.info.active_set_changes == 0;
+    mpc.advance(cold.x);
+  }
+  EXPECT_GE(certified * 4, periods) << certified << " of " << periods << " periods certified";
+}

@@ -1,33 +1,49 @@
-// Certification of a candidate active set (two-level problems).
+// Certification of a candidate active set, for any number of levels.
 //
 // A candidate (the warm start's active set, or the identification phase's)
-// names the rows of level 1 held at a bound (V) and the rows of level 2
-// held. certify() computes the lexicographic optimum *of that set* in one
-// batch and accepts it only when the optimality conditions of both levels
-// hold, recomputed from the data at the point found:
-//   level 1: x1 minimizes ||A_V x - b_V||^2 (pivoted QR of A_V^T; the
-//     residual of dependent rows from the small system in the dependent
-//     unknowns); V splits into V+ (nonzero residual: violated, fixed at
-//     its value) and V0 (zero residual: at its bound);
-//   level 2: x = x1 + Z y, Z the null space of A_V, y the minimum-norm
-//     least-squares solution of the level's held rows;
-//   checks: every other row of level 1 within its bounds; every V+ row
-//     violated on the side it is held; sum_r a_r v_r = 0 over the rows
-//     violated at x (x minimizes level 1: dist^2 is C1 and convex); the
-//     level-2 gradient g = -A_V^T mu with mu of the right sign on V0
-//     (x minimizes level 2 over level 1's minimizers, which are the x with
-//     A_V+ x fixed and the other rows within their bounds: the violations
-//     of a least-squares level are the same at all its minimizers); level
-//     2's held rows outside or at their bound on the held side, its other
-//     rows inside.
-// These are the KKT conditions of a convex problem: sufficient. A
-// candidate that fails any of them is left to the cascade, which is exact
-// from any start (a failed certification costs one factorization). When
-// several multiplier vectors exist (dependent rows), only the basic one is
-// tried; a wrong sign there also goes to the cascade.
+// names, for every level, the rows held at a bound. certify() computes the
+// lexicographic optimum *of that set* in one pass, one batch factorization
+// per level, and accepts it only when the optimality conditions of every
+// level hold, recomputed from the data:
+//   levels 1 .. P-1: the held rows of level k, projected on the null space
+//     of the held rows of the levels before it (W), continue one pivoted
+//     Householder QR of W^T (the columns of C): the rows of level k go in
+//     as columns Q^T a, and the block below W's rows is factorized with
+//     column pivoting, its rank decided relative to each row's own norm.
+//     The least-squares residuals of the level's rows come from the small
+//     system in the dependent rows' unknowns, (I + K^T K) s = K^T t1 - t2,
+//     K = R11^-1 R12; the point moves by Q [0; R11^-T u; 0] (in the null
+//     space of W). The level's rows then split into violated ones (fixed at
+//     their value for the later levels) and rows at their bound (held, with
+//     a sign-checked multiplier);
+//   the last level: the minimum-norm least-squares solution of its held rows
+//     (or Ro, when the identification phase has reduced the level) in the
+//     null space Z of every earlier held row (the pivoted QR and second
+//     stage that the cascade uses);
+//   conditions: a violated held row is violated on the side it is held;
+//     level k's gradient g_k = sum_r a_r v_r over its violated rows equals
+//     -A_W^T mu with W = the held rows of the levels before k, mu of the right
+//     sign on W's rows at their bound with zero violation (free on the fixed
+//     ones); at the final point every row that is not held lies within its
+//     bounds and every held row is at its bound or beyond it on its held side.
+// These are the KKT conditions of each level's convex problem over the
+// minimizers of the levels before it (the x with the violated rows' values
+// fixed and the other rows within their bounds: the violations of a
+// least-squares level are the same at all its minimizers): sufficient.
+// When several multiplier vectors exist (dependent rows), only the basic one
+// is tried.
+//
+// A candidate that fails is repaired, not restarted: the levels before the
+// first failing one are optimal at the point reached after them (checked:
+// their free rows within their bounds there), so the cascade continues from
+// that level with those levels' rows fixed or held, from the candidate's
+// point of the failing level when it is feasible for them, else from the
+// point before it.
 #include "lexls_impl.hpp"
 
 #include "dense_qr.hpp"
+
+#include <algorithm>
 
 namespace safewalk::solver {
 
@@ -62,19 +78,30 @@ bool LexLsSolver::Impl::guess_is_consistent(const ActiveSet& guess) {
   return g.head(n).lpNorm<Eigen::Infinity>() <= detail::kGuessBalance * (1.0 + scale);
 }
 
-bool LexLsSolver::Impl::certify(const ActiveSet& cand) {
-  if (n == 0 || num_levels != 2) return false;
-  if (certify_set(cand)) return true;
-  for (int gi = offset[0]; gi < offset[2]; ++gi)
-    if (state[gi] != RowState::Free) state[gi] = RowState::Inactive;  // as prepare() left them
-  return false;
+int LexLsSolver::Impl::certify(const ActiveSet& cand) {
+  if (n == 0) return 0;
+  cert_cand = &cand;
+  ++result.info.iterations;
+  int failed = certify_levels(cand);
+  if (failed == num_levels) failed = certify_final_point();
+  if (failed == num_levels) {
+    accept_certified();
+    return num_levels;
+  }
+  return certification_handoff(failed);
 }
 
-// States of level k's rows as the candidate holds them (equalities always;
-// a guessed bound only where it is finite); their indices into out, in row
-// order. Returns how many.
+// States of level k's rows as the candidate holds them: equalities always;
+// a guessed bound where it is finite; and a row at one of its bounds at the
+// starting x (ax), which in a degenerate optimum may be what blocks an
+// earlier level although the candidate does not name it (the final working
+// set of a cascade drops a held row that a later fixed row makes
+// dependent). Their indices into out in three groups, each in row order
+// (the order in which the factorization prefers them): equalities and rows
+// violated at x (the rows that will be fixed, whose multipliers are free),
+// then the other guessed rows, then the rows only found at a bound; the
+// groups end at cert_g1 and cert_g2. Returns how many.
 int LexLsSolver::Impl::hold_candidate(int k, const ActiveSet& cand, std::vector<int>& out) {
-  int m = 0;
   for (int gi = offset[k]; gi < offset[k + 1]; ++gi) {
     if (state[gi] == RowState::Free) continue;
     RowState s = RowState::Inactive;
@@ -86,205 +113,356 @@ int LexLsSolver::Impl::hold_candidate(int k, const ActiveSet& cand, std::vector<
       else if (gb == Bound::Lower && std::isfinite(lo[gi])) s = RowState::Lower;
     }
     state[gi] = s;
-    if (s != RowState::Inactive) out[m++] = gi;
+  }
+  int m = 0;
+  for (int gi = offset[k]; gi < offset[k + 1]; ++gi)
+    if (state[gi] == RowState::Equal ||
+        (state[gi] != RowState::Free && state[gi] != RowState::Inactive && std::abs(ax[gi] - bound_of(gi)) > tol[gi]))
+      out[m++] = gi;
+  cert_g1 = m;
+  for (int gi = offset[k]; gi < offset[k + 1]; ++gi)
+    if ((state[gi] == RowState::Lower || state[gi] == RowState::Upper) && std::abs(ax[gi] - bound_of(gi)) <= tol[gi])
+      out[m++] = gi;
+  cert_g2 = m;
+  for (int gi = offset[k]; gi < offset[k + 1]; ++gi) {
+    if (state[gi] != RowState::Inactive) continue;
+    if (std::isfinite(hi[gi]) && std::abs(ax[gi] - hi[gi]) <= tol[gi]) hold(gi, RowState::Upper);
+    else if (std::isfinite(lo[gi]) && std::abs(ax[gi] - lo[gi]) <= tol[gi]) hold(gi, RowState::Lower);
+    else continue;
+    out[m++] = gi;
   }
   return m;
 }
 
-bool LexLsSolver::Impl::certify_set(const ActiveSet& cand) {
-  // V, the held rows of level 1, in row order (widx)
-  const int m = hold_candidate(0, cand, widx);
-  if (m == 0) return false;  // a feasible level with nothing held: the cascade costs nothing there
-  int r1 = 0;
-  if (!certify_level1_point(m, r1)) return false;
-  // level 2: the held rows (equalities; inequalities the candidate holds)
-  const int q2 = hold_candidate(1, cand, sidx);
-  certify_level2_point(q2, r1);
-  if (!p.head(n).allFinite()) return false;
-  // checks at the point, from the data
-  level_product(0, p, ax);
-  level_product(1, p, ax);
-  if (!certify_level1_conditions()) return false;
-  if (!certify_level2_conditions()) return false;
-  if (!certify_multipliers(r1)) return false;
-  accept_certified(r1);
-  return true;
+// The candidate's point level by level, from x (in p; after level k in
+// XL.col(k)), and each level's conditions that later levels cannot change:
+// the sides of its violated rows and its multipliers. Returns the first
+// level that fails them, num_levels when none does (the last level's
+// multipliers are certify_final_point's).
+int LexLsSolver::Impl::certify_levels(const ActiveSet& cand) {
+  p.head(n) = x.head(n);
+  for (int k = 0; k < num_levels; ++k) level_product(k, x, ax);
+  int rc = 0;  // independent columns of C: the held rows of the levels so far
+  for (int k = 0; k < num_levels; ++k) {
+    cert_begin[k] = rc;
+    mult_count[k] = 0;
+    const int m = hold_candidate(k, cand, sidx);
+    const bool last = k + 1 == num_levels;
+    bool ok = true;
+    if (m > 0 && last) certify_last_point(m, rc);
+    if (m > 0 && !last) ok = certify_level_point(m, rc);
+    XL.col(k).head(n) = p.head(n);
+    if (!ok || !p.head(n).allFinite()) return k;
+    if (!last && m > 0 && !certify_level_multipliers(k, m)) return k;
+  }
+  return num_levels;
 }
 
-// Level 1's point x1 (in ppart) of the m rows of V (widx): the pivoted QR of
-// A_V^T in C (rank r1), the least-squares residuals of V's rows in resS
-// (pivoted order), and their signs checked. False when V is empty of rank,
-// too dependent, or a violated row is held on the wrong side.
-bool LexLsSolver::Impl::certify_level1_point(int m, int& r1) {
-  auto Cv = C.block(0, 0, n, m);
-  for (int j = 0; j < m; ++j) load_row(widx[j], Cv.col(j).data());
-  r1 = detail::householder_qr(Cv, 0, settings.rank_tolerance, 0.0, true, tauC.head(m), permC.head(m),
-                              norm2.head(m), orig2.head(m), work.data());
-  const int nd = m - r1;  // dependent rows
-  if (r1 == 0 || nd > n) return false;
-  // bb = P^T b; residuals of the least squares: u = bb1 - K s, (I + K^T K) s = K^T bb1 - bb2,
-  // K = R11^-1 R12; the residual of pivoted row i is -(K s)_i (i < r1) or s_(i - r1)
-  for (int i = 0; i < m; ++i) {
-    const int gi = widx[permC[i]];
-    t[i] = state[gi] == RowState::Upper ? hi[gi] : lo[gi];
+// Level k's m held rows (sidx) into the QR of C as columns rc, rc + 1, ...
+// (see the file's comment), p moved to their least-squares point in the
+// null space of the rc columns before them, and their residuals a p - b
+// (cres, from the data). rc grows by the level's rank. False when a
+// violated row is violated on the other side than the one it is held at,
+// or the dependent rows' system is singular.
+bool LexLsSolver::Impl::certify_level_point(int m, int& rc) {
+  const int d = n - rc;
+  auto Cn = C.topRows(n);
+  auto cols = Cn.middleCols(rc, m);
+  for (int j = 0; j < m; ++j) {
+    const int gi = sidx[j];
+    load_row(gi, cols.col(j).data());
+    ctarget[j] = bound_of(gi) - cols.col(j).dot(p.head(n));
+    cnorm2[j] = rnorm[gi] * rnorm[gi];
   }
-  auto u = y.head(r1);
-  u = t.head(r1);
-  resS.head(m).setZero();
+  for (int i = 0; i < rc; ++i)  // Q^T a with W's reflectors
+    Cn.block(i, rc, n - i, m).applyHouseholderOnTheLeft(Cn.col(i).tail(n - i - 1), tauC[i], work.data());
+  // the block's pivoting reorders its columns: their part above it follows
+  auto top = T.block(0, 0, rc, m);
+  top = Cn.block(0, rc, rc, m);
+  auto blk = Cn.block(rc, rc, d, m);
+  const int r2 = detail::householder_qr(blk, cert_g1, settings.rank_tolerance, 0.0, true, tauC.segment(rc, m),
+                                        permC.segment(rc, m), norm2.head(m), orig2.head(m), work.data(),
+                                        cnorm2.data(), cert_g2);
+  for (int i = 0; i < m && rc > 0; ++i) Cn.col(rc + i).head(rc) = top.col(permC[rc + i]);
+  const int nd = m - r2;  // rows dependent on W and on the level's other rows
+  if (nd > n) return false;
+  // the targets in pivoted order; residuals u = t1 - K s, (I + K^T K) s = K^T t1 - t2,
+  // K = R11^-1 R12: the residual of pivoted row i is -(K s)_i (i < r2) or s_(i - r2)
+  for (int i = 0; i < m; ++i) t[i] = ctarget[permC[rc + i]];
+  auto u = y.head(r2);
+  u = t.head(r2);
   if (nd > 0) {
-    auto K = B.block(0, 0, r1, nd);
-    K = Cv.block(0, r1, r1, nd);
-    Cv.topLeftCorner(r1, r1).template triangularView<Eigen::Upper>().solveInPlace(K);
+    auto K = B.block(0, 0, r2, nd);
+    K = blk.block(0, r2, r2, nd);
+    blk.topLeftCorner(r2, r2).template triangularView<Eigen::Upper>().solveInPlace(K);
     auto Hd = Hs.block(0, 0, nd, nd);
     Hd.template triangularView<Eigen::Lower>() = K.transpose() * K;
     Hd.diagonal().array() += 1.0;
-    auto sv = resS.segment(r1, nd);
-    sv.noalias() = K.transpose() * t.head(r1);
-    sv -= t.segment(r1, nd);
+    auto sv = resS.segment(r2, nd);
+    sv.noalias() = K.transpose() * t.head(r2);
+    sv -= t.segment(r2, nd);
     if (!cholesky_in_place(Hd)) return false;
     Hd.template triangularView<Eigen::Lower>().solveInPlace(sv);
     Hd.template triangularView<Eigen::Lower>().transpose().solveInPlace(sv);
-    resS.head(r1).noalias() = -(K * sv);
-    u += resS.head(r1);
+    u.noalias() -= K * sv;
   }
-  // x1 = Q [R11^-T u; 0]
-  auto x1 = ppart.head(n);
-  x1.setZero();
-  x1.head(r1) = u;
-  detail::solve_rt(Cv, r1, x1.data());
-  detail::apply_q(Cv, tauC.head(r1), r1, x1, work.data());
-  // V+ / V0, and the sign of every violated row
-  for (int i = 0; i < m; ++i) {
-    const int gi = widx[permC[i]];
-    const double v = resS[i];
-    if (std::abs(v) <= tol[gi]) continue;  // V0
-    // (the check at the point below would see it too: an early exit)
+  // p += Q [0; R11^-T u; 0]
+  auto dx = ppart.head(n);
+  dx.setZero();
+  dx.segment(rc, r2) = u;
+  detail::solve_rt(blk, r2, dx.data() + rc);
+  detail::apply_q(Cn, tauC.head(rc + r2), rc + r2, dx, work.data());
+  p.head(n) += dx;
+  // the residuals at the point, from the data; a violated row on its held side
+  for (int j = 0; j < m; ++j) {
+    const int gi = sidx[j];
+    load_row(gi, tmp.data());
+    const double v = tmp.head(n).dot(p.head(n)) - bound_of(gi);
+    cres[gi] = v;
+    if (std::abs(v) <= tol[gi] || state[gi] == RowState::Equal) continue;
     if ((state[gi] == RowState::Upper && v < 0.0) || (state[gi] == RowState::Lower && v > 0.0)) return false;
   }
+  for (int i = 0; i < r2; ++i) widx[rc + i] = sidx[permC[rc + i]];
+  rc += r2;
   return true;
 }
 
-// The point xs = x1 + Z y (in p): y the minimum-norm least-squares solution
-// of level 2's q2 held rows (sidx; or Ro when it is the whole level) in the
-// null space Z of V's r1 independent rows.
-void LexLsSolver::Impl::certify_level2_point(int q2, int r1) {
-  const int d = n - r1;
-  const auto Cv = C.block(0, 0, n, r1);
-  const auto x1 = ppart.head(n);
-  auto xs = p.head(n);
-  xs = x1;
-  if (!(d > 0 && q2 > 0)) return;
+// The last level's point: p += Z y, Z the null space of the rc columns of C,
+// y the minimum-norm least-squares solution of the level's m held rows
+// (sidx; or Ro when it is the whole level).
+void LexLsSolver::Impl::certify_last_point(int m, int rc) {
+  const int d = n - rc;
+  if (d == 0) return;
+  const auto Cn = C.topRows(n);
   auto Zd = Z.block(0, 0, n, d);
-  detail::form_null_basis(Cv, tauC.head(r1), r1, Zd, work.data());
+  detail::form_null_basis(Cn, tauC.head(rc), rc, Zd, work.data());
   int qm = 0;
   if (ro_ready) {
     qm = n;
     M.block(0, 0, n, d).noalias() = Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>() * Zd;
     t.head(n) = co.head(n);
-    t.head(n).noalias() -= Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>() * x1;
+    t.head(n).noalias() -= Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>() * p.head(n);
   } else {
-    qm = q2;
-    for (int i = 0; i < q2; ++i) {
+    qm = m;
+    for (int i = 0; i < m; ++i) {
       load_row(sidx[i], tmp.data());
       M.row(i).head(d).noalias() = tmp.head(n).transpose() * Zd;
-      t[i] = (state[sidx[i]] == RowState::Upper ? hi[sidx[i]] : lo[sidx[i]]) - tmp.head(n).dot(x1);
+      t[i] = bound_of(sidx[i]) - tmp.head(n).dot(p.head(n));
     }
   }
   cod_solve(qm, d, 0.0);
-  xs.noalias() += Zd * delta.head(d);
+  p.head(n).noalias() += Zd * delta.head(d);
 }
 
-// Level 1 at the point (ax): its other rows within their bounds, its held
-// rows at their bound or violated on the held side, and its violations
-// balanced (g = sum over its violated rows of a_r v_r = 0).
-bool LexLsSolver::Impl::certify_level1_conditions() {
-  g.head(n).setZero();
-  double g1scale = 0.0;
-  for (int gi = offset[0]; gi < offset[1]; ++gi) {
-    if (state[gi] == RowState::Free) continue;
-    const double v = residual_at(gi, ax[gi]);
-    if (state[gi] == RowState::Inactive) {
-      if (std::abs(v) > tol[gi]) return false;
-      continue;
-    }
-    const double dv = ax[gi] - bound_of(gi);  // the residual as held
-    if (std::abs(dv) <= tol[gi]) continue;     // at its bound
-    if (state[gi] != RowState::Equal && std::abs(v - dv) > tol[gi]) return false;  // held on the wrong side
-    load_row(gi, tmp.data());
-    g.head(n) += dv * tmp.head(n);
-    g1scale += std::abs(dv) * rnorm[gi];
-  }
-  return g.head(n).lpNorm<Eigen::Infinity>() <= detail::kCertifyTolerance * (1.0 + g1scale);
-}
-
-// Level 2 at the point (ax): its held rows outside or at their bound on the
-// held side, its other rows inside; its gradient into hg.
-bool LexLsSolver::Impl::certify_level2_conditions() {
-  const bool use_ro = ro_ready;
+// Level k's gradient over its violated held rows (cres), into hg, and its
+// multipliers against the held rows of the levels before it.
+bool LexLsSolver::Impl::certify_level_multipliers(int k, int m) {
   hg.head(n).setZero();
-  for (int gi = offset[1]; gi < offset[2]; ++gi) {
-    if (state[gi] == RowState::Free) continue;
-    const double v = residual_at(gi, ax[gi]);
-    if (state[gi] == RowState::Inactive) {
-      if (std::abs(v) > tol[gi]) return false;
+  double scale = 1.0;
+  bool violated = false;
+  for (int j = 0; j < m; ++j) {
+    const int gi = sidx[j];
+    const double v = cres[gi];
+    if (std::abs(v) <= tol[gi]) continue;
+    load_row(gi, tmp.data());
+    hg.head(n) += v * tmp.head(n);
+    scale += std::abs(v) * rnorm[gi];
+    violated = true;
+  }
+  return !violated || certify_multipliers(k, scale);
+}
+
+// The final point p: every row that is not held within its bounds, every
+// held row at its bound or beyond it on its held side, and the last level's
+// multipliers. Returns the first level whose optimality the point breaks
+// (for a free row pushed out of its bounds: the first level whose point
+// has it out), num_levels when none.
+int LexLsSolver::Impl::certify_final_point() {
+  for (int k = 0; k < num_levels; ++k) level_product(k, p, ax);
+  int bad = num_levels;
+  for (int gi = 0; gi < offset[num_levels]; ++gi) {
+    const RowState s = state[gi];
+    if (s == RowState::Free) continue;
+    const int k = row_level[gi];
+    if (s == RowState::Inactive) {
+      if (std::abs(residual_at(gi, ax[gi])) > tol[gi]) bad = std::min(bad, first_level_violating(gi));
       continue;
     }
     const double dv = ax[gi] - bound_of(gi);
-    if (state[gi] == RowState::Upper && dv < -tol[gi]) return false;  // inside: not a term
-    if (state[gi] == RowState::Lower && dv > tol[gi]) return false;
-    if (use_ro && state[gi] == RowState::Equal) continue;  // in Ro below
+    if ((s == RowState::Upper && dv < -tol[gi]) || (s == RowState::Lower && dv > tol[gi])) bad = std::min(bad, k);
+  }
+  if (bad < num_levels) return bad;
+  // the last level's gradient at p (its equalities through Ro when reduced)
+  const int kl = num_levels - 1;
+  const bool use_ro = ro_ready;
+  hg.head(n).setZero();
+  double scale = 1.0;
+  for (int gi = offset[kl]; gi < offset[kl + 1]; ++gi) {
+    if (state[gi] == RowState::Free || state[gi] == RowState::Inactive) continue;
+    if (use_ro && state[gi] == RowState::Equal) continue;
+    const double dv = ax[gi] - bound_of(gi);
     load_row(gi, tmp.data());
     hg.head(n) += dv * tmp.head(n);
+    scale += std::abs(dv) * rnorm[gi];
   }
   if (use_ro) {
-    const auto xs = p.head(n);
-    hr.head(n).noalias() = Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>() * xs;
+    hr.head(n).noalias() = Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>() * p.head(n);
     hr.head(n) -= co.head(n);
+    scale += hr.head(n).lpNorm<1>();
     hg.head(n).noalias() += Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>().transpose() * hr.head(n);
   }
-  return true;
+  return certify_multipliers(kl, scale) ? num_levels : kl;
 }
 
-// Level 2's multipliers: A_V^T mu = -g2, the basic solution (dependent rows
-// 0), into hp; their signs on V0 and the stationarity residual g2 + A_V^T mu.
-bool LexLsSolver::Impl::certify_multipliers(int r1) {
-  const auto Cv = C.block(0, 0, n, r1);
+// The first level at whose point (XL) the free row gi of level k is out of
+// its bounds (k itself when none is: round-off between the points).
+int LexLsSolver::Impl::first_level_violating(int gi) {
+  const int k = row_level[gi];
+  load_row(gi, tmp.data());
+  for (int j = k; j < num_levels; ++j)
+    if (std::abs(residual_at(gi, tmp.head(n).dot(XL.col(j).head(n)))) > tol[gi]) return j;
+  return k;
+}
+
+// Level k's multipliers for its gradient hg: A_W^T mu = -hg over W = the
+// cert_begin[k] columns of C before the level, the basic solution (the
+// dependent rows' 0), kept for Info's KKT residual; their signs on W's rows
+// at their bound with zero violation (not on fixed ones: violated rows and
+// equalities), and the stationarity residual hg + A_W^T mu recomputed from
+// the rows. scale: the level's 1 + sum_r |v_r| ||a_r||.
+bool LexLsSolver::Impl::certify_multipliers(int k, double scale) {
+  const int rb = cert_begin[k];
+  const auto Cn = C.topRows(n);
   auto c = hp.head(n);
   c = -hg.head(n);
-  detail::apply_qt(Cv, tauC.head(r1), r1, c, work.data());
-  detail::solve_r(Cv, r1, c.data());
+  detail::apply_qt(Cn, tauC.head(rb), rb, c, work.data());
+  detail::solve_r(Cn, rb, c.data());
   const double gscale = 1.0 + hg.head(n).lpNorm<Eigen::Infinity>();
+  for (int i = 0; i < rb; ++i) widx2[i] = widx[i];
+  int r = rb;
+  if (wrong_sign(r, gscale)) r = preferred_multipliers(k);
+  if (r < 0 || wrong_sign(r, gscale)) return false;
   double mscale = 0.0;
-  hr.head(n) = hg.head(n);  // the stationarity residual g2 + A_V^T mu
-  for (int i = 0; i < r1; ++i) {
-    const int gi = widx[permC[i]];
+  hr.head(n) = hg.head(n);
+  int* rows = mult_row.data() + static_cast<std::size_t>(k) * n;
+  double* vals = mult_val.data() + static_cast<std::size_t>(k) * n;
+  for (int i = 0; i < r; ++i) {
+    const int gi = widx2[i];
+    rows[i] = gi;
+    vals[i] = c[i];
     load_row(gi, tmp.data());
     hr.head(n) += c[i] * tmp.head(n);
     mscale = std::max(mscale, std::abs(c[i]) * rnorm[gi]);
-    if (std::abs(ax[gi] - bound_of(gi)) > tol[gi] || state[gi] == RowState::Equal) continue;  // V+: a free multiplier
-    const double mu = c[i] * rnorm[gi] / gscale;
-    if ((state[gi] == RowState::Upper ? -mu : mu) > settings.dual_tolerance) return false;
   }
-  return hr.head(n).lpNorm<Eigen::Infinity>() <= detail::kCertifyTolerance * (gscale + mscale);
+  mult_count[k] = r;
+  return hr.head(n).lpNorm<Eigen::Infinity>() <= detail::kCertifyTolerance * (std::max(gscale, scale) + mscale);
+}
+
+// Whether a multiplier c_i of the rows widx2[0, r) has the wrong sign: a
+// row at its bound with zero violation (not a fixed one: violated, or an
+// equality, whose multiplier is free) held at its upper bound needs
+// mu >= 0, at its lower bound mu <= 0, to the dual tolerance.
+bool LexLsSolver::Impl::wrong_sign(int r, double gscale) const {
+  for (int i = 0; i < r; ++i) {
+    const int gi = widx2[i];
+    if (std::abs(cres[gi]) > tol[gi] || state[gi] == RowState::Equal) continue;
+    const double mu = hp[i] * rnorm[gi] / gscale;
+    if ((state[gi] == RowState::Upper ? -mu : mu) > settings.dual_tolerance) return true;
+  }
+  return false;
+}
+
+// Level k's multipliers in the basis a cascade would hold: the held rows of
+// the levels before k factorized afresh (pivoted QR in B) with the fixed
+// rows first (free multipliers), then the guessed held rows, then the rows
+// only found at a bound; a row that depends on the ones before it gets no
+// multiplier. Degenerate optima need it: in C's level order, a row found at
+// a bound at level 0 takes the place of a later level's fixed row that
+// depends on it, and its multiplier then has the sign of no cascade. The
+// basic multipliers into hp (rows widx2); returns their count (-1: none).
+int LexLsSolver::Impl::preferred_multipliers(int k) {
+  int w = 0;
+  for (int group = 0; group < 3; ++group) {
+    if (group == 1) cert_g1 = w;
+    if (group == 2) cert_g2 = w;
+    for (int gi = 0; gi < offset[k]; ++gi) {
+      const RowState s = state[gi];
+      if (s == RowState::Free || s == RowState::Inactive) continue;
+      const bool fixed_row = s == RowState::Equal || std::abs(cres[gi]) > tol[gi];
+      const bool found = !fixed_row && guessed(row_level[gi], gi - offset[row_level[gi]], cert_cand) == Bound::Inactive;
+      if ((group == 0) != fixed_row || (group == 2) != found) continue;
+      widx2[w++] = gi;
+    }
+  }
+  if (w > B.cols()) return -1;
+  auto Bw = B.block(0, 0, n, w);
+  for (int j = 0; j < w; ++j) load_row(widx2[j], Bw.col(j).data());
+  const int r = detail::householder_qr(Bw, cert_g1, settings.rank_tolerance, 0.0, true, tauM.head(w), permM.head(w),
+                                       norm2.head(w), orig2.head(w), work.data(), nullptr, cert_g2);
+  for (int i = 0; i < w; ++i) sidx2[i] = widx2[permM[i]];
+  for (int i = 0; i < r; ++i) widx2[i] = sidx2[i];
+  auto c = hp.head(n);
+  c = -hg.head(n);
+  detail::apply_qt(Bw, tauM.head(r), r, c, work.data());
+  detail::solve_r(Bw, r, c.data());
+  return r;
 }
 
 // Certified: x is the point, and the rows take the states a finished cascade
-// leaves; level 2's multipliers (hp, of V's r1 independent rows) are kept
-// for Info's KKT residual.
-void LexLsSolver::Impl::accept_certified(int r1) {
+// leaves (ax is at the point).
+void LexLsSolver::Impl::accept_certified() {
   x.head(n) = p.head(n);
-  for (int gi = offset[0]; gi < offset[2]; ++gi) {
+  for (int gi = 0; gi < offset[num_levels]; ++gi) {
     const RowState s = state[gi];
     if (s == RowState::Free || s == RowState::Inactive) continue;
     held[gi] = detail::bound_of_state(s);
     fix_if_off_bound(gi);
   }
-  mult_count[1] = r1;
-  for (int i = 0; i < r1; ++i) {
-    mult_row[static_cast<std::size_t>(n) + i] = widx[permC[i]];
-    mult_val[static_cast<std::size_t>(n) + i] = hp[i];
+}
+
+// The repair of a candidate whose level kf fails: the cascade continues
+// from the latest level k <= kf whose earlier levels are optimal at a point
+// of the candidate (XL: after level k, else after level k - 1): their free
+// rows within their bounds there. Returns k, with x at that point and the
+// earlier levels' rows fixed or held; 0 (x and every state as before the
+// certification) when no level before kf can be kept.
+int LexLsSolver::Impl::certification_handoff(int kf) {
+  for (int k = std::min(kf, num_levels - 1); k > 0; --k)
+    for (int j = k; j >= k - 1; --j)
+      if (prefix_feasible(k, j)) {
+        adopt_prefix(k, j);
+        return k;
+      }
+  for (int gi = 0; gi < offset[num_levels]; ++gi)
+    if (state[gi] != RowState::Free) state[gi] = RowState::Inactive;  // as prepare() left them
+  for (int k = 0; k < num_levels; ++k) mult_count[k] = 0;
+  return 0;
+}
+
+// Whether the free rows of the levels before k lie within their bounds at
+// the candidate's point after level j (their a x into ax).
+bool LexLsSolver::Impl::prefix_feasible(int k, int j) {
+  for (int l = 0; l < k; ++l) level_product(l, XL.col(j), ax);
+  for (int gi = 0; gi < offset[k]; ++gi)
+    if (state[gi] == RowState::Inactive && std::abs(residual_at(gi, ax[gi])) > tol[gi]) return false;
+  return true;
+}
+
+// x at the candidate's point after level j (ax of the levels before k at
+// it); the levels before k finished as the cascade finishes them, the later
+// ones as prepare() left them.
+void LexLsSolver::Impl::adopt_prefix(int k, int j) {
+  x.head(n) = XL.col(j).head(n);
+  for (int gi = 0; gi < offset[k]; ++gi) {
+    const RowState s = state[gi];
+    if (s == RowState::Free || s == RowState::Inactive) continue;
+    held[gi] = detail::bound_of_state(s);
+    fix_if_off_bound(gi);
   }
-  ++result.info.iterations;
+  for (int gi = offset[k]; gi < offset[num_levels]; ++gi)
+    if (state[gi] != RowState::Free) state[gi] = RowState::Inactive;
+  for (int l = k; l < num_levels; ++l) mult_count[l] = 0;
+  s_current = false;
 }
 
 }  // namespace safewalk::solver

@@ -24,20 +24,29 @@ using IdxRef = Eigen::Ref<Eigen::VectorXi>;
 /// column at position i; tau[0..r) are the reflector coefficients; the
 /// essential parts are stored below the diagonal. norm2 and orig2 need c
 /// entries, work max(c, 2c) entries (2c when pivoting).
+/// ref2 (c entries, optional): the squared norms the rank test is relative
+/// to, when A's columns are parts of longer vectors (the rows of a level
+/// projected on the null space of earlier rows: a row that lies in their
+/// span is dependent however small its projection).
+/// group_end2 (optional): a third group, the columns of original index >=
+/// group_end2, pivoted after the second.
 inline int householder_qr(MatRef A, int group_end, double rel_tol, double abs_tol, bool pivot,
-                          VecRef tau, IdxRef perm, VecRef norm2, VecRef orig2, double* work) {
+                          VecRef tau, IdxRef perm, VecRef norm2, VecRef orig2, double* work,
+                          const double* ref2_in = nullptr, int group_end2 = -1) {
   const int m = static_cast<int>(A.rows());
   const int c = static_cast<int>(A.cols());
   for (int j = 0; j < c; ++j) {
     perm[j] = j;
     norm2[j] = A.col(j).squaredNorm();
-    orig2[j] = norm2[j];
+    orig2[j] = ref2_in != nullptr ? ref2_in[j] : norm2[j];
   }
   const double rel2 = rel_tol * rel_tol;
   const double abs2 = abs_tol * abs_tol;
   int rank = 0;
   const int kmax = std::min(m, c);
-  for (int group = 0; group < 2 && rank < kmax; ++group) {
+  const int g2 = group_end2 < 0 ? c : group_end2;
+  const auto group_of = [&](int original) { return original < group_end ? 0 : original < g2 ? 1 : 2; };
+  for (int group = 0; group < 3 && rank < kmax; ++group) {
     while (rank < kmax) {
       int best = -1;
       if (pivot) {
@@ -50,7 +59,7 @@ inline int householder_qr(MatRef A, int group_end, double rel_tol, double abs_to
         // of the planner's benchmark that cycled to the change limit).
         double best_norm = -1.0;
         for (int j = rank; j < c; ++j) {
-          const bool in_group = (perm[j] < group_end) == (group == 0);
+          const bool in_group = group_of(perm[j]) == group;
           if (!in_group || orig2[j] <= 0.0) continue;
           if (norm2[j] <= abs2 || norm2[j] <= rel2 * orig2[j]) continue;
           if (norm2[j] > best_norm) {
@@ -84,7 +93,7 @@ inline int householder_qr(MatRef A, int group_end, double rel_tol, double abs_to
         // rel_tol ~ 1e-10 see an accurate value.
         double* ref2 = work + c;
         if (rank == 1)
-          for (int j = 0; j < c; ++j) ref2[j] = orig2[j];
+          for (int j = 0; j < c; ++j) ref2[j] = norm2[j];  // (= orig2 unless ref2_in is given)
         for (int j = rank; j < c; ++j) {
           const double a = A(rank - 1, j);
           norm2[j] -= a * a;

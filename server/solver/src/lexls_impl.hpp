@@ -89,7 +89,7 @@ struct LexLsSolver::Impl : detail::Workspace {
   }
 
   /// ax or ap of every row of level k for the vector v.
-  void level_product(int k, const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
+  void level_product(int k, const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::VectorXd& out) const {
     const int o = offset[k];
     if (rows_a[k] > 0) out.segment(o, rows_a[k]).noalias() = problem->levels[k].A * v.head(n);
     if (rows_b[k] > 0) out.segment(o + rows_a[k], rows_b[k]) = unit[k] * v.head(n);
@@ -228,15 +228,26 @@ struct LexLsSolver::Impl : detail::Workspace {
 
   // ---- certification (certification.cpp) ----
   bool guess_is_consistent(const ActiveSet& guess);
-  bool certify(const ActiveSet& cand);
+  /// Certifies the candidate (num_levels: x is its optimum), or repairs it:
+  /// returns the level the cascade continues from, with x and the earlier
+  /// levels' states set (0: nothing kept, x and states as before).
+  int certify(const ActiveSet& cand);
   int hold_candidate(int k, const ActiveSet& cand, std::vector<int>& out);
-  bool certify_set(const ActiveSet& cand);
-  bool certify_level1_point(int m, int& r1);
-  void certify_level2_point(int q2, int r1);
-  bool certify_level1_conditions();
-  bool certify_level2_conditions();
-  bool certify_multipliers(int r1);
-  void accept_certified(int r1);
+  int certify_levels(const ActiveSet& cand);
+  bool certify_level_point(int m, int& rc);
+  void certify_last_point(int m, int rc);
+  bool certify_level_multipliers(int k, int m);
+  int certify_final_point();
+  int first_level_violating(int gi);
+  bool certify_multipliers(int k, double scale);
+  bool wrong_sign(int r, double gscale) const;
+  int preferred_multipliers(int k);
+  int cert_g1 = 0, cert_g2 = 0;            ///< group ends of a pivoted QR (rows to fix; guessed rows)
+  const ActiveSet* cert_cand = nullptr;    ///< the candidate being certified
+  void accept_certified();
+  int certification_handoff(int kf);
+  bool prefix_feasible(int k, int j);
+  void adopt_prefix(int k, int j);
 
   // ---- Info's residuals (residuals.cpp) ----
   void compute_residuals();

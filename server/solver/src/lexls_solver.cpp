@@ -75,29 +75,37 @@ void LexLsSolver::Impl::start_point(const WarmStart& ws) {
     x.head(n).setZero();
 }
 
-// Two-level problems first try to certify the guess (certify()): a right
-// guess costs one batch factorization instead of the cascade's. Else the
-// identification phase (identify()); a warm start first gets a short probe:
-// the cascade's first level from the guess, a few iterations; when it
-// finishes, the guess was good and the cascade goes on from there (the phase
-// would only add its own iterations: a walk without people needs only a few
-// changes from the shifted guess); when it does not, the problem restarts
-// with the phase. Returns the first level the cascade still has to solve;
-// identified: the cascade starts from the phase's active set.
+// A guess whose x agrees with it on level 1 (guess_is_consistent: true of a
+// problem's own answer, false of a crowd period's shifted guess) is first
+// certified (certify()): a right guess costs one batch factorization per
+// level instead of the cascade's row-by-row updates, and a nearly right one
+// is repaired from its first wrong level. Otherwise, in the two-level
+// problems of the identification phase, the phase (identify()) names the
+// set; a warm start first gets a short probe: the
+// cascade's first level from the guess, a few iterations; when it finishes,
+// the guess was good and the cascade goes on from there (the phase would only
+// add its own iterations: a walk without people needs only a few changes from
+// the shifted guess); when it does not, the problem restarts with the phase,
+// whose set is certified in turn. Returns the first level the cascade still
+// has to solve; identified: the cascade starts from the phase's active set.
 int LexLsSolver::Impl::warm_start(const Problem& pb, const WarmStart& ws, bool& identified) {
   ro_ready = false;
   probe_limit = std::numeric_limits<int>::max();
   probe_exhausted = false;
   identified = false;
-  if (ws.active_set != nullptr && identification_applies() && guess_is_consistent(*ws.active_set) &&
-      certify(*ws.active_set))
-    return num_levels;
-  if (!(settings.identification_weight > 0.0 && identification_applies())) return 0;
+  const bool phase = identification_applies();
+  if (ws.active_set != nullptr && guess_is_consistent(*ws.active_set)) {
+    const int k = certify(*ws.active_set);
+    if (k > 0) return k;  // certified (num_levels), or repaired from level k
+  }
+  if (!(settings.identification_weight > 0.0 && phase)) return 0;
   int k0 = 0;
   if (ws.active_set != nullptr && ws.x != nullptr) k0 = probe_first_level(pb, ws);
   if (k0 == 0 && status == Status::Solved) identified = identify(ws.active_set);
-  // the phase's point names the set the cascade would verify: certify it at once
-  if (identified && status == Status::Solved && certify(id_guess)) return num_levels;
+  if (identified && status == Status::Solved) {
+    const int k = certify(id_guess);
+    if (k > 0) return k;
+  }
   return k0;
 }
 

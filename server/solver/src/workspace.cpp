@@ -12,6 +12,8 @@ void Workspace::ensure_capacity(int nv, int total_rows, int max_level_rows, int 
     mult_row.resize(size);
     mult_val.resize(size);
     mult_count.assign(std::max(cap_levels, 1), 0);
+    XL.resize(std::max({nv, cap_n, 1}), std::max(cap_levels, 1));
+    cert_begin.resize(std::max(cap_levels, 1));
   }
   if (nv <= cap_n && total_rows <= cap_rows && max_level_rows <= cap_level) return;
   cap_n = std::max(nv, cap_n);
@@ -33,6 +35,8 @@ void Workspace::ensure_capacity(int nv, int total_rows, int max_level_rows, int 
   sflag.assign(R, 0); sord.resize(R);
   Ro.resize(N, N); H.resize(N, N); H0.resize(N, N); Hs.resize(N, N); lsu.resize(R); lsl.resize(R);
   co.resize(N); hg.resize(N); hp.resize(N); hr.resize(N);
+  cres.resize(R); cnorm2.resize(W); ctarget.resize(W);
+  widx2.resize(R); sidx2.resize(R);
   id_guess.rows.resize(2);
   id_guess.bounds.resize(2);
   for (int k = 0; k < 2; ++k) {

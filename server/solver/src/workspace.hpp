@@ -53,11 +53,13 @@ struct Workspace {
   std::vector<int> row_level;   ///< level of each row
 
   // ---- dense work matrices ----
-  Eigen::MatrixXd C;    ///< N x R: certification's working rows of level 1 (as columns), factorized in place
-  Eigen::MatrixXd Z;    ///< N x N: certification's null-space basis of level 1's held rows
+  Eigen::MatrixXd C;    ///< N x R: certification's held rows of every level (as columns), one pivoted QR
+                        ///< continued level by level (columns [0, r): the independent ones so far)
+  Eigen::MatrixXd Z;    ///< N x N: certification's null-space basis of the held rows before the last level
   Eigen::MatrixXd AST;  ///< N x Q: the rows of S (as columns), or R^T of a reduced all-equality level (N x N)
   Eigen::MatrixXd M;    ///< Q x N: A_S Z (rows of S in the null space of W), factorized in place
-  Eigen::MatrixXd T;    ///< N x Q: second stage of the complete orthogonal decomposition
+  Eigen::MatrixXd T;    ///< N x Q: second stage of the complete orthogonal decomposition (certification:
+                        ///< a level's columns above the block being factorized)
   Eigen::MatrixXd SR;   ///< Q x N: an all-equality level's rows, reduced once to R (upper triangle, N x N)
   Eigen::MatrixXd G;    ///< (2N + 1) x (N + 1): stacked [B; I] of s_solve's dependent rows
   Eigen::MatrixXd B;    ///< N x R: s_solve's B = R^-1 Q1^T A_D (certification: K = R11^-1 R12)
@@ -104,6 +106,15 @@ struct Workspace {
   Eigen::VectorXd hp;   ///< N: Newton direction (certification: the multipliers)
   Eigen::VectorXd hr;   ///< N: Ro x - co, Ro p (certification: the stationarity residual)
   ActiveSet id_guess;   ///< two levels, R rows reserved: the phase's active set, handed to the cascade
+
+  // ---- certification of a candidate active set (any number of levels) ----
+  Eigen::MatrixXd XL;            ///< N x L: the candidate's point after each level (the repair's start points)
+  Eigen::VectorXd cres;          ///< R: residual a x - b of each held row at its level's point
+  Eigen::VectorXd cnorm2;        ///< W: squared norms of a level's held rows (the rank test's reference)
+  Eigen::VectorXd ctarget;       ///< W: targets b - a x of a level's held rows, in row order
+  std::vector<int> cert_begin;   ///< L: columns of C (W's independent rows) before each level
+  std::vector<int> widx2;        ///< R: the rows of a level's multipliers
+  std::vector<int> sidx2;        ///< R: scratch of preferred_multipliers' pivoting
 
   // ---- multipliers kept for Info's residuals (L x N entries each; level k
   // of a problem of n variables at [k n, k n + mult_count[k])) ----
