@@ -30,8 +30,16 @@
 // minimizers of the levels before it (the x with the violated rows' values
 // fixed and the other rows within their bounds: the violations of a
 // least-squares level are the same at all its minimizers): sufficient.
-// When several multiplier vectors exist (dependent rows), only the basic one
-// is tried.
+// The multipliers are first the basic ones of C's factorization (one
+// triangular solve); when one has a wrong sign, which in a degenerate
+// optimum (more rows at a bound than the multipliers need, common in the
+// hierarchy of time) says nothing of the optimum, the cone test decides:
+// the fixed rows' multipliers free, the others' signs imposed, by a
+// nonnegative least squares (cone_multipliers). That test accepts a
+// stationarity residual kNnlsResidualFactor times kCertifyTolerance (1e-6
+// of the level's scale, the accuracy of the cascade's own answers at the
+// deep levels of the hierarchy of time, whose KKT residuals reach 1e-8 at
+// the 90th percentile).
 //
 // A candidate that fails is repaired, not restarted: the levels before the
 // first failing one are optimal at the point reached after them (checked:
@@ -80,7 +88,6 @@ bool LexLsSolver::Impl::guess_is_consistent(const ActiveSet& guess) {
 
 int LexLsSolver::Impl::certify(const ActiveSet& cand) {
   if (n == 0) return 0;
-  cert_cand = &cand;
   ++result.info.iterations;
   int failed = certify_levels(cand);
   if (failed == num_levels) failed = certify_final_point();
@@ -340,7 +347,11 @@ bool LexLsSolver::Impl::certify_multipliers(int k, double scale) {
   const double gscale = 1.0 + hg.head(n).lpNorm<Eigen::Infinity>();
   for (int i = 0; i < rb; ++i) widx2[i] = widx[i];
   int r = rb;
-  if (wrong_sign(r, gscale)) r = preferred_multipliers(k);
+  double factor = 1.0;
+  if (wrong_sign(r, gscale)) {
+    r = cone_multipliers(k);
+    factor = detail::kNnlsResidualFactor;
+  }
   if (r < 0 || wrong_sign(r, gscale)) return false;
   double mscale = 0.0;
   hr.head(n) = hg.head(n);
@@ -355,7 +366,7 @@ bool LexLsSolver::Impl::certify_multipliers(int k, double scale) {
     mscale = std::max(mscale, std::abs(c[i]) * rnorm[gi]);
   }
   mult_count[k] = r;
-  return hr.head(n).lpNorm<Eigen::Infinity>() <= detail::kCertifyTolerance * (std::max(gscale, scale) + mscale);
+  return hr.head(n).lpNorm<Eigen::Infinity>() <= factor * detail::kCertifyTolerance * (std::max(gscale, scale) + mscale);
 }
 
 // Whether a multiplier c_i of the rows widx2[0, r) has the wrong sign: a
@@ -372,40 +383,168 @@ bool LexLsSolver::Impl::wrong_sign(int r, double gscale) const {
   return false;
 }
 
-// Level k's multipliers in the basis a cascade would hold: the held rows of
-// the levels before k factorized afresh (pivoted QR in B) with the fixed
-// rows first (free multipliers), then the guessed held rows, then the rows
-// only found at a bound; a row that depends on the ones before it gets no
-// multiplier. Degenerate optima need it: in C's level order, a row found at
-// a bound at level 0 takes the place of a later level's fixed row that
-// depends on it, and its multiplier then has the sign of no cascade. The
-// basic multipliers into hp (rows widx2); returns their count (-1: none).
-int LexLsSolver::Impl::preferred_multipliers(int k) {
-  int w = 0;
-  for (int group = 0; group < 3; ++group) {
-    if (group == 1) cert_g1 = w;
-    if (group == 2) cert_g2 = w;
-    for (int gi = 0; gi < offset[k]; ++gi) {
-      const RowState s = state[gi];
-      if (s == RowState::Free || s == RowState::Inactive) continue;
-      const bool fixed_row = s == RowState::Equal || std::abs(cres[gi]) > tol[gi];
-      const bool found = !fixed_row && guessed(row_level[gi], gi - offset[row_level[gi]], cert_cand) == Bound::Inactive;
-      if ((group == 0) != fixed_row || (group == 2) != found) continue;
-      widx2[w++] = gi;
-    }
+// Level k's multipliers when the basic ones (in C's level order) have a
+// wrong sign, from a cone test: the fixed rows of the levels before k
+// (violated rows and equalities: free multipliers) factorized first (pivoted
+// QR in B, rank rf), then, in the rest of the space (P: the projection off
+// the fixed rows), the nonnegative least squares of the rows at a bound
+// (Lawson-Hanson):  min || P (g + sum_j nu_j s_j a_j) ||,  nu >= 0,  s_j = +1
+// for a row held at its upper bound, -1 at its lower one. A degenerate
+// optimum has more rows at a bound than its multipliers need, and no basis
+// chosen in advance gives their signs. Multipliers into hp (rows widx2;
+// the fixed rows first); returns their count, -1 when the projected
+// gradient is not in the cone.
+int LexLsSolver::Impl::cone_multipliers(int k) {
+  int nf = 0, nh = 0;
+  for (int gi = 0; gi < offset[k]; ++gi) {
+    const RowState s = state[gi];
+    if (s == RowState::Free || s == RowState::Inactive) continue;
+    if (s == RowState::Equal || std::abs(cres[gi]) > tol[gi]) widx2[nf++] = gi;
+    else sidx2[nh++] = gi;
   }
-  if (w > B.cols()) return -1;
-  auto Bw = B.block(0, 0, n, w);
-  for (int j = 0; j < w; ++j) load_row(widx2[j], Bw.col(j).data());
-  const int r = detail::householder_qr(Bw, cert_g1, settings.rank_tolerance, 0.0, true, tauM.head(w), permM.head(w),
-                                       norm2.head(w), orig2.head(w), work.data(), nullptr, cert_g2);
-  for (int i = 0; i < w; ++i) sidx2[i] = widx2[permM[i]];
-  for (int i = 0; i < r; ++i) widx2[i] = sidx2[i];
+  // the fixed rows: A_F^T P_F = Q_F R_F
+  auto Bf = B.block(0, 0, n, nf);
+  for (int j = 0; j < nf; ++j) load_row(widx2[j], Bf.col(j).data());
+  const int rf = detail::householder_qr(Bf, nf, settings.rank_tolerance, 0.0, true, tauM.head(nf), permM.head(nf),
+                                        norm2.head(nf), orig2.head(nf), work.data());
+  for (int i = 0; i < nf; ++i) sidx2[nh + i] = widx2[permM[i]];
+  for (int i = 0; i < rf; ++i) widx2[i] = sidx2[nh + i];
+  const int d = n - rf;
+  // f = -Q_F^T g and E = Q_F^T [s_j a_j]: their last d rows are the projected problem
+  auto f = nn_f.head(n);
+  f = -hg.head(n);
+  detail::apply_qt(Bf, tauM.head(rf), rf, f, work.data());
+  auto E = NE.block(0, 0, n, nh);
+  for (int j = 0; j < nh; ++j) {
+    const int gi = sidx2[j];
+    load_row(gi, E.col(j).data());
+    if (state[gi] == RowState::Lower) E.col(j) = -E.col(j);
+    detail::apply_qt(Bf, tauM.head(rf), rf, E.col(j), work.data());
+  }
+  if (nnls(E.bottomRows(d), f.tail(d), nh) < 0) return -1;
+  // the rows at a bound that took a multiplier, then the fixed rows' from
+  // R_F mu_F = (Q_F^T (-g - sum_j mu_j a_j))_(1..rf)
   auto c = hp.head(n);
-  c = -hg.head(n);
-  detail::apply_qt(Bw, tauM.head(r), r, c, work.data());
-  detail::solve_r(Bw, r, c.data());
-  return r;
+  c.setZero();
+  hr.head(n) = -hg.head(n);
+  int cnt = rf;
+  for (int j = 0; j < nh; ++j) {
+    if (!(nn_x[j] > 0.0)) continue;
+    const int gi = sidx2[j];
+    const double mu = state[gi] == RowState::Upper ? nn_x[j] : -nn_x[j];
+    load_row(gi, tmp.data());
+    hr.head(n) -= mu * tmp.head(n);
+    if (cnt >= n) return -1;
+    widx2[cnt] = gi;
+    c[cnt++] = mu;
+  }
+  detail::apply_qt(Bf, tauM.head(rf), rf, hr.head(n), work.data());
+  c.head(rf) = hr.head(rf);
+  detail::solve_r(Bf, rf, c.data());
+  return cnt;
+}
+
+// min ||E nu - f||, nu >= 0 (Lawson-Hanson; E is d x h): the passive
+// columns are an unpivoted QR in Z, extended by one reflector per column
+// that enters and refactorized when one leaves. nu into nn_x. Returns how
+// many are passive, -1 when the residual is not small (the caller's
+// stationarity test decides with the full rows; this is its search).
+int LexLsSolver::Impl::nnls(const Eigen::Ref<const Eigen::MatrixXd>& E, const Eigen::Ref<const Eigen::VectorXd>& f,
+                            int h) {
+  const int d = static_cast<int>(E.rows());
+  for (int j = 0; j < h; ++j) {
+    nn_x[j] = 0.0;
+    nn_state[j] = 0;  // 0: at zero, 1: passive, 2: dependent on the passive ones
+  }
+  const double fscale = 1.0 + f.lpNorm<Eigen::Infinity>();
+  auto r = nn_r.head(d);
+  r = f;
+  int np = 0;
+  // the QR of the passive columns refactorized (refactor), and their
+  // least-squares values: z in nn_z
+  const auto solve_passive = [&](bool refactor) {
+    if (refactor) {
+      np = 0;
+      for (int j = 0; j < h; ++j)
+        if (nn_state[j] == 1) nn_pidx[np++] = j;
+      for (int i = 0; i < np; ++i) Z.col(i).head(d) = E.col(nn_pidx[i]);
+      auto Zp = Z.block(0, 0, d, np);
+      detail::householder_qr(Zp, np, 0.0, 0.0, false, tauT.head(np), permT.head(np), norm2.head(np), orig2.head(np),
+                             work.data());
+    }
+    auto q = nn_q.head(d);
+    q = f;
+    detail::apply_qt(Z.block(0, 0, d, np), tauT.head(np), np, q, work.data());
+    detail::solve_r(Z.block(0, 0, d, np), np, q.data());
+    for (int i = 0; i < np; ++i) nn_z[i] = q[i];
+  };
+  const int max_outer = 3 * h + detail::kMaxNnlsExtraIterations;
+  for (int outer = 0; outer < max_outer; ++outer) {
+    // the column of largest gradient E^T r among those at zero
+    int best = -1;
+    double best_w = detail::kCertifyTolerance * fscale;
+    for (int j = 0; j < h; ++j) {
+      if (nn_state[j] != 0) continue;
+      const double w = E.col(j).dot(r);
+      if (w > best_w) {
+        best_w = w;
+        best = j;
+      }
+    }
+    if (best < 0 || np >= d) break;
+    // it enters the QR of the passive columns unless it depends on them
+    auto col = Z.col(np).head(d);
+    col = E.col(best);
+    for (int i = 0; i < np; ++i)
+      col.tail(d - i).applyHouseholderOnTheLeft(Z.col(i).segment(i + 1, d - i - 1), tauT[i], work.data());
+    const double cn = E.col(best).norm();
+    if (col.tail(d - np).norm() <= settings.rank_tolerance * cn) {
+      nn_state[best] = 2;
+      continue;
+    }
+    double beta = 0.0;
+    col.tail(d - np).makeHouseholderInPlace(tauT[np], beta);
+    Z(np, np) = beta;
+    nn_pidx[np++] = best;
+    nn_state[best] = 1;
+    solve_passive(false);
+    // back along the segment to the last point with nu >= 0 while some z <= 0
+    for (int inner = 0; inner < max_outer; ++inner) {
+      double alpha = 1.0;
+      int blocking = -1;
+      for (int i = 0; i < np; ++i) {
+        const int j = nn_pidx[i];
+        if (nn_z[i] > 0.0) continue;
+        const double a_i = nn_x[j] / (nn_x[j] - nn_z[i]);
+        if (blocking < 0 || a_i < alpha) {
+          alpha = a_i;
+          blocking = j;
+        }
+      }
+      const bool positive = blocking < 0;
+      if (positive) {
+        for (int i = 0; i < np; ++i) nn_x[nn_pidx[i]] = nn_z[i];
+        break;
+      }
+      bool left = false;
+      for (int i = 0; i < np; ++i) {
+        const int j = nn_pidx[i];
+        nn_x[j] += alpha * (nn_z[i] - nn_x[j]);
+        if (j == blocking || nn_x[j] <= 0.0) {
+          nn_x[j] = 0.0;
+          nn_state[j] = 0;
+          left = true;
+        }
+      }
+      if (!left) break;
+      for (int j = 0; j < h; ++j)
+        if (nn_state[j] == 2) nn_state[j] = 0;  // may be independent of the smaller set
+      solve_passive(true);
+    }
+    r = f;
+    for (int i = 0; i < np; ++i) r.noalias() -= nn_x[nn_pidx[i]] * E.col(nn_pidx[i]);
+  }
+  return r.lpNorm<Eigen::Infinity>() <= detail::kCertifyTolerance * fscale * detail::kNnlsResidualFactor ? np : -1;
 }
 
 // Certified: x is the point, and the rows take the states a finished cascade

@@ -45,6 +45,19 @@ inline constexpr int kProbeIterations = 2;
 /// Relative stationarity residual of both levels that certify() accepts.
 inline constexpr double kCertifyTolerance = 1e-9;
 
+/// Iterations of the cone test's nonnegative least squares beyond three per
+/// column (Lawson-Hanson terminates in finitely many; this bounds round-off).
+inline constexpr int kMaxNnlsExtraIterations = 10;
+
+/// The stationarity residual the cone test (a degenerate level's multipliers
+/// with their signs imposed) accepts, as a factor of kCertifyTolerance: 1e-6
+/// of the level's scale. The rows at a bound of a degenerate optimum are
+/// found to the feasibility tolerance, and the cascade's own answers at the
+/// deep levels of the hierarchy of time have KKT residuals of 1e-8 at the
+/// 90th percentile; 1e-8 (a factor 10) certifies 31 of 55 walking-MPC
+/// periods from their own answer, 1e-7 35, 1e-6 43.
+inline constexpr double kNnlsResidualFactor = 1000.0;
+
 /// Relative balance sum_r a_r v_r of level 1's violations below which the
 /// warm start's x is taken to be its active set's answer (guess_is_consistent):
 /// looser than kCertifyTolerance, since it only decides whether certifying is

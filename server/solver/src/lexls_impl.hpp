@@ -241,9 +241,9 @@ struct LexLsSolver::Impl : detail::Workspace {
   int first_level_violating(int gi);
   bool certify_multipliers(int k, double scale);
   bool wrong_sign(int r, double gscale) const;
-  int preferred_multipliers(int k);
-  int cert_g1 = 0, cert_g2 = 0;            ///< group ends of a pivoted QR (rows to fix; guessed rows)
-  const ActiveSet* cert_cand = nullptr;    ///< the candidate being certified
+  int cone_multipliers(int k);
+  int nnls(const Eigen::Ref<const Eigen::MatrixXd>& E, const Eigen::Ref<const Eigen::VectorXd>& f, int h);
+  int cert_g1 = 0, cert_g2 = 0;  ///< hold_candidate's group ends (rows to fix; guessed rows)
   void accept_certified();
   int certification_handoff(int kf);
   bool prefix_feasible(int k, int j);

@@ -114,7 +114,12 @@ struct Workspace {
   Eigen::VectorXd ctarget;       ///< W: targets b - a x of a level's held rows, in row order
   std::vector<int> cert_begin;   ///< L: columns of C (W's independent rows) before each level
   std::vector<int> widx2;        ///< R: the rows of a level's multipliers
-  std::vector<int> sidx2;        ///< R: scratch of preferred_multipliers' pivoting
+  std::vector<int> sidx2;        ///< R: the rows at a bound of the cone test, then its pivoted fixed rows
+  Eigen::MatrixXd NE;            ///< N x R: the cone test's rows at a bound, signed, off the fixed rows
+  Eigen::VectorXd nn_x;          ///< R: the nonnegative least squares' solution
+  std::vector<char> nn_state;    ///< R: its columns at zero (0), passive (1), dependent (2)
+  std::vector<int> nn_pidx;      ///< N: its passive columns
+  Eigen::VectorXd nn_z, nn_q, nn_r, nn_f;  ///< N: its trial point, Q^T f, residual, right-hand side
 
   // ---- multipliers kept for Info's residuals (L x N entries each; level k
   // of a problem of n variables at [k n, k n + mult_count[k])) ----
