@@ -175,7 +175,10 @@ std::string summary_json(const EvalParams& params, const std::vector<RunRow>& ro
             {"median_mean_speed_after_3s", nullable(figures.median_mean_speed_after_3s)},
             {"states_sent", figures.states_sent},
             {"plans_received", figures.plans_received},
-            {"solve_ms", json_io::time_stats_json(figures.solve_ms)}};
+            {"solve_ms", json_io::time_stats_json(figures.solve_ms)},
+            {"solves_max", figures.solves_max},
+            {"iterations_max", figures.iterations_max},
+            {"changes_max", figures.changes_max}};
   return s.dump(2) + "\n";
 }
 

@@ -5,6 +5,7 @@
 #include "safewalk/sim/run_log.hpp"
 #include "safewalk/sim/stats.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -173,6 +174,9 @@ EvalSummary summarize(const std::vector<RunRow>& rows) {
     s.states_sent += r.states_sent;
     s.plans_received += r.plans_received;
     s.solve_ms.insert(s.solve_ms.end(), r.solve_ms.begin(), r.solve_ms.end());
+    s.solves_max = std::max(s.solves_max, r.solves_max);
+    s.iterations_max = std::max(s.iterations_max, r.iterations_max);
+    s.changes_max = std::max(s.changes_max, r.changes_max);
     if (r.mean_speed_after_3s) speeds.push_back(*r.mean_speed_after_3s);
     if (r.failed()) {
       ++s.failures;

@@ -137,6 +137,9 @@ json run_result_json(const RunResult& r, ResultDetail detail) {
             {"plans_stale", r.plans_stale},
             {"solve_ms", time_stats_json(r.solve_ms)},
             {"wait_ms", time_stats_json(r.wait_ms)},
+            {"solves_max", r.solves_max},
+            {"iterations_max", r.iterations_max},
+            {"changes_max", r.changes_max},
             {"collision", r.collision ? collision_json(*r.collision, detail) : json(nullptr)}};
   if (detail == ResultDetail::Full) {
     j["solve_ms_per_plan"] = r.solve_ms;
@@ -164,6 +167,9 @@ RunResult run_result_from_json(const json& j) {
   r.plans_stale = j.at("plans_stale").get<std::uint64_t>();
   r.solve_ms = j.at("solve_ms_per_plan").get<std::vector<double>>();
   r.wait_ms = j.at("wait_ms_per_plan").get<std::vector<double>>();
+  r.solves_max = j.at("solves_max").get<std::uint32_t>();
+  r.iterations_max = j.at("iterations_max").get<std::uint32_t>();
+  r.changes_max = j.at("changes_max").get<std::uint32_t>();
   r.distance = j.at("distance").get<double>();
   r.mean_speed_after_3s = nullable_from(j.at("mean_speed_after_3s"));
   r.mean_forward_speed_after_3s = nullable_from(j.at("mean_forward_speed_after_3s"));

@@ -45,6 +45,8 @@ void add_plan_fields(const StepRecord& r, json& s) {
   s["obstacle_clearance"] = p.obstacle_clearance;
   s["solve_ms"] = p.stats.solve_ms;
   s["iterations"] = p.stats.iterations;
+  s["active_set_changes"] = p.stats.active_set_changes;
+  s["solves"] = p.stats.solves;
   s["plan_samples"] = p.samples.size();
   json samples = json::array();
   const int logged = r.logged_plan_samples < 0 ? static_cast<int>(p.samples.size()) : r.logged_plan_samples;

@@ -1,5 +1,6 @@
 #include "world_run.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -294,7 +295,11 @@ Verdict WorldRun::check_planner_map(const Period& p, const PlanReply& reply, con
 void WorldRun::count_reply(const PlanReply& reply, const Guidance& g) {
   if (reply.status == PlanReply::Status::Fresh) {
     ++result_.plans_received;
-    result_.solve_ms.push_back(reply.plan->stats.solve_ms);
+    const planner::SolveStats& stats = reply.plan->stats;
+    result_.solve_ms.push_back(stats.solve_ms);
+    result_.solves_max = std::max(result_.solves_max, stats.solves);
+    result_.iterations_max = std::max(result_.iterations_max, stats.iterations_max);
+    result_.changes_max = std::max(result_.changes_max, stats.active_set_changes_max);
     result_.wait_ms.push_back(reply.wait_ms);
   }
   if (reply.status != PlanReply::Status::Fresh || g.plan != reply.plan) ++result_.plans_stale;

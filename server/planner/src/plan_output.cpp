@@ -3,6 +3,7 @@
 #include "model.hpp"
 #include "vec2.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace safewalk::planner {
@@ -130,8 +131,13 @@ bool at_rest(const RobotState& s, const RobotParams& robot) {
 }
 
 void add_solve_stats(Plan& plan, const solver::Result& r, Clock::time_point t0) {
-  plan.stats.iterations += static_cast<std::uint32_t>(r.info.iterations);
-  plan.stats.active_set_changes += static_cast<std::uint32_t>(r.info.active_set_changes);
+  const auto iterations = static_cast<std::uint32_t>(r.info.iterations);
+  const auto changes = static_cast<std::uint32_t>(r.info.active_set_changes);
+  plan.stats.iterations += iterations;
+  plan.stats.active_set_changes += changes;
+  ++plan.stats.solves;
+  plan.stats.iterations_max = std::max(plan.stats.iterations_max, iterations);
+  plan.stats.active_set_changes_max = std::max(plan.stats.active_set_changes_max, changes);
   plan.stats.levels = static_cast<std::uint32_t>(r.squared_norm.size());
   plan.stats.solve_ms = elapsed_ms(t0);
 }

@@ -49,8 +49,9 @@ bool follow_plan(Plan& plan, const Plan& earlier, const RobotState& s, double ta
 /// CoM over the support foot.
 bool at_rest(const RobotState& s, const RobotParams& robot);
 
-/// Adds the iterations and active-set changes of `r` to the plan's
-/// statistics, sets its level count and the time since t0.
+/// Adds the solve `r` to the plan's statistics (one more solve, its
+/// iterations and active-set changes, the largest of one solve), sets its
+/// level count and the time since t0.
 void add_solve_stats(Plan& plan, const solver::Result& r, Clock::time_point t0);
 
 }  // namespace safewalk::planner

@@ -114,6 +114,9 @@ struct EvalSummary {
   std::uint64_t states_sent = 0;
   std::uint64_t plans_received = 0;
   std::vector<double> solve_ms;            ///< every fresh plan's solve time, run after run
+  std::uint32_t solves_max = 0;            ///< the runs' largest RunResult::solves_max
+  std::uint32_t iterations_max = 0;        ///< ... iterations_max (of one solve)
+  std::uint32_t changes_max = 0;           ///< ... changes_max (of one solve)
 };
 EvalSummary summarize(const std::vector<RunRow>& rows);
 

@@ -42,6 +42,11 @@ struct RunResult {
   std::uint64_t plans_stale = 0;            ///< periods that followed an older plan (late or solver failure)
   std::vector<double> solve_ms;             ///< plan.stats.solve_ms of every fresh plan
   std::vector<double> wait_ms;              ///< request-to-answer wall time of every fresh plan
+  /// The solver's largest work over the fresh plans (planner SolveStats; 0
+  /// through DDS, whose SolveStats does not carry them).
+  std::uint32_t solves_max = 0;             ///< most solves in one period
+  std::uint32_t iterations_max = 0;         ///< most iterations of one solve
+  std::uint32_t changes_max = 0;            ///< most active-set changes of one solve
   double distance = 0.0;                    ///< CoM path length (m)
   std::optional<double> mean_speed_after_3s;///< |c(T) - c(3)| / (T - 3) (m/s), T > 3 s
   std::optional<double> mean_forward_speed_after_3s;  ///< (c_x(T) - c_x(3)) / (T - 3)

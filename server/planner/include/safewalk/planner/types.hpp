@@ -112,11 +112,21 @@ struct PlanSample {
   Vec2 jerk = Vec2::Zero();  ///< applied over [time, time + tau]
 };
 
+/// The solver's work for one plan. iterations and active_set_changes add
+/// up every solve of the period (the deferrable stop's shorter horizons, the
+/// alarm's diagnosis, a stopping plan); the *_max fields are those of its
+/// largest single solve, which the solver.max_iterations and
+/// solver.max_active_set_changes limits bound. The wire's SolveStats
+/// (idl/safewalk.idl) carries solve_ms, iterations, active_set_changes and
+/// levels only.
 struct SolveStats {
   double solve_ms = 0.0;
   std::uint32_t iterations = 0;
   std::uint32_t active_set_changes = 0;
   std::uint32_t levels = 0;
+  std::uint32_t solves = 0;                  ///< solver calls this period
+  std::uint32_t iterations_max = 0;          ///< most iterations of one solve
+  std::uint32_t active_set_changes_max = 0;  ///< most active-set changes of one solve
 };
 
 /// The plan answering one RobotState; same shape as the wire's WalkPlan.
