@@ -10,6 +10,9 @@ safewalk_add_test(test_planner_closed_loop
 target_include_directories(test_planner_closed_loop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/server/planner/src)
 add_dependencies(test_planner_closed_loop safewalk_maps)  # the corridor map is built from config/maps
+# The solver's work limits: plans of solves stopped at a limit.
+safewalk_add_test(test_planner_limits SOURCES test_limits.cpp LIBS safewalk::planner LABELS planner)
+target_include_directories(test_planner_limits PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)
 # Separate binary: it replaces the global operator new to count allocations.
 safewalk_add_test(test_planner_alloc SOURCES test_alloc.cpp LIBS safewalk::planner LABELS planner)
 target_include_directories(test_planner_alloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)

@@ -437,8 +437,10 @@ TEST(Crowd, EveryPeriodOfSixteenPeopleConvergesUnderEveryStrategy) {
         const Plan& p = planner.plan(s);
         const std::string where = to_string(strategy) + std::string(", episode ") + std::to_string(episode) +
                                   ", period " + std::to_string(k) + ": " + p.message;
-        ASSERT_LT(p.stats.iterations, static_cast<std::uint32_t>(cfg.solver.max_iterations)) << where;
-        ASSERT_LT(p.stats.active_set_changes, static_cast<std::uint32_t>(cfg.solver.max_active_set_changes)) << where;
+        ASSERT_NE(p.status, PlanStatus::SolverFailure) << where;
+        ASSERT_LT(p.stats.iterations_max, static_cast<std::uint32_t>(cfg.solver.max_iterations)) << where;
+        ASSERT_LT(p.stats.active_set_changes_max, static_cast<std::uint32_t>(cfg.solver.max_active_set_changes))
+            << where;
         // A relaxed robot may fall (its state leaves the robot's region): the
         // planner refuses that state, and the run ends there (section 8.2).
         const bool relaxed = strategy == Strategy::MitigationRelaxed || strategy == Strategy::CollisionFirst;

@@ -111,7 +111,7 @@ std::vector<Param> params(PlannerConfig& c) {
       number("solver", "feasibility_tolerance", s.feasibility_tolerance, open_closed(0.0, 1e-2)),
       number("solver", "dual_tolerance", s.dual_tolerance, open_closed(0.0, 1e-2)),
       integer("solver", "max_iterations", s.max_iterations, 1, kMaxSolverCount),
-      integer("solver", "max_active_set_changes", s.max_active_set_changes, 0, kMaxSolverCount),
+      integer("solver", "max_active_set_changes", s.max_active_set_changes, 1, kMaxSolverCount),
       number("solver", "time_limit", s.time_limit, closed(0.0, 60.0, "s")),
       number("solver", "regularization", s.regularization, closed(0.0, 1.0)),
       number("solver", "identification_weight", s.identification_weight, yaml::Range{0.0, 1.0, false, true, ""}),

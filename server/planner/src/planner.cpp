@@ -24,6 +24,17 @@ namespace safewalk::planner {
 namespace {
 constexpr double kClockEpsilon = 1e-9;     // s: a stamp this much before the previous one went back
 constexpr double kMinGoalDistance = 1e-9;  // m: closer to the goal than this, no direction to it
+
+// What the robot is given in place of the plan it could not have.
+const char* fallback_action(Fallback f) {
+  switch (f) {
+    case Fallback::FollowLastSafe: return "following the last safe plan";
+    case Fallback::Hold: return "standing still";
+    case Fallback::StoppingPlan: return "a new stopping plan that ignores people";
+    case Fallback::None: return "no plan";
+  }
+  return "no plan";
+}
 }  // namespace
 
 struct Planner::Impl {
@@ -86,7 +97,7 @@ struct Planner::Impl {
         detail = why;
       }
     }
-    if (outcome != SolveOutcome::SafePlan) return emergency(s, now, detail, t0);
+    if (outcome != SolveOutcome::SafePlan) return emergency(s, now, outcome, detail, t0);
     publish(stopping, detail);
     return finish(t0);
   }
@@ -171,21 +182,23 @@ struct Planner::Impl {
   }
 
   // No safe plan: passive safety (the last safe plan, standing still, a new
-  // stop), the collision report of the failed solve kept.
-  const Plan& emergency(const RobotState& s, const SolveClock& now, std::string& detail, Clock::time_point t0) {
+  // stop), the collision report of the failed solve kept. A solve stopped at
+  // a limit (SolverFailed) falls back the same way, with PLAN_SOLVER_FAILURE
+  // and the limit in the message.
+  const Plan& emergency(const RobotState& s, const SolveClock& now, SolveOutcome outcome, std::string& detail,
+                        Clock::time_point t0) {
     const int delay = plan.collision_delay;
     const double vr = plan.collision_velocity_robot, vp = plan.collision_velocity_person;
-    switch (strategies.fall_back(s, data, crowd_prediction.capacity(), now, plan)) {
-      case Fallback::FollowLastSafe:
-      case Fallback::StoppingPlan: break;
-      case Fallback::Hold: detail = detail.empty() ? "standing still" : detail + "; standing still"; break;
-      case Fallback::None:
-        plan.status = PlanStatus::SolverFailure;
-        plan.message = "no safe plan and no previous plan to follow" + (detail.empty() ? "" : ": " + detail) + "; " +
-                       strategies.stand_detail();
-        return finish(t0);
+    const bool solver_failed = outcome == SolveOutcome::SolverFailed;
+    const Fallback fallback = strategies.fall_back(s, data, crowd_prediction.capacity(), now, plan);
+    if (fallback == Fallback::None) {
+      plan.status = PlanStatus::SolverFailure;
+      plan.message = "no safe plan and no previous plan to follow" + (detail.empty() ? "" : ": " + detail) + "; " +
+                     strategies.stand_detail();
+      return finish(t0);
     }
-    plan.status = PlanStatus::EmergencyStop;
+    if (fallback == Fallback::Hold && !solver_failed) detail = detail.empty() ? "standing still" : detail + "; standing still";
+    plan.status = solver_failed ? PlanStatus::SolverFailure : PlanStatus::EmergencyStop;
     plan.collision_delay = delay;
     plan.collision_velocity_robot = vr;
     plan.collision_velocity_person = vp;
@@ -194,7 +207,10 @@ struct Planner::Impl {
     plan.obstacle_clearance = kNoObstacleClearance;
     if (!static_obstacles.verify(plan, &contact)) detail = detail.empty() ? contact : detail + "; " + contact;
     std::ostringstream msg;
-    msg << "emergency stop: following the last safe plan";
+    if (solver_failed)
+      msg << "solver failure: " << fallback_action(fallback);
+    else
+      msg << "emergency stop: following the last safe plan";
     if (delay >= 0) msg << "; collision predicted in " << delay << " samples";
     if (!detail.empty()) msg << "; " << detail;
     plan.message = msg.str();

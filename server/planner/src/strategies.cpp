@@ -7,9 +7,33 @@ namespace {
 
 constexpr double kViolationTolerance = 1e-6;  // m: a hard row counts as met below this
 
-bool usable(const solver::Result& r) {
-  return r.info.status == solver::Status::Solved || r.info.status == solver::Status::MaxIterations ||
-         r.info.status == solver::Status::TimeLimit;
+// Only an optimum is a plan: a solve stopped at a limit (MaxIterations,
+// TimeLimit) or by a breakdown (NumericalError) returns an iterate whose
+// levels are not finished, and the planner never publishes it.
+bool solved(const solver::Result& r) { return r.info.status == solver::Status::Solved; }
+
+// Why a solve did not reach the optimum: the limit reached and its value,
+// or the solver's status, with the work done, e.g.
+//   "solver stopped at solver.max_iterations = 1 (1 iterations, 0 active-set changes)"
+std::string stop_reason(const solver::Result& r, const solver::Settings& settings) {
+  std::ostringstream m;
+  switch (r.info.status) {
+    case solver::Status::MaxIterations:
+      if (r.info.iterations >= settings.max_iterations)
+        m << "solver stopped at solver.max_iterations = " << settings.max_iterations;
+      else
+        m << "solver stopped at solver.max_active_set_changes = " << settings.max_active_set_changes;
+      break;
+    case solver::Status::TimeLimit:
+      m << "solver stopped at solver.time_limit = " << settings.time_limit << " s";
+      break;
+    default:
+      m << "solver: " << solver::to_string(r.info.status);
+      if (!r.info.message.empty()) m << " (" << r.info.message << ")";
+      break;
+  }
+  m << " (" << r.info.iterations << " iterations, " << r.info.active_set_changes << " active-set changes)";
+  return m.str();
 }
 
 }  // namespace
@@ -57,26 +81,39 @@ SolveOutcome Strategies::solve_passive_safety(const RobotState& s, PeriodData& d
   const int N = cfg_.mpc.horizon_samples;
   HierarchySolver& hs = solver_for(Hierarchy::PassiveSafety, person_slots);
   const int n_min = cfg_.strategy == Strategy::DeferrableStop ? cfg_.mpc.min_horizon_samples : N;
+  std::string stopped;  // the first horizon whose solve stopped short of the optimum
   for (int Na = N; Na >= n_min; --Na) {
     const solver::Result& r = hs.solve(data, Na, now);
     add_solve_stats(plan, r, t0);
-    if (!usable(r)) continue;
+    if (!solved(r)) {
+      // Not a safe plan; a shorter horizon may still give one.
+      if (stopped.empty()) stopped = "horizon " + std::to_string(Na) + ": " + stop_reason(r, cfg_.solver);
+      continue;
+    }
     if (hs.builder().level_violation(r.x, 0) <= kViolationTolerance) {
       hs.remember(r, now);
       write_plan(plan, hs.builder(), data, physical(hs.builder(), r.x), s, Na, cfg_);
       if (Na < N) detail = "horizon shortened to " + std::to_string(Na) + " samples (deferrable stop)";
+      if (!stopped.empty()) detail += "; " + stopped;
       return SolveOutcome::SafePlan;
     }
   }
   // The alarm: how far ahead the collision is, from the hierarchy of time.
+  // A diagnosis stopped short of its optimum dates nothing: no report.
   HierarchySolver& diag = solver_for(Hierarchy::TimeMitigation, person_slots);
   const solver::Result& r = diag.solve(data, N, now);
   add_solve_stats(plan, r, t0);
-  if (usable(r)) {
+  std::string diagnosis;
+  if (solved(r)) {
     diag.remember(r, now);
     write_collision_report(plan, diag.builder(), data, physical(diag.builder(), r.x), N, cfg_.mpc.tau);
+  } else {
+    diagnosis = "collision diagnosis: " + stop_reason(r, cfg_.solver);
   }
-  return SolveOutcome::NoSafePlan;
+  // Every horizon solved and none safe: the emergency of passive safety.
+  // A horizon stopped at a limit may have had a safe plan: a solver failure.
+  detail = stopped.empty() ? diagnosis : diagnosis.empty() ? stopped : stopped + "; " + diagnosis;
+  return stopped.empty() ? SolveOutcome::NoSafePlan : SolveOutcome::SolverFailed;
 }
 
 // Hierarchies 3 (or its two-level reduction), 4 and 5 over N samples.
@@ -87,8 +124,8 @@ SolveOutcome Strategies::solve_hierarchy(Hierarchy h, const RobotState& s, Perio
   HierarchySolver& hs = solver_for(h, person_slots);
   const solver::Result& r = hs.solve(data, N, now);
   add_solve_stats(plan, r, t0);
-  if (!usable(r)) {
-    detail = std::string("solver: ") + solver::to_string(r.info.status);
+  if (!solved(r)) {
+    detail = stop_reason(r, cfg_.solver);
     return SolveOutcome::SolverFailed;
   }
   const ProblemBuilder& b = hs.builder();
@@ -140,7 +177,11 @@ bool Strategies::stand_still(const RobotState& s, PeriodData& data, int person_s
   for (auto& v : data.velocity_ref) v.setZero();
   HierarchySolver& hs = solver_for(Hierarchy::PassiveSafety, person_slots);
   const solver::Result& r = hs.solve(data, N, now);
-  if (!usable(r) || hs.builder().level_violation(r.x, 0) > kViolationTolerance) {
+  if (!solved(r)) {
+    stand_detail_ = "stopping plan: " + stop_reason(r, cfg_.solver);
+    return false;
+  }
+  if (hs.builder().level_violation(r.x, 0) > kViolationTolerance) {
     std::ostringstream m;
     RowTag t;
     const double v = hs.builder().level_violation(r.x, 0, &t);

@@ -21,7 +21,8 @@ namespace safewalk::planner {
 enum class SolveOutcome : std::uint8_t {
   SafePlan,      ///< a plan is written whose hard rows hold: it can be followed
   NoSafePlan,    ///< the hard level cannot hold (a collision or a fall ahead): emergency
-  SolverFailed,  ///< the solver gave no usable solution: emergency
+  SolverFailed,  ///< a solve stopped at a limit (solver.max_iterations, max_active_set_changes,
+                 ///< time_limit) or broke down: its iterate is no plan; emergency, PLAN_SOLVER_FAILURE
   ObstacleContact,  ///< (the planner's check after a SafePlan) the plan touches a static obstacle: emergency
 };
 
@@ -42,11 +43,13 @@ class Strategies {
   void drop_problems() { solvers_.clear(); }
 
   /// Solves the configured strategy for the period `data` (person_slots
-  /// slots) of the state `s`. On SafePlan the plan's samples, footsteps and
-  /// collision report are written; on NoSafePlan the collision report of
-  /// the hierarchy of time may be. Statistics are added in every case;
-  /// `detail` says what is worth saying (a shortened horizon, relaxed
-  /// feasibility, the solver's status).
+  /// slots) of the state `s`. Only a solve that reached its optimum can
+  /// give a plan. On SafePlan the plan's samples, footsteps and collision
+  /// report are written; on NoSafePlan (and on the passive-safety
+  /// strategies' SolverFailed) the collision report of the hierarchy of
+  /// time may be. Statistics are added in every case; `detail` says what is
+  /// worth saying (a shortened horizon, relaxed feasibility, the limit a
+  /// solve stopped at and its value).
   SolveOutcome solve(const RobotState& s, PeriodData& data, int person_slots, const SolveClock& now, Plan& plan,
                      std::string& detail, Clock::time_point t0);
 

@@ -11,7 +11,8 @@
 //    "message","plan_strategy","collision_delay","reply"("fresh"|"stale"|"silent"|"error"|
 //    "none"),"sample_index","next_footstep"({..}|null),"plan":[first samples
 //    1..n {t,com,cop}],"people":[{id,x,y,vx,vy,radius}],"observed","solve_ms",
-//    "wait_ms","fallback"(null|"previous_plan": a PLAN_SOLVER_FAILURE answer,
+//    "iterations","active_set_changes","solves" (the plan's SolveStats: the
+//    period's solver work, summed over its solves),"wait_ms","fallback"(null|"previous_plan": a PLAN_SOLVER_FAILURE answer,
 //    the previous plan followed at sample_index),"fallback_reason",
 //    "obstacle_clearance" (the plan's, when a plan is followed; kNoObstacleClearance: none in
 //    its range),"measured_obstacle_clearance" (the state's body cylinder to
