@@ -65,8 +65,13 @@ goal:
 solver:
   feasibility_tolerance: 1.0e-9  # (0, 1e-2]
   dual_tolerance: 1.0e-9     # (0, 1e-2]
-  max_iterations: 10000      # [1, 1e7]
-  max_active_set_changes: 10000  # [0, 1e7]
-  time_limit: 0.0            # s per solve; 0 = none [0, 60]
+  # Work limits of one solve (docs/planner.md, "The solver's work limit"): a
+  # solve that reaches one is no plan; the planner follows the last safe plan
+  # (PLAN_SOLVER_FAILURE, the limit in the message). The tables' 3600 runs:
+  # at most 1047 iterations and 1118 changes in one solve, but for 3 solves
+  # that cycle.
+  max_iterations: 3000       # [1, 1e7]
+  max_active_set_changes: 3000  # [1, 1e7]
+  time_limit: 0.0            # s per solve; 0 = none (deterministic plans); a robot's real-time budget, e.g. 0.005 [0, 60]
   regularization: 0.0        # damping lambda of (5.17); 0 = none (the jerk objective regularizes) [0, 1]
   identification_weight: 1.0e-6  # two-level problems start with their weighted form (docs/solver.md); 0 = off [0, 1)

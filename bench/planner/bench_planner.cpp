@@ -1,7 +1,7 @@
 // safewalk-bench-planner: one MPC period (build + solve, warm-started by the
 // receding horizon) in closed loop, without a crowd and with a 16-person crowd
 // (section 8.2) under each strategy. Google Benchmark times the loop; the
-// per-period distribution (median, p99) is printed at the end.
+// per-period distribution (median, p99, max) is printed at the end.
 #include "closed_loop.hpp"  // tests/planner: the minimal robot and the oncoming crowd, shared with the tests
 #include "model.hpp"
 #include "safewalk/planner/planner.hpp"

@@ -112,6 +112,21 @@ struct GoalParams {
   double approach_time = 2.0;       ///< s: GOAL_POSITION reference speed = min(max_speed, distance / approach_time) (0, 60]
 };
 
+/// Work limits of one solve. About 3x the largest single solve of the
+/// tables' 3600 runs (1047 iterations, 1118 active-set changes) apart from
+/// their 3 solves that cycle (docs/planner.md, "The solver's work limit").
+constexpr int kDefaultMaxIterations = 3000;
+constexpr int kDefaultMaxActiveSetChanges = 3000;
+
+/// The solver's settings with the planner's work limits; time_limit 0 (none:
+/// plans depend on the inputs only), a robot sets its real-time budget there.
+inline solver::Settings solver_defaults() {
+  solver::Settings s;
+  s.max_iterations = kDefaultMaxIterations;
+  s.max_active_set_changes = kDefaultMaxActiveSetChanges;
+  return s;
+}
+
 struct PlannerConfig {
   RobotParams robot;
   MpcParams mpc;
@@ -121,9 +136,11 @@ struct PlannerConfig {
   Strategy strategy = Strategy::Mitigation;
   std::string map_file;             ///< OctoMap (.bt/.ot); empty = no static obstacles
   /// Read from the file: feasibility_tolerance, dual_tolerance (0, 1e-2];
-  /// max_iterations [1, 1e7]; max_active_set_changes [0, 1e7]; time_limit
+  /// max_iterations [1, 1e7]; max_active_set_changes [1, 1e7]; time_limit
   /// [0, 60] s; regularization [0, 1]; identification_weight [0, 1).
-  solver::Settings solver;
+  /// The work limits are per solve; a solve that reaches one is no plan
+  /// (PLAN_SOLVER_FAILURE). Defaults: solver_defaults().
+  solver::Settings solver = solver_defaults();
 
   /// Empty when every value is in its range and consistent, else the first
   /// problem found: "mpc.tau must be in [0.01, 1] s (got 100)".
