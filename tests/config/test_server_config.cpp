@@ -178,8 +178,8 @@ TEST(config_Server, ImplausibleValuesAreRefusedWithKeyValueAndRange) {
       {"crowd", "safety_margin", "-0.01", "[0, 1] m"},
       {"goal", "max_speed_limit", "40", "(0, 5] m/s"},
       {"solver", "identification_weight", "1", "[0, 1)"},
-      {"solver", "max_iterations", "0", "[1, 1e+07]"},
-      {"solver", "max_active_set_changes", "0", "[1, 1e+07]"},
+      {"solver", "max_iterations", "0", "[1, 10000000]"},
+      {"solver", "max_active_set_changes", "0", "[1, 10000000]"},
       {"solver", "time_limit", "-0.001", "[0, 60] s"},
       {"solver", "time_limit", "100", "[0, 60] s"},
   };

@@ -30,7 +30,8 @@ json essential(const RunRow& row) {
   const RunResult& r = row.result;
   return {row.index, row.seed, to_string(r.outcome), to_string(r.failure), r.failure_time,
           r.first_alarm_time, r.alarms, r.states_sent, r.plans_received, r.distance,
-          r.collision ? json(r.collision->contact.person_velocity) : json(nullptr)};
+          r.collision ? json(r.collision->contact.person_velocity) : json(nullptr), r.solves_max, r.iterations_max,
+          r.changes_max};
 }
 
 std::string text_of(const std::filesystem::path& file) {
@@ -62,6 +63,10 @@ TEST(Eval, ResultsDoNotDependOnThreadsAndShardsMergeToTheSameOutput) {
   for (std::size_t i = 0; i < one.size(); ++i) {
     EXPECT_EQ(essential(one[i]), essential(two[i]));
     EXPECT_EQ(one[i].result.states_sent, one[i].result.plans_received);
+    // The planner's work, within the configured limits of one solve.
+    EXPECT_GE(one[i].result.solves_max, 1u);
+    EXPECT_GT(one[i].result.iterations_max, 0u);
+    EXPECT_LT(one[i].result.iterations_max, static_cast<std::uint32_t>(safewalk::planner::kDefaultMaxIterations));
   }
 
   const auto dir = scratch_dir("eval");

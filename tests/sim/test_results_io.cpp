@@ -48,6 +48,9 @@ RunResult collision_result() {
   r.plans_stale = 1;
   r.solve_ms = {0.31, 0.47, 1.0 / 3.0};
   r.wait_ms = {0.5, 0.6, 2.0 / 3.0};
+  r.solves_max = 12;
+  r.iterations_max = 1047;
+  r.changes_max = 1118;
   r.distance = 3.14159265358979;
   r.mean_speed_after_3s = 0.4321;
   r.mean_forward_speed_after_3s = 0.4123;
@@ -83,6 +86,9 @@ void expect_same(const RunResult& a, const RunResult& b) {
   EXPECT_EQ(a.plans_stale, b.plans_stale);
   EXPECT_EQ(a.solve_ms, b.solve_ms);
   EXPECT_EQ(a.wait_ms, b.wait_ms);
+  EXPECT_EQ(a.solves_max, b.solves_max);
+  EXPECT_EQ(a.iterations_max, b.iterations_max);
+  EXPECT_EQ(a.changes_max, b.changes_max);
   EXPECT_EQ(a.distance, b.distance);
   EXPECT_EQ(a.mean_speed_after_3s, b.mean_speed_after_3s);
   EXPECT_EQ(a.mean_forward_speed_after_3s, b.mean_forward_speed_after_3s);
@@ -144,7 +150,8 @@ TEST(RunResultJson, SummaryIsTheFullJsonWithoutTheRowsDetail) {
                                    "mean_forward_speed_after_3s", "failures", "collisions", "alarms",
                                    "first_alarm_time", "anticipation_time", "goal_reached_time",
                                    "min_obstacle_clearance", "capture_point_in_support", "states_sent",
-                                   "plans_received", "plans_stale", "solve_ms", "wait_ms", "collision"}));
+                                   "plans_received", "plans_stale", "solve_ms", "wait_ms", "solves_max",
+                                   "iterations_max", "changes_max", "collision"}));
   for (const auto& [key, value] : summary.items()) {
     if (key == "collision") continue;
     EXPECT_EQ(full.at(key), value) << key;
@@ -248,6 +255,10 @@ TEST(EvalIo, RowsWrittenAndReadBackAreTheSameAndTheCsvHasTheirFields) {
   EXPECT_EQ(std::stod(table[0]["anticipation_time"]), 7.3 - 6.1);
   EXPECT_EQ(table[0]["distance"], "3.14159265358979");
   EXPECT_EQ(table[0]["solve_ms_max"], "0.47");
+  EXPECT_EQ(table[0]["solves_max"], "12");
+  EXPECT_EQ(table[0]["iterations_max"], "1047");
+  EXPECT_EQ(table[0]["changes_max"], "1118");
+  EXPECT_EQ(table[1]["iterations_max"], "0");
   EXPECT_EQ(table[0]["false_alarm"], "0");
   EXPECT_EQ(table[1]["outcome"], "completed");
   EXPECT_EQ(table[1]["failure"], "");  // a run that did not fail
@@ -288,6 +299,10 @@ TEST(EvalIo, SummaryFigures) {
   rows[1].result.failure_time = 2.0;  // no alarm: anticipation 0
   rows[2].result.alarms = 2;          // alarms in a run that did not fail
   rows[3].result.solve_ms = {1.0, 2.0, 3.0};
+  rows[1].result.iterations_max = 40;  // the largest of each, from different runs
+  rows[2].result.iterations_max = 30;
+  rows[2].result.changes_max = 70;
+  rows[3].result.solves_max = 12;
   const json s = json::parse(summary_json(p, rows));
   EXPECT_DOUBLE_EQ(s["failure_rate"].get<double>(), 0.5);
   EXPECT_DOUBLE_EQ(s["collision_rate"].get<double>(), 0.25);
@@ -299,6 +314,9 @@ TEST(EvalIo, SummaryFigures) {
   EXPECT_DOUBLE_EQ(s["solve_ms"]["p50"].get<double>(), 2.0);
   EXPECT_DOUBLE_EQ(s["solve_ms"]["p90"].get<double>(), 2.8);
   EXPECT_DOUBLE_EQ(s["solve_ms"]["max"].get<double>(), 3.0);
+  EXPECT_EQ(s["solves_max"], 12);
+  EXPECT_EQ(s["iterations_max"], 40);
+  EXPECT_EQ(s["changes_max"], 70);
   // The same figures in memory, and summary.json's failure kinds by name.
   const EvalSummary figures = summarize(rows);
   EXPECT_EQ(figures.runs, 4u);
