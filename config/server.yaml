@@ -72,6 +72,7 @@ solver:
   # that cycle.
   max_iterations: 3000       # [1, 1e7]
   max_active_set_changes: 3000  # [1, 1e7]
-  time_limit: 0.0            # s per solve; 0 = none (deterministic plans); a robot's real-time budget, e.g. 0.005 [0, 60]
+  time_limit: 0.0            # s per solve; 0 = none (plans depend on the inputs only) [0, 60]
+                             # a robot's real-time budget per solve, e.g. 0.005
   regularization: 0.0        # damping lambda of (5.17); 0 = none (the jerk objective regularizes) [0, 1]
   identification_weight: 1.0e-6  # two-level problems start with their weighted form (docs/solver.md); 0 = off [0, 1)

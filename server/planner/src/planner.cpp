@@ -197,7 +197,8 @@ struct Planner::Impl {
                      strategies.stand_detail();
       return finish(t0);
     }
-    if (fallback == Fallback::Hold && !solver_failed) detail = detail.empty() ? "standing still" : detail + "; standing still";
+    if (fallback == Fallback::Hold && !solver_failed)
+      detail = detail.empty() ? "standing still" : detail + "; standing still";
     plan.status = solver_failed ? PlanStatus::SolverFailure : PlanStatus::EmergencyStop;
     plan.collision_delay = delay;
     plan.collision_velocity_robot = vr;
