@@ -200,11 +200,13 @@ TEST(PlannerLimits, EachLimitIsNamedWithItsValue) {
   cfg.solver.time_limit = 1e-9;
   p = first_limited_plan(cfg);
   EXPECT_EQ(p.status, PlanStatus::SolverFailure) << p.message;
-  EXPECT_TRUE(contains(p.message, "horizon 18: solver stopped at solver.time_limit = 1e-09 s")) << p.message;
+  const int N = cfg.mpc.horizon_samples, n_min = cfg.mpc.min_horizon_samples;
+  EXPECT_TRUE(contains(p.message, "horizon " + std::to_string(N) + ": solver stopped at solver.time_limit = 1e-09 s"))
+      << p.message;
   // Its collision diagnosis stops too: no alarm from an unfinished solve.
   EXPECT_TRUE(contains(p.message, "collision diagnosis: solver stopped at solver.time_limit")) << p.message;
   EXPECT_EQ(p.collision_delay, -1);
-  EXPECT_EQ(p.stats.solves, static_cast<std::uint32_t>(18 - 8 + 1 + 1));  // N .. N_min, then the diagnosis
+  EXPECT_EQ(p.stats.solves, static_cast<std::uint32_t>(N - n_min + 2));  // N .. N_min, then the diagnosis
 }
 
 // With the shipped limits no period of a crowd walk reaches them.
