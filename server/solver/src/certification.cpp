@@ -87,7 +87,7 @@ bool LexLsSolver::Impl::guess_is_consistent(const ActiveSet& guess) {
 }
 
 int LexLsSolver::Impl::certify(const ActiveSet& cand) {
-  if (n == 0) return 0;
+  if (n == 0 || result.info.iterations >= settings.max_iterations) return 0;  // (a pass counts as an iteration)
   ++result.info.iterations;
   int failed = certify_levels(cand);
   if (failed == num_levels) failed = certify_final_point();
@@ -419,8 +419,9 @@ int LexLsSolver::Impl::cone_multipliers(int k) {
     const int gi = sidx2[j];
     load_row(gi, E.col(j).data());
     if (state[gi] == RowState::Lower) E.col(j) = -E.col(j);
-    detail::apply_qt(Bf, tauM.head(rf), rf, E.col(j), work.data());
   }
+  for (int i = 0; i < rf; ++i)
+    E.bottomRows(n - i).applyHouseholderOnTheLeft(Bf.col(i).tail(n - i - 1), tauM[i], work.data());
   if (nnls(E.bottomRows(d), f.tail(d), nh) < 0) return -1;
   // the rows at a bound that took a multiplier, then the fixed rows' from
   // R_F mu_F = (Q_F^T (-g - sum_j mu_j a_j))_(1..rf)
@@ -483,9 +484,11 @@ int LexLsSolver::Impl::nnls(const Eigen::Ref<const Eigen::MatrixXd>& E, const Ei
     // the column of largest gradient E^T r among those at zero
     int best = -1;
     double best_w = detail::kCertifyTolerance * fscale;
+    auto w_all = nn_w.head(h);
+    w_all.noalias() = E.transpose() * r;
     for (int j = 0; j < h; ++j) {
       if (nn_state[j] != 0) continue;
-      const double w = E.col(j).dot(r);
+      const double w = w_all[j];
       if (w > best_w) {
         best_w = w;
         best = j;

@@ -117,6 +117,7 @@ struct Workspace {
   std::vector<int> sidx2;        ///< R: the rows at a bound of the cone test, then its pivoted fixed rows
   Eigen::MatrixXd NE;            ///< N x R: the cone test's rows at a bound, signed, off the fixed rows
   Eigen::VectorXd nn_x;          ///< R: the nonnegative least squares' solution
+  Eigen::VectorXd nn_w;          ///< R: its gradient E^T r
   std::vector<char> nn_state;    ///< R: its columns at zero (0), passive (1), dependent (2)
   std::vector<int> nn_pidx;      ///< N: its passive columns
   Eigen::VectorXd nn_z, nn_q, nn_r, nn_f;  ///< N: its trial point, Q^T f, residual, right-hand side
