@@ -1,8 +1,12 @@
-# Unit tests: the model, the problem's rows, the warm start, single plans.
+# Unit tests: the model, the problem's rows, single plans.
 safewalk_add_test(test_planner
-  SOURCES test_model.cpp test_warm_start.cpp test_planner.cpp
+  SOURCES test_model.cpp test_planner.cpp
   LIBS safewalk::planner LABELS planner)
 target_include_directories(test_planner PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)
+# The warm start of a hierarchy's solver (its memory, the guesses it makes).
+safewalk_add_test(test_planner_warm_start SOURCES test_warm_start.cpp LIBS safewalk::planner LABELS planner)
+target_include_directories(test_planner_warm_start PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+  ${PROJECT_SOURCE_DIR}/server/planner/src)
 # Closed loop: whole walks, crowds, static obstacles.
 safewalk_add_test(test_planner_closed_loop
   SOURCES test_walking.cpp test_crowd.cpp test_obstacles.cpp

@@ -4,12 +4,22 @@
 #include <cmath>
 
 namespace safewalk::planner {
+namespace {
+constexpr int kPeriodSteps = 2;  // (8.2): the walk repeats every two physical steps (left, right)
+// m, m/s, m/s^2: the state relative to the support foot, and the reference
+// velocities, of two periods whose problems count as the same
+constexpr double kPeriodicStateTolerance = 1e-3;
+constexpr double kTimeEpsilon = 1e-9;   // s: phases this close are the same
+constexpr double kAngleEpsilon = 1e-9;  // rad: headings this close are the same
+}  // namespace
 
 HierarchySolver::HierarchySolver(const PlannerConfig& config, Hierarchy hierarchy, int person_slots)
     : builder_(std::make_unique<ProblemBuilder>(config, hierarchy, person_slots)),
       solver_(config.solver),
       tau_(config.mpc.tau),
       step_duration_(config.mpc.step_duration()) {
+  slot_stride_ = std::max(builder_->person_slots(), builder_->footstep_variables()) + 1;
+  period_samples_ = kPeriodSteps * config.mpc.samples_per_step;
   const auto& p = builder_->problem();
   warm_set_.rows.resize(p.levels.size());
   warm_set_.bounds.resize(p.levels.size());
@@ -18,20 +28,93 @@ HierarchySolver::HierarchySolver(const PlannerConfig& config, Hierarchy hierarch
     warm_set_.bounds[l].assign(p.levels[l].x_lb.size(), solver::Bound::Inactive);
   }
   warm_x_ = Eigen::VectorXd::Zero(builder_->num_variables());
-  shift_buffer_ = warm_x_;
-  memory_.assign(index(builder_->horizon() + 1, kNumRowKinds, 0) + 1, solver::Bound::Inactive);
+  memory_x_ = warm_x_;
+  memory_.assign(index(builder_->horizon(), kNumRowKinds - 1, slot_stride_ - 1) + 1, solver::Bound::Inactive);
+  // Sized once: remembering a solve copies into them without allocating.
+  current_.velocity_ref.assign(builder_->horizon() + 1, Vec2::Zero());
+  history_.resize(period_samples_);
+  for (Snapshot& s : history_) {
+    s.signature.velocity_ref = current_.velocity_ref;
+    s.rows = memory_;
+    s.x = warm_x_;
+  }
 }
 
 const solver::Result& HierarchySolver::solve(PeriodData& data, int active_horizon, const SolveClock& now) {
   data.active_horizon = active_horizon;
   builder_->build(data);
-  const int shift = has_memory_ ? static_cast<int>(std::lround((now.stamp - memory_stamp_) / tau_)) : -1;
-  const int foot_shift =
-      has_memory_ ? std::max(0, static_cast<int>(std::lround((now.step_start - memory_step_start_) / step_duration_)))
-                  : 0;
-  prepare_warm_start(shift, foot_shift);
+  sign(data, now, current_);
+  if (const Snapshot* then = periodic_match()) {
+    prepare_periodic(*then);
+  } else {
+    const int shift = has_memory_ ? static_cast<int>(std::lround((now.stamp - memory_stamp_) / tau_)) : -1;
+    const int foot_shift =
+        has_memory_ ? std::max(0, static_cast<int>(std::lround((now.step_start - memory_step_start_) / step_duration_)))
+                    : 0;
+    prepare_warm_start(shift, foot_shift);
+  }
   solver::WarmStart ws{&warm_set_, &warm_x_};
   return solver_.solve(builder_->problem(), ws);
+}
+
+void HierarchySolver::sign(const PeriodData& data, const SolveClock& now, Signature& s) const {
+  s.stamp = now.stamp;
+  const auto active = [](const SampleHalfspace& h) { return h.active; };
+  s.periodic = !data.anyone_in_view() && std::none_of(data.obstacles.begin(), data.obstacles.end(), active);
+  s.stopping = data.stopping;
+  s.active_horizon = data.active_horizon;
+  s.step_elapsed = data.step_elapsed;
+  s.support = data.support;
+  s.x0x = data.x0x;
+  s.x0y = data.x0y;
+  s.x0x(0) -= data.support.position.x();
+  s.x0y(0) -= data.support.position.y();
+  const int n = std::min(static_cast<int>(s.velocity_ref.size()), static_cast<int>(data.velocity_ref.size()));
+  std::fill(s.velocity_ref.begin(), s.velocity_ref.end(), Vec2::Zero());
+  std::copy_n(data.velocity_ref.begin(), n, s.velocity_ref.begin());
+}
+
+const HierarchySolver::Snapshot* HierarchySolver::periodic_match() const {
+  const Signature& now = current_;
+  if (!now.periodic) return nullptr;
+  const double then_stamp = now.stamp - period_samples_ * tau_;
+  for (const Snapshot& s : history_) {
+    const Signature& then = s.signature;
+    if (!s.valid || !then.periodic || std::abs(then.stamp - then_stamp) > 0.5 * tau_) continue;
+    const bool same = then.stopping == now.stopping && then.active_horizon == now.active_horizon &&
+                      std::abs(then.step_elapsed - now.step_elapsed) <= kTimeEpsilon &&
+                      then.support.side == now.support.side &&
+                      std::abs(then.support.theta - now.support.theta) <= kAngleEpsilon &&
+                      (then.x0x - now.x0x).lpNorm<Eigen::Infinity>() <= kPeriodicStateTolerance &&
+                      (then.x0y - now.x0y).lpNorm<Eigen::Infinity>() <= kPeriodicStateTolerance &&
+                      std::equal(then.velocity_ref.begin(), then.velocity_ref.end(), now.velocity_ref.begin(),
+                                 [](const Vec2& a, const Vec2& b) {
+                                   return (a - b).lpNorm<Eigen::Infinity>() <= kPeriodicStateTolerance;
+                                 });
+    if (same) return &s;
+  }
+  return nullptr;
+}
+
+// (8.2) and (8.3): the rows as they were, the jerks as they were, the placed
+// footsteps moved with the support foot (the pinned ones stay at 0).
+void HierarchySolver::prepare_periodic(const Snapshot& then) {
+  const ProblemBuilder& b = *builder_;
+  const auto& tags = b.tags();
+  for (std::size_t l = 0; l < tags.size(); ++l)
+    for (std::size_t r = 0; r < tags[l].size(); ++r) {
+      const RowTag& t = tags[l][r];
+      warm_set_.rows[l][r] = then.rows[index(t, t.sample, t.slot)];
+    }
+  warm_x_ = then.x;
+  const Vec2 d = current_.support.position - then.signature.support.position;
+  const double phase = current_.step_elapsed;
+  const int used = std::min(b.footsteps_used(phase), b.foot_at(current_.active_horizon, phase));
+  for (int j = 1; j <= used; ++j) {
+    warm_x_(b.step_var(j, 0)) += d.x();
+    warm_x_(b.step_var(j, 1)) += d.y();
+  }
+  warm_guess_ = WarmGuess::Periodic;
 }
 
 void HierarchySolver::prepare_warm_start(int shift, int foot_shift) {
@@ -40,25 +123,27 @@ void HierarchySolver::prepare_warm_start(int shift, int foot_shift) {
   if (!has_memory_ || shift < 0 || shift > N) {
     for (auto& lv : warm_set_.rows) std::fill(lv.begin(), lv.end(), solver::Bound::Inactive);
     warm_x_.setZero();
+    warm_guess_ = WarmGuess::Cold;
     return;
   }
   const auto& tags = b.tags();
   for (std::size_t l = 0; l < tags.size(); ++l)
-    for (std::size_t r = 0; r < tags[l].size(); ++r) {
-      const RowTag& t = tags[l][r];
-      const int from = t.sample + shift;
-      warm_set_.rows[l][r] = (t.sample == 0 || from <= N) ? memory_[index(t, t.sample == 0 ? 0 : from)]
-                                                          : solver::Bound::Inactive;
-    }
+    for (std::size_t r = 0; r < tags[l].size(); ++r) warm_set_.rows[l][r] = guess_for(tags[l][r], shift, foot_shift);
   // x: jerks shifted by `shift` samples, footsteps by the number of steps taken.
   Eigen::VectorXd& x = warm_x_;
-  Eigen::VectorXd& old = shift_buffer_;  // sized once: no allocation per period
-  old = x;
+  const Eigen::VectorXd& old = memory_x_;
   for (int axis = 0; axis < 2; ++axis)
     for (int i = 0; i < N; ++i) x(axis * N + i) = old(axis * N + std::min(i + shift, N - 1));
   const int J = b.footstep_variables();
   for (int axis = 0; axis < 2; ++axis)
     for (int j = 1; j <= J; ++j) x(b.step_var(j, axis)) = old(b.step_var(std::min(j + foot_shift, J), axis));
+  warm_guess_ = WarmGuess::Shifted;
+}
+
+solver::Bound HierarchySolver::guess_for(const RowTag& t, int shift, int foot_shift) const {
+  if (t.sample == 0)  // a footstep pin: the remembered pin of the same footstep
+    return memory_[index(t, 0, std::min(t.slot + foot_shift, builder_->footstep_variables()))];
+  return memory_[index(t, std::min(t.sample + shift, builder_->horizon()), t.slot)];
 }
 
 void HierarchySolver::remember(const solver::Result& r, const SolveClock& now) {
@@ -66,12 +151,18 @@ void HierarchySolver::remember(const solver::Result& r, const SolveClock& now) {
   for (std::size_t l = 0; l < tags.size() && l < r.active_set.rows.size(); ++l)
     for (std::size_t k = 0; k < tags[l].size() && k < r.active_set.rows[l].size(); ++k) {
       const RowTag& t = tags[l][k];
-      memory_[index(t, t.sample)] = r.active_set.rows[l][k];
+      memory_[index(t, t.sample, t.slot)] = r.active_set.rows[l][k];
     }
-  warm_x_ = r.x;
+  memory_x_ = r.x;
   has_memory_ = true;
   memory_stamp_ = now.stamp;
   memory_step_start_ = now.step_start;
+  Snapshot& s = history_[history_next_];
+  history_next_ = (history_next_ + 1) % static_cast<int>(history_.size());
+  s.valid = true;
+  s.signature = current_;  // same sizes: copied without allocating
+  s.rows = memory_;
+  s.x = r.x;
 }
 
 }  // namespace safewalk::planner

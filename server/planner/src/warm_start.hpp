@@ -5,9 +5,22 @@
 // The next solve starts from them shifted by the samples and the steps
 // elapsed since (a hierarchy may sit unused for periods while another one
 // plans): the row of sample i takes the state of the remembered row of sample
-// i + shift, the jerk u_i the remembered u_{i + shift} (the last one
-// repeated), footstep j the remembered footstep j + foot_shift (the last one
-// repeated).
+// i + shift, and a row entering the horizon (i + shift > N) that of the
+// remembered last sample N (same kind and slot: the end of a horizon looks
+// like the end of the previous one); the jerk u_i the remembered
+// u_{i + shift} (the last one repeated); footstep j, and its pin rows, those
+// of the remembered footstep j + foot_shift (the last one repeated). A person
+// slot's rows follow the person: slots keep their person's id while in view
+// (CrowdPrediction), and a slot that was empty remembers its rows free.
+//
+// A walk with nobody in view and no obstacle is periodic: the problem of a
+// period is, up to a translation, the one of two physical steps (2 N_s
+// samples) before when the state relative to the support foot, the step
+// phase and the reference velocities are the same. Such a period starts
+// from that solve as it was, the thesis's guess (8.2) and (8.3) (Bohórquez
+// Dorante, 2018, section 8.3.3): its active set row by row, its jerks, its
+// footsteps translated by the support foot's displacement. The memory keeps
+// the last 2 N_s solves for it.
 #pragma once
 
 #include "problem.hpp"
@@ -26,6 +39,13 @@ struct SolveClock {
   double step_start = 0.0;
 };
 
+/// Which guess a solve started from.
+enum class WarmGuess : std::uint8_t {
+  Cold,      ///< no memory: every row inactive, x = 0
+  Shifted,   ///< the last solve shifted by the samples and steps elapsed
+  Periodic   ///< the solve of two steps before, (8.2) and (8.3)
+};
+
 class HierarchySolver {
  public:
   HierarchySolver(const PlannerConfig& config, Hierarchy hierarchy, int person_slots);
@@ -34,10 +54,11 @@ class HierarchySolver {
 
   /// Builds the problem from `data` with `active_horizon` constrained
   /// samples (stored in data.active_horizon) and solves it, warm-started
-  /// from the memory shifted to `now`.
+  /// from the memory: the periodic guess when it applies, else the memory
+  /// shifted to `now`.
   const solver::Result& solve(PeriodData& data, int active_horizon, const SolveClock& now);
 
-  /// Remembers the active set and x of `r`, a solve of this hierarchy at `now`.
+  /// Remembers the active set and x of `r`, the last solve of this hierarchy, made at `now`.
   void remember(const solver::Result& r, const SolveClock& now);
 
   /// Sets the warm start from the memory shifted by `shift` samples and
@@ -46,31 +67,64 @@ class HierarchySolver {
   void prepare_warm_start(int shift, int foot_shift);
 
   bool has_memory() const { return has_memory_; }
+  /// The guess of the last solve (or of prepare_warm_start).
+  WarmGuess warm_guess() const { return warm_guess_; }
   const solver::ActiveSet& warm_set() const { return warm_set_; }
   const Eigen::VectorXd& warm_x() const { return warm_x_; }
 
  private:
-  // Position of the row tagged (sample, kind, slot) in memory_. The slot
-  // stride is person_slots + 1 (at least 1), while a footstep pin's slot is
-  // its footstep 1..J: with fewer person slots than J, the pins of footstep
-  // j + 1 (x) and of footstep j (y) share an entry, and the last one
-  // remembered gives both their warm-start state.
+  // What makes a period's problem the same as another's up to a translation.
+  struct Signature {
+    double stamp = 0.0;
+    bool periodic = false;  // nobody in view, no obstacle: a walk that can repeat
+    bool stopping = false;
+    int active_horizon = 0;
+    double step_elapsed = 0.0;
+    Footstep support;
+    AxisState x0x = AxisState::Zero(), x0y = AxisState::Zero();  // relative to the support foot's position
+    std::vector<Vec2> velocity_ref;
+  };
+  // One remembered solve.
+  struct Snapshot {
+    bool valid = false;
+    Signature signature;
+    std::vector<solver::Bound> rows;  // by index(sample, kind, slot)
+    Eigen::VectorXd x;
+  };
+
+  // Position of the row tagged (sample, kind, slot) in a memory table. A
+  // slot is a person slot 0..P-1 or a footstep pin's footstep 1..J: the
+  // stride holds max(P, J) + 1 slots, so that every tag has its own entry.
   int index(int sample, int kind, int slot) const {
-    return (sample * kNumRowKinds + kind) * std::max(1, builder_->person_slots() + 1) + slot;
+    return (sample * kNumRowKinds + kind) * slot_stride_ + slot;
   }
-  int index(const RowTag& t, int sample) const { return index(sample, static_cast<int>(t.kind), t.slot); }
+  int index(const RowTag& t, int sample, int slot) const { return index(sample, static_cast<int>(t.kind), slot); }
+  // The remembered state that the row tagged `t` starts from, `shift`
+  // samples and `foot_shift` footsteps later.
+  solver::Bound guess_for(const RowTag& t, int shift, int foot_shift) const;
+  void sign(const PeriodData& data, const SolveClock& now, Signature& s) const;
+  // The remembered solve two steps before whose problem is this one's up to
+  // a translation, or nullptr.
+  const Snapshot* periodic_match() const;
+  void prepare_periodic(const Snapshot& then);
 
   std::unique_ptr<ProblemBuilder> builder_;
   solver::LexLsSolver solver_;
+  int slot_stride_ = 1;         // slots per (sample, kind) in a memory table: max(P, J) + 1
+  int period_samples_ = 0;      // 2 N_s: two physical steps
   double tau_ = 0.0;            // sampling period, s
   double step_duration_ = 0.0;  // T, s
   solver::ActiveSet warm_set_;
   Eigen::VectorXd warm_x_;
+  WarmGuess warm_guess_ = WarmGuess::Cold;
   std::vector<solver::Bound> memory_;  // active-set state of the last solve, by index(sample, kind, slot)
   bool has_memory_ = false;
-  Eigen::VectorXd shift_buffer_;    // scratch of prepare_warm_start
+  Eigen::VectorXd memory_x_;        // x of the remembered solve
   double memory_stamp_ = 0.0;       // state stamp of the remembered solve
   double memory_step_start_ = 0.0;  // start time of its support foot
+  Signature current_;               // of the last solve's period
+  std::vector<Snapshot> history_;   // the last 2 N_s remembered solves, a ring
+  int history_next_ = 0;            // the ring's slot for the next one
 };
 
 }  // namespace safewalk::planner
