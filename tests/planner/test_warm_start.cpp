@@ -206,6 +206,7 @@ class Walk {
 TEST(WarmStart, APeriodicWalkStartsFromTheExactActiveSetOfTwoStepsBefore) {
   const PlannerConfig cfg = default_config();
   constexpr int kSettle = 150;  // periods: the walk's cycle is reached (about 90)
+  constexpr double kSameSolution = 1e-9;  // m and scaled jerks: the cycle's solutions agree to this [2e-14]
   const int cycle = 2 * cfg.mpc.samples_per_step;
   for (const Vec2& v : {Vec2(0.5, 0.0), Vec2(0.3, 0.1)}) {
     Walk walk(cfg, Hierarchy::Plain, 0, v);
@@ -214,6 +215,8 @@ TEST(WarmStart, APeriodicWalkStartsFromTheExactActiveSetOfTwoStepsBefore) {
       const auto& r = walk.period();
       ASSERT_EQ(r.info.status, safewalk::solver::Status::Solved);
       ASSERT_EQ(walk.hs().warm_guess(), WarmGuess::Periodic) << "period " << k;
+      // x of two steps before, its footsteps moved with the support foot: the solution
+      ASSERT_LT((walk.hs().warm_x() - r.x).lpNorm<Eigen::Infinity>(), kSameSolution) << "period " << k;
       const auto& guess = walk.hs().warm_set().rows;
       const auto& tags = walk.hs().builder().tags();
       for (std::size_t l = 0; l < tags.size(); ++l)

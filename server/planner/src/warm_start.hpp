@@ -28,6 +28,7 @@
 #include "safewalk/solver/lexls.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
