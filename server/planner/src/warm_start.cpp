@@ -80,7 +80,7 @@ const HierarchySolver::Snapshot* HierarchySolver::periodic_match() const {
   const double then_stamp = now.stamp - period_samples_ * tau_;
   for (const Snapshot& s : history_) {
     const Signature& then = s.signature;
-    if (!s.valid || !then.periodic || std::abs(then.stamp - then_stamp) > 0.5 * tau_) continue;
+    if (!s.valid || std::abs(then.stamp - then_stamp) > 0.5 * tau_) continue;
     const bool same = then.stopping == now.stopping && then.active_horizon == now.active_horizon &&
                       std::abs(then.step_elapsed - now.step_elapsed) <= kTimeEpsilon &&
                       then.support.side == now.support.side &&
@@ -159,7 +159,8 @@ void HierarchySolver::remember(const solver::Result& r, const SolveClock& now) {
   memory_step_start_ = now.step_start;
   Snapshot& s = history_[history_next_];
   history_next_ = (history_next_ + 1) % static_cast<int>(history_.size());
-  s.valid = true;
+  s.valid = current_.periodic;  // only a walk that can repeat is a periodic guess
+  if (!s.valid) return;
   s.signature = current_;  // same sizes: copied without allocating
   s.rows = memory_;
   s.x = r.x;
