@@ -7,7 +7,9 @@ namespace safewalk::planner {
 namespace {
 constexpr int kPeriodSteps = 2;  // (8.2): the walk repeats every two physical steps (left, right)
 // m, m/s, m/s^2: the state relative to the support foot, and the reference
-// velocities, of two periods whose problems count as the same
+// velocities, of two periods whose problems count as the same. A walk
+// settling into its cycle is within it well before it repeats to round-off,
+// and its guess of two steps before is already better than the shifted one.
 constexpr double kPeriodicStateTolerance = 1e-3;
 constexpr double kTimeEpsilon = 1e-9;   // s: phases this close are the same
 constexpr double kAngleEpsilon = 1e-9;  // rad: headings this close are the same
