@@ -68,8 +68,8 @@ solver:
   # Work limits of one solve (docs/planner.md, "The solver's work limit"): a
   # solve that reaches one is no plan; the planner follows the last safe plan
   # (PLAN_SOLVER_FAILURE, the limit in the message). The tables' 3600 runs:
-  # at most 1047 iterations and 1118 changes in one solve, but for 3 solves
-  # that cycle.
+  # at most 914 iterations and 1007 changes in one solve, but for one solve
+  # that cycles.
   max_iterations: 3000       # [1, 1e7]
   max_active_set_changes: 3000  # [1, 1e7]
   time_limit: 0.0            # s per solve; 0 = none (plans depend on the inputs only) [0, 60]
