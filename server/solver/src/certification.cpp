@@ -107,7 +107,8 @@ int LexLsSolver::Impl::certify(const ActiveSet& cand) {
 // (the order in which the factorization prefers them): equalities and rows
 // violated at x (the rows that will be fixed, whose multipliers are free),
 // then the other guessed rows, then the rows only found at a bound; the
-// groups end at cert_g1 and cert_g2. Returns how many.
+// groups end at cert_g1 and cert_g2. The last level's held rows are only
+// least-squares terms: the candidate's, in row order. Returns how many.
 int LexLsSolver::Impl::hold_candidate(int k, const ActiveSet& cand, std::vector<int>& out) {
   for (int gi = offset[k]; gi < offset[k + 1]; ++gi) {
     if (state[gi] == RowState::Free) continue;
@@ -122,6 +123,11 @@ int LexLsSolver::Impl::hold_candidate(int k, const ActiveSet& cand, std::vector<
     state[gi] = s;
   }
   int m = 0;
+  if (k + 1 == num_levels) {  // the last level: a least-squares solve, no order, never held for later levels
+    for (int gi = offset[k]; gi < offset[k + 1]; ++gi)
+      if (state[gi] != RowState::Free && state[gi] != RowState::Inactive) out[m++] = gi;
+    return m;
+  }
   for (int gi = offset[k]; gi < offset[k + 1]; ++gi)
     if (state[gi] == RowState::Equal ||
         (state[gi] != RowState::Free && state[gi] != RowState::Inactive && std::abs(ax[gi] - bound_of(gi)) > tol[gi]))
@@ -148,7 +154,7 @@ int LexLsSolver::Impl::hold_candidate(int k, const ActiveSet& cand, std::vector<
 // multipliers are certify_final_point's).
 int LexLsSolver::Impl::certify_levels(const ActiveSet& cand) {
   p.head(n) = x.head(n);
-  for (int k = 0; k < num_levels; ++k) level_product(k, x, ax);
+  for (int k = 0; k + 1 < num_levels; ++k) level_product(k, x, ax);  // (hold_candidate's rows at a bound)
   int rc = 0;  // independent columns of C: the held rows of the levels so far
   for (int k = 0; k < num_levels; ++k) {
     cert_begin[k] = rc;
