@@ -7,7 +7,6 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
-#include <cstdlib>
 #include <functional>
 #include <new>
 
@@ -121,11 +120,14 @@ TEST(solver_alloc, IdentificationPhaseDoesNotAllocateLater) {
 }
 
 // Certifying a guess (a warm start from the problem's own answer: one batch
-// factorization, no cascade) does not allocate either.
+// factorization per level, no cascade) does not allocate either: two levels,
+// and the hierarchy of time, whose degenerate levels take the cone test and
+// whose uncertified periods the repair.
 TEST(solver_alloc, CertifiedGuessDoesNotAllocate) {
-  for (int people : {0, 4}) {
+  for (const auto& [people, levels20] : {std::pair{0, false}, {4, false}, {4, true}}) {
     sw::testing::WalkingMpcOptions o;
     o.people = people;
+    o.hierarchy_of_time = levels20;
     sw::testing::WalkingMpc mpc(o);
     sw::Problem pb;
     sw::LexLsSolver solver;
@@ -135,10 +137,11 @@ TEST(solver_alloc, CertifiedGuessDoesNotAllocate) {
       const sw::Result cold = solver.solve(pb);
       ASSERT_EQ(cold.info.status, sw::Status::Solved);
       const long allocations = count_during([&] { solver.solve(pb, sw::WarmStart{&cold.active_set, &cold.x}); });
-      EXPECT_EQ(allocations, 0) << people << " people, period " << k;
+      EXPECT_EQ(allocations, 0) << (o.hierarchy_of_time ? "20 levels, " : "") << o.people << " people, period " << k;
       certified += solver.result().info.iterations == 1 && solver.result().info.active_set_changes == 0;
       mpc.advance(cold.x);
     }
-    EXPECT_GE(certified, 15) << people << " people";  // the path under test was taken
+    EXPECT_GE(certified, o.hierarchy_of_time ? 8 : 15)
+        << (o.hierarchy_of_time ? "20 levels, " : "") << o.people << " people";  // the path under test was taken
   }
 }
