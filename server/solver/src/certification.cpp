@@ -275,14 +275,19 @@ bool LexLsSolver::Impl::certify_level_multipliers(int k, int m) {
   bool violated = false;
   for (int j = 0; j < m; ++j) {
     const int gi = sidx[j];
-    const double v = cres[gi];
-    if (std::abs(v) <= tol[gi]) continue;
-    load_row(gi, tmp.data());
-    hg.head(n) += v * tmp.head(n);
-    scale += std::abs(v) * rnorm[gi];
+    if (std::abs(cres[gi]) <= tol[gi]) continue;
+    add_to_gradient(gi, cres[gi], scale);
     violated = true;
   }
   return !violated || certify_multipliers(k, scale);
+}
+
+// hg += v a_gi, the gradient of a level's least squares over its row gi of
+// residual v; scale += |v| ||a_gi|| (the level's 1 + sum_r |v_r| ||a_r||).
+void LexLsSolver::Impl::add_to_gradient(int gi, double v, double& scale) {
+  load_row(gi, tmp.data());
+  hg.head(n) += v * tmp.head(n);
+  scale += std::abs(v) * rnorm[gi];
 }
 
 // The final point p: every row that is not held within its bounds, every
@@ -313,10 +318,7 @@ int LexLsSolver::Impl::certify_final_point() {
   for (int gi = offset[kl]; gi < offset[kl + 1]; ++gi) {
     if (state[gi] == RowState::Free || state[gi] == RowState::Inactive) continue;
     if (use_ro && state[gi] == RowState::Equal) continue;
-    const double dv = ax[gi] - bound_of(gi);
-    load_row(gi, tmp.data());
-    hg.head(n) += dv * tmp.head(n);
-    scale += std::abs(dv) * rnorm[gi];
+    add_to_gradient(gi, ax[gi] - bound_of(gi), scale);
   }
   if (use_ro) {
     hr.head(n).noalias() = Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>() * p.head(n);

@@ -237,6 +237,7 @@ struct LexLsSolver::Impl : detail::Workspace {
   bool certify_level_point(int m, int& rc);
   void certify_last_point(int m, int rc);
   bool certify_level_multipliers(int k, int m);
+  void add_to_gradient(int gi, double v, double& scale);
   int certify_final_point();
   int first_level_violating(int gi);
   bool certify_multipliers(int k, double scale);
