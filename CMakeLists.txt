@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(safewalk VERSION 0.1.0 LANGUAGES CXX)
+project(safewalk VERSION 0.2.0 LANGUAGES CXX)
 
 # ---- options (all prefixed) -------------------------------------------------
 option(SAFEWALK_BUILD_TESTS "Build the gtest suites (ctest)" ON)
@@ -26,6 +26,13 @@ endif()
 # Where the shipped configuration lives (scenarios, QoS, maps); baked into the
 # executables as their default search root so they run from any directory.
 set(SAFEWALK_SOURCE_CONFIG_DIR ${PROJECT_SOURCE_DIR}/config)
+
+# safewalk::version — safewalk/version.hpp (safewalk::kVersion), for --version.
+configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/include/safewalk/version.hpp @ONLY)
+add_library(safewalk_version INTERFACE)
+add_library(safewalk::version ALIAS safewalk_version)
+target_include_directories(safewalk_version INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>)
 
 # ---- dependencies (Debian 12 packages) --------------------------------------
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -17,4 +17,4 @@ target_compile_definitions(safewalk_client PRIVATE
   SAFEWALK_DEFAULT_QOS_FILE="${SAFEWALK_SOURCE_CONFIG_DIR}/qos.xml")
 
 add_executable(safewalk-listen src/listen_main.cpp)
-target_link_libraries(safewalk-listen PRIVATE safewalk::client CLI11::CLI11)
+target_link_libraries(safewalk-listen PRIVATE safewalk::client safewalk::cli)

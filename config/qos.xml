@@ -12,6 +12,7 @@
   safewalk/crowd        safewalk_crowd_writer          safewalk_crowd_reader
   safewalk/goal         safewalk_goal_writer           safewalk_goal_reader
   safewalk/plan         safewalk_plan_writer           safewalk_plan_reader
+  safewalk/diagnostics  safewalk_diagnostics_writer    safewalk_diagnostics_reader
 
   Every sequence/string of the IDL is unbounded; fastddsgen sizes its
   preallocated payloads for 100 elements / 255 characters, so every endpoint
@@ -149,6 +150,32 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="safewalk_plan_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- ===== safewalk/diagnostics: the server's statistics, every few s ===== -->
+    <!-- Reliable + transient local, depth 1: a late monitor gets the latest
+         report at once. Asynchronous publication: the planning thread never
+         waits on a slow monitor. -->
+    <data_writer profile_name="safewalk_diagnostics_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="safewalk_diagnostics_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
       </topic>

@@ -1,4 +1,5 @@
 # Dependencies point one way: service -> planner -> {solver, obstacles -> yaml}.
+add_subdirectory(cli)
 add_subdirectory(solver)
 add_subdirectory(yaml)
 add_subdirectory(obstacles)

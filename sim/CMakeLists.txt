@@ -35,9 +35,9 @@ if(NOT SAFEWALK_SIM_PYTHON)
 endif()
 
 add_executable(safewalk-eval apps/eval_main.cpp)
-target_link_libraries(safewalk-eval PRIVATE safewalk::sim CLI11::CLI11)
+target_link_libraries(safewalk-eval PRIVATE safewalk::sim safewalk::cli)
 
 if(SAFEWALK_WITH_DDS)
   add_executable(safewalk-sim apps/sim_main.cpp apps/dds_driver.cpp)
-  target_link_libraries(safewalk-sim PRIVATE safewalk::sim safewalk::client CLI11::CLI11)
+  target_link_libraries(safewalk-sim PRIVATE safewalk::sim safewalk::client safewalk::cli)
 endif()

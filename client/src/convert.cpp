@@ -43,8 +43,9 @@ planner::PlanStatus from(safewalk::PlanStatus s) {
     case safewalk::PLAN_INVALID_INPUT: return planner::PlanStatus::InvalidInput;
     case safewalk::PLAN_NO_GOAL: return planner::PlanStatus::NoGoal;
     case safewalk::PLAN_SOLVER_FAILURE: return planner::PlanStatus::SolverFailure;
+    case safewalk::PLAN_GOAL_REACHED: return planner::PlanStatus::GoalReached;
   }
-  throw InvalidMessage(out_of_range("plan.status", static_cast<std::uint32_t>(s), "PlanStatus", 6));
+  throw InvalidMessage(out_of_range("plan.status", static_cast<std::uint32_t>(s), "PlanStatus", 7));
 }
 
 safewalk::PlanStatus to(planner::PlanStatus s) {
@@ -56,8 +57,27 @@ safewalk::PlanStatus to(planner::PlanStatus s) {
     case planner::PlanStatus::InvalidInput: return safewalk::PLAN_INVALID_INPUT;
     case planner::PlanStatus::NoGoal: return safewalk::PLAN_NO_GOAL;
     case planner::PlanStatus::SolverFailure: return safewalk::PLAN_SOLVER_FAILURE;
+    case planner::PlanStatus::GoalReached: return safewalk::PLAN_GOAL_REACHED;
   }
   return safewalk::PLAN_SOLVER_FAILURE;
+}
+
+planner::GoalFate from(safewalk::GoalFate f) {
+  switch (f) {
+    case safewalk::GOAL_NONE: return planner::GoalFate::None;
+    case safewalk::GOAL_ACCEPTED: return planner::GoalFate::Accepted;
+    case safewalk::GOAL_REFUSED: return planner::GoalFate::Refused;
+  }
+  throw InvalidMessage(out_of_range("plan.goal_fate", static_cast<std::uint32_t>(f), "GoalFate", 2));
+}
+
+safewalk::GoalFate to(planner::GoalFate f) {
+  switch (f) {
+    case planner::GoalFate::None: return safewalk::GOAL_NONE;
+    case planner::GoalFate::Accepted: return safewalk::GOAL_ACCEPTED;
+    case planner::GoalFate::Refused: return safewalk::GOAL_REFUSED;
+  }
+  return safewalk::GOAL_NONE;
 }
 
 planner::Footstep from(const safewalk::Footstep& f, const char* field) {
@@ -174,6 +194,12 @@ planner::Plan from_wire(const safewalk::WalkPlan& in) {
   out.stats.iterations = in.stats().iterations();
   out.stats.active_set_changes = in.stats().active_set_changes();
   out.stats.levels = in.stats().levels();
+  out.stats.solves = in.stats().solves();
+  out.stats.iterations_max = in.stats().iterations_max();
+  out.stats.active_set_changes_max = in.stats().active_set_changes_max();
+  out.goal_seq = in.goal_seq();
+  out.goal_fate = from(in.goal_fate());
+  out.goal_message = in.goal_message();
   return out;
 }
 
@@ -249,6 +275,12 @@ void to_wire(const planner::Plan& in, const std::string& robot_id, std::uint64_t
   out.stats().iterations(in.stats.iterations);
   out.stats().active_set_changes(in.stats.active_set_changes);
   out.stats().levels(in.stats.levels);
+  out.stats().solves(in.stats.solves);
+  out.stats().iterations_max(in.stats.iterations_max);
+  out.stats().active_set_changes_max(in.stats.active_set_changes_max);
+  out.goal_seq(in.goal_seq);
+  out.goal_fate(to(in.goal_fate));
+  out.goal_message(in.goal_message);
 }
 
 safewalk::WalkPlan to_wire(const planner::Plan& in, const std::string& robot_id, std::uint64_t seq) {
@@ -274,6 +306,14 @@ std::string to_string(safewalk::GoalMode mode) {
     case safewalk::GOAL_STOP: return "GOAL_STOP";
   }
   return unknown(static_cast<std::uint32_t>(mode));
+}
+
+std::string to_string(safewalk::GoalFate fate) {
+  try {
+    return planner::to_string(from(fate));
+  } catch (const InvalidMessage&) {
+    return unknown(static_cast<std::uint32_t>(fate));
+  }
 }
 
 std::string to_string(safewalk::PlanStatus status) {

@@ -48,7 +48,10 @@ nlohmann::json to_json(const safewalk::SolveStats& s) {
   return {{"solve_ms", number(s.solve_ms())},
           {"iterations", s.iterations()},
           {"active_set_changes", s.active_set_changes()},
-          {"levels", s.levels()}};
+          {"levels", s.levels()},
+          {"solves", s.solves()},
+          {"iterations_max", s.iterations_max()},
+          {"active_set_changes_max", s.active_set_changes_max()}};
 }
 
 nlohmann::json to_json(const safewalk::RobotState& s) {
@@ -96,7 +99,35 @@ nlohmann::json to_json(const safewalk::WalkPlan& p) {
           {"obstacle_clearance", number(p.obstacle_clearance())},
           {"samples", array(p.samples())},
           {"footsteps", array(p.footsteps())},
-          {"stats", to_json(p.stats())}};
+          {"stats", to_json(p.stats())},
+          {"goal_seq", p.goal_seq()},
+          {"goal_fate", to_string(p.goal_fate())},
+          {"goal_message", p.goal_message()}};
+}
+
+nlohmann::json to_json(const safewalk::ServerDiagnostics& d) {
+  return {{"robot_id", d.robot_id()},
+          {"seq", d.seq()},
+          {"version", d.version()},
+          {"wire_version", d.wire_version()},
+          {"strategy", d.strategy()},
+          {"uptime", number(d.uptime())},
+          {"plans", d.plans()},
+          {"states", d.states()},
+          {"states_refused", d.states_refused()},
+          {"goals", d.goals()},
+          {"goals_refused", d.goals_refused()},
+          {"crowds", d.crowds()},
+          {"crowds_refused", d.crowds_refused()},
+          {"inputs_skipped", d.inputs_skipped()},
+          {"solver_failures", d.solver_failures()},
+          {"window", number(d.window())},
+          {"window_plans", d.window_plans()},
+          {"solve_ms_p50", number(d.solve_ms_p50())},
+          {"solve_ms_p99", number(d.solve_ms_p99())},
+          {"solve_ms_max", number(d.solve_ms_max())},
+          {"last_status", to_string(d.last_status())},
+          {"last_message", d.last_message()}};
 }
 
 }  // namespace safewalk::client

@@ -9,7 +9,7 @@
 #include "safewalk/client/json.hpp"
 #include "safewalk/client/node.hpp"
 
-#include <CLI/CLI.hpp>
+#include "safewalk/cli.hpp"
 
 #include <csignal>
 #include <cstdio>
@@ -78,7 +78,8 @@ int main(int argc, char** argv) {
   app.add_option("--timeout", timeout_s, "give up after this many seconds (0: no limit)")
       ->capture_default_str();
   app.add_option("--qos", qos, "QoS profile XML (default: $SAFEWALK_QOS_FILE, else config/qos.xml)");
-  CLI11_PARSE(app, argc, argv);
+  safewalk::cli::add_version_flag(app, "safewalk-listen");
+  if (const auto done = safewalk::cli::parse(app, argc, argv)) return *done;
   try {
     return listen(domain, robot_id, count, timeout_s, qos);
   } catch (const std::exception& e) {

@@ -52,6 +52,10 @@ template <>
 struct PubSubOf<safewalk::WalkPlan> {
   using type = safewalk::WalkPlanPubSubType;
 };
+template <>
+struct PubSubOf<safewalk::ServerDiagnostics> {
+  using type = safewalk::ServerDiagnosticsPubSubType;
+};
 
 // The generated type support with two defects of fastddsgen 2.3.0 removed,
 // so that no message can abort the process:
@@ -392,14 +396,16 @@ int Reader<T>::matched() const {
   return impl_->matched.get();
 }
 
-// The four topic types.
+// The five topic types.
 template class Writer<safewalk::RobotState>;
 template class Writer<safewalk::CrowdObservation>;
 template class Writer<safewalk::WalkGoal>;
 template class Writer<safewalk::WalkPlan>;
+template class Writer<safewalk::ServerDiagnostics>;
 template class Reader<safewalk::RobotState>;
 template class Reader<safewalk::CrowdObservation>;
 template class Reader<safewalk::WalkGoal>;
 template class Reader<safewalk::WalkPlan>;
+template class Reader<safewalk::ServerDiagnostics>;
 
 }  // namespace safewalk::client

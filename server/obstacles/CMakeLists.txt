@@ -23,7 +23,7 @@ target_compile_definitions(safewalk_obstacles PRIVATE
   SAFEWALK_CONFIG_MAP_DIR="${SAFEWALK_REPO_DIR}/config/maps")
 
 add_executable(safewalk-mapgen tools/mapgen.cpp)
-target_link_libraries(safewalk-mapgen PRIVATE safewalk::obstacles CLI11::CLI11)
+target_link_libraries(safewalk-mapgen PRIVATE safewalk::obstacles safewalk::cli)
 
 # The shipped maps: config/maps/<name>.yaml -> <build>/maps/<name>.bt
 file(GLOB SAFEWALK_MAP_DESCRIPTIONS CONFIGURE_DEPENDS ${SAFEWALK_REPO_DIR}/config/maps/*.yaml)

@@ -11,4 +11,4 @@ target_compile_definitions(safewalk_service PRIVATE
   SAFEWALK_DEFAULT_SERVER_CONFIG="${SAFEWALK_SOURCE_CONFIG_DIR}/server.yaml")
 
 add_executable(safewalk-server src/main.cpp)
-target_link_libraries(safewalk-server PRIVATE safewalk::service CLI11::CLI11 Threads::Threads)
+target_link_libraries(safewalk-server PRIVATE safewalk::service safewalk::cli Threads::Threads)

@@ -14,7 +14,7 @@
 #include "safewalk/sim/run_log.hpp"
 #include "safewalk/sim/scenario.hpp"
 
-#include <CLI/CLI.hpp>
+#include "safewalk/cli.hpp"
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -168,7 +168,8 @@ int main(int argc, char** argv) {
   Options o;
   o.params.config_file = sim::default_config_file();
   const CLI::App* merge_command = add_options(app, o);
-  CLI11_PARSE(app, argc, argv);
+  safewalk::cli::add_version_flag(app, "safewalk-eval");
+  if (const auto done = safewalk::cli::parse(app, argc, argv)) return *done;
   try {
     if (*merge_command) return merge(o);
     if (!o.replay_dir.empty()) return replay(o);

@@ -30,7 +30,7 @@
 #include "safewalk/sim/stats.hpp"
 #include "safewalk/sim/world.hpp"
 
-#include <CLI/CLI.hpp>
+#include "safewalk/cli.hpp"
 
 #include <atomic>
 #include <csignal>
@@ -222,7 +222,8 @@ int main(int argc, char** argv) {
   CLI::App cli{"safewalk-sim: a simulated biped robot and crowd, planned by safewalk-server over DDS"};
   CommandLine c;
   add_options(cli, c);
-  CLI11_PARSE(cli, argc, argv);
+  safewalk::cli::add_version_flag(cli, "safewalk-sim");
+  if (const auto done = safewalk::cli::parse(cli, argc, argv)) return *done;
   if (c.print_map) return print_map(c.options.scenario_file);
   if (*c.duration_option) c.options.duration = c.duration;
   if (*c.seed_option) c.options.seed = c.seed;

@@ -193,6 +193,10 @@ inline safewalk::WalkPlan sample_plan(std::uint64_t seq) {
     p.footsteps().push_back(f);
   }
   p.stats().solve_ms(0.42);
+  p.stats().iterations_max(31);
+  p.goal_seq(5);
+  p.goal_fate(safewalk::GOAL_REFUSED);
+  p.goal_message("goal.max_speed: 9 m/s is above goal.max_speed_limit");
   p.stats().iterations(12);
   p.stats().active_set_changes(5);
   p.stats().levels(21);

@@ -251,10 +251,13 @@ TEST(dds_client, JsonHasEveryFieldOfThePlan) {
   const nlohmann::json j = client::to_json(wire);
   for (const char* key : {"robot_id", "seq", "state_seq", "stamp", "status", "message", "collision_delay",
                           "collision_velocity_robot", "collision_velocity_person", "wire_version", "strategy",
-                          "tau", "obstacle_clearance", "samples", "footsteps", "stats"}) {
+                          "tau", "obstacle_clearance", "samples", "footsteps", "stats", "goal_seq", "goal_fate",
+                          "goal_message"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
-  EXPECT_EQ(j.size(), 16u);
+  EXPECT_EQ(j.size(), 19u);
+  EXPECT_EQ(j["goal_fate"], "GOAL_REFUSED");
+  EXPECT_EQ(j["goal_seq"], 5u);
   EXPECT_EQ(j["status"], "PLAN_COLLISION_MITIGATION");
   EXPECT_EQ(j["state_seq"], 102u);
   EXPECT_TRUE(j["collision_velocity_person"].is_null());
@@ -265,7 +268,8 @@ TEST(dds_client, JsonHasEveryFieldOfThePlan) {
   EXPECT_EQ(j["footsteps"][1]["side"], "SIDE_RIGHT");
   EXPECT_EQ(j["footsteps"][0].size(), 5u);
   EXPECT_EQ(j["stats"]["levels"], 21u);
-  EXPECT_EQ(j["stats"].size(), 4u);
+  EXPECT_EQ(j["stats"]["iterations_max"], 31u);
+  EXPECT_EQ(j["stats"].size(), 7u);
   // Round trip through text.
   EXPECT_EQ(nlohmann::json::parse(j.dump()), j);
 }

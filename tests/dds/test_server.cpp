@@ -269,7 +269,7 @@ TEST_F(dds_server, ListenPrintsTheLastPlanAsJson) {
   const std::string out = listen.stdout_text();
   ASSERT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
   const auto j = nlohmann::json::parse(out);
-  EXPECT_EQ(j.size(), 16u);
+  EXPECT_EQ(j.size(), 19u);
   EXPECT_EQ(j["robot_id"], kRobot);
   EXPECT_EQ(j["seq"], plan.seq());
   EXPECT_EQ(j["state_seq"], plan.state_seq());

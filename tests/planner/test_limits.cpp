@@ -29,8 +29,8 @@ constexpr double kOccasionalLimit = 0.9;
 constexpr double kMedianLimit = 0.5;
 
 bool verified(PlanStatus s) {
-  return s == PlanStatus::Walking || s == PlanStatus::Stopping || s == PlanStatus::CollisionMitigation ||
-         s == PlanStatus::NoGoal;
+  return s == PlanStatus::Walking || s == PlanStatus::Stopping || s == PlanStatus::GoalReached ||
+         s == PlanStatus::CollisionMitigation || s == PlanStatus::NoGoal;
 }
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }

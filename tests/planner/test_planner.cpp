@@ -91,6 +91,49 @@ TEST(PlannerBadInput, CrowdWithNegativeRadiusOrTooManyPeopleIsRefused) {
   EXPECT_EQ(planner.plan(standing_state()).status, PlanStatus::InvalidInput);
 }
 
+// Every plan says what became of the latest goal, until the next goal: a
+// refusal is not only the one PLAN_INVALID_INPUT that follows it.
+TEST(PlannerBadInput, EveryPlanReportsTheLatestGoalsFate) {
+  Planner planner(default_config());
+  RobotState s = standing_state();
+  EXPECT_EQ(planner.plan(s).goal_fate, GoalFate::None);
+  WalkGoal good = velocity_goal(0.3);
+  good.seq = 3;
+  ASSERT_EQ(planner.set_goal(good), "");
+  Plan p = planner.plan(s);
+  EXPECT_EQ(p.goal_seq, 3u);
+  EXPECT_EQ(p.goal_fate, GoalFate::Accepted);
+  EXPECT_TRUE(p.goal_message.empty());
+  WalkGoal bad = velocity_goal(0.3);
+  bad.seq = 4;
+  bad.velocity.x() = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_NE(planner.set_goal(bad), "");
+  for (int k = 0; k < 3; ++k) {
+    advance(s, p, planner.config());
+    s.seq += 1;
+    p = planner.plan(s);
+    EXPECT_EQ(p.status, k == 0 ? PlanStatus::InvalidInput : PlanStatus::Walking) << p.message;
+    EXPECT_EQ(p.goal_seq, 4u);
+    EXPECT_EQ(p.goal_fate, GoalFate::Refused);
+    EXPECT_NE(p.goal_message.find("goal.velocity.x"), std::string::npos) << p.goal_message;
+  }
+  planner.refuse_goal(5, "goal.mode: 9 is not a GoalMode (0..2)");
+  advance(s, p, planner.config());
+  s.seq += 1;
+  p = planner.plan(s);
+  EXPECT_EQ(p.status, PlanStatus::InvalidInput);
+  EXPECT_EQ(p.goal_seq, 5u);
+  EXPECT_EQ(p.goal_message, "goal.mode: 9 is not a GoalMode (0..2)");
+  good.seq = 6;
+  ASSERT_EQ(planner.set_goal(good), "");
+  advance(s, p, planner.config());
+  s.seq += 1;
+  p = planner.plan(s);
+  EXPECT_EQ(p.status, PlanStatus::Walking);
+  EXPECT_EQ(p.goal_seq, 6u);
+  EXPECT_EQ(p.goal_fate, GoalFate::Accepted);
+}
+
 TEST(PlannerConfigTest, UnknownStrategyAndBadValuesAreNamed) {
   EXPECT_THROW(parse_strategy("fastest"), ConfigError);
   try {

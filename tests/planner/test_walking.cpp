@@ -150,6 +150,7 @@ TEST(Planner, ReachesAGoalFiveMetresAheadAndStopsCapturable) {
   Planner planner(cfg);
   WalkGoal g;
   g.mode = GoalMode::Position;
+  g.seq = 7;
   g.position = Vec2(5.0, 0.0);
   g.max_speed = 0.5;
   ASSERT_EQ(planner.set_goal(g), "");
@@ -166,7 +167,9 @@ TEST(Planner, ReachesAGoalFiveMetresAheadAndStopsCapturable) {
       const Vec2 d = xi - r.state.support.position;
       EXPECT_LE(std::abs(d.x()), 0.5 * cfg.robot.foot_length + 1e-6);
       EXPECT_LE(std::abs(d.y()), 0.5 * cfg.robot.foot_width + 1e-6);
-      EXPECT_EQ(r.plan.status, PlanStatus::Stopping);
+      EXPECT_EQ(r.plan.status, PlanStatus::GoalReached);
+      EXPECT_EQ(r.plan.goal_fate, GoalFate::Accepted);
+      EXPECT_EQ(r.plan.goal_seq, g.seq);
       break;
     }
   }

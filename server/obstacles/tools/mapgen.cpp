@@ -13,7 +13,7 @@
 #include "safewalk/obstacles/map_description.hpp"
 #include "safewalk/obstacles/obstacle_map.hpp"
 
-#include <CLI/CLI.hpp>
+#include "safewalk/cli.hpp"
 #include <octomap/OcTree.h>
 
 #include <iostream>
@@ -29,7 +29,8 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--occupancy", occupancy, "also write the xy footprint of the obstacle voxels (JSON)");
   app.add_flag("!--no-check", check, "do not reload the written map with load_map");
-  CLI11_PARSE(app, argc, argv);
+  safewalk::cli::add_version_flag(app, "safewalk-mapgen");
+  if (const auto done = safewalk::cli::parse(app, argc, argv)) return *done;
   try {
     const auto description = safewalk::obstacles::load_map_description(in);
     const auto tree = safewalk::obstacles::build_octree(description, resolution);

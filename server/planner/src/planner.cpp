@@ -48,6 +48,11 @@ struct Planner::Impl {
   WalkGoal goal;
   CrowdObservation crowd;
   std::string pending_rejection;  // reason of the last rejected goal/crowd
+  // The latest goal received and what became of it (every plan reports it).
+  std::uint64_t latest_goal_seq = 0;
+  GoalFate latest_goal_fate = GoalFate::None;
+  std::string latest_goal_message;
+  bool goal_reached = false;  // a GOAL_POSITION within goal.position_tolerance this period
 
   // The period.
   PeriodData data;
@@ -77,6 +82,7 @@ struct Planner::Impl {
     if (std::string why = validate_state(s, cfg); !why.empty()) {
       plan.status = PlanStatus::InvalidInput;
       plan.message = why;
+      report_goal(plan);
       plan.stats.solve_ms = elapsed_ms(t0);
       return plan;
     }
@@ -120,6 +126,7 @@ struct Planner::Impl {
   // Reference velocity per sample, and whether the robot is stopping.
   bool set_velocity_reference(const RobotState& s) {
     bool stopping = false;
+    goal_reached = false;
     for (int i = 0; i <= N; ++i) data.velocity_ref[i].setZero();
     if (!has_goal) return false;
     switch (goal.mode) {
@@ -131,6 +138,7 @@ struct Planner::Impl {
         const double vmax = goal.max_speed > 0 ? goal.max_speed : cfg.goal.default_max_speed;
         if ((goal.position - s.com).norm() < cfg.goal.position_tolerance) {
           stopping = true;
+          goal_reached = true;
           break;
         }
         for (int i = 1; i <= N; ++i) {
@@ -174,7 +182,7 @@ struct Planner::Impl {
   const Plan& stand(const RobotState& s, Clock::time_point t0) {
     write_hold_plan(plan, data, s, cfg);
     strategies.forget_last_safe();
-    plan.status = has_goal ? PlanStatus::Stopping : PlanStatus::NoGoal;
+    plan.status = !has_goal ? PlanStatus::NoGoal : goal_reached ? PlanStatus::GoalReached : PlanStatus::Stopping;
     plan.message = "standing still";
     std::string why;
     static_obstacles.verify(plan, &why);
@@ -223,7 +231,7 @@ struct Planner::Impl {
     strategies.keep_last_safe(plan);
     if (plan.collision_delay >= 0) plan.status = PlanStatus::CollisionMitigation;
     else if (!has_goal) plan.status = PlanStatus::NoGoal;
-    else if (stopping) plan.status = PlanStatus::Stopping;
+    else if (stopping) plan.status = goal_reached ? PlanStatus::GoalReached : PlanStatus::Stopping;
     else plan.status = PlanStatus::Walking;
     plan.message = detail;
     if (plan.collision_delay >= 0)
@@ -237,9 +245,23 @@ struct Planner::Impl {
       plan.status = PlanStatus::InvalidInput;
       pending_rejection.clear();
     }
+    report_goal(plan);
     plan.stats.solve_ms = elapsed_ms(t0);
     previous.keep(plan);
     return plan;
+  }
+
+  void report_goal(Plan& p) const {
+    p.goal_seq = latest_goal_seq;
+    p.goal_fate = latest_goal_fate;
+    p.goal_message = latest_goal_message;
+  }
+
+  void refuse_goal(std::uint64_t seq, const std::string& why) {
+    pending_rejection = "goal rejected (previous goal kept): " + why;
+    latest_goal_seq = seq;
+    latest_goal_fate = GoalFate::Refused;
+    latest_goal_message = why;
   }
 
   void forget_plans() {
@@ -259,13 +281,18 @@ Planner& Planner::operator=(Planner&&) noexcept = default;
 std::string Planner::set_goal(const WalkGoal& goal) {
   std::string why = validate_goal(goal, impl_->cfg);
   if (!why.empty()) {
-    impl_->pending_rejection = "goal rejected (previous goal kept): " + why;
+    impl_->refuse_goal(goal.seq, why);
     return why;
   }
   impl_->goal = goal;
   impl_->has_goal = true;
+  impl_->latest_goal_seq = goal.seq;
+  impl_->latest_goal_fate = GoalFate::Accepted;
+  impl_->latest_goal_message.clear();
   return {};
 }
+
+void Planner::refuse_goal(std::uint64_t seq, const std::string& why) { impl_->refuse_goal(seq, why); }
 
 std::string Planner::set_crowd(const CrowdObservation& crowd) {
   std::string why = validate_crowd(crowd, impl_->cfg);

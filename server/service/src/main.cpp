@@ -7,7 +7,7 @@
 // strategy, map, DDS) is one line on stderr and exit status 1.
 #include "safewalk/service/server_app.hpp"
 
-#include <CLI/CLI.hpp>
+#include "safewalk/cli.hpp"
 
 #include <csignal>
 #include <iostream>
@@ -26,7 +26,8 @@ int main(int argc, char** argv) {
                  "(default: the config's)");
   cli.add_option("--map", options.map_file, "OctoMap of static obstacles (default: the config's)");
   cli.add_option("--qos", options.qos_file, "QoS profile XML (default: $SAFEWALK_QOS_FILE, else config/qos.xml)");
-  CLI11_PARSE(cli, argc, argv);
+  safewalk::cli::add_version_flag(cli, "safewalk-server");
+  if (const auto done = safewalk::cli::parse(cli, argc, argv)) return *done;
 
   // SIGINT/SIGTERM are blocked in every thread (DDS threads inherit the mask)
   // and taken by one thread that stops the application.

@@ -75,7 +75,6 @@ struct ServerApp::Impl {
   // Worker-thread state (run() only).
   std::uint64_t plan_seq = 0;
   std::atomic<std::uint64_t> published{0};
-  std::string pending_error;  // an input refused here, reported by the next plan
   planner::CrowdObservation crowd;
   planner::Plan invalid;
   safewalk::WalkPlan wire_plan;
@@ -104,7 +103,7 @@ struct ServerApp::Impl {
     try {
       planner->set_goal(client::from_wire(goal));  // a refusal is reported by the next plan
     } catch (const client::InvalidMessage& e) {
-      pending_error = e.what();
+      planner->refuse_goal(goal.seq(), e.what());
     }
   }
 
@@ -128,12 +127,6 @@ struct ServerApp::Impl {
     const planner::Plan* plan = nullptr;
     try {
       plan = &planner->plan(client::from_wire(state));
-      if (!pending_error.empty()) {
-        invalid = *plan;
-        invalid.status = planner::PlanStatus::InvalidInput;
-        invalid.message = pending_error;
-        plan = &invalid;
-      }
     } catch (const client::InvalidMessage& e) {
       plan = &invalid_plan(state, e.what());
     } catch (const std::exception& e) {
@@ -141,7 +134,6 @@ struct ServerApp::Impl {
       plan = &invalid_plan(state, std::string("planner error: ") + e.what());
       invalid.status = planner::PlanStatus::SolverFailure;
     }
-    pending_error.clear();
     client::to_wire(*plan, options.robot_id, ++plan_seq, wire_plan);
     plans->write(wire_plan);
     ++published;

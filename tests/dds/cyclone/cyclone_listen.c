@@ -65,7 +65,9 @@ int main(int argc, char** argv) {
         printf(" footsteps1_side=%u footsteps1_y=%.6f", (unsigned)p->footsteps._buffer[1].side,
                p->footsteps._buffer[1].position.y);
       }
-      printf(" solve_ms=%.6f levels=%u\n", p->stats.solve_ms, (unsigned)p->stats.levels);
+      printf(" solve_ms=%.6f levels=%u iterations_max=%u goal_seq=%llu goal_fate=%u goal_message=%s\n",
+             p->stats.solve_ms, (unsigned)p->stats.levels, (unsigned)p->stats.iterations_max,
+             (unsigned long long)p->goal_seq, (unsigned)p->goal_fate, p->goal_message);
       fflush(stdout);
       dds_return_loan(reader, samples, n);
       status = 0;

@@ -48,5 +48,6 @@ void to_wire(const planner::Plan& in, const std::string& robot_id, std::uint64_t
 std::string to_string(safewalk::Side side);
 std::string to_string(safewalk::GoalMode mode);
 std::string to_string(safewalk::PlanStatus status);
+std::string to_string(safewalk::GoalFate fate);
 
 }  // namespace safewalk::client

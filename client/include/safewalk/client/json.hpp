@@ -20,5 +20,6 @@ nlohmann::json to_json(const safewalk::RobotState& s);
 nlohmann::json to_json(const safewalk::CrowdObservation& c);
 nlohmann::json to_json(const safewalk::WalkGoal& g);
 nlohmann::json to_json(const safewalk::WalkPlan& p);
+nlohmann::json to_json(const safewalk::ServerDiagnostics& d);
 
 }  // namespace safewalk::client

@@ -1,4 +1,4 @@
-// safewalk::client — the four topics of the wire contract (idl/safewalk.idl):
+// safewalk::client — the five topics of the wire contract (idl/safewalk.idl):
 // their names, their generated types and the QoS profiles of config/qos.xml.
 #pragma once
 
@@ -11,12 +11,13 @@ inline constexpr const char* kRobotStateTopic = "safewalk/robot_state";
 inline constexpr const char* kCrowdTopic = "safewalk/crowd";
 inline constexpr const char* kGoalTopic = "safewalk/goal";
 inline constexpr const char* kPlanTopic = "safewalk/plan";
+inline constexpr const char* kDiagnosticsTopic = "safewalk/diagnostics";
 
 /// Participant profile of config/qos.xml.
 inline constexpr const char* kParticipantProfile = "safewalk_participant";
 
 /// Per generated type: topic name and writer/reader profiles of config/qos.xml.
-/// Only the four wire types below are topics.
+/// Only the five wire types below are topics.
 template <class T>
 struct TopicTraits;
 
@@ -43,6 +44,12 @@ struct TopicTraits<safewalk::WalkPlan> {
   static constexpr const char* topic = kPlanTopic;
   static constexpr const char* writer_profile = "safewalk_plan_writer";
   static constexpr const char* reader_profile = "safewalk_plan_reader";
+};
+template <>
+struct TopicTraits<safewalk::ServerDiagnostics> {
+  static constexpr const char* topic = kDiagnosticsTopic;
+  static constexpr const char* writer_profile = "safewalk_diagnostics_writer";
+  static constexpr const char* reader_profile = "safewalk_diagnostics_reader";
 };
 
 }  // namespace safewalk::client

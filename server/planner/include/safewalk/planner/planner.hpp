@@ -32,6 +32,11 @@ class Planner {
   /// PLAN_INVALID_INPUT with that reason.
   std::string set_goal(const WalkGoal& goal);
 
+  /// A goal that could not even be read (e.g. an enum out of range on the
+  /// wire): reported like a goal set_goal refused. Every plan carries the
+  /// latest goal's seq and fate (accepted / refused and why) until the next.
+  void refuse_goal(std::uint64_t seq, const std::string& why);
+
   /// Stores the crowd observation (same contract as set_goal).
   std::string set_crowd(const CrowdObservation& crowd);
 

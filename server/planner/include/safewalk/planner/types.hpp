@@ -88,7 +88,8 @@ enum class PlanStatus : std::uint8_t {
   CollisionMitigation,
   InvalidInput,
   NoGoal,
-  SolverFailure
+  SolverFailure,
+  GoalReached
 };
 inline const char* to_string(PlanStatus status) {
   switch (status) {
@@ -99,6 +100,7 @@ inline const char* to_string(PlanStatus status) {
     case PlanStatus::InvalidInput: return "PLAN_INVALID_INPUT";
     case PlanStatus::NoGoal: return "PLAN_NO_GOAL";
     case PlanStatus::SolverFailure: return "PLAN_SOLVER_FAILURE";
+    case PlanStatus::GoalReached: return "PLAN_GOAL_REACHED";
   }
   return "PLAN_UNKNOWN";
 }
@@ -117,8 +119,7 @@ struct PlanSample {
 /// alarm's diagnosis, a stopping plan); the *_max fields are those of its
 /// largest single solve, which the solver.max_iterations and
 /// solver.max_active_set_changes limits bound. The wire's SolveStats
-/// (idl/safewalk.idl) carries solve_ms, iterations, active_set_changes and
-/// levels only.
+/// (idl/safewalk.idl) carries every field.
 struct SolveStats {
   double solve_ms = 0.0;
   std::uint32_t iterations = 0;
@@ -128,6 +129,17 @@ struct SolveStats {
   std::uint32_t iterations_max = 0;          ///< most iterations of one solve
   std::uint32_t active_set_changes_max = 0;  ///< most active-set changes of one solve
 };
+
+/// What became of the latest goal given to the planner.
+enum class GoalFate : std::uint8_t { None, Accepted, Refused };
+inline const char* to_string(GoalFate fate) {
+  switch (fate) {
+    case GoalFate::None: return "GOAL_NONE";
+    case GoalFate::Accepted: return "GOAL_ACCEPTED";
+    case GoalFate::Refused: return "GOAL_REFUSED";
+  }
+  return "GOAL_UNKNOWN";
+}
 
 /// The plan answering one RobotState; same shape as the wire's WalkPlan.
 struct Plan {
@@ -144,6 +156,9 @@ struct Plan {
   std::vector<PlanSample> samples;         ///< samples[0] = the state answered
   std::vector<Footstep> footsteps;         ///< footsteps[0] = the current support foot
   SolveStats stats;
+  std::uint64_t goal_seq = 0;              ///< seq of the latest goal received (0: none)
+  GoalFate goal_fate = GoalFate::None;     ///< its fate, until the next goal
+  std::string goal_message;                ///< why it was refused
 };
 
 }  // namespace safewalk::planner
