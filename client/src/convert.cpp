@@ -289,6 +289,8 @@ safewalk::WalkPlan to_wire(const planner::Plan& in, const std::string& robot_id,
   return out;
 }
 
+safewalk::PlanStatus to_wire(planner::PlanStatus status) { return to(status); }
+
 // ---- enum names ---------------------------------------------------------------
 
 std::string to_string(safewalk::Side side) {

@@ -6,7 +6,7 @@ add_library(safewalk::service ALIAS safewalk_service)
 target_include_directories(safewalk_service PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(safewalk_service PUBLIC safewalk::planner safewalk::client
-  PRIVATE safewalk::obstacles)
+  PRIVATE safewalk::obstacles safewalk::version)
 target_compile_definitions(safewalk_service PRIVATE
   SAFEWALK_DEFAULT_SERVER_CONFIG="${SAFEWALK_SOURCE_CONFIG_DIR}/server.yaml")
 

@@ -2,7 +2,7 @@
 # server.yaml (load_config and the executables' one-line refusal).
 safewalk_add_test(test_config_reader SOURCES test_reader.cpp LIBS safewalk::yaml LABELS config)
 
-safewalk_add_test(test_config_server SOURCES test_server_config.cpp LIBS safewalk::planner LABELS config)
+safewalk_add_test(test_config_server SOURCES test_server_config.cpp LIBS safewalk::planner safewalk::version LABELS config)
 if(TARGET safewalk-server)
   target_compile_definitions(test_config_server PRIVATE SAFEWALK_SERVER_EXE="$<TARGET_FILE:safewalk-server>")
   add_dependencies(test_config_server safewalk-server)

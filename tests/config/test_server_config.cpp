@@ -4,6 +4,7 @@
 // range and the line; the executables print that one line and exit 1 before
 // any DDS participant exists.
 #include "safewalk/planner/config.hpp"
+#include "safewalk/version.hpp"
 
 #include <gtest/gtest.h>
 
@@ -222,6 +223,31 @@ TEST(config_Server, TypesDuplicatesAndConsistencyAreChecked) {
   EXPECT_EQ(c.robot.obstacle_radius, 0.4);
 }
 
+// --print-config's text reads back to the same configuration, every value to
+// the last bit, whatever the values (here every number moved off its default).
+TEST(config_Server, PrintedConfigReadsBackBitForBit) {
+  PlannerConfig c = load_config(kShipped);
+  c.strategy = Strategy::DeferrableStop;
+  c.mpc.tau = 0.1 + 1e-16 * 3;  // a double that needs all 17 digits
+  c.robot.com_height = 0.81234567890123;
+  c.crowd.split_uncertainty = !c.crowd.split_uncertainty;
+  c.solver.max_iterations = 1234;
+  c.goal.position_tolerance = 1.0 / 3.0;
+  const std::string text = to_yaml(c);
+  const PlannerConfig back = load_config(write_config("printed", text));
+  EXPECT_EQ(to_yaml(back), text);
+  EXPECT_EQ(back.strategy, Strategy::DeferrableStop);
+  EXPECT_EQ(back.mpc.tau, c.mpc.tau);
+  EXPECT_EQ(back.robot.com_height, c.robot.com_height);
+  EXPECT_EQ(back.goal.position_tolerance, c.goal.position_tolerance);
+  EXPECT_EQ(back.crowd.split_uncertainty, c.crowd.split_uncertainty);
+  EXPECT_EQ(back.solver.max_iterations, 1234);
+  // Every key of the shipped file is printed.
+  for (const char* key : {"com_height:", "horizon_samples:", "comfort:", "split_uncertainty:", "approach_time:",
+                          "identification_weight:", "strategy: deferrable_stop"})
+    EXPECT_TRUE(contains(text, key)) << key << " missing in:\n" << text;
+}
+
 TEST(config_Server, ValidateChecksTheSameRanges) {
   PlannerConfig c;
   c.mpc.tau = 100;
@@ -286,6 +312,38 @@ TEST(config_Executables, ServerRefusesABadConfigBeforeDds) {
   expect_one_line_refusal(run(std::string(SAFEWALK_SERVER_EXE) + " --domain 999 --config " + tau),
                           "safewalk-server: config '" + tau +
                               "': key 'mpc.tau': expected a number in [0.01, 1] s, got '1e-6' (line 1)");
+}
+#endif
+
+#ifdef SAFEWALK_SERVER_EXE
+TEST(config_Executables, ServerPrintsItsVersionAndEffectiveConfig) {
+  const Outcome v = run(std::string(SAFEWALK_SERVER_EXE) + " --version");
+  EXPECT_EQ(v.status, 0);
+  EXPECT_EQ(v.out, std::string("safewalk-server ") + safewalk::kVersion + "\n");
+  const Outcome p = run(std::string(SAFEWALK_SERVER_EXE) + " --print-config --strategy emergency_stop");
+  ASSERT_EQ(p.status, 0) << p.err;
+  EXPECT_TRUE(contains(p.out, "strategy: emergency_stop\n")) << p.out;
+  PlannerConfig expected = load_config(kShipped);
+  expected.strategy = Strategy::EmergencyStop;
+  EXPECT_EQ(p.out, to_yaml(expected));
+}
+
+// Usage errors exit 2 with CLI11's message; content errors exit 1.
+TEST(config_Executables, UsageErrorsExitTwo) {
+  for (const char* exe : {SAFEWALK_SERVER_EXE,
+#ifdef SAFEWALK_EVAL_EXE
+                          SAFEWALK_EVAL_EXE,
+#endif
+#ifdef SAFEWALK_SIM_EXE
+                          SAFEWALK_SIM_EXE,
+#endif
+                      }) {
+    const Outcome r = run(std::string(exe) + " --no-such-flag");
+    EXPECT_EQ(r.status, 2) << exe << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, "Run with --help")) << r.err;
+  }
+  const Outcome domain = run(std::string(SAFEWALK_SERVER_EXE) + " --domain many");
+  EXPECT_EQ(domain.status, 2) << domain.err;
 }
 #endif
 

@@ -11,7 +11,7 @@ safewalk_add_test(test_dds_client
 # (b)-(d) the real safewalk-server as a separate process.
 safewalk_add_test(test_dds_server
   SOURCES test_server.cpp
-  LIBS safewalk::client
+  LIBS safewalk::client safewalk::version
   LABELS dds)
 target_compile_definitions(test_dds_server PRIVATE
   SAFEWALK_SERVER_BIN="$<TARGET_FILE:safewalk-server>"

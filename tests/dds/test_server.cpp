@@ -10,6 +10,8 @@
 
 #include "safewalk/client/node.hpp"
 
+#include "safewalk/version.hpp"
+
 #include <nlohmann/json.hpp>
 #include "safewalkPubSubTypes.h"
 
@@ -30,6 +32,7 @@
 #include <deque>
 #include <limits>
 #include <mutex>
+#include <sstream>
 
 using namespace std::chrono_literals;
 namespace fdds = eprosima::fastdds::dds;
@@ -109,8 +112,9 @@ class dds_server : public ::testing::Test {
  protected:
   void SetUp() override {
     domain_ = safewalk::test::private_domain_id();
-    server_ = std::make_unique<ChildProcess>(
-        SAFEWALK_SERVER_BIN, std::vector<std::string>{"--domain", std::to_string(domain_), "--robot-id", kRobot});
+    std::vector<std::string> args{"--domain", std::to_string(domain_), "--robot-id", kRobot};
+    args.insert(args.end(), extra_args_.begin(), extra_args_.end());
+    server_ = std::make_unique<ChildProcess>(SAFEWALK_SERVER_BIN, args);
     node_ = std::make_unique<client::Node>(domain_);
     states_ = std::make_unique<client::Writer<safewalk::RobotState>>(*node_);
     goals_ = std::make_unique<client::Writer<safewalk::WalkGoal>>(*node_);
@@ -128,10 +132,24 @@ class dds_server : public ::testing::Test {
       ASSERT_TRUE(status.has_value()) << "server ignored SIGTERM";
       EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << "status " << *status;
     }
-    // Bad input is answered on the wire, never printed (nor crashed on).
-    if (server_) {
-      EXPECT_EQ(server_->stderr_text(), "");
+    // Bad input is answered on the wire (and reported on stderr), never crashed on.
+    if (server_) expect_only_reports(server_->stderr_text());
+  }
+
+  // The server's stderr holds its banner, refusal and statistics lines only.
+  static void expect_only_reports(const std::string& err) {
+    std::istringstream lines(err);
+    std::string line;
+    int n = 0;
+    while (std::getline(lines, line)) {
+      if (n++ == 0) {
+        EXPECT_EQ(line.rfind(std::string("safewalk-server ") + safewalk::kVersion + ": domain ", 0), 0u) << line;
+        continue;
+      }
+      EXPECT_TRUE(line.rfind("safewalk-server: refused ", 0) == 0 || line.rfind("safewalk-server: stats at ", 0) == 0)
+          << "unexpected server output: " << line;
     }
+    EXPECT_GE(n, 1) << "no banner";
   }
 
   // Writes and waits until the server has it (reliable: acknowledged).
@@ -173,6 +191,7 @@ class dds_server : public ::testing::Test {
         << "message '" << plan.message() << "' does not name " << field;
   }
 
+  std::vector<std::string> extra_args_;  // set by a derived fixture's constructor
   int domain_ = 0;
   std::uint64_t state_seq_ = 0;
   std::uint64_t last_plan_seq_ = 0;
@@ -351,7 +370,7 @@ TEST_F(dds_server, ExitsZeroOnSigterm) {
   EXPECT_TRUE(WIFEXITED(*status));
   EXPECT_EQ(WEXITSTATUS(*status), 0) << server_->stderr_text();
   EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);
-  EXPECT_EQ(server_->stderr_text(), "");
+  expect_only_reports(server_->stderr_text());
 }
 
 TEST_F(dds_server, ExitsZeroOnSigint) {
@@ -360,6 +379,72 @@ TEST_F(dds_server, ExitsZeroOnSigint) {
   ASSERT_TRUE(status.has_value());
   EXPECT_TRUE(WIFEXITED(*status));
   EXPECT_EQ(WEXITSTATUS(*status), 0) << server_->stderr_text();
+}
+
+// What the server says: a banner, a line per refused input, statistics on
+// stderr and on safewalk/diagnostics; every plan reports the latest goal's fate.
+class dds_server_reports : public dds_server {
+ protected:
+  dds_server_reports() { extra_args_ = {"--stats-period", "0.3"}; }
+};
+
+TEST_F(dds_server_reports, BannerRefusalsGoalFateAndStatistics) {
+  client::Reader<safewalk::ServerDiagnostics> diagnostics(*node_);
+  ASSERT_TRUE(diagnostics.wait_for_match(10s));
+  send_goal(safewalk::test::velocity_goal(kRobot, 1, 0.3));
+  auto plan = plan_for(next_state());
+  EXPECT_EQ(plan.goal_seq(), 1u);
+  EXPECT_EQ(plan.goal_fate(), safewalk::GOAL_ACCEPTED);
+  safewalk::WalkGoal too_fast = safewalk::test::velocity_goal(kRobot, 2, 0.3);
+  too_fast.mode(safewalk::GOAL_POSITION);
+  too_fast.max_speed(100.0);
+  send_goal(too_fast);
+  plan = plan_for(next_state());
+  expect_invalid(plan, "max_speed");
+  // Reported until the next goal, by plans that plan normally again.
+  for (int k = 0; k < 2; ++k) {
+    plan = plan_for(next_state());
+    EXPECT_EQ(plan.status(), safewalk::PLAN_WALKING) << plan.message();
+    EXPECT_EQ(plan.goal_seq(), 2u);
+    EXPECT_EQ(plan.goal_fate(), safewalk::GOAL_REFUSED);
+    EXPECT_NE(plan.goal_message().find("max_speed"), std::string::npos) << plan.goal_message();
+  }
+  auto nan = next_state();
+  nan.com_velocity().y(std::numeric_limits<double>::quiet_NaN());
+  expect_invalid(plan_for(nan), "com_velocity");
+  expect_plans_normally();
+  const std::uint64_t states = state_seq_;
+
+  // The diagnostics catch up with everything above within a few periods.
+  std::optional<safewalk::ServerDiagnostics> d;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (std::chrono::steady_clock::now() < deadline) {
+    d = diagnostics.wait_for_sample(1s);
+    if (d && d->states() == states) break;
+  }
+  ASSERT_TRUE(d.has_value()) << "no diagnostics";
+  EXPECT_EQ(d->robot_id(), kRobot);
+  EXPECT_EQ(d->version(), safewalk::kVersion);
+  EXPECT_EQ(d->wire_version(), safewalk::WIRE_VERSION);
+  EXPECT_EQ(d->strategy(), "mitigation");
+  EXPECT_EQ(d->states(), states);
+  EXPECT_EQ(d->plans(), states);
+  EXPECT_EQ(d->states_refused(), 1u);
+  EXPECT_EQ(d->goals(), 2u);
+  EXPECT_EQ(d->goals_refused(), 1u);
+  EXPECT_EQ(d->crowds_refused(), 0u);
+  EXPECT_EQ(d->solver_failures(), 0u);
+  EXPECT_GT(d->uptime(), 0.0);
+
+  const std::string err = server_->stderr_text();
+  EXPECT_NE(err.find("', wire version 2, statistics every 0.3 s\n"), std::string::npos) << err;
+  EXPECT_NE(err.find("robot '" + std::string(kRobot) + "', strategy mitigation, map none"), std::string::npos) << err;
+  EXPECT_NE(err.find("safewalk-server: refused goal seq 2: "), std::string::npos) << err;
+  EXPECT_NE(err.find("safewalk-server: refused state seq " + std::to_string(nan.seq()) + ": state.com_velocity.y"),
+            std::string::npos)
+      << err;
+  EXPECT_NE(err.find("safewalk-server: stats at "), std::string::npos) << err;
+  EXPECT_NE(err.find("refused 1 states, 1 goals, 0 crowds"), std::string::npos) << err;
 }
 
 // Bad start: one clear line on stderr, non-zero exit, before any DDS.

@@ -2,6 +2,9 @@
 
 #include "safewalk/yaml/reader.hpp"
 
+#include <yaml-cpp/yaml.h>
+
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -118,6 +121,13 @@ std::vector<Param> params(PlannerConfig& c) {
   };
 }
 
+// The shortest text that reads back to the same double (0.8, not 0.80000000000000004).
+std::string shortest_text(double v) {
+  char buffer[32];
+  const auto r = std::to_chars(buffer, buffer + sizeof buffer, v);
+  return std::string(buffer, r.ptr);
+}
+
 std::string number_text(double v) {
   std::ostringstream s;
   s << v;
@@ -157,6 +167,32 @@ std::string PlannerConfig::validate() const {
     return "goal.default_max_speed exceeds goal.max_speed_limit";
   if (auto e = solver.validate(); !e.empty()) return "solver: " + e;
   return {};
+}
+
+std::string to_yaml(const PlannerConfig& config) {
+  PlannerConfig c = config;
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  out << YAML::Key << "strategy" << YAML::Value << to_string(c.strategy);
+  out << YAML::Key << "map" << YAML::Value << c.map_file;
+  std::string section;
+  for (const Param& p : params(c)) {
+    if (section != p.section) {
+      if (!section.empty()) out << YAML::EndMap;
+      section = p.section;
+      out << YAML::Key << section << YAML::Value << YAML::BeginMap;
+    }
+    out << YAML::Key << p.key << YAML::Value;
+    if (p.number)
+      out << shortest_text(*p.number);
+    else if (p.integer)
+      out << *p.integer;
+    else
+      out << *p.flag;
+  }
+  if (!section.empty()) out << YAML::EndMap;
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
 }
 
 PlannerConfig load_config(const std::string& path) {

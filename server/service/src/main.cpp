@@ -1,10 +1,12 @@
 // safewalk-server — the planning service on DDS (see server_app.hpp).
 //
 //   safewalk-server [--config FILE] [--domain N] [--robot-id ID] [--strategy NAME]
-//                   [--map FILE] [--qos FILE]
+//                   [--map FILE] [--qos FILE] [--stats-period SEC] [--print-config]
 //
 // Runs until SIGINT/SIGTERM, then exits 0. Any start-up failure (config,
-// strategy, map, DDS) is one line on stderr and exit status 1.
+// strategy, map, DDS) is one line on stderr and exit status 1; a usage error
+// exits 2. While it runs it writes on stderr a start banner, a line per
+// refused input and a statistics line every --stats-period seconds.
 #include "safewalk/service/server_app.hpp"
 
 #include "safewalk/cli.hpp"
@@ -26,6 +28,14 @@ int main(int argc, char** argv) {
                  "(default: the config's)");
   cli.add_option("--map", options.map_file, "OctoMap of static obstacles (default: the config's)");
   cli.add_option("--qos", options.qos_file, "QoS profile XML (default: $SAFEWALK_QOS_FILE, else config/qos.xml)");
+  cli.add_option("--stats-period", options.stats_period,
+                 "seconds between statistics (stderr line and safewalk/diagnostics); 0 = none")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 3600.0));
+  bool print_config = false;
+  cli.add_flag("--print-config", print_config,
+               "print the effective configuration (the config file with --strategy and --map applied) as YAML "
+               "and exit");
   safewalk::cli::add_version_flag(cli, "safewalk-server");
   if (const auto done = safewalk::cli::parse(cli, argc, argv)) return *done;
 
@@ -36,6 +46,17 @@ int main(int argc, char** argv) {
   sigaddset(&stop_signals, SIGINT);
   sigaddset(&stop_signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+
+  options.log = &std::cerr;
+  if (print_config) {
+    try {
+      std::cout << safewalk::planner::to_yaml(safewalk::service::load_server_config(options));
+    } catch (const std::exception& e) {
+      std::cerr << "safewalk-server: " << e.what() << '\n';
+      return safewalk::cli::kExitContent;
+    }
+    return 0;
+  }
 
   try {
     safewalk::service::ServerApp app(options);
@@ -54,7 +75,7 @@ int main(int argc, char** argv) {
     signal_thread.join();
   } catch (const std::exception& e) {
     std::cerr << "safewalk-server: " << e.what() << '\n';
-    return 1;
+    return safewalk::cli::kExitContent;
   }
   return 0;
 }

@@ -44,6 +44,9 @@ safewalk::WalkPlan to_wire(const planner::Plan& in, const std::string& robot_id,
 void to_wire(const planner::Plan& in, const std::string& robot_id, std::uint64_t seq,
              safewalk::WalkPlan& out);
 
+/// A plan status on the wire.
+safewalk::PlanStatus to_wire(planner::PlanStatus status);
+
 // ---- enum names (IDL spelling; "UNKNOWN(<n>)" for an out-of-range value) ----
 std::string to_string(safewalk::Side side);
 std::string to_string(safewalk::GoalMode mode);

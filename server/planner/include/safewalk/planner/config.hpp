@@ -151,4 +151,9 @@ struct PlannerConfig {
 /// above). Relative map paths are resolved against the file's folder.
 PlannerConfig load_config(const std::string& path);
 
+/// The whole configuration as server.yaml text (every key, numbers with the
+/// digits that read back to the same value): load_config() of it gives
+/// `config` again. What `safewalk-server --print-config` prints.
+std::string to_yaml(const PlannerConfig& config);
+
 }  // namespace safewalk::planner

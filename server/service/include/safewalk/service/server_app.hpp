@@ -16,11 +16,18 @@
 // Bad input never stops the service: the planner answers PLAN_INVALID_INPUT
 // naming the field and keeps its previous goal/crowd; a wire enum outside the
 // IDL is refused here the same way (InvalidMessage).
+//
+// What it says (on `ServerOptions::log`, stderr for safewalk-server): one
+// banner line when the DDS entities exist; one line per refused input (at
+// most kMaxRefusalLines per statistics period, the rest counted); every
+// `stats_period` seconds a statistics line when anything happened, and a
+// ServerDiagnostics sample on safewalk/diagnostics in any case.
 #pragma once
 
 #include "safewalk/planner/config.hpp"
 
 #include <cstdint>
+#include <iosfwd>
 #include <memory>
 #include <string>
 
@@ -33,7 +40,12 @@ struct ServerOptions {
   std::string strategy;           ///< overrides the config's strategy when not empty
   std::string map_file;           ///< overrides the config's map when not empty
   std::string qos_file;           ///< empty = client::resolve_qos_file() rules
+  double stats_period = 5.0;      ///< s between statistics (line and diagnostics); 0 = none
+  std::ostream* log = nullptr;    ///< banner, refusals, statistics; nullptr = silent
 };
+
+/// Refused-input lines printed per statistics period; more are counted only.
+inline constexpr int kMaxRefusalLines = 20;
 
 /// config/server.yaml of the source tree (baked in at build time).
 const char* default_config_file();
@@ -59,6 +71,9 @@ class ServerApp {
 
   /// Plans published so far.
   std::uint64_t plans_published() const;
+  /// The one-line start banner: version, domain, robot id, strategy, map,
+  /// config and QoS files, wire version (also written to `log` at start).
+  const std::string& banner() const;
   const planner::PlannerConfig& config() const;
 
  private:
