@@ -329,7 +329,7 @@ void ServerApp::run() {
         s.changed.wait_until(lock, next_report, ready);
       else
         s.changed.wait(lock, ready);
-      if (s.stopping) return;
+      if (s.stopping) break;
       if (!s.queue.empty()) {
         event = std::move(s.queue.front());
         s.queue.pop_front();
@@ -344,6 +344,7 @@ void ServerApp::run() {
       }
     }
   }
+  if (reporting) s.report(SteadyClock::now());  // the last period's statistics
 }
 
 void ServerApp::stop() {

@@ -20,8 +20,9 @@
 // What it says (on `ServerOptions::log`, stderr for safewalk-server): one
 // banner line when the DDS entities exist; one line per refused input (at
 // most kMaxRefusalLines per statistics period, the rest counted); every
-// `stats_period` seconds a statistics line when anything happened, and a
-// ServerDiagnostics sample on safewalk/diagnostics in any case.
+// `stats_period` seconds (and when run() returns) a statistics line when
+// anything happened, and a ServerDiagnostics sample on safewalk/diagnostics
+// in any case.
 #pragma once
 
 #include "safewalk/planner/config.hpp"
