@@ -134,6 +134,27 @@ TEST(Acceptance, GoalFiveMetresAheadIsReachedAndTheRobotStops) {
   RecordProperty("goal_reached_time", std::to_string(r.goal_reached_time));
 }
 
+// The default demo: through six people to a goal 8 m ahead, without collision,
+// stopping capturable on the goal.
+TEST(Acceptance, CrossingDemoReachesItsGoalWithoutCollision) {
+  const Outcome o = run_scenario("crossing");
+  const RunResult& r = o.result;
+  EXPECT_EQ(o.check.status, 0) << o.check.output;
+  EXPECT_EQ(r.outcome, RunResult::Outcome::Completed) << r.failure_detail;
+  EXPECT_EQ(r.plans_received, r.states_sent);
+  EXPECT_FALSE(r.collision.has_value());
+  EXPECT_GE(r.goal_reached_time, 0.0);
+  EXPECT_LE((r.final_com.position - Vec2(8.0, 0.0)).norm(), 0.10);
+  EXPECT_LT(r.final_com.velocity.norm(), 0.05);
+  EXPECT_TRUE(r.capture_point_in_support);
+  // The goal is reported on the wire too: the last plans say PLAN_GOAL_REACHED.
+  std::string last_status;
+  for (const auto& l : read_lines(o.log))
+    if (l["type"] == "step" && l["status"].is_string()) last_status = l["status"].get<std::string>();
+  EXPECT_EQ(last_status, "PLAN_GOAL_REACHED");
+  RecordProperty("goal_reached_time", std::to_string(r.goal_reached_time));
+}
+
 TEST(Acceptance, ReferenceSpeedAboveTheCapIsWalkedAtTheCap) {
   // Fixed 0.8 s steps and L = 0.30 m cap the mean speed near 0.46 m/s.
   const Outcome o = run_scenario("walk_05");

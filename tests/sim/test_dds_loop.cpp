@@ -108,6 +108,9 @@ TEST(DdsLoop, CrowdScenarioThroughServerAndSimulator) {
   ASSERT_EQ(summary["type"], "summary");
   EXPECT_EQ(summary["states_sent"], summary["plans_received"]);
   EXPECT_GE(summary["states_sent"].get<int>(), 50);
+  // The whole SolveStats crosses the wire (a crowd period solves at least once).
+  EXPECT_GE(summary["solves_max"].get<int>(), 1);
+  EXPECT_GE(summary["iterations_max"].get<int>(), 1);
   bool saw_people = false, saw_prediction = false;
   for (const auto& l : lines) {
     if (l["type"] != "step") continue;

@@ -42,8 +42,8 @@ struct RunResult {
   std::uint64_t plans_stale = 0;            ///< periods that followed an older plan (late or solver failure)
   std::vector<double> solve_ms;             ///< plan.stats.solve_ms of every fresh plan
   std::vector<double> wait_ms;              ///< request-to-answer wall time of every fresh plan
-  /// The solver's largest work over the fresh plans (planner SolveStats; 0
-  /// through DDS, whose SolveStats does not carry them).
+  /// The solver's largest work over the fresh plans (the plans' SolveStats,
+  /// in process or through DDS alike).
   std::uint32_t solves_max = 0;             ///< most solves in one period
   std::uint32_t iterations_max = 0;         ///< most iterations of one solve
   std::uint32_t changes_max = 0;            ///< most active-set changes of one solve
