@@ -2,30 +2,39 @@ cmake_minimum_required(VERSION 3.22)
 project(safewalk VERSION 0.2.0 LANGUAGES CXX)
 
 # ---- options (all prefixed) -------------------------------------------------
-option(SAFEWALK_BUILD_TESTS "Build the gtest suites (ctest)" ON)
-option(SAFEWALK_BUILD_BENCH "Build the Google Benchmark programs" ON)
-option(SAFEWALK_WITH_IPOPT "Use Ipopt as the independent reference solver in tests and benchmarks" ON)
+# Added by a parent project (add_subdirectory), safewalk builds its libraries
+# and executables only: tests, benchmarks and install rules default to off.
+option(SAFEWALK_BUILD_TESTS "Build the gtest suites (ctest)" ${PROJECT_IS_TOP_LEVEL})
+option(SAFEWALK_BUILD_BENCH "Build the Google Benchmark programs" ${PROJECT_IS_TOP_LEVEL})
+option(SAFEWALK_WITH_IPOPT "Use Ipopt as the independent reference solver in tests and benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(SAFEWALK_WITH_DDS "Build the DDS parts (idl, client, service, safewalk-sim)" ON)
+option(SAFEWALK_INSTALL "Install rules and the exported CMake package" ${PROJECT_IS_TOP_LEVEL})
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
-if(NOT CMAKE_BUILD_TYPE)
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
-set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
-set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+# Our own build tree (also under a parent project): <build>/bin, <build>/lib.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 option(SAFEWALK_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (.ci/run sets it)" OFF)
 add_compile_options(-Wall -Wextra -Wshadow)
 if(SAFEWALK_WARNINGS_AS_ERRORS)
   add_compile_options(-Werror)
 endif()
 
-# Where the shipped configuration lives (scenarios, QoS, maps); baked into the
-# executables as their default search root so they run from any directory.
+# The shipped data (QoS, server.yaml, scenarios, maps): the source tree's
+# config/ in the build tree, <prefix>/share/safewalk when installed. Both are
+# known to safewalk::paths, which finds the one that applies at run time.
+include(GNUInstallDirs)
 set(SAFEWALK_SOURCE_CONFIG_DIR ${PROJECT_SOURCE_DIR}/config)
+set(SAFEWALK_INSTALL_DATA_DIR ${CMAKE_INSTALL_DATADIR}/safewalk)
+set(SAFEWALK_INSTALL_FULL_DATA_DIR ${CMAKE_INSTALL_FULL_DATADIR}/safewalk)
+set(SAFEWALK_INSTALL_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/safewalk)
 
 # safewalk::version — safewalk/version.hpp (safewalk::kVersion), for --version.
 configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/include/safewalk/version.hpp @ONLY)
@@ -89,6 +98,7 @@ function(safewalk_add_test name)
 endfunction()
 
 # ---- components: one folder = one target = one namespace --------------------
+add_subdirectory(paths)
 if(SAFEWALK_WITH_DDS)
   add_subdirectory(idl)
 endif()
@@ -102,4 +112,11 @@ if(SAFEWALK_BUILD_TESTS)
 endif()
 if(SAFEWALK_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+# ---- install: data, CMake package, pkg-config (cmake/) -----------------------
+# Each component installs its own targets; the shared data, the package
+# files and safewalk.pc are installed here.
+if(SAFEWALK_INSTALL)
+  include(cmake/install.cmake)
 endif()

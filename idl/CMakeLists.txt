@@ -20,10 +20,21 @@ add_custom_command(
 
 add_library(safewalk_idl STATIC ${SAFEWALK_IDL_GEN_FILES})
 add_library(safewalk::idl ALIAS safewalk_idl)
-target_include_directories(safewalk_idl SYSTEM PUBLIC $<BUILD_INTERFACE:${SAFEWALK_IDL_GEN_DIR}>)
+set_target_properties(safewalk_idl PROPERTIES EXPORT_NAME idl)
+# Installed as <include>/safewalk/idl/safewalk.h (not at the include root),
+# included as "safewalk.h" like in the build tree.
+target_include_directories(safewalk_idl SYSTEM PUBLIC $<BUILD_INTERFACE:${SAFEWALK_IDL_GEN_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/safewalk/idl>)
 target_link_libraries(safewalk_idl PUBLIC fastcdr fastrtps)
 # Generated code is not ours to warn about.
 target_compile_options(safewalk_idl PRIVATE -w)
 
 # The IDL itself, for other vendors' code generators (interop test).
 set(SAFEWALK_IDL_FILE ${SAFEWALK_IDL_FILE} CACHE INTERNAL "the wire contract")
+
+if(SAFEWALK_INSTALL)
+  install(TARGETS safewalk_idl EXPORT safewalkTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY ${SAFEWALK_IDL_GEN_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/safewalk/idl
+    FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp")
+  install(FILES ${SAFEWALK_IDL_FILE} DESTINATION ${SAFEWALK_INSTALL_DATA_DIR}/idl)
+endif()

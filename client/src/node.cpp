@@ -24,6 +24,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <sstream>
 #include <vector>
 
 namespace fdds = eprosima::fastdds::dds;
@@ -143,7 +144,7 @@ struct MatchCounter {
 
 // ---- resolve_qos_file --------------------------------------------------------
 
-const char* default_qos_file() { return SAFEWALK_DEFAULT_QOS_FILE; }
+const char* default_qos_file() { return paths::qos_file(); }
 
 std::string resolve_qos_file(const std::string& explicit_path) {
   std::string path;
@@ -156,7 +157,7 @@ std::string resolve_qos_file(const std::string& explicit_path) {
     rule = "from $SAFEWALK_QOS_FILE";
   } else {
     path = default_qos_file();
-    rule = "build-time default";
+    rule = "the data directory's, " + paths::describe(paths::data_dir().rule);
   }
   if (!readable(path)) {
     throw DdsError("QoS profile file '" + path + "' (" + rule + ") is not readable");
@@ -289,6 +290,26 @@ int Writer<T>::matched() const {
 template <class T>
 bool Writer<T>::wait_for_acknowledgments(Duration timeout) const {
   return impl_->writer->wait_for_acknowledgments(to_dds(timeout)) == ReturnCode_t::RETCODE_OK;
+}
+
+template <class T>
+void Writer<T>::write_when_matched(const T& sample, Duration timeout, int readers) {
+  const auto in_seconds = [](Duration d) {
+    std::ostringstream s;
+    s << std::chrono::duration<double>(d).count() << " s";
+    return s.str();
+  };
+  if (!wait_for_match(timeout, readers)) {
+    throw DdsError(std::string("no reader of ") + TopicTraits<T>::topic + " matched on domain " +
+                   std::to_string(impl_->node->domain_id) + " within " + in_seconds(timeout) +
+                   (readers > 1 ? " (" + std::to_string(matched()) + " of " + std::to_string(readers) + ")" : "") +
+                   ": is safewalk-server running on that domain?");
+  }
+  write(sample);
+  if (!wait_for_acknowledgments(timeout)) {
+    throw DdsError(std::string("the sample written on ") + TopicTraits<T>::topic + " was not acknowledged within " +
+                   in_seconds(timeout));
+  }
 }
 
 // ---- Reader<T> ---------------------------------------------------------------

@@ -16,11 +16,11 @@ target_include_directories(safewalk_obstacles
 target_include_directories(safewalk_obstacles SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(safewalk_obstacles
   PUBLIC Eigen3::Eigen fcl ${OCTOMAP_LIBRARIES}
-  PRIVATE safewalk::yaml)
-set(SAFEWALK_MAP_DIR ${CMAKE_BINARY_DIR}/maps CACHE INTERNAL "generated OctoMaps")
-target_compile_definitions(safewalk_obstacles PRIVATE
-  SAFEWALK_MAP_DIR="${SAFEWALK_MAP_DIR}"
-  SAFEWALK_CONFIG_MAP_DIR="${SAFEWALK_REPO_DIR}/config/maps")
+  PRIVATE safewalk::yaml safewalk::paths)
+# The map search path: the data directory's maps/ (installed: the OctoMaps
+# and their descriptions), in the build tree preceded by <build>/maps.
+set(SAFEWALK_MAP_DIR ${PROJECT_BINARY_DIR}/maps CACHE INTERNAL "generated OctoMaps")
+target_compile_definitions(safewalk_obstacles PRIVATE SAFEWALK_MAP_DIR="${SAFEWALK_MAP_DIR}")
 
 add_executable(safewalk-mapgen tools/mapgen.cpp)
 target_link_libraries(safewalk-mapgen PRIVATE safewalk::obstacles safewalk::cli)
@@ -39,3 +39,9 @@ foreach(desc ${SAFEWALK_MAP_DESCRIPTIONS})
   list(APPEND SAFEWALK_MAP_FILES ${out})
 endforeach()
 add_custom_target(safewalk_maps ALL DEPENDS ${SAFEWALK_MAP_FILES})
+
+if(SAFEWALK_INSTALL)
+  install(TARGETS safewalk-mapgen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  # <prefix>/share/safewalk/maps: the built OctoMaps beside their descriptions.
+  install(FILES ${SAFEWALK_MAP_FILES} ${SAFEWALK_MAP_DESCRIPTIONS} DESTINATION ${SAFEWALK_INSTALL_DATA_DIR}/maps)
+endif()

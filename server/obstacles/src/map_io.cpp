@@ -9,6 +9,8 @@
 // nothing.
 #include "map_data.hpp"
 
+#include "safewalk/paths/data_dir.hpp"
+
 #include <octomap/OcTree.h>
 
 #include <sys/stat.h>
@@ -21,10 +23,7 @@
 #include <sstream>
 
 #ifndef SAFEWALK_MAP_DIR
-#define SAFEWALK_MAP_DIR ""
-#endif
-#ifndef SAFEWALK_CONFIG_MAP_DIR
-#define SAFEWALK_CONFIG_MAP_DIR ""
+#define SAFEWALK_MAP_DIR ""  // the build tree's generated OctoMaps (server/obstacles/CMakeLists.txt)
 #endif
 
 namespace safewalk::obstacles {
@@ -230,7 +229,17 @@ std::shared_ptr<const ObstacleMap> load_map(const std::string& path, const MapOp
   return MapFactory::make(std::move(tree), options, path);
 }
 
-std::string generated_map_dir() { return SAFEWALK_MAP_DIR; }
+std::string generated_map_dir() {
+  if (paths::data_dir_is_source_tree() && *SAFEWALK_MAP_DIR) return SAFEWALK_MAP_DIR;
+  return paths::data_file("maps");
+}
+
+std::vector<std::string> map_search_path() {
+  std::vector<std::string> dirs{generated_map_dir()};
+  const std::string descriptions = paths::data_file("maps");
+  if (descriptions != dirs.front()) dirs.push_back(descriptions);
+  return dirs;
+}
 
 std::string resolve_map_path(const std::string& name, const std::string& relative_to_dir) {
   if (name.empty()) throw MapError("map '': no map name given");
@@ -243,8 +252,7 @@ std::string resolve_map_path(const std::string& name, const std::string& relativ
   } else {
     if (!relative_to_dir.empty()) dirs.push_back(relative_to_dir);
     dirs.emplace_back(".");
-    if (*SAFEWALK_MAP_DIR) dirs.emplace_back(SAFEWALK_MAP_DIR);
-    if (*SAFEWALK_CONFIG_MAP_DIR) dirs.emplace_back(SAFEWALK_CONFIG_MAP_DIR);
+    for (auto& d : map_search_path()) dirs.push_back(std::move(d));
   }
   std::vector<std::string> names{name};
   if (!has_extension(name)) {

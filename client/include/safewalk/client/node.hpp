@@ -2,11 +2,16 @@
 // topics, with the project's QoS (config/qos.xml).
 //
 //   safewalk::client::Node node(/*domain_id=*/0);
+//   safewalk::client::Writer<safewalk::WalkGoal> goals(node);
 //   safewalk::client::Writer<safewalk::RobotState> states(node);
 //   safewalk::client::Reader<safewalk::WalkPlan> plans(node);
+//   goals.write_when_matched(goal, std::chrono::seconds(5));  // throws when no server hears it
 //   states.wait_for_match(std::chrono::seconds(5));
 //   states.write(state);
 //   std::optional<safewalk::WalkPlan> plan = plans.wait_for_sample(std::chrono::seconds(1));
+//
+// What to do with a plan (empty plans, the next state's support foot):
+// safewalk/client/robot.hpp.
 //
 // A Node owns one DomainParticipant (with one Publisher and one Subscriber);
 // Writers and Readers keep their Node's participant alive, so they may be
@@ -15,6 +20,7 @@
 #pragma once
 
 #include "safewalk/client/topics.hpp"
+#include "safewalk/paths/data_dir.hpp"
 
 #include <chrono>
 #include <cstddef>
@@ -37,12 +43,13 @@ class DdsError : public std::runtime_error {
 };
 
 /// The QoS profile file to load: `explicit_path` when not empty, else
-/// $SAFEWALK_QOS_FILE when set and not empty, else the config/qos.xml of the
-/// source tree (baked in at build time). Throws DdsError when the chosen file
-/// is not readable (the message says which rule chose it).
+/// $SAFEWALK_QOS_FILE when set and not empty, else default_qos_file().
+/// Throws DdsError when the chosen file is not readable (the message says
+/// which rule chose it).
 std::string resolve_qos_file(const std::string& explicit_path = "");
 
-/// The build-time default (source tree's config/qos.xml).
+/// The data directory's qos.xml (safewalk::paths::data_dir(): installed,
+/// <prefix>/share/safewalk/qos.xml; in the build tree, config/qos.xml).
 const char* default_qos_file();
 
 using Duration = std::chrono::steady_clock::duration;
@@ -92,8 +99,19 @@ class Writer {
 
   /// Reliable topics: blocks until every matched reader acknowledged every
   /// sample written so far (so that, e.g., the crowd of period k is in the
-  /// server's queue before state k is written); false on timeout.
+  /// server's queue before state k is written); false on timeout. With no
+  /// reader matched it returns true at once: nobody got the sample.
   bool wait_for_acknowledgments(Duration timeout) const;
+
+  /// Writes `sample` to at least `readers` matched readers and returns once
+  /// they all acknowledged it (it is then in the server's queue: a goal
+  /// written this way is applied before any state written after it).
+  /// Waits up to `timeout` for the match, then up to `timeout` for the
+  /// acknowledgment. Throws DdsError, without writing, when fewer than
+  /// `readers` readers matched in time ("no reader of safewalk/goal matched
+  /// on domain 3 within 5 s: is safewalk-server running on that domain?"),
+  /// and when the acknowledgment did not come in time.
+  void write_when_matched(const T& sample, Duration timeout, int readers = 1);
 
  private:
   struct Impl;

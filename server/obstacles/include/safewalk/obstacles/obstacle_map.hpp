@@ -25,6 +25,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace octomap {
 class OcTree;
@@ -126,17 +127,21 @@ std::shared_ptr<const ObstacleMap> make_map(const octomap::OcTree& tree, const M
 ///  2. relative_to_dir / name (the folder of the file that names the map:
 ///     server config, scenario), when relative_to_dir is not empty;
 ///  3. the current directory / name;
-///  4. the build's generated maps, SAFEWALK_MAP_DIR (<build>/maps, where
-///     safewalk_maps writes <desc>.bt), / name;
-///  5. the source tree's config/maps / name.
+///  4. the map search path (map_search_path()) / name.
 /// A name without extension ("corridor") also tries name.bt then name.ot in
 /// each place. A map description (".yaml") is refused with a hint to build
-/// it with safewalk-mapgen (it is then found as <name>.bt in 4.).
+/// it with safewalk-mapgen (the shipped ones are found as <name>.bt in 4.).
 /// Returns the path found; throws MapError("map 'name': file not found
 /// (looked in: ...)") when none exists.
 std::string resolve_map_path(const std::string& name, const std::string& relative_to_dir = "");
 
-/// Where safewalk_maps writes the shipped maps (compile-time SAFEWALK_MAP_DIR).
+/// Where the shipped OctoMaps are: in the build tree <build>/maps (the
+/// safewalk_maps target builds them from config/maps/*.yaml); installed, the
+/// data directory's maps/ (safewalk::paths::data_dir()).
 std::string generated_map_dir();
+
+/// The map search path: generated_map_dir(), then the data directory's
+/// maps/ when it is another folder (the source tree's config/maps).
+std::vector<std::string> map_search_path();
 
 }  // namespace safewalk::obstacles
