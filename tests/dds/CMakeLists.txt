@@ -28,3 +28,16 @@ if(SAFEWALK_WITH_CYCLONE_INTEROP)
   endif()
   add_subdirectory(cyclone)
 endif()
+
+# The client's robot helpers (robot.hpp), no DDS: against the simulator's
+# states and the planner in process.
+safewalk_add_test(test_client_robot
+  SOURCES test_client_robot.cpp
+  LIBS safewalk::client safewalk::sim
+  LABELS client)
+
+# Writer::write_when_matched: a goal nobody hears fails loudly, unwritten.
+safewalk_add_test(test_dds_goal
+  SOURCES test_goal.cpp
+  LIBS safewalk::client
+  LABELS dds)
