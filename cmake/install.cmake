@@ -1,7 +1,7 @@
 # Installed layout (cmake --install <build> --prefix P):
 #   P/bin/safewalk-{server,sim,eval,listen,mapgen}
 #   P/lib/libsafewalk_{client,idl,paths}.a
-#   P/include/safewalk/{client,paths,planner/types.hpp}, P/include/safewalk/idl/safewalk*.h
+#   P/include/safewalk/{client,paths,planner/types.hpp,version.hpp}, P/include/safewalk/idl/safewalk*.h
 #   P/share/safewalk/{qos.xml,server.yaml,scenarios/,maps/,idl/safewalk.idl}
 #   P/lib/cmake/safewalk/safewalk{Config,ConfigVersion,Targets}.cmake
 #   P/lib/pkgconfig/safewalk.pc
@@ -13,6 +13,13 @@ include(CMakePackageConfigHelpers)
 install(FILES ${SAFEWALK_SOURCE_CONFIG_DIR}/qos.xml ${SAFEWALK_SOURCE_CONFIG_DIR}/server.yaml
   DESTINATION ${SAFEWALK_INSTALL_DATA_DIR})
 install(DIRECTORY ${SAFEWALK_SOURCE_CONFIG_DIR}/scenarios DESTINATION ${SAFEWALK_INSTALL_DATA_DIR})
+
+# ---- safewalk/version.hpp (safewalk::version, header only) -------------------
+set_target_properties(safewalk_version PROPERTIES EXPORT_NAME version)
+target_include_directories(safewalk_version INTERFACE $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+install(TARGETS safewalk_version EXPORT safewalkTargets)
+install(FILES ${PROJECT_BINARY_DIR}/generated/include/safewalk/version.hpp
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/safewalk)
 
 # ---- CMake package: find_package(safewalk CONFIG) -> safewalk::client, safewalk::idl
 if(SAFEWALK_WITH_DDS)
