@@ -7,3 +7,6 @@ add_subdirectory(config)
 if(SAFEWALK_WITH_DDS)
   add_subdirectory(dds)
 endif()
+if(SAFEWALK_WITH_DDS AND SAFEWALK_INSTALL)
+  add_subdirectory(install)  # the installed package, examples/, pkg-config, add_subdirectory
+endif()
