@@ -116,6 +116,12 @@ int main(int argc, char** argv) {
         }
       }
       ++received;
+      // The server says what it made of our latest goal in every plan.
+      if (plan->goal_fate() == safewalk::GOAL_REFUSED) {
+        std::fprintf(stderr, "minimal_robot: goal %llu refused: %s\n",
+                     static_cast<unsigned long long>(plan->goal_seq()), plan->goal_message().c_str());
+        return 1;
+      }
 
       // Pitfall 2: a refused state's plan has no samples. Hold still then.
       const safewalk::PlanSample* first = client::first_sample(*plan);

@@ -3,6 +3,12 @@
 # project and run against the installed safewalk-server; a program compiled
 # with `pkg-config --cflags --libs safewalk`; a parent project that adds the
 # source tree with add_subdirectory and builds a client program.
+# The data directory's rules (quick, no DDS).
+safewalk_add_test(test_paths_data_dir
+  SOURCES test_data_dir.cpp
+  LIBS safewalk::paths
+  LABELS install)
+
 find_program(SAFEWALK_TEST_CCACHE ccache)
 find_program(SAFEWALK_TEST_PKG_CONFIG pkg-config REQUIRED)
 safewalk_add_test(test_install_package
