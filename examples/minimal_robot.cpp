@@ -13,9 +13,11 @@
 #include "safewalk/client/robot.hpp"    // first_sample, next_state
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <optional>
 #include <string>
 
 using namespace std::chrono_literals;

@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <optional>
 
 using namespace std::chrono_literals;
 namespace client = safewalk::client;
