@@ -18,3 +18,6 @@ target_compile_definitions(safewalk_client PRIVATE
 
 add_executable(safewalk-listen src/listen_main.cpp)
 target_link_libraries(safewalk-listen PRIVATE safewalk::client safewalk::cli)
+
+add_executable(safewalk-bridge src/bridge_main.cpp)
+target_link_libraries(safewalk-bridge PRIVATE safewalk::client safewalk::cli)

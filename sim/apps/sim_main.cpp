@@ -15,7 +15,15 @@
 // the same map (safewalk-server --map "$(safewalk-sim --scenario S --print-map)"):
 // a server without it is detected from its plans and is an error.
 // --print-map prints the resolved map file (nothing when the scenario has
-// none) and exits.
+// none) and exits. --print-scenario prints the resolved scenario as one JSON
+// object and exits (for programs without a YAML reader, e.g.
+// examples/json/walk.py): {"name", "file", "duration", "seed", "tau",
+// "map" (the resolved file, "" when none), "start" (the first RobotState in
+// safewalk-listen's schema), "goals": [{"t", "goal": WalkGoal}] (with the
+// seqs the sim gives them), "perception": {"range", "position_uncertainty",
+// "velocity_uncertainty"}, "people": [Person] (everybody at t = 0, radius
+// resolved, walking at constant velocity)}; --config, --duration, --seed and
+// --robot-id apply.
 //
 // Exit status 0 when the run completes, whatever happened to the robot (the
 // outcome is in the summary and the log); 1 on errors (bad scenario, map or
@@ -31,6 +39,8 @@
 #include "safewalk/sim/world.hpp"
 
 #include "safewalk/cli.hpp"
+#include "safewalk/client/convert.hpp"
+#include "safewalk/client/json.hpp"
 
 #include <atomic>
 #include <csignal>
@@ -168,6 +178,7 @@ struct CommandLine {
   CLI::Option* duration_option = nullptr;
   CLI::Option* seed_option = nullptr;
   bool print_map = false;
+  bool print_scenario = false;
 };
 
 void add_options(CLI::App& cli, CommandLine& c) {
@@ -187,12 +198,65 @@ void add_options(CLI::App& cli, CommandLine& c) {
       ->capture_default_str()
       ->check(CLI::Range(-1, 1000));
   cli.add_flag("--print-map", c.print_map, "print the scenario's map file (resolved; nothing if none) and exit");
+  cli.add_flag("--print-scenario", c.print_scenario, "print the resolved scenario as one JSON object and exit");
 }
 
 int print_map(const std::string& scenario_file) {
   try {
     const std::string map = sim::resolve_scenario_map(sim::load_scenario(scenario_file));
     if (!map.empty()) std::printf("%s\n", map.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "safewalk-sim: %s\n", e.what());
+    return 1;
+  }
+}
+
+int print_scenario(const SimOptions& o) {
+  try {
+    sim::Scenario s = sim::load_scenario(o.scenario_file);
+    if (o.duration) s.duration = *o.duration;
+    if (o.seed) {
+      s.seed = *o.seed;
+      if (s.generator) s.generator->seed = *o.seed;
+    }
+    const planner::PlannerConfig config =
+        o.config_file.empty() ? planner::PlannerConfig{} : planner::load_config(o.config_file);
+    const std::string& id = o.dds.robot_id;
+    planner::RobotState start;
+    start.com = s.start_com.position;
+    start.com_velocity = s.start_com.velocity;
+    start.com_acceleration = s.start_com.acceleration;
+    start.support = s.start_support;
+    start.support.start_time = 0.0 - s.start_step_elapsed;  // as sim::RobotPlant sets it at t = 0
+    start.step_elapsed = s.start_step_elapsed;
+    nlohmann::json goals = nlohmann::json::array();
+    std::uint64_t goal_seq = 0;
+    for (const auto& timed : s.goals) {
+      planner::WalkGoal goal = timed.goal;
+      goal.seq = ++goal_seq;  // as the sim numbers them
+      goals.push_back({{"t", timed.time}, {"goal", client::to_json(client::to_wire(goal, id))}});
+    }
+    planner::CrowdObservation crowd;
+    crowd.people = sim::initial_crowd(s);
+    for (auto& p : crowd.people)
+      if (p.radius <= 0.0) p.radius = config.robot.person_radius;  // as the sim's world resolves them
+    const nlohmann::json people = client::to_json(client::to_wire(crowd, id))["people"];
+    const nlohmann::json out = {
+        {"name", s.name},
+        {"file", s.file},
+        {"duration", s.duration},
+        {"seed", s.seed},
+        {"tau", config.mpc.tau},
+        {"map", sim::resolve_scenario_map(s)},
+        {"start", client::to_json(client::to_wire(start, id))},
+        {"goals", goals},
+        {"perception",
+         {{"range", s.perception.range},
+          {"position_uncertainty", s.perception.position_uncertainty},
+          {"velocity_uncertainty", s.perception.velocity_uncertainty}}},
+        {"people", people}};
+    std::printf("%s\n", out.dump().c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "safewalk-sim: %s\n", e.what());
@@ -227,5 +291,6 @@ int main(int argc, char** argv) {
   if (c.print_map) return print_map(c.options.scenario_file);
   if (*c.duration_option) c.options.duration = c.duration;
   if (*c.seed_option) c.options.seed = c.seed;
+  if (c.print_scenario) return print_scenario(c.options);
   return simulate(c.options);
 }

@@ -8,6 +8,13 @@ safewalk_add_test(test_dds_client
   LIBS safewalk::client
   LABELS dds)
 
+# JSON: from_json inverts to_json for every wire type, and refuses bad input
+# naming the field (no DDS entity).
+safewalk_add_test(test_dds_json
+  SOURCES test_json.cpp
+  LIBS safewalk::client
+  LABELS dds)
+
 # (b)-(d) the real safewalk-server as a separate process.
 safewalk_add_test(test_dds_server
   SOURCES test_server.cpp
