@@ -35,3 +35,28 @@ if(SAFEWALK_WITH_CYCLONE_INTEROP)
   endif()
   add_subdirectory(cyclone)
 endif()
+
+# safewalk-bridge: JSON lines in, plans and error lines out, with the real
+# safewalk-server.
+safewalk_add_test(test_dds_bridge
+  SOURCES test_bridge.cpp
+  LIBS safewalk::client
+  LABELS dds)
+target_compile_definitions(test_dds_bridge PRIVATE
+  SAFEWALK_SERVER_BIN="$<TARGET_FILE:safewalk-server>"
+  SAFEWALK_BRIDGE_BIN="$<TARGET_FILE:safewalk-bridge>")
+add_dependencies(test_dds_bridge safewalk-server safewalk-bridge)
+
+# examples/json/walk.py through safewalk-bridge walks the demo like safewalk-sim.
+if(TARGET safewalk-sim)
+  safewalk_add_test(test_dds_json_walk
+    SOURCES test_json_walk.cpp
+    LIBS safewalk::client
+    LABELS dds slow)
+  target_compile_definitions(test_dds_json_walk PRIVATE
+    SAFEWALK_SERVER_BIN="$<TARGET_FILE:safewalk-server>"
+    SAFEWALK_SIM_BIN="$<TARGET_FILE:safewalk-sim>"
+    SAFEWALK_BIN_DIR="$<TARGET_FILE_DIR:safewalk-bridge>"
+    SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}")
+  add_dependencies(test_dds_json_walk safewalk-server safewalk-sim safewalk-bridge)
+endif()
