@@ -19,6 +19,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <optional>
@@ -70,6 +71,54 @@ void print_summary(const std::string& summary_text, const std::string& dir) {
   std::cout << "wrote " << dir << "/{runs.csv,summary.json,crowds.jsonl,runs.jsonl,params.json}\n";
 }
 
+constexpr int kMaxJobs = 1024;        // more worker threads than any machine here has cores
+constexpr int kMaxCrowds = 10000000;  // 10^7 crowds: far beyond any evaluation (100 in the thesis)
+
+// --shard I/K: two integers, 0 <= I < K; "" when valid, else why not.
+std::string shard_error(const std::string& shard, int* index = nullptr, int* count = nullptr) {
+  const auto slash = shard.find('/');
+  std::size_t used_i = 0, used_k = 0;
+  int i = -1, k = 0;
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument(shard);
+    i = std::stoi(shard.substr(0, slash), &used_i);
+    k = std::stoi(shard.substr(slash + 1), &used_k);
+  } catch (const std::exception&) {
+    return "expects I/K (e.g. 0/4), got '" + shard + "'";
+  }
+  if (used_i != slash || used_k != shard.size() - slash - 1)
+    return "expects I/K (e.g. 0/4), got '" + shard + "'";
+  if (k < 1 || i < 0 || i >= k) return "expects I/K with 0 <= I < K, got '" + shard + "'";
+  if (index) *index = i;
+  if (count) *count = k;
+  return "";
+}
+
+// --seed: a decimal integer in [0, 2^64 - 1] (CLI11 alone wraps "-1" and
+// 2^64 around); "" when valid, else why not.
+std::string seed_error(const std::string& seed) {
+  const std::string why = "expects an integer in [0, 18446744073709551615], got '" + seed + "'";
+  if (seed.empty() || seed.find_first_not_of("0123456789") != std::string::npos) return why;
+  try {
+    (void)std::stoull(seed);
+  } catch (const std::out_of_range&) {
+    return why;
+  }
+  return "";
+}
+
+// --out: a folder that exists or can be created (created here, before any
+// crowd runs); "" when fine, else why not.
+std::string out_error(const std::string& out) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) return "'" + out + "' is a file, not a folder";
+  fs::create_directories(out, ec);
+  if (ec) return "'" + out + "' cannot be created: " + ec.message();
+  if (access(out.c_str(), W_OK) != 0) return "'" + out + "' is not writable";
+  return "";
+}
+
 // The command line: an evaluation's parameters, or --replay, or merge.
 struct Options {
   sim::EvalParams params;
@@ -85,8 +134,10 @@ struct Options {
 CLI::App* add_options(CLI::App& app, Options& o) {
   sim::EvalParams& p = o.params;
   app.add_option("--strategy", p.strategy, "safe navigation strategy (default: the configuration's)");
-  app.add_option("--crowds", p.crowds, "number of crowds N")->capture_default_str();
-  app.add_option("--seed", p.seed, "base seed S (crowd i: derived from S and i)")->capture_default_str();
+  app.add_option("--crowds", p.crowds, "number of crowds N")->capture_default_str()->check(CLI::Range(1, kMaxCrowds));
+  app.add_option("--seed", p.seed, "base seed S (crowd i: derived from S and i)")
+      ->capture_default_str()
+      ->check(CLI::Validator(seed_error, "UINT64"));
   app.add_option("--persons", p.persons, "people per crowd M")->capture_default_str();
   app.add_option("--crowd-speed", p.crowd_speed, "crowd speed V along -x, m/s")->capture_default_str();
   app.add_option("--horizon", p.horizon, "horizon H, s (N = round(H / tau))")->capture_default_str();
@@ -95,9 +146,12 @@ CLI::App* add_options(CLI::App& app, Options& o) {
   app.add_option("--dv", p.velocity_uncertainty, "velocity uncertainty D_v, m/s")->capture_default_str();
   app.add_option("--duration", p.duration, "run duration, s")->capture_default_str();
   app.add_option("--ref-speed", p.reference_speed, "reference velocity along +x, m/s")->capture_default_str();
-  app.add_option("--jobs,-j", o.jobs, "worker threads (results do not depend on it)")->capture_default_str();
+  app.add_option("--jobs,-j", o.jobs, "worker threads (results do not depend on it)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, kMaxJobs));
   app.add_option("--out", o.out, "output folder")->capture_default_str();
-  app.add_option("--shard", o.shard, "I/K: run the crowds with index % K == I");
+  app.add_option("--shard", o.shard, "I/K: run the crowds with index % K == I")
+      ->check(CLI::Validator([](const std::string& v) { return shard_error(v); }, "I/K"));
   app.add_option("--config", p.config_file, "planner configuration (YAML)")->capture_default_str();
   app.add_option("--map", p.map, "static obstacles of every run: OctoMap name or path (e.g. corridor)");
   app.add_option("--replay", o.replay_dir, "replay one run of this evaluation folder");
@@ -131,21 +185,9 @@ int replay(const Options& o) {
   return 0;
 }
 
-// --shard I/K into the parameters.
-void parse_shard(const std::string& shard, sim::EvalParams& p) {
-  const auto slash = shard.find('/');
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument(shard);
-    p.shard_index = std::stoi(shard.substr(0, slash));
-    p.shard_count = std::stoi(shard.substr(slash + 1));
-  } catch (const std::exception&) {
-    throw sim::EvalError("--shard expects I/K (e.g. 0/4), got '" + shard + "'");
-  }
-}
-
 int evaluate(Options& o) {
   sim::EvalParams& p = o.params;
-  if (!o.shard.empty()) parse_shard(o.shard, p);
+  if (!o.shard.empty()) (void)shard_error(o.shard, &p.shard_index, &p.shard_count);  // checked by the parser
   if (!p.map.empty()) {
     try {
       p.map = obstacles::resolve_map_path(p.map);  // stored resolved: --replay works from anywhere
@@ -173,6 +215,10 @@ int main(int argc, char** argv) {
   try {
     if (*merge_command) return merge(o);
     if (!o.replay_dir.empty()) return replay(o);
+    if (const std::string why = out_error(o.out); !why.empty()) {
+      std::cerr << "safewalk-eval: --out: " << why << "\n";
+      return safewalk::cli::kExitUsage;
+    }
     return evaluate(o);
   } catch (const std::exception& e) {
     std::cerr << "safewalk-eval: " << e.what() << "\n";

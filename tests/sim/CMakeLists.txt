@@ -12,6 +12,15 @@ target_compile_definitions(test_sim_units PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SI
 target_include_directories(test_sim_units PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
 add_dependencies(test_sim_units safewalk_maps)  # the shipped scenarios' maps
 
+# safewalk-eval's flag checks (no crowd runs but one of 0.5 s).
+safewalk_add_test(test_sim_eval_cli
+  SOURCES test_eval_cli.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS sim)
+target_compile_definitions(test_sim_eval_cli PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}"
+  SAFEWALK_EVAL_EXE="$<TARGET_FILE:safewalk-eval>")
+add_dependencies(test_sim_eval_cli safewalk-eval)
+
 safewalk_add_test(test_sim_closed_loop
   SOURCES test_acceptance.cpp test_eval.cpp
   LIBS safewalk::sim nlohmann_json::nlohmann_json

@@ -134,8 +134,8 @@ TEST(Eval, CommandLine) {
   EXPECT_EQ(check_runlog((dir / "r1.jsonl").string()).status, 0);
 
   const auto bad = run_command(exe + " --shard 3 --out " + (dir / "x").string());
-  EXPECT_NE(bad.status, 0);
-  EXPECT_NE(bad.output.find("--shard expects I/K"), std::string::npos) << bad.output;
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.output.find("--shard: expects I/K"), std::string::npos) << bad.output;
   const auto strategy = run_command(exe + " --strategy bogus --crowds 1 --out " + (dir / "x").string());
   EXPECT_NE(strategy.status, 0);
   EXPECT_NE(strategy.output.find("bogus"), std::string::npos) << strategy.output;

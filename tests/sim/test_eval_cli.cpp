@@ -1,0 +1,68 @@
+// safewalk-eval's command line is checked before a batch starts: a bad
+// --seed, --jobs, --crowds, --shard or --out is one message naming the flag
+// and exit status 2, with no crowd run and nothing written.
+#include "checker_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+using namespace safewalk::sim::testing;
+
+namespace {
+
+// A quick valid batch (one crowd, 0.5 s) with `args` added.
+CheckResult eval(const std::string& out, const std::string& args) {
+  return run_command(std::string(SAFEWALK_EVAL_EXE) + " --crowds 1 --persons 2 --duration 0.5 --out '" + out +
+                     "' " + args);
+}
+
+}  // namespace
+
+TEST(EvalCli, BadFlagsExit2BeforeAnyCrowdRuns) {
+  const auto dir = scratch_dir("eval-cli-checks");
+  const auto file = dir / "a-file";
+  std::ofstream(file) << "not a folder\n";
+  struct Case {
+    std::string args, message;
+  };
+  const std::string out = (dir / "never").string();
+  for (const Case& c : std::vector<Case>{
+           {"--seed -1", "--seed: expects an integer in [0, 18446744073709551615], got '-1'"},
+           {"--seed 18446744073709551616", "--seed: expects an integer in [0, 18446744073709551615]"},
+           {"--seed 1e3", "--seed: expects an integer"},
+           {"--seed many", "--seed"},
+           {"--jobs 0", "--jobs: Value 0 not in range 1 to 1024"},
+           {"--jobs 100000", "--jobs: Value 100000 not in range"},
+           {"--jobs two", "--jobs"},
+           {"--crowds 0", "--crowds: Value 0 not in range"},
+           {"--shard 2/2", "--shard: expects I/K with 0 <= I < K, got '2/2'"},
+           {"--shard 0/0", "--shard: expects I/K with 0 <= I < K, got '0/0'"},
+           {"--shard -1/2", "--shard: expects I/K with 0 <= I < K, got '-1/2'"},
+           {"--shard 1/2x", "--shard: expects I/K (e.g. 0/4), got '1/2x'"},
+           {"--shard 3", "--shard: expects I/K (e.g. 0/4), got '3'"},
+       }) {
+    const auto r = eval(out, c.args);
+    EXPECT_EQ(r.status, 2) << c.args << ": " << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << ": " << r.output;
+    EXPECT_EQ(r.output.find("[safewalk-eval]"), std::string::npos) << c.args << ": a crowd ran";
+    EXPECT_FALSE(std::filesystem::exists(out)) << c.args;
+  }
+
+  const auto is_file = run_command(std::string(SAFEWALK_EVAL_EXE) + " --crowds 1 --out '" + file.string() + "'");
+  EXPECT_EQ(is_file.status, 2) << is_file.output;
+  EXPECT_EQ(is_file.output, "safewalk-eval: --out: '" + file.string() + "' is a file, not a folder\n");
+  const auto under_file = eval((file / "sub").string(), "");
+  EXPECT_EQ(under_file.status, 2) << under_file.output;
+  EXPECT_EQ(under_file.output.rfind("safewalk-eval: --out: '" + (file / "sub").string() + "' cannot be created: ", 0),
+            0u)
+      << under_file.output;
+}
+
+TEST(EvalCli, ValidEdgeValuesRun) {
+  const auto dir = scratch_dir("eval-cli-edges");
+  const auto r = eval((dir / "e").string(), "--seed 18446744073709551615 --jobs 1 --shard 0/1");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "e" / "runs.csv"));
+}
