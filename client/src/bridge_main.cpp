@@ -27,6 +27,7 @@
 
 #include "safewalk/cli.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <deque>

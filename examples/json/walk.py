@@ -124,17 +124,14 @@ class Bridge:
                                             text=True, bufsize=1)
         except OSError as e:
             raise WalkError(f"cannot start {command[0]}: {e.strerror}") from e
-        self.lines_sent = 0
 
     def send(self, kind, body):
-        """Writes one input line; returns its line number (the bridge's error lines name it)."""
+        """Writes one input line."""
         self.process.stdin.write(json.dumps({kind: body}) + "\n")
         self.process.stdin.flush()
-        self.lines_sent += 1
-        return self.lines_sent
 
-    def plan_for(self, line, seq):
-        """The plan answering the state of input line `line` (seq `seq`)."""
+    def plan_for(self, seq):
+        """The plan answering state `seq`; an error line (of any input line so far) ends the run."""
         while True:
             text = self.process.stdout.readline()
             if not text:
@@ -199,9 +196,9 @@ def walk(args):
                 "velocity_uncertainty": perception["velocity_uncertainty"],
                 "people": perceive(people, plant.position, perception["range"]),
             })
-            line = bridge.send("state", plant.state(k, t))
+            bridge.send("state", plant.state(k, t))
             states += 1
-            plan = bridge.plan_for(line, k)
+            plan = bridge.plan_for(k)
             plans += 1
             if plan["status"] == "PLAN_INVALID_INPUT":
                 raise WalkError(f"the planner refused the input of state {k}: {plan['message']}")
