@@ -3,8 +3,10 @@
 // safewalk-sim: both integrate the same plans with the same plant, so the
 // same number of plans and the same final CoM, distance and mean speed
 // (to 1e-6 m; they agree to the last bits when the arithmetic is the same);
-// and the crowd scenario's first 4 s, with people walking.
+// and the crowd scenario's first 4 s, with people walking. safewalk-sim
+// --print-scenario (what walk.py reads) is in the bridge's schema.
 #include "bridge_test_support.hpp"
+#include "safewalk/client/json.hpp"
 
 #include <gtest/gtest.h>
 
@@ -89,4 +91,30 @@ TEST(dds_json_walk, PythonRobotWalksTheCrowdLikeTheSimulator) {
   const Runs runs = walk_both("crowd", "--duration 4");
   expect_same_run(runs);
   EXPECT_EQ(runs.sim["states_sent"], 40);
+}
+
+TEST(dds_json_walk, PrintScenarioIsTheResolvedScenarioInTheBridgesSchema) {
+  const auto r = run_shell(std::string(SAFEWALK_SIM_BIN) + " --scenario '" + scenario_file("goal_5m") +
+                           "' --print-scenario --duration 7 --robot-id r2");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json s = json::parse(r.out);
+  EXPECT_EQ(s["name"], "goal_5m");
+  EXPECT_EQ(s["duration"].get<double>(), 7.0);  // --duration applies
+  EXPECT_EQ(s["tau"].get<double>(), 0.1);
+  EXPECT_EQ(s["map"], "");
+  // The start state and the goals read back strictly as wire types.
+  const auto start = safewalk::client::from_json<safewalk::RobotState>(s["start"], "start");
+  EXPECT_EQ(start.robot_id(), "r2");
+  EXPECT_EQ(start.seq(), 0u);
+  EXPECT_EQ(start.support().start_time(), -start.step_elapsed());
+  EXPECT_GT(start.support().duration(), 0.0);
+  ASSERT_FALSE(s["goals"].empty());
+  const auto goal = safewalk::client::from_json<safewalk::WalkGoal>(s["goals"][0]["goal"], "goal");
+  EXPECT_EQ(goal.seq(), 1u);
+  EXPECT_EQ(goal.mode(), safewalk::GOAL_POSITION);
+  EXPECT_EQ(s["goals"][0]["t"].get<double>(), 0.0);
+
+  const auto bad = run_shell(std::string(SAFEWALK_SIM_BIN) + " --scenario /nonexistent.yaml --print-scenario");
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_EQ(bad.err.rfind("safewalk-sim: /nonexistent.yaml", 0), 0u) << bad.err;
 }
