@@ -23,9 +23,12 @@ target_link_libraries(safewalk_client PUBLIC
 add_executable(safewalk-listen src/listen_main.cpp)
 target_link_libraries(safewalk-listen PRIVATE safewalk::client safewalk::cli)
 
+add_executable(safewalk-bridge src/bridge_main.cpp)
+target_link_libraries(safewalk-bridge PRIVATE safewalk::client safewalk::cli)
+
 if(SAFEWALK_INSTALL)
   install(TARGETS safewalk_client EXPORT safewalkTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-  install(TARGETS safewalk-listen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(TARGETS safewalk-listen safewalk-bridge RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(FILES ${SAFEWALK_PLANNER_TYPES_HEADER} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/safewalk/planner)
 endif()

@@ -5,11 +5,21 @@
 safewalk_add_test(test_sim_units
   SOURCES test_plant.cpp test_constraints.cpp test_crowd.cpp test_scenario.cpp test_world.cpp
           test_runlog_checker.cpp test_world_obstacles.cpp test_events.cpp test_results_io.cpp
+          test_export_csv.cpp
   LIBS safewalk::sim nlohmann_json::nlohmann_json
   LABELS sim)
 target_compile_definitions(test_sim_units PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}")
 target_include_directories(test_sim_units PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
 add_dependencies(test_sim_units safewalk_maps)  # the shipped scenarios' maps
+
+# safewalk-eval's flag checks (no crowd runs but one of 0.5 s).
+safewalk_add_test(test_sim_eval_cli
+  SOURCES test_eval_cli.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS sim)
+target_compile_definitions(test_sim_eval_cli PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}"
+  SAFEWALK_EVAL_EXE="$<TARGET_FILE:safewalk-eval>")
+add_dependencies(test_sim_eval_cli safewalk-eval)
 
 safewalk_add_test(test_sim_closed_loop
   SOURCES test_acceptance.cpp test_eval.cpp
