@@ -37,7 +37,7 @@ set(SAFEWALK_INSTALL_FULL_DATA_DIR ${CMAKE_INSTALL_FULL_DATADIR}/safewalk)
 set(SAFEWALK_INSTALL_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/safewalk)
 
 # safewalk::version — safewalk/version.hpp (safewalk::kVersion), for --version.
-configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/include/safewalk/version.hpp @ONLY)
+configure_file(server/cli/version.hpp.in ${PROJECT_BINARY_DIR}/generated/include/safewalk/version.hpp @ONLY)
 add_library(safewalk_version INTERFACE)
 add_library(safewalk::version ALIAS safewalk_version)
 target_include_directories(safewalk_version INTERFACE
@@ -98,7 +98,6 @@ function(safewalk_add_test name)
 endfunction()
 
 # ---- components: one folder = one target = one namespace --------------------
-add_subdirectory(paths)
 if(SAFEWALK_WITH_DDS)
   add_subdirectory(idl)
 endif()
@@ -114,9 +113,9 @@ if(SAFEWALK_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-# ---- install: data, CMake package, pkg-config (cmake/) -----------------------
+# ---- install: data, CMake package, pkg-config (client/package/) --------------
 # Each component installs its own targets; the shared data, the package
 # files and safewalk.pc are installed here.
 if(SAFEWALK_INSTALL)
-  include(cmake/install.cmake)
+  include(client/package/install.cmake)
 endif()

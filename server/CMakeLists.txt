@@ -1,5 +1,6 @@
 # Dependencies point one way: service -> planner -> {solver, obstacles -> yaml}.
 add_subdirectory(cli)
+add_subdirectory(paths)
 add_subdirectory(solver)
 add_subdirectory(yaml)
 add_subdirectory(obstacles)

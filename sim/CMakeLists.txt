@@ -23,9 +23,7 @@ target_include_directories(safewalk_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(safewalk_sim
   PUBLIC Eigen3::Eigen safewalk::obstacles safewalk::planner
-  PRIVATE safewalk::yaml nlohmann_json::nlohmann_json Threads::Threads)
-target_compile_definitions(safewalk_sim PUBLIC
-  SAFEWALK_CONFIG_DIR="${SAFEWALK_SOURCE_CONFIG_DIR}")
+  PRIVATE safewalk::yaml safewalk::paths nlohmann_json::nlohmann_json Threads::Threads)
 
 # The interpreter of scripts/*.py in tests: Debian's (a pyenv python3 on PATH
 # may not see python3-matplotlib); the checker itself needs the stdlib only.

@@ -197,7 +197,7 @@ int main(int argc, char** argv) {
   Options o;
   app.add_option("--domain", o.domain, "DDS domain id (0..232)")->capture_default_str()->check(CLI::Range(0, kMaxDomain));
   app.add_option("--robot-id", o.robot_id, "robot id of the input objects that give none")->capture_default_str();
-  app.add_option("--qos", o.qos, "QoS profile XML (default: $SAFEWALK_QOS_FILE, else config/qos.xml)");
+  app.add_option("--qos", o.qos, "QoS profile XML (default: $SAFEWALK_QOS_FILE, else the data directory's qos.xml)");
   app.add_option("--timeout", o.timeout, "s to wait for a state's plan or a goal's / crowd's acknowledgment")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

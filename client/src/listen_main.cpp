@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
   app.add_option("--count", count, "exit after this many plans (0: no limit)")->capture_default_str();
   app.add_option("--timeout", timeout_s, "give up after this many seconds (0: no limit)")
       ->capture_default_str();
-  app.add_option("--qos", qos, "QoS profile XML (default: $SAFEWALK_QOS_FILE, else config/qos.xml)");
+  app.add_option("--qos", qos, "QoS profile XML (default: $SAFEWALK_QOS_FILE, else the data directory's qos.xml)");
   safewalk::cli::add_version_flag(app, "safewalk-listen");
   if (const auto done = safewalk::cli::parse(app, argc, argv)) return *done;
   try {

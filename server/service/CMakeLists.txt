@@ -5,14 +5,9 @@ add_library(safewalk_service STATIC src/server_app.cpp)
 add_library(safewalk::service ALIAS safewalk_service)
 target_include_directories(safewalk_service PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+# The default config is the data directory's server.yaml (safewalk::paths).
 target_link_libraries(safewalk_service PUBLIC safewalk::planner safewalk::client
-  PRIVATE safewalk::obstacles safewalk::version)
-# The default config is the data directory's server.yaml (installed:
-# <prefix>/share/safewalk, else the source tree's config/): a call of
-# safewalk::paths, declared through safewalk/client/node.hpp.
-target_link_libraries(safewalk_service PRIVATE safewalk::paths)
-target_compile_definitions(safewalk_service PRIVATE
-  "SAFEWALK_DEFAULT_SERVER_CONFIG=::safewalk::paths::server_config_file()")
+  PRIVATE safewalk::obstacles safewalk::paths safewalk::version)
 
 add_executable(safewalk-server src/main.cpp)
 target_link_libraries(safewalk-server PRIVATE safewalk::service safewalk::cli Threads::Threads)

@@ -1,5 +1,7 @@
 #include "safewalk/sim/evaluation.hpp"
 
+#include "safewalk/paths/data_dir.hpp"
+
 #include "safewalk/planner/planner.hpp"
 #include "safewalk/sim/in_process_driver.hpp"
 #include "safewalk/sim/run_log.hpp"
@@ -26,7 +28,7 @@ constexpr double kCrowdAreaMaxX = 12.0, kCrowdAreaMaxY = 4.0;  // m
 }  // namespace
 
 std::string default_config_file() {
-  const fs::path path = fs::path(SAFEWALK_CONFIG_DIR) / "server.yaml";
+  const fs::path path = paths::server_config_file();
   return fs::exists(path) ? path.string() : std::string();
 }
 

@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
                  "emergency_stop | deferrable_stop | mitigation | mitigation_relaxed | collision_first "
                  "(default: the config's)");
   cli.add_option("--map", options.map_file, "OctoMap of static obstacles (default: the config's)");
-  cli.add_option("--qos", options.qos_file, "QoS profile XML (default: $SAFEWALK_QOS_FILE, else config/qos.xml)");
+  cli.add_option("--qos", options.qos_file, "QoS profile XML (default: $SAFEWALK_QOS_FILE, else the data directory's qos.xml)");
   cli.add_option("--stats-period", options.stats_period,
                  "seconds between statistics (stderr line and safewalk/diagnostics); 0 = none")
       ->capture_default_str()

@@ -6,6 +6,7 @@
 #include "safewalk/planner/planner.hpp"
 
 #include "safewalk/obstacles/obstacle_map.hpp"
+#include "safewalk/paths/data_dir.hpp"
 #include "safewalk/version.hpp"
 
 #include <algorithm>
@@ -25,7 +26,7 @@
 
 namespace safewalk::service {
 
-const char* default_config_file() { return SAFEWALK_DEFAULT_SERVER_CONFIG; }
+const char* default_config_file() { return paths::server_config_file(); }
 
 planner::PlannerConfig load_server_config(const ServerOptions& options) {
   const std::string file = options.config_file.empty() ? default_config_file() : options.config_file;

@@ -53,7 +53,9 @@ struct EvalParams {
 };
 
 /// The configuration file used when none is given: the source tree's
-/// config/server.yaml when it exists, else "" (built-in defaults).
+/// The data directory's server.yaml (safewalk::paths: installed
+/// share/safewalk, else the source tree's config/) when it exists, else ""
+/// (built-in defaults).
 std::string default_config_file();
 
 /// Configuration of the evaluation: the file (or defaults) with the

@@ -48,7 +48,7 @@ struct ServerOptions {
 /// Refused-input lines printed per statistics period; more are counted only.
 inline constexpr int kMaxRefusalLines = 20;
 
-/// config/server.yaml of the source tree (baked in at build time).
+/// The data directory's server.yaml (safewalk::paths::server_config_file()).
 const char* default_config_file();
 
 /// Loads the configuration of `options` (config file, then the --strategy and

@@ -5,7 +5,7 @@
 #   P/share/safewalk/{qos.xml,server.yaml,scenarios/,maps/,idl/safewalk.idl}
 #   P/lib/cmake/safewalk/safewalk{Config,ConfigVersion,Targets}.cmake
 #   P/lib/pkgconfig/safewalk.pc
-# The components install their targets (idl/, client/, paths/, server/,
+# The components install their targets (idl/, client/, server/paths/, server/,
 # sim/ CMakeLists.txt); the data and the package files are installed here.
 include(CMakePackageConfigHelpers)
 
