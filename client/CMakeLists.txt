@@ -32,3 +32,6 @@ if(SAFEWALK_INSTALL)
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(FILES ${SAFEWALK_PLANNER_TYPES_HEADER} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/safewalk/planner)
 endif()
+
+# safewalk-ros2-bridge and the ROS 2 message library (docs/ros2.md).
+add_subdirectory(ros2_bridge)
