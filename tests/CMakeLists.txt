@@ -10,3 +10,6 @@ endif()
 if(SAFEWALK_WITH_DDS AND SAFEWALK_INSTALL)
   add_subdirectory(install)  # the installed package, examples/, pkg-config, add_subdirectory
 endif()
+if(SAFEWALK_WITH_DDS)
+  add_subdirectory(ros2)
+endif()

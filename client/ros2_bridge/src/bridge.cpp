@@ -194,6 +194,8 @@ struct Bridge::Impl {
   }
 
   void spin_once(client::Duration timeout) {
+    auto plan = plans.wait_for_sample(timeout);
+    // Everything that arrived before the plan is taken before it is published.
     forward_goal_poses();
     while (auto c = crowds.take()) {
       if (c->robot_id() == options.robot_id) crowd = std::move(*c);
@@ -201,7 +203,6 @@ struct Bridge::Impl {
     while (auto d = server_diagnostics.take()) {
       if (d->robot_id() == options.robot_id) server = std::move(*d);
     }
-    auto plan = plans.wait_for_sample(timeout);
     while (plan) {
       if (plan->robot_id() == options.robot_id) {
         last_plan = std::move(*plan);

@@ -43,9 +43,9 @@ class Bridge {
   Bridge(const Bridge&) = delete;
   Bridge& operator=(const Bridge&) = delete;
 
-  /// Forwards the goal poses received, keeps the latest crowd and server
-  /// diagnostics of the robot, and waits up to `timeout` for a plan of the
-  /// robot; publishes the ROS 2 messages of every plan taken.
+  /// Waits up to `timeout` for a plan; then forwards the goal poses
+  /// received, keeps the latest crowd and server diagnostics of the robot,
+  /// and publishes the ROS 2 messages of every plan of the robot taken.
   void spin_once(client::Duration timeout);
 
   const BridgeCounters& counters() const;
