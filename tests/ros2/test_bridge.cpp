@@ -8,6 +8,7 @@
 #include "dds_test_support.hpp"
 #include "ros_participant.hpp"
 
+#include "safewalk/client/convert.hpp"
 #include "safewalk/client/node.hpp"
 
 #include "diagnostic_msgs/msg/DiagnosticArrayPubSubTypes.h"
