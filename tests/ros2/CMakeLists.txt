@@ -23,5 +23,9 @@ safewalk_add_test(test_ros2_bridge
 target_include_directories(test_ros2_bridge PRIVATE ${PROJECT_SOURCE_DIR}/tests/dds)
 target_compile_definitions(test_ros2_bridge PRIVATE
   SAFEWALK_SERVER_BIN="$<TARGET_FILE:safewalk-server>"
-  SAFEWALK_ROS2_BRIDGE_BIN="$<TARGET_FILE:safewalk-ros2-bridge>")
-add_dependencies(test_ros2_bridge safewalk-server safewalk-ros2-bridge)
+  SAFEWALK_ROS2_BRIDGE_BIN="$<TARGET_FILE:safewalk-ros2-bridge>"
+  SAFEWALK_SIM_BIN="$<TARGET_FILE:safewalk-sim>")
+add_dependencies(test_ros2_bridge safewalk-server safewalk-ros2-bridge safewalk-sim)
+# The Fast DDS discovery server (Debian package fastdds-tools, in scripts/bootstrap).
+find_program(FAST_DISCOVERY_SERVER fast-discovery-server REQUIRED)
+target_compile_definitions(test_ros2_bridge PRIVATE FAST_DISCOVERY_SERVER_BIN="${FAST_DISCOVERY_SERVER}")

@@ -19,6 +19,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <thread>
 
 using namespace std::chrono_literals;
 namespace client = safewalk::client;
@@ -34,7 +36,10 @@ constexpr const char* kRobot = "robot";
 constexpr const char* kFrame = "world";
 constexpr double kMaxSpeed = 0.4;
 constexpr std::size_t kPeople = 2;
-constexpr int kMaxStates = 30;  // states sent at most before the goal shows in a plan
+// The bridge meets the server on its own time: states are sent, one period
+// apart, until a plan shows the goal (at most this long).
+constexpr auto kGoalTimeout = std::chrono::seconds(10);
+constexpr auto kStatePeriod = std::chrono::milliseconds(50);
 
 std::string value_of(const dm::DiagnosticStatus& s, const std::string& key) {
   for (const auto& kv : s.values())
@@ -97,6 +102,21 @@ class ros2_bridge : public ::testing::Test {
     }
   }
 
+  // A goal pose in the frame becomes a WalkGoal, seen on the safewalk side.
+  void expect_goal_pose_forwarded(client::Reader<safewalk::WalkGoal>& goals) {
+    ASSERT_TRUE(goals.wait_for_match(10s));
+    auto pose = goal_pose(kFrame, 2.0, 0.5);
+    ASSERT_TRUE(goal_poses_->write(pose));
+    const auto goal = goals.wait_for_sample(5s);
+    ASSERT_TRUE(goal.has_value()) << bridge_->stderr_text();
+    EXPECT_EQ(goal->robot_id(), kRobot);
+    EXPECT_EQ(goal->mode(), safewalk::GOAL_POSITION);
+    EXPECT_EQ(goal->position().x(), 2.0);
+    EXPECT_EQ(goal->position().y(), 0.5);
+    EXPECT_EQ(goal->max_speed(), kMaxSpeed);
+    EXPECT_EQ(goal->seq(), 1u);
+  }
+
   int domain_ = 0;
   std::unique_ptr<ChildProcess> bridge_, server_;
   std::unique_ptr<safewalk::test::RosParticipant> ros_;
@@ -109,17 +129,8 @@ class ros2_bridge : public ::testing::Test {
 
 TEST_F(ros2_bridge, a_goal_pose_becomes_a_walk_goal_and_another_frame_is_refused) {
   client::Reader<safewalk::WalkGoal> goals(*node_);
-  ASSERT_TRUE(goals.wait_for_match(10s));
-  auto pose = goal_pose(kFrame, 2.0, 0.5);
-  ASSERT_TRUE(goal_poses_->write(pose));
-  const auto goal = goals.wait_for_sample(5s);
-  ASSERT_TRUE(goal.has_value()) << bridge_->stderr_text();
-  EXPECT_EQ(goal->robot_id(), kRobot);
-  EXPECT_EQ(goal->mode(), safewalk::GOAL_POSITION);
-  EXPECT_EQ(goal->position().x(), 2.0);
-  EXPECT_EQ(goal->position().y(), 0.5);
-  EXPECT_EQ(goal->max_speed(), kMaxSpeed);
-  EXPECT_EQ(goal->seq(), 1u);
+  expect_goal_pose_forwarded(goals);
+  if (HasFatalFailure()) return;
 
   auto elsewhere = goal_pose("map", 5.0, 5.0);
   ASSERT_TRUE(goal_poses_->write(elsewhere));
@@ -159,7 +170,9 @@ TEST_F(ros2_bridge, plans_of_the_real_server_come_back_as_path_markers_and_diagn
   // Lockstep until a plan reports the bridge's goal as accepted.
   std::optional<safewalk::WalkPlan> plan;
   std::uint64_t seq = 0;
-  while (seq < static_cast<std::uint64_t>(kMaxStates)) {
+  const auto deadline = std::chrono::steady_clock::now() + kGoalTimeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (seq > 0) std::this_thread::sleep_for(kStatePeriod);
     states.write(safewalk::test::standing_state(kRobot, ++seq));
     plan = plans.wait_for_sample(5s);
     ASSERT_TRUE(plan.has_value()) << "no plan for state " << seq << ": " << server_->stderr_text();
@@ -236,6 +249,62 @@ TEST_F(ros2_bridge, plans_of_the_real_server_come_back_as_path_markers_and_diagn
   EXPECT_EQ(value_of(with_server->status()[0], "solve_ms_p50"), "0.25");
   EXPECT_EQ(value_of(with_server->status()[0], "solve_ms_p99"), "2.5");
   EXPECT_EQ(value_of(with_server->status()[0], "server_version"), "test");
+}
+
+// The same participants through a Fast DDS discovery server
+// (fast-discovery-server, Debian package fastdds-tools): with
+// ROS_DISCOVERY_SERVER set, every participant of this process and of the
+// processes it starts is a client of that server, and a process started
+// without the variable (simple discovery) meets none of them.
+class ros2_bridge_discovery_server : public ros2_bridge {
+ protected:
+  void SetUp() override {
+    // A port of this test's own: the private domain is unique on the machine.
+    const int port = kDiscoveryPortBase + safewalk::test::private_domain_id();
+    discovery_server_ = std::make_unique<ChildProcess>(
+        FAST_DISCOVERY_SERVER_BIN, std::vector<std::string>{"-i", "0", "-l", "127.0.0.1", "-p", std::to_string(port)});
+    const std::string locator = "127.0.0.1:" + std::to_string(port);
+    ASSERT_EQ(setenv("ROS_DISCOVERY_SERVER", locator.c_str(), 1), 0);
+    ros2_bridge::SetUp();
+  }
+  void TearDown() override {
+    ros2_bridge::TearDown();
+    unsetenv("ROS_DISCOVERY_SERVER");
+    discovery_server_.reset();
+  }
+  static constexpr int kDiscoveryPortBase = 21000;  // + the private domain id
+  std::unique_ptr<ChildProcess> discovery_server_;
+};
+
+TEST_F(ros2_bridge_discovery_server, goal_poses_reach_safewalk_through_the_server_only) {
+  ASSERT_TRUE(discovery_server_->running()) << discovery_server_->stderr_text();
+  client::Reader<safewalk::WalkGoal> goals(*node_);
+  expect_goal_pose_forwarded(goals);
+  if (HasFatalFailure()) return;
+
+  // The server and the simulator, clients of the discovery server, walk in
+  // lockstep; a simulator with simple discovery alone finds no planner.
+  server_ = std::make_unique<ChildProcess>(
+      SAFEWALK_SERVER_BIN, std::vector<std::string>{"--domain", std::to_string(domain_), "--robot-id", kRobot});
+  const std::vector<std::string> sim_args{"--scenario", SAFEWALK_SOURCE_DIR "/config/scenarios/demo.yaml",
+                                          "--domain", std::to_string(domain_), "--robot-id", kRobot,
+                                          "--duration", "1", "--discovery-timeout", "10"};
+  {
+    ChildProcess sim(SAFEWALK_SIM_BIN, sim_args);
+    const auto status = sim.wait_exit(60s);
+    ASSERT_TRUE(status.has_value()) << "safewalk-sim did not finish";
+    EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << sim.stderr_text();
+  }
+  const std::string locator = std::getenv("ROS_DISCOVERY_SERVER");
+  unsetenv("ROS_DISCOVERY_SERVER");
+  std::vector<std::string> outsider_args = sim_args;
+  outsider_args.back() = "2";  // --discovery-timeout
+  ChildProcess outsider(SAFEWALK_SIM_BIN, outsider_args);
+  ASSERT_EQ(setenv("ROS_DISCOVERY_SERVER", locator.c_str(), 1), 0);
+  const auto status = outsider.wait_exit(60s);
+  ASSERT_TRUE(status.has_value()) << "safewalk-sim did not finish";
+  EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 1) << "a simulator without ROS_DISCOVERY_SERVER ran";
+  EXPECT_NE(outsider.stderr_text().find("no planner found"), std::string::npos) << outsider.stderr_text();
 }
 
 }  // namespace
