@@ -5,6 +5,9 @@
 # registers ("geometry_msgs::msg::dds_::PoseStamped_"), the C++ classes are
 # geometry_msgs::msg::PoseStamped etc., headers "geometry_msgs/msg/PoseStamped.h"
 # and "geometry_msgs/msg/PoseStampedPubSubTypes.h".
+# Unlike rosidl's, every file has an include guard: fastddsgen's preprocessor
+# would define a type twice where it is included twice (Path includes Header
+# itself and through PoseStamped).
 # Generated files live in the build tree only; never commit them.
 set(ROS2_IDL_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 set(ROS2_GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
@@ -20,6 +23,8 @@ set(ROS2_MESSAGES
   geometry_msgs/msg/Pose.idl
   geometry_msgs/msg/PoseStamped.idl
   geometry_msgs/msg/Vector3.idl
+  geometry_msgs/msg/Transform.idl
+  geometry_msgs/msg/TransformStamped.idl
   nav_msgs/msg/Path.idl
   sensor_msgs/msg/CompressedImage.idl
   visualization_msgs/msg/UVCoordinate.idl
@@ -28,12 +33,14 @@ set(ROS2_MESSAGES
   visualization_msgs/msg/MarkerArray.idl
   diagnostic_msgs/msg/KeyValue.idl
   diagnostic_msgs/msg/DiagnosticStatus.idl
-  diagnostic_msgs/msg/DiagnosticArray.idl)
+  diagnostic_msgs/msg/DiagnosticArray.idl
+  tf2_msgs/msg/TFMessage.idl)
 # The messages that include all the others (one fastddsgen run each).
 set(ROS2_TOPS
   nav_msgs/msg/Path.idl
   visualization_msgs/msg/MarkerArray.idl
-  diagnostic_msgs/msg/DiagnosticArray.idl)
+  diagnostic_msgs/msg/DiagnosticArray.idl
+  tf2_msgs/msg/TFMessage.idl)
 
 set(ROS2_IDL_FILES)
 set(ROS2_GEN_FILES)

@@ -3,8 +3,8 @@
 // (ros_participant.hpp: the types of idl/ros2/, the rt/ topics, the QoS of
 // rclcpp's defaults), with the safewalk side checked through the client
 // library: goal poses become WalkGoals; with the real safewalk-server and a
-// state writer, every plan comes back as a Path, two MarkerArrays and a
-// DiagnosticArray that match it.
+// state writer, every plan comes back as a Path, two MarkerArrays, a
+// DiagnosticArray and a transform that match it.
 #include "dds_test_support.hpp"
 #include "ros_participant.hpp"
 
@@ -14,6 +14,7 @@
 #include "diagnostic_msgs/msg/DiagnosticArrayPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 #include "nav_msgs/msg/PathPubSubTypes.h"
+#include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 #include "visualization_msgs/msg/MarkerArrayPubSubTypes.h"
 
 #include <gtest/gtest.h>
@@ -85,12 +86,14 @@ class ros2_bridge : public ::testing::Test {
         std::make_unique<RosSubscription<vm::MarkerArrayPubSubType>>(*ros_, "rt/safewalk/footsteps");
     people_ = std::make_unique<RosSubscription<vm::MarkerArrayPubSubType>>(*ros_, "rt/safewalk/people");
     diagnostics_ = std::make_unique<RosSubscription<dm::DiagnosticArrayPubSubType>>(*ros_, "rt/diagnostics");
+    tf_ = std::make_unique<RosSubscription<tf2_msgs::msg::TFMessagePubSubType>>(*ros_, "rt/tf");
     node_ = std::make_unique<client::Node>(domain_);
     ASSERT_TRUE(goal_poses_->wait_for_match(10s)) << "bridge did not start: " << bridge_->stderr_text();
     ASSERT_TRUE(paths_->wait_for_match(10s));
     ASSERT_TRUE(footsteps_->wait_for_match(10s));
     ASSERT_TRUE(people_->wait_for_match(10s));
     ASSERT_TRUE(diagnostics_->wait_for_match(10s));
+    ASSERT_TRUE(tf_->wait_for_match(10s));
   }
   void TearDown() override {
     for (auto* process : {bridge_.get(), server_.get()}) {
@@ -124,6 +127,7 @@ class ros2_bridge : public ::testing::Test {
   std::unique_ptr<RosSubscription<nav_msgs::msg::PathPubSubType>> paths_;
   std::unique_ptr<RosSubscription<vm::MarkerArrayPubSubType>> footsteps_, people_;
   std::unique_ptr<RosSubscription<dm::DiagnosticArrayPubSubType>> diagnostics_;
+  std::unique_ptr<RosSubscription<tf2_msgs::msg::TFMessagePubSubType>> tf_;
   std::unique_ptr<client::Node> node_;
 };
 
@@ -209,6 +213,15 @@ TEST_F(ros2_bridge, plans_of_the_real_server_come_back_as_path_markers_and_diagn
   ASSERT_EQ(bodies->markers().size(), 1 + 3 * kPeople);
   EXPECT_EQ(bodies->markers()[1].type(), vm::Marker_Constants::CYLINDER);
   EXPECT_EQ(bodies->markers()[2].points().size(), plan->samples().size());
+
+  const auto tf = tf_->wait_for(5s, [&](const tf2_msgs::msg::TFMessage& m) {
+    return m.transforms().size() == 1 && same_time(m.transforms()[0].header().stamp(), stamp);
+  });
+  ASSERT_TRUE(tf.has_value());
+  EXPECT_EQ(tf->transforms()[0].header().frame_id(), kFrame);
+  EXPECT_EQ(tf->transforms()[0].child_frame_id(), "robot/com");
+  EXPECT_EQ(tf->transforms()[0].transform().translation().x(), plan->samples()[0].com().x());
+  EXPECT_EQ(tf->transforms()[0].transform().translation().y(), plan->samples()[0].com().y());
 
   const auto report = diagnostics_->wait_for(5s, [&](const dm::DiagnosticArray& a) {
     return same_time(a.header().stamp(), stamp) && !a.status().empty();

@@ -15,6 +15,7 @@
 #include "diagnostic_msgs/msg/DiagnosticArrayPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 #include "nav_msgs/msg/PathPubSubTypes.h"
+#include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 #include "visualization_msgs/msg/MarkerArrayPubSubTypes.h"
 
 #include <fastdds/rtps/common/SerializedPayload.h>
@@ -201,6 +202,7 @@ TEST(ros2_cdr, type_names_as_rmw_fastrtps) {
        std::make_unique<visualization_msgs::msg::MarkerArrayPubSubType>()},
       {"diagnostic_msgs::msg::dds_::DiagnosticArray_",
        std::make_unique<diagnostic_msgs::msg::DiagnosticArrayPubSubType>()},
+      {"tf2_msgs::msg::dds_::TFMessage_", std::make_unique<tf2_msgs::msg::TFMessagePubSubType>()},
   };
   for (const auto& [name, type] : types) {
     EXPECT_EQ(type->getName(), name);

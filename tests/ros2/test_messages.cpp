@@ -116,6 +116,24 @@ TEST(ros2_messages, the_com_path_has_every_sample_at_its_time) {
   }
 }
 
+TEST(ros2_messages, the_com_frame_is_at_the_answered_state) {
+  safewalk::WalkPlan plan = safewalk::test::sample_plan(3);
+  plan.samples()[0].com().x(0.75);
+  plan.samples()[0].com().y(-0.5);
+  const auto tf = rb::com_transform(plan, options());
+  ASSERT_EQ(tf.transforms().size(), 1u);
+  const auto& t = tf.transforms()[0];
+  EXPECT_EQ(t.header().frame_id(), "world");
+  EXPECT_EQ(t.child_frame_id(), "robot/com");
+  EXPECT_NEAR(rb::from_ros_time(t.header().stamp()), plan.stamp(), 1e-9);
+  EXPECT_EQ(t.transform().translation().x(), 0.75);
+  EXPECT_EQ(t.transform().translation().y(), -0.5);
+  EXPECT_EQ(t.transform().translation().z(), 0.0);
+  EXPECT_NEAR(yaw_of(t.transform().rotation()), plan.footsteps()[0].theta(), kTol);
+  plan.samples().clear();  // a refused state's plan
+  EXPECT_TRUE(rb::com_transform(plan, options()).transforms().empty());
+}
+
 TEST(ros2_messages, footsteps_are_a_delete_all_a_filled_support_foot_and_outlines) {
   const safewalk::WalkPlan plan = safewalk::test::sample_plan(3);
   const auto o = options();

@@ -4,6 +4,7 @@
 #include "diagnostic_msgs/msg/DiagnosticArrayPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 #include "nav_msgs/msg/PathPubSubTypes.h"
+#include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 #include "visualization_msgs/msg/MarkerArrayPubSubTypes.h"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -52,14 +53,14 @@ fdds::Topic* make_topic(fdds::DomainParticipant* participant, const char* name, 
 }
 
 // rclcpp's default publisher, as rmw_fastrtps creates it: reliable, volatile,
-// keep last 10, asynchronous publication, preallocated-with-realloc history,
-// no data sharing.
-fdds::DataWriterQos ros_writer_qos() {
+// keep last `depth`, asynchronous publication, preallocated-with-realloc
+// history, no data sharing.
+fdds::DataWriterQos ros_writer_qos(int depth) {
   fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
   qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
   qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-  qos.history().depth = kRosHistoryDepth;
+  qos.history().depth = depth;
   qos.publish_mode().kind = eprosima::fastrtps::ASYNCHRONOUS_PUBLISH_MODE;
   qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   qos.data_sharing().off();
@@ -82,10 +83,11 @@ fdds::DataReaderQos ros_reader_qos() {
 template <class T, class PubSub>
 class RosWriter {
  public:
-  RosWriter(fdds::DomainParticipant* participant, fdds::Publisher* publisher, const char* name)
+  RosWriter(fdds::DomainParticipant* participant, fdds::Publisher* publisher, const char* name,
+            int depth = kRosHistoryDepth)
       : name_(name) {
     fdds::Topic* topic = make_topic(participant, name, fdds::TypeSupport(new GuardedType<PubSub>()));
-    writer_ = publisher->create_datawriter(topic, ros_writer_qos());
+    writer_ = publisher->create_datawriter(topic, ros_writer_qos(depth));
     if (writer_ == nullptr) throw client::DdsError(std::string("cannot create the writer of ") + name);
   }
   void write(T& sample) {
@@ -120,6 +122,8 @@ struct Bridge::Impl {
   std::unique_ptr<PathWriter> path_out;
   std::unique_ptr<MarkersWriter> footsteps_out, people_out;
   std::unique_ptr<DiagnosticsWriter> diagnostics_out;
+  using TfWriter = RosWriter<tf2_msgs::msg::TFMessage, tf2_msgs::msg::TFMessagePubSubType>;
+  std::unique_ptr<TfWriter> tf_out;
 
   std::optional<safewalk::CrowdObservation> crowd;
   std::optional<safewalk::ServerDiagnostics> server;
@@ -152,6 +156,7 @@ struct Bridge::Impl {
     people_out = std::make_unique<MarkersWriter>(participant, ros_publisher, kPeopleTopic);
     diagnostics_out =
         std::make_unique<DiagnosticsWriter>(participant, ros_publisher, kDiagnosticsTopic);
+    tf_out = std::make_unique<TfWriter>(participant, ros_publisher, kTfTopic, kTfHistoryDepth);
   }
 
   // The node's participant deletes every entity it contains (the ROS ones too).
@@ -189,6 +194,8 @@ struct Bridge::Impl {
     footsteps_out->write(steps);
     auto bodies = people_markers(crowd ? &*crowd : nullptr, plan, options);
     people_out->write(bodies);
+    auto transform = com_transform(plan, options);
+    if (!transform.transforms().empty()) tf_out->write(transform);
     publish_diagnostics(to_ros_time(plan.stamp()));
     ++plans_published;
   }

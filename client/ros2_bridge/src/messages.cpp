@@ -199,6 +199,23 @@ nav_msgs::msg::Path com_path(const safewalk::WalkPlan& plan, const MessageOption
   return path;
 }
 
+std::string com_frame(const MessageOptions& options) { return options.robot_id + "/com"; }
+
+tf2_msgs::msg::TFMessage com_transform(const safewalk::WalkPlan& plan, const MessageOptions& options) {
+  tf2_msgs::msg::TFMessage out;
+  if (plan.samples().empty()) return out;
+  const safewalk::PlanSample& now = plan.samples().front();
+  geometry_msgs::msg::TransformStamped t;
+  t.header(header(options, to_ros_time(plan.stamp())));
+  t.child_frame_id(com_frame(options));
+  t.transform().translation().x(now.com().x());
+  t.transform().translation().y(now.com().y());
+  t.transform().translation().z(0.0);
+  t.transform().rotation(yaw_quaternion(plan.footsteps().empty() ? 0.0 : plan.footsteps().front().theta()));
+  out.transforms().push_back(std::move(t));
+  return out;
+}
+
 vm::MarkerArray footstep_markers(const safewalk::WalkPlan& plan, const MessageOptions& options) {
   vm::MarkerArray out;
   const std_msgs::msg::Header h = header(options, to_ros_time(plan.stamp()));

@@ -10,7 +10,8 @@
 // - safewalk -> ROS 2: at every plan of the robot, rt/safewalk/com_path
 //   (nav_msgs/Path), rt/safewalk/footsteps and rt/safewalk/people
 //   (visualization_msgs/MarkerArray), rt/diagnostics
-//   (diagnostic_msgs/DiagnosticArray; also at once after a refused goal pose).
+//   (diagnostic_msgs/DiagnosticArray; also at once after a refused goal pose),
+//   rt/tf (tf2_msgs/TFMessage: the frame "<robot id>/com").
 // The rt/ topics carry the types rmw_fastrtps registers
 // ("geometry_msgs::msg::dds_::PoseStamped_", unkeyed, XCDR1) with the QoS of
 // an rclcpp default publisher / subscriber (RosQos below). docs/ros2.md.
@@ -29,10 +30,13 @@ inline constexpr const char* kComPathTopic = "rt/safewalk/com_path";
 inline constexpr const char* kFootstepsTopic = "rt/safewalk/footsteps";
 inline constexpr const char* kPeopleTopic = "rt/safewalk/people";
 inline constexpr const char* kDiagnosticsTopic = "rt/diagnostics";
+inline constexpr const char* kTfTopic = "rt/tf";
 
 /// The QoS of rclcpp's default publisher and subscriber (rmw_qos_profile_default):
-/// reliable, volatile, keep last 10.
+/// reliable, volatile, keep last 10; tf2_ros's TransformBroadcaster keeps the
+/// last 100 (DynamicBroadcasterQoS).
 inline constexpr int kRosHistoryDepth = 10;
+inline constexpr int kTfHistoryDepth = 100;
 
 class Bridge {
  public:

@@ -13,6 +13,7 @@
 #include "geometry_msgs/msg/PoseStamped.h"
 #include "nav_msgs/msg/Path.h"
 #include "safewalk.h"
+#include "tf2_msgs/msg/TFMessage.h"
 #include "visualization_msgs/msg/MarkerArray.h"
 
 #include <cstdint>
@@ -49,6 +50,15 @@ std::optional<safewalk::WalkGoal> goal_from_pose(const geometry_msgs::msg::PoseS
 /// The planned CoM samples (N + 1 poses at z = 0, stamped with the sample
 /// times, oriented along the CoM velocity), header stamp = the plan's stamp.
 nav_msgs::msg::Path com_path(const safewalk::WalkPlan& plan, const MessageOptions& options);
+
+/// The child frame of com_transform: "<robot id>/com".
+std::string com_frame(const MessageOptions& options);
+
+/// One transform from options.frame_id to com_frame(): the ground projection
+/// of the CoM of the state the plan answers (samples[0], z = 0), turned by the
+/// support foot's yaw; stamped with the plan's stamp. No transform when the
+/// plan has no sample (a refused state).
+tf2_msgs::msg::TFMessage com_transform(const safewalk::WalkPlan& plan, const MessageOptions& options);
 
 /// Marker namespaces and their colours are named in messages.cpp.
 /// A DELETEALL marker first (old markers vanish), then the support foot
