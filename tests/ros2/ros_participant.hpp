@@ -35,11 +35,21 @@ namespace fdds = eprosima::fastdds::dds;
 
 inline constexpr int kRclcppDefaultDepth = 10;  // rmw_qos_profile_default: keep last 10
 
+/// rmw_qos_profile_default on a DataWriterQos or DataReaderQos.
+template <class Qos>
+Qos rclcpp_default_qos(Qos qos) {
+  qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+  qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = kRclcppDefaultDepth;
+  return qos;
+}
+
 class RosParticipant {
  public:
   explicit RosParticipant(int domain) {
-    participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
-        domain, fdds::PARTICIPANT_QOS_DEFAULT);
+    participant_ =
+        fdds::DomainParticipantFactory::get_instance()->create_participant(domain, fdds::PARTICIPANT_QOS_DEFAULT);
     if (participant_ == nullptr) throw std::runtime_error("ROS participant");
     publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
@@ -79,11 +89,7 @@ class RosPublisher : public fdds::DataWriterListener {
  public:
   using T = typename PubSub::type;
   RosPublisher(RosParticipant& ros, const std::string& topic) {
-    fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
-    qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-    qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
-    qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-    qos.history().depth = kRclcppDefaultDepth;
+    const fdds::DataWriterQos qos = rclcpp_default_qos(fdds::DATAWRITER_QOS_DEFAULT);
     writer_ = ros.publisher()->create_datawriter(ros.topic(topic, fdds::TypeSupport(new PubSub())), qos, this);
     if (writer_ == nullptr) throw std::runtime_error("ROS writer " + topic);
     ros.on_destruction([w = writer_] { w->set_listener(nullptr); });
@@ -111,11 +117,7 @@ class RosSubscription : public fdds::DataReaderListener {
  public:
   using T = typename PubSub::type;
   RosSubscription(RosParticipant& ros, const std::string& topic) {
-    fdds::DataReaderQos qos = fdds::DATAREADER_QOS_DEFAULT;
-    qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-    qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
-    qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-    qos.history().depth = kRclcppDefaultDepth;
+    const fdds::DataReaderQos qos = rclcpp_default_qos(fdds::DATAREADER_QOS_DEFAULT);
     reader_ = ros.subscriber()->create_datareader(ros.topic(topic, fdds::TypeSupport(new PubSub())), qos, this);
     if (reader_ == nullptr) throw std::runtime_error("ROS reader " + topic);
     ros.on_destruction([r = reader_] { r->set_listener(nullptr); });

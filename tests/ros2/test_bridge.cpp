@@ -82,8 +82,7 @@ class ros2_bridge : public ::testing::Test {
     ros_ = std::make_unique<safewalk::test::RosParticipant>(domain_);
     goal_poses_ = std::make_unique<RosPublisher<geometry_msgs::msg::PoseStampedPubSubType>>(*ros_, "rt/goal_pose");
     paths_ = std::make_unique<RosSubscription<nav_msgs::msg::PathPubSubType>>(*ros_, "rt/safewalk/com_path");
-    footsteps_ =
-        std::make_unique<RosSubscription<vm::MarkerArrayPubSubType>>(*ros_, "rt/safewalk/footsteps");
+    footsteps_ = std::make_unique<RosSubscription<vm::MarkerArrayPubSubType>>(*ros_, "rt/safewalk/footsteps");
     people_ = std::make_unique<RosSubscription<vm::MarkerArrayPubSubType>>(*ros_, "rt/safewalk/people");
     diagnostics_ = std::make_unique<RosSubscription<dm::DiagnosticArrayPubSubType>>(*ros_, "rt/diagnostics");
     tf_ = std::make_unique<RosSubscription<tf2_msgs::msg::TFMessagePubSubType>>(*ros_, "rt/tf");
@@ -150,8 +149,7 @@ TEST_F(ros2_bridge, a_goal_pose_becomes_a_walk_goal_and_another_frame_is_refused
   EXPECT_EQ(value_of(report->status()[1], "goals_forwarded"), "1");
   EXPECT_EQ(value_of(report->status()[1], "goals_refused"), "1");
   EXPECT_FALSE(goals.take().has_value()) << "a goal in another frame was forwarded";
-  EXPECT_NE(bridge_->stderr_text().find("frame 'map', not in 'world'"), std::string::npos)
-      << bridge_->stderr_text();
+  EXPECT_NE(bridge_->stderr_text().find("frame 'map', not in 'world'"), std::string::npos) << bridge_->stderr_text();
 }
 
 TEST_F(ros2_bridge, plans_of_the_real_server_come_back_as_path_markers_and_diagnostics) {
@@ -186,7 +184,8 @@ TEST_F(ros2_bridge, plans_of_the_real_server_come_back_as_path_markers_and_diagn
   ASSERT_EQ(plan->goal_fate(), safewalk::GOAL_ACCEPTED) << "the goal pose never reached the server";
   const auto stamp = stamp_of(*plan);
 
-  const auto path = paths_->wait_for(5s, [&](const nav_msgs::msg::Path& p) { return same_time(p.header().stamp(), stamp); });
+  const auto path =
+      paths_->wait_for(5s, [&](const nav_msgs::msg::Path& p) { return same_time(p.header().stamp(), stamp); });
   ASSERT_TRUE(path.has_value()) << "no Path for the plan of state " << seq;
   EXPECT_EQ(path->header().frame_id(), kFrame);
   ASSERT_EQ(path->poses().size(), plan->samples().size());
@@ -199,16 +198,18 @@ TEST_F(ros2_bridge, plans_of_the_real_server_come_back_as_path_markers_and_diagn
     EXPECT_NEAR(p.header().stamp().sec() + 1e-9 * p.header().stamp().nanosec(), s.time(), 1e-9) << k;
   }
 
-  const auto steps = footsteps_->wait_for(
-      5s, [&](const vm::MarkerArray& a) { return !a.markers().empty() && same_time(a.markers()[0].header().stamp(), stamp); });
+  const auto steps = footsteps_->wait_for(5s, [&](const vm::MarkerArray& a) {
+    return !a.markers().empty() && same_time(a.markers()[0].header().stamp(), stamp);
+  });
   ASSERT_TRUE(steps.has_value());
   ASSERT_EQ(steps->markers().size(), 1 + plan->footsteps().size());
   EXPECT_EQ(steps->markers()[0].action(), vm::Marker_Constants::DELETEALL);
   EXPECT_EQ(steps->markers()[1].type(), vm::Marker_Constants::CUBE);
   EXPECT_EQ(steps->markers()[1].pose().position().x(), plan->footsteps()[0].position().x());
 
-  const auto bodies = people_->wait_for(
-      5s, [&](const vm::MarkerArray& a) { return !a.markers().empty() && same_time(a.markers()[0].header().stamp(), stamp); });
+  const auto bodies = people_->wait_for(5s, [&](const vm::MarkerArray& a) {
+    return !a.markers().empty() && same_time(a.markers()[0].header().stamp(), stamp);
+  });
   ASSERT_TRUE(bodies.has_value());
   ASSERT_EQ(bodies->markers().size(), 1 + 3 * kPeople);
   EXPECT_EQ(bodies->markers()[1].type(), vm::Marker_Constants::CYLINDER);
@@ -223,9 +224,8 @@ TEST_F(ros2_bridge, plans_of_the_real_server_come_back_as_path_markers_and_diagn
   EXPECT_EQ(tf->transforms()[0].transform().translation().x(), plan->samples()[0].com().x());
   EXPECT_EQ(tf->transforms()[0].transform().translation().y(), plan->samples()[0].com().y());
 
-  const auto report = diagnostics_->wait_for(5s, [&](const dm::DiagnosticArray& a) {
-    return same_time(a.header().stamp(), stamp) && !a.status().empty();
-  });
+  const auto report = diagnostics_->wait_for(
+      5s, [&](const dm::DiagnosticArray& a) { return same_time(a.header().stamp(), stamp) && !a.status().empty(); });
   ASSERT_TRUE(report.has_value());
   const dm::DiagnosticStatus& status = report->status()[0];
   EXPECT_EQ(status.name(), "safewalk/robot");
@@ -254,9 +254,8 @@ TEST_F(ros2_bridge, plans_of_the_real_server_come_back_as_path_markers_and_diagn
   plan = plans.wait_for_sample(5s);
   ASSERT_TRUE(plan.has_value());
   const auto next = stamp_of(*plan);
-  const auto with_server = diagnostics_->wait_for(5s, [&](const dm::DiagnosticArray& a) {
-    return same_time(a.header().stamp(), next) && !a.status().empty();
-  });
+  const auto with_server = diagnostics_->wait_for(
+      5s, [&](const dm::DiagnosticArray& a) { return same_time(a.header().stamp(), next) && !a.status().empty(); });
   ASSERT_TRUE(with_server.has_value());
   EXPECT_EQ(value_of(with_server->status()[0], "inputs_skipped"), "3");
   EXPECT_EQ(value_of(with_server->status()[0], "solve_ms_p50"), "0.25");
@@ -299,9 +298,16 @@ TEST_F(ros2_bridge_discovery_server, goal_poses_reach_safewalk_through_the_serve
   // lockstep; a simulator with simple discovery alone finds no planner.
   server_ = std::make_unique<ChildProcess>(
       SAFEWALK_SERVER_BIN, std::vector<std::string>{"--domain", std::to_string(domain_), "--robot-id", kRobot});
-  const std::vector<std::string> sim_args{"--scenario", SAFEWALK_SOURCE_DIR "/config/scenarios/demo.yaml",
-                                          "--domain", std::to_string(domain_), "--robot-id", kRobot,
-                                          "--duration", "1", "--discovery-timeout", "10"};
+  const std::vector<std::string> sim_args{"--scenario",
+                                          SAFEWALK_SOURCE_DIR "/config/scenarios/demo.yaml",
+                                          "--domain",
+                                          std::to_string(domain_),
+                                          "--robot-id",
+                                          kRobot,
+                                          "--duration",
+                                          "1",
+                                          "--discovery-timeout",
+                                          "10"};
   {
     ChildProcess sim(SAFEWALK_SIM_BIN, sim_args);
     const auto status = sim.wait_exit(60s);

@@ -106,37 +106,37 @@ TEST(ros2_cdr, path_bytes) {
   path.poses().push_back(pose_stamped(3, 200000000, "ab", 1.5, 3.0, 0.0, 1.0));
 
   Bytes expected{0x00, 0x01, 0x00, 0x00};
-  u32(expected, 3);  // 0: header.stamp.sec
-  u32(expected, 0);  // 4: header.stamp.nanosec
-  u32(expected, 4);  // 8: header.frame_id length ("map" + NUL)
+  u32(expected, 3);        // 0: header.stamp.sec
+  u32(expected, 0);        // 4: header.stamp.nanosec
+  u32(expected, 4);        // 8: header.frame_id length ("map" + NUL)
   chars(expected, "map");  // 12..15
-  u32(expected, 2);  // 16: poses, 2 elements
+  u32(expected, 2);        // 16: poses, 2 elements
   // poses[0] at 20 (its first member is 4-byte aligned: no padding)
-  u32(expected, 3);                                  // 20: stamp.sec
+  u32(expected, 3);                                           // 20: stamp.sec
   expected.insert(expected.end(), {0x00, 0xE1, 0xF5, 0x05});  // 24: nanosec 100000000 = 0x05F5E100
-  u32(expected, 1);                                  // 28: frame_id length (NUL alone)
-  chars(expected, "");                               // 32
-  zeros(expected, 7);                                // 33 -> 40: align the double
-  f64_bits(expected, kBits1);                        // 40: position.x
-  f64_bits(expected, kBits2);                        // 48: position.y
-  f64_bits(expected, kBits0);                        // 56: position.z
-  f64_bits(expected, kBits0);                        // 64: orientation.x
-  f64_bits(expected, kBits0);                        // 72: orientation.y
-  f64_bits(expected, kBits0);                        // 80: orientation.z
-  f64_bits(expected, kBits1);                        // 88: orientation.w
+  u32(expected, 1);                                           // 28: frame_id length (NUL alone)
+  chars(expected, "");                                        // 32
+  zeros(expected, 7);                                         // 33 -> 40: align the double
+  f64_bits(expected, kBits1);                                 // 40: position.x
+  f64_bits(expected, kBits2);                                 // 48: position.y
+  f64_bits(expected, kBits0);                                 // 56: position.z
+  f64_bits(expected, kBits0);                                 // 64: orientation.x
+  f64_bits(expected, kBits0);                                 // 72: orientation.y
+  f64_bits(expected, kBits0);                                 // 80: orientation.z
+  f64_bits(expected, kBits1);                                 // 88: orientation.w
   // poses[1] at 96
-  u32(expected, 3);                                  // 96: stamp.sec
+  u32(expected, 3);                                           // 96: stamp.sec
   expected.insert(expected.end(), {0x00, 0xC2, 0xEB, 0x0B});  // 100: nanosec 200000000 = 0x0BEBC200
-  u32(expected, 3);                                  // 104: frame_id length ("ab" + NUL)
-  chars(expected, "ab");                             // 108..110
-  zeros(expected, 1);                                // 111 -> 112: align the double
-  f64_bits(expected, kBits1_5);                      // 112: position.x
-  f64_bits(expected, kBits3);                        // 120: position.y
-  f64_bits(expected, kBits0);                        // 128: position.z
-  f64_bits(expected, kBits0);                        // 136: orientation.x
-  f64_bits(expected, kBits0);                        // 144: orientation.y
-  f64_bits(expected, kBits0);                        // 152: orientation.z
-  f64_bits(expected, kBits1);                        // 160: orientation.w; 168 bytes of data
+  u32(expected, 3);                                           // 104: frame_id length ("ab" + NUL)
+  chars(expected, "ab");                                      // 108..110
+  zeros(expected, 1);                                         // 111 -> 112: align the double
+  f64_bits(expected, kBits1_5);                               // 112: position.x
+  f64_bits(expected, kBits3);                                 // 120: position.y
+  f64_bits(expected, kBits0);                                 // 128: position.z
+  f64_bits(expected, kBits0);                                 // 136: orientation.x
+  f64_bits(expected, kBits0);                                 // 144: orientation.y
+  f64_bits(expected, kBits0);                                 // 152: orientation.z
+  f64_bits(expected, kBits1);                                 // 160: orientation.w; 168 bytes of data
   ASSERT_EQ(expected.size(), 4u + 168u);
   EXPECT_EQ(serialize<nav_msgs::msg::PathPubSubType>(path), expected);
 }
@@ -149,24 +149,24 @@ TEST(ros2_cdr, diagnostic_status_level_is_one_octet) {
   status.name("n");
   array.status().push_back(status);
   Bytes expected{0x00, 0x01, 0x00, 0x00};
-  u32(expected, 0);        // 0: stamp.sec
-  u32(expected, 0);        // 4: stamp.nanosec
-  u32(expected, 1);        // 8: frame_id length
-  chars(expected, "");     // 12
-  zeros(expected, 3);      // 13 -> 16: align the uint32 count
-  u32(expected, 1);        // 16: status, 1 element
-  expected.push_back(1);   // 20: level, one octet (WARN)
-  zeros(expected, 3);      // 21 -> 24: align the name's length
-  u32(expected, 2);        // 24: name length ("n" + NUL)
-  chars(expected, "n");    // 28..29
-  zeros(expected, 2);      // 30 -> 32
-  u32(expected, 1);        // 32: message length
-  chars(expected, "");     // 36
-  zeros(expected, 3);      // 37 -> 40
-  u32(expected, 1);        // 40: hardware_id length
-  chars(expected, "");     // 44
-  zeros(expected, 3);      // 45 -> 48
-  u32(expected, 0);        // 48: values, 0 elements; 52 bytes of data
+  u32(expected, 0);       // 0: stamp.sec
+  u32(expected, 0);       // 4: stamp.nanosec
+  u32(expected, 1);       // 8: frame_id length
+  chars(expected, "");    // 12
+  zeros(expected, 3);     // 13 -> 16: align the uint32 count
+  u32(expected, 1);       // 16: status, 1 element
+  expected.push_back(1);  // 20: level, one octet (WARN)
+  zeros(expected, 3);     // 21 -> 24: align the name's length
+  u32(expected, 2);       // 24: name length ("n" + NUL)
+  chars(expected, "n");   // 28..29
+  zeros(expected, 2);     // 30 -> 32
+  u32(expected, 1);       // 32: message length
+  chars(expected, "");    // 36
+  zeros(expected, 3);     // 37 -> 40
+  u32(expected, 1);       // 40: hardware_id length
+  chars(expected, "");    // 44
+  zeros(expected, 3);     // 45 -> 48
+  u32(expected, 0);       // 48: values, 0 elements; 52 bytes of data
   ASSERT_EQ(expected.size(), 4u + 52u);
   EXPECT_EQ(serialize<diagnostic_msgs::msg::DiagnosticArrayPubSubType>(array), expected);
 }

@@ -52,30 +52,24 @@ fdds::Topic* make_topic(fdds::DomainParticipant* participant, const char* name, 
   return topic;
 }
 
-// rclcpp's default publisher, as rmw_fastrtps creates it: reliable, volatile,
-// keep last `depth`, asynchronous publication, preallocated-with-realloc
-// history, no data sharing.
-fdds::DataWriterQos ros_writer_qos(int depth) {
-  fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
+// The QoS of an rclcpp default publisher / subscription as rmw_fastrtps
+// creates it (rmw_qos_profile_default with a depth): reliable, volatile,
+// keep last `depth`, preallocated-with-realloc history, no data sharing.
+template <class Qos>
+Qos ros_qos(Qos qos, int depth) {
   qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
   qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   qos.history().depth = depth;
-  qos.publish_mode().kind = eprosima::fastrtps::ASYNCHRONOUS_PUBLISH_MODE;
   qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   qos.data_sharing().off();
   return qos;
 }
 
-// rclcpp's default subscription: reliable, volatile, keep last 10.
-fdds::DataReaderQos ros_reader_qos() {
-  fdds::DataReaderQos qos = fdds::DATAREADER_QOS_DEFAULT;
-  qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-  qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
-  qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-  qos.history().depth = kRosHistoryDepth;
-  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
-  qos.data_sharing().off();
+// ... and a publisher's writer publishes asynchronously.
+fdds::DataWriterQos ros_writer_qos(int depth) {
+  fdds::DataWriterQos qos = ros_qos(fdds::DATAWRITER_QOS_DEFAULT, depth);
+  qos.publish_mode().kind = eprosima::fastrtps::ASYNCHRONOUS_PUBLISH_MODE;
   return qos;
 }
 
@@ -115,8 +109,7 @@ struct Bridge::Impl {
   fdds::Subscriber* ros_subscriber = nullptr;
   fdds::DataReader* goal_poses = nullptr;
   using PathWriter = RosWriter<nav_msgs::msg::Path, nav_msgs::msg::PathPubSubType>;
-  using MarkersWriter =
-      RosWriter<visualization_msgs::msg::MarkerArray, visualization_msgs::msg::MarkerArrayPubSubType>;
+  using MarkersWriter = RosWriter<visualization_msgs::msg::MarkerArray, visualization_msgs::msg::MarkerArrayPubSubType>;
   using DiagnosticsWriter =
       RosWriter<diagnostic_msgs::msg::DiagnosticArray, diagnostic_msgs::msg::DiagnosticArrayPubSubType>;
   std::unique_ptr<PathWriter> path_out;
@@ -133,12 +126,7 @@ struct Bridge::Impl {
   std::uint64_t plans_published = 0;
 
   Impl(int domain, const MessageOptions& o, const std::string& qos_file)
-      : options(o),
-        node(domain, qos_file),
-        goals(node),
-        plans(node),
-        crowds(node),
-        server_diagnostics(node) {
+      : options(o), node(domain, qos_file), goals(node), plans(node), crowds(node), server_diagnostics(node) {
     fdds::DomainParticipant* participant = node.participant();
     ros_publisher = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     ros_subscriber = participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
@@ -146,16 +134,13 @@ struct Bridge::Impl {
       throw client::DdsError("cannot create the ROS 2 publisher/subscriber");
     }
     fdds::Topic* goal_topic = make_topic(
-        participant, kGoalPoseTopic,
-        fdds::TypeSupport(new GuardedType<geometry_msgs::msg::PoseStampedPubSubType>()));
-    goal_poses = ros_subscriber->create_datareader(goal_topic, ros_reader_qos());
+        participant, kGoalPoseTopic, fdds::TypeSupport(new GuardedType<geometry_msgs::msg::PoseStampedPubSubType>()));
+    goal_poses = ros_subscriber->create_datareader(goal_topic, ros_qos(fdds::DATAREADER_QOS_DEFAULT, kRosHistoryDepth));
     if (goal_poses == nullptr) throw client::DdsError(std::string("cannot create the reader of ") + kGoalPoseTopic);
     path_out = std::make_unique<PathWriter>(participant, ros_publisher, kComPathTopic);
-    footsteps_out =
-        std::make_unique<MarkersWriter>(participant, ros_publisher, kFootstepsTopic);
+    footsteps_out = std::make_unique<MarkersWriter>(participant, ros_publisher, kFootstepsTopic);
     people_out = std::make_unique<MarkersWriter>(participant, ros_publisher, kPeopleTopic);
-    diagnostics_out =
-        std::make_unique<DiagnosticsWriter>(participant, ros_publisher, kDiagnosticsTopic);
+    diagnostics_out = std::make_unique<DiagnosticsWriter>(participant, ros_publisher, kDiagnosticsTopic);
     tf_out = std::make_unique<TfWriter>(participant, ros_publisher, kTfTopic, kTfHistoryDepth);
   }
 
@@ -182,8 +167,7 @@ struct Bridge::Impl {
   }
 
   void publish_diagnostics(const builtin_interfaces::msg::Time& stamp) {
-    auto array = diagnostics(last_plan ? &*last_plan : nullptr, server ? &*server : nullptr, counters, options,
-                             stamp);
+    auto array = diagnostics(last_plan ? &*last_plan : nullptr, server ? &*server : nullptr, counters, options, stamp);
     diagnostics_out->write(array);
   }
 

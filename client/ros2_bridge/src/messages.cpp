@@ -25,21 +25,21 @@ constexpr const char* kPeopleNs = "people";
 constexpr const char* kPredictionsNs = "predictions";
 constexpr const char* kPeopleIdsNs = "people_ids";
 
-constexpr double kFootThickness = 0.02;   // m, height of the support-foot cube
-constexpr double kStepLineWidth = 0.01;   // m, width of a previewed step's outline
-constexpr double kPersonHeight = 1.70;    // m, height of a person's cylinder
+constexpr double kFootThickness = 0.02;        // m, height of the support-foot cube
+constexpr double kStepLineWidth = 0.01;        // m, width of a previewed step's outline
+constexpr double kPersonHeight = 1.70;         // m, height of a person's cylinder
 constexpr double kPredictionLineWidth = 0.03;  // m, width of a person's predicted track
-constexpr double kIdTextHeight = 0.25;    // m, height of a person's id text
-constexpr double kIdTextLift = 0.20;      // m, the id text above the cylinder
-constexpr double kHeadingMinSpeed = 1e-3; // m/s; slower CoM samples keep the previous heading
+constexpr double kIdTextHeight = 0.25;         // m, height of a person's id text
+constexpr double kIdTextLift = 0.20;           // m, the id text above the cylinder
+constexpr double kHeadingMinSpeed = 1e-3;      // m/s; slower CoM samples keep the previous heading
 
 struct Rgba {
   float r, g, b, a;
 };
-constexpr Rgba kSupportColour{0.1f, 0.7f, 0.2f, 0.9f};   // green, filled
-constexpr Rgba kLeftStepColour{0.2f, 0.4f, 1.0f, 1.0f};  // blue outline
-constexpr Rgba kRightStepColour{1.0f, 0.5f, 0.1f, 1.0f}; // orange outline
-constexpr Rgba kPersonColour{0.8f, 0.2f, 0.2f, 0.6f};    // translucent red
+constexpr Rgba kSupportColour{0.1f, 0.7f, 0.2f, 0.9f};    // green, filled
+constexpr Rgba kLeftStepColour{0.2f, 0.4f, 1.0f, 1.0f};   // blue outline
+constexpr Rgba kRightStepColour{1.0f, 0.5f, 0.1f, 1.0f};  // orange outline
+constexpr Rgba kPersonColour{0.8f, 0.2f, 0.2f, 0.6f};     // translucent red
 constexpr Rgba kPredictionColour{0.8f, 0.2f, 0.2f, 1.0f};
 constexpr Rgba kIdColour{1.0f, 1.0f, 1.0f, 1.0f};
 
@@ -157,8 +157,7 @@ double from_ros_time(const builtin_interfaces::msg::Time& t) {
 }
 
 std::optional<safewalk::WalkGoal> goal_from_pose(const geometry_msgs::msg::PoseStamped& pose,
-                                                  const MessageOptions& options, std::uint64_t seq,
-                                                  std::string* why) {
+                                                 const MessageOptions& options, std::uint64_t seq, std::string* why) {
   const std::string& frame = pose.header().frame_id();
   if (frame != options.frame_id) {
     if (why != nullptr) {

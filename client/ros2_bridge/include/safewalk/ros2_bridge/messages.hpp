@@ -44,8 +44,7 @@ double from_ros_time(const builtin_interfaces::msg::Time& t);
 /// or its position is not finite (the pose's orientation is not used: a position
 /// goal has no heading).
 std::optional<safewalk::WalkGoal> goal_from_pose(const geometry_msgs::msg::PoseStamped& pose,
-                                                  const MessageOptions& options, std::uint64_t seq,
-                                                  std::string* why);
+                                                 const MessageOptions& options, std::uint64_t seq, std::string* why);
 
 /// The planned CoM samples (N + 1 poses at z = 0, stamped with the sample
 /// times, oriented along the CoM velocity), header stamp = the plan's stamp.
@@ -64,8 +63,7 @@ tf2_msgs::msg::TFMessage com_transform(const safewalk::WalkPlan& plan, const Mes
 /// A DELETEALL marker first (old markers vanish), then the support foot
 /// (footsteps[0]) as a filled CUBE, then every previewed step as a closed
 /// LINE_STRIP outline: 1 + footsteps.size() markers.
-visualization_msgs::msg::MarkerArray footstep_markers(const safewalk::WalkPlan& plan,
-                                                     const MessageOptions& options);
+visualization_msgs::msg::MarkerArray footstep_markers(const safewalk::WalkPlan& plan, const MessageOptions& options);
 
 /// A DELETEALL marker first, then per person a CYLINDER (its body at the
 /// observation), a LINE_STRIP of its positions predicted at constant velocity
@@ -73,8 +71,7 @@ visualization_msgs::msg::MarkerArray footstep_markers(const safewalk::WalkPlan& 
 /// and a TEXT_VIEW_FACING with its id: 1 + 3 * people markers. Without a
 /// crowd, the DELETEALL marker alone.
 visualization_msgs::msg::MarkerArray people_markers(const safewalk::CrowdObservation* crowd,
-                                                   const safewalk::WalkPlan& plan,
-                                                   const MessageOptions& options);
+                                                    const safewalk::WalkPlan& plan, const MessageOptions& options);
 
 /// What the bridge itself has done (the second DiagnosticStatus).
 struct BridgeCounters {
@@ -99,8 +96,7 @@ std::uint8_t diagnostic_level(const safewalk::WalkPlan& plan);
 /// (no plan yet: the first status is STALE).
 diagnostic_msgs::msg::DiagnosticArray diagnostics(const safewalk::WalkPlan* plan,
                                                   const safewalk::ServerDiagnostics* server,
-                                                  const BridgeCounters& bridge,
-                                                  const MessageOptions& options,
+                                                  const BridgeCounters& bridge, const MessageOptions& options,
                                                   const builtin_interfaces::msg::Time& stamp);
 
 }  // namespace safewalk::ros2_bridge
