@@ -154,9 +154,13 @@ struct Bridge::Impl {
       std::string why;
       if (auto goal = goal_from_pose(pose, options, goal_seq + 1, &why)) {
         ++goal_seq;
-        goals.write(*goal);
-        ++counters.goals_forwarded;
-        counters.last_refusal.clear();
+        try {
+          goals.write(*goal);
+          ++counters.goals_forwarded;
+          counters.last_refusal.clear();
+        } catch (const client::DdsError& e) {  // the bridge goes on; the next pose may pass
+          std::cerr << "safewalk-ros2-bridge: " << e.what() << '\n';
+        }
       } else {
         ++counters.goals_refused;
         counters.last_refusal = why;
