@@ -15,3 +15,7 @@ add_executable(safewalk-ros2-bridge src/main.cpp)
 # the solver's options header.
 target_include_directories(safewalk-ros2-bridge PRIVATE ${PROJECT_SOURCE_DIR}/server/solver/include)
 target_link_libraries(safewalk-ros2-bridge PRIVATE safewalk::ros2_bridge safewalk::cli)
+
+if(SAFEWALK_INSTALL)
+  install(TARGETS safewalk-ros2-bridge RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

@@ -18,7 +18,7 @@ target_include_directories(test_ros2_messages PRIVATE ${PROJECT_SOURCE_DIR}/test
 # safewalk-ros2-bridge and safewalk-server as processes on a private domain.
 safewalk_add_test(test_ros2_bridge
   SOURCES test_bridge.cpp
-  LIBS safewalk::ros2_msgs safewalk::client
+  LIBS safewalk::ros2_msgs safewalk::client safewalk::version
   LABELS ros2 dds)
 target_include_directories(test_ros2_bridge PRIVATE ${PROJECT_SOURCE_DIR}/tests/dds)
 target_compile_definitions(test_ros2_bridge PRIVATE

@@ -4,12 +4,14 @@
 // rclcpp's defaults), with the safewalk side checked through the client
 // library: goal poses become WalkGoals; with the real safewalk-server and a
 // state writer, every plan comes back as a Path, two MarkerArrays, a
-// DiagnosticArray and a transform that match it.
+// DiagnosticArray and a transform that match it, and the server's own
+// diagnostics join the DiagnosticArray.
 #include "dds_test_support.hpp"
 #include "ros_participant.hpp"
 
 #include "safewalk/client/convert.hpp"
 #include "safewalk/client/node.hpp"
+#include "safewalk/version.hpp"
 
 #include "diagnostic_msgs/msg/DiagnosticArrayPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
@@ -41,6 +43,7 @@ constexpr std::size_t kPeople = 2;
 // apart, until a plan shows the goal (at most this long).
 constexpr auto kGoalTimeout = std::chrono::seconds(10);
 constexpr auto kStatePeriod = std::chrono::milliseconds(50);
+constexpr const char* kStatsPeriod = "0.5";  // s, the server's --stats-period
 
 std::string value_of(const dm::DiagnosticStatus& s, const std::string& key) {
   for (const auto& kv : s.values())
@@ -154,14 +157,13 @@ TEST_F(ros2_bridge, a_goal_pose_becomes_a_walk_goal_and_another_frame_is_refused
 
 TEST_F(ros2_bridge, plans_of_the_real_server_come_back_as_path_markers_and_diagnostics) {
   server_ = std::make_unique<ChildProcess>(
-      SAFEWALK_SERVER_BIN, std::vector<std::string>{"--domain", std::to_string(domain_), "--robot-id", kRobot});
+      SAFEWALK_SERVER_BIN, std::vector<std::string>{"--domain", std::to_string(domain_), "--robot-id", kRobot,
+                                                    "--stats-period", kStatsPeriod});
   client::Writer<safewalk::RobotState> states(*node_);
   client::Writer<safewalk::CrowdObservation> crowds(*node_);
-  client::Writer<safewalk::ServerDiagnostics> server_diagnostics(*node_);
   client::Reader<safewalk::WalkPlan> plans(*node_);
   ASSERT_TRUE(states.wait_for_match(10s)) << "server did not start: " << server_->stderr_text();
   ASSERT_TRUE(crowds.wait_for_match(10s, 2));  // the server and the bridge
-  ASSERT_TRUE(server_diagnostics.wait_for_match(10s));
   ASSERT_TRUE(plans.wait_for_match(10s));
 
   auto pose = goal_pose(kFrame, 3.0, 0.5);
@@ -241,26 +243,30 @@ TEST_F(ros2_bridge, plans_of_the_real_server_come_back_as_path_markers_and_diagn
           : dm::DiagnosticStatus_Constants::WARN;
   EXPECT_EQ(status.level(), expected_level) << client::to_string(plan->status());
 
-  // Server diagnostics heard on safewalk/diagnostics join the planner's status.
-  safewalk::ServerDiagnostics d;
-  d.robot_id(kRobot);
-  d.version("test");
-  d.inputs_skipped(3);
-  d.solve_ms_p50(0.25);
-  d.solve_ms_p99(2.5);
-  server_diagnostics.write(d);
-  ASSERT_TRUE(server_diagnostics.wait_for_acknowledgments(5s));
-  states.write(safewalk::test::standing_state(kRobot, ++seq));
-  plan = plans.wait_for_sample(5s);
-  ASSERT_TRUE(plan.has_value());
-  const auto next = stamp_of(*plan);
-  const auto with_server = diagnostics_->wait_for(
-      5s, [&](const dm::DiagnosticArray& a) { return same_time(a.header().stamp(), next) && !a.status().empty(); });
-  ASSERT_TRUE(with_server.has_value());
-  EXPECT_EQ(value_of(with_server->status()[0], "inputs_skipped"), "3");
-  EXPECT_EQ(value_of(with_server->status()[0], "solve_ms_p50"), "0.25");
-  EXPECT_EQ(value_of(with_server->status()[0], "solve_ms_p99"), "2.5");
-  EXPECT_EQ(value_of(with_server->status()[0], "server_version"), "test");
+  // The server's own diagnostics (safewalk/diagnostics, every
+  // kStatsPeriod s) join the planner's status once heard.
+  std::optional<dm::DiagnosticArray> with_server;
+  const auto stats_deadline = std::chrono::steady_clock::now() + kGoalTimeout;
+  while (!with_server && std::chrono::steady_clock::now() < stats_deadline) {
+    std::this_thread::sleep_for(kStatePeriod);
+    states.write(safewalk::test::standing_state(kRobot, ++seq));
+    plan = plans.wait_for_sample(5s);
+    ASSERT_TRUE(plan.has_value()) << "no plan for state " << seq;
+    const auto next = stamp_of(*plan);
+    const auto array = diagnostics_->wait_for(5s, [&](const dm::DiagnosticArray& a) {
+      return same_time(a.header().stamp(), next) && !a.status().empty();
+    });
+    ASSERT_TRUE(array.has_value()) << "no DiagnosticArray for the plan of state " << seq;
+    if (value_of(array->status()[0], "server_version") == safewalk::kVersion) with_server = array;
+  }
+  ASSERT_TRUE(with_server.has_value()) << "the server's diagnostics never reached /diagnostics";
+  const dm::DiagnosticStatus& s = with_server->status()[0];
+  EXPECT_GE(std::stoull(value_of(s, "plans")), 1u);
+  EXPECT_EQ(value_of(s, "states_refused"), "0");
+  EXPECT_EQ(value_of(s, "goals_refused"), "0");
+  EXPECT_GT(std::stod(value_of(s, "solve_ms_p50")), 0.0);
+  EXPECT_GE(std::stod(value_of(s, "solve_ms_p99")), std::stod(value_of(s, "solve_ms_p50")));
+  EXPECT_NE(value_of(s, "inputs_skipped"), "<missing inputs_skipped>");
 }
 
 // The same participants through a Fast DDS discovery server
