@@ -84,6 +84,25 @@ class RosParticipant {
   std::deque<std::function<void()>> cleanups_;
 };
 
+// How many remote endpoints an endpoint has matched, to wait on.
+class MatchCount {
+ public:
+  void set(int count) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    count_ = count;
+    changed_.notify_all();
+  }
+  bool wait(std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return changed_.wait_for(lock, timeout, [&] { return count_ > 0; });
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  int count_ = 0;
+};
+
 template <class PubSub>
 class RosPublisher : public fdds::DataWriterListener {
  public:
@@ -95,21 +114,14 @@ class RosPublisher : public fdds::DataWriterListener {
     ros.on_destruction([w = writer_] { w->set_listener(nullptr); });
   }
   void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
-    std::lock_guard<std::mutex> lock(mutex_);
-    matched_ = s.current_count;
-    changed_.notify_all();
+    matched_.set(s.current_count);
   }
-  bool wait_for_match(std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    return changed_.wait_for(lock, timeout, [&] { return matched_ > 0; });
-  }
+  bool wait_for_match(std::chrono::milliseconds timeout) { return matched_.wait(timeout); }
   bool write(T& sample) { return writer_->write(&sample); }
 
  private:
   fdds::DataWriter* writer_ = nullptr;
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  int matched_ = 0;
+  MatchCount matched_;
 };
 
 template <class PubSub>
@@ -133,14 +145,9 @@ class RosSubscription : public fdds::DataReaderListener {
     }
   }
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
-    std::lock_guard<std::mutex> lock(mutex_);
-    matched_ = s.current_count;
-    changed_.notify_all();
+    matched_.set(s.current_count);
   }
-  bool wait_for_match(std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    return changed_.wait_for(lock, timeout, [&] { return matched_ > 0; });
-  }
+  bool wait_for_match(std::chrono::milliseconds timeout) { return matched_.wait(timeout); }
   /// The first queued sample for which `accept` holds (earlier ones are
   /// dropped), waiting up to `timeout`.
   std::optional<T> wait_for(std::chrono::milliseconds timeout, const std::function<bool(const T&)>& accept) {
@@ -161,7 +168,7 @@ class RosSubscription : public fdds::DataReaderListener {
   std::mutex mutex_;
   std::condition_variable changed_;
   std::deque<T> samples_;
-  int matched_ = 0;
+  MatchCount matched_;
 };
 
 }  // namespace safewalk::test
