@@ -1,5 +1,5 @@
 # Installed layout (cmake --install <build> --prefix P):
-#   P/bin/safewalk-{server,sim,eval,listen,bridge,mapgen}
+#   P/bin/safewalk-{server,sim,eval,listen,bridge,ros2-bridge,mapgen}
 #   P/lib/libsafewalk_{client,idl,paths}.a
 #   P/include/safewalk/{client,paths,planner/types.hpp,version.hpp}, P/include/safewalk/idl/safewalk*.h
 #   P/share/safewalk/{qos.xml,server.yaml,scenarios/,maps/,idl/safewalk.idl}
