@@ -11,6 +11,7 @@ strategy: mitigation
 
 # OctoMap of static obstacles (.bt/.ot); empty = none. --map overrides.
 # Relative paths are resolved against this file's folder, then the map search path.
+# map_sha256: <64 hex digits> beside it pins that file (safewalk-mapgen prints it); another digest is refused.
 map: ""
 
 robot:                 # table 8.1 (HRP-2-like)

@@ -3,6 +3,8 @@
 # The repository root, independent of the top-level project that adds us.
 get_filename_component(SAFEWALK_REPO_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 
+# SHA-256 of map files (pinned maps): OpenSSL's libcrypto (libssl-dev).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 add_library(safewalk_obstacles
   src/obstacle_map.cpp
   src/map_io.cpp
@@ -16,7 +18,7 @@ target_include_directories(safewalk_obstacles
 target_include_directories(safewalk_obstacles SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(safewalk_obstacles
   PUBLIC Eigen3::Eigen fcl ${OCTOMAP_LIBRARIES}
-  PRIVATE safewalk::yaml safewalk::paths)
+  PRIVATE safewalk::yaml safewalk::paths OpenSSL::Crypto)
 # The map search path: the data directory's maps/ (installed: the OctoMaps
 # and their descriptions), in the build tree preceded by <build>/maps.
 set(SAFEWALK_MAP_DIR ${PROJECT_BINARY_DIR}/maps CACHE INTERNAL "generated OctoMaps")

@@ -128,7 +128,9 @@ Scenario parse(const yaml::Document& doc, const std::string& origin) {
       TimedGoal timed;
       const yaml::Map g = goals->map(i);
       timed.goal = parse_goal(g, &timed.time);
-      if (!s.goals.empty() && timed.time < s.goals.back().time) g.fail("t", "expected times in increasing order");
+      // Strictly: of two goals at the same time only the later would count.
+      if (!s.goals.empty() && !(timed.time > s.goals.back().time))
+        g.fail("t", "expected times in increasing order (each later than the one before)");
       s.goals.push_back(timed);
     }
   } else {
@@ -136,6 +138,12 @@ Scenario parse(const yaml::Document& doc, const std::string& origin) {
   }
 
   s.map = root.text("map", s.map);
+  s.map_sha256 = root.text("map_sha256", s.map_sha256);
+  if (!s.map_sha256.empty()) {
+    if (!obstacles::is_sha256_hex(s.map_sha256))
+      root.fail("map_sha256", "expected the map's SHA-256 (64 lower-case hex digits, as safewalk-mapgen prints it)");
+    if (s.map.empty()) root.fail("map_sha256", "pins a map but the scenario names no 'map'");
+  }
   if (const auto crowd = root.optional_map("crowd")) parse_crowd(*crowd, s);
 
   if (const auto p = root.optional_map("perception")) {
@@ -213,6 +221,7 @@ std::shared_ptr<const obstacles::ObstacleMap> load_scenario_map(const Scenario& 
   if (path.empty()) return nullptr;
   obstacles::MapOptions options;
   options.body_height = robot.body_height;
+  options.sha256 = s.map_sha256;
   try {
     return obstacles::load_map(path, options);
   } catch (const obstacles::MapError& e) {

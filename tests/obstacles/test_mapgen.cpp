@@ -180,7 +180,7 @@ TEST(obstacles_MapDescription, BadDescriptionsNameLineAndField) {
   EXPECT_EQ(parse_error(head + "  - {type: pillar, center: [10, 10], radius: 0.2, height: 1}\n"),
             "m.yaml:4: obstacles[0] (pillar): lies entirely outside the bounds");
   EXPECT_EQ(parse_error("resolution: 0\nbounds: {min: [0, 0, 0], max: [5, 5, 2]}\nfloor: true\n"),
-            "m.yaml:1: map: 'resolution' must be in (0, 1] m (got 0)");
+            "m.yaml:1: map: 'resolution' must be in [0.001, 1] m (got 0)");
   EXPECT_EQ(parse_error("resolution: 0.05\nfloor: true\n"), "m.yaml:1: bounds: missing 'bounds: {min: [x, y, z], max: [x, y, z]}'");
   EXPECT_EQ(parse_error("resolution: 0.05\nbounds: {min: [0, 0, 0], max: [5, 5, 2]\n").rfind("m.yaml:", 0), 0u);
   EXPECT_EQ(parse_error("resolution: 0.05\nbounds: {min: [0, 0, 0], max: [5, 5, 2]}\n"),

@@ -1,5 +1,6 @@
 // Map descriptions (YAML) -> OctoMap (map_description.hpp, docs/obstacles.md).
 #include "safewalk/obstacles/map_description.hpp"
+#include "safewalk/obstacles/obstacle_map.hpp"
 
 #include "safewalk/yaml/reader.hpp"
 
@@ -16,7 +17,6 @@ namespace safewalk::obstacles {
 namespace {
 
 constexpr double kEps = 1e-9;  // m, boundaries of primitives are inclusive within this
-constexpr double kMaxResolution = 1.0;  // m, coarsest leaf voxel a description may ask for
 
 constexpr const char* kTopLabel = "map";  // FileLine label of the description's top level
 
@@ -106,7 +106,7 @@ MapDescription parse(const yaml::Document& doc, const std::string& source) {
   const yaml::Map root = doc.root().labelled(kTopLabel);
   root.allow("name");
   root.allow("description");
-  d.resolution = root.number("resolution", yaml::open_closed(0.0, kMaxResolution, "m"));
+  d.resolution = root.number("resolution", yaml::closed(kMinMapResolution, kMaxMapResolution, "m"));
   if (!root.is_map("bounds")) {
     if (root.has("bounds")) root.fail("bounds", "'bounds' must be {min: [x, y, z], max: [x, y, z]}");
     throw DescriptionError(source + ":" + std::to_string(root.line()) +
@@ -225,11 +225,11 @@ MapDescription parse_map_description(const std::string& yaml_text, const std::st
 }
 
 MapDescription load_map_description(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw DescriptionError(path + ": cannot open the map description");
-  std::stringstream s;
-  s << f.rdbuf();
-  return parse_map_description(s.str(), path);
+  try {
+    return parse(yaml::Document::load(path, path, yaml::Style::FileLine), path);
+  } catch (const yaml::Error& e) {
+    throw DescriptionError(e.what());
+  }
 }
 
 std::unique_ptr<octomap::OcTree> build_octree(const MapDescription& d, double resolution_override) {

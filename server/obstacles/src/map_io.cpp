@@ -12,9 +12,11 @@
 #include "safewalk/paths/data_dir.hpp"
 
 #include <octomap/OcTree.h>
+#include <openssl/evp.h>
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -33,6 +35,8 @@ namespace {
 constexpr const char* kBinaryHeader = "# Octomap OcTree binary file";
 constexpr const char* kFullHeader = "# Octomap OcTree file";
 constexpr int kTreeDepth = 16;  // octomap's fixed maximum depth
+constexpr int kMaxHeaderLines = 64;       // lines between the first and 'data' (comments included)
+constexpr std::size_t kMaxHeaderLineChars = 256;  // a longer header line is not an OctoMap's
 
 [[noreturn]] void fail(const std::string& path, const std::string& why) { throw MapError("map '" + path + "': " + why); }
 
@@ -51,7 +55,7 @@ Header parse_header(const std::string& bytes, const std::string& path) {
   auto next_line = [&](std::string* line) {
     if (pos >= bytes.size()) return false;
     std::size_t end = bytes.find('\n', pos);
-    if (end == std::string::npos || end - pos > 256) return false;
+    if (end == std::string::npos || end - pos > kMaxHeaderLineChars) return false;
     *line = bytes.substr(pos, end - pos);
     if (!line->empty() && line->back() == '\r') line->pop_back();
     pos = end + 1;
@@ -67,26 +71,50 @@ Header parse_header(const std::string& bytes, const std::string& path) {
     fail(path, "truncated or corrupt (not an OctoMap file: first line is not '" + std::string(kBinaryHeader) +
                    "' or '" + kFullHeader + "')");
   bool have_size = false, have_res = false;
-  for (int lines = 0; lines < 64; ++lines) {
+  for (int lines = 0; lines < kMaxHeaderLines; ++lines) {
     if (!next_line(&line)) fail(path, "truncated or corrupt (header ends before 'data')");
     if (line.empty() || line[0] == '#') continue;
     std::istringstream in(line);
     std::string token;
     in >> token;
+    // Each field once, with one value and nothing after it.
+    const auto value_ends = [&](const char* field) {
+      std::string rest;
+      if (in.fail() || (in >> rest))
+        fail(path, std::string("truncated or corrupt (header line '") + line.substr(0, 64) + "' is not '" + field +
+                       " <value>')");
+    };
+    const auto once = [&](bool seen, const char* field) {
+      if (seen) fail(path, std::string("truncated or corrupt (header repeats '") + field + "')");
+    };
     if (token == "data") {
+      value_ends("data");
       if (h.id.empty()) fail(path, "truncated or corrupt (header has no 'id')");
       if (!have_size || !have_res) fail(path, "truncated or corrupt (header lacks 'size' or 'res')");
       h.data_offset = pos;
       return h;
     } else if (token == "id") {
+      once(!h.id.empty(), "id");
       in >> h.id;
+      value_ends("id <type>");
     } else if (token == "size") {
+      once(have_size, "size");
       in >> h.size;
-      have_size = !in.fail();
+      value_ends("size <nodes>");
+      have_size = true;
     } else if (token == "res") {
+      once(have_res, "res");
       in >> h.res;
-      have_res = !in.fail() && std::isfinite(h.res) && h.res > 0.0;
-      if (!have_res) fail(path, "truncated or corrupt (header 'res' is not a positive number)");
+      value_ends("res <m>");
+      if (!std::isfinite(h.res) || h.res <= 0.0)
+        fail(path, "truncated or corrupt (header 'res' is not a positive number)");
+      if (h.res < kMinMapResolution || h.res > kMaxMapResolution) {
+        std::ostringstream s;
+        s << "resolution " << h.res << " m outside [" << kMinMapResolution << ", " << kMaxMapResolution
+          << "] m (corrupt header?)";
+        fail(path, s.str());
+      }
+      have_res = true;
     } else {
       fail(path, "truncated or corrupt (unknown header field '" + token.substr(0, 32) + "')");
     }
@@ -111,6 +139,8 @@ class StreamCheck {
     *count = 0;
     return full_node(0, count);
   }
+  // Bytes left after the node stream walked.
+  std::size_t remaining() const { return static_cast<std::size_t>(end_ - p_); }
 
  private:
   std::string binary_node(int depth, unsigned long long* count) {
@@ -150,7 +180,8 @@ class StreamCheck {
   const char* end_;
 };
 
-std::unique_ptr<octomap::OcTree> read_tree(const std::string& path) {
+// The whole file, or MapError.
+std::string read_file(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) {
     if (errno == ENOENT || errno == ENOTDIR) fail(path, "file not found");
@@ -161,6 +192,15 @@ std::unique_ptr<octomap::OcTree> read_tree(const std::string& path) {
   if (!file) fail(path, std::string("not readable (") + std::strerror(errno) + ")");
   std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
   if (file.bad()) fail(path, "not readable (read error)");
+  return bytes;
+}
+
+std::unique_ptr<octomap::OcTree> read_tree(const std::string& path, const std::string& pinned_sha256) {
+  const std::string bytes = read_file(path);
+  if (!pinned_sha256.empty()) {
+    const std::string actual = sha256_hex(bytes);
+    if (actual != pinned_sha256) fail(path, "sha256 " + actual + " is not the pinned " + pinned_sha256);
+  }
   if (bytes.empty()) fail(path, "empty file");
 
   const Header h = parse_header(bytes, path);
@@ -171,6 +211,11 @@ std::unique_ptr<octomap::OcTree> read_tree(const std::string& path) {
   unsigned long long nodes = 0;
   const std::string why = h.binary ? check.binary(&nodes) : check.full(&nodes);
   if (!why.empty()) fail(path, "truncated or corrupt (" + why + ")");
+  // octomap's readers stop at the end of the node stream and never look
+  // further: anything after it is garbage appended or a stream that is not
+  // the one the header describes.
+  if (check.remaining() > 0)
+    fail(path, std::to_string(check.remaining()) + " bytes after the node stream (corrupt or not an OctoMap)");
   if (nodes != h.size) {
     std::ostringstream s;
     s << "truncated or corrupt (header says " << h.size << " nodes, data has " << nodes << ")";
@@ -215,10 +260,34 @@ bool ends_with(const std::string& s, const std::string& suffix) {
 
 }  // namespace
 
+std::string sha256_hex(const std::string& bytes) {
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int size = 0;
+  if (EVP_Digest(bytes.data(), bytes.size(), digest, &size, EVP_sha256(), nullptr) != 1 ||
+      size * 2 != kSha256HexChars)
+    throw std::runtime_error("sha256: OpenSSL's EVP_Digest failed");
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string hex;
+  for (unsigned int i = 0; i < size; ++i) {
+    hex += kHex[digest[i] >> 4];
+    hex += kHex[digest[i] & 0xf];
+  }
+  return hex;
+}
+
+std::string file_sha256(const std::string& path) { return sha256_hex(read_file(path)); }
+
+bool is_sha256_hex(const std::string& text) {
+  return text.size() == kSha256HexChars &&
+         std::all_of(text.begin(), text.end(), [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
+}
+
 std::shared_ptr<const ObstacleMap> load_map(const std::string& path, const MapOptions& options) {
+  if (!options.sha256.empty() && !is_sha256_hex(options.sha256))
+    throw std::invalid_argument("MapOptions.sha256 must be 64 lower-case hex digits (got '" + options.sha256.substr(0, 80) + "')");
   std::unique_ptr<octomap::OcTree> tree;
   try {
-    tree = read_tree(path);
+    tree = read_tree(path, options.sha256);
   } catch (const MapError&) {
     throw;
   } catch (const std::bad_alloc&) {

@@ -7,8 +7,12 @@
 // --occupancy also writes the xy footprint of the obstacle voxels (default
 // MapOptions) as JSON (footprint.hpp), e.g. for scripts/plot_run.py.
 //
-// Prints one line with what it wrote; on a bad description or an unwritable
-// output prints one line naming the file, line and field, and exits 1.
+// Prints one line with what it wrote, then the file's SHA-256 as
+//   sha256 <64 hex digits>  <out>
+// (sha256sum's format): the digest a server config or a scenario pins with
+// `map_sha256:` beside `map:` (docs/obstacles.md). On a bad description or an
+// unwritable output prints one line naming the file, line and field, and
+// exits 1.
 #include "safewalk/obstacles/footprint.hpp"
 #include "safewalk/obstacles/map_description.hpp"
 #include "safewalk/obstacles/obstacle_map.hpp"
@@ -26,7 +30,7 @@ int main(int argc, char** argv) {
   app.add_option("--in", in, "map description (YAML)")->required();
   app.add_option("--out", out, "output OctoMap: .bt (binary) or .ot (full)")->required();
   app.add_option("--resolution", resolution, "leaf voxel size, m (default: the description's)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(safewalk::obstacles::kMinMapResolution, safewalk::obstacles::kMaxMapResolution));
   app.add_option("--occupancy", occupancy, "also write the xy footprint of the obstacle voxels (JSON)");
   app.add_flag("!--no-check", check, "do not reload the written map with load_map");
   safewalk::cli::add_version_flag(app, "safewalk-mapgen");
@@ -53,7 +57,7 @@ int main(int argc, char** argv) {
         std::cout << ", footprint " << footprint.occupied_cells() << " cells in " << occupancy;
       }
     }
-    std::cout << "\n";
+    std::cout << "\n" << "sha256 " << safewalk::obstacles::file_sha256(out) << "  " << out << "\n";
   } catch (const std::exception& e) {
     std::cerr << "safewalk-mapgen: " << e.what() << "\n";
     return 1;

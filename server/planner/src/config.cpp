@@ -1,5 +1,6 @@
 #include "safewalk/planner/config.hpp"
 
+#include "safewalk/obstacles/obstacle_map.hpp"
 #include "safewalk/yaml/reader.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -175,6 +176,7 @@ std::string to_yaml(const PlannerConfig& config) {
   out << YAML::BeginMap;
   out << YAML::Key << "strategy" << YAML::Value << to_string(c.strategy);
   out << YAML::Key << "map" << YAML::Value << c.map_file;
+  if (!c.map_sha256.empty()) out << YAML::Key << "map_sha256" << YAML::Value << c.map_sha256;
   std::string section;
   for (const Param& p : params(c)) {
     if (section != p.section) {
@@ -195,6 +197,26 @@ std::string to_yaml(const PlannerConfig& config) {
   return std::string(out.c_str()) + "\n";
 }
 
+namespace {
+
+// A pinned map (map_sha256): the file the server will load (the map resolved
+// from the config's folder, as safewalk-server resolves it) has that digest.
+void check_pinned_map(const yaml::Map& root, const PlannerConfig& c, const std::string& config_path) {
+  if (!obstacles::is_sha256_hex(c.map_sha256))
+    root.fail("map_sha256", "expected the map's SHA-256 (64 lower-case hex digits, as safewalk-mapgen prints it)");
+  if (c.map_file.empty()) root.fail("map_sha256", "expected no pin: 'map' names no map");
+  std::string actual, file;
+  try {
+    file = obstacles::resolve_map_path(c.map_file, std::filesystem::path(config_path).parent_path().string());
+    actual = obstacles::file_sha256(file);
+  } catch (const obstacles::MapError& e) {
+    root.fail("map_sha256", std::string("cannot check the pinned map: ") + e.what());
+  }
+  if (actual != c.map_sha256) root.fail("map_sha256", "expected the SHA-256 of map '" + file + "', " + actual);
+}
+
+}  // namespace
+
 PlannerConfig load_config(const std::string& path) {
   namespace fs = std::filesystem;
   const std::string origin = "config '" + path + "'";
@@ -205,6 +227,8 @@ PlannerConfig load_config(const std::string& path) {
     const yaml::Map root = doc.root();
     c.strategy = root.choice("strategy", kStrategies, c.strategy);
     c.map_file = root.text("map", c.map_file);
+    c.map_sha256 = root.text("map_sha256", c.map_sha256);
+    if (!c.map_sha256.empty()) check_pinned_map(root, c, path);
     std::map<std::string, std::optional<yaml::Map>> sections;
     for (const Param& p : params(c)) {
       auto section = sections.find(p.section);

@@ -465,23 +465,42 @@ Document::Document(const std::string& text, std::string origin, Style style) : s
   State& st = *state_;
   st.origin = std::move(origin);
   st.style = style;
+  const auto invalid = [&](const std::string& why, int line) {
+    if (style == Style::KeyPath) throw Error(st.origin + ": not valid YAML: " + why + line_suffix(line), "", line);
+    throw Error(file_line(st, line) + ": not valid YAML (" + why + ")", "", line);
+  };
+  std::vector<YAML::Node> documents;
   try {
-    st.root = YAML::Load(text);
+    documents = YAML::LoadAll(text);
   } catch (const YAML::ParserException& e) {
-    const int line = e.mark.line >= 0 ? e.mark.line + 1 : 0;
-    if (style == Style::KeyPath)
-      throw Error(st.origin + ": not valid YAML: " + e.msg + line_suffix(line), "", line);
-    throw Error(file_line(st, line) + ": not valid YAML (" + e.msg + ")", "", line);
+    invalid(e.msg, e.mark.line >= 0 ? e.mark.line + 1 : 0);
   }
+  // YAML::Load would return the first document and drop the others without
+  // a word: a '---' or '...' line in the middle of a file cuts it short.
+  if (documents.size() > 1)
+    invalid("a second document (after a '---' or '...' line): one file is one document", line_of(documents[1]));
+  if (!documents.empty()) st.root = documents.front();
   check_keys(st, st.root, "");
 }
 
 Document Document::load(const std::string& path, std::string origin, Style style) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(origin + ": cannot open the file", "", 0);
   std::stringstream text;
   text << in.rdbuf();
-  return Document(text.str(), std::move(origin), style);
+  if (in.bad()) throw Error(origin + ": cannot read the file", "", 0);
+  const std::string bytes = text.str();
+  // A text file ends with a newline (every editor writes one); a file cut
+  // short by a failed copy or a full disk usually does not, and may still be
+  // valid YAML that says less than the whole file did.
+  if (!bytes.empty() && bytes.back() != '\n') {
+    const int line = static_cast<int>(std::count(bytes.begin(), bytes.end(), '\n')) + 1;
+    if (style == Style::KeyPath)
+      throw Error(origin + ": the last line has no newline: the file may be truncated" + line_suffix(line), "", line);
+    throw Error(origin + ":" + std::to_string(line) + ": the last line has no newline: the file may be truncated", "",
+                line);
+  }
+  return Document(bytes, std::move(origin), style);
 }
 
 bool Document::is_map() const { return state_->root.IsMap(); }

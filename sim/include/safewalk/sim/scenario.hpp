@@ -2,8 +2,9 @@
 // who walks around it and what perception reports (config/scenarios/*.yaml).
 //
 // Read by the strict reader (safewalk::yaml): an unknown or repeated key, a
-// value of the wrong type or out of range is refused with the file, the key
-// path, the value and the line, e.g.
+// value of the wrong type or out of range, a second document (a '---' or
+// '...' line) and a file whose last line has no newline (cut short) are
+// refused with the file, the key path, the value and the line, e.g.
 //   demo.yaml: key 'duration': expected a duration > 0 (s), got '-3' (line 2)
 //   demo.yaml: unknown key 'crwd' (expected one of: crowd, ...) (line 7)
 // YAML format (units SI; every key is optional, defaults in []):
@@ -25,6 +26,8 @@
 //   map: corridor                # static obstacles: an OctoMap name or path, resolved by
 //                                # obstacles::resolve_map_path from the scenario's folder
 //                                # ("corridor" -> <build>/maps/corridor.bt)
+//   map_sha256: ab81...9229      # the map file's SHA-256 (64 lower-case hex digits, printed by
+//                                # safewalk-mapgen); a map with another digest is refused [any]
 //   crowd:
 //     people:                    # explicit people
 //       - {id: 1, position: [5.0, 0.0], velocity: [-0.5, 0.0], radius: 0.5}
@@ -84,6 +87,7 @@ struct Scenario {
   double start_step_elapsed = 0.0;     ///< s
   std::vector<TimedGoal> goals;        ///< sorted by time
   std::string map;                     ///< "" = no map
+  std::string map_sha256;              ///< the map file's pinned SHA-256; "" = not pinned
   std::vector<Person> people;          ///< explicit people at t = 0
   std::optional<CrowdGeneratorParams> generator;
   PerceptionParams perception;
@@ -107,7 +111,8 @@ std::string resolve_scenario_map(const Scenario& scenario);
 /// Loads the scenario's map as the planner reads it (MapOptions with
 /// body_height = robot.body_height); nullptr when the scenario names no map.
 /// Throws ScenarioError "<file>: key 'map': <the obstacles::MapError>" for a
-/// missing, unreadable, corrupt or empty map (one line).
+/// missing, unreadable, corrupt or empty map, or one whose SHA-256 is not the
+/// scenario's map_sha256 (one line, both digests).
 std::shared_ptr<const obstacles::ObstacleMap> load_scenario_map(const Scenario& scenario,
                                                                 const planner::RobotParams& robot);
 

@@ -42,6 +42,9 @@ namespace safewalk::obstacles {
 ///   map 'x.bt': not readable (permission denied)
 ///   map 'x.ot': not an OcTree (found ColorOcTree)
 ///   map 'x.bt': truncated or corrupt (<what was wrong>)
+///   map 'x.bt': 12 bytes after the node stream (corrupt or not an OctoMap)
+///   map 'x.bt': resolution 8.05 m outside [0.001, 1] m (corrupt header?)
+///   map 'x.bt': sha256 <actual> is not the pinned <expected>
 ///   map 'x.bt': empty (no occupied voxels)
 ///   map 'x.bt': no occupied voxels above the floor
 /// Thrown at start (load_map, resolve_map_path); callers print what() and exit
@@ -51,13 +54,35 @@ class MapError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The leaf sizes a map may have, m: finer than 1 mm or coarser than 1 m is
+/// no map of a place a walking robot plans in (the body is 0.5 m wide), so
+/// load_map refuses it as a corrupt header; safewalk-mapgen writes nothing else.
+constexpr double kMinMapResolution = 1e-3;
+constexpr double kMaxMapResolution = 1.0;
+/// Characters of a SHA-256 digest written in hex.
+constexpr std::size_t kSha256HexChars = 64;
+
 /// How the octree is read as obstacles of the body (see the file comment).
 /// Validated by load_map/make_map (std::invalid_argument naming the field).
 struct MapOptions {
   double floor_height = 0.05;     ///< m; voxels whose top is <= this are floor, never obstacles
   double floor_clearance = 0.05;  ///< m; bottom of the body cylinder
   double body_height = 1.50;      ///< m; top of the body cylinder (> floor_clearance)
+  /// The SHA-256 the file must have (64 lower-case hex digits, as sha256_hex
+  /// writes it); "" = any. load_map hashes the very bytes it parses (MapError
+  /// on a mismatch, with both digests; std::invalid_argument when this is not
+  /// 64 lower-case hex digits).
+  std::string sha256;
 };
+
+/// The SHA-256 of `bytes`, 64 lower-case hex digits (OpenSSL's libcrypto).
+std::string sha256_hex(const std::string& bytes);
+/// The SHA-256 of the file at `path`; MapError "map '<path>': ..." when it
+/// cannot be read.
+std::string file_sha256(const std::string& path);
+/// True when `text` is 64 lower-case hex digits (a SHA-256 as sha256_hex and
+/// sha256sum write it).
+bool is_sha256_hex(const std::string& text);
 
 /// Axis-aligned xy rectangle, world frame, m.
 struct Bounds2d {
@@ -105,12 +130,14 @@ class ObstacleMap {
 
 /// Loads an OctoMap file: binary ".bt" (OcTree::readBinary format) or full
 /// ".ot" (AbstractOcTree::write format); the format is recognized from the
-/// file's first line, not its extension. Before octomap reads anything the
-/// whole node stream is validated (header fields, node bits, depth <= 16, no
-/// bytes missing, node count = header size), so a truncated or corrupt file
-/// is refused instead of read as garbage; octomap's own messages on std::cerr
-/// are captured during the read (load at start, not concurrently with other
-/// std::cerr users). Throws MapError (see above) for a missing, unreadable,
+/// file's first line, not its extension. The whole file is read once; when
+/// options.sha256 is set its digest must match. Before octomap reads anything
+/// the header and the whole node stream are validated (header fields once
+/// each with nothing after their value, resolution in [kMinMapResolution,
+/// kMaxMapResolution], node bits, depth <= 16, no bytes missing, node count =
+/// header size, no byte after the node stream), so a truncated or corrupt
+/// file is refused instead of read as garbage; octomap parses the node
+/// stream from memory and prints nothing. Throws MapError (see above) for a missing, unreadable,
 /// truncated, corrupt, non-OcTree ("ColorOcTree", "OcTreeStamped", ...) or
 /// empty map, and for a map with no obstacle voxel above the floor.
 /// Throws std::invalid_argument for bad MapOptions.

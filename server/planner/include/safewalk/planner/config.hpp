@@ -135,6 +135,10 @@ struct PlannerConfig {
   GoalParams goal;
   Strategy strategy = Strategy::Mitigation;
   std::string map_file;             ///< OctoMap (.bt/.ot); empty = no static obstacles
+  /// The SHA-256 map_file must have (64 lower-case hex digits, as
+  /// safewalk-mapgen prints it); "" = not pinned. load_config refuses a config whose map
+  /// has another digest, naming both.
+  std::string map_sha256;
   /// Read from the file: feasibility_tolerance, dual_tolerance (0, 1e-2];
   /// max_iterations [1, 1e7]; max_active_set_changes [1, 1e7]; time_limit
   /// [0, 60] s; regularization [0, 1]; identification_weight [0, 1).
