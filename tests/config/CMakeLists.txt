@@ -15,3 +15,4 @@ if(TARGET safewalk-sim)
   target_compile_definitions(test_config_server PRIVATE SAFEWALK_SIM_EXE="$<TARGET_FILE:safewalk-sim>")
   add_dependencies(test_config_server safewalk-sim)
 endif()
+add_dependencies(test_config_server safewalk_maps)  # the pinned-map case reads a shipped map

@@ -288,3 +288,41 @@ TEST(config_Reader, LoadNamesAMissingFile) {
   const Document doc = Document::load(path, path);
   EXPECT_EQ(doc.root().integer("a", 0, 1), 1);
 }
+
+// A file is one document: YAML::Load would keep what comes before a '---' or
+// '...' line and drop the rest without a word.
+TEST(config_Reader, ASecondDocumentIsRefused) {
+  for (const char* text : {"a: 1\n---\nb: 2\n", "a: 1\n...\nb: 2\n", "a: 1\n---\n"}) {
+    try {
+      const Document doc(text, "t.yaml");
+      FAIL() << "no error for:\n" << text;
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("t.yaml: not valid YAML: a second document (after a '---' or '...' line)", 0),
+                0u)
+          << e.what();
+    }
+  }
+  EXPECT_EQ(Document("---\na: 1\n...\n", "t.yaml").root().integer("a", 0, 1), 1);  // markers around one document
+}
+
+// A file cut short usually ends mid-line: a last line without a newline is
+// refused, in both styles, with the line.
+TEST(config_Reader, LoadRefusesAFileWhoseLastLineHasNoNewline) {
+  const std::string path = std::string(SAFEWALK_BINARY_DIR) + "/test_config_reader_cut.yaml";
+  std::ofstream(path, std::ios::binary) << "a: 1\nb: [1, 2";
+  for (const Style style : {Style::KeyPath, Style::FileLine}) {
+    try {
+      (void)Document::load(path, "cut.yaml", style);
+      FAIL() << "no error";
+    } catch (const Error& e) {
+      EXPECT_STREQ(e.what(), style == Style::KeyPath
+                                 ? "cut.yaml: the last line has no newline: the file may be truncated (line 2)"
+                                 : "cut.yaml:2: the last line has no newline: the file may be truncated");
+      EXPECT_EQ(e.line(), 2);
+    }
+  }
+  std::ofstream(path, std::ios::binary) << "a: 1\nb: 2";  // valid YAML, still refused
+  EXPECT_THROW((void)Document::load(path, "cut.yaml"), Error);
+  std::ofstream(path, std::ios::binary) << "";  // empty: nothing to cut
+  EXPECT_FALSE(Document::load(path, "cut.yaml").is_map());
+}

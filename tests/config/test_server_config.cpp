@@ -3,6 +3,7 @@
 // type and each implausible value are refused naming the key, the value, the
 // range and the line; the executables print that one line and exit 1 before
 // any DDS participant exists.
+#include "safewalk/obstacles/obstacle_map.hpp"
 #include "safewalk/planner/config.hpp"
 #include "safewalk/version.hpp"
 
@@ -366,3 +367,26 @@ TEST(config_Executables, SimRefusesABadConfigBeforeDds) {
   expect_one_line_refusal(r, "safewalk-sim: " + misspelt_message(path));
 }
 #endif
+
+// map_sha256 pins the config's map: its own digest loads (and --print-config
+// prints it back), another digest is refused naming both at the key's line,
+// a malformed or orphan pin is refused.
+TEST(config_Server, APinnedMapMustHaveItsDigest) {
+  const std::string map = safewalk::obstacles::resolve_map_path("corridor");
+  const std::string digest = safewalk::obstacles::file_sha256(map);
+  const std::string good = write_config("pinned", "map: " + map + "\nmap_sha256: " + digest + "\n");
+  const PlannerConfig c = load_config(good);
+  EXPECT_EQ(c.map_sha256, digest);
+  EXPECT_TRUE(contains(to_yaml(c), "map_sha256: " + digest));
+  EXPECT_EQ(load_config(write_config("printed_pin", to_yaml(c))).map_sha256, digest);
+  const std::string other(64, '0');
+  const std::string bad = write_config("mispinned", "map: " + map + "\nmap_sha256: " + other + "\n");
+  EXPECT_EQ(refusal(bad), "config '" + bad + "': key 'map_sha256': expected the SHA-256 of map '" + map + "', " +
+                              digest + ", got '" + other + "' (line 2)");
+  EXPECT_TRUE(contains(refusal(write_config("short_pin", "map: " + map + "\nmap_sha256: abc\n")),
+                       "key 'map_sha256': expected the map's SHA-256 (64 lower-case hex digits"));
+  EXPECT_TRUE(contains(refusal(write_config("orphan_pin", "map_sha256: " + digest + "\n")),
+                       "key 'map_sha256': expected no pin: 'map' names no map"));
+  EXPECT_TRUE(contains(refusal(write_config("missing_pin", "map: nowhere.bt\nmap_sha256: " + digest + "\n")),
+                       "key 'map_sha256': cannot check the pinned map: map 'nowhere.bt': file not found"));
+}

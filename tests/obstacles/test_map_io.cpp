@@ -12,9 +12,10 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <iostream>
+#include <random>
 #include <regex>
+#include <sstream>
 #include <thread>
 #include <vector>
 
@@ -116,8 +117,11 @@ TEST(obstacles_LoadMap, RandomBytesAreRefused) {
     for (char& c : junk) c = static_cast<char>(rng() & 0xff);
     write_bytes(p, junk);
     EXPECT_EQ(refusal(p).rfind("map '" + p + "': truncated or corrupt", 0), 0u) << refusal(p);
-    write_bytes(p, header + junk);  // ... followed by garbage
-    EXPECT_EQ(refusal(p).rfind("map '" + p + "': truncated or corrupt", 0), 0u) << refusal(p);
+    write_bytes(p, header + junk);  // ... followed by garbage: a stream that ends early or too soon
+    const std::string m = refusal(p);
+    EXPECT_TRUE(m.rfind("map '" + p + "': truncated or corrupt", 0) == 0 ||
+                std::regex_match(m, std::regex("map '.*': [0-9]+ bytes after the node stream \\(corrupt or not an OctoMap\\)")))
+        << m;
   }
   // a text file that is not an octree
   write_bytes(p, "resolution: 0.05\nobstacles: []\n");
@@ -152,6 +156,94 @@ TEST(obstacles_LoadMap, EmptyTreeAndFloorOnlyAreRefused) {
   fr.updateNode(octomap::point3d(1, 1, 1), false);
   ASSERT_TRUE(fr.writeBinary(freeonly));
   EXPECT_EQ(refusal(freeonly), "map '" + freeonly + "': empty (no occupied voxels)");
+}
+
+// `bytes` with the header line starting with `field` replaced by `line`.
+std::string with_header_line(const std::string& bytes, const std::string& field, const std::string& line) {
+  const std::size_t at = bytes.find("\n" + field + " ") + 1;
+  const std::size_t end = bytes.find('\n', at);
+  return bytes.substr(0, at) + line + bytes.substr(end);
+}
+
+TEST(obstacles_LoadMap, BytesAfterTheNodeStreamAreRefused) {
+  const std::string bt = valid_bt();
+  const std::string bytes = read_bytes(bt);
+  const std::string p = dir() + "/appended.bt";
+  for (const std::string& tail : {std::string("x"), std::string("garbage\n"), std::string(4096, '\0'), bytes}) {
+    write_bytes(p, bytes + tail);
+    EXPECT_EQ(refusal(p), "map '" + p + "': " + std::to_string(tail.size()) +
+                              " bytes after the node stream (corrupt or not an OctoMap)");
+  }
+  // the full format likewise
+  const std::string ot = dir() + "/appended.ot";
+  ASSERT_TRUE(oracle::random_map(11, 0.05)->write(ot));
+  write_bytes(ot, read_bytes(ot) + "\n");
+  EXPECT_EQ(refusal(ot), "map '" + ot + "': 1 bytes after the node stream (corrupt or not an OctoMap)");
+}
+
+TEST(obstacles_LoadMap, ResolutionOutsideThePlausibleRangeIsRefused) {
+  const std::string bytes = read_bytes(valid_bt());
+  const std::string p = dir() + "/res.bt";
+  for (const char* res : {"8.05", "1.05", "0.0005", "100"}) {
+    write_bytes(p, with_header_line(bytes, "res", std::string("res ") + res));
+    std::ostringstream expected;
+    expected << "map '" << p << "': resolution " << std::stod(res) << " m outside [0.001, 1] m (corrupt header?)";
+    EXPECT_EQ(refusal(p), expected.str());
+  }
+  for (const char* res : {"0.1", "0.25"}) {  // inside: loads, at that resolution
+    write_bytes(p, with_header_line(bytes, "res", std::string("res ") + res));
+    EXPECT_DOUBLE_EQ(load_map(p)->resolution(), std::stod(res));
+  }
+}
+
+TEST(obstacles_LoadMap, HeaderFieldsAreGivenOnceWithNothingAfterTheirValue) {
+  const std::string bytes = read_bytes(valid_bt());
+  const std::string p = dir() + "/header.bt";
+  const auto refused = [&](const std::string& text, const std::string& why) {
+    write_bytes(p, text);
+    EXPECT_EQ(refusal(p), "map '" + p + "': truncated or corrupt (" + why + ")");
+  };
+  refused(with_header_line(bytes, "res", "res 0.05 0.1"), "header line 'res 0.05 0.1' is not 'res <m>'");
+  refused(with_header_line(bytes, "res", "res 0.05x"), "header line 'res 0.05x' is not 'res <m>'");
+  refused(with_header_line(bytes, "res", "res 0.05\nres 0.05"), "header repeats 'res'");
+  refused(with_header_line(bytes, "id", "id OcTree\nid OcTree"), "header repeats 'id'");
+  // The node count of the header is the stream's.
+  const std::size_t at = bytes.find("\nsize ") + 6;
+  const unsigned long long size = std::stoull(bytes.substr(at));
+  refused(with_header_line(bytes, "size", "size " + std::to_string(size + 1)),
+          "header says " + std::to_string(size + 1) + " nodes, data has " + std::to_string(size));
+  refused(with_header_line(bytes, "size", "size " + std::to_string(size) + "\nsize " + std::to_string(size)),
+          "header repeats 'size'");
+  // A comment line added or changed is no change.
+  write_bytes(p, with_header_line(bytes, "res", "# a comment\nres 0.05"));
+  EXPECT_EQ(refusal(p), "");
+}
+
+TEST(obstacles_LoadMap, APinnedDigestMustMatch) {
+  EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");  // FIPS 180-2
+  EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  const std::string bt = valid_bt();
+  const std::string digest = file_sha256(bt);
+  EXPECT_TRUE(is_sha256_hex(digest));
+  MapOptions pinned;
+  pinned.sha256 = digest;
+  EXPECT_GT(load_map(bt, pinned)->obstacle_voxels(), 0u);
+  // One byte changed (a valid map still: the resolution 0.05 -> 0.04): refused with both digests.
+  const std::string p = dir() + "/changed.bt";
+  write_bytes(p, with_header_line(read_bytes(bt), "res", "res 0.04"));
+  EXPECT_DOUBLE_EQ(load_map(p)->resolution(), 0.04);  // unpinned, nothing can tell
+  try {
+    load_map(p, pinned);
+    FAIL() << "a pinned map with another digest loaded";
+  } catch (const MapError& e) {
+    EXPECT_EQ(std::string(e.what()), "map '" + p + "': sha256 " + file_sha256(p) + " is not the pinned " + digest);
+  }
+  for (const std::string& bad : {std::string("abc"), std::string(64, 'g'), std::string(64, 'A'), digest + "0"}) {
+    pinned.sha256 = bad;
+    EXPECT_THROW(load_map(bt, pinned), std::invalid_argument) << bad;
+    EXPECT_FALSE(is_sha256_hex(bad)) << bad;
+  }
+  EXPECT_THROW(file_sha256(dir() + "/nope.bt"), MapError);
 }
 
 TEST(obstacles_LoadMap, NothingIsPrintedWhileRefusing) {

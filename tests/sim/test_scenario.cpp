@@ -5,7 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
+#include <fstream>
 
 using namespace safewalk::sim;
 using safewalk::planner::GoalMode;
@@ -124,4 +127,42 @@ TEST(Scenario, StartStateOutsideTheFootIsRefused) {
     EXPECT_NE(what.find("start.yaml"), std::string::npos) << what;
     EXPECT_NE(what.find("7.11a"), std::string::npos) << what;
   }
+}
+
+TEST(Scenario, TimedGoalsAtTheSameTimeAreRefused) {
+  EXPECT_NE(error_of("goals:\n  - {t: 0, mode: stop}\n  - {t: 0, mode: stop}\n").find("key 'goals[1].t': expected times "
+                                                                                      "in increasing order"),
+            std::string::npos);
+}
+
+// map_sha256 pins the scenario's map: the shipped map with its own digest
+// loads, another digest is refused naming both, a malformed or orphan pin is
+// refused when the scenario is read.
+TEST(Scenario, APinnedMapMustHaveItsDigest) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(SAFEWALK_BINARY_DIR) / "test_scenario_pin" / std::to_string(::getpid());
+  fs::create_directories(dir);
+  const std::string map = safewalk::obstacles::resolve_map_path("corridor");
+  const std::string digest = safewalk::obstacles::file_sha256(map);
+  const auto write = [&](const std::string& sha) {
+    const std::string path = (dir / "pinned.yaml").string();
+    std::ofstream(path) << "map: corridor\nmap_sha256: " << sha << "\n";
+    return load_scenario(path);
+  };
+  const safewalk::planner::RobotParams robot;
+  const Scenario good = write(digest);
+  EXPECT_EQ(good.map_sha256, digest);
+  EXPECT_NE(load_scenario_map(good, robot), nullptr);
+  const std::string other(64, 'a');
+  try {
+    (void)load_scenario_map(write(other), robot);
+    FAIL() << "another digest loaded";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(std::string(e.what()), (dir / "pinned.yaml").string() + ": key 'map': map '" + map + "': sha256 " +
+                                         digest + " is not the pinned " + other);
+  }
+  EXPECT_NE(error_of("map: corridor\nmap_sha256: abc\n").find("key 'map_sha256': expected the map's SHA-256"),
+            std::string::npos);
+  EXPECT_NE(error_of("map_sha256: " + digest + "\n").find("pins a map but the scenario names no 'map'"),
+            std::string::npos);
 }

@@ -78,11 +78,11 @@ Header parse_header(const std::string& bytes, const std::string& path) {
     std::string token;
     in >> token;
     // Each field once, with one value and nothing after it.
-    const auto value_ends = [&](const char* field) {
+    const auto value_ends = [&](const char* form) {
       std::string rest;
       if (in.fail() || (in >> rest))
-        fail(path, std::string("truncated or corrupt (header line '") + line.substr(0, 64) + "' is not '" + field +
-                       " <value>')");
+        fail(path, std::string("truncated or corrupt (header line '") + line.substr(0, 64) + "' is not '" + form +
+                       "')");
     };
     const auto once = [&](bool seen, const char* field) {
       if (seen) fail(path, std::string("truncated or corrupt (header repeats '") + field + "')");
