@@ -173,6 +173,44 @@ bool scalar_as(const YAML::Node& n, T* out) {
   return true;
 }
 
+constexpr unsigned char kDelete = 0x7f;
+constexpr unsigned char kNextLine = 0x85;  // NEL, printable in YAML (the C1 controls are not)
+constexpr unsigned char kNoBreakSpace = 0xa0;
+
+std::string hex_byte(char c) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  const auto b = static_cast<unsigned char>(c);
+  return {kHex[b >> 4], kHex[b & 0xf]};
+}
+
+// The offset of the first byte that is not part of a printable UTF-8
+// character (tab, line feed and carriage return are printable), if any.
+std::optional<std::size_t> first_unprintable(const std::string& text) {
+  const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(text[i]); };
+  for (std::size_t i = 0; i < text.size();) {
+    const unsigned char b = byte(i);
+    if (b < 0x80) {
+      if ((b < 0x20 && b != '\t' && b != '\n' && b != '\r') || b == kDelete) return i;
+      ++i;
+      continue;
+    }
+    // A multi-byte sequence: its length from the lead byte, then continuation
+    // bytes 10xxxxxx; overlong forms and surrogates are refused.
+    const std::size_t length = b >= 0xc2 && b <= 0xdf ? 2 : b >= 0xe0 && b <= 0xef ? 3 : b >= 0xf0 && b <= 0xf4 ? 4 : 0;
+    if (length == 0 || i + length > text.size()) return i;
+    std::uint32_t code = b & (0xff >> (length + 1));
+    for (std::size_t k = 1; k < length; ++k) {
+      if ((byte(i + k) & 0xc0) != 0x80) return i;
+      code = (code << 6) | (byte(i + k) & 0x3f);
+    }
+    const std::uint32_t least = length == 2 ? 0x80 : length == 3 ? 0x800 : 0x10000;
+    if (code < least || code > 0x10ffff || (code >= 0xd800 && code <= 0xdfff)) return i;
+    if (code < kNoBreakSpace && code != kNextLine) return i;  // C1 controls
+    i += length;
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 Error::Error(const std::string& message, std::string key, int line)
@@ -469,6 +507,12 @@ Document::Document(const std::string& text, std::string origin, Style style) : s
     if (style == Style::KeyPath) throw Error(st.origin + ": not valid YAML: " + why + line_suffix(line), "", line);
     throw Error(file_line(st, line) + ": not valid YAML (" + why + ")", "", line);
   };
+  // YAML streams hold printable characters only (YAML 1.2, 5.1), in UTF-8;
+  // yaml-cpp accepts others, and a newline flipped into a control character
+  // at the end of a comment hides the next line inside the comment.
+  if (const auto bad = first_unprintable(text))
+    invalid("byte 0x" + hex_byte(text[*bad]) + " is not a printable UTF-8 character",
+            static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(*bad), '\n')) + 1);
   std::vector<YAML::Node> documents;
   try {
     documents = YAML::LoadAll(text);
