@@ -235,10 +235,9 @@ Tally fuzz_yaml(const std::vector<std::string>& originals, int mutations, const 
     const std::string expected = load(original);
     const Mutation m = pick_mutation(rng);
     const std::string mutated = mutate(bytes, m, rng);
-    // Next to the original (maps named by a scenario are resolved from its folder).
-    const std::string path = (fs::path(original).parent_path() / ("fuzz_" + std::to_string(::getpid()) + "_" +
-                                                                   std::to_string(i) + ext))
-                                 .string();
+    // The shipped scenarios name their maps as the build's ("corridor"), found
+    // from any folder (resolve_map_path): the mutated file is a temporary one.
+    const std::string path = dir + "/case" + std::to_string(i) + ext;
     write_bytes(path, mutated);
     const char* name = kMutationNames[static_cast<std::size_t>(m)];
     try {
@@ -260,15 +259,13 @@ Tally fuzz_yaml(const std::vector<std::string>& originals, int mutations, const 
     }
     fs::remove(path);
   }
-  (void)dir;
   return t;
 }
 
 std::vector<std::string> shipped(const std::string& folder) {
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(fs::path(SAFEWALK_SOURCE_DIR) / folder))
-    if (e.path().extension() == ".yaml" && e.path().filename().string().rfind("fuzz_", 0) != 0)
-      files.push_back(e.path().string());
+    if (e.path().extension() == ".yaml") files.push_back(e.path().string());
   std::sort(files.begin(), files.end());
   return files;
 }
@@ -358,8 +355,8 @@ TEST(fuzz_Files, MutatedServerConfigsAreRefusedOrLoadTheOriginalsShape) {
 }
 
 // A handful through the executables: each refuses exactly what its loader
-// refuses, with one line on stderr naming the file and exit status 1, else
-// prints what it prints for the original... or for the values edited.
+// refuses, with exit status 1 and one line on stderr holding the loader's
+// message (which names the file); what the loader takes, it takes (exit 0).
 TEST(fuzz_Files, TheExecutablesRefuseWhatTheLoadersRefuse) {
 #if !defined(SAFEWALK_SERVER_EXE) || !defined(SAFEWALK_SIM_EXE)
   GTEST_SKIP() << "built without DDS: no safewalk-server / safewalk-sim";
@@ -379,12 +376,10 @@ TEST(fuzz_Files, TheExecutablesRefuseWhatTheLoadersRefuse) {
   for (const Tool& tool : tools) {
     const std::string bytes = read_bytes(tool.original);
     int refused = 0;
-    for (int i = 0; i < kExecutableCases; ++i) {
+    for (int i = -1; i < kExecutableCases; ++i) {  // -1: the original, copied
       const Mutation m = pick_mutation(rng);
-      const std::string path = (fs::path(tool.original).parent_path() /
-                                ("fuzz_" + std::to_string(::getpid()) + "_exe" + std::to_string(i) + ".yaml"))
-                                   .string();
-      write_bytes(path, mutate(bytes, m, rng));
+      const std::string path = dir + "/exe" + std::to_string(i) + ".yaml";
+      write_bytes(path, i < 0 ? bytes : mutate(bytes, m, rng));
       std::string in_process;
       try {
         if (tool.scenario)
