@@ -58,6 +58,7 @@ std::shared_ptr<const obstacles::ObstacleMap> load_obstacles(const planner::Plan
   if (config.map_file.empty()) return nullptr;
   obstacles::MapOptions options;
   options.body_height = config.robot.body_height;
+  options.sha256 = config.map_sha256;  // checked on the very bytes parsed
   try {
     return obstacles::load_map(config.map_file, options);
   } catch (const obstacles::MapError& e) {
