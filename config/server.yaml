@@ -52,6 +52,7 @@ crowd:
   safety_margin: 0.01        # m added to the collision radius D(t) (7.37) against round-off at contact [0, 1]
   split_uncertainty: false   # Hierarchy 3 only, an extension: C_i with the real discs, then C'_1..C'_N with D_p + D_v t (docs/planner.md)
   max_people: 256            # larger observations are refused (PLAN_INVALID_INPUT) [0, 100000]
+  max_age: 0.5               # s; a state this much after (or before) the observation's stamp: passive-safety stop, "crowd stale" (0, 3600]
 
 goal:
   default_max_speed: 0.5     # m/s, GOAL_POSITION without max_speed (table 8.2 reference) (0, max_speed_limit]

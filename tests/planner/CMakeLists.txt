@@ -20,3 +20,6 @@ target_include_directories(test_planner_limits PRIVATE ${CMAKE_CURRENT_SOURCE_DI
 # Separate binary: it replaces the global operator new to count allocations.
 safewalk_add_test(test_planner_alloc SOURCES test_alloc.cpp LIBS safewalk::planner LABELS planner)
 target_include_directories(test_planner_alloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)
+# Crowd observations of another time than the state's: brought forward, grown radius, stale.
+safewalk_add_test(test_planner_stale SOURCES test_stale.cpp LIBS safewalk::planner LABELS planner)
+target_include_directories(test_planner_stale PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)

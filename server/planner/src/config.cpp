@@ -27,6 +27,7 @@ constexpr yaml::Name<Strategy> kStrategies[] = {
 constexpr double kMaxRadius = 5.0;     // m, largest body, person or obstacle-cylinder radius
 constexpr double kMaxWeight = 1e8;     // largest objective weight (relative to the others)
 constexpr int kMaxSolverCount = 10000000;  // largest iteration / active-set-change budget
+constexpr double kMaxObservationAge = 3600.0;  // s, largest crowd.max_age
 
 // One numeric or boolean parameter of server.yaml: where it is and what it accepts.
 struct Param {
@@ -104,6 +105,7 @@ std::vector<Param> params(PlannerConfig& c) {
       number("crowd", "safety_margin", p.safety_margin, closed(0.0, 1.0, "m")),
       flag("crowd", "split_uncertainty", p.split_uncertainty),
       integer("crowd", "max_people", p.max_people, 0, 100000),
+      number("crowd", "max_age", p.max_age, open_closed(0.0, kMaxObservationAge, "s")),
       number("goal", "default_max_speed", g.default_max_speed, open_closed(0.0, 5.0, "m/s")),
       number("goal", "max_speed_limit", g.max_speed_limit, open_closed(0.0, 5.0, "m/s")),
       number("goal", "max_goal_distance", g.max_goal_distance, open_closed(0.0, 1e6, "m")),

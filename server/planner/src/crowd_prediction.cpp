@@ -20,20 +20,38 @@ void CrowdPrediction::resize(int capacity, PeriodData& data) {
   for (auto& p : data.people) p.normals.assign(N + 1, kDefaultNormal);
 }
 
+double observation_age(const CrowdObservation& crowd, const RobotState& s) { return s.stamp - crowd.stamp; }
+
+Vec2 position_at_state(const Person& p, const CrowdObservation& crowd, const RobotState& s) {
+  return p.position + observation_age(crowd, s) * p.velocity;
+}
+
+double CrowdPrediction::position_uncertainty_at_state(const CrowdObservation& crowd, const RobotState& s) const {
+  const double dp = crowd.position_uncertainty >= 0 ? crowd.position_uncertainty : cfg_.crowd.position_uncertainty;
+  // (7.37) grows the radius by D_v per second of prediction; an observation
+  // of age a has been predicted for a seconds at the state's time (sample 0).
+  // An observation stamped after the state is not made more certain.
+  return dp + velocity_uncertainty(crowd) * std::max(0.0, observation_age(crowd, s));
+}
+
 bool CrowdPrediction::predict(const CrowdObservation& crowd, const RobotState& s, const PreviousPlan& previous,
                               PeriodData& data) {
-  const double dp = crowd.position_uncertainty >= 0 ? crowd.position_uncertainty : cfg_.crowd.position_uncertainty;
-  const double dv = crowd.velocity_uncertainty >= 0 ? crowd.velocity_uncertainty : cfg_.crowd.velocity_uncertainty;
+  const double dp = position_uncertainty_at_state(crowd, s);
+  const double dv = velocity_uncertainty(crowd);
   data.position_uncertainty = dp;
   data.velocity_uncertainty = dv;
+  // Everybody brought to the state's time once: the field of view, the
+  // number of slots and the slots themselves use the same positions.
+  positions_.clear();
+  for (const Person& p : crowd.people) positions_.push_back(position_at_state(p, crowd, s));
   const bool resized = grow_for(crowd, s, data);
   // Keep slots of people still in view, free the others.
   keep_.assign(capacity_, false);
-  const double dt = crowd.stamp - s.stamp;  // observation time relative to the state
-  for (const Person& p : crowd.people) {
+  for (std::size_t k = 0; k < crowd.people.size(); ++k) {
+    const Person& p = crowd.people[k];
     const double r = radius_of(p);
-    const Vec2 pos_now = p.position - dt * p.velocity;  // bring to the state's time
-    if ((pos_now - s.com).norm() > cfg_.crowd.fov + r) continue;
+    const Vec2& pos_now = positions_[k];
+    if (!in_view(pos_now, r, s)) continue;
     bool seen_before = false;
     const int slot = take_slot(p.id, &seen_before);
     if (slot < 0) continue;  // capacity bound by max_people
@@ -54,18 +72,16 @@ bool CrowdPrediction::predict(const CrowdObservation& crowd, const RobotState& s
   return resized;
 }
 
-// Who is in the field of view (4.3): the body intersects the FoV disc. More
-// people than slots: the slots double (from kMinGrownCapacity), bounded by
-// crowd.max_people.
+// Who is in the field of view (4.3): the body, at the state's time,
+// intersects the FoV disc. More people than slots: the slots double (from
+// kMinGrownCapacity), bounded by crowd.max_people.
 bool CrowdPrediction::grow_for(const CrowdObservation& crowd, const RobotState& s, PeriodData& data) {
-  int in_view = 0;
-  for (const Person& p : crowd.people) {
-    const double r = radius_of(p);
-    if ((p.position - s.com).norm() <= cfg_.crowd.fov + r) ++in_view;
-  }
-  if (in_view <= capacity_) return false;
+  int in_view_count = 0;
+  for (std::size_t k = 0; k < crowd.people.size(); ++k)
+    if (in_view(positions_[k], radius_of(crowd.people[k]), s)) ++in_view_count;
+  if (in_view_count <= capacity_) return false;
   int cap = capacity_;
-  while (cap < in_view) cap = std::max(2 * cap, kMinGrownCapacity);
+  while (cap < in_view_count) cap = std::max(2 * cap, kMinGrownCapacity);
   resize(std::min(cap, std::max(cfg_.crowd.max_people, 1)), data);
   return true;
 }

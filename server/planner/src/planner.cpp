@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <memory>
 #include <sstream>
 
@@ -47,6 +48,7 @@ struct Planner::Impl {
   bool has_goal = false;
   WalkGoal goal;
   CrowdObservation crowd;
+  bool has_crowd = false;  // an observation was accepted (none: nobody perceived, nothing stale)
   std::string pending_rejection;  // reason of the last rejected goal/crowd
   // The latest goal received and what became of it (every plan reports it).
   std::uint64_t latest_goal_seq = 0;
@@ -92,6 +94,7 @@ struct Planner::Impl {
 
     const SolveClock now{s.stamp, s.stamp - s.step_elapsed};
     const bool stopping = prepare_period(s);
+    if (std::string why = stale_crowd(s); !why.empty()) return stale_stop(s, now, why, t0);
     if ((!has_goal || stopping) && !data.anyone_in_view() && at_rest(s, cfg.robot)) return stand(s, t0);
 
     std::string detail;
@@ -226,6 +229,33 @@ struct Planner::Impl {
     return finish(t0);
   }
 
+  // "" when the crowd observation in force can be planned against at the
+  // state's time; else why not: it is more than crowd.max_age old (or
+  // ahead of the state: a clock that went back, another session's crowd).
+  std::string stale_crowd(const RobotState& s) const {
+    if (!has_crowd) return {};
+    const double age = observation_age(crowd, s);
+    if (std::abs(age) <= cfg.crowd.max_age) return {};
+    std::ostringstream m;
+    m << std::fixed << std::setprecision(1) << "crowd stale: observation " << std::abs(age) << " s "
+      << (age > 0 ? "old" : "ahead of the state") << ", crowd.max_age " << std::defaultfloat << cfg.crowd.max_age
+      << " s";
+    return m.str();
+  }
+
+  // Passive safety while the crowd is stale (the emergency stop's fallback:
+  // the last safe plan, standing still, a stop that ignores people).
+  const Plan& stale_stop(const RobotState& s, const SolveClock& now, const std::string& why, Clock::time_point t0) {
+    const Fallback fallback = strategies.fall_back(s, data, crowd_prediction.capacity(), now, plan);
+    plan.status = fallback == Fallback::None ? PlanStatus::SolverFailure : PlanStatus::EmergencyStop;
+    plan.message = why + "; " + fallback_action(fallback);
+    if (fallback == Fallback::None) plan.message += ": " + strategies.stand_detail();
+    std::string contact;
+    plan.obstacle_clearance = kNoObstacleClearance;
+    if (fallback != Fallback::None && !static_obstacles.verify(plan, &contact)) plan.message += "; " + contact;
+    return finish(t0);
+  }
+
   // A safe plan: kept for emergencies, its status and message.
   void publish(bool stopping, const std::string& detail) {
     strategies.keep_last_safe(plan);
@@ -301,6 +331,7 @@ std::string Planner::set_crowd(const CrowdObservation& crowd) {
     return why;
   }
   impl_->crowd = crowd;
+  impl_->has_crowd = true;
   return {};
 }
 

@@ -95,6 +95,10 @@ struct CrowdParams {
   double safety_margin = 0.01;        ///< m added to D(t) (7.37): keeps plans that touch the
                                       ///< constraint from touching the person by round-off [0, 1]
   int max_people = 256;               ///< larger observations are refused [0, 100000]
+  /// s: a state more than this after (or before) the stamp of the crowd
+  /// observation in force is planned as a passive-safety stop
+  /// (PLAN_EMERGENCY_STOP, "crowd stale: ...") (0, 3600]
+  double max_age = 0.5;
   /// Hierarchy 3 only (an extension, not the thesis's hierarchy): C_i keeps
   /// the real discs (D_robot + D_person + safety_margin); the uncertainty
   /// margin D_p + D_v t goes to levels C'_1 > ... > C'_N after every C_i and
