@@ -133,7 +133,10 @@ nlohmann::json to_json(const safewalk::ServerDiagnostics& d) {
           {"solve_ms_p99", number(d.solve_ms_p99())},
           {"solve_ms_max", number(d.solve_ms_max())},
           {"last_status", to_string(d.last_status())},
-          {"last_message", d.last_message()}};
+          {"last_message", d.last_message()},
+          {"states_skipped", d.states_skipped()},
+          {"second_writer_samples", d.second_writer_samples()},
+          {"sessions", d.sessions()}};
 }
 
 // ---- from_json ------------------------------------------------------------

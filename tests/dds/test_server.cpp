@@ -146,7 +146,9 @@ class dds_server : public ::testing::Test {
         EXPECT_EQ(line.rfind(std::string("safewalk-server ") + safewalk::kVersion + ": domain ", 0), 0u) << line;
         continue;
       }
-      EXPECT_TRUE(line.rfind("safewalk-server: refused ", 0) == 0 || line.rfind("safewalk-server: stats at ", 0) == 0)
+      // (a test that pauses longer than --robot-timeout ends the robot's session)
+      EXPECT_TRUE(line.rfind("safewalk-server: refused ", 0) == 0 || line.rfind("safewalk-server: stats at ", 0) == 0 ||
+                  line.rfind("safewalk-server: robot '", 0) == 0)
           << "unexpected server output: " << line;
     }
     EXPECT_GE(n, 1) << "no banner";
@@ -227,31 +229,6 @@ TEST_F(dds_server, AnswersEveryStateWithExactlyOnePlan) {
     EXPECT_GE(plan.stats().solve_ms(), 0.0);
   }
   EXPECT_FALSE(plans_->next(300ms).has_value()) << "a state was answered twice";
-}
-
-// (b) A burst of states is queued, not dropped. safewalk/plan is keep last 1,
-// so a subscriber may miss plans replaced before it read them; the server's
-// plan.seq (one per answered state) proves every state was answered, in order.
-TEST_F(dds_server, QueuesABurstOfStatesInOrder) {
-  send_goal(safewalk::test::velocity_goal(kRobot, 1, 0.3));
-  const auto first = plan_for(next_state());  // lockstep: plan.seq == 1
-  EXPECT_EQ(first.seq(), 1u);
-  constexpr int kBurst = 8;  // the robot_state depth of config/qos.xml
-  for (int k = 0; k < kBurst; ++k) states_->write(next_state());
-  std::uint64_t last_state_seq = first.state_seq();
-  std::uint64_t last_seq = first.seq();
-  while (last_state_seq < state_seq_) {
-    auto plan = plans_->next(10s);
-    ASSERT_TRUE(plan.has_value()) << "no plan after state_seq " << last_state_seq;
-    EXPECT_GT(plan->state_seq(), last_state_seq) << "plans out of order or twice";
-    EXPECT_GT(plan->seq(), last_seq);
-    // Answered in order: plan.seq - state_seq is constant (one plan per state).
-    EXPECT_EQ(plan->seq() - first.seq(), plan->state_seq() - first.state_seq());
-    last_state_seq = plan->state_seq();
-    last_seq = plan->seq();
-  }
-  EXPECT_EQ(last_seq, 1u + kBurst) << "a state of the burst was not answered";
-  EXPECT_FALSE(plans_->next(300ms).has_value());
 }
 
 // (b) Without a goal the robot stands: PLAN_NO_GOAL (transient-local goal
@@ -437,7 +414,7 @@ TEST_F(dds_server_reports, BannerRefusalsGoalFateAndStatistics) {
   EXPECT_GT(d->uptime(), 0.0);
 
   const std::string err = server_->stderr_text();
-  EXPECT_NE(err.find("', wire version 2, statistics every 0.3 s\n"), std::string::npos) << err;
+  EXPECT_NE(err.find("', wire version 2, statistics every 0.3 s, robot timeout 2 s\n"), std::string::npos) << err;
   EXPECT_NE(err.find("robot '" + std::string(kRobot) + "', strategy mitigation, map none"), std::string::npos) << err;
   EXPECT_NE(err.find("safewalk-server: refused goal seq 2: "), std::string::npos) << err;
   EXPECT_NE(err.find("safewalk-server: refused state seq " + std::to_string(nan.seq()) + ": state.com_velocity.y"),
@@ -445,6 +422,47 @@ TEST_F(dds_server_reports, BannerRefusalsGoalFateAndStatistics) {
       << err;
   EXPECT_NE(err.find("safewalk-server: stats at "), std::string::npos) << err;
   EXPECT_NE(err.find("refused 1 states, 1 goals, 0 crowds"), std::string::npos) << err;
+  EXPECT_NE(err.find("skipped 0 inputs, 0 states; second writer 0 samples; sessions 1;"), std::string::npos) << err;
+}
+
+// (b) A burst of states: the server answers the newest state waiting, not a
+// backlog. Every plan answers a state of the burst, in order, the last state
+// is answered, and every state is either planned or counted as skipped
+// (ServerDiagnostics: states + states_skipped = states written).
+TEST_F(dds_server_reports, AnswersTheNewestStateOfABurst) {
+  client::Reader<safewalk::ServerDiagnostics> diagnostics(*node_);
+  ASSERT_TRUE(diagnostics.wait_for_match(10s));
+  send_goal(safewalk::test::velocity_goal(kRobot, 1, 0.3));
+  const auto first = plan_for(next_state());  // lockstep: plan.seq == 1
+  EXPECT_EQ(first.seq(), 1u);
+  constexpr int kBurst = 200;
+  for (int k = 0; k < kBurst; ++k) states_->write(next_state());
+  std::uint64_t last_state_seq = first.state_seq();
+  std::uint64_t last_seq = first.seq();
+  while (last_state_seq < state_seq_) {
+    auto plan = plans_->next(10s);
+    ASSERT_TRUE(plan.has_value()) << "no plan after state_seq " << last_state_seq;
+    EXPECT_GT(plan->state_seq(), last_state_seq) << "plans out of order or twice";
+    EXPECT_GT(plan->seq(), last_seq);
+    last_state_seq = plan->state_seq();
+    last_seq = plan->seq();
+  }
+  EXPECT_EQ(last_state_seq, state_seq_) << "the newest state was not answered";
+  EXPECT_LE(last_seq, 1u + kBurst);
+  EXPECT_FALSE(plans_->next(300ms).has_value());
+  std::optional<safewalk::ServerDiagnostics> d;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (std::chrono::steady_clock::now() < deadline) {
+    d = diagnostics.wait_for_sample(1s);
+    if (d && d->plans() == last_seq) break;
+  }
+  ASSERT_TRUE(d.has_value());
+  EXPECT_EQ(d->plans(), last_seq);
+  EXPECT_EQ(d->states(), last_seq);
+  EXPECT_EQ(d->states() + d->states_skipped(), 1u + kBurst) << "a state was neither planned nor counted";
+  EXPECT_EQ(d->sessions(), 1u);
+  std::printf("burst of %d states: %llu planned, %llu skipped\n", kBurst,
+              static_cast<unsigned long long>(d->states() - 1), static_cast<unsigned long long>(d->states_skipped()));
 }
 
 // Bad start: one clear line on stderr, non-zero exit, before any DDS.

@@ -1,7 +1,8 @@
 // safewalk-server — the planning service on DDS (see server_app.hpp).
 //
 //   safewalk-server [--config FILE] [--domain N] [--robot-id ID] [--strategy NAME]
-//                   [--map FILE] [--qos FILE] [--stats-period SEC] [--print-config]
+//                   [--map FILE] [--qos FILE] [--stats-period SEC] [--robot-timeout SEC]
+//                   [--keep-goal] [--print-config]
 //
 // Runs until SIGINT/SIGTERM, then exits 0. Any start-up failure (config,
 // strategy, map, DDS) is one line on stderr and exit status 1; a usage error
@@ -32,6 +33,12 @@ int main(int argc, char** argv) {
                  "seconds between statistics (stderr line and safewalk/diagnostics); 0 = none")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 3600.0));
+  cli.add_option("--robot-timeout", options.robot_timeout,
+                 "seconds without a state after which the robot's session ends (warm start, last plan, goal and "
+                 "crowd forgotten); 0 = never")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 3600.0));
+  cli.add_flag("--keep-goal", options.keep_goal, "keep the goal in force when the robot's session ends");
   bool print_config = false;
   cli.add_flag("--print-config", print_config,
                "print the effective configuration (the config file with --strategy and --map applied) as YAML "

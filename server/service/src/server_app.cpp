@@ -1,6 +1,8 @@
 // safewalk::service — ServerApp: DDS listeners queue, run() plans.
 #include "safewalk/service/server_app.hpp"
 
+#include "inbox.hpp"
+
 #include "safewalk/client/convert.hpp"
 #include "safewalk/client/node.hpp"
 #include "safewalk/planner/planner.hpp"
@@ -14,14 +16,14 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
-#include <deque>
 #include <filesystem>
 #include <iomanip>
 #include <mutex>
 #include <optional>
 #include <ostream>
 #include <sstream>
-#include <variant>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace safewalk::service {
@@ -67,8 +69,7 @@ std::shared_ptr<const obstacles::ObstacleMap> load_obstacles(const planner::Plan
   }
 }
 
-using Event = std::variant<safewalk::RobotState, safewalk::WalkGoal, safewalk::CrowdObservation>;
-using SteadyClock = std::chrono::steady_clock;
+constexpr double kStampEpsilon = 1e-9;  // s: a stamp this much before the previous one went back
 
 // The q-quantile (0..1) of `v` by the nearest-rank rule; reorders v. 0 when empty.
 double quantile(std::vector<double>& v, double q) {
@@ -85,10 +86,11 @@ struct Counters {
   std::uint64_t goals = 0, goals_refused = 0;
   std::uint64_t crowds = 0, crowds_refused = 0;
   std::uint64_t solver_failures = 0;
+  std::uint64_t sessions = 0;
   bool operator==(const Counters& o) const {
     return states == o.states && states_refused == o.states_refused && goals == o.goals &&
            goals_refused == o.goals_refused && crowds == o.crowds && crowds_refused == o.crowds_refused &&
-           solver_failures == o.solver_failures;
+           solver_failures == o.solver_failures && sessions == o.sessions;
   }
 };
 
@@ -99,13 +101,30 @@ struct ServerApp::Impl {
   planner::PlannerConfig config;
   std::unique_ptr<planner::Planner> planner;
 
-  // Arrival-ordered input queue (filled by the DDS listener threads).
+  // Filled by the DDS listener threads, under `mutex`: the bounded inbox,
+  // the owners of the robot's states and crowds, and what the planning
+  // thread is to report or do about them.
   std::mutex mutex;
   std::condition_variable changed;
-  std::deque<Event> queue;
+  Inbox inbox;
   bool stopping = false;
+  std::unique_ptr<WriterGate> state_gate, crowd_gate;
+  struct Conflict {
+    const char* what;                           // "states" or "crowds"
+    WriterId owner, intruder;
+    std::optional<safewalk::RobotState> state;  // the intruder's first state, answered with a refusal
+  };
+  std::optional<Conflict> conflict;             // started since the planning thread last looked
+  bool state_owner_unmatched = false;           // the robot's state writer left: its session ends
 
-  std::uint64_t skipped = 0;  // goals and crowds replaced in the queue (under `mutex`)
+  // Sessions (planning thread): a session begins with the robot's first
+  // state and ends when it is silent for --robot-timeout, its writer leaves,
+  // or its seq or stamp goes back.
+  bool in_session = false;
+  std::uint64_t session_seq = 0;
+  double session_stamp = 0.0;
+  SteadyClock::time_point last_state_time;
+  std::optional<safewalk::WalkGoal> accepted_goal;  // the goal in force (kept across sessions with --keep-goal)
 
   // Worker-thread state (run() only).
   std::uint64_t plan_seq = 0;
@@ -120,7 +139,7 @@ struct ServerApp::Impl {
   SteadyClock::time_point window_start = started;
   std::vector<double> window_solve_ms;  // solve times of the plans of this period
   Counters counters, reported;          // now, and at the last statistics line
-  std::uint64_t reported_skipped = 0;
+  std::uint64_t reported_skipped = 0, reported_states_skipped = 0, reported_second_writer = 0;
   int refusal_lines = 0;                // printed this period
   std::uint64_t refusals_unprinted = 0; // beyond kMaxRefusalLines this period
   planner::PlanStatus last_status = planner::PlanStatus::NoGoal;
@@ -133,21 +152,99 @@ struct ServerApp::Impl {
   std::unique_ptr<client::Writer<safewalk::WalkPlan>> plans;
   std::unique_ptr<client::Writer<safewalk::ServerDiagnostics>> diagnostics_writer;
   std::unique_ptr<client::Reader<safewalk::WalkGoal>> goals;
-  std::unique_ptr<client::Reader<safewalk::CrowdObservation>> crowds;
-  std::unique_ptr<client::Reader<safewalk::RobotState>> states;
+  std::unique_ptr<SourcedReader<safewalk::CrowdObservation>> crowds;
+  std::unique_ptr<SourcedReader<safewalk::RobotState>> states;
 
-  void push(Event&& event) {
+  void push(safewalk::WalkGoal&& goal) {
     {
       std::lock_guard<std::mutex> lock(mutex);
-      const bool latest_wins = !std::holds_alternative<safewalk::RobotState>(event);
-      if (latest_wins && !queue.empty() && queue.back().index() == event.index()) {
-        queue.back() = std::move(event);
-        ++skipped;
+      inbox.put(std::move(goal));
+    }
+    changed.notify_one();
+  }
+
+  // A state or crowd of the robot from `writer`: into the inbox when that
+  // writer owns the topic, else refused (a conflict is reported once).
+  template <class T>
+  void push(T&& sample, const WriterId& writer, WriterGate& gate, const char* what) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      const WriterGate::Verdict verdict = gate.admit(writer, SteadyClock::now());
+      if (verdict == WriterGate::Verdict::Owner) {
+        inbox.put(std::move(sample));
+      } else if (verdict == WriterGate::Verdict::IntruderStarted) {
+        conflict = Conflict{what, *gate.owner(), writer, std::nullopt};
+        if constexpr (std::is_same_v<T, safewalk::RobotState>) conflict->state = std::move(sample);
       } else {
-        queue.push_back(std::move(event));
+        return;  // counted by the gate; nothing for the planning thread
       }
     }
     changed.notify_one();
+  }
+
+  void unmatched(const WriterId& writer, WriterGate& gate, bool states_writer) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!gate.unmatched(writer) || !states_writer) return;
+      state_owner_unmatched = true;
+    }
+    changed.notify_one();
+  }
+
+  // The robot's session ends: the planner forgets its warm start, last plan,
+  // goal and crowd (the goal in force is given again with --keep-goal).
+  void end_session(const std::string& why) {
+    if (!in_session) return;
+    in_session = false;
+    planner->reset();
+    const bool keep = options.keep_goal && accepted_goal;
+    if (keep) planner->set_goal(client::from_wire(*accepted_goal));
+    else accepted_goal.reset();
+    if (options.log)
+      *options.log << "safewalk-server: robot '" << options.robot_id << "' " << why
+                   << ": session ended; warm start, last plan and crowd forgotten, goal "
+                   << (keep ? "kept (--keep-goal)" : "forgotten") << std::endl;
+  }
+
+  // A state that goes back (seq or stamp) begins a new session.
+  void begin_session_for(const safewalk::RobotState& state) {
+    if (in_session && (state.seq() < session_seq || state.stamp() < session_stamp - kStampEpsilon)) {
+      std::ostringstream why;
+      why << "restarted (seq " << state.seq() << " after " << session_seq << ", stamp " << state.stamp()
+          << " after " << session_stamp << ")";
+      end_session(why.str());
+    }
+    if (!in_session) ++counters.sessions;
+    in_session = true;
+    session_seq = state.seq();
+    session_stamp = state.stamp();
+    last_state_time = SteadyClock::now();
+  }
+
+  // Two writers of the robot's states or crowds: one line, and the
+  // intruder's first state answered with PLAN_INVALID_INPUT naming both.
+  void report_conflict(const Conflict& c) {
+    std::ostringstream m;
+    m << "two writers of robot '" << options.robot_id << "' " << c.what << ": writer " << to_string(c.intruder)
+      << " refused, planning from writer " << to_string(c.owner) << " (the first)";
+    if (options.log) *options.log << "safewalk-server: " << m.str() << std::endl;
+    if (!c.state) return;
+    client::to_wire(invalid_plan(*c.state, m.str()), options.robot_id, ++plan_seq, wire_plan);
+    plans->write(wire_plan);
+    ++published;
+  }
+
+  // While another writer writes the robot's states or crowds, every plan says so.
+  std::string conflict_note() {
+    std::lock_guard<std::mutex> lock(mutex);
+    const auto now = SteadyClock::now();
+    std::string note;
+    for (const auto& [gate, what] : {std::pair{state_gate.get(), "states"}, std::pair{crowd_gate.get(), "crowds"}}) {
+      if (!gate->in_conflict(now)) continue;
+      note += (note.empty() ? "" : "; ") + std::string("two writers of robot '") + options.robot_id + "' " + what +
+              ": writer " + to_string(gate->intruder()) + " refused";
+    }
+    return note;
   }
 
   // One line per refused input, kMaxRefusalLines per statistics period.
@@ -170,7 +267,10 @@ struct ServerApp::Impl {
       why = e.what();
       planner->refuse_goal(goal.seq(), why);
     }
-    if (why.empty()) return;
+    if (why.empty()) {
+      accepted_goal = goal;
+      return;
+    }
     ++counters.goals_refused;
     refused("goal", goal.seq(), why + " (previous goal kept)");
   }
@@ -218,6 +318,8 @@ struct ServerApp::Impl {
     last_status = plan->status;
     last_message = plan->message;
     client::to_wire(*plan, options.robot_id, ++plan_seq, wire_plan);
+    if (const std::string note = conflict_note(); !note.empty())
+      wire_plan.message(wire_plan.message().empty() ? note : wire_plan.message() + "; " + note);
     plans->write(wire_plan);
     ++published;
   }
@@ -225,10 +327,12 @@ struct ServerApp::Impl {
   // The statistics of the period that ends now: a ServerDiagnostics sample,
   // and a line on the log when anything happened since the last line.
   void report(SteadyClock::time_point now) {
-    std::uint64_t skipped_now;
+    std::uint64_t skipped_now, states_skipped, second_writer;
     {
       std::lock_guard<std::mutex> lock(mutex);
-      skipped_now = skipped;
+      skipped_now = inbox.inputs_skipped();
+      states_skipped = inbox.states_skipped();
+      second_writer = state_gate->refused() + crowd_gate->refused();
     }
     const double window = std::chrono::duration<double>(now - window_start).count();
     const std::size_t window_plans = window_solve_ms.size();
@@ -257,9 +361,13 @@ struct ServerApp::Impl {
     d.solve_ms_max(max);
     d.last_status(client::to_wire(last_status));
     d.last_message(last_message);
+    d.states_skipped(states_skipped);
+    d.second_writer_samples(second_writer);
+    d.sessions(counters.sessions);
     diagnostics_writer->write(d);
 
-    const bool anything = window_plans > 0 || !(counters == reported) || skipped_now != reported_skipped;
+    const bool anything = window_plans > 0 || !(counters == reported) || skipped_now != reported_skipped ||
+                          states_skipped != reported_states_skipped || second_writer != reported_second_writer;
     if (options.log && anything) {
       std::ostringstream line;
       line << std::fixed << std::setprecision(2) << "safewalk-server: stats at " << std::setprecision(1)
@@ -268,12 +376,16 @@ struct ServerApp::Impl {
            << " ms; refused " << counters.states_refused << " states, " << counters.goals_refused << " goals, "
            << counters.crowds_refused << " crowds";
       if (refusals_unprinted > 0) line << " (" << refusals_unprinted << " refusals not printed this period)";
-      line << "; skipped " << skipped_now << " inputs; solver failures " << counters.solver_failures
+      line << "; skipped " << skipped_now << " inputs, " << states_skipped << " states; second writer "
+           << second_writer << " samples; sessions " << counters.sessions << "; solver failures "
+           << counters.solver_failures
            << "; last " << planner::to_string(last_status);
       *options.log << line.str() << std::endl;
     }
     reported = counters;
     reported_skipped = skipped_now;
+    reported_states_skipped = states_skipped;
+    reported_second_writer = second_writer;
     window_solve_ms.clear();
     window_start = now;
     refusal_lines = 0;
@@ -291,16 +403,25 @@ ServerApp::ServerApp(const ServerOptions& options) : impl_(std::make_unique<Impl
   s.plans = std::make_unique<client::Writer<safewalk::WalkPlan>>(*s.node);
   s.diagnostics_writer = std::make_unique<client::Writer<safewalk::ServerDiagnostics>>(*s.node);
   const std::string& id = s.options.robot_id;
+  const auto writer_timeout = std::chrono::duration_cast<SteadyClock::duration>(
+      std::chrono::duration<double>(options.robot_timeout));
+  s.state_gate = std::make_unique<WriterGate>(writer_timeout);
+  s.crowd_gate = std::make_unique<WriterGate>(writer_timeout);
   s.goals = std::make_unique<client::Reader<safewalk::WalkGoal>>(*s.node, [this, &id](safewalk::WalkGoal&& g) {
     if (g.robot_id() == id) impl_->push(std::move(g));
   });
-  s.crowds = std::make_unique<client::Reader<safewalk::CrowdObservation>>(
-      *s.node, [this, &id](safewalk::CrowdObservation&& c) {
-        if (c.robot_id() == id) impl_->push(std::move(c));
-      });
-  s.states = std::make_unique<client::Reader<safewalk::RobotState>>(*s.node, [this, &id](safewalk::RobotState&& r) {
-    if (r.robot_id() == id) impl_->push(std::move(r));
-  });
+  s.crowds = std::make_unique<SourcedReader<safewalk::CrowdObservation>>(
+      *s.node,
+      [this, &id](safewalk::CrowdObservation&& c, const WriterId& w) {
+        if (c.robot_id() == id) impl_->push(std::move(c), w, *impl_->crowd_gate, "crowds");
+      },
+      [this](const WriterId& w) { impl_->unmatched(w, *impl_->crowd_gate, false); });
+  s.states = std::make_unique<SourcedReader<safewalk::RobotState>>(
+      *s.node,
+      [this, &id](safewalk::RobotState&& r, const WriterId& w) {
+        if (r.robot_id() == id) impl_->push(std::move(r), w, *impl_->state_gate, "states");
+      },
+      [this](const WriterId& w) { impl_->unmatched(w, *impl_->state_gate, true); });
 
   std::ostringstream banner;
   banner << "safewalk-server " << kVersion << ": domain " << options.domain_id << ", robot '" << id
@@ -309,6 +430,7 @@ ServerApp::ServerApp(const ServerOptions& options) : impl_(std::make_unique<Impl
          << (options.config_file.empty() ? default_config_file() : options.config_file) << "', qos '"
          << s.node->qos_file() << "', wire version " << safewalk::WIRE_VERSION;
   if (options.stats_period > 0) banner << ", statistics every " << options.stats_period << " s";
+  if (options.robot_timeout > 0) banner << ", robot timeout " << options.robot_timeout << " s";
   s.banner = banner.str();
   if (options.log) *options.log << s.banner << std::endl;
 }
@@ -320,29 +442,47 @@ void ServerApp::run() {
   const bool reporting = s.options.stats_period > 0;
   const auto period = std::chrono::duration_cast<SteadyClock::duration>(
       std::chrono::duration<double>(reporting ? s.options.stats_period : 0.0));
+  const bool timing_out = s.options.robot_timeout > 0;
+  const auto robot_timeout = std::chrono::duration_cast<SteadyClock::duration>(
+      std::chrono::duration<double>(timing_out ? s.options.robot_timeout : 0.0));
   SteadyClock::time_point next_report = SteadyClock::now() + period;
   for (;;) {
-    std::optional<Event> event;
+    Inbox::Batch batch;
+    std::optional<Impl::Conflict> conflict;
+    bool unmatched = false;
     {
       std::unique_lock<std::mutex> lock(s.mutex);
-      const auto ready = [&] { return s.stopping || !s.queue.empty(); };
-      if (reporting)
-        s.changed.wait_until(lock, next_report, ready);
-      else
+      const auto ready = [&] { return s.stopping || !s.inbox.empty() || s.conflict || s.state_owner_unmatched; };
+      const bool silence_watch = timing_out && s.in_session;
+      if (reporting || silence_watch) {
+        auto wake = reporting ? next_report : SteadyClock::time_point::max();
+        if (silence_watch) wake = std::min(wake, s.last_state_time + robot_timeout);
+        s.changed.wait_until(lock, wake, ready);
+      } else {
         s.changed.wait(lock, ready);
+      }
       if (s.stopping) break;
-      if (!s.queue.empty()) {
-        event = std::move(s.queue.front());
-        s.queue.pop_front();
-      }
+      batch = s.inbox.take();
+      conflict = std::move(s.conflict);
+      s.conflict.reset();
+      unmatched = std::exchange(s.state_owner_unmatched, false);
     }
-    if (event) std::visit([&](const auto& sample) { s.handle(sample); }, *event);
-    if (reporting) {
-      const auto now = SteadyClock::now();
-      if (now >= next_report) {
-        s.report(now);
-        while (next_report <= now) next_report += period;
-      }
+    if (conflict) s.report_conflict(*conflict);
+    if (unmatched) s.end_session("state writer left (unmatched)");
+    if (batch.state) s.begin_session_for(*batch.state);  // before its goal and crowd: they are of its session
+    if (batch.goal) s.handle(*batch.goal);
+    if (batch.crowd) s.handle(*batch.crowd);
+    if (batch.state) s.handle(*batch.state);
+    const auto now = SteadyClock::now();
+    if (timing_out && s.in_session && now - s.last_state_time >= robot_timeout) {
+      std::ostringstream why;
+      why << "silent for " << std::chrono::duration<double>(now - s.last_state_time).count() << " s (--robot-timeout "
+          << s.options.robot_timeout << " s)";
+      s.end_session(why.str());
+    }
+    if (reporting && now >= next_report) {
+      s.report(now);
+      while (next_report <= now) next_report += period;
     }
   }
   if (reporting) s.report(SteadyClock::now());  // the last period's statistics

@@ -1,17 +1,26 @@
 // safewalk::service — the DDS node behind safewalk-server.
 //
 // Subscribes to safewalk/robot_state, safewalk/goal and safewalk/crowd,
-// answers every RobotState of its robot id with exactly one WalkPlan on
+// answers the newest RobotState of its robot id with one WalkPlan on
 // safewalk/plan (state_seq = the state's seq, seq increasing from 1), planned
 // with the latest goal and crowd received before that state. Samples of other
 // robot ids are ignored.
 //
-// Threading: the DDS listeners only queue the samples (in arrival order, one
-// queue for the three topics, so a goal or crowd received before a state is
-// applied before it); run() plans on the calling thread, in order, and never
-// drops a state. A goal or crowd still waiting in the queue is replaced by a
-// newer one of the same topic (latest wins, which is what the planner would
-// keep anyway); states are never merged.
+// Threading: the DDS listeners only put the samples in a bounded inbox (the
+// newest state, and the latest goal and crowd received before and after it,
+// so a goal or crowd received before a state is applied before it); run()
+// plans on the calling thread. A state still waiting when a newer one
+// arrives is skipped (counted): the robot gets a plan for its latest state,
+// not for a backlog. A goal or crowd still waiting is replaced by a newer one
+// (latest wins, which is what the planner would keep anyway).
+//
+// States and crowds are planned from one DDS writer per topic, the first
+// that writes; another writer's samples are refused (reported once, counted,
+// noted on every plan) until the first is gone (unmatched, or silent for
+// robot_timeout). A robot silent for robot_timeout, whose state writer
+// leaves, or whose seq or stamp goes back ends its session: the planner is
+// reset (warm start, last plan, goal and crowd forgotten; the goal kept
+// with keep_goal), and its next state begins a new session.
 //
 // Bad input never stops the service: the planner answers PLAN_INVALID_INPUT
 // naming the field and keeps its previous goal/crowd; a wire enum outside the
@@ -42,6 +51,8 @@ struct ServerOptions {
   std::string map_file;           ///< overrides the config's map when not empty
   std::string qos_file;           ///< empty = client::resolve_qos_file() rules
   double stats_period = 5.0;      ///< s between statistics (line and diagnostics); 0 = none
+  double robot_timeout = 2.0;     ///< s without a state that end the robot's session; 0 = never
+  bool keep_goal = false;         ///< the goal in force outlives the robot's session
   std::ostream* log = nullptr;    ///< banner, refusals, statistics; nullptr = silent
 };
 
