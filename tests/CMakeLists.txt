@@ -6,6 +6,7 @@ add_subdirectory(sim)
 add_subdirectory(config)
 if(SAFEWALK_WITH_DDS)
   add_subdirectory(dds)
+  add_subdirectory(robustness)
 endif()
 if(SAFEWALK_WITH_DDS AND SAFEWALK_INSTALL)
   add_subdirectory(install)  # the installed package, examples/, pkg-config, add_subdirectory

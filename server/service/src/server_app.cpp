@@ -125,6 +125,10 @@ struct ServerApp::Impl {
   double session_stamp = 0.0;
   SteadyClock::time_point last_state_time;
   std::optional<safewalk::WalkGoal> accepted_goal;  // the goal in force (kept across sessions with --keep-goal)
+  // The latest goal and crowd, when received after the last state planned:
+  // a state that restarts the robot's session gets them again.
+  std::optional<safewalk::WalkGoal> goal_since_state;
+  bool crowd_since_state = false;
 
   // Worker-thread state (run() only).
   std::uint64_t plan_seq = 0;
@@ -213,6 +217,9 @@ struct ServerApp::Impl {
       why << "restarted (seq " << state.seq() << " after " << session_seq << ", stamp " << state.stamp()
           << " after " << session_stamp << ")";
       end_session(why.str());
+      // What arrived since the old session's last state is the new session's.
+      if (goal_since_state) apply(*goal_since_state);
+      if (crowd_since_state) planner->set_crowd(crowd);
     }
     if (!in_session) ++counters.sessions;
     in_session = true;
@@ -260,6 +267,15 @@ struct ServerApp::Impl {
 
   void handle(const safewalk::WalkGoal& goal) {
     ++counters.goals;
+    goal_since_state = goal;
+    const std::string why = apply(goal);
+    if (why.empty()) return;
+    ++counters.goals_refused;
+    refused("goal", goal.seq(), why + " (previous goal kept)");
+  }
+
+  // Gives the planner the goal; "" when accepted, else why not.
+  std::string apply(const safewalk::WalkGoal& goal) {
     std::string why;
     try {
       why = planner->set_goal(client::from_wire(goal));  // a refusal is reported by the plans
@@ -267,16 +283,13 @@ struct ServerApp::Impl {
       why = e.what();
       planner->refuse_goal(goal.seq(), why);
     }
-    if (why.empty()) {
-      accepted_goal = goal;
-      return;
-    }
-    ++counters.goals_refused;
-    refused("goal", goal.seq(), why + " (previous goal kept)");
+    if (why.empty()) accepted_goal = goal;
+    return why;
   }
 
   void handle(const safewalk::CrowdObservation& observation) {
     ++counters.crowds;
+    crowd_since_state = true;
     client::from_wire(observation, crowd);
     if (const std::string why = planner->set_crowd(crowd); !why.empty()) {
       ++counters.crowds_refused;
@@ -296,6 +309,8 @@ struct ServerApp::Impl {
   }
 
   void handle(const safewalk::RobotState& state) {
+    goal_since_state.reset();
+    crowd_since_state = false;
     const planner::Plan* plan = nullptr;
     try {
       plan = &planner->plan(client::from_wire(state));
@@ -476,7 +491,7 @@ void ServerApp::run() {
     const auto now = SteadyClock::now();
     if (timing_out && s.in_session && now - s.last_state_time >= robot_timeout) {
       std::ostringstream why;
-      why << "silent for " << std::chrono::duration<double>(now - s.last_state_time).count() << " s (--robot-timeout "
+      why << std::setprecision(2) << "silent for " << std::chrono::duration<double>(now - s.last_state_time).count() << " s (--robot-timeout "
           << s.options.robot_timeout << " s)";
       s.end_session(why.str());
     }

@@ -1,0 +1,137 @@
+// A flood on the real safewalk-server: another participant writes states
+// and crowds with the robot's id as fast as it can (up to 10 kHz each) for
+// 10 s, while the legitimate robot runs in lockstep at 10 Hz. The robot
+// gets every plan within two periods, the server's memory (VmRSS) grows by
+// a bounded amount, every flood sample is refused as a second writer's and
+// counted; a burst of the robot's own states is answered by its newest
+// state, the others counted as skipped.
+#include "robot.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <thread>
+
+using namespace std::chrono_literals;
+using namespace safewalk::test;
+
+namespace {
+
+constexpr const char* kRobot = "robot";
+constexpr double kFloodRate = 10000.0;         // states (and as many crowds) per second, at most
+constexpr auto kFloodDuration = 10s;
+constexpr auto kPeriod = 100ms;                // the robot's lockstep period
+constexpr auto kPlanDeadline = 2 * kPeriod;    // a plan later than two periods is a miss
+constexpr long kMaxRssGrowthKb = 8 * 1024;     // over the whole flood
+constexpr long kMaxRssGrowthSecondHalfKb = 1024;  // bounded: not growing with the flood's length
+constexpr int kBurst = 1000;                   // the robot's own burst after the flood
+
+std::optional<safewalk::ServerDiagnostics> diagnostics_with(client::Reader<safewalk::ServerDiagnostics>& reader,
+                                                            std::uint64_t states) {
+  std::optional<safewalk::ServerDiagnostics> d;
+  const auto deadline = std::chrono::steady_clock::now() + 15s;
+  while (std::chrono::steady_clock::now() < deadline) {
+    auto next = reader.wait_for_sample(1s);
+    if (next) d = next;
+    if (d && d->states() >= states) break;
+  }
+  return d;
+}
+
+}  // namespace
+
+TEST(robustness_flood, LockstepRobotKeepsItsPlansUnderAFloodOfStatesAndCrowds) {
+  const int domain = private_domain_id(0);
+  auto server = start_server(domain, kRobot, {"--stats-period", "1"});
+  Robot robot(domain, kRobot);
+  ASSERT_TRUE(robot.matched()) << server->stderr_text();
+  client::Reader<safewalk::ServerDiagnostics> diagnostics(robot.node);
+  robot.goal(velocity_goal(kRobot, 1, 0.3));
+  std::uint64_t seq = 0;
+  // Warm up: the robot owns its states and crowds.
+  for (int k = 0; k < 10; ++k) {
+    ++seq;
+    robot.crowd(two_people(kRobot, seq, 0.1 * static_cast<double>(seq)));
+    ASSERT_TRUE(robot.plan_for(state_at(kRobot, seq)));
+  }
+  const long rss_before = vm_rss_kb(server->pid());
+  ASSERT_GT(rss_before, 0);
+
+  std::atomic<bool> flooding{true};
+  std::atomic<std::uint64_t> flood_states{0}, flood_crowds{0};
+  std::thread flood([&] {
+    Robot intruder(domain, kRobot);
+    if (!intruder.states.wait_for_match(10s) || !intruder.crowds.wait_for_match(10s)) return;
+    const auto start = std::chrono::steady_clock::now();
+    for (std::uint64_t i = 0; flooding.load(); ++i) {
+      intruder.states.write(state_at(kRobot, 1000000 + i));
+      ++flood_states;
+      intruder.crowds.write(two_people(kRobot, 1000000 + i, 0.0));
+      ++flood_crowds;
+      std::this_thread::sleep_until(start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                std::chrono::duration<double>(static_cast<double>(i + 1) / kFloodRate)));
+    }
+  });
+
+  int periods = 0, misses = 0;
+  double worst_ms = 0.0;
+  long rss_mid = -1;
+  const auto flood_start = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - flood_start < kFloodDuration) {
+    const auto t0 = std::chrono::steady_clock::now();
+    ++seq;
+    robot.crowds.write(two_people(kRobot, seq, 0.1 * static_cast<double>(seq)));
+    const auto plan = robot.plan_for(state_at(kRobot, seq), kPlanDeadline);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    ++periods;
+    if (!plan) ++misses;
+    else {
+      worst_ms = std::max(worst_ms, ms);
+      EXPECT_NE(plan->status(), safewalk::PLAN_INVALID_INPUT) << plan->message();
+    }
+    if (rss_mid < 0 && std::chrono::steady_clock::now() - flood_start >= kFloodDuration / 2)
+      rss_mid = vm_rss_kb(server->pid());
+    std::this_thread::sleep_until(t0 + kPeriod);
+  }
+  const long rss_after = vm_rss_kb(server->pid());
+  flooding = false;
+  flood.join();
+  const double seconds = std::chrono::duration<double>(kFloodDuration).count();
+  std::printf("flood: %llu states and %llu crowds in %.0f s (%.0f Hz each); robot: %d periods, %d plans later "
+              "than %lld ms, slowest %.1f ms; server VmRSS %ld kB before, %ld kB at half, %ld kB after\n",
+              static_cast<unsigned long long>(flood_states.load()),
+              static_cast<unsigned long long>(flood_crowds.load()), seconds, flood_states.load() / seconds, periods,
+              misses, static_cast<long long>(std::chrono::milliseconds(kPlanDeadline).count()), worst_ms, rss_before,
+              rss_mid, rss_after);
+  EXPECT_GT(flood_states.load(), 1000u) << "no flood";
+  EXPECT_EQ(misses, 0) << "plans later than two periods";
+  EXPECT_LE(rss_after - rss_before, kMaxRssGrowthKb);
+  EXPECT_LE(rss_after - rss_mid, kMaxRssGrowthSecondHalfKb);
+  EXPECT_TRUE(server->running());
+
+  auto d = diagnostics_with(diagnostics, seq);
+  ASSERT_TRUE(d);
+  // Reliable keep-last writers may replace a sample before it is sent: most, not all, arrive.
+  EXPECT_GE(d->second_writer_samples(), (flood_states.load() + flood_crowds.load()) / 4);
+  EXPECT_EQ(d->states_skipped(), 0u) << "the lockstep robot never has two states waiting";
+  std::printf("server: %llu second-writer samples refused, %llu states planned\n",
+              static_cast<unsigned long long>(d->second_writer_samples()),
+              static_cast<unsigned long long>(d->states()));
+  const std::string err = server->stderr_text();
+  EXPECT_EQ(count_lines_starting(err, "safewalk-server: two writers of robot 'robot' states"), 1) << err;
+  EXPECT_EQ(count_lines_starting(err, "safewalk-server: two writers of robot 'robot' crowds"), 1) << err;
+
+  // The robot's own burst: the newest state is answered, the rest skipped.
+  robot.crowd(two_people(kRobot, seq + 1, 0.1 * static_cast<double>(seq + 1)));
+  for (int k = 0; k < kBurst; ++k) robot.states.write(state_at(kRobot, ++seq));
+  ASSERT_TRUE(robot.plan_answering(state_at(kRobot, seq), 10s)) << "the newest state of the burst was not answered";
+  d = diagnostics_with(diagnostics, 0);
+  std::this_thread::sleep_for(1500ms);  // the next statistics period
+  d = diagnostics_with(diagnostics, d ? d->states() + 1 : 0);
+  ASSERT_TRUE(d);
+  EXPECT_GT(d->states_skipped(), 0u);
+  std::printf("burst of %d states: %llu skipped\n", kBurst, static_cast<unsigned long long>(d->states_skipped()));
+  EXPECT_NE(err.find("second writer "), std::string::npos) << err;
+}
