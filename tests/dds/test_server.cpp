@@ -435,7 +435,7 @@ TEST_F(dds_server_reports, AnswersTheNewestStateOfABurst) {
   send_goal(safewalk::test::velocity_goal(kRobot, 1, 0.3));
   const auto first = plan_for(next_state());  // lockstep: plan.seq == 1
   EXPECT_EQ(first.seq(), 1u);
-  constexpr int kBurst = 200;
+  constexpr int kBurst = 8;  // the robot_state depth of config/qos.xml: DDS keeps them all
   for (int k = 0; k < kBurst; ++k) states_->write(next_state());
   std::uint64_t last_state_seq = first.state_seq();
   std::uint64_t last_seq = first.seq();

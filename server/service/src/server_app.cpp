@@ -114,7 +114,7 @@ struct ServerApp::Impl {
     WriterId owner, intruder;
     std::optional<safewalk::RobotState> state;  // the intruder's first state, answered with a refusal
   };
-  std::optional<Conflict> conflict;             // started since the planning thread last looked
+  std::optional<Conflict> state_conflict, crowd_conflict;  // started since the planning thread last looked
   bool state_owner_unmatched = false;           // the robot's state writer left: its session ends
 
   // Sessions (planning thread): a session begins with the robot's first
@@ -170,7 +170,8 @@ struct ServerApp::Impl {
   // A state or crowd of the robot from `writer`: into the inbox when that
   // writer owns the topic, else refused (a conflict is reported once).
   template <class T>
-  void push(T&& sample, const WriterId& writer, WriterGate& gate, const char* what) {
+  void push(T&& sample, const WriterId& writer, WriterGate& gate, std::optional<Conflict>& conflict,
+            const char* what) {
     {
       std::lock_guard<std::mutex> lock(mutex);
       const WriterGate::Verdict verdict = gate.admit(writer, SteadyClock::now());
@@ -428,13 +429,13 @@ ServerApp::ServerApp(const ServerOptions& options) : impl_(std::make_unique<Impl
   s.crowds = std::make_unique<SourcedReader<safewalk::CrowdObservation>>(
       *s.node,
       [this, &id](safewalk::CrowdObservation&& c, const WriterId& w) {
-        if (c.robot_id() == id) impl_->push(std::move(c), w, *impl_->crowd_gate, "crowds");
+        if (c.robot_id() == id) impl_->push(std::move(c), w, *impl_->crowd_gate, impl_->crowd_conflict, "crowds");
       },
       [this](const WriterId& w) { impl_->unmatched(w, *impl_->crowd_gate, false); });
   s.states = std::make_unique<SourcedReader<safewalk::RobotState>>(
       *s.node,
       [this, &id](safewalk::RobotState&& r, const WriterId& w) {
-        if (r.robot_id() == id) impl_->push(std::move(r), w, *impl_->state_gate, "states");
+        if (r.robot_id() == id) impl_->push(std::move(r), w, *impl_->state_gate, impl_->state_conflict, "states");
       },
       [this](const WriterId& w) { impl_->unmatched(w, *impl_->state_gate, true); });
 
@@ -463,11 +464,13 @@ void ServerApp::run() {
   SteadyClock::time_point next_report = SteadyClock::now() + period;
   for (;;) {
     Inbox::Batch batch;
-    std::optional<Impl::Conflict> conflict;
+    std::optional<Impl::Conflict> state_conflict, crowd_conflict;
     bool unmatched = false;
     {
       std::unique_lock<std::mutex> lock(s.mutex);
-      const auto ready = [&] { return s.stopping || !s.inbox.empty() || s.conflict || s.state_owner_unmatched; };
+      const auto ready = [&] {
+        return s.stopping || !s.inbox.empty() || s.state_conflict || s.crowd_conflict || s.state_owner_unmatched;
+      };
       const bool silence_watch = timing_out && s.in_session;
       if (reporting || silence_watch) {
         auto wake = reporting ? next_report : SteadyClock::time_point::max();
@@ -478,11 +481,12 @@ void ServerApp::run() {
       }
       if (s.stopping) break;
       batch = s.inbox.take();
-      conflict = std::move(s.conflict);
-      s.conflict.reset();
+      state_conflict = std::exchange(s.state_conflict, std::nullopt);
+      crowd_conflict = std::exchange(s.crowd_conflict, std::nullopt);
       unmatched = std::exchange(s.state_owner_unmatched, false);
     }
-    if (conflict) s.report_conflict(*conflict);
+    if (state_conflict) s.report_conflict(*state_conflict);
+    if (crowd_conflict) s.report_conflict(*crowd_conflict);
     if (unmatched) s.end_session("state writer left (unmatched)");
     if (batch.state) s.begin_session_for(*batch.state);  // before its goal and crowd: they are of its session
     if (batch.goal) s.handle(*batch.goal);
