@@ -370,7 +370,7 @@ void from_json(const nlohmann::json& j, safewalk::ServerDiagnostics& out, const 
                  {"robot_id", "seq", "version", "wire_version", "strategy", "uptime", "plans", "states",
                   "states_refused", "goals", "goals_refused", "crowds", "crowds_refused", "inputs_skipped",
                   "solver_failures", "window", "window_plans", "solve_ms_p50", "solve_ms_p99", "solve_ms_max",
-                  "last_status", "last_message"});
+                  "last_status", "last_message", "states_skipped", "second_writer_samples", "sessions"});
   out.robot_id(f.string("robot_id"));
   out.seq(f.integer<std::uint64_t>("seq"));
   out.version(f.string("version"));
@@ -393,6 +393,9 @@ void from_json(const nlohmann::json& j, safewalk::ServerDiagnostics& out, const 
   out.solve_ms_max(f.number("solve_ms_max"));
   out.last_status(f.enumeration<safewalk::PlanStatus>("last_status"));
   out.last_message(f.string("last_message"));
+  out.states_skipped(f.integer<std::uint64_t>("states_skipped"));
+  out.second_writer_samples(f.integer<std::uint64_t>("second_writer_samples"));
+  out.sessions(f.integer<std::uint64_t>("sessions"));
 }
 
 }  // namespace safewalk::client
