@@ -2,6 +2,7 @@
 // lines, one object per plan with every field (like `ros2 topic echo`).
 //
 //   safewalk-listen [--domain N] [--robot-id ID] [--count K] [--timeout SEC] [--qos FILE]
+//                   [--security DIR/listen]
 //
 // Exit status: 0 after K plans (--count), at SIGINT/SIGTERM, or at the end of
 // --timeout when no --count was asked; 2 when --timeout ends before K plans;
@@ -34,9 +35,10 @@ bool stop_requested(const sigset_t& set) {
   return sigtimedwait(&set, nullptr, &zero) > 0;
 }
 
-int listen(int domain, const std::string& robot_id, long count, double timeout_s, const std::string& qos) {
+int listen(int domain, const std::string& robot_id, long count, double timeout_s,
+           const safewalk::client::NodeOptions& node_options) {
   const sigset_t stop_signals = block_stop_signals();
-  safewalk::client::Node node(domain, qos);
+  safewalk::client::Node node(domain, node_options);
   safewalk::client::Reader<safewalk::WalkPlan> plans(node);
 
   using clock = std::chrono::steady_clock;
@@ -71,17 +73,21 @@ int main(int argc, char** argv) {
   std::string robot_id;
   long count = 0;
   double timeout_s = 0.0;
-  std::string qos;
+  safewalk::client::NodeOptions node_options;
   app.add_option("--domain", domain, "DDS domain id (0..232)")->capture_default_str();
   app.add_option("--robot-id", robot_id, "only plans of this robot (default: all)");
   app.add_option("--count", count, "exit after this many plans (0: no limit)")->capture_default_str();
   app.add_option("--timeout", timeout_s, "give up after this many seconds (0: no limit)")
       ->capture_default_str();
-  app.add_option("--qos", qos, "QoS profile XML (default: $SAFEWALK_QOS_FILE, else the data directory's qos.xml)");
+  app.add_option("--qos", node_options.qos_file,
+                 "QoS profile XML (default: $SAFEWALK_QOS_FILE, else the data directory's qos.xml)");
+  app.add_option("--security", node_options.security_dir,
+                 "DDS Security role folder of scripts/security-setup (DIR/listen; docs/security.md)");
   safewalk::cli::add_version_flag(app, "safewalk-listen");
   if (const auto done = safewalk::cli::parse(app, argc, argv)) return *done;
   try {
-    return listen(domain, robot_id, count, timeout_s, qos);
+    node_options.robot_id = robot_id;
+    return listen(domain, robot_id, count, timeout_s, node_options);
   } catch (const std::exception& e) {
     std::cerr << "safewalk-listen: " << e.what() << '\n';
     return 1;

@@ -21,6 +21,7 @@
 #include <condition_variable>
 #include <cstdlib>
 #include <deque>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -165,11 +166,52 @@ std::string resolve_qos_file(const std::string& explicit_path) {
   return path;
 }
 
+// ---- DDS Security ------------------------------------------------------------
+
+namespace {
+
+constexpr const char* kPartitionPrefix = "safewalk.";  // scripts/security-setup PARTITION_PREFIX
+constexpr const char* kAnyRobot = "*";                 // partition wildcard: every robot
+constexpr const char* kAuth = "dds.sec.auth.builtin.PKI-DH.";
+constexpr const char* kAccess = "dds.sec.access.builtin.Access-Permissions.";
+
+}  // namespace
+
+std::string robot_partition(const std::string& robot_id) {
+  return kPartitionPrefix + (robot_id.empty() ? std::string(kAnyRobot) : robot_id);
+}
+
+std::vector<std::pair<std::string, std::string>> security_properties(const std::string& dir) {
+  std::map<std::string, std::string> uri;
+  for (const char* name : kSecurityFiles) {
+    const std::filesystem::path path = std::filesystem::absolute(std::filesystem::path(dir) / name);
+    if (!readable(path.string())) {
+      throw DdsError("DDS Security file '" + path.string() + "' is missing or not readable (make the role "
+                     "folders with scripts/security-setup)");
+    }
+    uri[name] = "file://" + path.string();
+  }
+  const std::string auth = kAuth;
+  const std::string access = kAccess;
+  return {
+      {"dds.sec.auth.plugin", "builtin.PKI-DH"},
+      {auth + "identity_ca", uri["identity_ca.pem"]},
+      {auth + "identity_certificate", uri["cert.pem"]},
+      {auth + "private_key", uri["key.pem"]},
+      {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+      {access + "permissions_ca", uri["permissions_ca.pem"]},
+      {access + "governance", uri["governance.p7s"]},
+      {access + "permissions", uri["permissions.p7s"]},
+      {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
+  };
+}
+
 // ---- Node --------------------------------------------------------------------
 
 struct Node::Impl {
   int domain_id = 0;
   std::string qos_file;
+  std::string security_dir;
   fdds::DomainParticipant* participant = nullptr;
   fdds::Publisher* publisher = nullptr;
   fdds::Subscriber* subscriber = nullptr;
@@ -200,25 +242,50 @@ struct Node::Impl {
   }
 };
 
-Node::Node(int domain_id, const std::string& qos_file) : impl_(std::make_shared<Impl>()) {
+Node::Node(int domain_id, const std::string& qos_file) : Node(domain_id, NodeOptions{qos_file, "", ""}) {}
+
+Node::Node(int domain_id, const NodeOptions& options) : impl_(std::make_shared<Impl>()) {
   if (domain_id < 0 || domain_id > 232) {
     throw DdsError("domain id " + std::to_string(domain_id) + " is outside 0..232");
   }
   impl_->domain_id = domain_id;
-  impl_->qos_file = resolve_qos_file(qos_file);
+  impl_->qos_file = resolve_qos_file(options.qos_file);
+  impl_->security_dir = options.security_dir;
+  std::vector<std::pair<std::string, std::string>> properties;
+  if (!options.security_dir.empty()) properties = security_properties(options.security_dir);
   // Profiles are loaded lazily by Fast DDS: load the defaults first, then ours
   // (loading the same file twice is a no-op).
   factory()->load_profiles();
   if (factory()->load_XML_profiles_file(impl_->qos_file) != ReturnCode_t::RETCODE_OK) {
     throw DdsError("cannot load QoS profiles from '" + impl_->qos_file + "'");
   }
-  impl_->participant = factory()->create_participant_with_profile(domain_id, kParticipantProfile);
-  if (impl_->participant == nullptr) {
-    throw DdsError("cannot create a participant on domain " + std::to_string(domain_id) +
-                   " with profile " + kParticipantProfile + " of '" + impl_->qos_file + "'");
+  const std::string where = "a participant on domain " + std::to_string(domain_id) + " with profile " +
+                            kParticipantProfile + " of '" + impl_->qos_file + "'";
+  if (properties.empty()) {
+    impl_->participant = factory()->create_participant_with_profile(domain_id, kParticipantProfile);
+  } else {
+    fdds::DomainParticipantQos qos;
+    if (factory()->get_participant_qos_from_profile(kParticipantProfile, qos) != ReturnCode_t::RETCODE_OK) {
+      throw DdsError("cannot read " + where);
+    }
+    for (const auto& [name, value] : properties) qos.properties().properties().emplace_back(name, value);
+    impl_->participant = factory()->create_participant(domain_id, qos);
   }
-  impl_->publisher = impl_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-  impl_->subscriber = impl_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (impl_->participant == nullptr) {
+    throw DdsError("cannot create " + where +
+                   (properties.empty() ? std::string()
+                                       : " and the DDS Security files of '" + options.security_dir +
+                                             "' (are they of one CA, signed, and valid now?)"));
+  }
+  fdds::PublisherQos publisher_qos = impl_->participant->get_default_publisher_qos();
+  fdds::SubscriberQos subscriber_qos = impl_->participant->get_default_subscriber_qos();
+  if (!properties.empty()) {
+    const std::string partition = robot_partition(options.robot_id);
+    publisher_qos.partition().push_back(partition.c_str());
+    subscriber_qos.partition().push_back(partition.c_str());
+  }
+  impl_->publisher = impl_->participant->create_publisher(publisher_qos);
+  impl_->subscriber = impl_->participant->create_subscriber(subscriber_qos);
   if (impl_->publisher == nullptr || impl_->subscriber == nullptr) {
     throw DdsError("cannot create the publisher/subscriber on domain " + std::to_string(domain_id));
   }
@@ -230,6 +297,7 @@ Node& Node::operator=(Node&&) noexcept = default;
 
 int Node::domain_id() const { return impl_->domain_id; }
 const std::string& Node::qos_file() const { return impl_->qos_file; }
+const std::string& Node::security_dir() const { return impl_->security_dir; }
 fdds::DomainParticipant* Node::participant() const { return impl_->participant; }
 
 // ---- Writer<T> ---------------------------------------------------------------

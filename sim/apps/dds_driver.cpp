@@ -21,7 +21,8 @@ constexpr auto kPoll = std::chrono::milliseconds(20);  // stop-flag polling peri
 
 DdsDriver::DdsDriver(const DdsDriverOptions& options, const std::atomic<bool>& stop)
     : options_(options), stop_(stop) {
-  node_ = std::make_unique<client::Node>(options_.domain_id, options_.qos_file);
+  node_ = std::make_unique<client::Node>(
+      options_.domain_id, client::NodeOptions{options_.qos_file, options_.security_dir, options_.robot_id});
   goals_ = std::make_unique<client::Writer<safewalk::WalkGoal>>(*node_);
   crowds_ = std::make_unique<client::Writer<safewalk::CrowdObservation>>(*node_);
   states_ = std::make_unique<client::Writer<safewalk::RobotState>>(*node_);

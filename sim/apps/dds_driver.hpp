@@ -27,6 +27,7 @@ struct DdsDriverOptions {
   int domain_id = 0;
   std::string robot_id = "robot";
   std::string qos_file;            ///< "" = client::resolve_qos_file() rules
+  std::string security_dir;        ///< DDS Security role folder (docs/security.md); "" = none
   double discovery_timeout = 10.0; ///< s to find the planner
   double plan_timeout = 5.0;       ///< s without an answer before "planner silent"
   bool realtime = false;

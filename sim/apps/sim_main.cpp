@@ -194,6 +194,8 @@ void add_options(CLI::App& cli, CommandLine& c) {
   cli.add_option("--timeout", o.dds.plan_timeout, "s without a plan before 'planner silent'")->capture_default_str();
   cli.add_option("--discovery-timeout", o.dds.discovery_timeout, "s to find the planner")->capture_default_str();
   cli.add_option("--qos", o.dds.qos_file, "QoS profile XML (default: $SAFEWALK_QOS_FILE, else the data directory's qos.xml)");
+  cli.add_option("--security", o.dds.security_dir,
+                 "DDS Security role folder of scripts/security-setup (DIR/sim; docs/security.md)");
   cli.add_option("--log-plan-samples", o.logged_plan_samples, "plan samples copied into each step line (-1: all)")
       ->capture_default_str()
       ->check(CLI::Range(-1, 1000));

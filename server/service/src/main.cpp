@@ -1,7 +1,8 @@
 // safewalk-server — the planning service on DDS (see server_app.hpp).
 //
 //   safewalk-server [--config FILE] [--domain N] [--robot-id ID] [--strategy NAME]
-//                   [--map FILE] [--qos FILE] [--stats-period SEC] [--print-config]
+//                   [--map FILE] [--qos FILE] [--security DIR/server] [--stats-period SEC]
+//                   [--print-config]
 //
 // Runs until SIGINT/SIGTERM, then exits 0. Any start-up failure (config,
 // strategy, map, DDS) is one line on stderr and exit status 1; a usage error
@@ -28,6 +29,8 @@ int main(int argc, char** argv) {
                  "(default: the config's)");
   cli.add_option("--map", options.map_file, "OctoMap of static obstacles (default: the config's)");
   cli.add_option("--qos", options.qos_file, "QoS profile XML (default: $SAFEWALK_QOS_FILE, else the data directory's qos.xml)");
+  cli.add_option("--security", options.security_dir,
+                 "DDS Security role folder of scripts/security-setup (DIR/server; docs/security.md)");
   cli.add_option("--stats-period", options.stats_period,
                  "seconds between statistics (stderr line and safewalk/diagnostics); 0 = none")
       ->capture_default_str()

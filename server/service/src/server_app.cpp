@@ -287,7 +287,8 @@ ServerApp::ServerApp(const ServerOptions& options) : impl_(std::make_unique<Impl
   s.config = load_server_config(options);
   s.planner = std::make_unique<planner::Planner>(s.config, load_obstacles(s.config));
 
-  s.node = std::make_unique<client::Node>(options.domain_id, options.qos_file);
+  s.node = std::make_unique<client::Node>(
+      options.domain_id, client::NodeOptions{options.qos_file, options.security_dir, options.robot_id});
   s.plans = std::make_unique<client::Writer<safewalk::WalkPlan>>(*s.node);
   s.diagnostics_writer = std::make_unique<client::Writer<safewalk::ServerDiagnostics>>(*s.node);
   const std::string& id = s.options.robot_id;

@@ -29,6 +29,8 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
@@ -54,11 +56,39 @@ const char* default_qos_file();
 
 using Duration = std::chrono::steady_clock::duration;
 
+/// The files of a DDS Security role folder made by scripts/security-setup
+/// (docs/security.md), in the order Node checks them.
+inline constexpr const char* kSecurityFiles[] = {"identity_ca.pem", "cert.pem",       "key.pem",
+                                                 "permissions_ca.pem", "governance.p7s", "permissions.p7s"};
+
+/// The DDS partition of robot `robot_id`'s data under DDS Security:
+/// "safewalk.<robot_id>"; an empty id gives "safewalk.*" (every robot).
+std::string robot_partition(const std::string& robot_id);
+
+struct NodeOptions {
+  std::string qos_file;      ///< "" = resolve_qos_file() rules
+  /// "" = no DDS Security (today's plain participant). Else a role folder of
+  /// scripts/security-setup: the participant authenticates with its files
+  /// (builtin PKI-DH, Access-Permissions, AES-GCM-GMAC), and the Node's
+  /// publisher and subscriber use the partition robot_partition(robot_id).
+  std::string security_dir;
+  std::string robot_id;      ///< with security_dir: whose partition ("" = every robot)
+};
+
+/// The participant properties of DDS Security for role folder `dir`
+/// (dds.sec.auth/access/crypto.*, file:// URIs of absolute paths). Throws
+/// DdsError naming the first file of kSecurityFiles that is missing or not
+/// readable.
+std::vector<std::pair<std::string, std::string>> security_properties(const std::string& dir);
+
 class Node {
  public:
   /// Loads the QoS profiles (resolve_qos_file(qos_file)) and creates a
   /// participant on `domain_id` (0..232) with the safewalk_participant profile.
   explicit Node(int domain_id, const std::string& qos_file = "");
+  /// The same with NodeOptions; with a security_dir its files are checked
+  /// (security_properties) before any DDS entity is created.
+  Node(int domain_id, const NodeOptions& options);
   ~Node();
   Node(Node&&) noexcept;
   Node& operator=(Node&&) noexcept;
@@ -66,6 +96,8 @@ class Node {
   int domain_id() const;
   /// The QoS file actually loaded.
   const std::string& qos_file() const;
+  /// The DDS Security role folder ("" = no security).
+  const std::string& security_dir() const;
   /// The underlying participant, for plain Fast DDS use.
   eprosima::fastdds::dds::DomainParticipant* participant() const;
 

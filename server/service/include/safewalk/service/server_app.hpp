@@ -41,6 +41,7 @@ struct ServerOptions {
   std::string strategy;           ///< overrides the config's strategy when not empty
   std::string map_file;           ///< overrides the config's map when not empty
   std::string qos_file;           ///< empty = client::resolve_qos_file() rules
+  std::string security_dir;       ///< DDS Security role folder (docs/security.md); empty = none
   double stats_period = 5.0;      ///< s between statistics (line and diagnostics); 0 = none
   std::ostream* log = nullptr;    ///< banner, refusals, statistics; nullptr = silent
 };
