@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <thread>
@@ -140,6 +141,25 @@ TEST(dds_security, UnauthenticatedParticipantIsIgnored) {
   EXPECT_EQ(intruder.diag_r.queued(), 0u);
 }
 
+// The control of the test above: with the server and robot on plain DDS
+// (no --security), the same intruder matches and its goal is the one the
+// plans answer.
+TEST(dds_security, WithoutSecurityTheIntruderSteers) {
+  const int domain = safewalk::test::private_domain_id();
+  ChildProcess server(SAFEWALK_SERVER_BIN, {"--domain", std::to_string(domain), "--robot-id", kRobotA,
+                                            "--stats-period", "0"});
+  Robot robot(domain, client::NodeOptions{});
+  ASSERT_TRUE(robot.wait_for_server(kHandshake)) << server.stderr_text();
+  AllEndpoints intruder(domain, client::NodeOptions{});
+  ASSERT_TRUE(intruder.goal_w.wait_for_match(kHandshake));
+  intruder.goal_w.write(safewalk::test::velocity_goal(kRobotA, kForgedGoalSeq, kForgedSpeed));
+  ASSERT_TRUE(intruder.goal_w.wait_for_acknowledgments(5s));
+  const auto plan = robot.plan_for(kRobotA, 1);
+  ASSERT_TRUE(plan.has_value());
+  EXPECT_EQ(plan->goal_seq(), kForgedGoalSeq);
+  EXPECT_GT(intruder.matched(), 0);
+}
+
 // The listen identity reads plans (safewalk-listen --security) but may not
 // write goals: the writer is refused at creation.
 TEST(dds_security, ListenReadsPlansButCannotWriteGoals) {
@@ -228,4 +248,20 @@ TEST(dds_security, MissingFileIsOneLineAndExitOne) {
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << program << ": " << err;
     EXPECT_NE(err.find(missing + "/identity_ca.pem"), std::string::npos) << program << ": " << err;
   }
+}
+
+// A folder whose permissions are not signed by its permissions CA (here the
+// other CA's certificate replaces it) does not start: one line, exit 1.
+TEST(dds_security, PermissionsOfAnotherCaDoNotStart) {
+  const std::string mixed = "/tmp/safewalk-security-mixed-" + std::to_string(getpid());
+  const std::string copy = "rm -rf " + mixed + " && cp -r " + role("listen") + " " + mixed + " && cp " +
+                           SAFEWALK_SECURITY_OTHER_DIR + "/ca/ca.pem " + mixed + "/permissions_ca.pem";
+  ASSERT_EQ(std::system(copy.c_str()), 0);
+  ChildProcess listen(SAFEWALK_LISTEN_BIN, {"--domain", std::to_string(safewalk::test::private_domain_id()),
+                                           "--security", mixed, "--timeout", "1"});
+  EXPECT_EQ(exit_code(listen, 20000ms), 1);
+  const std::string err = listen.stderr_text();
+  EXPECT_NE(err.find("safewalk-listen: cannot create a participant"), std::string::npos) << err;
+  EXPECT_NE(err.find("DDS Security files of '" + mixed + "'"), std::string::npos) << err;
+  std::system(("rm -rf " + mixed).c_str());
 }
