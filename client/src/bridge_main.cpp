@@ -4,8 +4,8 @@
 // answering its states (exactly safewalk-listen's format) and an error line
 // for every input line it refuses.
 //
-//   safewalk-bridge [--domain N] [--robot-id ID] [--qos FILE] [--timeout SEC]
-//                   [--discovery-timeout SEC]
+//   safewalk-bridge [--domain N] [--robot-id ID] [--qos FILE] [--security DIR/sim]
+//                   [--timeout SEC] [--discovery-timeout SEC]
 //
 // Input lines (the envelope: one object with exactly one of these keys; the
 // inner objects are safewalk-listen's, see safewalk/client/json.hpp; their
@@ -54,6 +54,7 @@ struct Options {
   int domain = 0;
   std::string robot_id = "robot";
   std::string qos;
+  std::string security;  // DDS Security role folder (a sim role: goals, crowds, states, plans); "" = none
   double timeout = 5.0;            // s for a plan or an acknowledgment
   double discovery_timeout = 10.0; // s for the server's readers
 };
@@ -69,7 +70,7 @@ std::string line_of(const json& j) { return j.dump(-1, ' ', false, json::error_h
 class Bridge {
  public:
   explicit Bridge(const Options& o)
-      : options_(o), node_(o.domain, o.qos), goals_(node_), crowds_(node_), states_(node_), plans_(node_) {}
+      : options_(o), node_(o.domain, safewalk::client::NodeOptions{o.qos, o.security, o.robot_id}), goals_(node_), crowds_(node_), states_(node_), plans_(node_) {}
 
   /// Handles input line number `n`; prints its plan or error line.
   void handle(const std::string& text, long n) {
@@ -198,6 +199,8 @@ int main(int argc, char** argv) {
   app.add_option("--domain", o.domain, "DDS domain id (0..232)")->capture_default_str()->check(CLI::Range(0, kMaxDomain));
   app.add_option("--robot-id", o.robot_id, "robot id of the input objects that give none")->capture_default_str();
   app.add_option("--qos", o.qos, "QoS profile XML (default: $SAFEWALK_QOS_FILE, else the data directory's qos.xml)");
+  app.add_option("--security", o.security,
+                 "DDS Security role folder of scripts/security-setup (DIR/sim or DIR/sim-ID; docs/security.md)");
   app.add_option("--timeout", o.timeout, "s to wait for a state's plan or a goal's / crowd's acknowledgment")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

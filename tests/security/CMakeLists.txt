@@ -22,6 +22,8 @@ target_compile_definitions(test_security_dds PRIVATE
   SAFEWALK_SERVER_BIN="$<TARGET_FILE:safewalk-server>"
   SAFEWALK_SIM_BIN="$<TARGET_FILE:safewalk-sim>"
   SAFEWALK_LISTEN_BIN="$<TARGET_FILE:safewalk-listen>"
+  SAFEWALK_BRIDGE_BIN="$<TARGET_FILE:safewalk-bridge>"
   SAFEWALK_SECURITY_DIR="${_security_dir}"
   SAFEWALK_SECURITY_OTHER_DIR="${_security_other_dir}")
-add_dependencies(test_security_dds safewalk-server safewalk-sim safewalk-listen test_security_credentials)
+add_dependencies(test_security_dds safewalk-server safewalk-sim safewalk-listen safewalk-bridge
+  test_security_credentials)

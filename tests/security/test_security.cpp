@@ -160,6 +160,24 @@ TEST(dds_security, WithoutSecurityTheIntruderSteers) {
   EXPECT_GT(intruder.matched(), 0);
 }
 
+// safewalk-bridge --security with a sim identity: a JSON state is answered
+// by the secure server.
+TEST(dds_security, SecureBridgeGetsPlans) {
+  const int domain = safewalk::test::private_domain_id();
+  auto server = start_server(domain, kRobotA);
+  const std::string state =
+      R"({"state": {"seq": 1, "stamp": 0, "com": {"x": 0, "y": 0}, "com_velocity": {"x": 0, "y": 0}, )"
+      R"("com_acceleration": {"x": 0, "y": 0}, "support": {"position": {"x": 0, "y": 0.05}, "theta": 0, )"
+      R"("side": "SIDE_LEFT", "start_time": 0, "duration": 0.8}, "step_elapsed": 0}})";
+  ChildProcess bridge("/bin/sh", {"-c", "echo '" + state + "' | " + SAFEWALK_BRIDGE_BIN + " --domain " +
+                                            std::to_string(domain) + " --robot-id " + kRobotA + " --security " +
+                                            role("sim-a") + " --discovery-timeout 20 --timeout 20"});
+  ASSERT_EQ(exit_code(bridge, 60000ms), 0) << bridge.stderr_text();
+  const std::string out = bridge.stdout_text();
+  EXPECT_NE(out.find("\"state_seq\":1"), std::string::npos) << out << bridge.stderr_text();
+  EXPECT_EQ(out.find("\"error\""), std::string::npos) << out;
+}
+
 // The listen identity reads plans (safewalk-listen --security) but may not
 // write goals: the writer is refused at creation.
 TEST(dds_security, ListenReadsPlansButCannotWriteGoals) {
@@ -238,6 +256,7 @@ TEST(dds_security, MissingFileIsOneLineAndExitOne) {
   const std::vector<std::pair<std::string, std::vector<std::string>>> runs = {
       {SAFEWALK_SERVER_BIN, {"--security", missing}},
       {SAFEWALK_LISTEN_BIN, {"--security", missing, "--timeout", "1"}},
+      {SAFEWALK_BRIDGE_BIN, {"--security", missing}},
       {SAFEWALK_SIM_BIN,
        {"--scenario", std::string(SAFEWALK_SOURCE_DIR) + "/config/scenarios/goal_5m.yaml", "--security", missing}},
   };
