@@ -284,3 +284,25 @@ TEST(dds_security, PermissionsOfAnotherCaDoNotStart) {
   EXPECT_NE(err.find("DDS Security files of '" + mixed + "'"), std::string::npos) << err;
   std::system(("rm -rf " + mixed).c_str());
 }
+
+// Rerunning security-setup on an existing folder keeps the CA and every
+// role folder (nothing is made again).
+TEST(dds_security, SetupRerunKeepsEverything) {
+  auto read = [](const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  const std::string dir = SAFEWALK_SECURITY_DIR;
+  const std::string ca = read(dir + "/ca/ca.pem");
+  const std::string cert = read(dir + "/robot-a/cert.pem");
+  ASSERT_FALSE(ca.empty());
+  ChildProcess rerun(std::string(SAFEWALK_SOURCE_DIR) + "/scripts/security-setup",
+                     {dir, "--robot-id", kRobotA, "--robot-id", kRobotB});
+  ASSERT_EQ(exit_code(rerun, 60000ms), 0) << rerun.stderr_text();
+  EXPECT_EQ(read(dir + "/ca/ca.pem"), ca);
+  EXPECT_EQ(read(dir + "/robot-a/cert.pem"), cert);
+  EXPECT_NE(rerun.stdout_text().find("keeping the CA"), std::string::npos) << rerun.stdout_text();
+  EXPECT_EQ(rerun.stdout_text().find("security-setup: made"), std::string::npos) << rerun.stdout_text();
+}
