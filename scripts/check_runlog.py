@@ -303,7 +303,7 @@ class Checker:
             fail(lineno, t, "event", "event at t = %.9g does not follow the step of its time" % t)
         self.events_at.setdefault(round(t, 9), []).append(e)
         kind = e.get("kind")
-        if kind not in ("collision", "failure", "alarm", "goal_reached"):
+        if kind not in ("collision", "failure", "alarm", "goal_reached", "planner_lost", "planner_back"):
             fail(lineno, t, "event", "unknown event kind %r" % kind)
         if kind == "collision":
             self.check_collision_event(lineno, t, e)

@@ -16,6 +16,7 @@ add_library(safewalk_sim
   src/world.cpp
   src/run_log.cpp
   src/in_process_driver.cpp
+  src/last_plan.cpp
   src/evaluation.cpp
   src/eval_io.cpp)
 add_library(safewalk::sim ALIAS safewalk_sim)

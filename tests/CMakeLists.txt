@@ -7,6 +7,7 @@ add_subdirectory(config)
 add_subdirectory(fuzz)
 if(SAFEWALK_WITH_DDS)
   add_subdirectory(dds)
+  add_subdirectory(liveness)
 endif()
 if(SAFEWALK_WITH_DDS AND SAFEWALK_INSTALL)
   add_subdirectory(install)  # the installed package, examples/, pkg-config, add_subdirectory

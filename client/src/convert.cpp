@@ -200,6 +200,10 @@ planner::Plan from_wire(const safewalk::WalkPlan& in) {
   out.goal_seq = in.goal_seq();
   out.goal_fate = from(in.goal_fate());
   out.goal_message = in.goal_message();
+  out.stop_samples.reserve(in.stop_samples().size());
+  for (const auto& s : in.stop_samples()) out.stop_samples.push_back(from(s));
+  out.stop_footsteps.reserve(in.stop_footsteps().size());
+  for (const auto& f : in.stop_footsteps()) out.stop_footsteps.push_back(from(f, "plan.stop_footsteps.side"));
   return out;
 }
 
@@ -281,6 +285,10 @@ void to_wire(const planner::Plan& in, const std::string& robot_id, std::uint64_t
   out.goal_seq(in.goal_seq);
   out.goal_fate(to(in.goal_fate));
   out.goal_message(in.goal_message);
+  out.stop_samples().resize(in.stop_samples.size());
+  for (std::size_t i = 0; i < in.stop_samples.size(); ++i) to(in.stop_samples[i], out.stop_samples()[i]);
+  out.stop_footsteps().resize(in.stop_footsteps.size());
+  for (std::size_t i = 0; i < in.stop_footsteps.size(); ++i) to(in.stop_footsteps[i], out.stop_footsteps()[i]);
 }
 
 safewalk::WalkPlan to_wire(const planner::Plan& in, const std::string& robot_id, std::uint64_t seq) {

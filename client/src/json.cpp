@@ -108,7 +108,9 @@ nlohmann::json to_json(const safewalk::WalkPlan& p) {
           {"stats", to_json(p.stats())},
           {"goal_seq", p.goal_seq()},
           {"goal_fate", to_string(p.goal_fate())},
-          {"goal_message", p.goal_message()}};
+          {"goal_message", p.goal_message()},
+          {"stop_samples", array(p.stop_samples())},
+          {"stop_footsteps", array(p.stop_footsteps())}};
 }
 
 nlohmann::json to_json(const safewalk::ServerDiagnostics& d) {

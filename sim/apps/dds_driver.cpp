@@ -2,6 +2,7 @@
 
 #include "safewalk/client/convert.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <thread>
 
@@ -16,6 +17,10 @@ Clock::duration seconds(double s) {
 }
 
 constexpr auto kPoll = std::chrono::milliseconds(20);  // stop-flag polling period
+constexpr double kLockstepAckWait = 1.0;  // s: lockstep waits this long for the server's acknowledgment
+// Share of the realtime period an acknowledgment may take (the rest is the
+// planner's): 30 ms of 100 ms; a live server acknowledges within about 1 ms.
+constexpr double kRealtimeAckShare = 0.3;
 
 }  // namespace
 
@@ -51,13 +56,36 @@ DdsDriver::DdsDriver(const DdsDriverOptions& options, const std::atomic<bool>& s
 
 DdsDriver::~DdsDriver() = default;
 
+bool DdsDriver::planner_lost() const {
+  return options_.realtime && last_.has() && Clock::now() - last_plan_time_ >= seconds(options_.silence_timeout);
+}
+
+template <class W>
+void DdsDriver::wait_acknowledged(const W& writer, Clock::time_point realtime_limit) const {
+  if (!options_.realtime) {
+    (void)writer.wait_for_acknowledgments(seconds(kLockstepAckWait));
+    return;
+  }
+  if (planner_lost()) return;
+  const auto now = Clock::now();
+  if (now < realtime_limit) (void)writer.wait_for_acknowledgments(realtime_limit - now);
+}
+
 void DdsDriver::send_goal(const planner::WalkGoal& goal) {
   goals_->write(client::to_wire(goal, options_.robot_id));
   // The goal must be in the server's queue before the next state.
-  (void)goals_->wait_for_acknowledgments(seconds(1.0));
+  wait_acknowledged(*goals_, Clock::now() + seconds(kRealtimeAckShare * options_.tau));
 }
 
 void DdsDriver::send_crowd(const planner::CrowdObservation& crowd) { pending_crowd_ = crowd; }
+
+bool DdsDriver::answers_our_state(const safewalk::WalkPlan& plan, std::uint64_t seq) const {
+  if (plan.robot_id() != options_.robot_id || plan.state_seq() > seq) return false;
+  if (last_.has() && plan.state_seq() < last_.main().state_seq) return false;
+  return std::any_of(sent_.begin(), sent_.end(), [&](const auto& s) {
+    return s.first == plan.state_seq() && s.second == plan.stamp();
+  });
+}
 
 bool DdsDriver::receive_until(std::uint64_t seq, double stamp, Clock::time_point deadline) {
   for (;;) {
@@ -65,45 +93,44 @@ bool DdsDriver::receive_until(std::uint64_t seq, double stamp, Clock::time_point
     const auto now = Clock::now();
     if (now >= deadline) return false;
     auto sample = plans_->wait_for_sample(std::min<Clock::duration>(deadline - now, kPoll));
-    if (!sample || sample->robot_id() != options_.robot_id) continue;
     // Not an answer to a state of this run: a state not sent yet (a plan
     // left on the topic by an earlier run) or older than the plan we already have.
-    if (sample->state_seq() > seq || (last_ && sample->state_seq() < last_->state_seq)) continue;
-    if (sample->state_seq() == seq && sample->stamp() != stamp) continue;
-    last_ = client::from_wire(*sample);
+    if (!sample || !answers_our_state(*sample, seq)) continue;
+    last_.keep(client::from_wire(*sample));
     last_plan_time_ = Clock::now();
-    if (last_->state_seq == seq) return true;
+    if (last_.main().state_seq == seq && last_.main().stamp == stamp) return true;
   }
 }
 
 PlanReply DdsDriver::request_plan(const planner::RobotState& state) {
   PlanReply reply;
-  Clock::time_point period_end;
+  Clock::time_point period_start, period_end;
   if (options_.realtime) {
-    const auto period_start = start_ + seconds(static_cast<double>(state.seq) * options_.tau);
+    period_start = start_ + seconds(static_cast<double>(state.seq) * options_.tau);
     std::this_thread::sleep_until(period_start);
     period_end = period_start + seconds(options_.tau);
+    reply.lateness_ms = std::max(0.0, std::chrono::duration<double, std::milli>(Clock::now() - period_start).count());
   }
   if (pending_crowd_) {
     crowds_->write(client::to_wire(*pending_crowd_, options_.robot_id));
-    (void)crowds_->wait_for_acknowledgments(seconds(1.0));  // crowd k before state k
+    wait_acknowledged(*crowds_, period_start + seconds(kRealtimeAckShare * options_.tau));  // crowd k before state k
     pending_crowd_.reset();
   }
   const auto sent = Clock::now();
+  sent_.emplace_back(state.seq, state.stamp);
+  if (sent_.size() > kSentStates) sent_.pop_front();
   states_->write(client::to_wire(state, options_.robot_id));
-  const auto silent_deadline = (options_.realtime ? last_plan_time_ : sent) + seconds(options_.plan_timeout);
   // Realtime waits for the first plan as long as lockstep does (the first
   // solve is the slowest), then re-anchors the 10 Hz clock on it.
-  const bool first = !last_;
-  const auto deadline =
-      options_.realtime && !first ? std::min(period_end, silent_deadline) : silent_deadline;
+  const bool first = !last_.has();
+  const auto deadline = options_.realtime && !first ? period_end : sent + seconds(options_.plan_timeout);
   const bool answered = receive_until(state.seq, state.stamp, deadline);
   reply.wait_ms = std::chrono::duration<double, std::milli>(Clock::now() - sent).count();
   if (answered && options_.realtime && first)
     start_ = Clock::now() - seconds(static_cast<double>(state.seq + 1) * options_.tau);
   if (answered) {
     reply.status = PlanReply::Status::Fresh;
-    reply.plan = &*last_;
+    reply.plan = &last_.main();
     return reply;
   }
   if (stop_) {
@@ -111,11 +138,15 @@ PlanReply DdsDriver::request_plan(const planner::RobotState& state) {
     reply.message = "stopped by a signal";
     return reply;
   }
-  if (options_.realtime && last_ && Clock::now() < silent_deadline && last_->state_seq < state.seq) {
-    reply.status = PlanReply::Status::Stale;
-    reply.plan = &*last_;
-    reply.sample_index = static_cast<int>(state.seq - last_->state_seq);
-    reply.message = "late: following the plan of state " + std::to_string(last_->state_seq);
+  if (options_.realtime && last_.has()) {
+    const double lateness = reply.lateness_ms;
+    reply = last_.follow(state.seq);
+    reply.lateness_ms = lateness;
+    reply.wait_ms = std::chrono::duration<double, std::milli>(Clock::now() - sent).count();
+    reply.planner_lost = planner_lost();
+    if (reply.planner_lost)
+      reply.message = "no plan for " + std::to_string(std::chrono::duration<double>(Clock::now() - last_plan_time_).count()) +
+                      " s (silence timeout " + std::to_string(options_.silence_timeout) + " s): " + reply.message;
     return reply;
   }
   reply.status = PlanReply::Status::Silent;

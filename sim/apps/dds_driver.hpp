@@ -7,9 +7,20 @@
 // waits until the server acknowledged it, publishes the state and waits for
 // the plan with that state_seq (older plans are dropped) up to plan_timeout.
 // Realtime: period k starts at wall time T0 + k tau; the driver sleeps until
-// then, publishes, and waits for the answer until T0 + (k + 1) tau; a late
-// answer is replaced by the last plan received, followed at its sample
-// k - state_seq (Stale), until no plan has come for plan_timeout (Silent).
+// then, publishes, and waits for the answer until T0 + (k + 1) tau; no DDS
+// call waits past the period (the crowd's and a goal's acknowledgment wait
+// at most ack_share tau, and not at all while the planner is lost: a killed
+// server stays matched for its lease duration, 20 s by default, and never
+// acknowledges). A late answer is replaced by the last plan received,
+// followed by LastPlan (its stopping continuation from the first period
+// without an answer, then standing): Stale. No plan for silence_timeout:
+// the reply says the planner is lost (the robot goes on to rest and stays);
+// a plan answering a state again (a restarted server's too: its seq
+// restarts, its state_seq answers our states) is followed at once. Only the
+// first plan may be Silent (none within plan_timeout of the start).
+// A plan is taken as an answer only when its state_seq and stamp are those
+// of a state this driver sent (the last kSentStates), not older than the last
+// plan received.
 #pragma once
 
 #include "safewalk/client/node.hpp"
@@ -17,6 +28,8 @@
 
 #include <atomic>
 #include <chrono>
+#include <deque>
+#include <utility>
 #include <memory>
 #include <optional>
 #include <string>
@@ -28,9 +41,10 @@ struct DdsDriverOptions {
   std::string robot_id = "robot";
   std::string qos_file;            ///< "" = client::resolve_qos_file() rules
   double discovery_timeout = 10.0; ///< s to find the planner
-  double plan_timeout = 5.0;       ///< s without an answer before "planner silent"
+  double plan_timeout = 5.0;       ///< s without an answer before "planner silent" (lockstep; realtime: the first plan)
   bool realtime = false;
   double tau = 0.1;                ///< s, realtime period
+  double silence_timeout = 0.3;    ///< s without any plan before "planner lost" (realtime)
 };
 
 class DdsDriver final : public PlanDriver {
@@ -47,8 +61,19 @@ class DdsDriver final : public PlanDriver {
   std::string name() const override { return options_.realtime ? "dds_realtime" : "dds_lockstep"; }
 
  private:
+  using Clock = std::chrono::steady_clock;
   // Takes plans until one answers state (seq, stamp) or `deadline`; true when answered.
-  bool receive_until(std::uint64_t seq, double stamp, std::chrono::steady_clock::time_point deadline);
+  bool receive_until(std::uint64_t seq, double stamp, Clock::time_point deadline);
+  // Whether `plan` answers a state this driver sent (seq and stamp), not older than the last plan.
+  bool answers_our_state(const safewalk::WalkPlan& plan, std::uint64_t seq) const;
+  // Waits for the acknowledgment of `writer` up to `timeout`, within the
+  // period in realtime (none while the planner is lost).
+  template <class W>
+  void wait_acknowledged(const W& writer, Clock::time_point realtime_limit) const;
+  bool planner_lost() const;
+
+  /// States remembered to recognize the plans answering them.
+  static constexpr std::size_t kSentStates = 64;
 
   DdsDriverOptions options_;
   const std::atomic<bool>& stop_;
@@ -58,9 +83,10 @@ class DdsDriver final : public PlanDriver {
   std::unique_ptr<client::Writer<safewalk::RobotState>> states_;
   std::unique_ptr<client::Reader<safewalk::WalkPlan>> plans_;
   std::optional<planner::CrowdObservation> pending_crowd_;
-  std::optional<planner::Plan> last_;  ///< the newest plan received
-  std::chrono::steady_clock::time_point start_;
-  std::chrono::steady_clock::time_point last_plan_time_;
+  LastPlan last_;  ///< the newest plan received and its continuation
+  std::deque<std::pair<std::uint64_t, double>> sent_;  ///< (seq, stamp) of the last states sent
+  Clock::time_point start_;
+  Clock::time_point last_plan_time_;
 };
 
 }  // namespace safewalk::sim

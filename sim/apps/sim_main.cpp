@@ -4,7 +4,7 @@
 //
 //   safewalk-sim --scenario config/scenarios/demo.yaml [--domain N] [--robot-id ID]
 //                [--duration SEC] [--seed S] [--log FILE] [--realtime] [--config FILE]
-//                [--log-plan-samples N]
+//                [--log-plan-samples N] [--silence-timeout SEC]
 //   safewalk-sim --scenario config/scenarios/corridor.yaml --print-map
 //
 // A scenario with a map (`map: corridor`): the map is resolved from the
@@ -127,6 +127,10 @@ void print_summary(const sim::Scenario& s, const sim::RunResult& r, const std::s
               static_cast<unsigned long long>(r.states_sent),
               static_cast<unsigned long long>(r.plans_received),
               static_cast<unsigned long long>(r.plans_stale), r.alarms);
+  if (r.planner_lost > 0) std::printf(", planner lost %d times", r.planner_lost);
+  if (r.max_period_lateness_ms > 0)
+    std::printf("\n  periods overrun %llu, latest period start %.1f ms",
+                static_cast<unsigned long long>(r.period_overruns), r.max_period_lateness_ms);
   if (r.goal_reached_time >= 0) std::printf(", goal reached at %.1f s", r.goal_reached_time);
   if (r.min_obstacle_clearance) std::printf("\n  smallest obstacle clearance %.3f m", *r.min_obstacle_clearance);
   const auto ts = sim::time_stats(r.solve_ms);
@@ -189,9 +193,17 @@ void add_options(CLI::App& cli, CommandLine& c) {
   c.duration_option = cli.add_option("--duration", c.duration, "override the scenario's duration, s");
   c.seed_option = cli.add_option("--seed", c.seed, "override the scenario's seed (and its crowd generator's)");
   cli.add_option("--log", o.log_file, "run log to write (JSON Lines)");
-  cli.add_flag("--realtime", o.dds.realtime, "run at 1/tau Hz wall clock, follow the last plan when one is late");
+  cli.add_flag("--realtime", o.dds.realtime,
+               "run at 1/tau Hz wall clock; when a plan is late, follow the last plan's stopping continuation");
   cli.add_option("--config", o.config_file, "robot/planner YAML (robot parameters, tau)")->capture_default_str();
-  cli.add_option("--timeout", o.dds.plan_timeout, "s without a plan before 'planner silent'")->capture_default_str();
+  cli.add_option("--timeout", o.dds.plan_timeout,
+                 "s without a plan before 'planner silent' (lockstep; --realtime: the first plan)")
+      ->capture_default_str();
+  cli.add_option("--silence-timeout", o.dds.silence_timeout,
+                 "--realtime: s without any plan before the planner is lost (event planner_lost; the robot "
+                 "follows the last plan's continuation to rest and resumes with the next plan)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 3600.0));
   cli.add_option("--discovery-timeout", o.dds.discovery_timeout, "s to find the planner")->capture_default_str();
   cli.add_option("--qos", o.dds.qos_file, "QoS profile XML (default: $SAFEWALK_QOS_FILE, else the data directory's qos.xml)");
   cli.add_option("--log-plan-samples", o.logged_plan_samples, "plan samples copied into each step line (-1: all)")

@@ -10,6 +10,8 @@ const char* to_string(EventKind kind) {
     case EventKind::Failure: return "failure";
     case EventKind::Alarm: return "alarm";
     case EventKind::GoalReached: return "goal_reached";
+    case EventKind::PlannerLost: return "planner_lost";
+    case EventKind::PlannerBack: return "planner_back";
   }
   return "unknown";
 }
@@ -59,6 +61,18 @@ EventRecord EventRecord::alarm(double t, int collision_delay, planner::PlanStatu
 EventRecord EventRecord::goal_reached(double t, const Vec2& com) {
   EventRecord e = event(t, EventKind::GoalReached);
   e.position = com;
+  return e;
+}
+
+EventRecord EventRecord::planner_lost(double t, std::string detail) {
+  EventRecord e = event(t, EventKind::PlannerLost);
+  e.detail = std::move(detail);
+  return e;
+}
+
+EventRecord EventRecord::planner_back(double t, std::string detail) {
+  EventRecord e = event(t, EventKind::PlannerBack);
+  e.detail = std::move(detail);
   return e;
 }
 

@@ -39,6 +39,7 @@ void add_plan_fields(const StepRecord& r, json& s) {
   s["status"] = planner::to_string(p.status);
   s["message"] = p.message;
   s["plan_strategy"] = p.strategy;
+  s["plan_state_seq"] = p.state_seq;
   s["collision_delay"] = p.collision_delay;
   s["collision_velocity_robot"] = p.collision_velocity_robot;
   s["collision_velocity_person"] = p.collision_velocity_person;
@@ -125,6 +126,7 @@ void RunLogWriter::step(const StepRecord& r) {
             {"sample_index", r.sample_index}};
   add_plan_fields(r, s);
   s["wait_ms"] = r.requested ? json(r.wait_ms) : json(nullptr);
+  s["period_lateness_ms"] = r.lateness_ms;
   s["fallback"] = r.fallback_reason.empty() ? json(nullptr) : json("previous_plan");
   if (!r.fallback_reason.empty()) s["fallback_reason"] = r.fallback_reason;
   s["next_footstep"] = r.next_footstep ? footstep_json(*r.next_footstep) : json(nullptr);
@@ -164,6 +166,10 @@ void RunLogWriter::event(const EventRecord& e) {
       break;
     case EventKind::GoalReached:
       j["com"] = vec(e.position);
+      break;
+    case EventKind::PlannerLost:
+    case EventKind::PlannerBack:
+      j["detail"] = e.detail;
       break;
   }
   out_ << j.dump() << '\n';

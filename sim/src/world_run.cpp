@@ -209,6 +209,8 @@ std::optional<WorldRun::Guidance> WorldRun::exchange(Period& p) {
   p.record.plan = reply.plan;
   p.record.sample_index = reply.sample_index;
   p.record.wait_ms = reply.wait_ms;
+  p.record.lateness_ms = reply.lateness_ms;
+  note_planner(p, reply);
 
   Guidance g;
   const Verdict verdict = judge(p, state, reply, g);
@@ -220,6 +222,21 @@ std::optional<WorldRun::Guidance> WorldRun::exchange(Period& p) {
   count_reply(reply, g);
   take_plan(p, g);
   return g;
+}
+
+// The planner lost (the driver's silence timeout) and back: events, counts,
+// lateness of the period.
+void WorldRun::note_planner(Period& p, const PlanReply& reply) {
+  if (reply.lateness_ms > tau_ * 1e3) ++result_.period_overruns;
+  result_.max_period_lateness_ms = std::max(result_.max_period_lateness_ms, reply.lateness_ms);
+  if (reply.planner_lost && !planner_lost_) {
+    planner_lost_ = true;
+    ++result_.planner_lost;
+    report(p, EventRecord::planner_lost(p.t, reply.message));
+  } else if (planner_lost_ && reply.status == PlanReply::Status::Fresh) {
+    planner_lost_ = false;
+    report(p, EventRecord::planner_back(p.t, "the plan for state " + std::to_string(p.k) + " answers the state"));
+  }
 }
 
 // The crowd observation (people whose body meets the perception circle), then
@@ -248,26 +265,24 @@ Verdict WorldRun::judge(Period& p, const planner::RobotState& state, const PlanR
   g.sample_index = reply.sample_index;
   Verdict verdict = validate_reply(reply, state, p.x, options_.state_match_tolerance);
   if (verdict.failure == FailureKind::InvalidPlan && reply.plan != nullptr &&
-      reply.plan->status == planner::PlanStatus::SolverFailure && last_plan_)
+      reply.plan->status == planner::PlanStatus::SolverFailure && last_plan_.has())
     verdict = follow_previous_plan(p, state, reply, std::move(verdict), g);
   if (verdict.failure == FailureKind::None) verdict = check_planner_map(p, reply, g);
   return verdict;
 }
 
 // PLAN_SOLVER_FAILURE means "follow the previous plan" (idl/safewalk.idl): the
-// robot does so, at the sample of this period, while it lasts.
+// robot follows it as it follows a late plan (LastPlan: its stopping
+// continuation, or the plan itself when it ends at rest, then stands).
 Verdict WorldRun::follow_previous_plan(Period& p, const planner::RobotState& state, const PlanReply& reply,
                                        Verdict verdict, Guidance& g) const {
-  PlanReply previous;
-  previous.status = PlanReply::Status::Stale;
-  previous.plan = &*last_plan_;
-  previous.sample_index = static_cast<int>(p.k - last_plan_->state_seq);
+  const PlanReply previous = last_plan_.follow(p.k);
   const Verdict fallback = validate_reply(previous, state, p.x, options_.state_match_tolerance);
   if (fallback.failure != FailureKind::None) {
     verdict.detail += "; the previous plan cannot be followed either (" + fallback.detail + ")";
     return verdict;
   }
-  g.plan = &*last_plan_;
+  g.plan = previous.plan;
   g.sample_index = previous.sample_index;
   p.record.fallback_reason = "PLAN_SOLVER_FAILURE: " + reply.plan->message;
   return fallback;
@@ -303,7 +318,8 @@ void WorldRun::count_reply(const PlanReply& reply, const Guidance& g) {
     result_.wait_ms.push_back(reply.wait_ms);
   }
   if (reply.status != PlanReply::Status::Fresh || g.plan != reply.plan) ++result_.plans_stale;
-  if (g.plan == reply.plan && g.sample_index == 0) last_plan_ = *reply.plan;  // a copy: the driver's plan changes
+  if (reply.status == PlanReply::Status::Fresh && g.plan == reply.plan && g.sample_index == 0)
+    last_plan_.keep(*reply.plan);  // a copy: the driver's plan changes
 }
 
 // The followed plan's jerk, the support's step duration as the plan sees it,

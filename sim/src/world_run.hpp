@@ -60,6 +60,7 @@ class WorldRun {
 
   // ---- exchange with the planner ----
   std::optional<Guidance> exchange(Period& p);
+  void note_planner(Period& p, const PlanReply& reply);
   planner::RobotState send_crowd_and_state(Period& p);
   Verdict judge(Period& p, const planner::RobotState& state, const PlanReply& reply, Guidance& g);
   Verdict follow_previous_plan(Period& p, const planner::RobotState& state, const PlanReply& reply,
@@ -102,7 +103,8 @@ class WorldRun {
   bool alarm_active_ = false;
   bool just_switched_ = false;
   std::optional<Vec2> com_at_3s_;
-  std::optional<planner::Plan> last_plan_;  ///< the last plan followed from its sample 0
+  LastPlan last_plan_;  ///< the last plan followed from its sample 0, and its continuation
+  bool planner_lost_ = false;  ///< the driver reported the planner lost, and no plan came since
   planner::CrowdObservation observation_;
 };
 

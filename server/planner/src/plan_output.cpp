@@ -30,6 +30,8 @@ void start_plan(Plan& plan, const RobotState& s, const PlannerConfig& cfg) {
   plan.stats = SolveStats{};
   plan.samples.clear();
   plan.footsteps.clear();
+  plan.stop_samples.clear();
+  plan.stop_footsteps.clear();
 }
 
 void write_plan(Plan& plan, const ProblemBuilder& b, const PeriodData& data, const Eigen::VectorXd& x,
@@ -122,12 +124,41 @@ bool follow_plan(Plan& plan, const Plan& earlier, const RobotState& s, double ta
   return true;
 }
 
-bool at_rest(const RobotState& s, const RobotParams& robot) {
-  if (s.com_velocity.norm() > kRestTolerance || s.com_acceleration.norm() > kRestTolerance) return false;
-  const double ct = std::cos(s.support.theta), st = std::sin(s.support.theta);
-  const Vec2 d = s.com - s.support.position;
+namespace {
+// `point` within the foot's rectangle (length along its yaw, width across).
+bool in_foot(const Vec2& point, const Footstep& foot, const RobotParams& robot) {
+  const double ct = std::cos(foot.theta), st = std::sin(foot.theta);
+  const Vec2 d = point - foot.position;
   return std::abs(ct * d.x() + st * d.y()) <= 0.5 * robot.foot_length &&
          std::abs(-st * d.x() + ct * d.y()) <= 0.5 * robot.foot_width;
+}
+}  // namespace
+
+bool at_rest(const RobotState& s, const RobotParams& robot) {
+  if (s.com_velocity.norm() > kRestTolerance || s.com_acceleration.norm() > kRestTolerance) return false;
+  return in_foot(s.com, s.support, robot);
+}
+
+RobotState state_at_sample(const Plan& plan, int i) {
+  const PlanSample& ps = plan.samples[static_cast<std::size_t>(i)];
+  RobotState s;
+  s.seq = plan.state_seq;
+  s.stamp = ps.time;
+  s.com = ps.com;
+  s.com_velocity = ps.com_velocity;
+  s.com_acceleration = ps.com_acceleration;
+  if (!plan.footsteps.empty()) s.support = plan.footsteps.front();
+  for (const Footstep& f : plan.footsteps)
+    if (f.start_time <= ps.time + kTimeEpsilon) s.support = f;
+  s.step_elapsed = std::max(0.0, ps.time - s.support.start_time);
+  return s;
+}
+
+bool ends_at_rest(const Plan& plan, const RobotParams& robot) {
+  if (plan.samples.empty() || plan.footsteps.empty()) return false;
+  const RobotState last = state_at_sample(plan, static_cast<int>(plan.samples.size()) - 1);
+  if (last.com_velocity.norm() > kRestTolerance || last.com_acceleration.norm() > kRestTolerance) return false;
+  return in_foot(last.com + last.com_velocity / robot.omega(), last.support, robot);
 }
 
 void add_solve_stats(Plan& plan, const solver::Result& r, Clock::time_point t0) {

@@ -45,6 +45,17 @@ void write_collision_report(Plan& plan, const ProblemBuilder& b, const PeriodDat
 /// has less than two samples left.
 bool follow_plan(Plan& plan, const Plan& earlier, const RobotState& s, double tau);
 
+/// The plan ends at rest and capturable: at its last sample no velocity, no
+/// acceleration (the CoP under the CoM) and the capture point in the foot
+/// on the ground then. A plan without samples does not.
+bool ends_at_rest(const Plan& plan, const RobotParams& robot);
+
+/// The robot's state at plan.samples[i] (0 < i < samples.size()) if it
+/// follows the plan: that sample's CoM state, the footstep on the ground at
+/// its time (the last one started by then) and the time since it touched
+/// down; seq and stamp are the plan's state_seq and the sample's time.
+RobotState state_at_sample(const Plan& plan, int i);
+
 /// At rest: no velocity, no acceleration (so the CoP is under the CoM), the
 /// CoM over the support foot.
 bool at_rest(const RobotState& s, const RobotParams& robot);

@@ -61,6 +61,10 @@ struct Planner::Impl {
   Strategies strategies;
   PreviousPlan previous;  // last published plan
   Plan plan;
+  // The stopping continuation's period (the period's data moved to
+  // samples[1]) and plan, reused from period to period.
+  PeriodData stop_data;
+  Plan stop_plan;
 
   Impl(const PlannerConfig& c, std::shared_ptr<const obstacles::ObstacleMap> m)
       : cfg(validated(c)), map(std::move(m)), crowd_prediction(cfg), static_obstacles(cfg, map), strategies(cfg) {
@@ -239,7 +243,40 @@ struct Planner::Impl {
                      (detail.empty() ? "" : "; " + detail);
   }
 
+  // A plan that does not end at rest gets its stopping continuation from
+  // samples[1] (the backup plan of the thesis's section 9.2.1: one
+  // trajectory for progress, one for safety), verified like a plan: the
+  // robot's constraints (the solve's first level) and the map.
+  void add_continuation(Clock::time_point t0) {
+    if (plan.samples.size() < 2 || ends_at_rest(plan, cfg.robot)) return;
+    const RobotState s1 = state_at_sample(plan, 1);
+    stop_data = data;
+    stop_data.x0x = AxisState(s1.com.x(), s1.com_velocity.x(), s1.com_acceleration.x());
+    stop_data.x0y = AxisState(s1.com.y(), s1.com_velocity.y(), s1.com_acceleration.y());
+    stop_data.support = s1.support;
+    stop_data.stopping = true;
+    // The halfspace of the continuation's sample i is that of the same time.
+    for (int i = 1; i <= N; ++i) stop_data.obstacles[i] = data.obstacles[std::min(i + 1, N)];
+    start_plan(stop_plan, s1, cfg);
+    std::string why;
+    // As the period's own stop: a slow robot settles on its foot first.
+    const bool settle = s1.com_velocity.norm() < cfg.goal.settle_speed;
+    bool ok = false;
+    for (int attempt = settle ? 0 : 1; attempt < 2 && !ok; ++attempt) {
+      stop_data.step_elapsed = attempt == 0 ? settle_phase() : phase_of(s1);
+      ok = strategies.continuation(s1, stop_data, crowd_prediction.capacity(), plan, stop_plan, why, t0);
+    }
+    if (ok && !static_obstacles.verify(stop_plan, &why)) ok = false;
+    if (!ok) {
+      plan.message += (plan.message.empty() ? "" : "; ") + std::string("no stopping continuation: ") + why;
+      return;
+    }
+    plan.stop_samples = stop_plan.samples;
+    plan.stop_footsteps = stop_plan.footsteps;
+  }
+
   const Plan& finish(Clock::time_point t0) {
+    add_continuation(t0);
     if (!pending_rejection.empty()) {
       plan.message = pending_rejection + (plan.message.empty() ? "" : "; " + plan.message);
       plan.status = PlanStatus::InvalidInput;

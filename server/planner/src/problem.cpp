@@ -286,8 +286,9 @@ void ProblemBuilder::write_step_row(int i, int j, const PeriodData& d, RowWriter
 // able to catch. Every hierarchy of chapter 4 has the stop with the
 // feasibility of x_N: Hierarchy 1 and 3 in their first level, 4 at level N,
 // 5 at level N+1. With nobody in view (Plain) the robot walks as in chapter
-// 7, capturable at N (7.54) without the rest state: no plan is followed to a
-// stop there, and the rest rows would double the period (0.15 -> 0.30 ms).
+// 7, capturable at N (7.54) without the rest state (the rest rows would
+// double the period, 0.15 -> 0.30 ms); the way to rest of such a plan is its
+// stopping continuation, solved apart (planner.cpp, add_continuation).
 void ProblemBuilder::write_terminal(int i, int j, const PeriodData& d, RowWriter& w) const {
   const auto& R = config_.robot;
   const int N = N_;

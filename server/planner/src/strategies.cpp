@@ -172,13 +172,34 @@ Fallback Strategies::fall_back(const RobotState& s, PeriodData& data, int person
 // the robot stands), still within every robot constraint.
 bool Strategies::stand_still(const RobotState& s, PeriodData& data, int person_slots, const SolveClock& now,
                              Plan& plan) {
+  const solver::Result* r = nullptr;
+  if (!solve_stop(solver_for(Hierarchy::PassiveSafety, person_slots), s, data, now, plan, stand_detail_, &r))
+    return false;
+  keep_last_safe(plan);
+  return true;
+}
+
+bool Strategies::continuation(const RobotState& s1, PeriodData& data, int person_slots, Plan& plan, Plan& stop,
+                              std::string& why, Clock::time_point t0) {
+  if (!continuation_solver_ || continuation_solver_->builder().person_slots() != person_slots)
+    continuation_solver_ = std::make_unique<HierarchySolver>(cfg_, Hierarchy::PassiveSafety, person_slots);
+  const SolveClock now{s1.stamp, s1.stamp - s1.step_elapsed};
+  const solver::Result* r = nullptr;
+  const bool ok = solve_stop(*continuation_solver_, s1, data, now, stop, why, &r);
+  if (r != nullptr) add_solve_stats(plan, *r, t0);
+  if (ok) continuation_solver_->remember(*r, now);
+  return ok;
+}
+
+bool Strategies::solve_stop(HierarchySolver& hs, const RobotState& s, PeriodData& data, const SolveClock& now,
+                            Plan& plan, std::string& why, const solver::Result** result) {
   const int N = cfg_.mpc.horizon_samples;
   for (auto& p : data.people) p.active = false;
   for (auto& v : data.velocity_ref) v.setZero();
-  HierarchySolver& hs = solver_for(Hierarchy::PassiveSafety, person_slots);
   const solver::Result& r = hs.solve(data, N, now);
+  *result = &r;
   if (!solved(r)) {
-    stand_detail_ = "stopping plan: " + stop_reason(r, cfg_.solver);
+    why = "stopping plan: " + stop_reason(r, cfg_.solver);
     return false;
   }
   if (hs.builder().level_violation(r.x, 0) > kViolationTolerance) {
@@ -187,11 +208,10 @@ bool Strategies::stand_still(const RobotState& s, PeriodData& data, int person_s
     const double v = hs.builder().level_violation(r.x, 0, &t);
     m << "stopping plan: solver " << solver::to_string(r.info.status) << ", feasibility violated by " << v << " m ("
       << to_string(t.kind) << " at sample " << t.sample << ")";
-    stand_detail_ = m.str();
+    why = m.str();
     return false;
   }
   write_plan(plan, hs.builder(), data, physical(hs.builder(), r.x), s, N, cfg_);
-  keep_last_safe(plan);
   return true;
 }
 

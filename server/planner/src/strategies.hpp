@@ -40,7 +40,10 @@ class Strategies {
 
   /// Drops the hierarchies' problems and solvers (their sizes follow the
   /// number of person slots; they are rebuilt on their next use).
-  void drop_problems() { solvers_.clear(); }
+  void drop_problems() {
+    solvers_.clear();
+    continuation_solver_.reset();
+  }
 
   /// Solves the configured strategy for the period `data` (person_slots
   /// slots) of the state `s`. Only a solve that reached its optimum can
@@ -60,6 +63,15 @@ class Strategies {
   Fallback fall_back(const RobotState& s, PeriodData& data, int person_slots, const SolveClock& now, Plan& plan);
   const std::string& stand_detail() const { return stand_detail_; }
 
+  /// The stopping continuation from the state `s1` (a plan's samples[1]):
+  /// a stop that ignores people, as the emergency's stopping plan, solved by
+  /// a solver of its own (the strategy's warm starts stay as they were).
+  /// `data` is the period's data moved to s1. On success writes `stop`
+  /// (samples and footsteps from s1) and adds the solve to `plan`'s
+  /// statistics; otherwise `why` says why there is none.
+  bool continuation(const RobotState& s1, PeriodData& data, int person_slots, Plan& plan, Plan& stop,
+                    std::string& why, Clock::time_point t0);
+
   /// The last safe plan, followed in an emergency.
   void keep_last_safe(const Plan& plan) {
     last_safe_ = plan;
@@ -75,11 +87,16 @@ class Strategies {
                                const SolveClock& now, Plan& plan, std::string& detail, Clock::time_point t0);
   bool hard_level_holds(const ProblemBuilder& b, const Eigen::VectorXd& x) const;
   bool stand_still(const RobotState& s, PeriodData& data, int person_slots, const SolveClock& now, Plan& plan);
+  // A stop from `s` ignoring people, solved by `hs` into `plan`; false with
+  // the reason in `why` when the solve or the robot's constraints fail.
+  bool solve_stop(HierarchySolver& hs, const RobotState& s, PeriodData& data, const SolveClock& now, Plan& plan,
+                  std::string& why, const solver::Result** result);
   // The solution of b in physical units, in a reused buffer.
   const Eigen::VectorXd& physical(const ProblemBuilder& b, const Eigen::VectorXd& x);
 
   PlannerConfig cfg_;
   std::map<Hierarchy, std::unique_ptr<HierarchySolver>> solvers_;
+  std::unique_ptr<HierarchySolver> continuation_solver_;  // Hierarchy 1, for the stopping continuations
   Eigen::VectorXd x_physical_;
   Plan last_safe_;  // last plan whose hard level held
   bool has_last_safe_ = false;

@@ -23,7 +23,42 @@ struct PlanReply {
   const planner::Plan* plan = nullptr;
   int sample_index = 0;      ///< sample of `plan` whose jerk applies now
   double wait_ms = 0.0;      ///< wall time from the request to the answer
+  /// No plan for the driver's silence timeout (realtime DDS): the planner is
+  /// lost, the robot follows the last plan's continuation to rest.
+  bool planner_lost = false;
+  /// Realtime: how late this period's request started after its schedule
+  /// (T0 + k tau), ms; 0 in lockstep and in process.
+  double lateness_ms = 0.0;
   std::string message;
+};
+
+/// The last plan a robot received and what it follows from it while no
+/// newer plan answers its states: the plan's stopping continuation
+/// (planner::Plan::stop_samples, a plan to rest from samples[1]) from the
+/// first period without an answer, or, when the plan has none (it ends at
+/// rest itself), the plan's own samples. Past their last sample the robot
+/// stands: the last sample (its jerk is zero) and the last footstep, kept.
+class LastPlan {
+ public:
+  /// Keeps a copy of `plan` (answering state plan.state_seq) and builds its continuation.
+  void keep(const planner::Plan& plan);
+  void forget() { has_ = false; }
+  bool has() const { return has_; }
+  /// The plan kept (valid while has()).
+  const planner::Plan& main() const { return main_; }
+  /// Whether the plan kept has a stopping continuation.
+  bool has_continuation() const { return has_ && !stop_.samples.empty(); }
+  /// The Stale reply for state `seq` (> main().state_seq): the plan
+  /// followed (the continuation as a plan of its own: state_seq + 1, its
+  /// samples from samples[1]'s time, status PLAN_STOPPING, no collision
+  /// report) and its sample for that state, clamped to the last. Valid until
+  /// the next keep().
+  PlanReply follow(std::uint64_t seq) const;
+
+ private:
+  planner::Plan main_;
+  planner::Plan stop_;
+  bool has_ = false;
 };
 
 /// A planning service as seen from the robot.

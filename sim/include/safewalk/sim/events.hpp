@@ -19,9 +19,12 @@ enum class EventKind : std::uint8_t {
   Collision,   ///< the robot's and a person's discs overlap
   Failure,     ///< a walking constraint, the map or the planner ended the run
   Alarm,       ///< the followed plan predicts a collision (collision_delay >= 0) after a period without
-  GoalReached  ///< the CoM is within the position goal's tolerance, at rest
+  GoalReached,  ///< the CoM is within the position goal's tolerance, at rest
+  PlannerLost,  ///< no plan for the driver's silence timeout: the robot follows the last plan's continuation
+  PlannerBack   ///< a plan answers the state again after PlannerLost: the robot follows it
 };
-/// "collision", "failure", "alarm", "goal_reached" (the log's "kind").
+/// "collision", "failure", "alarm", "goal_reached", "planner_lost",
+/// "planner_back" (the log's "kind").
 const char* to_string(EventKind kind);
 
 /// One event as logged.
@@ -48,6 +51,9 @@ struct EventRecord {
   static EventRecord alarm(double t, int collision_delay, planner::PlanStatus status);
   /// The position goal reached with the CoM at `com`.
   static EventRecord goal_reached(double t, const Vec2& com);
+  /// The planner lost (`detail`: since when, what the robot follows) or back.
+  static EventRecord planner_lost(double t, std::string detail);
+  static EventRecord planner_back(double t, std::string detail);
 };
 
 }  // namespace safewalk::sim

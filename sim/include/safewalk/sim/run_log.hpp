@@ -14,10 +14,14 @@
 //    "iterations","active_set_changes","solves" (the plan's SolveStats: the
 //    period's solver work, summed over its solves),"wait_ms","fallback"(null|"previous_plan": a PLAN_SOLVER_FAILURE answer,
 //    the previous plan followed at sample_index),"fallback_reason",
+//    "plan_state_seq" (the state the followed plan answers; a stopping
+//    continuation: that plan's state_seq + 1),"period_lateness_ms" (realtime:
+//    how late the period started after its schedule; 0 otherwise),
 //    "obstacle_clearance" (the plan's, when a plan is followed; kNoObstacleClearance: none in
 //    its range),"measured_obstacle_clearance" (the state's body cylinder to
 //    the map, m; null without a map or beyond the world's obstacle_range)}
-//   {"type":"event","t","kind":"collision"|"failure"|"alarm"|"goal_reached",...}
+//   {"type":"event","t","kind":"collision"|"failure"|"alarm"|"goal_reached"|
+//    "planner_lost"|"planner_back",...} (planner_lost / planner_back: "detail")
 //     a failure "obstacle_contact" also has "clearance" (m, < 0) and "nearest"
 //     (the obstacle point nearest to the CoM axis, [x, y])
 //   {"type":"summary","scenario",...the run's result (json_io::run_result_json,
@@ -56,6 +60,7 @@ struct StepRecord {
   const planner::Plan* plan = nullptr;    ///< the plan followed (nullptr: none)
   int sample_index = 0;
   double wait_ms = 0.0;
+  double lateness_ms = 0.0;               ///< realtime: the period's start after its schedule
   std::string fallback_reason;             ///< why an older plan is followed ("" = not)
   std::optional<Footstep> next_footstep;
   const std::vector<Person>* people = nullptr;  ///< everybody at t (ground truth)

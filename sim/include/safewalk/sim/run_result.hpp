@@ -40,6 +40,9 @@ struct RunResult {
   std::uint64_t states_sent = 0;
   std::uint64_t plans_received = 0;         ///< fresh plans answering their state
   std::uint64_t plans_stale = 0;            ///< periods that followed an older plan (late or solver failure)
+  int planner_lost = 0;                     ///< planner_lost events (realtime DDS: no plan for the silence timeout)
+  std::uint64_t period_overruns = 0;        ///< realtime: periods that started more than tau late
+  double max_period_lateness_ms = 0.0;      ///< realtime: the latest start of a period after its schedule
   std::vector<double> solve_ms;             ///< plan.stats.solve_ms of every fresh plan
   std::vector<double> wait_ms;              ///< request-to-answer wall time of every fresh plan
   /// The solver's largest work over the fresh plans (the plans' SolveStats,

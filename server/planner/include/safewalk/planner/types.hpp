@@ -159,6 +159,15 @@ struct Plan {
   std::uint64_t goal_seq = 0;              ///< seq of the latest goal received (0: none)
   GoalFate goal_fate = GoalFate::None;     ///< its fate, until the next goal
   std::string goal_message;                ///< why it was refused
+  /// The stopping continuation (the backup plan): a plan to rest that starts
+  /// at samples[1] (stop_samples[0] is samples[1]'s state and time) and
+  /// ends at rest with the capture point in its last footstep, checked
+  /// against the robot's constraints and the map; the robot follows it when
+  /// no plan answers its next state. Empty when the plan itself ends at rest
+  /// (follow it to its end, then stand), or when no stop could be verified
+  /// (the message says so).
+  std::vector<PlanSample> stop_samples;
+  std::vector<Footstep> stop_footsteps;    ///< stop_footsteps[0] = the foot on the ground at samples[1]
 };
 
 }  // namespace safewalk::planner
