@@ -135,9 +135,6 @@ json run_result_json(const RunResult& r, ResultDetail detail) {
             {"states_sent", r.states_sent},
             {"plans_received", r.plans_received},
             {"plans_stale", r.plans_stale},
-            {"planner_lost", r.planner_lost},
-            {"period_overruns", r.period_overruns},
-            {"max_period_lateness_ms", r.max_period_lateness_ms},
             {"solve_ms", time_stats_json(r.solve_ms)},
             {"wait_ms", time_stats_json(r.wait_ms)},
             {"solves_max", r.solves_max},
@@ -168,9 +165,6 @@ RunResult run_result_from_json(const json& j) {
   r.states_sent = j.at("states_sent").get<std::uint64_t>();
   r.plans_received = j.at("plans_received").get<std::uint64_t>();
   r.plans_stale = j.at("plans_stale").get<std::uint64_t>();
-  r.planner_lost = j.value("planner_lost", 0);
-  r.period_overruns = j.value("period_overruns", std::uint64_t{0});
-  r.max_period_lateness_ms = j.value("max_period_lateness_ms", 0.0);
   r.solve_ms = j.at("solve_ms_per_plan").get<std::vector<double>>();
   r.wait_ms = j.at("wait_ms_per_plan").get<std::vector<double>>();
   r.solves_max = j.at("solves_max").get<std::uint32_t>();

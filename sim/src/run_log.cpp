@@ -179,6 +179,10 @@ void RunLogWriter::summary(const Scenario& scenario, const RunResult& r) {
   json s = json_io::run_result_json(r, json_io::ResultDetail::Summary);
   s["type"] = "summary";
   s["scenario"] = scenario.name;
+  // The realtime loop's liveness (0 in lockstep and in process).
+  s["planner_lost"] = r.planner_lost;
+  s["period_overruns"] = r.period_overruns;
+  s["max_period_lateness_ms"] = r.max_period_lateness_ms;
   out_ << s.dump() << '\n';
   out_.flush();
 }

@@ -83,7 +83,9 @@ int walk_and_check(planner::Strategy strategy, const planner::WalkGoal& goal,
   const planner::PlannerConfig cfg = config(strategy);
   planner::Planner planner(cfg);
   EXPECT_EQ(planner.set_goal(goal), "");
-  if (!crowd.people.empty()) EXPECT_EQ(planner.set_crowd(crowd), "");
+  if (!crowd.people.empty()) {
+    EXPECT_EQ(planner.set_crowd(crowd), "");
+  }
   RobotState s;
   s.support.position = Vec2(0.0, 0.05);
   s.support.duration = 0.8;

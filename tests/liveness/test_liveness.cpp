@@ -109,7 +109,7 @@ std::vector<std::string> server_args(int domain, const std::string& scenario) {
 
 // One realtime run whose server is killed `kill_at` s after the sim logs its
 // first steps and, with restart_after >= 0, started again that long after.
-struct Run {
+struct KillRun {
   std::string scenario;
   double kill_at = 0.0;
   double restart_after = -1.0;
@@ -119,7 +119,7 @@ struct Run {
   int sim_status = -1;
 };
 
-void execute(Run& run, int domain) {
+void execute(KillRun& run, int domain) {
   const auto args = server_args(domain, run.scenario);
   auto server = std::make_unique<Child>(args);
   ASSERT_TRUE(server->started());
@@ -146,7 +146,7 @@ void execute(Run& run, int domain) {
 }
 
 // Runs every run, kParallelRuns at a time, each pair on a private domain.
-void execute_all(std::vector<Run>& runs) {
+void execute_all(std::vector<KillRun>& runs) {
   for (std::size_t first = 0; first < runs.size(); first += kParallelRuns) {
     std::vector<std::thread> threads;
     for (std::size_t i = first; i < std::min(runs.size(), first + kParallelRuns); ++i) {
@@ -182,7 +182,7 @@ Events events_of(const std::vector<json>& lines) {
 }
 
 // The realtime loop's overruns, from the summary.
-void expect_no_stall(const Run& run, const json& summary) {
+void expect_no_stall(const KillRun& run, const json& summary) {
   EXPECT_LT(summary["max_period_lateness_ms"].get<double>(), kMaxLatenessMs) << run.scenario;
   EXPECT_LE(summary["period_overruns"].get<int>(), kAllowedOverrunsPerRun) << run.scenario;
 }
@@ -199,9 +199,9 @@ TEST(Liveness, KilledServerLeavesTheRobotAtRest) {
   std::mt19937 rng(20261218);
   std::uniform_real_distribution<double> kill_time(1.0, 6.0);
   const auto dir = scratch_dir("liveness-kill");
-  std::vector<Run> runs;
+  std::vector<KillRun> runs;
   for (int i = 0; i < 20; ++i) {
-    Run r;
+    KillRun r;
     r.scenario = scenarios[static_cast<std::size_t>(i) % scenarios.size()];
     r.kill_at = kill_time(rng);
     r.duration = r.kill_at + kRunAfterKill;
@@ -212,7 +212,7 @@ TEST(Liveness, KilledServerLeavesTheRobotAtRest) {
   execute_all(runs);
   const double v_rest = stop_speed();
   int at_rest = 0, hit_at_rest = 0;
-  for (const Run& run : runs) {
+  for (const KillRun& run : runs) {
     SCOPED_TRACE(run.scenario + " killed at " + std::to_string(run.kill_at) + " s: " + run.log.string());
     ASSERT_EQ(run.sim_status, 0) << read_text(run.output);
     const auto lines = read_lines(run.log);
@@ -248,9 +248,9 @@ TEST(Liveness, KilledServerLeavesTheRobotAtRest) {
 
 TEST(Liveness, RestartedServerIsFollowedWithinOneSecond) {
   const auto dir = scratch_dir("liveness-restart");
-  std::vector<Run> runs;
+  std::vector<KillRun> runs;
   for (double after : {0.5, 3.0}) {
-    Run r;
+    KillRun r;
     r.scenario = "walk_05";
     r.kill_at = 3.0;
     r.restart_after = after;
@@ -260,7 +260,7 @@ TEST(Liveness, RestartedServerIsFollowedWithinOneSecond) {
     runs.push_back(r);
   }
   execute_all(runs);
-  for (const Run& run : runs) {
+  for (const KillRun& run : runs) {
     SCOPED_TRACE("restart " + std::to_string(run.restart_after) + " s after the kill: " + run.log.string());
     ASSERT_EQ(run.sim_status, 0) << read_text(run.output);
     const auto lines = read_lines(run.log);

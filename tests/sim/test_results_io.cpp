@@ -188,6 +188,10 @@ TEST(RunResultJson, RunLogSummaryLineIsTheSerializedResult) {
   EXPECT_EQ(line["scenario"], "serialized");
   line.erase("type");
   line.erase("scenario");
+  // The realtime loop's liveness figures, written by the run log only.
+  EXPECT_EQ(line["planner_lost"], 0);
+  EXPECT_EQ(line["period_overruns"], 0);
+  for (const char* key : {"planner_lost", "period_overruns", "max_period_lateness_ms"}) line.erase(key);
   EXPECT_EQ(line, run_result_json(r, ResultDetail::Summary));
 }
 

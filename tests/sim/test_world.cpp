@@ -233,8 +233,11 @@ TEST(World, SolverFailureFollowsThePreviousPlan) {  // idl: PLAN_SOLVER_FAILURE 
     }
   EXPECT_EQ(fallbacks, 2);
 
-  Script short_plans = script;  // a previous plan too short to follow: invalid
+  // A previous plan too short to follow, ending in motion: invalid (one
+  // that ends at rest is followed to its end, then the robot stands).
+  Script short_plans = script;
   short_plans.samples = 1;
+  short_plans.jerk = [](const safewalk::planner::RobotState&) { return Vec2(0.05, 0.0); };
   ScriptedDriver d2(short_plans);
   const RunResult e = World(standing(1.0), kConfig).run(d2);
   EXPECT_EQ(e.failure, FailureKind::InvalidPlan);

@@ -37,7 +37,8 @@ struct PlanReply {
 /// (planner::Plan::stop_samples, a plan to rest from samples[1]) from the
 /// first period without an answer, or, when the plan has none (it ends at
 /// rest itself), the plan's own samples. Past their last sample the robot
-/// stands: the last sample (its jerk is zero) and the last footstep, kept.
+/// stands (the last sample, its jerk zero, and the last footstep, kept) when
+/// that sample is at rest; a plan that ends moving has no sample there.
 class LastPlan {
  public:
   /// Keeps a copy of `plan` (answering state plan.state_seq) and builds its continuation.
@@ -51,8 +52,8 @@ class LastPlan {
   /// The Stale reply for state `seq` (> main().state_seq): the plan
   /// followed (the continuation as a plan of its own: state_seq + 1, its
   /// samples from samples[1]'s time, status PLAN_STOPPING, no collision
-  /// report) and its sample for that state, clamped to the last. Valid until
-  /// the next keep().
+  /// report) and its sample for that state (clamped to the last when it is
+  /// at rest). Valid until the next keep().
   PlanReply follow(std::uint64_t seq) const;
 
  private:

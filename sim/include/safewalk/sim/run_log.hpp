@@ -25,7 +25,7 @@
 //     a failure "obstacle_contact" also has "clearance" (m, < 0) and "nearest"
 //     (the obstacle point nearest to the CoM axis, [x, y])
 //   {"type":"summary","scenario",...the run's result (json_io::run_result_json,
-//    ResultDetail::Summary)}
+//    ResultDetail::Summary),"planner_lost","period_overruns","max_period_lateness_ms"}
 // Doubles are written in shortest round-trip form, so a reader recomputes the
 // equations from exactly the values the simulator used.
 #pragma once
