@@ -46,6 +46,7 @@ PlanReply LastPlan::follow(std::uint64_t seq) const {
   // continuation always does); a plan that ends moving has no sample there.
   const bool stands = &plan == &stop_ || ends_at_rest(plan);
   reply.sample_index = static_cast<int>(stands ? std::min(ahead, last) : ahead);
+  reply.standing = stands && ahead > last;
   reply.message = std::string(has_continuation() ? "following the stopping continuation of" : "following") +
                   " the plan for state " + std::to_string(main_.state_seq) +
                   (ahead > last ? " (ended: standing)" : "");

@@ -263,6 +263,7 @@ planner::RobotState WorldRun::send_crowd_and_state(Period& p) {
 Verdict WorldRun::judge(Period& p, const planner::RobotState& state, const PlanReply& reply, Guidance& g) {
   g.plan = reply.plan;
   g.sample_index = reply.sample_index;
+  g.standing = reply.standing;
   Verdict verdict = validate_reply(reply, state, p.x, options_.state_match_tolerance);
   if (verdict.failure == FailureKind::InvalidPlan && reply.plan != nullptr &&
       reply.plan->status == planner::PlanStatus::SolverFailure && last_plan_.has())
@@ -284,6 +285,7 @@ Verdict WorldRun::follow_previous_plan(Period& p, const planner::RobotState& sta
   }
   g.plan = previous.plan;
   g.sample_index = previous.sample_index;
+  g.standing = previous.standing;
   p.record.fallback_reason = "PLAN_SOLVER_FAILURE: " + reply.plan->message;
   return fallback;
 }
@@ -331,7 +333,12 @@ void WorldRun::take_plan(Period& p, Guidance& g) {
   g.jerk = plan.samples[static_cast<std::size_t>(g.sample_index)].jerk;
   p.record.jerk = g.jerk;
   const int f = find_support(plan, plant_.support());
-  if (f >= 0) {
+  if (g.standing) {
+    // The plan is over and the robot at rest: it stands on its foot, which
+    // lasts another step from now (the planner's hold plan does the same).
+    plant_.set_step_duration(plant_.step_elapsed() + config_.mpc.step_duration());
+    p.record.support.duration = plant_.support().duration;
+  } else if (f >= 0) {
     const auto support = static_cast<std::size_t>(f);
     plant_.set_step_duration(plan.footsteps[support].duration);
     p.record.support.duration = plant_.support().duration;

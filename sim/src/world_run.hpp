@@ -47,6 +47,7 @@ class WorldRun {
     int sample_index = 0;
     Vec2 jerk = Vec2::Zero();
     const Footstep* next = nullptr;     ///< the plan's footstep after the support foot
+    bool standing = false;              ///< past the end of a plan at rest: keep the support foot
   };
 
   // ---- observe and check ----

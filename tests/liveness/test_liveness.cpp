@@ -164,7 +164,11 @@ std::string read_text(const std::filesystem::path& file) {
   return s.str();
 }
 
-double norm(const json& v) { return std::hypot(v["x"].get<double>(), v["y"].get<double>()); }
+// |v| of a logged vector ([x, y] or {"x", "y"}).
+double norm(const json& v) {
+  if (v.is_array()) return std::hypot(v[0].get<double>(), v[1].get<double>());
+  return std::hypot(v["x"].get<double>(), v["y"].get<double>());
+}
 
 struct Events {
   std::vector<json> lost, back, failures, collisions;

@@ -26,6 +26,10 @@ struct PlanReply {
   /// No plan for the driver's silence timeout (realtime DDS): the planner is
   /// lost, the robot follows the last plan's continuation to rest.
   bool planner_lost = false;
+  /// Past the end of a plan that ends at rest (LastPlan): the robot stands
+  /// on its support foot, kept for another step from now (as the planner's
+  /// hold plan does), whatever the plan's footstep said.
+  bool standing = false;
   /// Realtime: how late this period's request started after its schedule
   /// (T0 + k tau), ms; 0 in lockstep and in process.
   double lateness_ms = 0.0;
