@@ -342,7 +342,7 @@ void from_json(const nlohmann::json& j, safewalk::WalkPlan& out, const std::stri
                  {"robot_id", "seq", "state_seq", "stamp", "status", "message", "collision_delay",
                   "collision_velocity_robot", "collision_velocity_person", "wire_version", "strategy", "tau",
                   "obstacle_clearance", "samples", "footsteps", "stats", "goal_seq", "goal_fate",
-                  "goal_message"});
+                  "goal_message", "stop_samples", "stop_footsteps"});
   out.robot_id(f.string("robot_id"));
   out.seq(f.integer<std::uint64_t>("seq"));
   out.state_seq(f.integer<std::uint64_t>("state_seq"));
@@ -362,6 +362,8 @@ void from_json(const nlohmann::json& j, safewalk::WalkPlan& out, const std::stri
   out.goal_seq(f.integer<std::uint64_t>("goal_seq"));
   out.goal_fate(f.enumeration<safewalk::GoalFate>("goal_fate"));
   out.goal_message(f.string("goal_message"));
+  f.sequence("stop_samples", out.stop_samples());
+  f.sequence("stop_footsteps", out.stop_footsteps());
 }
 
 void from_json(const nlohmann::json& j, safewalk::ServerDiagnostics& out, const std::string& path) {

@@ -252,10 +252,10 @@ TEST(dds_client, JsonHasEveryFieldOfThePlan) {
   for (const char* key : {"robot_id", "seq", "state_seq", "stamp", "status", "message", "collision_delay",
                           "collision_velocity_robot", "collision_velocity_person", "wire_version", "strategy",
                           "tau", "obstacle_clearance", "samples", "footsteps", "stats", "goal_seq", "goal_fate",
-                          "goal_message"}) {
+                          "goal_message", "stop_samples", "stop_footsteps"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
-  EXPECT_EQ(j.size(), 19u);
+  EXPECT_EQ(j.size(), 21u);
   EXPECT_EQ(j["goal_fate"], "GOAL_REFUSED");
   EXPECT_EQ(j["goal_seq"], 5u);
   EXPECT_EQ(j["status"], "PLAN_COLLISION_MITIGATION");
