@@ -9,6 +9,7 @@ if(SAFEWALK_WITH_DDS)
   add_subdirectory(dds)
   add_subdirectory(robustness)
   add_subdirectory(security)
+  add_subdirectory(liveness)
 endif()
 if(SAFEWALK_WITH_DDS AND SAFEWALK_INSTALL)
   add_subdirectory(install)  # the installed package, examples/, pkg-config, add_subdirectory

@@ -39,6 +39,7 @@ void add_plan_fields(const StepRecord& r, json& s) {
   s["status"] = planner::to_string(p.status);
   s["message"] = p.message;
   s["plan_strategy"] = p.strategy;
+  s["plan_state_seq"] = p.state_seq;
   s["collision_delay"] = p.collision_delay;
   s["collision_velocity_robot"] = p.collision_velocity_robot;
   s["collision_velocity_person"] = p.collision_velocity_person;
@@ -125,6 +126,7 @@ void RunLogWriter::step(const StepRecord& r) {
             {"sample_index", r.sample_index}};
   add_plan_fields(r, s);
   s["wait_ms"] = r.requested ? json(r.wait_ms) : json(nullptr);
+  s["period_lateness_ms"] = r.lateness_ms;
   s["fallback"] = r.fallback_reason.empty() ? json(nullptr) : json("previous_plan");
   if (!r.fallback_reason.empty()) s["fallback_reason"] = r.fallback_reason;
   s["next_footstep"] = r.next_footstep ? footstep_json(*r.next_footstep) : json(nullptr);
@@ -165,6 +167,10 @@ void RunLogWriter::event(const EventRecord& e) {
     case EventKind::GoalReached:
       j["com"] = vec(e.position);
       break;
+    case EventKind::PlannerLost:
+    case EventKind::PlannerBack:
+      j["detail"] = e.detail;
+      break;
   }
   out_ << j.dump() << '\n';
 }
@@ -173,6 +179,10 @@ void RunLogWriter::summary(const Scenario& scenario, const RunResult& r) {
   json s = json_io::run_result_json(r, json_io::ResultDetail::Summary);
   s["type"] = "summary";
   s["scenario"] = scenario.name;
+  // The realtime loop's liveness (0 in lockstep and in process).
+  s["planner_lost"] = r.planner_lost;
+  s["period_overruns"] = r.period_overruns;
+  s["max_period_lateness_ms"] = r.max_period_lateness_ms;
   out_ << s.dump() << '\n';
   out_.flush();
 }

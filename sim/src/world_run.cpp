@@ -209,6 +209,8 @@ std::optional<WorldRun::Guidance> WorldRun::exchange(Period& p) {
   p.record.plan = reply.plan;
   p.record.sample_index = reply.sample_index;
   p.record.wait_ms = reply.wait_ms;
+  p.record.lateness_ms = reply.lateness_ms;
+  note_planner(p, reply);
 
   Guidance g;
   const Verdict verdict = judge(p, state, reply, g);
@@ -220,6 +222,21 @@ std::optional<WorldRun::Guidance> WorldRun::exchange(Period& p) {
   count_reply(reply, g);
   take_plan(p, g);
   return g;
+}
+
+// The planner lost (the driver's silence timeout) and back: events, counts,
+// lateness of the period.
+void WorldRun::note_planner(Period& p, const PlanReply& reply) {
+  if (reply.lateness_ms > tau_ * 1e3) ++result_.period_overruns;
+  result_.max_period_lateness_ms = std::max(result_.max_period_lateness_ms, reply.lateness_ms);
+  if (reply.planner_lost && !planner_lost_) {
+    planner_lost_ = true;
+    ++result_.planner_lost;
+    report(p, EventRecord::planner_lost(p.t, reply.message));
+  } else if (planner_lost_ && reply.status == PlanReply::Status::Fresh) {
+    planner_lost_ = false;
+    report(p, EventRecord::planner_back(p.t, "the plan for state " + std::to_string(p.k) + " answers the state"));
+  }
 }
 
 // The crowd observation (people whose body meets the perception circle), then
@@ -246,29 +263,29 @@ planner::RobotState WorldRun::send_crowd_and_state(Period& p) {
 Verdict WorldRun::judge(Period& p, const planner::RobotState& state, const PlanReply& reply, Guidance& g) {
   g.plan = reply.plan;
   g.sample_index = reply.sample_index;
+  g.standing = reply.standing;
   Verdict verdict = validate_reply(reply, state, p.x, options_.state_match_tolerance);
   if (verdict.failure == FailureKind::InvalidPlan && reply.plan != nullptr &&
-      reply.plan->status == planner::PlanStatus::SolverFailure && last_plan_)
+      reply.plan->status == planner::PlanStatus::SolverFailure && last_plan_.has())
     verdict = follow_previous_plan(p, state, reply, std::move(verdict), g);
   if (verdict.failure == FailureKind::None) verdict = check_planner_map(p, reply, g);
   return verdict;
 }
 
 // PLAN_SOLVER_FAILURE means "follow the previous plan" (idl/safewalk.idl): the
-// robot does so, at the sample of this period, while it lasts.
+// robot follows it as it follows a late plan (LastPlan: its stopping
+// continuation, or the plan itself when it ends at rest, then stands).
 Verdict WorldRun::follow_previous_plan(Period& p, const planner::RobotState& state, const PlanReply& reply,
                                        Verdict verdict, Guidance& g) const {
-  PlanReply previous;
-  previous.status = PlanReply::Status::Stale;
-  previous.plan = &*last_plan_;
-  previous.sample_index = static_cast<int>(p.k - last_plan_->state_seq);
+  const PlanReply previous = last_plan_.follow(p.k);
   const Verdict fallback = validate_reply(previous, state, p.x, options_.state_match_tolerance);
   if (fallback.failure != FailureKind::None) {
     verdict.detail += "; the previous plan cannot be followed either (" + fallback.detail + ")";
     return verdict;
   }
-  g.plan = &*last_plan_;
+  g.plan = previous.plan;
   g.sample_index = previous.sample_index;
+  g.standing = previous.standing;
   p.record.fallback_reason = "PLAN_SOLVER_FAILURE: " + reply.plan->message;
   return fallback;
 }
@@ -303,7 +320,8 @@ void WorldRun::count_reply(const PlanReply& reply, const Guidance& g) {
     result_.wait_ms.push_back(reply.wait_ms);
   }
   if (reply.status != PlanReply::Status::Fresh || g.plan != reply.plan) ++result_.plans_stale;
-  if (g.plan == reply.plan && g.sample_index == 0) last_plan_ = *reply.plan;  // a copy: the driver's plan changes
+  if (reply.status == PlanReply::Status::Fresh && g.plan == reply.plan && g.sample_index == 0)
+    last_plan_.keep(*reply.plan);  // a copy: the driver's plan changes
 }
 
 // The followed plan's jerk, the support's step duration as the plan sees it,
@@ -315,7 +333,12 @@ void WorldRun::take_plan(Period& p, Guidance& g) {
   g.jerk = plan.samples[static_cast<std::size_t>(g.sample_index)].jerk;
   p.record.jerk = g.jerk;
   const int f = find_support(plan, plant_.support());
-  if (f >= 0) {
+  if (g.standing) {
+    // The plan is over and the robot at rest: it stands on its foot, which
+    // lasts another step from now (the planner's hold plan does the same).
+    plant_.set_step_duration(plant_.step_elapsed() + config_.mpc.step_duration());
+    p.record.support.duration = plant_.support().duration;
+  } else if (f >= 0) {
     const auto support = static_cast<std::size_t>(f);
     plant_.set_step_duration(plan.footsteps[support].duration);
     p.record.support.duration = plant_.support().duration;
