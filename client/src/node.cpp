@@ -299,6 +299,7 @@ int Node::domain_id() const { return impl_->domain_id; }
 const std::string& Node::qos_file() const { return impl_->qos_file; }
 const std::string& Node::security_dir() const { return impl_->security_dir; }
 fdds::DomainParticipant* Node::participant() const { return impl_->participant; }
+fdds::Subscriber* Node::subscriber() const { return impl_->subscriber; }
 
 // ---- Writer<T> ---------------------------------------------------------------
 

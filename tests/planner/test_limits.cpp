@@ -113,8 +113,11 @@ LimitedWalk limited_walk(Strategy strategy, double quantile) {
     const std::string where = "period " + std::to_string(k) + ": " + to_string(p.status) + " " + p.message;
     if (verified(p.status)) {
       // A plan of a converged solve; past a limited horizon only a shorter one.
+      // (Its stopping continuation, a solve of its own, may stop at the
+      // limit: then the plan goes without one and says so.)
       EXPECT_FALSE(contains(p.message, "solver failure")) << where;
-      if (contains(p.message, limit)) {
+      const std::string plan_part = p.message.substr(0, p.message.find("no stopping continuation: "));
+      if (contains(plan_part, limit)) {
         EXPECT_TRUE(contains(p.message, "horizon shortened to")) << where;
         ++w.shortened_past_limit;
       }

@@ -52,11 +52,11 @@ class SourcedReader : public eprosima::fastdds::dds::DataReaderListener {
     { client::Reader<T> creates_the_topic(node); }
     participant_ = node.participant();
     fdds::TopicDescription* description = participant_->lookup_topicdescription(topic);
-    subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    // The node's subscriber: its partition (DDS Security) is the node's.
+    subscriber_ = node.subscriber();
     if (description == nullptr || subscriber_ == nullptr) throw client::DdsError(std::string("cannot subscribe to ") + topic);
     reader_ = subscriber_->create_datareader_with_profile(description, profile, this);
     if (reader_ == nullptr) {
-      participant_->delete_subscriber(subscriber_);
       throw client::DdsError(std::string("cannot create a reader on ") + topic + " with profile " + profile + " of '" +
                              node.qos_file() + "'");
     }
@@ -64,7 +64,6 @@ class SourcedReader : public eprosima::fastdds::dds::DataReaderListener {
   ~SourcedReader() override {
     reader_->set_listener(nullptr);
     subscriber_->delete_datareader(reader_);
-    participant_->delete_subscriber(subscriber_);
   }
   SourcedReader(const SourcedReader&) = delete;
   SourcedReader& operator=(const SourcedReader&) = delete;

@@ -34,6 +34,7 @@
 
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
+class Subscriber;
 }
 
 namespace safewalk::client {
@@ -100,6 +101,9 @@ class Node {
   const std::string& security_dir() const;
   /// The underlying participant, for plain Fast DDS use.
   eprosima::fastdds::dds::DomainParticipant* participant() const;
+  /// The node's subscriber (in the robot's partition under DDS Security),
+  /// for plain Fast DDS readers that must match what the node's Readers match.
+  eprosima::fastdds::dds::Subscriber* subscriber() const;
 
   struct Impl;  // shared with Writer/Reader (keeps the participant alive)
 
