@@ -446,7 +446,9 @@ ServerApp::ServerApp(const ServerOptions& options) : impl_(std::make_unique<Impl
          << "', strategy " << planner::to_string(s.config.strategy) << ", map "
          << (s.config.map_file.empty() ? std::string("none") : "'" + s.config.map_file + "'") << ", config '"
          << (options.config_file.empty() ? default_config_file() : options.config_file) << "', qos '"
-         << s.node->qos_file() << "', wire version " << safewalk::WIRE_VERSION;
+         << s.node->qos_file() << "', wire version " << safewalk::WIRE_VERSION
+         << (options.security_dir.empty() ? std::string(", no DDS Security")
+                                          : ", DDS Security '" + options.security_dir + "'");
   if (options.stats_period > 0) banner << ", statistics every " << options.stats_period << " s";
   if (options.robot_timeout > 0) banner << ", robot timeout " << options.robot_timeout << " s";
   s.banner = banner.str();
