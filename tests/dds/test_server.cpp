@@ -33,6 +33,7 @@
 #include <limits>
 #include <mutex>
 #include <sstream>
+#include <thread>
 
 using namespace std::chrono_literals;
 namespace fdds = eprosima::fastdds::dds;
@@ -42,6 +43,7 @@ using safewalk::test::ChildProcess;
 namespace {
 
 constexpr const char* kRobot = "robot";
+constexpr auto kReaderSideMatch = std::chrono::milliseconds(300);  // as safewalk-sim's settle after matching
 
 // Plain Fast DDS subscriber of safewalk/plan: reliable, transient local,
 // KEEP_ALL, so that it would see a duplicate or a stray plan.
@@ -124,6 +126,10 @@ class dds_server : public ::testing::Test {
     ASSERT_TRUE(goals_->wait_for_match(10s));
     ASSERT_TRUE(crowds_->wait_for_match(10s));
     ASSERT_TRUE(plans_->wait_for_match(10s));
+    // A writer's match is seen before the remote reader has matched the
+    // writer in turn; a volatile sample written in between is dropped by
+    // that reader. Give the server's readers the moment safewalk-sim gives them.
+    std::this_thread::sleep_for(kReaderSideMatch);
   }
   void TearDown() override {
     if (server_ && server_->running()) {
