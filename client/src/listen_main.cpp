@@ -19,25 +19,9 @@
 
 namespace {
 
-// Blocks SIGINT/SIGTERM in every thread (DDS threads inherit the mask) so
-// that the main loop can poll for them.
-sigset_t block_stop_signals() {
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);
-  return set;
-}
-
-bool stop_requested(const sigset_t& set) {
-  timespec zero{0, 0};
-  return sigtimedwait(&set, nullptr, &zero) > 0;
-}
-
 int listen(int domain, const std::string& robot_id, long count, double timeout_s,
            const safewalk::client::NodeOptions& node_options) {
-  const sigset_t stop_signals = block_stop_signals();
+  const sigset_t stop_signals = safewalk::cli::block_stop_signals();
   safewalk::client::Node node(domain, node_options);
   safewalk::client::Reader<safewalk::WalkPlan> plans(node);
 
@@ -46,7 +30,7 @@ int listen(int domain, const std::string& robot_id, long count, double timeout_s
                                            std::chrono::duration<double>(timeout_s));
   long printed = 0;
   while (count <= 0 || printed < count) {
-    if (stop_requested(stop_signals)) return 0;
+    if (safewalk::cli::stop_requested(stop_signals)) return 0;
     if (timeout_s > 0 && clock::now() >= deadline) {
       if (count <= 0) return 0;
       std::cerr << "safewalk-listen: timeout after " << timeout_s << " s: received " << printed << " of "

@@ -149,16 +149,10 @@ class SignalWatch {
  public:
   static constexpr long kPollNs = 50L * 1000 * 1000;  // how often the watcher checks for its end
 
-  explicit SignalWatch(std::atomic<bool>& stop) {
-    sigemptyset(&signals_);
-    sigaddset(&signals_, SIGINT);
-    sigaddset(&signals_, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &signals_, nullptr);
+  explicit SignalWatch(std::atomic<bool>& stop) : signals_(safewalk::cli::block_stop_signals()) {
     thread_ = std::thread([this, &stop] {
-      while (!done_) {
-        const timespec wait{0, kPollNs};
-        if (sigtimedwait(&signals_, nullptr, &wait) > 0) stop = true;
-      }
+      while (!done_)
+        if (safewalk::cli::stop_requested(signals_, timespec{0, kPollNs})) stop = true;
     });
   }
   ~SignalWatch() {

@@ -18,22 +18,6 @@ namespace {
 
 constexpr auto kSpinPeriod = std::chrono::milliseconds(20);  // longest wait for a plan before polling the rest
 
-// Blocks SIGINT/SIGTERM in every thread (DDS threads inherit the mask) so
-// that the main loop can poll for them.
-sigset_t block_stop_signals() {
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);
-  return set;
-}
-
-bool stop_requested(const sigset_t& set) {
-  timespec zero{0, 0};
-  return sigtimedwait(&set, nullptr, &zero) > 0;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -62,12 +46,12 @@ int main(int argc, char** argv) {
   safewalk::cli::add_version_flag(app, "safewalk-ros2-bridge");
   if (const auto done = safewalk::cli::parse(app, argc, argv)) return *done;
 
-  const sigset_t stop_signals = block_stop_signals();
+  const sigset_t stop_signals = safewalk::cli::block_stop_signals();
   try {
     safewalk::ros2_bridge::Bridge bridge(domain, options, qos);
     std::cerr << "safewalk-ros2-bridge: domain " << domain << ", robot '" << options.robot_id << "', frame '"
               << options.frame_id << "'\n";
-    while (!stop_requested(stop_signals)) bridge.spin_once(kSpinPeriod);
+    while (!safewalk::cli::stop_requested(stop_signals)) bridge.spin_once(kSpinPeriod);
   } catch (const std::exception& e) {
     std::cerr << "safewalk-ros2-bridge: " << e.what() << '\n';
     return safewalk::cli::kExitContent;

@@ -50,11 +50,7 @@ int main(int argc, char** argv) {
 
   // SIGINT/SIGTERM are blocked in every thread (DDS threads inherit the mask)
   // and taken by one thread that stops the application.
-  sigset_t stop_signals;
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGINT);
-  sigaddset(&stop_signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  const sigset_t stop_signals = safewalk::cli::block_stop_signals();
 
   options.log = &std::cerr;
   if (print_config) {

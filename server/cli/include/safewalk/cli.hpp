@@ -15,6 +15,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <csignal>
+#include <ctime>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -49,6 +51,25 @@ inline std::optional<int> parse(CLI::App& app, int argc, char** argv) {
     return kExitUsage;
   }
   return std::nullopt;
+}
+
+/// Blocks SIGINT and SIGTERM in the calling thread and in every thread it
+/// starts later (the DDS threads inherit the mask), so that one place can
+/// take them: stop_requested() polling, or sigwait/sigtimedwait on the set.
+/// Call it before the first DDS entity exists.
+inline sigset_t block_stop_signals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  return set;
+}
+
+/// Takes a pending SIGINT/SIGTERM of `set` if there is one, waiting up to
+/// `wait` (zero: not at all); true when one was taken.
+inline bool stop_requested(const sigset_t& set, timespec wait = timespec{0, 0}) {
+  return sigtimedwait(&set, nullptr, &wait) > 0;
 }
 
 }  // namespace safewalk::cli
