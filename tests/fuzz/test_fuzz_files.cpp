@@ -17,6 +17,7 @@
 // No case may crash or hang: the loaders walk their input once (no loop
 // depends on anything but the bytes left), and ctest's TIMEOUT on this test
 // is the guard; nothing here measures time.
+#include "file_bytes.hpp"
 #include "safewalk/obstacles/obstacle_map.hpp"
 #include "safewalk/planner/config.hpp"
 #include "safewalk/sim/scenario.hpp"
@@ -58,15 +59,8 @@ constexpr std::size_t kMaxInsertedBytes = 8;
 enum class Mutation { BitFlip, Truncation, Insertion, DuplicatedLine };
 constexpr std::array<const char*, 4> kMutationNames = {"bit flip", "truncation", "insertion", "duplicated line"};
 
-std::string read_bytes(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-}
-
-void write_bytes(const std::string& path, const std::string& bytes) {
-  std::ofstream f(path, std::ios::binary);
-  f << bytes;
-}
+using safewalk::test::read_bytes;
+using safewalk::test::write_bytes;
 
 std::string temp_dir() {
   const fs::path d = fs::path(SAFEWALK_BINARY_DIR) / "test_fuzz_files" / std::to_string(::getpid());

@@ -1,5 +1,6 @@
 // load_map refuses missing, truncated, corrupt, empty and wrong-type files
 // with the documented one-line message; resolve_map_path's search order.
+#include "file_bytes.hpp"
 #include "oracle.hpp"
 
 #include "safewalk/obstacles/obstacle_map.hpp"
@@ -33,15 +34,8 @@ std::string dir() {
   return d;
 }
 
-std::string read_bytes(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-}
-
-void write_bytes(const std::string& path, const std::string& bytes) {
-  std::ofstream f(path, std::ios::binary);
-  f << bytes;
-}
+using safewalk::test::read_bytes;
+using safewalk::test::write_bytes;
 
 // A valid map with one wall; returns its .bt path.
 std::string valid_bt() {

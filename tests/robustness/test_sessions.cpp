@@ -112,7 +112,7 @@ TEST(robustness_sessions, SilentOrRestartedRobotIsForgottenAndANewSessionPlansAs
   ASSERT_TRUE(robot.matched()) << server->stderr_text();
   for (int i = 0; i < 2; ++i) ASSERT_TRUE(fresh[i]->matched()) << fresh_server[i]->stderr_text();
 
-  // Session 1: walking at 0.4 m/s among two people.
+  // The robot's first run: walking at 0.4 m/s among two people.
   const auto first = session(robot, goal_of(kRobot, 1, 0.4), kSteps);
   ASSERT_EQ(first.size(), static_cast<std::size_t>(kSteps));
   EXPECT_EQ(first[0].status(), safewalk::PLAN_NO_GOAL);
@@ -123,7 +123,7 @@ TEST(robustness_sessions, SilentOrRestartedRobotIsForgottenAndANewSessionPlansAs
   EXPECT_NE(server->stderr_text().find("safewalk-server: robot 'robot' silent for "), std::string::npos)
       << server->stderr_text();
 
-  // Session 2: seq and stamps from 1 again, a slower goal. Session 3 at
+  // Its second run: seq and stamps from 1 again, a slower goal. The third at
   // once after it: no silence, seq back to 1 (a robot restarted at once).
   const auto second = session(robot, goal_of(kRobot, 2, 0.2), kSteps);
   const auto third = session(robot, goal_of(kRobot, 3, 0.3), kSteps);
