@@ -301,6 +301,11 @@ const std::string& Node::security_dir() const { return impl_->security_dir; }
 fdds::DomainParticipant* Node::participant() const { return impl_->participant; }
 fdds::Subscriber* Node::subscriber() const { return impl_->subscriber; }
 
+template <class T>
+fdds::Topic* Node::topic() {
+  return impl_->template topic<T>();
+}
+
 // ---- Writer<T> ---------------------------------------------------------------
 
 template <class T>
@@ -497,5 +502,10 @@ template class Reader<safewalk::CrowdObservation>;
 template class Reader<safewalk::WalkGoal>;
 template class Reader<safewalk::WalkPlan>;
 template class Reader<safewalk::ServerDiagnostics>;
+template fdds::Topic* Node::topic<safewalk::RobotState>();
+template fdds::Topic* Node::topic<safewalk::CrowdObservation>();
+template fdds::Topic* Node::topic<safewalk::WalkGoal>();
+template fdds::Topic* Node::topic<safewalk::WalkPlan>();
+template fdds::Topic* Node::topic<safewalk::ServerDiagnostics>();
 
 }  // namespace safewalk::client

@@ -47,11 +47,10 @@ class SourcedReader : public eprosima::fastdds::dds::DataReaderListener {
     const char* topic = client::TopicTraits<T>::topic;
     const char* profile = client::TopicTraits<T>::reader_profile;
     // The topic and its type support (the client's, which no sample can
-    // abort) are the node's: a client reader creates them and is deleted at
-    // once, before discovery could match it with anybody.
-    { client::Reader<T> creates_the_topic(node); }
+    // abort) are the node's; no other reader of it ever exists, so a
+    // writer's match is a match with this reader.
     participant_ = node.participant();
-    fdds::TopicDescription* description = participant_->lookup_topicdescription(topic);
+    fdds::TopicDescription* description = node.template topic<T>();
     // The node's subscriber: its partition (DDS Security) is the node's.
     subscriber_ = node.subscriber();
     if (description == nullptr || subscriber_ == nullptr) throw client::DdsError(std::string("cannot subscribe to ") + topic);

@@ -35,6 +35,7 @@
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
 class Subscriber;
+class Topic;
 }
 
 namespace safewalk::client {
@@ -104,6 +105,11 @@ class Node {
   /// The node's subscriber (in the robot's partition under DDS Security),
   /// for plain Fast DDS readers that must match what the node's Readers match.
   eprosima::fastdds::dds::Subscriber* subscriber() const;
+  /// The node's topic of T (one of the five topic types), created on first
+  /// use with the client's type support (which no sample can abort): what a
+  /// plain Fast DDS reader or writer of the node must use.
+  template <class T>
+  eprosima::fastdds::dds::Topic* topic();
 
   struct Impl;  // shared with Writer/Reader (keeps the participant alive)
 
