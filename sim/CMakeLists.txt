@@ -7,7 +7,6 @@ add_library(safewalk_sim
   src/constraints.cpp
   src/crowd.cpp
   src/scenario.cpp
-  src/stats.cpp
   src/run_result.cpp
   src/result_json.cpp
   src/events.cpp

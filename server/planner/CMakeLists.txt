@@ -9,7 +9,8 @@ add_library(safewalk_planner
   src/static_obstacles.cpp
   src/plan_output.cpp
   src/strategies.cpp
-  src/planner.cpp)
+  src/planner.cpp
+  src/stats.cpp)
 add_library(safewalk::planner ALIAS safewalk_planner)
 target_include_directories(safewalk_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -6,6 +6,7 @@
 #include "safewalk/client/convert.hpp"
 #include "safewalk/client/node.hpp"
 #include "safewalk/planner/planner.hpp"
+#include "safewalk/planner/stats.hpp"
 
 #include "safewalk/obstacles/obstacle_map.hpp"
 #include "safewalk/paths/data_dir.hpp"
@@ -71,15 +72,6 @@ std::shared_ptr<const obstacles::ObstacleMap> load_obstacles(const planner::Plan
 }
 
 constexpr double kStampEpsilon = 1e-9;  // s: a stamp this much before the previous one went back
-
-// The q-quantile (0..1) of `v` by the nearest-rank rule; reorders v. 0 when empty.
-double quantile(std::vector<double>& v, double q) {
-  if (v.empty()) return 0.0;
-  const std::size_t rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
-  const std::size_t k = std::min(v.size() - 1, rank == 0 ? 0 : rank - 1);
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
 
 // What the server has done since it started (ServerDiagnostics' counters).
 struct Counters {
@@ -353,8 +345,8 @@ struct ServerApp::Impl {
     }
     const double window = std::chrono::duration<double>(now - window_start).count();
     const std::size_t window_plans = window_solve_ms.size();
-    const double p50 = quantile(window_solve_ms, 0.50), p99 = quantile(window_solve_ms, 0.99);
-    const double max = window_solve_ms.empty() ? 0.0 : *std::max_element(window_solve_ms.begin(), window_solve_ms.end());
+    const planner::TimeStats solve = planner::time_stats(window_solve_ms);
+    const double p50 = solve.p50, p99 = solve.p99, max = solve.max;
     safewalk::ServerDiagnostics& d = diagnostics;
     d.robot_id(options.robot_id);
     d.seq(++diagnostics_seq);

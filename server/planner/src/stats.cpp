@@ -1,9 +1,9 @@
-#include "safewalk/sim/stats.hpp"
+#include "safewalk/planner/stats.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-namespace safewalk::sim {
+namespace safewalk::planner {
 
 std::optional<double> percentile(std::vector<double> values, double q) {
   if (values.empty()) return std::nullopt;
@@ -31,4 +31,4 @@ TimeStats time_stats(const std::vector<double>& v) {
   return s;
 }
 
-}  // namespace safewalk::sim
+}  // namespace safewalk::planner
