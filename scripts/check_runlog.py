@@ -25,6 +25,11 @@ Checks, for every step line (the state at t and the jerk applied over
   ending      the run ends at the first failure/collision; a violation of
               7.11a-c is only allowed at a step that logs it as a failure
   summary     states_sent / plans_received / outcome agree with the lines
+  preview     the followed plan's preview (version 2): "horizon" has the
+              plan's samples from sample_index on (plan_samples -
+              sample_index points), the logged "plan" samples are its points
+              1..n, "plan_footsteps" alternate the sides, the next footstep
+              is the one after the support foot in them; [] without a plan
   obstacles   when the map's 2D occupancy is available (--map-occupancy, else
               RUN.jsonl.map.json next to the log): every CoM is at least
               obstacle_radius (header) from every occupied cell (squares of
@@ -42,6 +47,9 @@ import json
 import math
 import os
 import sys
+
+
+SUPPORTED_VERSIONS = (1, 2)  # the run log's header "version"s read here (2: the plan's preview)
 
 
 class Violation(Exception):
@@ -134,7 +142,7 @@ class Checker:
 
     # ---- header ----
     def on_header(self, lineno, h):
-        if h.get("version") != 1:
+        if h.get("version") not in SUPPORTED_VERSIONS:
             fail(lineno, None, "header", "unsupported version %r" % h.get("version"))
         r = h["robot"]
         self.tau = float(h["tau"])
@@ -204,6 +212,8 @@ class Checker:
             self.expect_event(lineno, t, "collision", "person %s is within D_robot + D_person" % first[0]["id"])
         if self.occupancy is not None:
             self.check_obstacles(lineno, t, s, com)
+        if self.header.get("version", 1) >= 2:
+            self.check_preview(lineno, t, s)
         self.people_now = {p["id"]: p for p in s.get("people", [])}
         self.com_now, self.vel_now = com, vel
 
@@ -216,6 +226,29 @@ class Checker:
         self.prev, self.prev_lineno = s, lineno
         self.steps += 1
         self.events_at = {}
+
+    def check_preview(self, lineno, t, s):
+        if "plan_footsteps" not in s or "horizon" not in s:
+            fail(lineno, t, "preview", "a version 2 step line without plan_footsteps or horizon")
+        feet, horizon = s["plan_footsteps"], s["horizon"]
+        if s.get("status") is None:
+            if feet or horizon:
+                fail(lineno, t, "preview", "a preview but no plan followed")
+            return
+        expected = int(s["plan_samples"]) - int(s["sample_index"])
+        if len(horizon) != expected:
+            fail(lineno, t, "preview", "%d horizon points, the plan has %d samples from sample_index %d" %
+                 (len(horizon), s["plan_samples"], s["sample_index"]))
+        for i, sample in enumerate(s.get("plan", [])):
+            if i + 1 >= len(horizon) or horizon[i + 1] != sample["com"]:
+                fail(lineno, t, "preview", "plan sample %d is not the horizon's point %d" % (i + 1, i + 1))
+        for a, b in zip(feet, feet[1:]):
+            if a["side"] == b["side"]:
+                fail(lineno, t, "preview", "two %s plan footsteps in a row" % a["side"])
+        nxt = s.get("next_footstep")
+        here = [i for i, f in enumerate(feet) if same_foot(f, s["support"])]
+        if nxt is not None and here and (here[0] + 1 >= len(feet) or not same_foot(feet[here[0] + 1], nxt)):
+            fail(lineno, t, "preview", "next_footstep is not the plan footstep after the support foot")
 
     def check_obstacles(self, lineno, t, s, com):
         R = self.R_obstacle

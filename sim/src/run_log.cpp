@@ -4,6 +4,7 @@
 
 #include "safewalk/obstacles/footprint.hpp"
 
+#include <algorithm>
 #include <ostream>
 
 namespace safewalk::sim {
@@ -33,6 +34,8 @@ void add_plan_fields(const StepRecord& r, json& s) {
     s["message"] = "";
     s["collision_delay"] = nullptr;
     s["solve_ms"] = nullptr;
+    s["plan_footsteps"] = json::array();
+    s["horizon"] = json::array();
     return;
   }
   const planner::Plan& p = *r.plan;
@@ -58,6 +61,15 @@ void add_plan_fields(const StepRecord& r, json& s) {
                        {"cop", vec(p.samples[j].cop)}});
   }
   s["plan"] = samples;
+  // What the plan previews, for drawing it: every footstep (footsteps[0] is
+  // the plan's support foot) and the CoM of every sample from the followed one.
+  json footsteps = json::array();
+  for (const auto& f : p.footsteps) footsteps.push_back(footstep_json(f));
+  s["plan_footsteps"] = footsteps;
+  json horizon = json::array();
+  for (std::size_t j = static_cast<std::size_t>(std::max(r.sample_index, 0)); j < p.samples.size(); ++j)
+    horizon.push_back(vec(p.samples[j].com));
+  s["horizon"] = horizon;
 }
 
 }  // namespace
@@ -76,7 +88,7 @@ void RunLogWriter::header(const Scenario& scenario, const planner::PlannerConfig
   const std::string map = map_file.empty() ? scenario.map : map_file;
   const auto& r = config.robot;
   json h = {{"type", "header"},
-            {"version", 1},
+            {"version", kRunLogVersion},
             {"tau", config.mpc.tau},
             {"scenario", scenario.name},
             {"scenario_file", scenario.file},

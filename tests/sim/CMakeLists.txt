@@ -21,6 +21,13 @@ target_compile_definitions(test_sim_eval_cli PRIVATE SAFEWALK_PYTHON="${SAFEWALK
   SAFEWALK_EVAL_EXE="$<TARGET_FILE:safewalk-eval>")
 add_dependencies(test_sim_eval_cli safewalk-eval)
 
+# scripts/plot_run.py's figures against a short logged walk (tests/sim/test_plot_run.py).
+safewalk_add_test(test_sim_plot
+  SOURCES test_plot_run.cpp
+  LIBS safewalk::sim nlohmann_json::nlohmann_json
+  LABELS sim)
+target_compile_definitions(test_sim_plot PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}")
+
 safewalk_add_test(test_sim_closed_loop
   SOURCES test_acceptance.cpp test_eval.cpp
   LIBS safewalk::sim nlohmann_json::nlohmann_json

@@ -1,16 +1,22 @@
 // safewalk::sim — the run log: JSON Lines, one object per line.
 //
-//   {"type":"header","version":1,"tau":..,"scenario":..,"seed":..,"strategy":..,
+//   {"type":"header","version":2,"tau":..,"scenario":..,"seed":..,"strategy":..,
 //    "map":..|null (the map file, resolved),"obstacle_radius":..,"duration":..,"driver":..,
 //    "robot":{"com_height","gravity","foot_length","foot_width","stride_W",
 //             "stride_L","d0","robot_radius","person_radius"},
-//    "tolerances":{"constraint":..}}
+//    "samples_per_step","horizon_samples","fov","perception_range" (m: the
+//    people farther than this from the CoM are not observed),
+//    "goals":[{t,mode,velocity,position,max_speed}]}
 //   {"type":"step","t","seq","com","com_vel","com_acc","jerk"([x,y] or null on
 //    the last line / a failed period),"cop","support":{x,y,theta,side,
 //    start_time,duration},"step_elapsed","status"(plan status or null),
 //    "message","plan_strategy","collision_delay","reply"("fresh"|"stale"|"silent"|"error"|
 //    "none"),"sample_index","next_footstep"({..}|null),"plan":[first samples
-//    1..n {t,com,cop}],"people":[{id,x,y,vx,vy,radius}],"observed","solve_ms",
+//    1..n {t,com,cop}],"plan_footsteps":[every footstep of the followed plan
+//    {x,y,theta,side,start_time,duration}; [0] is the plan's support foot; []
+//    when none is followed],"horizon":[the plan's predicted CoM [x, y] at every
+//    sample from sample_index to the horizon's end; []],
+//    "people":[{id,x,y,vx,vy,radius}],"observed","solve_ms",
 //    "iterations","active_set_changes","solves" (the plan's SolveStats: the
 //    period's solver work, summed over its solves),"wait_ms","fallback"(null|"previous_plan": a PLAN_SOLVER_FAILURE answer,
 //    the previous plan followed at sample_index),"fallback_reason",
@@ -45,6 +51,9 @@
 #include <vector>
 
 namespace safewalk::sim {
+
+/// The header's "version": the step line has plan_footsteps and horizon.
+constexpr int kRunLogVersion = 2;
 
 /// One control period as logged.
 struct StepRecord {
