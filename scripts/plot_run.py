@@ -67,9 +67,13 @@ ARROW_SECONDS = 1.0        # s: a velocity arrow reaches where its owner is afte
 ARROW_HEAD = 0.12          # m: the longest arrow head (at most half the arrow)
 ARROW_HEAD_WIDTH = 1.2     # an arrow head's width / its length
 SNAPSHOT_REACH = 2.5       # m: the snapshots' view extends this far around the CoMs, horizons and previewed steps
-WALK_MARGIN = 1.0          # m: around everything drawn in the walk figure
+WALK_MARGIN = 1.0          # m: around the robot's track, the goals and the map in the walk figure
+WALK_PEOPLE_REACH = 4.0    # m: the walk figure shows the people's tracks this far around the robot's track
+WALK_WIDTH = 8.5           # in: the walk figure
+WALK_VIEW_HEIGHT = (2.5, 7.0)  # in: the walk view's height range (it follows the data's aspect)
+SPEED_HEIGHT = 2.3         # in: the speed panel
 SNAPSHOT_COLUMNS = 2       # panels per row of the snapshots figure
-PANEL_SIZE = (5.2, 4.0)    # in: one snapshot panel
+PANEL_WIDTH = 5.2          # in: one snapshot panel (its height follows the view's aspect)
 DPI = 200                  # raster outputs
 TIME_CMAP = "viridis"      # the tracks' colour against t
 SIDE_COLOUR = {"left": "tab:blue", "right": "tab:green"}
@@ -243,13 +247,32 @@ def time_coloured(points, times, norm, gid, lw):
     return lc
 
 
-def people_tracks(log):
-    """{id: [(t, person)]} in the order of the log."""
+def people_tracks(log, view=None):
+    """{id: [(t, person)]} in the order of the log; with view ((x0, x1), (y0, y1)):
+    only the positions inside it (people never inside are left out)."""
     tracks = {}
     for s in log.steps:
         for p in s.get("people", []):
-            tracks.setdefault(p["id"], []).append((s["t"], p))
+            if view is None or (view[0][0] <= p["x"] <= view[0][1] and view[1][0] <= p["y"] <= view[1][1]):
+                tracks.setdefault(p["id"], []).append((s["t"], p))
     return tracks
+
+
+def walk_view(log, map_extent):
+    """The walk figure's limits: the robot's track, the position goals and the
+    map with WALK_MARGIN, the people within WALK_PEOPLE_REACH of the track."""
+    xs = [s["com"][0] for s in log.steps]
+    ys = [s["com"][1] for s in log.steps]
+    goals = [g["position"] for g in log.header.get("goals", []) if g.get("mode") == "GOAL_POSITION"]
+    reach = ((min(xs) - WALK_PEOPLE_REACH, max(xs) + WALK_PEOPLE_REACH),
+             (min(ys) - WALK_PEOPLE_REACH, max(ys) + WALK_PEOPLE_REACH))
+    near = [p for tr in people_tracks(log, reach).values() for _, p in tr]
+    xs += [g[0] for g in goals] + [p["x"] for p in near]
+    ys += [g[1] for g in goals] + [p["y"] for p in near]
+    if map_extent is not None:
+        xs += [map_extent[0], map_extent[1]]
+        ys += [map_extent[2], map_extent[3]]
+    return (min(xs) - WALK_MARGIN, max(xs) + WALK_MARGIN), (min(ys) - WALK_MARGIN, max(ys) + WALK_MARGIN)
 
 
 def draw_goals(ax, log):
@@ -298,9 +321,17 @@ def build_walk_figure(log, occupancy=None):
     publication_style()
     robot = log.robot
     l, w = robot["foot_length"], robot["foot_width"]
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8.5, 8.5), gridspec_kw={"height_ratios": [3, 1.2]},
+    map_extent = None
+    if occupancy is not None:
+        res, (ox, oy) = occupancy["resolution"], occupancy["origin"]
+        map_extent = (ox, ox + occupancy["width"] * res, oy, oy + occupancy["height"] * res)
+    view = walk_view(log, map_extent)
+    aspect = (view[1][1] - view[1][0]) / (view[0][1] - view[0][0])
+    height = min(max(0.8 * WALK_WIDTH * aspect, WALK_VIEW_HEIGHT[0]), WALK_VIEW_HEIGHT[1])
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(WALK_WIDTH, height + SPEED_HEIGHT + 1.2),
+                                      gridspec_kw={"height_ratios": [height + 1.0, SPEED_HEIGHT]},
                                       constrained_layout=True)
-    map_extent = draw_map(top, occupancy)
+    draw_map(top, occupancy)
 
     # footsteps: each support foot once
     seen = []
@@ -325,7 +356,7 @@ def build_walk_figure(log, occupancy=None):
     top.add_collection(track)
     top.plot([], [], "-", color=plt.get_cmap(TIME_CMAP)(0.6), lw=2.0, label="CoM (colour: t)")
 
-    tracks = people_tracks(log)
+    tracks = people_tracks(log, view)
     for pid, tr in tracks.items():
         pts = [(p["x"], p["y"]) for _, p in tr]
         if len(pts) > 1:
@@ -340,7 +371,7 @@ def build_walk_figure(log, occupancy=None):
         top.plot([], [], "o", mfc="none", mec=PERSON_COLOUR, ms=7, label="person at its last position (id)")
     last = log.steps[-1]
     top.add_patch(Circle(tuple(last["com"]), robot["robot_radius"], fill=False, edgecolor="black", lw=1.0,
-                         ls="--", zorder=5))
+                         ls="--", zorder=5, label="robot body at the end"))
     draw_goals(top, log)
 
     if map_extent is not None:
@@ -366,15 +397,8 @@ def build_walk_figure(log, occupancy=None):
             top.plot([e["com"][0]], [e["com"][1]], "o", color="green", ms=7, mfc="none", mew=1.5, zorder=7,
                      label="goal reached t = %.1f s" % e["t"])
 
-    xs = [c[0] for c in com] + [p["x"] for tr in tracks.values() for _, p in tr]
-    ys = [c[1] for c in com] + [p["y"] for tr in tracks.values() for _, p in tr]
-    xs += [g["position"][0] for g in log.header.get("goals", []) if g.get("mode") == "GOAL_POSITION"]
-    ys += [g["position"][1] for g in log.header.get("goals", []) if g.get("mode") == "GOAL_POSITION"]
-    if map_extent is not None:
-        xs += [map_extent[0], map_extent[1]]
-        ys += [map_extent[2], map_extent[3]]
-    top.set_xlim(min(xs) - WALK_MARGIN, max(xs) + WALK_MARGIN)
-    top.set_ylim(min(ys) - WALK_MARGIN, max(ys) + WALK_MARGIN)
+    top.set_xlim(*view[0])
+    top.set_ylim(*view[1])
     style_axes(top)
     title = "%s (%s)" % (log.header.get("scenario"), log.header.get("strategy"))
     if log.summary is not None:
@@ -466,9 +490,10 @@ def build_snapshots_figure(log, times, occupancy=None):
     steps = [log.step_at(t) for t in times]
     ncols = min(len(steps), SNAPSHOT_COLUMNS)
     nrows = int(math.ceil(len(steps) / float(ncols)))
-    fig, axes = plt.subplots(nrows, ncols, sharex=True, sharey=True, squeeze=False, constrained_layout=True,
-                             figsize=(PANEL_SIZE[0] * ncols, PANEL_SIZE[1] * nrows + 0.6))
     xlim, ylim = snapshot_limits(log, steps)
+    panel_height = min(PANEL_WIDTH * (ylim[1] - ylim[0]) / (xlim[1] - xlim[0]), PANEL_WIDTH)
+    fig, axes = plt.subplots(nrows, ncols, sharex=True, sharey=True, squeeze=False, constrained_layout=True,
+                             figsize=(PANEL_WIDTH * ncols, (panel_height + 0.5) * nrows + 0.8))
     for k, ax in enumerate(axes.flat):
         if k >= len(steps):
             ax.set_visible(False)

@@ -180,18 +180,24 @@ class PlotRunTest(unittest.TestCase):
         self.assertAlmostEqual(colours[0], 0.5 * (self.steps[0]["t"] + self.steps[1]["t"]), delta=1e-12)
         self.assertTrue(all(a < b for a, b in zip(colours, colours[1:])), "colour grows with t")
 
-        last = {}
+        # every person seen in the view is numbered at its last position in it
+        (x0, x1), (y0, y1) = top.get_xlim(), top.get_ylim()
+        for s in self.steps:
+            self.assertTrue(x0 <= s["com"][0] <= x1 and y0 <= s["com"][1] <= y1, "the robot is in view")
+        last, count = {}, {}
         for s in self.steps:
             for p in s["people"]:
-                last[str(p["id"])] = p
+                if x0 <= p["x"] <= x1 and y0 <= p["y"] <= y1:
+                    last[str(p["id"])] = p
+                    count[str(p["id"])] = count.get(str(p["id"]), 0) + 1
+        self.assertGreater(len(last), 0)
         labels = by_gid(top, plot_run.GID_PERSON_LABEL, Text)
         self.assertEqual(sorted(t.get_text() for t in labels), sorted(last))
         for t in labels:
             p = last[t.get_text()]
             self.assertTrue(close(t.get_position(), (p["x"], p["y"]), EXACT))
         self.assertEqual(len(by_gid(top, plot_run.GID_PERSON_TRACK, LineCollection)),
-                         sum(1 for pid in last if sum(1 for s in self.steps
-                                                      for p in s["people"] if str(p["id"]) == pid) > 1))
+                         sum(1 for n in count.values() if n > 1))
 
         start = by_gid(top, plot_run.GID_START, Line2D)
         self.assertEqual(len(start), 1)

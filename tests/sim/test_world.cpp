@@ -53,13 +53,19 @@ TEST(World, StandingRunCompletesAndLogsEveryState) {
   const auto lines = parse_lines(text.str());
   ASSERT_EQ(lines.size(), 1u + 21u + 1u);  // header, 21 states (t = 0 .. 2), summary
   EXPECT_EQ(lines[0]["type"], "header");
-  EXPECT_EQ(lines[0]["version"], 1);
+  EXPECT_EQ(lines[0]["version"], 2);
   EXPECT_EQ(lines[0]["robot"]["foot_length"], 0.24);
   EXPECT_EQ(lines[0]["robot"]["foot_width"], 0.14);
   EXPECT_EQ(lines[1]["type"], "step");
   EXPECT_EQ(lines[1]["support"]["side"], "left");
   EXPECT_EQ(lines[1]["status"], "PLAN_WALKING");
   EXPECT_EQ(lines[1]["jerk"], json::array({0.0, 0.0}));
+  // the plan's preview: its footsteps from the support foot, its CoM from the followed sample on
+  ASSERT_FALSE(lines[1]["plan_footsteps"].empty());
+  EXPECT_EQ(lines[1]["plan_footsteps"][0], lines[1]["support"]);
+  EXPECT_EQ(lines[1]["horizon"].size(),
+            lines[1]["plan_samples"].get<std::size_t>() - lines[1]["sample_index"].get<std::size_t>());
+  EXPECT_EQ(lines[1]["horizon"][0], lines[1]["com"]);
   EXPECT_TRUE(lines[21]["jerk"].is_null());  // the last state: nothing applied
   EXPECT_EQ(lines[22]["type"], "summary");
   EXPECT_EQ(lines[22]["states_sent"], 20);
