@@ -7,8 +7,9 @@
 
 The walk figure (-o, default RUN.png; the format follows the extension: png,
 pdf, svg): from above, the footsteps (outlined, blue left / green right), the
-CoM track coloured by time (colour bar t), the CoP, each person's track
-coloured by time with its id at its last position, the start (square) and
+CoM track coloured by time (colour bar t), the CoP, the track of each
+person seen within WALK_PEOPLE_REACH of the robot's track coloured by time
+with its id at its last position in the view, the start (square) and
 goals (position goal: star; velocity goal: arrow of the velocity over
 ARROW_SECONDS), collisions (robot and person bodies, their centres linked,
 the contact point marked), static obstacles; below, the CoM speed against
