@@ -2,7 +2,7 @@
 """Checks scripts/plot_run.py's figures against a run log: the drawn artists
 (found by their gids) sit where the log's lines say.
 
-    test_plot_run.py RUN.jsonl SCRATCH_DIR
+    test_plot_run.py RUN.jsonl SCRATCH_DIR [unittest arguments]
 
 Run by ctest through test_sim_plot (tests/sim/test_plot_run.cpp), which
 logs a short walk first. Exit status 0 when every check passes.
@@ -266,6 +266,29 @@ class PlotRunTest(unittest.TestCase):
         self.assertEqual(probe.returncode, 0, probe.stderr)
         self.assertEqual(int(probe.stdout.strip()), (len(self.steps) + FRAME_EVERY - 1) // FRAME_EVERY)
 
+    def test_the_checker_refuses_a_wrong_preview(self):
+        checker = os.path.join(HERE, "..", "..", "scripts", "check_runlog.py")
+        k = next(i for i, l in enumerate(self.raw) if l["type"] == "step" and l.get("plan")
+                 and len(l["plan_footsteps"]) > 2)
+
+        def refused(change, message):
+            edited = copy.deepcopy(self.raw)
+            change(edited[k])
+            path = os.path.join(SCRATCH, "preview-edited.jsonl")
+            with open(path, "w") as f:
+                for l in edited:
+                    f.write(json.dumps(l) + "\n")
+            r = subprocess.run([sys.executable, checker, path], capture_output=True, text=True)
+            self.assertEqual(r.returncode, 1, (message, r.stdout, r.stderr))
+            self.assertIn("preview: " + message, r.stderr)
+
+        refused(lambda l: l["horizon"].pop(), "%d horizon points" % (len(self.raw[k]["horizon"]) - 1))
+        refused(lambda l: l["horizon"][1].__setitem__(0, l["horizon"][1][0] + 0.01), "plan sample 1 is not")
+        refused(lambda l: l["plan_footsteps"][2].__setitem__("side", l["plan_footsteps"][1]["side"]),
+                "two %s plan footsteps in a row" % self.raw[k]["plan_footsteps"][1]["side"])
+        refused(lambda l: l.__setitem__("plan_footsteps", []) or l.__setitem__("status", None) or
+                l.__setitem__("plan_samples", 0), "a preview but no plan followed")
+
     def run_script(self, *args, env=None):
         return subprocess.run([sys.executable, SCRIPT, LOG] + list(args), capture_output=True, text=True, env=env)
 
@@ -302,7 +325,7 @@ class PlotRunTest(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
-        sys.exit("usage: test_plot_run.py RUN.jsonl SCRATCH_DIR")
+    if len(sys.argv) < 3:
+        sys.exit("usage: test_plot_run.py RUN.jsonl SCRATCH_DIR [unittest arguments, e.g. a test's name]")
     LOG, SCRATCH = sys.argv[1], sys.argv[2]
-    unittest.main(argv=[sys.argv[0], "-v"])
+    unittest.main(argv=[sys.argv[0], "-v"] + sys.argv[3:])
