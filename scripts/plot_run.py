@@ -75,7 +75,11 @@ WALK_VIEW_HEIGHT = (2.5, 7.0)  # in: the walk view's height range (it follows th
 SPEED_HEIGHT = 2.3         # in: the speed panel
 SNAPSHOT_COLUMNS = 2       # panels per row of the snapshots figure
 PANEL_WIDTH = 5.2          # in: one snapshot panel (its height follows the view's aspect)
+PANEL_AXES = 0.85          # the share of a panel's width its axes take (the rest: tick labels)
 DPI = 200                  # raster outputs
+ANIMATION_WIDTH = 9.0      # in: an animation frame
+ANIMATION_AXES = 0.68      # the share of a frame's width its axes take (the rest: the legend)
+ANIMATION_MIN_HEIGHT = 3.0  # in
 TIME_CMAP = "viridis"      # the tracks' colour against t
 SIDE_COLOUR = {"left": "tab:blue", "right": "tab:green"}
 PERSON_COLOUR = "tab:red"
@@ -492,7 +496,7 @@ def build_snapshots_figure(log, times, occupancy=None):
     ncols = min(len(steps), SNAPSHOT_COLUMNS)
     nrows = int(math.ceil(len(steps) / float(ncols)))
     xlim, ylim = snapshot_limits(log, steps)
-    panel_height = min(PANEL_WIDTH * (ylim[1] - ylim[0]) / (xlim[1] - xlim[0]), PANEL_WIDTH)
+    panel_height = min(PANEL_AXES * PANEL_WIDTH * (ylim[1] - ylim[0]) / (xlim[1] - xlim[0]), PANEL_WIDTH)
     fig, axes = plt.subplots(nrows, ncols, sharex=True, sharey=True, squeeze=False, constrained_layout=True,
                              figsize=(PANEL_WIDTH * ncols, (panel_height + 0.5) * nrows + 0.8))
     for k, ax in enumerate(axes.flat):
@@ -508,6 +512,8 @@ def build_snapshots_figure(log, times, occupancy=None):
             ax.set_ylabel("")
         if k < len(steps) - ncols:
             ax.set_xlabel("")
+        else:  # no panel below: its own x tick labels
+            ax.xaxis.set_tick_params(labelbottom=True)
     handles, labels = axes.flat[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=4, frameon=False)
     fig.suptitle("%s (%s)" % (log.header.get("scenario"), log.header.get("strategy")))
@@ -529,8 +535,10 @@ def build_animation(log, every=1, fps=None, occupancy=None):
     publication_style()
     frames = animation_frames(log, every)
     fps = fps or 1.0 / (log.tau * every)
-    fig, ax = plt.subplots(figsize=(7.5, 6.0), constrained_layout=True)
     xlim, ylim = snapshot_limits(log, log.steps)
+    aspect = (ylim[1] - ylim[0]) / (xlim[1] - xlim[0])
+    fig, ax = plt.subplots(figsize=(ANIMATION_WIDTH, max(ANIMATION_AXES * ANIMATION_WIDTH * aspect + 0.8,
+                                                         ANIMATION_MIN_HEIGHT)), constrained_layout=True)
     com = [s["com"] for s in log.steps]
 
     def draw(k):
