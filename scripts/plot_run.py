@@ -11,7 +11,7 @@ CoM track coloured by time (colour bar t), the CoP, the track of each
 person seen within WALK_PEOPLE_REACH of the robot's track coloured by time
 with its id at its last position in the view, the start (square) and
 goals (position goal: star; velocity goal: arrow of the velocity over
-ARROW_SECONDS), collisions (robot and person bodies, their centres linked,
+GOAL_ARROW_SECONDS), collisions (robot and person bodies, their centres linked,
 the contact point marked), static obstacles; below, the CoM speed against
 time with alarms and failures.
 
@@ -65,6 +65,7 @@ except ImportError:
              "(and run this script with /usr/bin/python3)")
 
 ARROW_SECONDS = 1.0        # s: a velocity arrow reaches where its owner is after this time
+GOAL_ARROW_SECONDS = 3.0   # s: the same for a velocity goal's arrow (longer: it starts under the footsteps)
 ARROW_HEAD = 0.12          # m: the longest arrow head (at most half the arrow)
 ARROW_HEAD_WIDTH = 1.2     # an arrow head's width / its length
 SNAPSHOT_REACH = 2.5       # m: the snapshots' view extends this far around the CoMs, horizons and previewed steps
@@ -218,9 +219,9 @@ def draw_map(ax, occupancy, label=True):
     return extent
 
 
-def velocity_arrow(x, y, vx, vy, colour, gid, width=0.03):
-    """A FancyArrow from (x, y) to (x, y) + ARROW_SECONDS (vx, vy), tip included."""
-    dx, dy = vx * ARROW_SECONDS, vy * ARROW_SECONDS
+def velocity_arrow(x, y, vx, vy, colour, gid, width=0.03, seconds=ARROW_SECONDS):
+    """A FancyArrow from (x, y) to (x, y) + seconds (vx, vy), tip included."""
+    dx, dy = vx * seconds, vy * seconds
     length = math.hypot(dx, dy)
     head = min(ARROW_HEAD, 0.5 * length)
     arrow = FancyArrow(x, y, dx, dy, width=width, head_width=ARROW_HEAD_WIDTH * head,
@@ -296,8 +297,9 @@ def draw_goals(ax, log):
             if vx == 0 and vy == 0:
                 continue
             s = log.step_at(g["t"]) if g["t"] <= log.steps[-1]["t"] else log.steps[-1]
-            arrow = velocity_arrow(s["com"][0], s["com"][1], vx, vy, "goldenrod", GID_GOAL_VELOCITY, width=0.05)
-            arrow.set_label(None if "vel" in labelled else "reference velocity (%g s)" % ARROW_SECONDS)
+            arrow = velocity_arrow(s["com"][0], s["com"][1], vx, vy, "goldenrod", GID_GOAL_VELOCITY, width=0.05,
+                                   seconds=GOAL_ARROW_SECONDS)
+            arrow.set_label(None if "vel" in labelled else "reference velocity (over %g s)" % GOAL_ARROW_SECONDS)
             ax.add_patch(arrow)
             labelled.add("vel")
 

@@ -244,7 +244,7 @@ class PlotRunTest(unittest.TestCase):
         arrows = by_gid(top, plot_run.GID_GOAL_VELOCITY, FancyArrow)
         self.assertEqual(len(arrows), 1)
         c = self.steps[0]["com"]
-        tip = (c[0] + 0.3 * plot_run.ARROW_SECONDS, c[1] + 0.1 * plot_run.ARROW_SECONDS)
+        tip = (c[0] + 0.3 * plot_run.GOAL_ARROW_SECONDS, c[1] + 0.1 * plot_run.GOAL_ARROW_SECONDS)
         self.assertTrue(any(close(v, tip, GEOMETRY) for v in arrows[0].get_xy()))
 
     def test_gif_has_a_frame_every_k_steps(self):
