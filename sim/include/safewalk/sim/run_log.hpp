@@ -4,8 +4,8 @@
 //    "map":..|null (the map file, resolved),"obstacle_radius":..,"duration":..,"driver":..,
 //    "robot":{"com_height","gravity","foot_length","foot_width","stride_W",
 //             "stride_L","d0","robot_radius","person_radius"},
-//    "samples_per_step","horizon_samples","fov","perception_range" (m: the
-//    people farther than this from the CoM are not observed),
+//    "samples_per_step","horizon_samples","fov" (D_fov, m),"perception_range"
+//    (m: the people whose body meets this circle around the CoM are published),
 //    "goals":[{t,mode,velocity,position,max_speed}]}
 //   {"type":"step","t","seq","com","com_vel","com_acc","jerk"([x,y] or null on
 //    the last line / a failed period),"cop","support":{x,y,theta,side,
