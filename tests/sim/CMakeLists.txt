@@ -21,11 +21,12 @@ target_compile_definitions(test_sim_eval_cli PRIVATE SAFEWALK_PYTHON="${SAFEWALK
   SAFEWALK_EVAL_EXE="$<TARGET_FILE:safewalk-eval>")
 add_dependencies(test_sim_eval_cli safewalk-eval)
 
-# scripts/plot_run.py's figures against a short logged walk (tests/sim/test_plot_run.py).
+# scripts/plot_run.py's figures against a short closed-loop walk with the
+# real planner (tests/sim/test_plot_run.py; about 20 s of CPU, animations).
 safewalk_add_test(test_sim_plot
   SOURCES test_plot_run.cpp
   LIBS safewalk::sim nlohmann_json::nlohmann_json
-  LABELS sim)
+  LABELS sim slow)
 target_compile_definitions(test_sim_plot PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}")
 
 safewalk_add_test(test_sim_closed_loop
