@@ -3,6 +3,8 @@
 add_library(safewalk_planner
   src/config.cpp
   src/model.cpp
+  src/timing_model.cpp
+  src/safe_rows.cpp
   src/problem.cpp
   src/crowd_prediction.cpp
   src/warm_start.cpp

@@ -1,0 +1,305 @@
+#include "safe_rows.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+namespace safewalk::planner {
+
+Eigen::Matrix3d bernstein_matrix(const Interval& tau) {
+  const double lo = tau.lo, h = tau.hi - tau.lo;
+  // Appendix A: coefficients in tau' = (tau - lo) / h, then the Bernstein basis.
+  Eigen::Matrix3d normalized;
+  normalized << 1.0, lo, lo * lo,  //
+      0.0, h, 2.0 * h * lo,        //
+      0.0, 0.0, h * h;
+  Eigen::Matrix3d to_bernstein;
+  to_bernstein << 1.0, 0.0, 0.0,  //
+      1.0, 0.5, 0.0,              //
+      1.0, 1.0, 1.0;
+  return to_bernstein * normalized;
+}
+
+ControlPoints control_points(const TauPolynomials& q, int i, const Interval& tau) {
+  const Eigen::Matrix3d M = bernstein_matrix(tau);
+  const int N = static_cast<int>(q.G[0].cols());
+  ControlPoints b{Eigen::Matrix3d::Zero(), Eigen::MatrixXd::Zero(3, N)};
+  for (int k = 0; k < kTauCoefficients; ++k) {
+    b.F += M.col(k) * q.F[k].row(i);
+    b.G += M.col(k) * q.G[k].row(i);
+  }
+  return b;
+}
+
+double rotation_shrink(double width) { return std::cos(0.5 * width); }
+
+double step_offset_increase(double foot_length, double foot_width, double relative_rotation) {
+  const double a = std::min(relative_rotation, std::atan2(foot_length, foot_width));  // where dd peaks
+  if (a <= 0.0) return 0.0;
+  return 0.5 * (foot_length - foot_width * std::tan(0.5 * a)) * std::sin(a);
+}
+
+SafeLayout::SafeLayout(int N_, int samples_per_step_, int elapsed_)
+    : N(N_), samples_per_step(samples_per_step_), elapsed(elapsed_) {}
+
+int SafeLayout::foot_at(int i) const { return (elapsed + i) / samples_per_step; }
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kAngles = 2;  // theta_lo, theta_hi
+// Rows per sample: CoP and CoM (2 directions x 3 points x 2 angles each),
+// step (3 x 2), terminal (2 x 3 x 2, used at i = N), jerk (one per axis),
+// obstacle (3), each person (3).
+constexpr int kBoxRows = 2 * kTauCoefficients * kAngles;
+constexpr int kStepRows = kTauCoefficients * kAngles;
+constexpr int kJerkRows = 2;
+
+// An affine scalar of the variables: row . x + constant.
+struct Affine {
+  Eigen::RowVectorXd row;
+  double constant = 0.0;
+};
+
+// A planar quadratic in tau: coefficient k of axis a is q[a][k].
+struct Quadratic {
+  std::array<std::array<Affine, kTauCoefficients>, 2> q;
+};
+
+Quadratic zero_quadratic(int n) {
+  Quadratic z;
+  for (auto& axis : z.q)
+    for (auto& c : axis) c = {Eigen::RowVectorXd::Zero(n), 0.0};
+  return z;
+}
+
+void add(Quadratic& to, const Quadratic& from, double w) {
+  for (int a = 0; a < 2; ++a)
+    for (int k = 0; k < kTauCoefficients; ++k) {
+      to.q[a][k].row += w * from.q[a][k].row;
+      to.q[a][k].constant += w * from.q[a][k].constant;
+    }
+}
+
+class Writer {
+ public:
+  Writer(const RobotParams& robot, const SafeLayout& layout, const SafeRowsInput& in, SafeRows& out)
+      : R_(robot), L_(layout), in_(in), out_(out), pred_(layout.N, robot.omega()), n_(layout.num_variables()),
+        M_(bernstein_matrix(in.tau)) {}
+
+  void run() {
+    const int N = L_.N;
+    const int P = static_cast<int>(in_.people.size());
+    const int per_sample = 2 * kBoxRows + kStepRows + kJerkRows + kTauCoefficients * (1 + P);
+    const int rows = N * per_sample + kBoxRows;
+    out_.A.setZero(rows, n_);
+    out_.lb.setConstant(rows, -kInf);
+    out_.ub.setConstant(rows, kInf);
+    out_.tags.assign(static_cast<std::size_t>(rows), SafeRowTag{});
+    const int J = L_.future_feet();
+    feet_.assign(static_cast<std::size_t>(J + 1), zero_quadratic(n_));
+    for (int j = 0; j <= J; ++j) feet_[static_cast<std::size_t>(j)] = foot(j);
+    for (int i = 1; i <= N; ++i) write_sample(i);
+    if (in_.terminal) write_terminal();
+    else
+      for (int k = 0; k < kBoxRows; ++k) tag_free(SafeRowKind::TermX, N);
+  }
+
+ private:
+  // Output q (of the timing prediction) at sample i, both axes.
+  Quadratic state(const TauPolynomials& q, int i) const {
+    Quadratic s = zero_quadratic(n_);
+    const AxisState* x0[2] = {&in_.x0x, &in_.x0y};
+    for (int a = 0; a < 2; ++a)
+      for (int k = 0; k < kTauCoefficients; ++k) {
+        s.q[a][k].constant = q.F[k].row(i).dot(*x0[a]);
+        s.q[a][k].row.segment(a * L_.N, L_.N) = q.G[k].row(i);
+      }
+    return s;
+  }
+
+  // s_j(tau): the support foot's fixed position, or s0_j + the CoP centroid of step j.
+  Quadratic foot(int j) const {
+    Quadratic s = zero_quadratic(n_);
+    if (j == 0) {
+      for (int a = 0; a < 2; ++a) s.q[a][0].constant = in_.support.position(a);
+      return s;
+    }
+    int count = 0;
+    for (int i = 1; i <= L_.N; ++i)
+      if (L_.foot_at(i) == j) ++count;
+    for (int i = 1; i <= L_.N; ++i)
+      if (L_.foot_at(i) == j) add(s, state(pred_.cop, i), 1.0 / count);
+    for (int a = 0; a < 2; ++a) s.q[a][0].row(L_.foot_var(j, a)) += 1.0;
+    return s;
+  }
+
+  const Quadratic& foot_of(int j) const { return feet_[static_cast<std::size_t>(j)]; }
+
+  Interval theta_of(int j) const {
+    if (j == 0) return {in_.support.theta, in_.support.theta};
+    return in_.theta[static_cast<std::size_t>(j - 1)];
+  }
+  Side side_of(int j) const { return (j % 2 == 0) ? in_.support.side : other(in_.support.side); }
+
+  // Control point p of the scalar e . v(tau) (+ extra tau^1 coefficient).
+  Affine point(const Quadratic& v, const Vec2& e, int p, double extra_linear = 0.0) const {
+    Affine r{Eigen::RowVectorXd::Zero(n_), 0.0};
+    for (int k = 0; k < kTauCoefficients; ++k) {
+      const double m = M_(p, k);
+      for (int a = 0; a < 2; ++a) {
+        r.row += (m * e(a)) * v.q[a][k].row;
+        r.constant += (m * e(a)) * v.q[a][k].constant;
+      }
+    }
+    r.constant += M_(p, 1) * extra_linear;
+    return r;
+  }
+
+  int next(SafeRowKind kind, int i, int p, int angle, int slot) {
+    const int r = row_++;
+    out_.tags[static_cast<std::size_t>(r)] = {static_cast<std::int16_t>(i), kind, static_cast<std::int8_t>(p),
+                                              static_cast<std::int8_t>(angle), static_cast<std::int16_t>(slot)};
+    return r;
+  }
+  void tag_free(SafeRowKind kind, int i) { next(kind, i, 0, 0, 0); }
+
+  // A control point of a collapsed interval end duplicates point 0 (or angle 0): free.
+  bool used(int p, int angle, const Interval& theta) const {
+    return (p == 0 || !in_.tau.collapsed()) && (angle == 0 || !theta.collapsed());
+  }
+
+  // lo <= e . b_p <= hi for every control point b_p of v and e = e(theta) at both ends of `theta`.
+  void write_points(SafeRowKind kind, int i, const Quadratic& v, const Interval& theta, bool lateral, double lo,
+                    double hi, int slot = 0) {
+    for (int angle = 0; angle < kAngles; ++angle) {
+      const double t = angle == 0 ? theta.lo : theta.hi;
+      const Vec2 e = lateral ? Vec2(-std::sin(t), std::cos(t)) : Vec2(std::cos(t), std::sin(t));
+      for (int p = 0; p < kTauCoefficients; ++p) {
+        const int r = next(kind, i, p, angle, slot);
+        if (!used(p, angle, theta)) continue;
+        const Affine b = point(v, e, p);
+        out_.A.row(r) = b.row;
+        out_.lb(r) = lo - b.constant;
+        out_.ub(r) = hi - b.constant;
+      }
+    }
+  }
+
+  // The foot box (7.16a) of foot j for the output v (CoP, capture point).
+  void write_foot_box(SafeRowKind kx, SafeRowKind ky, int i, const Quadratic& out, int j) {
+    Quadratic rel = out;
+    add(rel, foot_of(j), -1.0);
+    const Interval theta = theta_of(j);
+    const double kappa = rotation_shrink(theta.width());
+    const double hl = 0.5 * kappa * R_.foot_length, hw = 0.5 * kappa * R_.foot_width;
+    write_points(kx, i, rel, theta, false, -hl, hl);
+    write_points(ky, i, rel, theta, true, -hw, hw);
+  }
+
+  void write_sample(int i) {
+    const int j = L_.foot_at(i);
+    const Quadratic c = state(pred_.pos, i);
+    write_foot_box(SafeRowKind::CopX, SafeRowKind::CopY, i, state(pred_.cop, i), j);
+    // (7.16b) the CoM region: forward size as it is, lateral size shrunk, inward of foot j.
+    Quadratic rel = c;
+    add(rel, foot_of(j), -1.0);
+    const Interval theta = theta_of(j);
+    const double W = rotation_shrink(theta.width()) * R_.stride_W;
+    const bool left = side_of(j) == Side::Left;
+    write_points(SafeRowKind::ComX, i, rel, theta, false, -0.5 * R_.stride_L, 0.5 * R_.stride_L);
+    write_points(SafeRowKind::ComY, i, rel, theta, true, left ? -W : 0.0, left ? 0.0 : W);
+    write_step(i, j);
+    write_jerk(i);
+    write_obstacle(i, c);
+    for (std::size_t k = 0; k < in_.people.size(); ++k) write_person(i, c, static_cast<int>(k));
+  }
+
+  // (7.16c) the step that starts at sample i: foot j on the other side of
+  // foot j-1, laterally at least w + d0 + dd away in the frame of j-1.
+  void write_step(int i, int j) {
+    if (j < 1 || L_.foot_at(i - 1) != j - 1) {
+      for (int k = 0; k < kStepRows; ++k) tag_free(SafeRowKind::Step, i);
+      return;
+    }
+    Quadratic rel = foot_of(j);
+    add(rel, foot_of(j - 1), -1.0);
+    const Interval prev = theta_of(j - 1), cur = theta_of(j);
+    const double turn = std::max(std::abs(cur.hi - prev.lo), std::abs(cur.lo - prev.hi));
+    const double gap =
+        R_.foot_width + R_.d0 +
+        step_offset_increase(R_.foot_length, R_.foot_width, std::min(turn, in_.max_relative_rotation));
+    const bool left = side_of(j - 1) == Side::Left;
+    write_points(SafeRowKind::Step, i, rel, prev, true, left ? -kInf : gap, left ? -gap : kInf);
+  }
+
+  // |a_i - a_{i-1}| <= max_jerk tau_lo: the jerk bound for every tau >= tau_lo.
+  void write_jerk(int i) {
+    for (int a = 0; a < 2; ++a) {
+      const int r = next(SafeRowKind::Jerk, i, 0, 0, a);
+      if (in_.max_jerk <= 0.0) continue;
+      const double bound = in_.max_jerk * in_.tau.lo;
+      out_.A(r, L_.acc_var(i, a)) = 1.0;
+      double constant = 0.0;
+      if (i > 1) out_.A(r, L_.acc_var(i - 1, a)) = -1.0;
+      else constant = -(a == 0 ? in_.x0x : in_.x0y)(2);
+      out_.lb(r) = -bound - constant;
+      out_.ub(r) = bound - constant;
+    }
+  }
+
+  void write_obstacle(int i, const Quadratic& c) {
+    const bool active = static_cast<int>(in_.obstacles.size()) > i && in_.obstacles[static_cast<std::size_t>(i)].active;
+    for (int p = 0; p < kTauCoefficients; ++p) {
+      const int r = next(SafeRowKind::Obstacle, i, p, 0, 0);
+      if (!active || !used(p, 0, in_.tau)) continue;
+      const SafeHalfspace& h = in_.obstacles[static_cast<std::size_t>(i)];
+      const Affine b = point(c, h.normal, p);
+      out_.A.row(r) = b.row;
+      out_.lb(r) = h.offset - b.constant;
+    }
+  }
+
+  // (7.38)-(7.40) with the normal of (C.7): n . (c_i(tau) - m_i(tau)) - dv i tau >= d0.
+  void write_person(int i, const Quadratic& c, int slot) {
+    const SafePerson& m = in_.people[static_cast<std::size_t>(slot)];
+    Quadratic rel = c;
+    for (int a = 0; a < 2; ++a) {
+      rel.q[a][0].constant -= m.position(a);
+      rel.q[a][1].constant -= i * m.velocity(a);
+    }
+    const Vec2& n = m.normals[static_cast<std::size_t>(i)];
+    for (int p = 0; p < kTauCoefficients; ++p) {
+      const int r = next(SafeRowKind::Person, i, p, 0, slot);
+      if (!used(p, 0, in_.tau)) continue;
+      const Affine b = point(rel, n, p, -m.dv * i);
+      out_.A.row(r) = b.row;
+      out_.lb(r) = m.d0 - b.constant;
+    }
+  }
+
+  // (7.54) the capture point at N in the last foot (its box shrunk as the CoP's).
+  void write_terminal() {
+    const int N = L_.N;
+    write_foot_box(SafeRowKind::TermX, SafeRowKind::TermY, N, state(pred_.cp, N), L_.foot_at(N));
+  }
+
+  const RobotParams& R_;
+  const SafeLayout& L_;
+  const SafeRowsInput& in_;
+  SafeRows& out_;
+  TimingPrediction pred_;
+  int n_;
+  Eigen::Matrix3d M_;
+  int row_ = 0;
+  std::vector<Quadratic> feet_;
+};
+
+}  // namespace
+
+void build_safe_rows(const RobotParams& robot, const SafeLayout& layout, const SafeRowsInput& in, SafeRows& out) {
+  Writer(robot, layout, in, out).run();
+}
+
+}  // namespace safewalk::planner
