@@ -23,3 +23,6 @@ target_include_directories(test_planner_alloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR
 # Crowd observations of another time than the state's: brought forward, grown radius, stale.
 safewalk_add_test(test_planner_stale SOURCES test_stale.cpp LIBS safewalk::planner LABELS planner)
 target_include_directories(test_planner_stale PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)
+# Safe SQP foundations: the prediction polynomial in tau, Bernstein bounds, the safe rows.
+safewalk_add_test(test_planner_timing SOURCES test_timing_model.cpp LIBS safewalk::planner LABELS planner)
+target_include_directories(test_planner_timing PRIVATE ${PROJECT_SOURCE_DIR}/server/planner/src)
