@@ -26,3 +26,5 @@ target_include_directories(test_planner_stale PRIVATE ${CMAKE_CURRENT_SOURCE_DIR
 # Safe SQP foundations: the prediction polynomial in tau, Bernstein bounds, the safe rows.
 safewalk_add_test(test_planner_timing SOURCES test_timing_model.cpp LIBS safewalk::planner LABELS planner)
 target_include_directories(test_planner_timing PRIVATE ${PROJECT_SOURCE_DIR}/server/planner/src)
+safewalk_add_test(test_planner_safe_rows SOURCES test_safe_rows.cpp LIBS safewalk::planner LABELS planner)
+target_include_directories(test_planner_safe_rows PRIVATE ${PROJECT_SOURCE_DIR}/server/planner/src)

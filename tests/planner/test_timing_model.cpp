@@ -2,6 +2,7 @@
 // against an independent integration of the constant-jerk model, against the
 // fixed-tau jerk model of model.hpp at tau = 0.1 s, and the Bernstein control
 // points (Appendix A) against the range of the quadratics on fine grids.
+#include "constant_jerk.hpp"
 #include "model.hpp"
 #include "safe_rows.hpp"
 #include "timing_model.hpp"
@@ -20,29 +21,8 @@ namespace {
 constexpr int kN = 18;
 const double kOmega = std::sqrt(9.81 / 0.8);
 
-struct States {
-  std::vector<double> c, v, a;  // samples 0..N
-};
-
-// Piecewise-linear acceleration through a_0 .. a_N: over [i-1, i] the jerk is
-// (a_i - a_{i-1}) / tau; closed-form integration of one interval at a time.
-States integrate_constant_jerk(const Eigen::Vector3d& x0, const Eigen::VectorXd& a, double tau) {
-  States s;
-  double c = x0(0), v = x0(1), acc = x0(2);
-  s.c.push_back(c);
-  s.v.push_back(v);
-  s.a.push_back(acc);
-  for (int i = 1; i <= a.size(); ++i) {
-    const double jerk = (a(i - 1) - acc) / tau;
-    c += v * tau + acc * tau * tau / 2 + jerk * tau * tau * tau / 6;
-    v += acc * tau + jerk * tau * tau / 2;
-    acc += jerk * tau;
-    s.c.push_back(c);
-    s.v.push_back(v);
-    s.a.push_back(acc);
-  }
-  return s;
-}
+using States = test::AxisStates;
+using test::integrate_constant_jerk;
 
 }  // namespace
 
