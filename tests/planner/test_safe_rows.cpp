@@ -320,7 +320,9 @@ TEST(SafeRows, AcceptAShareOfTheExactlyFeasiblePlans) {
                 w[0], w[1] / kDeg, accepted, exact, exact ? 100.0 * accepted / exact : 0.0);
     EXPECT_GT(exact, 0);
     EXPECT_GT(accepted, 0);
-    if (w[0] == 0.0 && w[1] == 0.0) EXPECT_EQ(accepted, exact);  // a point box: the rows are the constraints
+    if (w[0] == 0.0 && w[1] == 0.0) {
+      EXPECT_EQ(accepted, exact);  // a point box: the rows are the constraints
+    }
   }
 }
 
