@@ -16,3 +16,5 @@ if(TARGET safewalk-sim)
   add_dependencies(test_config_server safewalk-sim)
 endif()
 add_dependencies(test_config_server safewalk_maps)  # the pinned-map case reads a shipped map
+# The Safe SQP keys (parsed, validated, printed; not yet used by the period).
+safewalk_add_test(test_config_safe_sqp SOURCES test_safe_sqp_config.cpp LIBS safewalk::planner LABELS config)

@@ -230,6 +230,7 @@ TEST(config_Server, PrintedConfigReadsBackBitForBit) {
   PlannerConfig c = load_config(kShipped);
   c.strategy = Strategy::DeferrableStop;
   c.mpc.tau = 0.1 + 1e-16 * 3;  // a double that needs all 17 digits
+  c.mpc.tau_min = c.mpc.tau_max = c.mpc.tau;  // tau stays within [tau_min, tau_max]
   c.robot.com_height = 0.81234567890123;
   c.crowd.split_uncertainty = !c.crowd.split_uncertainty;
   c.solver.max_iterations = 1234;

@@ -24,6 +24,31 @@ constexpr yaml::Name<Strategy> kStrategies[] = {
     {Strategy::CollisionFirst, "collision_first"},
 };
 
+constexpr yaml::Name<SqpMethod> kSqpMethods[] = {
+    {SqpMethod::Safe, "safe"},
+    {SqpMethod::LineSearch, "line_search"},
+};
+constexpr yaml::Name<SqpWarmStart> kSqpWarmStarts[] = {
+    {SqpWarmStart::Shifted, "shifted"},
+    {SqpWarmStart::TwoSteps, "two_steps"},
+};
+// Safe SQP: the widest yaw box, degrees (the step offset dd of (7.16c) grows
+// up to a relative rotation of atan(l / w), 59.7 degrees for the thesis's
+// foot), and the largest Newton iteration budget per problem.
+constexpr double kMaxRotationInterval = 60.0;
+constexpr int kMaxSqpIterations = 1000;
+// What a non-zero Safe SQP interval gets while the period does not use it.
+constexpr const char* kNotSupportedYet =
+    "expected 0: a non-zero interval is not supported yet by this build (the planner's period keeps tau and "
+    "the yaws fixed; docs/safe_sqp.md)";
+
+template <typename E, std::size_t N>
+const char* name_of(const yaml::Name<E> (&names)[N], E value) {
+  for (const auto& entry : names)
+    if (entry.value == value) return entry.name;
+  return "unknown";
+}
+
 // The plausible ranges of config.hpp (and config/server.yaml's comments).
 constexpr double kMaxRadius = 5.0;     // m, largest body, person or obstacle-cylinder radius
 constexpr double kMaxWeight = 1e8;     // largest objective weight (relative to the others)
@@ -94,11 +119,18 @@ std::vector<Param> params(PlannerConfig& c) {
       number("mpc", "jerk_unit", m.jerk_unit, closed(1e-3, 1e4, "m/s^3")),
       number("mpc", "reach_speed", m.reach_speed, closed(0.0, 10.0, "m/s")),
       number("mpc", "state_margin", m.state_margin, closed(0.0, 1.0, "m")),
+      // Safe SQP (docs/safe_sqp.md).
+      number("mpc", "step_duration_interval", m.step_duration_interval, closed(0.0, 1.0, "s")),
+      number("mpc", "step_rotation_interval", m.step_rotation_interval, closed(0.0, kMaxRotationInterval, "degrees")),
+      number("mpc", "tau_min", m.tau_min, closed(0.01, 1.0, "s"), &m.tau),
+      number("mpc", "tau_max", m.tau_max, closed(0.01, 1.0, "s"), &m.tau),
       number("weights", "velocity", w.velocity, open_closed(0.0, kMaxWeight)),
       number("weights", "cop_centre", w.cop_centre, closed(0.0, kMaxWeight)),
       number("weights", "jerk", w.jerk, closed(0.0, kMaxWeight)),
       number("weights", "capture_point", w.capture_point, closed(0.0, kMaxWeight)),
       number("weights", "comfort", w.comfort, closed(0.0, kMaxWeight)),
+      number("weights", "duration", w.duration, closed(0.0, kMaxWeight)),  // Safe SQP
+      number("weights", "heading", w.heading, closed(0.0, kMaxWeight)),    // Safe SQP
       number("crowd", "fov", p.fov, open_closed(0.0, 100.0, "m")),
       number("crowd", "position_uncertainty", p.position_uncertainty, closed(0.0, 5.0, "m")),
       number("crowd", "velocity_uncertainty", p.velocity_uncertainty, closed(0.0, 5.0, "m/s")),
@@ -121,6 +153,9 @@ std::vector<Param> params(PlannerConfig& c) {
       number("solver", "time_limit", s.time_limit, closed(0.0, 60.0, "s")),
       number("solver", "regularization", s.regularization, closed(0.0, 1.0)),
       number("solver", "identification_weight", s.identification_weight, yaml::Range{0.0, 1.0, false, true, ""}),
+      // Safe SQP; sqp.method and sqp.warm_start are names (sqp_choices).
+      number("sqp", "tolerance", c.sqp.tolerance, open_closed(0.0, 1e-2)),
+      integer("sqp", "max_iterations", c.sqp.max_iterations, 1, kMaxSqpIterations),
   };
 }
 
@@ -137,7 +172,22 @@ std::string number_text(double v) {
   return s.str();
 }
 
+// The Safe SQP keys checked against each other and against this build, as
+// validate() words them ("" when none).
+std::string sqp_problem(const MpcParams& m) {
+  if (m.tau_min > m.tau_max) return "mpc.tau_min must be at most mpc.tau_max (got " + number_text(m.tau_min) + " > " + number_text(m.tau_max) + ")";
+  if (m.tau < m.tau_min || m.tau > m.tau_max)
+    return "mpc.tau must be in [mpc.tau_min, mpc.tau_max] = [" + number_text(m.tau_min) + ", " + number_text(m.tau_max) +
+           "] s (got " + number_text(m.tau) + ")";
+  if (m.step_duration_interval != 0.0) return std::string("mpc.step_duration_interval: ") + kNotSupportedYet;
+  if (m.step_rotation_interval != 0.0) return std::string("mpc.step_rotation_interval: ") + kNotSupportedYet;
+  return {};
+}
+
 }  // namespace
+
+const char* to_string(SqpMethod m) { return name_of(kSqpMethods, m); }
+const char* to_string(SqpWarmStart w) { return name_of(kSqpWarmStarts, w); }
 
 const char* to_string(Strategy s) {
   for (const auto& entry : kStrategies)
@@ -169,8 +219,19 @@ std::string PlannerConfig::validate() const {
   if (goal.default_max_speed > goal.max_speed_limit)
     return "goal.default_max_speed exceeds goal.max_speed_limit";
   if (auto e = solver.validate(); !e.empty()) return "solver: " + e;
+  if (auto e = sqp_problem(mpc); !e.empty()) return e;
   return {};
 }
+
+namespace {
+
+// The names of the sqp section (the numbers are Params).
+void sqp_choices(YAML::Emitter& out, const SqpParams& sqp) {
+  out << YAML::Key << "method" << YAML::Value << to_string(sqp.method);
+  out << YAML::Key << "warm_start" << YAML::Value << to_string(sqp.warm_start);
+}
+
+}  // namespace
 
 std::string to_yaml(const PlannerConfig& config) {
   PlannerConfig c = config;
@@ -182,6 +243,7 @@ std::string to_yaml(const PlannerConfig& config) {
   std::string section;
   for (const Param& p : params(c)) {
     if (section != p.section) {
+      if (section == "sqp") sqp_choices(out, c.sqp);
       if (!section.empty()) out << YAML::EndMap;
       section = p.section;
       out << YAML::Key << section << YAML::Value << YAML::BeginMap;
@@ -194,6 +256,7 @@ std::string to_yaml(const PlannerConfig& config) {
     else
       out << *p.flag;
   }
+  if (section == "sqp") sqp_choices(out, c.sqp);
   if (!section.empty()) out << YAML::EndMap;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
@@ -256,6 +319,25 @@ PlannerConfig load_config(const std::string& path) {
              "expected at most mpc.horizon_samples = " + std::to_string(c.mpc.horizon_samples));
     if (c.goal.default_max_speed > c.goal.max_speed_limit)
       refuse("goal", "default_max_speed", "expected at most goal.max_speed_limit = " + number_text(c.goal.max_speed_limit));
+    // Safe SQP: the names of the sqp section, tau within its bounds, and the
+    // intervals this build does not use.
+    if (const auto& m = sections.at("sqp")) {
+      c.sqp.method = m->choice("method", kSqpMethods, c.sqp.method);
+      c.sqp.warm_start = m->choice("warm_start", kSqpWarmStarts, c.sqp.warm_start);
+    }
+    const auto& mpc = sections.at("mpc");
+    if (c.mpc.tau_min > c.mpc.tau_max && mpc && mpc->has("tau_min") && mpc->has("tau_max"))
+      refuse("mpc", "tau_min", "expected at most mpc.tau_max = " + number_text(c.mpc.tau_max));
+    if (c.mpc.tau < c.mpc.tau_min) {
+      refuse("mpc", "tau", "expected at least mpc.tau_min = " + number_text(c.mpc.tau_min));
+      refuse("mpc", "tau_min", "expected at most mpc.tau = " + number_text(c.mpc.tau));
+    }
+    if (c.mpc.tau > c.mpc.tau_max) {
+      refuse("mpc", "tau", "expected at most mpc.tau_max = " + number_text(c.mpc.tau_max));
+      refuse("mpc", "tau_max", "expected at least mpc.tau = " + number_text(c.mpc.tau));
+    }
+    if (c.mpc.step_duration_interval != 0.0) refuse("mpc", "step_duration_interval", kNotSupportedYet);
+    if (c.mpc.step_rotation_interval != 0.0) refuse("mpc", "step_rotation_interval", kNotSupportedYet);
     doc.finish();
   } catch (const yaml::Error& e) {
     throw ConfigError(e.what());

@@ -74,6 +74,15 @@ struct MpcParams {
   double state_margin = 0.10;   ///< a state whose CoM is farther than this outside the
                                 ///< support foot's kinematic region (7.11b) is refused, m [0, 1]
   double step_duration() const { return tau * samples_per_step; }
+
+  // Safe SQP (docs/safe_sqp.md): the box of the trust region and the bounds
+  // on tau. Parsed, validated and printed; the planner's period does not use
+  // them yet, so a non-zero interval is refused ("not supported yet by this
+  // build"), never silently ignored.
+  double step_duration_interval = 0.0;  ///< N_s dtau: width of the step-duration box, s [0, 1]; 0 = fixed
+  double step_rotation_interval = 0.0;  ///< dtheta: width of each foot's yaw box, degrees [0, 60]; 0 = fixed
+  double tau_min = 0.1;                 ///< lowest sampling period, s [0.01, 1], <= tau; absent from the file: tau
+  double tau_max = 0.1;                 ///< highest sampling period, s [0.01, 1], >= tau; absent from the file: tau
 };
 
 /// Weights of the objectives (7.55) in the last level (squared, relative).
@@ -85,6 +94,28 @@ struct Weights {
   double jerk = 1e-4;           ///< jerk (smoothness, regularization) [0, 1e8]
   double capture_point = 1e-1;  ///< p_N = xi_N (7.51) as an objective [0, 1e8]
   double comfort = 1.0;         ///< distance >= d_ref from people [0, 1e8]
+  // Safe SQP objectives (7.55) (the thesis gives no weights; unused by this build).
+  double duration = 1.0;        ///< (tau - tau_ref) / tau_ref per sample [0, 1e8]
+  double heading = 1.0;         ///< foot yaw along the CoM velocity, per sample of each step [0, 1e8]
+};
+
+/// The nonlinear MPC's algorithm (docs/safe_sqp.md): Safe SQP (Algorithm 3,
+/// trust region, every iterate feasible) or the line-search SQP baseline
+/// (Algorithm 2).
+enum class SqpMethod : std::uint8_t { Safe, LineSearch };
+const char* to_string(SqpMethod m);  ///< "safe", "line_search"
+/// Warm start of the first Newton iteration: the previous problem shifted by
+/// one sample, or the problem of two physical steps ago (8.2)-(8.3).
+enum class SqpWarmStart : std::uint8_t { Shifted, TwoSteps };
+const char* to_string(SqpWarmStart w);  ///< "shifted", "two_steps"
+
+/// Settings of the SQP iterations (used when an interval of MpcParams is
+/// not zero; not by this build).
+struct SqpParams {
+  SqpMethod method = SqpMethod::Safe;
+  double tolerance = 1e-6;          ///< eps of Algorithms 2 and 3 (feasibility, step size) (0, 1e-2]
+  int max_iterations = 10;          ///< Newton iterations per problem (K) [1, 1000]
+  SqpWarmStart warm_start = SqpWarmStart::Shifted;
 };
 
 struct CrowdParams {
@@ -137,6 +168,7 @@ struct PlannerConfig {
   Weights weights;
   CrowdParams crowd;
   GoalParams goal;
+  SqpParams sqp;
   Strategy strategy = Strategy::Mitigation;
   std::string map_file;             ///< OctoMap (.bt/.ot); empty = no static obstacles
   /// The SHA-256 map_file must have (64 lower-case hex digits, as
