@@ -297,7 +297,8 @@ const char* const kMisspelt = "mpc:\n  horizon_sampels: 18\n";
 std::string misspelt_message(const std::string& path) {
   return "config '" + path +
          "': unknown key 'mpc.horizon_sampels' (expected one of: horizon_samples, min_horizon_samples, "
-         "reach_speed, terminal_rest, max_jerk, jerk_unit, state_margin, tau, samples_per_step) (line 2)";
+         "reach_speed, terminal_rest, max_jerk, jerk_unit, state_margin, tau_min, tau_max, tau, samples_per_step, "
+         "step_duration_interval, step_rotation_interval) (line 2)";
 }
 
 }  // namespace
