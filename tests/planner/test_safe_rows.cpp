@@ -284,6 +284,7 @@ TEST(SafeRows, RowsOfTheCentreAloneAreViolatedInTheBox) {
     EXPECT_LE(nonlinear_violation(s, x, s.in.tau, s.in.theta).value, kSafeTolerance);  // exact at the centre
     worst = std::max(worst, nonlinear_violation(s, x, tau_box, boxes).value);
   }
+  std::printf("rows of the centre alone, box N_s dtau 0.08 s x dtheta 30 deg: worst violation %.2e\n", worst);
   EXPECT_GT(worst, 1e-3);
 }
 
