@@ -4,46 +4,27 @@
 // planner, the refusals naming the key (bad ranges, inconsistent bounds, and
 // the non-zero intervals this build does not use), and --print-config's text
 // (to_yaml) reading back to the same values.
+#include "config_files.hpp"
 #include "safewalk/planner/config.hpp"
 
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
-#include <filesystem>
-#include <fstream>
 #include <string>
 
 using namespace safewalk::planner;
-namespace fs = std::filesystem;
 
 namespace {
 
 const std::string kShipped = std::string(SAFEWALK_SOURCE_DIR) + "/config/server.yaml";
 
-std::string temp_dir() {
-  const fs::path d = fs::path(SAFEWALK_BINARY_DIR) / "test_config_safe_sqp" / std::to_string(::getpid());
-  fs::create_directories(d);
-  return d.string();
-}
-
+std::string temp_dir() { return test::temp_dir("test_config_safe_sqp"); }
 std::string write_config(const std::string& name, const std::string& text) {
-  const std::string path = temp_dir() + "/" + name + ".yaml";
-  std::ofstream(path) << text;
-  return path;
+  return test::write_file(temp_dir(), name, text);
 }
-
 std::string refusal_of(const std::string& name, const std::string& text) {
-  const std::string path = write_config(name, text);
-  try {
-    (void)load_config(path);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return test::refusal(write_config(name, text));
 }
-
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+using test::contains;
 
 }  // namespace
 

@@ -3,6 +3,7 @@
 // type and each implausible value are refused naming the key, the value, the
 // range and the line; the executables print that one line and exit 1 before
 // any DDS participant exists.
+#include "config_files.hpp"
 #include "safewalk/obstacles/obstacle_map.hpp"
 #include "safewalk/planner/config.hpp"
 #include "safewalk/version.hpp"
@@ -27,19 +28,12 @@ namespace {
 
 const std::string kShipped = std::string(SAFEWALK_SOURCE_DIR) + "/config/server.yaml";
 
-// One folder per process: ctest runs the cases of this file in parallel, and
-// they write configs and capture outputs under the same names.
-std::string temp_dir() {
-  const fs::path d = fs::path(SAFEWALK_BINARY_DIR) / "test_config_server" / std::to_string(::getpid());
-  fs::create_directories(d);
-  return d.string();
-}
-
+std::string temp_dir() { return test::temp_dir("test_config_server"); }
 std::string write_config(const std::string& name, const std::string& text) {
-  const std::string path = temp_dir() + "/" + name + ".yaml";
-  std::ofstream(path) << text;
-  return path;
+  return test::write_file(temp_dir(), name, text);
 }
+using test::contains;
+using test::refusal;
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
@@ -47,18 +41,6 @@ std::string read_text(const std::string& path) {
   s << in.rdbuf();
   return s.str();
 }
-
-// The ConfigError message of loading `path` ("" when it loads).
-std::string refusal(const std::string& path) {
-  try {
-    (void)load_config(path);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 }  // namespace
 

@@ -67,7 +67,7 @@ Scenario make_scenario(std::mt19937_64& rng, double tau_width, double theta_widt
   }
   in.max_relative_rotation = kMaxRelative;
   in.max_jerk = kMaxJerk;
-  in.obstacles.assign(kN + 1, SafeHalfspace{});
+  in.obstacles.assign(kN + 1, SampleHalfspace{});
   if (crowd) {
     for (int k = 0; k < 2; ++k) {
       SafePerson p;
@@ -211,7 +211,7 @@ Worst nonlinear_violation(const Scenario& s, const Eigen::VectorXd& x, const Int
         const Vec2 mi = m.position + i * tau * m.velocity;
         worst.add(m.d0 + m.dv * i * tau - (c[i] - mi).norm(), "person distance (7.36)");
       }
-      const SafeHalfspace& h = in.obstacles[static_cast<std::size_t>(i)];
+      const SampleHalfspace& h = in.obstacles[static_cast<std::size_t>(i)];
       if (h.active) worst.add(h.offset - h.normal.dot(c[i]), "obstacle halfspace");
     }
   }

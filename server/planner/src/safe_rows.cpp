@@ -254,7 +254,7 @@ class Writer {
     for (int p = 0; p < kTauCoefficients; ++p) {
       const int r = next(SafeRowKind::Obstacle, i, p, 0, 0);
       if (!active || !used(p, 0, in_.tau)) continue;
-      const SafeHalfspace& h = in_.obstacles[static_cast<std::size_t>(i)];
+      const SampleHalfspace& h = in_.obstacles[static_cast<std::size_t>(i)];
       const Affine b = point(c, h.normal, p);
       out_.A.row(r) = b.row;
       out_.lb(r) = h.offset - b.constant;

@@ -27,6 +27,7 @@
 // over the samples of step j (7.29)-(7.32); foot 0 is the support foot, fixed.
 #pragma once
 
+#include "problem.hpp"
 #include "timing_model.hpp"
 
 #include "safewalk/planner/config.hpp"
@@ -82,13 +83,6 @@ struct SafePerson {
   std::vector<Vec2> normals;
 };
 
-/// A halfspace normal . c_i >= offset on the CoM at one sample.
-struct SafeHalfspace {
-  bool active = false;
-  Vec2 normal = Vec2::Zero();
-  double offset = 0.0;
-};
-
 /// Everything the safe rows of one problem depend on.
 struct SafeRowsInput {
   AxisState x0x = AxisState::Zero(), x0y = AxisState::Zero();  ///< (c, c_dot, c_ddot) at sample 0
@@ -100,7 +94,7 @@ struct SafeRowsInput {
   double max_jerk = 0.0;         ///< |(a_i - a_{i-1}) / tau| bound per axis, m/s^3; 0 = none
   bool terminal = true;          ///< (7.54): xi_N in the last foot
   std::vector<SafePerson> people;
-  std::vector<SafeHalfspace> obstacles;  ///< per sample 1..N (index i), or empty
+  std::vector<SampleHalfspace> obstacles;  ///< n . c_i >= offset per sample 1..N (index i), or empty
 };
 
 /// Which nonlinear constraint a safe row stands for.
