@@ -28,3 +28,5 @@ safewalk_add_test(test_planner_timing SOURCES test_timing_model.cpp LIBS safewal
 target_include_directories(test_planner_timing PRIVATE ${PROJECT_SOURCE_DIR}/server/planner/src)
 safewalk_add_test(test_planner_safe_rows SOURCES test_safe_rows.cpp LIBS safewalk::planner LABELS planner)
 target_include_directories(test_planner_safe_rows PRIVATE ${PROJECT_SOURCE_DIR}/server/planner/src)
+safewalk_add_test(test_planner_safe_rows_fixed SOURCES test_safe_rows_fixed.cpp LIBS safewalk::planner LABELS planner)
+target_include_directories(test_planner_safe_rows_fixed PRIVATE ${PROJECT_SOURCE_DIR}/server/planner/src)
