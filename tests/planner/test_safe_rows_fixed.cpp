@@ -74,7 +74,6 @@ TEST(SafeRowsOnAPoint, AreTheFixedTimingRows) {
     in.x0x = d.x0x;
     in.x0y = d.x0y;
     in.support = d.support;
-    in.elapsed_samples = elapsed;
     in.tau = {tau, tau};
     in.theta.assign(static_cast<std::size_t>(layout.future_feet()), Interval{0.3, 0.3});
     in.obstacles = d.obstacles;

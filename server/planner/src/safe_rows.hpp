@@ -14,10 +14,10 @@
 //   - rotation (7.13)-(7.17): a direction e(theta) with theta in a box of
 //     width dtheta is alpha e(theta_lo) + beta e(theta_hi), alpha, beta >= 0,
 //     1 <= alpha + beta <= 1 / kappa, kappa = cos(dtheta / 2); so the rows
-//     are written at both end angles, the symmetric bounds (foot box, CoM
-//     lateral size) shrunk by kappa, the one-sided bounds with an end at 0
-//     (CoM region's inner side) and the positive lower bounds (step
-//     placement) as they are;
+//     are written at both end angles: the bounds of the foot box and the
+//     outer side of the CoM region shrunk by kappa; the CoM region's inner
+//     side (at 0), its forward size (the lateral rows keep the CoM on one
+//     side) and the step placement's positive lower bound as they are;
 //   - feet that rotate with respect to each other (7.16c): the step offset
 //     w + d0 + dd(a), dd(a) = (l - w tan(a/2)) sin(a) / 2 for a relative
 //     rotation up to a, keeps the two foot rectangles d0 apart.
@@ -87,7 +87,6 @@ struct SafePerson {
 struct SafeRowsInput {
   AxisState x0x = AxisState::Zero(), x0y = AxisState::Zero();  ///< (c, c_dot, c_ddot) at sample 0
   Footstep support;              ///< foot 0: position, yaw, side
-  int elapsed_samples = 0;       ///< samples already spent on the support foot, [0, N_s)
   Interval tau{0.1, 0.1};        ///< the duration box
   std::vector<Interval> theta;   ///< yaw box of each future foot 1..J (size J)
   double max_relative_rotation = 0.0;  ///< |theta_j - theta_{j-1}| bound, rad
@@ -134,8 +133,9 @@ struct SafeLayout {
 
 /// Writes the safe rows of `in` into `out` (sized by the layout and the
 /// number of people and obstacles; the same sizes for every box: rows of a
-/// collapsed interval end are free). `robot` gives the foot, the CoM region
-/// and the feet separation; omega its LIP frequency.
+/// collapsed interval end are free). `robot` gives the foot, the CoM region,
+/// the feet separation and omega; `layout` the footstep schedule (the
+/// samples already spent on the support foot).
 void build_safe_rows(const RobotParams& robot, const SafeLayout& layout, const SafeRowsInput& in, SafeRows& out);
 
 }  // namespace safewalk::planner
