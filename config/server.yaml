@@ -73,6 +73,12 @@ goal:
   settle_speed: 0.10         # m/s; a stopping robot slower than this settles on its support foot (no more steps) (0, 1]
   approach_time: 2.0         # s; reference speed = min(max_speed, distance / approach_time) (0, 60]
 
+sqp:                           # Safe SQP (docs/safe_sqp.md); unused while both intervals of mpc are 0
+  tolerance: 1.0e-6            # eps of Algorithms 2 and 3 (feasibility, step size) (0, 1e-2]
+  max_iterations: 10           # Newton iterations per problem (K) [1, 1000]
+  method: safe                 # safe (Algorithm 3, trust region, feasible iterates) | line_search (Algorithm 2)
+  warm_start: shifted          # shifted (previous problem, one sample on) | two_steps (2 N_s problems back, (8.2)-(8.3))
+
 solver:
   feasibility_tolerance: 1.0e-9  # (0, 1e-2]
   dual_tolerance: 1.0e-9     # (0, 1e-2]
@@ -87,9 +93,3 @@ solver:
                              # a robot's real-time budget per solve, e.g. 0.005
   regularization: 0.0        # damping lambda of (5.17); 0 = none (the jerk objective regularizes) [0, 1]
   identification_weight: 1.0e-6  # two-level problems start with their weighted form (docs/solver.md); 0 = off [0, 1)
-
-sqp:                           # Safe SQP (docs/safe_sqp.md); unused while both intervals of mpc are 0
-  tolerance: 1.0e-6            # eps of Algorithms 2 and 3 (feasibility, step size) (0, 1e-2]
-  max_iterations: 10           # Newton iterations per problem (K) [1, 1000]
-  method: safe                 # safe (Algorithm 3, trust region, feasible iterates) | line_search (Algorithm 2)
-  warm_start: shifted          # shifted (previous problem, one sample on) | two_steps (2 N_s problems back, (8.2)-(8.3))

@@ -146,6 +146,9 @@ std::vector<Param> params(PlannerConfig& c) {
       number("goal", "stop_speed", g.stop_speed, open_closed(0.0, 1.0, "m/s")),
       number("goal", "settle_speed", g.settle_speed, open_closed(0.0, 1.0, "m/s")),
       number("goal", "approach_time", g.approach_time, open_closed(0.0, 60.0, "s")),
+      // Safe SQP; sqp.method and sqp.warm_start are names (sqp_choices).
+      number("sqp", "tolerance", c.sqp.tolerance, open_closed(0.0, 1e-2)),
+      integer("sqp", "max_iterations", c.sqp.max_iterations, 1, kMaxSqpIterations),
       number("solver", "feasibility_tolerance", s.feasibility_tolerance, open_closed(0.0, 1e-2)),
       number("solver", "dual_tolerance", s.dual_tolerance, open_closed(0.0, 1e-2)),
       integer("solver", "max_iterations", s.max_iterations, 1, kMaxSolverCount),
@@ -153,9 +156,6 @@ std::vector<Param> params(PlannerConfig& c) {
       number("solver", "time_limit", s.time_limit, closed(0.0, 60.0, "s")),
       number("solver", "regularization", s.regularization, closed(0.0, 1.0)),
       number("solver", "identification_weight", s.identification_weight, yaml::Range{0.0, 1.0, false, true, ""}),
-      // Safe SQP; sqp.method and sqp.warm_start are names (sqp_choices).
-      number("sqp", "tolerance", c.sqp.tolerance, open_closed(0.0, 1e-2)),
-      integer("sqp", "max_iterations", c.sqp.max_iterations, 1, kMaxSqpIterations),
   };
 }
 
