@@ -144,7 +144,7 @@ std::vector<double> grid(const Interval& box, int points) {
 // The largest violation of the nonlinear constraints by the plan x, over the
 // grids of tau and of the yaws of `boxes` (the yaws of the future feet; foot 0
 // has the support foot's yaw).
-Worst nonlinear_violation(const Scenario& s, const Eigen::VectorXd& x, const Interval& tau_box,
+Worst grid_violation(const Scenario& s, const Eigen::VectorXd& x, const Interval& tau_box,
                           const std::vector<Interval>& boxes) {
   const RobotParams& R = s.robot;
   const SafeLayout& L = s.layout;
@@ -218,6 +218,26 @@ Worst nonlinear_violation(const Scenario& s, const Eigen::VectorXd& x, const Int
   return worst;
 }
 
+// G (6.44) of the library at a random point of the box whose consecutive
+// yaws differ by at most max_relative_rotation (7.57h), as on the grids.
+double violation_at_random_point(const Scenario& s, const Eigen::VectorXd& x, const Interval& tau_box,
+                                 const std::vector<Interval>& boxes, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0, 1);
+  std::vector<double> theta;
+  bool turns_ok = false;
+  while (!turns_ok) {
+    theta.clear();
+    turns_ok = true;
+    double previous = s.in.support.theta;
+    for (const Interval& b : boxes) {
+      theta.push_back(b.lo + b.width() * unit(rng));
+      turns_ok &= std::abs(theta.back() - previous) <= s.in.max_relative_rotation;
+      previous = theta.back();
+    }
+  }
+  return nonlinear_violation(s.robot, s.layout, s.in, x, tau_box.lo + tau_box.width() * unit(rng), theta);
+}
+
 }  // namespace
 
 TEST(SafeRows, SizesDoNotDependOnTheBox) {
@@ -253,8 +273,10 @@ TEST(SafeRows, FeasiblePlansMeetTheNonlinearConstraintsOnTheWholeBox) {
       if (!feasible_plan(rows, rng, x)) continue;
       ++plans;
       worst_rows = std::max(worst_rows, row_violation(rows, x));
-      const Worst v = nonlinear_violation(s, x, s.in.tau, s.in.theta);
+      const Worst v = grid_violation(s, x, s.in.tau, s.in.theta);
       if (v.value > worst) worst = v.value, what = v.what;
+      for (int k = 0; k < 5; ++k)  // the library's G agrees: 0 anywhere in the box
+        EXPECT_LE(violation_at_random_point(s, x, s.in.tau, s.in.theta, rng), kSafeTolerance);
     }
     std::printf("N_s dtau %.2f s, dtheta %2.0f deg: %d feasible plans, worst nonlinear violation %.2e (%s), rows %.1e\n",
                 w[0], w[1] / kDeg, plans, worst, what, worst_rows);
@@ -269,21 +291,29 @@ TEST(SafeRows, FeasiblePlansMeetTheNonlinearConstraintsOnTheWholeBox) {
 TEST(SafeRows, RowsOfTheCentreAloneAreViolatedInTheBox) {
   std::mt19937_64 rng(77);
   const double tau_width = 0.08 / kNs, theta_width = 30 * kDeg;
-  double worst = 0.0;
+  constexpr double kGridSlack = 5e-3;  // m: between grid points a violation grows by at most this here
+  double worst = 0.0, worst_g = 0.0;
   for (int trial = 0; trial < 30; ++trial) {
-    Scenario s = make_scenario(rng, tau_width, theta_width, trial % 2 == 0);
-    const Interval tau_box = s.in.tau;
-    const std::vector<Interval> boxes = s.in.theta;
-    s.in.tau = {kTauCentre, kTauCentre};
-    for (auto& t : s.in.theta) t = {0.5 * (t.lo + t.hi), 0.5 * (t.lo + t.hi)};
-    s.in.max_relative_rotation = 0.0;
+    const Scenario s = make_scenario(rng, tau_width, theta_width, trial % 2 == 0);
+    Scenario centre = s;
+    centre.in.tau = {kTauCentre, kTauCentre};
+    for (auto& t : centre.in.theta) t = {0.5 * (t.lo + t.hi), 0.5 * (t.lo + t.hi)};
     SafeRows rows;
-    build_safe_rows(s.robot, s.layout, s.in, rows);
+    build_safe_rows(centre.robot, centre.layout, centre.in, rows);
     Eigen::VectorXd x;
     if (!feasible_plan(rows, rng, x)) continue;
-    EXPECT_LE(nonlinear_violation(s, x, s.in.tau, s.in.theta).value, kSafeTolerance);  // exact at the centre
-    worst = std::max(worst, nonlinear_violation(s, x, tau_box, boxes).value);
+    EXPECT_LE(grid_violation(centre, x, centre.in.tau, centre.in.theta).value, kSafeTolerance);  // exact there
+    const double on_grid = grid_violation(s, x, s.in.tau, s.in.theta).value;
+    worst = std::max(worst, on_grid);
+    // The library's G at points of the box: never more than the grid's worst
+    // (by more than the grids' spacing lets it), and it finds violations too.
+    for (int k = 0; k < 20; ++k) {
+      const double g = violation_at_random_point(s, x, s.in.tau, s.in.theta, rng);
+      worst_g = std::max(worst_g, g);
+      EXPECT_LE(g, on_grid + kGridSlack);
+    }
   }
+  EXPECT_GT(worst_g, 1e-3);
   std::printf("rows of the centre alone, box N_s dtau 0.08 s x dtheta 30 deg: worst violation %.2e\n", worst);
   EXPECT_GT(worst, 1e-3);
 }
@@ -312,7 +342,7 @@ TEST(SafeRows, AcceptAShareOfTheExactlyFeasiblePlans) {
       for (int k = 0; k < 100; ++k) {
         Eigen::VectorXd y = x;
         for (int v = 0; v < y.size(); ++v) y(v) += kPerturbation * z(rng);
-        if (nonlinear_violation(s, y, s.in.tau, s.in.theta).value > 0.0) continue;
+        if (grid_violation(s, y, s.in.tau, s.in.theta).value > 0.0) continue;
         ++exact;
         accepted += row_violation(rows, y) <= 0.0;
       }
@@ -393,5 +423,22 @@ TEST(SafeRows, StepOffsetGrowsWithTheRelativeRotationUpToItsPeak) {
       worst = std::max(worst, 0.5 * R.foot_width + R.d0 - lowest);
     }
     EXPECT_LE(worst, 1e-15) << A << " degrees";
+  }
+}
+
+// On a point box the library's G (6.44) is the violation the test computes
+// by its own integration, for any plan.
+TEST(SafeRows, NonlinearViolationOnAPointIsTheTestsOwn) {
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 40; ++trial) {
+    const Scenario s = make_scenario(rng, 0.0, 0.0, trial % 2 == 0);
+    Eigen::VectorXd x(s.layout.num_variables());
+    for (int k = 0; k < x.size(); ++k) x(k) = (k < 2 * kN ? 2.0 : 0.05) * u(rng);
+    std::vector<double> theta;
+    for (const Interval& b : s.in.theta) theta.push_back(b.lo);
+    const double g = nonlinear_violation(s.robot, s.layout, s.in, x, s.in.tau.lo, theta);
+    EXPECT_NEAR(g, grid_violation(s, x, s.in.tau, s.in.theta).value, 1e-12);
+    EXPECT_GT(g, 0.0);
   }
 }

@@ -302,4 +302,75 @@ void build_safe_rows(const RobotParams& robot, const SafeLayout& layout, const S
   Writer(robot, layout, in, out).run();
 }
 
+namespace {
+
+// How far r leaves [-hx, hx] x [ylo, yhi] (0 inside).
+double outside_box(const Vec2& r, double hx, double ylo, double yhi) {
+  return std::max({0.0, std::abs(r.x()) - hx, ylo - r.y(), r.y() - yhi});
+}
+
+}  // namespace
+
+double nonlinear_violation(const RobotParams& robot, const SafeLayout& layout, const SafeRowsInput& in,
+                           const Eigen::VectorXd& x, double tau, const std::vector<double>& theta) {
+  const int N = layout.N, J = layout.future_feet();
+  const TimingPrediction pred(N, robot.omega());
+  const Eigen::VectorXd ax = x.segment(0, N), ay = x.segment(N, N);
+  const auto at = [&](const TauPolynomials& q, int i) {
+    return Vec2(q.value(i, in.x0x, ax, tau), q.value(i, in.x0y, ay, tau));
+  };
+  std::vector<Vec2> foot(static_cast<std::size_t>(J + 1), in.support.position);
+  for (int j = 1; j <= J; ++j) {
+    Vec2 sum = Vec2::Zero();
+    int count = 0;
+    for (int i = 1; i <= N; ++i)
+      if (layout.foot_at(i) == j) sum += at(pred.cop, i), ++count;
+    foot[static_cast<std::size_t>(j)] = Vec2(x(layout.foot_var(j, 0)), x(layout.foot_var(j, 1))) + sum / count;
+  }
+  const auto yaw = [&](int j) { return j == 0 ? in.support.theta : theta[static_cast<std::size_t>(j - 1)]; };
+  const auto side = [&](int j) { return (j % 2 == 0) ? in.support.side : other(in.support.side); };
+  // r in the frame of foot j.
+  const auto local = [&](const Vec2& r, int j) {
+    const double t = yaw(j);
+    const Vec2 d = r - foot[static_cast<std::size_t>(j)];
+    return Vec2(std::cos(t) * d.x() + std::sin(t) * d.y(), -std::sin(t) * d.x() + std::cos(t) * d.y());
+  };
+  const double hl = 0.5 * robot.foot_length, hw = 0.5 * robot.foot_width;
+  double worst = 0.0;
+  for (int j = 1; j <= J; ++j) worst = std::max(worst, std::abs(yaw(j) - yaw(j - 1)) - in.max_relative_rotation);
+  for (int i = 1; i <= N; ++i) {
+    const int j = layout.foot_at(i);
+    const bool left = side(j) == Side::Left;
+    const Vec2 c = at(pred.pos, i);
+    worst = std::max(worst, outside_box(local(at(pred.cop, i), j), hl, -hw, hw));
+    worst = std::max(worst, outside_box(local(c, j), 0.5 * robot.stride_L, left ? -robot.stride_W : 0.0,
+                                        left ? 0.0 : robot.stride_W));
+    if (i == N && in.terminal) worst = std::max(worst, outside_box(local(at(pred.cp, i), j), hl, -hw, hw));
+    if (j >= 1 && layout.foot_at(i - 1) == j - 1) {
+      // (7.11c) and the corners of foot j beyond the edge of foot j-1 plus d0.
+      const double sign = side(j - 1) == Side::Left ? -1.0 : 1.0;
+      worst = std::max(worst, robot.foot_width + robot.d0 - sign * local(foot[static_cast<std::size_t>(j)], j - 1).y());
+      const double t = yaw(j);
+      const Vec2 ex(std::cos(t), std::sin(t)), ey(-std::sin(t), std::cos(t));
+      for (const double cx : {-hl, hl})
+        for (const double cy : {-hw, hw}) {
+          const Vec2 corner = foot[static_cast<std::size_t>(j)] + cx * ex + cy * ey;
+          worst = std::max(worst, hw + robot.d0 - sign * local(corner, j - 1).y());
+        }
+    }
+    if (in.max_jerk > 0.0) {
+      const double jx = pred.acc.value(i, in.x0x, ax, tau) - pred.acc.value(i - 1, in.x0x, ax, tau);
+      const double jy = pred.acc.value(i, in.x0y, ay, tau) - pred.acc.value(i - 1, in.x0y, ay, tau);
+      worst = std::max(worst, std::max(std::abs(jx), std::abs(jy)) / tau - in.max_jerk);
+    }
+    for (const SafePerson& m : in.people)
+      worst = std::max(worst, m.d0 + m.dv * i * tau - (c - (m.position + i * tau * m.velocity)).norm());
+    if (static_cast<int>(in.obstacles.size()) > i && in.obstacles[static_cast<std::size_t>(i)].active) {
+      const SampleHalfspace& h = in.obstacles[static_cast<std::size_t>(i)];
+      worst = std::max(worst, h.offset - h.normal.dot(c));
+    }
+  }
+  return worst;
+}
+
 }  // namespace safewalk::planner

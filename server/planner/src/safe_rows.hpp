@@ -138,4 +138,14 @@ struct SafeLayout {
 /// samples already spent on the support foot).
 void build_safe_rows(const RobotParams& robot, const SafeLayout& layout, const SafeRowsInput& in, SafeRows& out);
 
+/// The nonlinear violation G of (6.44) at one point of the box: the largest
+/// violation (m; the jerk bound in m/s^3, the relative rotation in rad) by
+/// the plan x (the safe rows' variables) of the constraints the safe rows
+/// stand for, at the period `tau` and the yaws `theta` of the future feet
+/// (size J): CoP (7.11a), CoM (7.11b), step placement (7.11c), the two feet
+/// apart, |theta_j - theta_{j-1}| <= max_relative_rotation, the capture
+/// point (7.54), the jerk bound, people (7.36), obstacles. 0 when all hold.
+double nonlinear_violation(const RobotParams& robot, const SafeLayout& layout, const SafeRowsInput& in,
+                           const Eigen::VectorXd& x, double tau, const std::vector<double>& theta);
+
 }  // namespace safewalk::planner
