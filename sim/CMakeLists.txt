@@ -6,6 +6,7 @@ add_library(safewalk_sim
   src/plant.cpp
   src/constraints.cpp
   src/crowd.cpp
+  src/perception.cpp
   src/scenario.cpp
   src/run_result.cpp
   src/result_json.cpp

@@ -7,6 +7,8 @@
 //   safewalk-eval --map hall ...     static obstacles for every run (name or path of an OctoMap);
 //                                    --replay then also writes LOG.map.json (the map's footprint)
 //   safewalk-eval merge --out out/all out/shard0 out/shard1
+//   safewalk-eval ... --pos-noise 0.05 --vel-noise 0.1 --miss-prob 0.1 --miss-periods 3 --latency 0.2
+//       --occlusion all --occlusion-rays 5 --occlusion-fraction 0.6    the sensor (docs/perception.md)
 #include "safewalk/planner/config.hpp"
 #include "safewalk/obstacles/obstacle_map.hpp"
 #include "safewalk/sim/eval_io.hpp"
@@ -18,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -129,7 +132,39 @@ struct Options {
   int replay_crowd = -1;
   std::string merge_out;
   std::vector<std::string> shard_dirs;
+  std::string occlusion = "none";  ///< --occlusion, into params.sensor.occlusion
 };
+
+// ---- perception: the sensor model of every run (sim/perception.hpp) ----
+void add_sensor_options(CLI::App& app, Options& o) {
+  sim::SensorModel& m = o.params.sensor;
+  app.add_option("--pos-noise", m.position_noise, "perception: position noise, std per axis, m")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, sim::kMaxPerceptionNoise));
+  app.add_option("--vel-noise", m.velocity_noise, "perception: velocity noise, std per axis, m/s")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, sim::kMaxPerceptionNoise));
+  app.add_option("--miss-prob", m.miss_probability, "perception: a person is lost with it, per period")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--miss-periods", m.miss_periods, "perception: periods a lost person stays lost")
+      ->capture_default_str()
+      ->check(CLI::Range(1, sim::kMaxMissPeriods));
+  app.add_option("--latency", m.latency, "perception: the observation is of t - latency, s (whole periods)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, sim::kMaxPerceptionLatency));
+  app.add_option("--occlusion", o.occlusion, "perception: who hides people: none, people, walls, all")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"none", "people", "walls", "all"}));
+  app.add_option("--occlusion-rays", m.occlusion_rays, "perception: lines of sight per person (1: its centre)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, sim::kMaxOcclusionRays));
+  app.add_option("--occlusion-fraction", m.occlusion_fraction,
+                 "perception: share of blocked lines of sight that hides a person, (0, 1]")
+      ->capture_default_str()
+      ->check(CLI::Range(std::nextafter(0.0, 1.0), 1.0));
+}
+// ---- end perception ----
 
 CLI::App* add_options(CLI::App& app, Options& o) {
   sim::EvalParams& p = o.params;
@@ -154,6 +189,7 @@ CLI::App* add_options(CLI::App& app, Options& o) {
       ->check(CLI::Validator([](const std::string& v) { return shard_error(v); }, "I/K"));
   app.add_option("--config", p.config_file, "planner configuration (YAML)")->capture_default_str();
   app.add_option("--map", p.map, "static obstacles of every run: OctoMap name or path (e.g. corridor)");
+  add_sensor_options(app, o);
   app.add_option("--replay", o.replay_dir, "replay one run of this evaluation folder");
   app.add_option("--crowd", o.replay_crowd, "--replay: crowd index");
   app.add_option("--log", o.log_file, "--replay: run log to write (JSON Lines)");
@@ -188,6 +224,7 @@ int replay(const Options& o) {
 int evaluate(Options& o) {
   sim::EvalParams& p = o.params;
   if (!o.shard.empty()) (void)shard_error(o.shard, &p.shard_index, &p.shard_count);  // checked by the parser
+  p.sensor.occlusion = *sim::occlusion_from(o.occlusion);                             // checked by the parser
   if (!p.map.empty()) {
     try {
       p.map = obstacles::resolve_map_path(p.map);  // stored resolved: --replay works from anywhere

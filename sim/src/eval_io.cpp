@@ -35,7 +35,8 @@ json params_json(const EvalParams& p) {
           {"shard_index", p.shard_index},
           {"shard_count", p.shard_count},
           {"config_file", p.config_file},
-          {"map", p.map}};
+          {"map", p.map},
+          {"sensor", json_io::sensor_json(p.sensor)}};
 }
 
 EvalParams params_from_json(const json& j) {
@@ -57,6 +58,13 @@ EvalParams params_from_json(const json& j) {
   p.shard_count = j.at("shard_count").get<int>();
   p.config_file = j.at("config_file").get<std::string>();
   p.map = j.value("map", std::string());  // optional: no key, no map
+  if (j.contains("sensor")) {  // optional: no key, a perfect sensor
+    try {
+      p.sensor = json_io::sensor_from(j.at("sensor"));
+    } catch (const std::invalid_argument& e) {
+      throw EvalError(std::string("params.json: sensor: ") + e.what());
+    }
+  }
   return p;
 }
 
@@ -178,7 +186,8 @@ std::string summary_json(const EvalParams& params, const std::vector<RunRow>& ro
             {"solve_ms", json_io::time_stats_json(figures.solve_ms)},
             {"solves_max", figures.solves_max},
             {"iterations_max", figures.iterations_max},
-            {"changes_max", figures.changes_max}};
+            {"changes_max", figures.changes_max},
+            {"perception", json_io::perception_stats_json(figures.perception)}};
   return s.dump(2) + "\n";
 }
 

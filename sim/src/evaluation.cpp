@@ -46,6 +46,8 @@ planner::PlannerConfig eval_config(const EvalParams& p) {
   if (p.crowds < 0) throw EvalError("--crowds must be >= 0, got " + std::to_string(p.crowds));
   if (p.persons < 0) throw EvalError("--persons must be >= 0, got " + std::to_string(p.persons));
   if (!(p.duration > 0.0)) throw EvalError("--duration must be > 0 s");
+  if (const std::string why = sensor_model_error(p.sensor); !why.empty())
+    throw EvalError("evaluation sensor model: " + why);
   if (p.shard_count < 1 || p.shard_index < 0 || p.shard_index >= p.shard_count)
     throw EvalError("--shard I/K needs 0 <= I < K, got " + std::to_string(p.shard_index) + "/" +
                     std::to_string(p.shard_count));
@@ -87,6 +89,7 @@ Scenario eval_scenario(const EvalParams& p, const CrowdRecord& crowd) {
   s.seed = crowd.seed;
   s.people = crowd.people;
   s.perception.range = p.perception_range;
+  s.perception.sensor = p.sensor;
   s.map = p.map;
   // Observations give no uncertainty: the configured D_p, D_v are used.
   s.perception.position_uncertainty = -1.0;
@@ -179,6 +182,7 @@ EvalSummary summarize(const std::vector<RunRow>& rows) {
     s.solves_max = std::max(s.solves_max, r.solves_max);
     s.iterations_max = std::max(s.iterations_max, r.iterations_max);
     s.changes_max = std::max(s.changes_max, r.changes_max);
+    s.perception.add(r.perception);
     if (r.mean_speed_after_3s) speeds.push_back(*r.mean_speed_after_3s);
     if (r.failed()) {
       ++s.failures;

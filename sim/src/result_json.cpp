@@ -82,6 +82,53 @@ FailureKind failure_from(const std::string& name) {
   throw std::invalid_argument("unknown failure kind '" + name + "'");
 }
 
+// ---- perception (the sensor's counts and coverage, perception.hpp) ----
+json perception_stats_json(const PerceptionStats& s) {
+  return {{"observations", s.observations}, {"reported", s.reported},
+          {"occluded", s.occluded},         {"missed", s.missed},
+          {"pairs", s.pairs},               {"covered_pairs", s.covered_pairs},
+          {"samples", s.samples},           {"covered_samples", s.covered_samples},
+          {"max_error", s.max_error},       {"coverage", nullable(s.coverage())},
+          {"sample_coverage", nullable(s.sample_coverage())}};
+}
+
+PerceptionStats perception_stats_from(const json& j) {
+  PerceptionStats s;
+  s.observations = j.at("observations").get<std::uint64_t>();
+  s.reported = j.at("reported").get<std::uint64_t>();
+  s.occluded = j.at("occluded").get<std::uint64_t>();
+  s.missed = j.at("missed").get<std::uint64_t>();
+  s.pairs = j.at("pairs").get<std::uint64_t>();
+  s.covered_pairs = j.at("covered_pairs").get<std::uint64_t>();
+  s.samples = j.at("samples").get<std::uint64_t>();
+  s.covered_samples = j.at("covered_samples").get<std::uint64_t>();
+  s.max_error = j.at("max_error").get<double>();
+  return s;
+}
+json sensor_json(const SensorModel& m) {
+  return {{"position_noise", m.position_noise},     {"velocity_noise", m.velocity_noise},
+          {"miss_probability", m.miss_probability}, {"miss_periods", m.miss_periods},
+          {"latency", m.latency},                   {"occlusion", to_string(m.occlusion)},
+          {"occlusion_rays", m.occlusion_rays},     {"occlusion_fraction", m.occlusion_fraction}};
+}
+
+SensorModel sensor_from(const json& j) {
+  SensorModel m;
+  m.position_noise = j.at("position_noise").get<double>();
+  m.velocity_noise = j.at("velocity_noise").get<double>();
+  m.miss_probability = j.at("miss_probability").get<double>();
+  m.miss_periods = j.at("miss_periods").get<int>();
+  m.latency = j.at("latency").get<double>();
+  const std::string name = j.at("occlusion").get<std::string>();
+  const auto occlusion = occlusion_from(name);
+  if (!occlusion) throw std::invalid_argument("unknown occlusion '" + name + "' (none, people, walls, all)");
+  m.occlusion = *occlusion;
+  m.occlusion_rays = j.at("occlusion_rays").get<int>();
+  m.occlusion_fraction = j.at("occlusion_fraction").get<double>();
+  return m;
+}
+// ---- end perception ----
+
 namespace {
 
 json collision_json(const CollisionInfo& hit, ResultDetail detail) {
@@ -140,7 +187,8 @@ json run_result_json(const RunResult& r, ResultDetail detail) {
             {"solves_max", r.solves_max},
             {"iterations_max", r.iterations_max},
             {"changes_max", r.changes_max},
-            {"collision", r.collision ? collision_json(*r.collision, detail) : json(nullptr)}};
+            {"collision", r.collision ? collision_json(*r.collision, detail) : json(nullptr)},
+            {"perception", perception_stats_json(r.perception)}};
   if (detail == ResultDetail::Full) {
     j["solve_ms_per_plan"] = r.solve_ms;
     j["wait_ms_per_plan"] = r.wait_ms;
@@ -178,6 +226,7 @@ RunResult run_result_from_json(const json& j) {
   r.final_com.acceleration = vec_from(j.at("final_com_acc"));
   r.final_support = footstep_from(j.at("final_support"));
   r.capture_point_in_support = j.at("capture_point_in_support").get<bool>();
+  if (j.contains("perception")) r.perception = perception_stats_from(j.at("perception"));
   return r;
 }
 

@@ -22,6 +22,14 @@ json footstep_json(const Footstep& f);         ///< {x, y, theta, side, start_ti
 Footstep footstep_from(const json& j);
 json person_json(const Person& p);             ///< {id, x, y, vx, vy, radius}
 Person person_from(const json& j);
+/// The sensor's counts and coverage of a run or of an evaluation (perception.hpp).
+json perception_stats_json(const PerceptionStats& s);
+PerceptionStats perception_stats_from(const json& j);
+/// The sensor model {position_noise, velocity_noise, miss_probability,
+/// miss_periods, latency, occlusion, occlusion_rays, occlusion_fraction};
+/// sensor_from throws std::invalid_argument on an unknown occlusion.
+json sensor_json(const SensorModel& m);
+SensorModel sensor_from(const json& j);
 json nullable(const std::optional<double>& v); ///< the number or null
 std::optional<double> nullable_from(const json& j);
 json time_or_null(double t);                   ///< t when t >= 0, else null (a time that did not happen)

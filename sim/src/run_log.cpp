@@ -14,6 +14,7 @@ namespace {
 using json_io::json;
 using json_io::footstep_json;
 using json_io::vec;
+using json_io::sensor_json;
 
 const char* reply_name(const StepRecord& r) {
   if (!r.requested) return "none";
@@ -111,7 +112,8 @@ void RunLogWriter::header(const Scenario& scenario, const planner::PlannerConfig
             {"samples_per_step", config.mpc.samples_per_step},
             {"horizon_samples", config.mpc.horizon_samples},
             {"fov", config.crowd.fov},
-            {"perception_range", scenario.perception.range}};
+            {"perception_range", scenario.perception.range},
+            {"perception_sensor", sensor_json(scenario.perception.sensor)}};
   json goals = json::array();
   for (const auto& g : scenario.goals)
     goals.push_back({{"t", g.time},

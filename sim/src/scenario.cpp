@@ -26,6 +26,13 @@ constexpr yaml::Name<planner::Side> kSides[] = {
     {planner::Side::Right, "right"},
 };
 
+constexpr yaml::Name<Occlusion> kOcclusions[] = {
+    {Occlusion::None, "none"},
+    {Occlusion::People, "people"},
+    {Occlusion::Walls, "walls"},
+    {Occlusion::All, "all"},
+};
+
 Vec2 vec2(const yaml::Map& m, const char* key) {
   const auto v = m.numbers<2>(key);
   return Vec2(v[0], v[1]);
@@ -102,6 +109,21 @@ void parse_crowd(const yaml::Map& node, Scenario& s) {
   }
 }
 
+// The sensor model's keys of `perception:` (perception.hpp), limits in its constants.
+void parse_sensor(const yaml::Map& p, SensorModel& m) {
+  m.position_noise = p.number("position_noise", yaml::closed(0.0, kMaxPerceptionNoise, "m"), m.position_noise);
+  m.velocity_noise = p.number("velocity_noise", yaml::closed(0.0, kMaxPerceptionNoise, "m/s"), m.velocity_noise);
+  m.miss_probability = p.number("miss_probability", yaml::closed(0.0, 1.0), m.miss_probability);
+  m.miss_periods = static_cast<int>(p.count("miss_periods", kMaxMissPeriods, static_cast<std::uint64_t>(m.miss_periods)));
+  if (m.miss_periods < 1) p.fail("miss_periods", "expected an integer >= 1");
+  m.latency = p.number("latency", yaml::closed(0.0, kMaxPerceptionLatency, "s"), m.latency);
+  m.occlusion = p.choice("occlusion", kOcclusions, m.occlusion);
+  m.occlusion_rays =
+      static_cast<int>(p.count("occlusion_rays", kMaxOcclusionRays, static_cast<std::uint64_t>(m.occlusion_rays)));
+  if (m.occlusion_rays < 1) p.fail("occlusion_rays", "expected an integer >= 1");
+  m.occlusion_fraction = p.number("occlusion_fraction", yaml::open_closed(0.0, 1.0), m.occlusion_fraction);
+}
+
 Scenario parse(const yaml::Document& doc, const std::string& origin) {
   const yaml::Map root = doc.root();
   Scenario s;
@@ -153,6 +175,7 @@ Scenario parse(const yaml::Document& doc, const std::string& origin) {
         p->number("position_uncertainty", yaml::finite(), s.perception.position_uncertainty);
     s.perception.velocity_uncertainty =
         p->number("velocity_uncertainty", yaml::finite(), s.perception.velocity_uncertainty);
+    parse_sensor(*p, s.perception.sensor);
   }
   doc.finish();
   return s;

@@ -9,16 +9,6 @@ namespace safewalk::sim {
 
 double omega_of(const RobotParams& robot) { return std::sqrt(robot.gravity / robot.com_height); }
 
-std::vector<Person> perceive(const std::vector<Person>& people, const Vec2& com, double range,
-                             double default_radius) {
-  std::vector<Person> seen;
-  for (const auto& p : people) {
-    const double radius = p.radius > 0.0 ? p.radius : default_radius;
-    if ((p.position - com).norm() <= range + radius) seen.push_back(p);  // (4.3)
-  }
-  return seen;
-}
-
 World::World(Scenario scenario, planner::PlannerConfig config, WorldOptions options,
              std::shared_ptr<const obstacles::ObstacleMap> map)
     : scenario_(std::move(scenario)),

@@ -42,7 +42,8 @@ WorldRun::WorldRun(const Scenario& scenario, const planner::PlannerConfig& confi
       tol_(options.constraint_tolerance),
       periods_(period_count(scenario.duration, config.mpc.tau)),
       people_(initial_crowd(scenario)),
-      plant_(scenario.start_com, scenario.start_support, scenario.start_step_elapsed, 0.0) {
+      plant_(scenario.start_com, scenario.start_support, scenario.start_step_elapsed, 0.0),
+      sensor_(make_sensor()) {
   for (auto& p : people_)
     if (p.radius <= 0.0) p.radius = robot_.person_radius;
   if (map_) {
@@ -53,6 +54,18 @@ WorldRun::WorldRun(const Scenario& scenario, const planner::PlannerConfig& confi
   }
   observation_.position_uncertainty = scenario_.perception.position_uncertainty;
   observation_.velocity_uncertainty = scenario_.perception.velocity_uncertainty;
+}
+
+// The run's sensor (perception.hpp), with the D_p, D_v the planner uses for
+// its observations: theirs when given, else the configuration's.
+Sensor WorldRun::make_sensor() const {
+  const PerceptionParams& perception = scenario_.perception;
+  const double dp = perception.position_uncertainty >= 0.0 ? perception.position_uncertainty
+                                                           : config_.crowd.position_uncertainty;
+  const double dv = perception.velocity_uncertainty >= 0.0 ? perception.velocity_uncertainty
+                                                           : config_.crowd.velocity_uncertainty;
+  return Sensor(perception, tau_, scenario_.seed, robot_.person_radius, map_, dp, dv,
+                config_.mpc.horizon_samples);
 }
 
 RunResult WorldRun::run() {
@@ -239,12 +252,14 @@ void WorldRun::note_planner(Period& p, const PlanReply& reply) {
   }
 }
 
-// The crowd observation (people whose body meets the perception circle), then
-// the state; returns the state sent.
+// The crowd observation (the sensor's: people whose body meets the perception
+// circle, with its noise, misses, latency and occlusion), then the state;
+// returns the state sent.
 planner::RobotState WorldRun::send_crowd_and_state(Period& p) {
   observation_.seq = ++crowd_seq_;
-  observation_.stamp = p.t;
-  observation_.people = perceive(people_, p.x.position, scenario_.perception.range, robot_.person_radius);
+  SensedCrowd sensed = sensor_.observe(p.t, p.x.position, people_);
+  observation_.stamp = sensed.stamp;
+  observation_.people = std::move(sensed.people);
   p.record.observed = observation_.people.size();
   driver_.send_crowd(observation_);
 
@@ -378,6 +393,7 @@ void WorldRun::apply(const Guidance& g) {
 
 RunResult WorldRun::finish() {
   result_.final_com = plant_.com();
+  result_.perception = sensor_.stats();
   result_.final_support = plant_.support();
   result_.capture_point_in_support =
       check_cop_in_support(robot_, plant_.support(), capture_point(plant_.com(), omega_), tol_).satisfied;

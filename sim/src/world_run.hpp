@@ -75,6 +75,7 @@ class WorldRun {
   void log_period(const Period& p) const;
   void apply(const Guidance& g);
   RunResult finish();
+  Sensor make_sensor() const;
 
   /// Adds the event to the period; a failure (collision too) is the run's
   /// failure when it is the first.
@@ -94,6 +95,7 @@ class WorldRun {
 
   std::vector<Person> people_;
   RobotPlant plant_;
+  Sensor sensor_;  ///< after people_, robot_, tau_, map_: what the planner is told about people
   RunResult result_;
   std::optional<obstacles::ObstacleQuery> walls_;  ///< the body cylinder against the map
   bool planner_map_checked_ = false;

@@ -12,6 +12,12 @@ target_compile_definitions(test_sim_units PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SI
 target_include_directories(test_sim_units PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
 add_dependencies(test_sim_units safewalk_maps)  # the shipped scenarios' maps
 
+# The sensor model of perception.hpp (noise, misses, latency, occlusion, coverage).
+safewalk_add_test(test_sim_perception
+  SOURCES test_perception.cpp
+  LIBS safewalk::sim
+  LABELS sim)
+
 # safewalk-eval's flag checks (no crowd runs but one of 0.5 s).
 safewalk_add_test(test_sim_eval_cli
   SOURCES test_eval_cli.cpp

@@ -9,7 +9,8 @@
 //   runs.csv      one row per crowd: kRunsCsvColumns, cells of the runs.jsonl
 //                 line (a nested object's keys joined to its own by '_')
 //   summary.json  failure/collision rates, medians, false alarms, solve-time percentiles,
-//                 the largest solves per period, iterations and changes of one solve
+//                 the largest solves per period, iterations and changes of one solve,
+//                 "perception": the runs' sensor counts and coverage pooled
 // Replay (safewalk-eval --replay) and merge read the folders written here.
 #pragma once
 
@@ -23,11 +24,14 @@ namespace safewalk::sim {
 
 /// Columns of runs.csv, in order. An empty cell is a null (no failure time,
 /// no collision, no solve time) or the failure of a run that did not fail.
-inline constexpr std::array<const char*, 23> kRunsCsvColumns = {
+inline constexpr std::array<const char*, 28> kRunsCsvColumns = {
     "index", "seed", "outcome", "failure", "failure_time", "first_alarm_time", "anticipation_time",
     "collision_person_id", "collision_robot_velocity", "collision_person_velocity", "false_alarm", "alarms",
     "states_sent", "plans_received", "distance", "mean_speed_after_3s", "solves_max", "iterations_max",
-    "changes_max", "solve_ms_p50", "solve_ms_p90", "solve_ms_p99", "solve_ms_max"};
+    "changes_max", "solve_ms_p50", "solve_ms_p90", "solve_ms_p99", "solve_ms_max",
+    // perception (perception.hpp): coverage of D_p + D_v t, the sensor's counts
+    "perception_coverage", "perception_sample_coverage", "perception_max_error", "perception_occluded",
+    "perception_missed"};
 
 /// Writes params.json, crowds.jsonl, runs.jsonl, runs.csv, summary.json.
 void write_outputs(const std::string& dir, const EvalParams& params,

@@ -50,6 +50,10 @@ struct EvalParams {
   /// (obstacles::resolve_map_path from the current directory; safewalk-eval
   /// stores the resolved path); "" = none. The planner gets the same map.
   std::string map;
+  /// The sensor of every run (perception.hpp; the defaults: perfect
+  /// perception within perception_range). Its random draws are seeded with
+  /// each crowd's seed, apart from the crowd's own draws.
+  SensorModel sensor;
 };
 
 /// The configuration file used when none is given: the source tree's
@@ -119,6 +123,7 @@ struct EvalSummary {
   std::uint32_t solves_max = 0;            ///< the runs' largest RunResult::solves_max
   std::uint32_t iterations_max = 0;        ///< ... iterations_max (of one solve)
   std::uint32_t changes_max = 0;           ///< ... changes_max (of one solve)
+  PerceptionStats perception;              ///< the runs' sensor counts and coverage, pooled
 };
 EvalSummary summarize(const std::vector<RunRow>& rows);
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "safewalk/sim/constraints.hpp"
+#include "safewalk/sim/perception.hpp"
 #include "safewalk/sim/plant.hpp"
 
 #include <cstdint>
@@ -56,6 +57,9 @@ struct RunResult {
   ComState final_com;
   Footstep final_support;
   bool capture_point_in_support = false;    ///< xi(T) in the support foot (7.11a rectangle)
+
+  /// What the sensor did and how well D_p + D_v t covered its errors (perception.hpp).
+  PerceptionStats perception;
 
   /// anticipation time = failure_time - first_alarm_time (0 when the failure
   /// was not anticipated); nullopt when the run did not fail.

@@ -42,12 +42,22 @@
 //     range: 10.0                # m: people whose body meets this circle around the CoM are published
 //     position_uncertainty: -1   # m, D_p sent with each observation (-1: not given)
 //     velocity_uncertainty: -1   # m/s, D_v (-1: not given)
+//     position_noise: 0.0        # m, std per axis of the reported positions [0, 5]
+//     velocity_noise: 0.0        # m/s, std per axis of the reported velocities [0, 5]
+//     miss_probability: 0.0      # a person is lost with it, per period [0, 1]
+//     miss_periods: 1            # ... for this many periods [1, 1000]
+//     latency: 0.0               # s: the observation is of t - latency (whole periods) [0, 10]
+//     occlusion: none            # none | people | walls | all: who hides people
+//     occlusion_rays: 1          # lines of sight per person (1: its centre) [1, 101]
+//     occlusion_fraction: 1.0    # share of them blocked that hides a person (0, 1]
+//                                # (the sensor model: perception.hpp, docs/perception.md)
 #pragma once
 
 #include "safewalk/obstacles/obstacle_map.hpp"
 #include "safewalk/planner/config.hpp"
 #include "safewalk/planner/types.hpp"
 #include "safewalk/sim/crowd.hpp"
+#include "safewalk/sim/perception.hpp"  // PerceptionParams
 #include "safewalk/sim/plant.hpp"
 
 #include <cstdint>
@@ -69,12 +79,6 @@ class ScenarioError : public std::runtime_error {
 struct TimedGoal {
   double time = 0.0;
   planner::WalkGoal goal;
-};
-
-struct PerceptionParams {
-  double range = 10.0;                 ///< m
-  double position_uncertainty = -1.0;  ///< D_p (m) in every observation; < 0: not given
-  double velocity_uncertainty = -1.0;  ///< D_v (m/s); < 0: not given
 };
 
 struct Scenario {

@@ -34,6 +34,7 @@
 #include "safewalk/planner/config.hpp"
 #include "safewalk/sim/constraints.hpp"
 #include "safewalk/sim/driver.hpp"
+#include "safewalk/sim/perception.hpp"  // perceive(), the sensor model
 #include "safewalk/sim/plant.hpp"
 #include "safewalk/sim/run_result.hpp"
 #include "safewalk/sim/scenario.hpp"
@@ -95,11 +96,6 @@ class World {
   WorldOptions options_;
   std::shared_ptr<const obstacles::ObstacleMap> map_;
 };
-
-/// People whose body (radius, default_radius when not positive) meets the
-/// circle of radius `range` around `com`.
-std::vector<Person> perceive(const std::vector<Person>& people, const Vec2& com, double range,
-                             double default_radius);
 
 /// omega = sqrt(g / c_z) of (7.3), computed here so that the world does not
 /// depend on the planner's implementation.
