@@ -36,7 +36,7 @@ safewalk_add_test(test_sim_plot
 target_compile_definitions(test_sim_plot PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}")
 
 safewalk_add_test(test_sim_closed_loop
-  SOURCES test_acceptance.cpp test_eval.cpp
+  SOURCES test_acceptance.cpp test_eval.cpp test_perception_eval.cpp
   LIBS safewalk::sim nlohmann_json::nlohmann_json
   LABELS sim slow)
 target_compile_definitions(test_sim_closed_loop PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}"

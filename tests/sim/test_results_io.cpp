@@ -48,6 +48,15 @@ RunResult collision_result() {
   r.plans_stale = 1;
   r.solve_ms = {0.31, 0.47, 1.0 / 3.0};
   r.wait_ms = {0.5, 0.6, 2.0 / 3.0};
+  r.perception.observations = 73;  // the sensor's counts (perception.hpp)
+  r.perception.reported = 500;
+  r.perception.occluded = 40;
+  r.perception.missed = 9;
+  r.perception.pairs = 500;
+  r.perception.covered_pairs = 431;
+  r.perception.samples = 9000;
+  r.perception.covered_samples = 8800;
+  r.perception.max_error = 0.4321;
   r.solves_max = 12;
   r.iterations_max = 1047;
   r.changes_max = 1118;
@@ -89,6 +98,15 @@ void expect_same(const RunResult& a, const RunResult& b) {
   EXPECT_EQ(a.solves_max, b.solves_max);
   EXPECT_EQ(a.iterations_max, b.iterations_max);
   EXPECT_EQ(a.changes_max, b.changes_max);
+  EXPECT_EQ(a.perception.observations, b.perception.observations);
+  EXPECT_EQ(a.perception.reported, b.perception.reported);
+  EXPECT_EQ(a.perception.occluded, b.perception.occluded);
+  EXPECT_EQ(a.perception.missed, b.perception.missed);
+  EXPECT_EQ(a.perception.pairs, b.perception.pairs);
+  EXPECT_EQ(a.perception.covered_pairs, b.perception.covered_pairs);
+  EXPECT_EQ(a.perception.samples, b.perception.samples);
+  EXPECT_EQ(a.perception.covered_samples, b.perception.covered_samples);
+  EXPECT_EQ(a.perception.max_error, b.perception.max_error);
   EXPECT_EQ(a.distance, b.distance);
   EXPECT_EQ(a.mean_speed_after_3s, b.mean_speed_after_3s);
   EXPECT_EQ(a.mean_forward_speed_after_3s, b.mean_forward_speed_after_3s);
@@ -151,7 +169,7 @@ TEST(RunResultJson, SummaryIsTheFullJsonWithoutTheRowsDetail) {
                                    "first_alarm_time", "anticipation_time", "goal_reached_time",
                                    "min_obstacle_clearance", "capture_point_in_support", "states_sent",
                                    "plans_received", "plans_stale", "solve_ms", "wait_ms", "solves_max",
-                                   "iterations_max", "changes_max", "collision"}));
+                                   "iterations_max", "changes_max", "collision", "perception"}));
   for (const auto& [key, value] : summary.items()) {
     if (key == "collision") continue;
     EXPECT_EQ(full.at(key), value) << key;
