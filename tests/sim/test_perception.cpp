@@ -428,3 +428,23 @@ TEST(Perception, WorldSendsTheSensorsObservations) {
   EXPECT_EQ(*r.perception.coverage(), 1.0);
   EXPECT_EQ(r.perception.observations, driver.crowds.size());
 }
+
+// The shipped noisy scenario through the world (a standing robot): its
+// sensor hides, misses, is late and noisy, and the coverage shows it.
+TEST(Perception, NoisyCrowdScenarioRuns) {
+  Scenario s = load_scenario(std::string(SAFEWALK_SOURCE_DIR) + "/config/scenarios/noisy_crowd.yaml");
+  s.duration = 3.0;
+  ScriptedDriver driver;
+  World world(s, planner::PlannerConfig{}, WorldOptions{});
+  const RunResult r = world.run(driver);
+  const PerceptionStats& st = r.perception;
+  EXPECT_EQ(st.observations, driver.crowds.size());
+  EXPECT_GT(st.occluded, 0u);
+  EXPECT_GT(st.missed, 0u);
+  EXPECT_LT(*st.coverage(), 1.0);
+  EXPECT_GT(*st.coverage(), 0.5);  // D_p 0.15, D_v 0.1 against 0.05 m / 0.1 m/s
+  EXPECT_NEAR(driver.crowds.back().stamp, driver.states.back().stamp - 0.1, 1e-9);  // latency 0.1 s
+  // The observations carry the scenario's D_p, D_v.
+  EXPECT_EQ(driver.crowds.back().position_uncertainty, 0.15);
+  EXPECT_EQ(driver.crowds.back().velocity_uncertainty, 0.1);
+}
