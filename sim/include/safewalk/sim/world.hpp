@@ -12,8 +12,9 @@
 //      CoP in the support foot (7.11a), CoM in its region (7.11b), and the
 //      last footstep (7.11c) if the feet switched; a failure (or
 //      t = duration) ends the run with a last step line whose jerk is null;
-//   2. exchange with the planner: the crowd observation (people whose body
-//      meets the perception circle) then the state are sent; the reply is
+//   2. exchange with the planner: the crowd observation (the run's Sensor,
+//      perception.hpp: by default the people whose body meets the perception
+//      circle, exactly) then the state are sent; the reply is
 //      validated (answers seq k, has samples, samples[0] is the state,
 //      footsteps[0] is the support foot, finite jerk, status not
 //      PLAN_INVALID_INPUT); a PLAN_SOLVER_FAILURE answer without samples
