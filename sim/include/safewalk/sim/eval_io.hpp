@@ -28,10 +28,12 @@ inline constexpr std::array<const char*, 28> kRunsCsvColumns = {
     "index", "seed", "outcome", "failure", "failure_time", "first_alarm_time", "anticipation_time",
     "collision_person_id", "collision_robot_velocity", "collision_person_velocity", "false_alarm", "alarms",
     "states_sent", "plans_received", "distance", "mean_speed_after_3s", "solves_max", "iterations_max",
-    "changes_max", "solve_ms_p50", "solve_ms_p90", "solve_ms_p99", "solve_ms_max",
+    "changes_max",
     // perception (perception.hpp): coverage of D_p + D_v t, the sensor's counts
     "perception_coverage", "perception_sample_coverage", "perception_max_error", "perception_occluded",
-    "perception_missed"};
+    "perception_missed",
+    // the wall-clock columns last
+    "solve_ms_p50", "solve_ms_p90", "solve_ms_p99", "solve_ms_max"};
 
 /// Writes params.json, crowds.jsonl, runs.jsonl, runs.csv, summary.json.
 void write_outputs(const std::string& dir, const EvalParams& params,
