@@ -6,6 +6,9 @@
 //             "stride_L","d0","robot_radius","person_radius"},
 //    "samples_per_step","horizon_samples","fov" (D_fov, m),"perception_range"
 //    (m: the people whose body meets this circle around the CoM are published),
+//    "perception_sensor":{position_noise,velocity_noise,miss_probability,
+//    miss_periods,latency,occlusion,occlusion_rays,occlusion_fraction} (the
+//    sensor model, perception.hpp; all 0 / "none" / 1: perfect perception),
 //    "goals":[{t,mode,velocity,position,max_speed}]}
 //   {"type":"step","t","seq","com","com_vel","com_acc","jerk"([x,y] or null on
 //    the last line / a failed period),"cop","support":{x,y,theta,side,
