@@ -27,3 +27,15 @@ target_compile_definitions(test_security_dds PRIVATE
   SAFEWALK_SECURITY_OTHER_DIR="${_security_other_dir}")
 add_dependencies(test_security_dds safewalk-server safewalk-sim safewalk-listen safewalk-bridge
   test_security_credentials)
+
+# safewalk-ros2-bridge --security: its safewalk side with the ros2-bridge-a
+# identity, its ROS 2 side seen by a plain "ROS 2 node" (tests/ros2).
+safewalk_add_test(test_security_ros2_bridge
+  SOURCES test_security_ros2_bridge.cpp
+  LIBS safewalk::ros2_msgs safewalk::client
+  LABELS dds ros2)
+target_compile_definitions(test_security_ros2_bridge PRIVATE
+  SAFEWALK_SERVER_BIN="$<TARGET_FILE:safewalk-server>"
+  SAFEWALK_ROS2_BRIDGE_BIN="$<TARGET_FILE:safewalk-ros2-bridge>"
+  SAFEWALK_SECURITY_DIR="${_security_dir}")
+add_dependencies(test_security_ros2_bridge safewalk-server safewalk-ros2-bridge test_security_credentials)

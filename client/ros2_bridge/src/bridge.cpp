@@ -8,6 +8,7 @@
 #include "visualization_msgs/msg/MarkerArrayPubSubTypes.h"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -95,11 +96,38 @@ class RosWriter {
   fdds::DataWriter* writer_ = nullptr;
 };
 
+// The participant of the ROS 2 side under DDS Security: a plain one (no
+// credentials, no partition), since ROS 2 nodes without SROS 2 credentials
+// of this deployment's CA could not talk to the secure one. Deletes what it
+// contains at destruction.
+class PlainParticipant {
+ public:
+  explicit PlainParticipant(int domain) {
+    fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
+    qos.name("safewalk-ros2-bridge (ROS 2 side)");
+    participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(domain, qos);
+    if (participant_ == nullptr) throw client::DdsError("cannot create the ROS 2 side's participant");
+  }
+  ~PlainParticipant() {
+    participant_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+  PlainParticipant(const PlainParticipant&) = delete;
+  PlainParticipant& operator=(const PlainParticipant&) = delete;
+  fdds::DomainParticipant* get() const { return participant_; }
+
+ private:
+  fdds::DomainParticipant* participant_ = nullptr;
+};
+
 }  // namespace
 
 struct Bridge::Impl {
   MessageOptions options;
   client::Node node;
+  // Under DDS Security the ROS 2 side has its own plain participant
+  // (docs/security.md, "The ROS 2 bridge"); without, it shares the node's.
+  std::unique_ptr<PlainParticipant> ros_participant;
   client::Writer<safewalk::WalkGoal> goals;
   client::Reader<safewalk::WalkPlan> plans;
   client::Reader<safewalk::CrowdObservation> crowds;
@@ -125,9 +153,15 @@ struct Bridge::Impl {
   std::uint64_t goal_seq = 0;
   std::uint64_t plans_published = 0;
 
-  Impl(int domain, const MessageOptions& o, const std::string& qos_file)
-      : options(o), node(domain, qos_file), goals(node), plans(node), crowds(node), server_diagnostics(node) {
-    fdds::DomainParticipant* participant = node.participant();
+  Impl(int domain, const MessageOptions& o, const std::string& qos_file, const std::string& security_dir)
+      : options(o),
+        node(domain, client::NodeOptions{qos_file, security_dir, o.robot_id}),
+        ros_participant(security_dir.empty() ? nullptr : std::make_unique<PlainParticipant>(domain)),
+        goals(node),
+        plans(node),
+        crowds(node),
+        server_diagnostics(node) {
+    fdds::DomainParticipant* participant = ros_participant ? ros_participant->get() : node.participant();
     ros_publisher = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     ros_subscriber = participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     if (ros_publisher == nullptr || ros_subscriber == nullptr) {
@@ -144,7 +178,8 @@ struct Bridge::Impl {
     tf_out = std::make_unique<TfWriter>(participant, ros_publisher, kTfTopic, kTfHistoryDepth);
   }
 
-  // The node's participant deletes every entity it contains (the ROS ones too).
+  // The node's participant (or ros_participant) deletes every entity it
+  // contains (the ROS ones too).
 
   void forward_goal_poses() {
     geometry_msgs::msg::PoseStamped pose;
@@ -208,8 +243,9 @@ struct Bridge::Impl {
   }
 };
 
-Bridge::Bridge(int domain, const MessageOptions& options, const std::string& qos_file)
-    : impl_(std::make_unique<Impl>(domain, options, qos_file)) {}
+Bridge::Bridge(int domain, const MessageOptions& options, const std::string& qos_file,
+               const std::string& security_dir)
+    : impl_(std::make_unique<Impl>(domain, options, qos_file, security_dir)) {}
 Bridge::~Bridge() = default;
 
 void Bridge::spin_once(client::Duration timeout) { impl_->spin_once(timeout); }

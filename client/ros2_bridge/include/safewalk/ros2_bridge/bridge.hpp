@@ -4,7 +4,8 @@
 //   safewalk::ros2_bridge::Bridge bridge(/*domain=*/0, options);
 //   while (running) bridge.spin_once(std::chrono::milliseconds(50));
 //
-// One participant (safewalk::client::Node) holds both sides:
+// One participant (safewalk::client::Node) holds both sides (under DDS
+// Security the ROS 2 side has a plain participant of its own):
 // - ROS 2 -> safewalk: rt/goal_pose (geometry_msgs/PoseStamped, what RViz's
 //   "2D Goal Pose" publishes) -> safewalk/goal (a GOAL_POSITION);
 // - safewalk -> ROS 2: at every plan of the robot, rt/safewalk/com_path
@@ -42,7 +43,12 @@ class Bridge {
  public:
   /// Creates every entity on `domain` (throws client::DdsError). `qos_file`
   /// is the safewalk QoS profile file (client::resolve_qos_file).
-  Bridge(int domain, const MessageOptions& options, const std::string& qos_file = "");
+  /// `security_dir` ("" = none) is a DDS Security role folder of
+  /// scripts/security-setup (ros2-bridge or ros2-bridge-ID): the safewalk
+  /// side then authenticates with it in partition safewalk.<robot id>, and
+  /// the ROS 2 side runs on a second, plain participant (docs/security.md).
+  Bridge(int domain, const MessageOptions& options, const std::string& qos_file = "",
+         const std::string& security_dir = "");
   ~Bridge();
   Bridge(const Bridge&) = delete;
   Bridge& operator=(const Bridge&) = delete;
