@@ -5,8 +5,9 @@
 //     robot follows the last plan's stopping continuation to rest: at the
 //     end |CoM velocity| < goal.stop_speed, no failure (no fall), a
 //     planner_lost event, and the run log passes the independent checker; a
-//     person walking into the robot as it stops or stands (the robot not
-//     moving towards the person) is reported apart, not as a failure;
+//     person walking into the robot at rest is reported apart, not as a
+//     failure, and a collision with the robot still moving is one
+//     (kAtRestAtCollision below);
 //   - restarted 0.5 s and 3 s after the kill, the sim follows the new
 //     server's plans within 1 s of its first plan, to the end of the run;
 //   - no DDS call of the realtime loop blocks: the periods that started more
@@ -48,6 +49,17 @@ constexpr double kResumeWithin = 1.0;        // s from the restarted server's fi
 constexpr int kParallelRuns = 3;             // server + sim pairs at once (each on its own domain)
 constexpr double kStartTimeout = 15.0;       // s for the sim to find the planner and log its first step
 constexpr auto kPoll = std::chrono::milliseconds(10);
+// Passive safety (thesis chapter 4): a robot that cannot avoid a collision
+// is at rest when it happens. The people of the scenarios walk at constant
+// velocity, as the planner predicts them, and the stopping continuation
+// among people keeps clear of those predictions until the robot is at rest
+// (docs/planner.md, "The stopping continuation"); the plans' own stops end
+// with |CoM velocity| <= 1e-3 m/s, which the plant, following their jerks,
+// reproduces. So a collision counts as a person walking into a robot at
+// rest only when the robot's speed (|CoM velocity|, every direction: a robot
+// sliding sideways into a person is not at rest) is below the planner's own
+// "at rest", goal.stop_speed (0.05 m/s, config/server.yaml): a robot still
+// stopping at a collision fails the test.
 
 // A child process (stdout and stderr to `output`, or inherited).
 class Child {
@@ -170,6 +182,17 @@ double norm(const json& v) {
   return std::hypot(v["x"].get<double>(), v["y"].get<double>());
 }
 
+// |CoM velocity| of the last step logged at or before time t.
+double speed_at(const std::vector<json>& lines, double t) {
+  constexpr double kSameTime = 1e-6;  // s: log times are multiples of tau
+  double speed = -1.0;
+  for (const auto& l : lines) {
+    if (l["type"] != "step" || l["t"].get<double>() > t + kSameTime) continue;
+    speed = norm(l["com_vel"]);
+  }
+  return speed;
+}
+
 struct Events {
   std::vector<json> lost, back, failures, collisions;
 };
@@ -228,15 +251,16 @@ TEST(Liveness, KilledServerLeavesTheRobotAtRest) {
     EXPECT_EQ(e.lost.size(), 1u) << "the planner is lost once, and never comes back";
     expect_no_stall(run, summary);
     if (!e.collisions.empty()) {
-      // Reported apart: a person walking into the robot standing, or
-      // stopping, where its last plan leads it (robot_velocity = n . c_dot,
-      // n from the robot to the person: <= 0 standing or moving away).
+      // Reported apart: a person walking into the robot at rest where its
+      // last plan leads it (kAtRestAtCollision).
       const json& c = e.collisions.front();
+      const double speed = speed_at(lines, c["t"].get<double>());
       std::printf("[ liveness ] %s killed at %.2f s: person %d walked into the robot at t = %.1f s "
-                  "(robot %.3f m/s, person %.3f m/s)\n",
-                  run.scenario.c_str(), run.kill_at, c["person_id"].get<int>(), c["t"].get<double>(),
+                  "(robot |v| %.3f m/s, towards the person %.3f m/s; person %.3f m/s)\n",
+                  run.scenario.c_str(), run.kill_at, c["person_id"].get<int>(), c["t"].get<double>(), speed,
                   c["robot_velocity"].get<double>(), c["person_velocity"].get<double>());
-      EXPECT_LT(c["robot_velocity"].get<double>(), v_rest) << "the robot ran into a person: " << c.dump();
+      EXPECT_GE(speed, 0.0) << "no step logged before the collision";
+      EXPECT_LT(speed, v_rest) << "the robot was still moving at a collision: " << c.dump();
       ++hit_at_rest;
       continue;
     }
@@ -246,7 +270,7 @@ TEST(Liveness, KilledServerLeavesTheRobotAtRest) {
     EXPECT_EQ(check.status, 0) << check.output;
     ++at_rest;
   }
-  std::printf("[ liveness ] %d of %zu runs at rest at the end, %d hit by a person while stopping or at rest\n", at_rest,
+  std::printf("[ liveness ] %d of %zu runs at rest at the end, %d walked into at rest by a person\n", at_rest,
               runs.size(), hit_at_rest);
 }
 

@@ -273,12 +273,17 @@ struct Planner::Impl {
                      (detail.empty() ? "" : "; " + detail);
   }
 
-  // A plan that does not end at rest gets its stopping continuation from
-  // samples[1] (the backup plan of the thesis's section 9.2.1: one
-  // trajectory for progress, one for safety), verified like a plan: the
-  // robot's constraints (the solve's first level) and the map.
+  // A plan that does not end at rest, or that ends at rest through a
+  // predicted collision, gets its stopping continuation from samples[1]
+  // (the backup plan of the thesis's section 9.2.1: one trajectory for
+  // progress, one for safety), verified like a plan: the robot's
+  // constraints (the solve's first level) and the map. Among people it is
+  // first the passive-safety stop that keeps clear of the predicted people
+  // (continuation_among_people); the stop that ignores them otherwise.
   void add_continuation(Clock::time_point t0) {
-    if (plan.samples.size() < 2 || ends_at_rest(plan, cfg.robot)) return;
+    if (plan.samples.size() < 2) return;
+    const bool among_people = data.anyone_in_view();
+    if (ends_at_rest(plan, cfg.robot) && !(among_people && plan.collision_delay >= 0)) return;
     const RobotState s1 = state_at_sample(plan, 1);
     stop_data = data;
     stop_data.x0x = AxisState(s1.com.x(), s1.com_velocity.x(), s1.com_acceleration.x());
@@ -289,13 +294,8 @@ struct Planner::Impl {
     for (int i = 1; i <= N; ++i) stop_data.obstacles[i] = data.obstacles[std::min(i + 1, N)];
     start_plan(stop_plan, s1, cfg);
     std::string why;
-    // As the period's own stop: a slow robot settles on its foot first.
-    const bool settle = s1.com_velocity.norm() < cfg.goal.settle_speed;
-    bool ok = false;
-    for (int attempt = settle ? 0 : 1; attempt < 2 && !ok; ++attempt) {
-      stop_data.step_elapsed = attempt == 0 ? settle_phase() : phase_of(s1);
-      ok = strategies.continuation(s1, stop_data, crowd_prediction.capacity(), plan, stop_plan, why, t0);
-    }
+    bool ok = among_people && continuation_among_people(s1, t0);
+    if (!ok) ok = solve_continuation(s1, StopPeople::Ignore, why, t0);
     if (ok && !static_obstacles.verify(stop_plan, &why)) ok = false;
     if (!ok) {
       plan.message += (plan.message.empty() ? "" : "; ") + std::string("no stopping continuation: ") + why;
@@ -303,6 +303,40 @@ struct Planner::Impl {
     }
     plan.stop_samples = stop_plan.samples;
     plan.stop_footsteps = stop_plan.footsteps;
+  }
+
+  // The continuation's solve from s1 into stop_plan; as the period's own
+  // stop, a slow robot settles on its foot first.
+  bool solve_continuation(const RobotState& s1, StopPeople people, std::string& why, Clock::time_point t0) {
+    const bool settle = s1.com_velocity.norm() < cfg.goal.settle_speed;
+    for (int attempt = settle ? 0 : 1; attempt < 2; ++attempt) {
+      stop_data.step_elapsed = attempt == 0 ? settle_phase() : phase_of(s1);
+      if (strategies.continuation(s1, stop_data, crowd_prediction.capacity(), people, plan, stop_plan, why, t0))
+        return true;
+    }
+    return false;
+  }
+
+  // The people-aware continuation (passive safety, thesis chapter 4: at
+  // rest before any predicted collision): Hierarchy 1 from s1 with the
+  // period's people moved one sample on. Continuation sample i is at time
+  // t_{i+1}: each person at p + v t_{i+1}, the radius grown by D_v t_{i+1}
+  // (7.37) through D_p + D_v tau, the linearization normal of that time.
+  // Its hard level holding is the verification; failing it, the caller
+  // falls back to the stop that ignores people.
+  bool continuation_among_people(const RobotState& s1, Clock::time_point t0) {
+    const double tau = cfg.mpc.tau;
+    stop_data.position_uncertainty = data.position_uncertainty + data.velocity_uncertainty * tau;
+    for (std::size_t k = 0; k < stop_data.people.size(); ++k) {
+      PredictedPerson& p = stop_data.people[k];
+      if (!p.active) continue;
+      p.position = data.people[k].position + tau * data.people[k].velocity;
+      for (int i = 1; i <= N; ++i) p.normals[i] = data.people[k].normals[std::min(i + 1, N)];
+    }
+    std::string why;
+    const bool ok = solve_continuation(s1, StopPeople::Respect, why, t0);
+    stop_data.position_uncertainty = data.position_uncertainty;
+    return ok;
   }
 
   const Plan& finish(Clock::time_point t0) {

@@ -179,22 +179,23 @@ bool Strategies::stand_still(const RobotState& s, PeriodData& data, int person_s
   return true;
 }
 
-bool Strategies::continuation(const RobotState& s1, PeriodData& data, int person_slots, Plan& plan, Plan& stop,
-                              std::string& why, Clock::time_point t0) {
+bool Strategies::continuation(const RobotState& s1, PeriodData& data, int person_slots, StopPeople people,
+                              Plan& plan, Plan& stop, std::string& why, Clock::time_point t0) {
   if (!continuation_solver_ || continuation_solver_->builder().person_slots() != person_slots)
     continuation_solver_ = std::make_unique<HierarchySolver>(cfg_, Hierarchy::PassiveSafety, person_slots);
   const SolveClock now{s1.stamp, s1.stamp - s1.step_elapsed};
   const solver::Result* r = nullptr;
-  const bool ok = solve_stop(*continuation_solver_, s1, data, now, stop, why, &r);
+  const bool ok = solve_stop(*continuation_solver_, s1, data, now, stop, why, &r, people);
   if (r != nullptr) add_solve_stats(plan, *r, t0);
   if (ok) continuation_solver_->remember(*r, now);
   return ok;
 }
 
 bool Strategies::solve_stop(HierarchySolver& hs, const RobotState& s, PeriodData& data, const SolveClock& now,
-                            Plan& plan, std::string& why, const solver::Result** result) {
+                            Plan& plan, std::string& why, const solver::Result** result, StopPeople people) {
   const int N = cfg_.mpc.horizon_samples;
-  for (auto& p : data.people) p.active = false;
+  if (people == StopPeople::Ignore)
+    for (auto& p : data.people) p.active = false;
   for (auto& v : data.velocity_ref) v.setZero();
   const solver::Result& r = hs.solve(data, N, now);
   *result = &r;

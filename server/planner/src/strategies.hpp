@@ -34,6 +34,9 @@ enum class Fallback : std::uint8_t {
   None,            ///< no plan at all (solver failure)
 };
 
+/// Whether a stopping plan keeps the predicted people's collision rows.
+enum class StopPeople { Ignore, Respect };
+
 class Strategies {
  public:
   explicit Strategies(const PlannerConfig& config) : cfg_(config) {}
@@ -63,14 +66,18 @@ class Strategies {
   Fallback fall_back(const RobotState& s, PeriodData& data, int person_slots, const SolveClock& now, Plan& plan);
   const std::string& stand_detail() const { return stand_detail_; }
 
-  /// The stopping continuation from the state `s1` (a plan's samples[1]):
-  /// a stop that ignores people, as the emergency's stopping plan, solved by
-  /// a solver of its own (the strategy's warm starts stay as they were).
-  /// `data` is the period's data moved to s1. On success writes `stop`
-  /// (samples and footsteps from s1) and adds the solve to `plan`'s
-  /// statistics; otherwise `why` says why there is none.
-  bool continuation(const RobotState& s1, PeriodData& data, int person_slots, Plan& plan, Plan& stop,
-                    std::string& why, Clock::time_point t0);
+  /// The stopping continuation from the state `s1` (a plan's samples[1]),
+  /// solved by a solver of its own (the strategy's warm starts stay as they
+  /// were). `data` is the period's data moved to s1. With
+  /// StopPeople::Respect, the passive-safety stop of Hierarchy 1 (the
+  /// emergency-stop strategy's: rest at N with every collision row of
+  /// data's people met in its hard level); with StopPeople::Ignore, a stop
+  /// that ignores people, as the emergency's stopping plan (data's people
+  /// are cleared for it). On success writes `stop` (samples and footsteps
+  /// from s1) and adds the solve to `plan`'s statistics; otherwise `why`
+  /// says why there is none.
+  bool continuation(const RobotState& s1, PeriodData& data, int person_slots, StopPeople people, Plan& plan,
+                    Plan& stop, std::string& why, Clock::time_point t0);
 
   /// The last safe plan, followed in an emergency.
   void keep_last_safe(const Plan& plan) {
@@ -87,10 +94,11 @@ class Strategies {
                                const SolveClock& now, Plan& plan, std::string& detail, Clock::time_point t0);
   bool hard_level_holds(const ProblemBuilder& b, const Eigen::VectorXd& x) const;
   bool stand_still(const RobotState& s, PeriodData& data, int person_slots, const SolveClock& now, Plan& plan);
-  // A stop from `s` ignoring people, solved by `hs` into `plan`; false with
-  // the reason in `why` when the solve or the robot's constraints fail.
+  // A stop from `s` ignoring people (or respecting them), solved by `hs`
+  // into `plan`; false with the reason in `why` when the solve or the hard
+  // level (the robot's constraints, and the people's rows if kept) fails.
   bool solve_stop(HierarchySolver& hs, const RobotState& s, PeriodData& data, const SolveClock& now, Plan& plan,
-                  std::string& why, const solver::Result** result);
+                  std::string& why, const solver::Result** result, StopPeople people = StopPeople::Ignore);
   // The solution of b in physical units, in a reused buffer.
   const Eigen::VectorXd& physical(const ProblemBuilder& b, const Eigen::VectorXd& x);
 
