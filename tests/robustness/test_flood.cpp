@@ -82,16 +82,22 @@ TEST(robustness_flood, LockstepRobotKeepsItsPlansUnderAFloodOfStatesAndCrowds) {
   });
 
   int periods = 0, misses = 0, unanswered = 0;
-  double worst_ms = 0.0;
+  double worst_ms = 0.0, worst_write_ms = 0.0, worst_solve_ms = 0.0;
   long rss_mid = -1;
   const auto flood_start = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() - flood_start < kFloodDuration) {
     const auto t0 = std::chrono::steady_clock::now();
     ++seq;
     robot.crowds.write(two_people(kRobot, seq, 0.1 * static_cast<double>(seq)));
+    const auto written = std::chrono::steady_clock::now();
     const auto plan = robot.plan_for(state_at(kRobot, seq), kAnswerDeadline);
     const auto late = std::chrono::steady_clock::now() - t0;
-    worst_ms = std::max(worst_ms, std::chrono::duration<double, std::milli>(late).count());
+    const double late_ms = std::chrono::duration<double, std::milli>(late).count();
+    if (late_ms > worst_ms) {
+      worst_ms = late_ms;
+      worst_write_ms = std::chrono::duration<double, std::milli>(written - t0).count();
+      worst_solve_ms = plan ? plan->stats().solve_ms() : 0.0;
+    }
     ++periods;
     if (!plan) ++unanswered;
     else if (late > kPlanDeadline) ++misses;
@@ -110,11 +116,12 @@ TEST(robustness_flood, LockstepRobotKeepsItsPlansUnderAFloodOfStatesAndCrowds) {
               std::chrono::duration<double>(std::chrono::steady_clock::now() - flood_end).count());
   const double seconds = std::chrono::duration<double>(kFloodDuration).count();
   std::printf("flood: %llu states and %llu crowds in %.0f s (%.0f Hz each); robot: %d periods, %d plans later "
-              "than %lld ms (%d never), slowest %.1f ms; server VmRSS %ld kB before, %ld kB at half, %ld kB after\n",
+              "than %lld ms (%d never), slowest %.1f ms (crowd write %.1f ms, planner %.1f ms); server VmRSS %ld kB "
+              "before, %ld kB at half, %ld kB after\n",
               static_cast<unsigned long long>(flood_states.load()),
               static_cast<unsigned long long>(flood_crowds.load()), seconds, flood_states.load() / seconds, periods,
-              misses, static_cast<long long>(std::chrono::milliseconds(kPlanDeadline).count()), unanswered, worst_ms, rss_before,
-              rss_mid, rss_after);
+              misses, static_cast<long long>(std::chrono::milliseconds(kPlanDeadline).count()), unanswered, worst_ms,
+              worst_write_ms, worst_solve_ms, rss_before, rss_mid, rss_after);
   EXPECT_GT(flood_states.load(), 1000u) << "no flood";
   EXPECT_EQ(unanswered, 0) << "states never answered";
   EXPECT_LE(misses, static_cast<int>(kMaxLateFraction * periods)) << "plans later than two periods";
