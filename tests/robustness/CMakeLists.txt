@@ -13,3 +13,11 @@ foreach(t test_robustness_sessions test_robustness_flood)
   target_compile_definitions(${t} PRIVATE SAFEWALK_SERVER_BIN="$<TARGET_FILE:safewalk-server>")
   add_dependencies(${t} safewalk-server)
 endforeach()
+
+# Scenarios cut at a line end, and the server's single hash of a pinned map
+# (no DDS traffic).
+safewalk_add_test(test_robustness_files
+  SOURCES test_files.cpp
+  LIBS safewalk::sim safewalk::service
+  LABELS config)
+add_dependencies(test_robustness_files safewalk_maps)

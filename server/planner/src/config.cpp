@@ -266,10 +266,11 @@ namespace {
 
 // A pinned map (map_sha256): the file the server will load (the map resolved
 // from the config's folder, as safewalk-server resolves it) has that digest.
-void check_pinned_map(const yaml::Map& root, const PlannerConfig& c, const std::string& config_path) {
+void check_pinned_map(const yaml::Map& root, const PlannerConfig& c, const std::string& config_path, MapPin pin) {
   if (!obstacles::is_sha256_hex(c.map_sha256))
     root.fail("map_sha256", "expected the map's SHA-256 (64 lower-case hex digits, as safewalk-mapgen prints it)");
   if (c.map_file.empty()) root.fail("map_sha256", "expected no pin: 'map' names no map");
+  if (pin == MapPin::Defer) return;
   std::string actual, file;
   try {
     file = obstacles::resolve_map_path(c.map_file, std::filesystem::path(config_path).parent_path().string());
@@ -282,7 +283,7 @@ void check_pinned_map(const yaml::Map& root, const PlannerConfig& c, const std::
 
 }  // namespace
 
-PlannerConfig load_config(const std::string& path) {
+PlannerConfig load_config(const std::string& path, MapPin pin) {
   namespace fs = std::filesystem;
   const std::string origin = "config '" + path + "'";
   if (!fs::exists(path)) throw ConfigError(origin + ": file not found");
@@ -293,7 +294,7 @@ PlannerConfig load_config(const std::string& path) {
     c.strategy = root.choice("strategy", kStrategies, c.strategy);
     c.map_file = root.text("map", c.map_file);
     c.map_sha256 = root.text("map_sha256", c.map_sha256);
-    if (!c.map_sha256.empty()) check_pinned_map(root, c, path);
+    if (!c.map_sha256.empty()) check_pinned_map(root, c, path, pin);
     std::map<std::string, std::optional<yaml::Map>> sections;
     for (const Param& p : params(c)) {
       auto section = sections.find(p.section);

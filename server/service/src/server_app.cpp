@@ -31,15 +31,19 @@ namespace safewalk::service {
 
 const char* default_config_file() { return paths::server_config_file(); }
 
-planner::PlannerConfig load_server_config(const ServerOptions& options) {
+planner::PlannerConfig load_server_config(const ServerOptions& options, planner::MapPin pin) {
   const std::string file = options.config_file.empty() ? default_config_file() : options.config_file;
-  planner::PlannerConfig config = planner::load_config(file);
+  // --map replaces the map, not the pin: the config's pinned map is checked
+  // here (the only time it is hashed) and the --map file loads unpinned.
+  const bool map_replaced = !options.map_file.empty();
+  planner::PlannerConfig config = planner::load_config(file, map_replaced ? planner::MapPin::Check : pin);
   if (!options.strategy.empty()) config.strategy = planner::parse_strategy(options.strategy);
   try {
     // --map is looked up from the current directory, the config's map from
     // the config file's folder (then the map search path of resolve_map_path).
-    if (!options.map_file.empty()) {
+    if (map_replaced) {
       config.map_file = obstacles::resolve_map_path(options.map_file);
+      config.map_sha256.clear();
     } else if (!config.map_file.empty()) {
       config.map_file =
           obstacles::resolve_map_path(config.map_file, std::filesystem::path(file).parent_path().string());
@@ -405,7 +409,8 @@ struct ServerApp::Impl {
 ServerApp::ServerApp(const ServerOptions& options) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.options = options;
-  s.config = load_server_config(options);
+  // The pinned map is hashed once, by load_obstacles, on the bytes it parses.
+  s.config = load_server_config(options, planner::MapPin::Defer);
   s.planner = std::make_unique<planner::Planner>(s.config, load_obstacles(s.config));
 
   s.node = std::make_unique<client::Node>(

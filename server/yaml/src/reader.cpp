@@ -2,6 +2,7 @@
 #include "safewalk/yaml/reader.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -38,6 +39,8 @@ constexpr std::size_t kMaxValueChars = 60;   // a value quoted in a message is c
 constexpr std::size_t kMaxMisspelling = 2;   // edits that make a present key a misspelling of a missing one
 constexpr std::size_t kLettersPerEdit = 3;   // ... and at most one edit per this many letters of the key
 constexpr const char* kTopLabel = "top level";
+constexpr const char* kDocumentStart = "---";  // YAML's document start marker (YAML 1.2, 9.1.4)
+constexpr const char* kDocumentEnd = "...";    // ... and its document end marker
 
 int line_of(const YAML::Node& n) { return n.IsDefined() && n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
 
@@ -527,6 +530,62 @@ Document::Document(const std::string& text, std::string origin, Style style) : s
   check_keys(st, st.root, "");
 }
 
+namespace {
+
+// A line's text without its comment and surrounding blanks: "" for a blank
+// or comment-only line. (A '#' inside a quoted scalar does not matter here:
+// only the marker lines '---' and '...' are looked at.)
+std::string significant(const std::string& line) {
+  std::string s = line.substr(0, line.find('#'));
+  const auto first = s.find_first_not_of(" \t\r");
+  if (first == std::string::npos) return "";
+  return s.substr(first, s.find_last_not_of(" \t\r") - first + 1);
+}
+
+// A file that opens its document with the start marker '---' (its first
+// significant line) must close it with the end marker '...' (its last):
+// a file cut short anywhere after the start, even exactly at a line end,
+// lost its end marker. 0 when the file is so closed or does not open with
+// '---'; else the line where the end marker is missing (the last line).
+int missing_end_marker(const std::string& bytes) {
+  std::vector<std::string> lines;
+  std::stringstream in(bytes);
+  for (std::string line; std::getline(in, line);) lines.push_back(significant(line));
+  const auto first = std::find_if(lines.begin(), lines.end(), [](const std::string& l) { return !l.empty(); });
+  const std::string start_then_content = std::string(kDocumentStart) + " ";
+  if (first == lines.end() || (*first != kDocumentStart && first->rfind(start_then_content, 0) != 0)) return 0;
+  const auto last = std::find_if(lines.rbegin(), lines.rend(), [](const std::string& l) { return !l.empty(); });
+  if (*last == kDocumentEnd) return 0;
+  return static_cast<int>(lines.size());
+}
+
+// The key of the file's last significant line when it is a plain key with
+// nothing after its ':' ("crowd:", "- people:"): a block opened and never
+// filled, what a file cut at the end of that line looks like (an absent
+// value at the very end is written "key: ~"). "" otherwise; `line` is set
+// to that line.
+std::string dangling_last_key(const std::string& bytes, int* line) {
+  std::stringstream in(bytes);
+  std::string last;
+  int n = 0;
+  for (std::string l; std::getline(in, l);) {
+    ++n;
+    if (std::string s = significant(l); !s.empty()) {
+      last = std::move(s);
+      *line = n;
+    }
+  }
+  if (last.rfind("- ", 0) == 0) last = significant(last.substr(2));
+  if (last.size() < 2 || last.back() != ':') return "";
+  const std::string key = last.substr(0, last.size() - 1);
+  const bool plain = std::all_of(key.begin(), key.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+  });
+  return plain ? key : "";
+}
+
+}  // namespace
+
 Document Document::load(const std::string& path, std::string origin, Style style) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(origin + ": cannot open the file", "", 0);
@@ -534,16 +593,27 @@ Document Document::load(const std::string& path, std::string origin, Style style
   text << in.rdbuf();
   if (in.bad()) throw Error(origin + ": cannot read the file", "", 0);
   const std::string bytes = text.str();
+  const auto truncated = [&](const std::string& why, int line) {
+    if (style == Style::KeyPath) throw Error(origin + ": " + why + line_suffix(line), "", line);
+    throw Error(origin + ":" + std::to_string(line) + ": " + why, "", line);
+  };
   // A text file ends with a newline (every editor writes one); a file cut
   // short by a failed copy or a full disk usually does not, and may still be
   // valid YAML that says less than the whole file did.
-  if (!bytes.empty() && bytes.back() != '\n') {
-    const int line = static_cast<int>(std::count(bytes.begin(), bytes.end(), '\n')) + 1;
-    if (style == Style::KeyPath)
-      throw Error(origin + ": the last line has no newline: the file may be truncated" + line_suffix(line), "", line);
-    throw Error(origin + ":" + std::to_string(line) + ": the last line has no newline: the file may be truncated", "",
-                line);
-  }
+  if (!bytes.empty() && bytes.back() != '\n')
+    truncated("the last line has no newline: the file may be truncated",
+              static_cast<int>(std::count(bytes.begin(), bytes.end(), '\n')) + 1);
+  // Cut exactly at a line end: told by the end marker of a file that opens
+  // with '---', or by a last key left without its block.
+  if (const int line = missing_end_marker(bytes); line > 0)
+    truncated(std::string("the document starts with '") + kDocumentStart + "' but does not end with '" +
+                  kDocumentEnd + "': the file is truncated",
+              line);
+  int line = 0;
+  if (const std::string key = dangling_last_key(bytes, &line); !key.empty())
+    truncated("the last key '" + key + "' has no value: the file may be truncated (an absent value at the end is " +
+                  "written '" + key + ": ~')",
+              line);
   return Document(bytes, std::move(origin), style);
 }
 

@@ -9,6 +9,8 @@
 // and the line. validate() checks the same ranges on a config built in code.
 #pragma once
 
+#include <cstdint>
+
 #include "safewalk/solver/lexls.hpp"
 
 #include <stdexcept>
@@ -187,9 +189,16 @@ struct PlannerConfig {
   std::string validate() const;
 };
 
+/// What load_config does with a pinned map (map_sha256).
+enum class MapPin : std::uint8_t {
+  Check,  ///< hashes the map file and refuses another digest (the key's line named)
+  Defer,  ///< checks the pin's form only: the caller loads the map with the pin
+          ///< (obstacles::MapOptions::sha256, checked on the very bytes parsed)
+};
+
 /// Reads a YAML file over the defaults; throws ConfigError (one line; see
 /// above). Relative map paths are resolved against the file's folder.
-PlannerConfig load_config(const std::string& path);
+PlannerConfig load_config(const std::string& path, MapPin pin = MapPin::Check);
 
 /// The whole configuration as server.yaml text (every key, numbers with the
 /// digits that read back to the same value): load_config() of it gives

@@ -64,8 +64,11 @@ inline constexpr int kMaxRefusalLines = 20;
 const char* default_config_file();
 
 /// Loads the configuration of `options` (config file, then the --strategy and
-/// --map overrides) and validates it. Throws planner::ConfigError.
-planner::PlannerConfig load_server_config(const ServerOptions& options);
+/// --map overrides) and validates it. Throws planner::ConfigError. `pin`:
+/// whether a pinned map is hashed now (Check: --print-config) or left to the
+/// map's loading (Defer: ServerApp, which hashes the bytes it parses, once).
+planner::PlannerConfig load_server_config(const ServerOptions& options,
+                                          planner::MapPin pin = planner::MapPin::Check);
 
 class ServerApp {
  public:

@@ -195,6 +195,13 @@ class Document {
   /// "corridor.yaml"). Throws Error for invalid YAML or a repeated key.
   Document(const std::string& text, std::string origin, Style style = Style::KeyPath);
   /// Reads and parses the file at `path`; Error "<origin>: cannot open the file".
+  /// A file that may be cut short is refused before parsing: its last line
+  /// has no newline; its last significant line is a plain key with nothing
+  /// after the ':' (a block opened and never filled: write "key: ~" for an
+  /// absent value there); or it opens with the document start marker "---"
+  /// and does not close with the end marker "..." (so a file so framed is
+  /// refused at any cut). A cut between complete keys of an unframed file
+  /// cannot be told.
   static Document load(const std::string& path, std::string origin, Style style = Style::KeyPath);
 
   bool is_map() const;
