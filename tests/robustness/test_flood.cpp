@@ -12,6 +12,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
 #include <thread>
 
 using namespace std::chrono_literals;
@@ -32,6 +35,48 @@ constexpr int kBurst = 1000;                   // the robot's own burst after th
 // Every state must be answered; all but this fraction within two periods.
 constexpr double kMaxLateFraction = 0.05;
 constexpr auto kAnswerDeadline = 2s;
+
+// Each thread of process `pid`: its name and the scheduler's times
+// (/proc/PID/task/TID/schedstat: ns on a CPU, ns runnable waiting for one).
+struct ThreadTimes {
+  std::string name;
+  double on_cpu_s = 0.0, waiting_s = 0.0;
+};
+std::map<std::string, ThreadTimes> thread_times(pid_t pid) {
+  constexpr double kNsPerS = 1e9;
+  std::map<std::string, ThreadTimes> threads;
+  std::error_code ec;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task", ec)) {
+    ThreadTimes t;
+    std::ifstream(task.path() / "comm") >> t.name;
+    double run = 0.0, wait = 0.0;
+    std::ifstream(task.path() / "schedstat") >> run >> wait;
+    t.on_cpu_s = run / kNsPerS;
+    t.waiting_s = wait / kNsPerS;
+    threads[task.path().filename().string()] = t;
+  }
+  return threads;
+}
+
+// The server thread that ran most between `before` and `after`, printed:
+// how long it ran and how long it was runnable without a CPU.
+void print_busiest_thread(const std::map<std::string, ThreadTimes>& before,
+                          const std::map<std::string, ThreadTimes>& after, double seconds) {
+  std::vector<std::pair<double, std::string>> busy;
+  for (const auto& [tid, t] : after) {
+    const auto b = before.find(tid);
+    const double run = t.on_cpu_s - (b == before.end() ? 0.0 : b->second.on_cpu_s);
+    busy.emplace_back(run, tid);
+  }
+  std::sort(busy.rbegin(), busy.rend());
+  for (std::size_t i = 0; i < std::min<std::size_t>(2, busy.size()); ++i) {
+    const auto& t = after.at(busy[i].second);
+    const auto b = before.find(busy[i].second);
+    const double wait = t.waiting_s - (b == before.end() ? 0.0 : b->second.waiting_s);
+    std::printf("server thread %s: %.2f s on a CPU, %.2f s runnable waiting for a CPU, in %.0f s\n", t.name.c_str(),
+                busy[i].first, wait, seconds);
+  }
+}
 
 // The first diagnostics that count `plans` plans published.
 std::optional<safewalk::ServerDiagnostics> diagnostics_with(client::Reader<safewalk::ServerDiagnostics>& reader,
@@ -84,6 +129,7 @@ TEST(robustness_flood, LockstepRobotKeepsItsPlansUnderAFloodOfStatesAndCrowds) {
   int periods = 0, misses = 0, unanswered = 0;
   double worst_ms = 0.0, worst_write_ms = 0.0, worst_solve_ms = 0.0;
   long rss_mid = -1;
+  const auto threads_before = thread_times(server->pid());
   const auto flood_start = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() - flood_start < kFloodDuration) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -110,6 +156,8 @@ TEST(robustness_flood, LockstepRobotKeepsItsPlansUnderAFloodOfStatesAndCrowds) {
   }
   const auto flood_end = std::chrono::steady_clock::now();
   const long rss_after = vm_rss_kb(server->pid());
+  print_busiest_thread(threads_before, thread_times(server->pid()),
+                       std::chrono::duration<double>(flood_end - flood_start).count());
   flooding = false;
   flood.join();
   std::printf("flood thread joined %.1f s after the flood\n",
