@@ -170,10 +170,17 @@ TEST_F(security_ros2_bridge, WithCredentialsTheBridgeReachesTheServer) {
   EXPECT_GE(seen.goal_seq, kBridgeGoalSeq);
   const Seen after = walk(kGoalTimeout, [](const Seen& s) { return s.path; });
   EXPECT_TRUE(after.path) << bridge_->stderr_text();
-  const auto report = diagnostics_->wait_for(
-      std::chrono::duration_cast<std::chrono::milliseconds>(kGoalTimeout),
-      [](const dm::DiagnosticArray& a) { return has_key(a, "server_version"); });
-  EXPECT_TRUE(report.has_value()) << "the server's diagnostics never reached /diagnostics";
+  // The server's diagnostics (every --stats-period) join the next plan's
+  // /diagnostics: walk on until one does.
+  bool reported = false;
+  const auto report_deadline = std::chrono::steady_clock::now() + kGoalTimeout;
+  while (!reported && std::chrono::steady_clock::now() < report_deadline) {
+    walk(kSampleWait * 5, [](const Seen&) { return false; });
+    reported = diagnostics_
+                   ->wait_for(1ms, [](const dm::DiagnosticArray& a) { return has_key(a, "server_version"); })
+                   .has_value();
+  }
+  EXPECT_TRUE(reported) << "the server's diagnostics never reached /diagnostics";
 }
 
 // Without credentials the bridge's safewalk side matches nothing of the
