@@ -18,7 +18,10 @@ add_library(safewalk_sim
   src/in_process_driver.cpp
   src/last_plan.cpp
   src/evaluation.cpp
-  src/eval_io.cpp)
+  src/eval_io.cpp
+  src/eval_compare.cpp
+  src/intervals.cpp
+  src/progress_metrics.cpp)
 add_library(safewalk::sim ALIAS safewalk_sim)
 target_include_directories(safewalk_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -9,6 +9,9 @@
 //   safewalk-eval merge --out out/all out/shard0 out/shard1
 //   safewalk-eval ... --pos-noise 0.05 --vel-noise 0.1 --miss-prob 0.1 --miss-periods 3 --latency 0.2
 //       --occlusion all --occlusion-rays 5 --occlusion-fraction 0.6    the sensor (docs/perception.md)
+//   safewalk-eval pool --out out/pooled out/seed1 out/seed2 out/seed3   one summary of several seeds
+//   safewalk-eval compare --out paired.json --a out/a1 out/a2 --b out/b1 out/b2
+//                                    paired comparison on the same crowds (McNemar, paired bootstrap)
 #include "safewalk/planner/config.hpp"
 #include "safewalk/obstacles/obstacle_map.hpp"
 #include "safewalk/sim/eval_io.hpp"
@@ -60,14 +63,33 @@ class ProgressLine {
 
 void print_summary(const std::string& summary_text, const std::string& dir) {
   const auto s = nlohmann::json::parse(summary_text);
-  auto num = [&](const char* key) { return s[key].is_null() ? std::string("-") : s[key].dump(); };
+  // A figure with its 95% interval (summary.json's ci95), "-" when null.
+  auto num = [&](const char* key) {
+    if (s[key].is_null()) return std::string("-");
+    char text[96];
+    const auto& ci = s["ci95"];
+    if (ci.contains(key))
+      std::snprintf(text, sizeof text, "%.3g [%.3g, %.3g]", s[key].get<double>(), ci[key][0].get<double>(),
+                    ci[key][1].get<double>());
+    else
+      std::snprintf(text, sizeof text, "%.3g", s[key].get<double>());
+    return std::string(text);
+  };
   std::cout << "runs " << s["runs"] << ", failures " << s["failures"] << " (rate "
             << num("failure_rate") << "), collisions " << s["collisions"] << " (rate "
             << num("collision_rate") << ")\n"
             << "median anticipation time " << num("median_anticipation_time")
             << " s, median collision velocity robot " << num("median_robot_collision_velocity")
             << " / person " << num("median_person_collision_velocity") << " m/s, false alarms "
-            << s["false_alarms"] << "\n";
+            << s["false_alarms"] << "\n"
+            << "median progress " << num("median_progress") << " m, went backwards " << s["backward_runs"]
+            << " (rate " << num("backward_rate") << "), median smallest clearance to a person "
+            << num("median_min_person_clearance") << " m, median time within d_ref "
+            << num("median_comfort_time") << " s\n";
+  if (s["position_goal_runs"].get<int>() > 0)
+    std::cout << "goals reached " << s["goals_reached"] << " of " << s["position_goal_runs"] << " (rate "
+              << num("goal_reached_rate") << "), median time to goal " << num("median_time_to_goal") << " s\n";
+  std::cout << "(brackets: 95% intervals, Wilson for rates, bootstrap for medians)\n";
   if (s["solve_ms"]["count"].get<int>() > 0)
     std::cout << "solve ms p50 " << s["solve_ms"]["p50"] << " p90 " << s["solve_ms"]["p90"]
               << " p99 " << s["solve_ms"]["p99"] << " max " << s["solve_ms"]["max"] << "\n";
@@ -133,7 +155,17 @@ struct Options {
   std::string merge_out;
   std::vector<std::string> shard_dirs;
   std::string occlusion = "none";  ///< --occlusion, into params.sensor.occlusion
+  std::string pool_out, compare_out;
+  std::vector<std::string> pool_dirs, compare_a, compare_b;
 };
+
+// The subcommands besides the evaluation itself.
+struct Commands {
+  CLI::App* merge = nullptr;
+  CLI::App* pool = nullptr;
+  CLI::App* compare = nullptr;
+};
+
 
 // ---- perception: the sensor model of every run (sim/perception.hpp) ----
 void add_sensor_options(CLI::App& app, Options& o) {
@@ -166,7 +198,8 @@ void add_sensor_options(CLI::App& app, Options& o) {
 }
 // ---- end perception ----
 
-CLI::App* add_options(CLI::App& app, Options& o) {
+
+Commands add_options(CLI::App& app, Options& o) {
   sim::EvalParams& p = o.params;
   app.add_option("--strategy", p.strategy, "safe navigation strategy (default: the configuration's)");
   app.add_option("--crowds", p.crowds, "number of crowds N")->capture_default_str()->check(CLI::Range(1, kMaxCrowds));
@@ -196,7 +229,33 @@ CLI::App* add_options(CLI::App& app, Options& o) {
   auto* merge = app.add_subcommand("merge", "combine shard folders into one evaluation folder");
   merge->add_option("--out", o.merge_out, "merged output folder")->required();
   merge->add_option("shards", o.shard_dirs, "shard folders")->required();
-  return merge;
+  auto* pool = app.add_subcommand("pool", "one summary.json of evaluation folders that differ only in their seed");
+  pool->add_option("--out", o.pool_out, "pooled output folder")->required();
+  pool->add_option("folders", o.pool_dirs, "evaluation folders")->required();
+  auto* compare = app.add_subcommand("compare", "paired comparison of two strategies on the same crowds");
+  compare->add_option("--out", o.compare_out, "JSON file to write (default: standard output only)");
+  compare->add_option("--a", o.compare_a, "evaluation folders of strategy a")->required();
+  compare->add_option("--b", o.compare_b, "evaluation folders of strategy b (the same crowds, in order)")->required();
+  return {merge, pool, compare};
+}
+
+int pool(const Options& o) {
+  sim::pool_outputs(o.pool_out, o.pool_dirs);
+  std::ifstream in(o.pool_out + "/summary.json");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  print_summary(text, o.pool_out);
+  return 0;
+}
+
+int compare(const Options& o) {
+  const std::string text = sim::compare_outputs_json(o.compare_a, o.compare_b);
+  if (!o.compare_out.empty()) {
+    std::ofstream out(o.compare_out);
+    out << text;
+    if (!out) throw sim::EvalError(o.compare_out + ": cannot write");
+  }
+  std::cout << text;
+  return 0;
 }
 
 int merge(const Options& o) {
@@ -246,11 +305,13 @@ int main(int argc, char** argv) {
   CLI::App app{"safewalk-eval: the planner against seeded crowds, in process (thesis 8.2)"};
   Options o;
   o.params.config_file = sim::default_config_file();
-  const CLI::App* merge_command = add_options(app, o);
+  const Commands commands = add_options(app, o);
   safewalk::cli::add_version_flag(app, "safewalk-eval");
   if (const auto done = safewalk::cli::parse(app, argc, argv)) return *done;
   try {
-    if (*merge_command) return merge(o);
+    if (*commands.merge) return merge(o);
+    if (*commands.pool) return pool(o);
+    if (*commands.compare) return compare(o);
     if (!o.replay_dir.empty()) return replay(o);
     if (const std::string why = out_error(o.out); !why.empty()) {
       std::cerr << "safewalk-eval: --out: " << why << "\n";

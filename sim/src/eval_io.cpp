@@ -187,7 +187,24 @@ std::string summary_json(const EvalParams& params, const std::vector<RunRow>& ro
             {"solves_max", figures.solves_max},
             {"iterations_max", figures.iterations_max},
             {"changes_max", figures.changes_max},
-            {"perception", json_io::perception_stats_json(figures.perception)}};
+            {"perception", json_io::perception_stats_json(figures.perception)},
+            {"false_alarm_run_rate", nullable(figures.false_alarm_run_rate)},
+            {"progress_runs", figures.progress_runs},
+            {"backward_runs", figures.backward_runs},
+            {"backward_rate", nullable(figures.backward_rate)},
+            {"median_progress", nullable(figures.median_progress)},
+            {"position_goal_runs", figures.position_goal_runs},
+            {"goals_reached", figures.goals_reached},
+            {"goal_reached_rate", nullable(figures.goal_reached_rate)},
+            {"median_time_to_goal", nullable(figures.median_time_to_goal)},
+            {"median_min_person_clearance", nullable(figures.median_min_person_clearance)},
+            {"median_comfort_time", nullable(figures.median_comfort_time)},
+            {"median_path_length", nullable(figures.median_path_length)},
+            {"median_jerk_squared_integral", nullable(figures.median_jerk_squared_integral)},
+            {"median_run_solve_ms_p50", nullable(figures.median_run_solve_ms_p50)}};
+  json ci = json::object();
+  for (const auto& [name, interval] : figures.ci95) ci[name] = json::array({interval.low, interval.high});
+  s["ci95"] = ci;
   return s.dump(2) + "\n";
 }
 

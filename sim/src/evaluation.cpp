@@ -171,11 +171,49 @@ RunResult replay_run(const EvalParams& params, const CrowdRecord& crowd, std::os
   return run_crowd(params, config, map, crowd, &writer);
 }
 
+namespace {
+
+constexpr std::uint64_t kBootstrapSeed = 0x5afe3a1c;  // base seed of the summary's bootstrap intervals
+
+// Wilson intervals of the rates, bootstrap intervals of the medians (one
+// seed per figure, from its position in this list).
+void add_intervals(EvalSummary& s, const std::vector<std::pair<const char*, std::vector<double>>>& medians) {
+  auto rate = [&](const char* name, std::size_t k, std::size_t n) {
+    if (const auto i = wilson_interval(k, n)) s.ci95[name] = *i;
+  };
+  rate("failure_rate", s.failures, s.runs);
+  rate("collision_rate", s.collisions, s.runs);
+  rate("false_alarm_run_rate", s.false_alarm_runs, s.runs);
+  rate("backward_rate", s.backward_runs, s.progress_runs);
+  rate("goal_reached_rate", s.goals_reached, s.position_goal_runs);
+  for (std::size_t m = 0; m < medians.size(); ++m)
+    if (const auto i = bootstrap_median_interval(medians[m].second, derive_seed(kBootstrapSeed, m)))
+      s.ci95[medians[m].first] = *i;
+}
+
+}  // namespace
+
 EvalSummary summarize(const std::vector<RunRow>& rows) {
   EvalSummary s;
   std::vector<double> anticipation, robot_v, person_v, speeds;
+  std::vector<double> progress, time_to_goal, clearance, comfort, path, jerk, run_solve;
   for (const auto& row : rows) {
     const RunResult& r = row.result;
+    if (r.progress) {
+      ++s.progress_runs;
+      if (*r.progress < 0.0) ++s.backward_runs;
+      progress.push_back(*r.progress);
+    }
+    if (r.position_goal) ++s.position_goal_runs;
+    if (r.goal_reached()) {
+      ++s.goals_reached;
+      time_to_goal.push_back(r.goal_reached_time);
+    }
+    if (r.min_person_clearance) clearance.push_back(*r.min_person_clearance);
+    comfort.push_back(r.comfort_time);
+    path.push_back(r.distance);
+    jerk.push_back(r.jerk_squared_integral);
+    if (const auto p50 = median(r.solve_ms)) run_solve.push_back(*p50);
     s.states_sent += r.states_sent;
     s.plans_received += r.plans_received;
     s.solve_ms.insert(s.solve_ms.end(), r.solve_ms.begin(), r.solve_ms.end());
@@ -210,6 +248,29 @@ EvalSummary summarize(const std::vector<RunRow>& rows) {
   s.median_robot_collision_velocity = median(robot_v);
   s.median_person_collision_velocity = median(person_v);
   s.median_mean_speed_after_3s = median(speeds);
+  if (!rows.empty()) s.false_alarm_run_rate = static_cast<double>(s.false_alarm_runs) / static_cast<double>(s.runs);
+  if (s.progress_runs > 0)
+    s.backward_rate = static_cast<double>(s.backward_runs) / static_cast<double>(s.progress_runs);
+  if (s.position_goal_runs > 0)
+    s.goal_reached_rate = static_cast<double>(s.goals_reached) / static_cast<double>(s.position_goal_runs);
+  s.median_progress = median(progress);
+  s.median_time_to_goal = median(time_to_goal);
+  s.median_min_person_clearance = median(clearance);
+  s.median_comfort_time = median(comfort);
+  s.median_path_length = median(path);
+  s.median_jerk_squared_integral = median(jerk);
+  s.median_run_solve_ms_p50 = median(run_solve);
+  add_intervals(s, {{"median_anticipation_time", anticipation},
+                    {"median_robot_collision_velocity", robot_v},
+                    {"median_person_collision_velocity", person_v},
+                    {"median_mean_speed_after_3s", speeds},
+                    {"median_progress", progress},
+                    {"median_time_to_goal", time_to_goal},
+                    {"median_min_person_clearance", clearance},
+                    {"median_comfort_time", comfort},
+                    {"median_path_length", path},
+                    {"median_jerk_squared_integral", jerk},
+                    {"median_run_solve_ms_p50", run_solve}});
   return s;
 }
 

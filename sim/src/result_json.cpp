@@ -177,6 +177,12 @@ json run_result_json(const RunResult& r, ResultDetail detail) {
             {"first_alarm_time", time_or_null(r.first_alarm_time)},
             {"anticipation_time", nullable(r.anticipation_time())},
             {"goal_reached_time", time_or_null(r.goal_reached_time)},
+            {"position_goal", r.position_goal},
+            {"goal_reached", r.position_goal ? json(r.goal_reached() ? 1 : 0) : json(nullptr)},
+            {"progress", nullable(r.progress)},
+            {"min_person_clearance", nullable(r.min_person_clearance)},
+            {"comfort_time", r.comfort_time},
+            {"jerk_squared_integral", r.jerk_squared_integral},
             {"min_obstacle_clearance", nullable(r.min_obstacle_clearance)},
             {"capture_point_in_support", r.capture_point_in_support},
             {"states_sent", r.states_sent},
@@ -210,6 +216,11 @@ RunResult run_result_from_json(const json& j) {
   if (const json& c = j.at("collision"); !c.is_null()) r.collision = collision_from(c);
   r.goal_reached_time = time_or_minus_one(j.at("goal_reached_time"));
   r.min_obstacle_clearance = nullable_from(j.at("min_obstacle_clearance"));
+  r.position_goal = j.at("position_goal").get<bool>();
+  r.progress = nullable_from(j.at("progress"));
+  r.min_person_clearance = nullable_from(j.at("min_person_clearance"));
+  r.comfort_time = j.at("comfort_time").get<double>();
+  r.jerk_squared_integral = j.at("jerk_squared_integral").get<double>();
   r.states_sent = j.at("states_sent").get<std::uint64_t>();
   r.plans_received = j.at("plans_received").get<std::uint64_t>();
   r.plans_stale = j.at("plans_stale").get<std::uint64_t>();

@@ -43,7 +43,8 @@ WorldRun::WorldRun(const Scenario& scenario, const planner::PlannerConfig& confi
       periods_(period_count(scenario.duration, config.mpc.tau)),
       people_(initial_crowd(scenario)),
       plant_(scenario.start_com, scenario.start_support, scenario.start_step_elapsed, 0.0),
-      sensor_(make_sensor()) {
+      sensor_(make_sensor()),
+      metrics_(config.robot.robot_radius, config.robot.person_radius, config.crowd.comfort_distance) {
   for (auto& p : people_)
     if (p.radius <= 0.0) p.radius = robot_.person_radius;
   if (map_) {
@@ -126,6 +127,7 @@ WorldRun::Period WorldRun::observe(std::uint64_t k, double t) {
   const std::optional<double> wall_clearance = check_obstacles(p, had_failure);
   if (!had_failure) check_constraints(p);
   check_goal(p);
+  metrics_.observe(t, p.x.position, people_, active_goal_);
 
   StepRecord& record = p.record;
   record.t = t;
@@ -387,11 +389,13 @@ void WorldRun::log_period(const Period& p) const {
 void WorldRun::apply(const Guidance& g) {
   const Vec2 before = plant_.com().position;
   just_switched_ = plant_.advance(g.jerk, tau_, g.next) == FootEvent::Switched;
+  metrics_.apply(g.jerk, tau_);
   result_.distance += (plant_.com().position - before).norm();
   move_crowd(people_, tau_);
 }
 
 RunResult WorldRun::finish() {
+  metrics_.write(result_);
   result_.final_com = plant_.com();
   result_.perception = sensor_.stats();
   result_.final_support = plant_.support();

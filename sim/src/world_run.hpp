@@ -13,6 +13,7 @@
 #include "safewalk/sim/run_log.hpp"
 #include "safewalk/sim/world.hpp"
 
+#include "progress_metrics.hpp"
 #include "reply_check.hpp"
 
 #include <cstdint>
@@ -109,6 +110,7 @@ class WorldRun {
   LastPlan last_plan_;  ///< the last plan followed from its sample 0, and its continuation
   bool planner_lost_ = false;  ///< the driver reported the planner lost, and no plan came since
   planner::CrowdObservation observation_;
+  ProgressMetrics metrics_;  ///< progress and comfort figures, once per period
 };
 
 }  // namespace safewalk::sim

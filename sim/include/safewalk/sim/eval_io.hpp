@@ -24,11 +24,13 @@ namespace safewalk::sim {
 
 /// Columns of runs.csv, in order. An empty cell is a null (no failure time,
 /// no collision, no solve time) or the failure of a run that did not fail.
-inline constexpr std::array<const char*, 28> kRunsCsvColumns = {
+inline constexpr std::array<const char*, 34> kRunsCsvColumns = {
     "index", "seed", "outcome", "failure", "failure_time", "first_alarm_time", "anticipation_time",
     "collision_person_id", "collision_robot_velocity", "collision_person_velocity", "false_alarm", "alarms",
-    "states_sent", "plans_received", "distance", "mean_speed_after_3s", "solves_max", "iterations_max",
-    "changes_max",
+    "states_sent", "plans_received", "distance", "mean_speed_after_3s",
+    // progress and comfort (progress_metrics.hpp)
+    "progress", "goal_reached", "goal_reached_time", "min_person_clearance", "comfort_time",
+    "jerk_squared_integral", "solves_max", "iterations_max", "changes_max",
     // perception (perception.hpp): coverage of D_p + D_v t, the sensor's counts
     "perception_coverage", "perception_sample_coverage", "perception_max_error", "perception_occluded",
     "perception_missed",
@@ -50,6 +52,20 @@ CrowdRecord read_crowd(const std::string& dir, int index);
 /// into `out` exactly as one unsharded run writes it; throws EvalError when
 /// parameters differ, an index repeats or is missing.
 void merge_outputs(const std::string& out, const std::vector<std::string>& shard_dirs);
+
+/// Pools evaluation folders that differ only in their seed (and crowd
+/// count): writes out/summary.json, the summary of all their runs together
+/// (params of the first folder, plus "pooled_from": the folders and
+/// "seeds": their seeds); throws EvalError when other parameters differ.
+void pool_outputs(const std::string& out, const std::vector<std::string>& dirs);
+
+/// The paired comparison of two strategies on the same crowds: folder a[i]
+/// against b[i], which must share the crowds (seed, crowds, persons, crowd
+/// speed and spread, duration, reference speed, perception range: EvalError
+/// otherwise), crowd by crowd over all pairs of folders; failures compared by
+/// compare_paired (McNemar's exact test, paired bootstrap of the rate
+/// difference a - b). Returns the JSON text (docs/results.md, metrics).
+std::string compare_outputs_json(const std::vector<std::string>& a, const std::vector<std::string>& b);
 
 /// summary.json's content.
 std::string summary_json(const EvalParams& params, const std::vector<RunRow>& rows);

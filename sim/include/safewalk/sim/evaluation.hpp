@@ -7,6 +7,7 @@
 #pragma once
 
 #include "safewalk/planner/config.hpp"
+#include "safewalk/sim/intervals.hpp"
 #include "safewalk/sim/scenario.hpp"
 #include "safewalk/sim/world.hpp"
 
@@ -124,7 +125,28 @@ struct EvalSummary {
   std::uint32_t iterations_max = 0;        ///< ... iterations_max (of one solve)
   std::uint32_t changes_max = 0;           ///< ... changes_max (of one solve)
   PerceptionStats perception;              ///< the runs' sensor counts and coverage, pooled
+  // Progress and comfort (RunResult's progress metrics).
+  std::optional<double> false_alarm_run_rate;  ///< false_alarm_runs / runs
+  std::size_t progress_runs = 0;           ///< runs with a progress (a goal with a direction)
+  std::size_t backward_runs = 0;           ///< ... whose progress < 0
+  std::optional<double> backward_rate;     ///< backward_runs / progress_runs
+  std::optional<double> median_progress;   ///< m, over progress_runs
+  std::size_t position_goal_runs = 0;      ///< runs with a position goal
+  std::size_t goals_reached = 0;           ///< ... that reached it
+  std::optional<double> goal_reached_rate; ///< goals_reached / position_goal_runs
+  std::optional<double> median_time_to_goal;           ///< s, over the goals reached
+  std::optional<double> median_min_person_clearance;   ///< m, over runs with people
+  std::optional<double> median_comfort_time;           ///< s
+  std::optional<double> median_path_length;            ///< m (RunResult::distance)
+  std::optional<double> median_jerk_squared_integral;  ///< m^2/s^5
+  std::optional<double> median_run_solve_ms_p50;       ///< ms, the runs' median solve times
+  /// 95% intervals, keyed by the figure's summary.json name: Wilson for the
+  /// rates, percentile bootstrap (kBootstrapResamples, seeded) for the
+  /// medians; figures without a value have none.
+  std::map<std::string, Interval> ci95;
 };
+/// The figures of `rows` (the bootstrap seeds are fixed: the same rows give
+/// the same intervals).
 EvalSummary summarize(const std::vector<RunRow>& rows);
 
 /// One run again, with its full log written to `log` (may be null).

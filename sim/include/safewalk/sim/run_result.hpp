@@ -54,6 +54,18 @@ struct RunResult {
   double distance = 0.0;                    ///< CoM path length (m)
   std::optional<double> mean_speed_after_3s;///< |c(T) - c(3)| / (T - 3) (m/s), T > 3 s
   std::optional<double> mean_forward_speed_after_3s;  ///< (c_x(T) - c_x(3)) / (T - 3)
+  // Progress and comfort (sim/src/progress_metrics.hpp; docs/results.md, metrics).
+  /// m: signed distance covered along the reference, sum over periods of
+  /// (c(t_k+1) - c(t_k)) . u_k, u_k the unit reference of the goal in force
+  /// (velocity goal: its direction; position goal: towards the goal);
+  /// nullopt when no goal with a direction was ever in force.
+  std::optional<double> progress;
+  bool position_goal = false;               ///< a position goal was in force at some time
+  /// m: smallest clearance to any person over the logged states,
+  /// |c - m| - (D_robot + D_person) (< 0: a collision); nullopt without people.
+  std::optional<double> min_person_clearance;
+  double comfort_time = 0.0;                ///< s with a person's centre closer than d_ref to the CoM
+  double jerk_squared_integral = 0.0;       ///< sum over periods of |j|^2 tau (m^2/s^5)
   ComState final_com;
   Footstep final_support;
   bool capture_point_in_support = false;    ///< xi(T) in the support foot (7.11a rectangle)
@@ -67,6 +79,8 @@ struct RunResult {
   bool failed() const { return outcome != Outcome::Completed; }
   /// A run that did not fail but raised alarms (section 8.2's false alarms).
   bool false_alarm() const { return !failed() && alarms > 0; }
+  /// A position goal was in force and reached (goal_reached_time >= 0).
+  bool goal_reached() const { return position_goal && goal_reached_time >= 0.0; }
 };
 const char* to_string(RunResult::Outcome outcome);  ///< "completed", "collision", "failure"
 
