@@ -2,8 +2,9 @@
 """Turns safewalk-eval outputs into the thesis's tables and figure.
 
   results.py tables DIR OUT.md [NOTE]
-                                 tables 8.5 / 8.6 beside the thesis's values
-                                 (NOTE: a line written above them)
+                                 tables 8.5 / 8.6 beside the thesis's values from
+                                 scripts/reproduce_tables.sh's DIR/seed<S>/, DIR/pooled/
+                                 and DIR/paired/ (NOTE: a line written above them)
   results.py fov DIR OUT.png     figure 8.1: failure rate and median
                                  anticipation time against the field of view
 """
@@ -40,6 +41,13 @@ DP = ["0", "0.15", "0.30"]
 DV = ["0", "0.05", "0.10"]
 
 
+# The paired comparisons of the tables (safewalk-eval compare): (a, b, what
+# the thesis reports for a and b).
+PAIRS = [("mitigation", "emergency_stop"), ("deferrable_stop", "emergency_stop"),
+         ("mitigation_relaxed", "mitigation")]
+HEADLINE = ("0.15", "0.10")  # the setting of the headline claim (thesis: mitigation 2% vs emergency stop 38%)
+
+
 def fmt(v, digits=2):
     if v is None:
         return "-"
@@ -47,33 +55,135 @@ def fmt(v, digits=2):
     return text[1:] if text.startswith("-") and float(text) == 0.0 else text  # no "-0.00" for round-off
 
 
+def load(path):
+    return json.load(open(path)) if os.path.exists(path) else None
+
+
+def seeds_of(root):
+    """The seed folders of a reproduction (root/seed<S>/), in seed order."""
+    names = [n for n in os.listdir(root) if n.startswith("seed") and n[4:].isdigit()]
+    return sorted(names, key=lambda n: int(n[4:]))
+
+
+def pct(s, key):
+    """'rate% [low, high]' of a summary's rate and its ci95, in percent."""
+    v, ci = s.get(key), s.get("ci95", {}).get(key)
+    if v is None:
+        return "-"
+    return f"{100 * v:.0f} [{100 * ci[0]:.0f}, {100 * ci[1]:.0f}]" if ci else f"{100 * v:.0f}"
+
+
+def med(s, key, digits=2):
+    """'median [low, high]' of a summary's median and its ci95."""
+    v, ci = s.get(key), s.get("ci95", {}).get(key)
+    if v is None:
+        return "-"
+    return f"{fmt(v, digits)} [{fmt(ci[0], digits)}, {fmt(ci[1], digits)}]" if ci else fmt(v, digits)
+
+
+def against(thesis, s, key, scale=1.0, digits=2):
+    """The thesis's value, marked '†' when outside our pooled 95% interval of key."""
+    if thesis is None:
+        return "-"
+    text = f"{thesis:.0f}" if scale == 100 else fmt(thesis, digits)
+    ci = s.get("ci95", {}).get(key)
+    outside = ci is not None and not (scale * ci[0] - 1e-9 <= thesis <= scale * ci[1] + 1e-9)
+    return text + " †" if outside else text
+
+
+def p_text(p):
+    return f"{p:.2g}" if p >= 1e-4 else "<1e-4"
+
+
+def paired_row(label, c):
+    lo, hi = c["rate_difference_ci95"] or (None, None)
+    return (f"| {label} | {c['pairs']} | {100 * c['a_failure_rate']:.0f} | {100 * c['b_failure_rate']:.0f} "
+            f"| {c['a_only']} | {c['b_only']} | {100 * c['rate_difference']:+.0f} [{100 * lo:+.0f}, {100 * hi:+.0f}] "
+            f"| {p_text(c['mcnemar_p'])} |")
+
+
 def tables(root, out_md, note=""):
+    seeds = seeds_of(root)
+    if not seeds:
+        sys.exit(f"results.py: {root} has no seed<S>/ folder (scripts/reproduce_tables.sh writes them)")
+    pooled_root = os.path.join(root, "pooled")
+    wall = load(os.path.join(root, "wall_seconds.json"))
     lines = [note, ""] if note else []
+    runs = [load(os.path.join(pooled_root, f"{st}_dp{dp}_dv{dv}", "summary.json"))
+            for st in TITLES for dp in DP for dv in DV]
+    crowds = {s["params"]["crowds"] for s in runs if s}
+    lines += [f"Seeds {', '.join(n[4:] for n in seeds)} x {', '.join(str(c) for c in sorted(crowds))} crowds per "
+              "setting. Failure %: pooled over the seeds with its 95% Wilson interval, then each seed's rate; "
+              "velocities, progress: pooled medians with 95% percentile-bootstrap intervals. "
+              "† marks a thesis value outside our pooled 95% interval (the thesis's value taken as exact: "
+              "its own 100 runs add about ±9 points of noise to a rate). Progress: signed distance covered "
+              "along the reference (m, median); backwards: runs whose progress is negative (%). "
+              "Metrics: docs/results.md.", ""]
     for strategy, title in TITLES.items():
-        if not any(os.path.exists(os.path.join(root, f"{strategy}_dp{dp}_dv{dv}", "summary.json"))
-                   for dp in DP for dv in DV):
+        cells = [(dp, dv) for dp in DP for dv in DV
+                 if os.path.exists(os.path.join(pooled_root, f"{strategy}_dp{dp}_dv{dv}", "summary.json"))]
+        if not cells:
             continue  # a strategy this run did not include
         lines += [f"### {title}", "",
-                  "| D_p [m] | D_v [m/s] | robot v, ours | robot v, thesis | person v, ours | person v, thesis "
-                  "| failure %, ours | failure %, thesis | collisions %, ours | other failures | solve p50 / p99 [ms] |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|"]
-        for dp in DP:
-            for dv in DV:
-                path = os.path.join(root, f"{strategy}_dp{dp}_dv{dv}", "summary.json")
-                if not os.path.exists(path):
-                    continue
-                s = json.load(open(path))
-                t = THESIS[strategy][(float(dp), float(dv))]
-                kinds = {k: v for k, v in s.get("failure_kinds", {}).items() if k != "collision"}
-                other = ", ".join(f"{k} {v}" for k, v in sorted(kinds.items())) or "0"
-                lines.append(
-                    f"| {dp} | {dv} | {fmt(s['median_robot_collision_velocity'])} | {fmt(t[0])} "
-                    f"| {fmt(s['median_person_collision_velocity'])} | {fmt(t[1])} "
-                    f"| {100 * s['failure_rate']:.0f} | {t[2]} | {100 * s['collision_rate']:.0f} | {other} "
-                    f"| {s['solve_ms']['p50']:.2f} / {s['solve_ms']['p99']:.2f} |")
+                  "| D_p [m] | D_v [m/s] | failure %, ours [95%] | per seed | failure %, thesis "
+                  "| collisions % | other failures | robot v, ours | robot v, thesis | person v, ours "
+                  "| person v, thesis | progress [m] | backwards % | solve p50 / p99 [ms] |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        for dp, dv in cells:
+            cell = f"{strategy}_dp{dp}_dv{dv}"
+            s = load(os.path.join(pooled_root, cell, "summary.json"))
+            per_seed = [load(os.path.join(root, n, cell, "summary.json")) for n in seeds]
+            per_seed_text = " / ".join(f"{100 * p['failure_rate']:.0f}" if p else "-" for p in per_seed)
+            t = THESIS[strategy][(float(dp), float(dv))]
+            kinds = {k: v for k, v in s.get("failure_kinds", {}).items() if k != "collision"}
+            other = ", ".join(f"{k} {v}" for k, v in sorted(kinds.items())) or "0"
+            lines.append(
+                f"| {dp} | {dv} | {pct(s, 'failure_rate')} | {per_seed_text} | {against(t[2], s, 'failure_rate', 100)} "
+                f"| {100 * s['collision_rate']:.0f} | {other} "
+                f"| {med(s, 'median_robot_collision_velocity')} | {against(t[0], s, 'median_robot_collision_velocity')} "
+                f"| {med(s, 'median_person_collision_velocity')} | {against(t[1], s, 'median_person_collision_velocity')} "
+                f"| {med(s, 'median_progress')} | {pct(s, 'backward_rate')} "
+                f"| {s['solve_ms']['p50']:.2f} / {s['solve_ms']['p99']:.2f} |")
         lines.append("")
+    paired = paired_section(root, seeds)
+    if paired:
+        lines += paired
+    if wall:
+        lines += [f"Wall clock: {wall['seconds']} s for {wall['evaluations']} evaluations of {wall['crowds']} crowds "
+                  f"with --jobs {wall['jobs']} (a shared machine: an indication only).", ""]
     open(out_md, "w").write("\n".join(lines))
     print(f"wrote {out_md}")
+
+
+def paired_section(root, seeds):
+    """Paired comparisons (same crowds, crowd by crowd): the headline setting per
+    seed and pooled, then every setting pooled."""
+    paired_root = os.path.join(root, "paired")
+    if not os.path.isdir(paired_root):
+        return []
+    header = ["| comparison | pairs | a failure % | b failure % | a only | b only | a - b, points [95%] "
+              "| McNemar p |", "|---|---|---|---|---|---|---|---|"]
+    lines = ["### Paired comparisons on the same crowds", "",
+             "Strategy a against strategy b on the same crowds: crowds where only a failed, only b failed, "
+             "the difference of the failure rates with its 95% paired-bootstrap interval, McNemar's exact "
+             "test (two-sided) on the discordant crowds.", ""]
+    dp, dv = HEADLINE
+    for a, b in PAIRS:
+        rows = []
+        for n in seeds + ["pooled"]:
+            c = load(os.path.join(paired_root, f"{a}_vs_{b}_dp{dp}_dv{dv}_{n}.json"))
+            if c:
+                rows.append(paired_row(f"{a} vs {b}, D_p {dp}, D_v {dv}, {'seeds pooled' if n == 'pooled' else n}", c))
+        for pdp in DP:
+            for pdv in DV:
+                if (pdp, pdv) == HEADLINE:
+                    continue
+                c = load(os.path.join(paired_root, f"{a}_vs_{b}_dp{pdp}_dv{pdv}_pooled.json"))
+                if c:
+                    rows.append(paired_row(f"{a} vs {b}, D_p {pdp}, D_v {pdv}, seeds pooled", c))
+        if rows:
+            lines += header + rows + [""]
+    return lines if len(lines) > 4 else []
 
 
 def fov(root, out_png):

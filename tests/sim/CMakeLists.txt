@@ -5,7 +5,7 @@
 safewalk_add_test(test_sim_units
   SOURCES test_plant.cpp test_constraints.cpp test_crowd.cpp test_scenario.cpp test_world.cpp
           test_runlog_checker.cpp test_world_obstacles.cpp test_events.cpp test_results_io.cpp
-          test_export_csv.cpp
+          test_export_csv.cpp test_intervals.cpp test_progress_metrics.cpp test_eval_compare.cpp
   LIBS safewalk::sim nlohmann_json::nlohmann_json
   LABELS sim)
 target_compile_definitions(test_sim_units PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}")
@@ -36,7 +36,7 @@ safewalk_add_test(test_sim_plot
 target_compile_definitions(test_sim_plot PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}")
 
 safewalk_add_test(test_sim_closed_loop
-  SOURCES test_acceptance.cpp test_eval.cpp test_perception_eval.cpp
+  SOURCES test_acceptance.cpp test_eval.cpp test_perception_eval.cpp test_eval_progress.cpp
   LIBS safewalk::sim nlohmann_json::nlohmann_json
   LABELS sim slow)
 target_compile_definitions(test_sim_closed_loop PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}"

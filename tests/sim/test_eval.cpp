@@ -86,8 +86,11 @@ TEST(Eval, ResultsDoNotDependOnThreadsAndShardsMergeToTheSameOutput) {
   EXPECT_EQ(csv_without_times(dir / "full" / "runs.csv"), csv_without_times(dir / "merged" / "runs.csv"));
   json full = json::parse(text_of(dir / "full" / "summary.json"));
   json merged = json::parse(text_of(dir / "merged" / "summary.json"));
-  full.erase("solve_ms");
-  merged.erase("solve_ms");
+  for (json* summary : {&full, &merged}) {  // the wall-clock solve times
+    summary->erase("solve_ms");
+    summary->erase("median_run_solve_ms_p50");
+    summary->at("ci95").erase("median_run_solve_ms_p50");
+  }
   EXPECT_EQ(full, merged);
   // Merging a shard twice or missing one is refused.
   EXPECT_THROW(merge_outputs((dir / "bad").string(), {(dir / "shard0").string()}), EvalError);

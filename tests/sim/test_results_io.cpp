@@ -66,6 +66,11 @@ RunResult collision_result() {
   r.final_com = {Vec2(3.1, -0.2), Vec2(0.41, 0.03), Vec2(-0.7, 0.11)};
   r.final_support = Footstep{Vec2(3.2, -0.15), 0.05, safewalk::planner::Side::Right, 6.4, 0.8};
   r.capture_point_in_support = true;
+  r.progress = -1.2345678;
+  r.position_goal = true;
+  r.min_person_clearance = -0.0123456;
+  r.comfort_time = 2.7;
+  r.jerk_squared_integral = 123.456789;
   return r;
 }
 
@@ -119,6 +124,11 @@ void expect_same(const RunResult& a, const RunResult& b) {
   EXPECT_EQ(a.final_support.start_time, b.final_support.start_time);
   EXPECT_EQ(a.final_support.duration, b.final_support.duration);
   EXPECT_EQ(a.capture_point_in_support, b.capture_point_in_support);
+  EXPECT_EQ(a.progress, b.progress);
+  EXPECT_EQ(a.position_goal, b.position_goal);
+  EXPECT_EQ(a.min_person_clearance, b.min_person_clearance);
+  EXPECT_EQ(a.comfort_time, b.comfort_time);
+  EXPECT_EQ(a.jerk_squared_integral, b.jerk_squared_integral);
 }
 
 std::set<std::string> keys(const json& j) {
@@ -167,7 +177,8 @@ TEST(RunResultJson, SummaryIsTheFullJsonWithoutTheRowsDetail) {
                                    "final_com", "final_com_vel", "mean_speed_after_3s",
                                    "mean_forward_speed_after_3s", "failures", "collisions", "alarms",
                                    "first_alarm_time", "anticipation_time", "goal_reached_time",
-                                   "min_obstacle_clearance", "capture_point_in_support", "states_sent",
+                                   "position_goal", "goal_reached", "progress", "min_person_clearance",
+                                   "comfort_time", "jerk_squared_integral", "min_obstacle_clearance", "capture_point_in_support", "states_sent",
                                    "plans_received", "plans_stale", "solve_ms", "wait_ms", "solves_max",
                                    "iterations_max", "changes_max", "collision", "perception"}));
   for (const auto& [key, value] : summary.items()) {
@@ -291,6 +302,14 @@ TEST(EvalIo, RowsWrittenAndReadBackAreTheSameAndTheCsvHasTheirFields) {
   EXPECT_EQ(table[2]["failure"], "cop_outside_support");
   EXPECT_EQ(table[2]["anticipation_time"], "0.0");
   EXPECT_EQ(table[2]["solve_ms_p50"], "");
+  EXPECT_EQ(table[0]["progress"], "-1.2345678");
+  EXPECT_EQ(table[0]["goal_reached"], "1");  // a position goal, reached at 1.7 s
+  EXPECT_EQ(table[0]["goal_reached_time"], "1.7");
+  EXPECT_EQ(table[0]["min_person_clearance"], "-0.0123456");
+  EXPECT_EQ(table[0]["comfort_time"], "2.7");
+  EXPECT_EQ(table[0]["jerk_squared_integral"], "123.456789");
+  EXPECT_EQ(table[1]["goal_reached"], "");  // no position goal
+  EXPECT_EQ(table[1]["progress"], "");      // no goal with a direction
 
   // The same names in runs.jsonl and in the run log's summary line.
   const auto jsonl = read_lines(dir / "runs.jsonl");
