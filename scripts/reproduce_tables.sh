@@ -22,6 +22,8 @@
 #   SAFEWALK_TABLE_NOTE="..."       a line written above the markdown's tables
 #   SAFEWALK_TABLE_CELLS="DP:DV ..." the uncertainty settings to run (default: the nine, e.g.
 #                                   "0.15:0.10 0:0" for the headline's and the no-uncertainty one)
+#   SAFEWALK_TABLE_RUN=0            run nothing: pool, compare and write the markdown from the
+#                                   evaluations present (cells missing a seed are left out)
 #   SAFEWALK_TABLE_RESUME=1         keep the evaluations whose summary.json exists (an
 #                                   interrupted reproduction goes on where it stopped)
 set -euo pipefail
@@ -37,6 +39,7 @@ md=${SAFEWALK_TABLE_MD:-docs/results_tables.md}
 dv_scale=${SAFEWALK_TABLE_DV_SCALE:-1}
 note=${SAFEWALK_TABLE_NOTE:-}
 resume=${SAFEWALK_TABLE_RESUME:-0}
+run=${SAFEWALK_TABLE_RUN:-1}
 cells=${SAFEWALK_TABLE_CELLS:-0:0 0:0.05 0:0.10 0.15:0 0.15:0.05 0.15:0.10 0.30:0 0.30:0.05 0.30:0.10}
 [ -x "$eval_bin" ] || { echo "reproduce_tables: $eval_bin not built (run scripts/bootstrap)" >&2; exit 1; }
 [ -f "$config" ] || { echo "reproduce_tables: no configuration $config" >&2; exit 1; }
@@ -57,6 +60,7 @@ for cell in $cells; do
   dv=${cell##*:}
   for seed in $seeds; do
     for strategy in $strategies; do
+      [ "$run" = 1 ] || continue
       out=$out_root/seed$seed/${strategy}_dp${dp}_dv${dv}
       run_dv=$(awk -v a="$dv" -v k="$dv_scale" 'BEGIN { printf "%.6g", a * k }')
       if [ "$resume" = 1 ] && [ -f "$out/summary.json" ]; then echo "== $out: kept"; continue; fi
@@ -69,10 +73,14 @@ for cell in $cells; do
   done
 done
 end=$(date +%s)
+[ "$n" -gt 0 ] || { echo "tables: no evaluation run"; start=$end; }
 echo "tables: $((end - start)) s wall clock for $n x $crowds runs with --jobs $jobs ($config)"
-printf '{"seconds": %d, "evaluations": %d, "crowds": %d, "jobs": %d}\n' \
+[ "$n" -eq 0 ] || printf '{"seconds": %d, "evaluations": %d, "crowds": %d, "jobs": %d}\n' \
   "$((end - start))" "$n" "$crowds" "$jobs" > "$out_root/wall_seconds.json"
 # Pooled summaries and paired comparisons (safewalk-eval pool / compare).
+complete() {  # every folder holds an evaluation
+  for f in "$@"; do [ -f "$f/summary.json" ] || return 1; done
+}
 rm -rf "$out_root/pooled" "$out_root/paired"
 mkdir -p "$out_root/paired"
 for strategy in $strategies; do
@@ -80,6 +88,7 @@ for strategy in $strategies; do
     name=${strategy}_dp${cell%%:*}_dv${cell##*:}
     folders=()
     for seed in $seeds; do folders+=("$out_root/seed$seed/$name"); done
+    complete "${folders[@]}" || continue
     "$eval_bin" pool --out "$out_root/pooled/$name" "${folders[@]}" > /dev/null
   done
 done
@@ -96,9 +105,11 @@ for pair in mitigation:emergency_stop deferrable_stop:emergency_stop mitigation_
     for seed in $seeds; do
       a_dirs+=("$out_root/seed$seed/${a}_dp${dp}_dv${dv}")
       b_dirs+=("$out_root/seed$seed/${b}_dp${dp}_dv${dv}")
+      complete "${a_dirs[-1]}" "${b_dirs[-1]}" || continue
       "$eval_bin" compare --out "$out_root/paired/${a}_vs_${b}_dp${dp}_dv${dv}_seed$seed.json" \
         --a "${a_dirs[-1]}" --b "${b_dirs[-1]}" > /dev/null
     done
+    complete "${a_dirs[@]}" "${b_dirs[@]}" || continue
     "$eval_bin" compare --out "$out_root/paired/${a}_vs_${b}_dp${dp}_dv${dv}_pooled.json" \
       --a "${a_dirs[@]}" --b "${b_dirs[@]}" > /dev/null
   done

@@ -116,7 +116,7 @@ def tables(root, out_md, note=""):
               "setting. Failure %: pooled over the seeds with its 95% Wilson interval, then each seed's rate; "
               "velocities, progress: pooled medians with 95% percentile-bootstrap intervals. "
               "† marks a thesis value outside our pooled 95% interval (the thesis's value taken as exact: "
-              "its own 100 runs add about ±9 points of noise to a rate). Progress: signed distance covered "
+              "its own 100 runs add up to about ±10 points of noise to a rate, and a value just outside can still be noise). Progress: signed distance covered "
               "along the reference (m, median); backwards: runs whose progress is negative (%). "
               "Metrics: docs/results.md.", ""]
     for strategy, title in TITLES.items():

@@ -61,7 +61,8 @@ class ProgressLine {
   std::optional<double> last_;  // elapsed s at the last line, none before the first
 };
 
-void print_summary(const std::string& summary_text, const std::string& dir) {
+void print_summary(const std::string& summary_text, const std::string& dir,
+                   const char* files = "{runs.csv,summary.json,crowds.jsonl,runs.jsonl,params.json}") {
   const auto s = nlohmann::json::parse(summary_text);
   // A figure with its 95% interval (summary.json's ci95), "-" when null.
   auto num = [&](const char* key) {
@@ -93,7 +94,7 @@ void print_summary(const std::string& summary_text, const std::string& dir) {
   if (s["solve_ms"]["count"].get<int>() > 0)
     std::cout << "solve ms p50 " << s["solve_ms"]["p50"] << " p90 " << s["solve_ms"]["p90"]
               << " p99 " << s["solve_ms"]["p99"] << " max " << s["solve_ms"]["max"] << "\n";
-  std::cout << "wrote " << dir << "/{runs.csv,summary.json,crowds.jsonl,runs.jsonl,params.json}\n";
+  std::cout << "wrote " << dir << "/" << files << "\n";
 }
 
 constexpr int kMaxJobs = 1024;        // more worker threads than any machine here has cores
@@ -243,7 +244,7 @@ int pool(const Options& o) {
   sim::pool_outputs(o.pool_out, o.pool_dirs);
   std::ifstream in(o.pool_out + "/summary.json");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  print_summary(text, o.pool_out);
+  print_summary(text, o.pool_out, "summary.json");
   return 0;
 }
 
