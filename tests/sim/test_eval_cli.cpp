@@ -1,6 +1,7 @@
 // safewalk-eval's command line is checked before a batch starts: a bad
 // --seed, --jobs, --crowds, --shard or --out is one message naming the flag
-// and exit status 2, with no crowd run and nothing written.
+// and exit status 2, with no crowd run and nothing written. pool and compare
+// take evaluation folders and refuse folders that do not fit together.
 #include "checker_util.hpp"
 
 #include <gtest/gtest.h>
@@ -65,4 +66,31 @@ TEST(EvalCli, ValidEdgeValuesRun) {
   const auto r = eval((dir / "e").string(), "--seed 18446744073709551615 --jobs 1 --shard 0/1");
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(std::filesystem::exists(dir / "e" / "runs.csv"));
+}
+
+TEST(EvalCli, PoolAndCompareTakeEvaluationFoldersAndNameWhatIsWrong) {
+  const auto dir = scratch_dir("eval-cli-pool");
+  const std::string exe = SAFEWALK_EVAL_EXE;
+  ASSERT_EQ(eval((dir / "s1").string(), "--seed 1 --strategy mitigation").status, 0);
+  ASSERT_EQ(eval((dir / "s2").string(), "--seed 2 --strategy mitigation").status, 0);
+  ASSERT_EQ(eval((dir / "e1").string(), "--seed 1 --strategy emergency_stop").status, 0);
+  const auto pooled = run_command(exe + " pool --out '" + (dir / "p").string() + "' '" + (dir / "s1").string() +
+                                  "' '" + (dir / "s2").string() + "'");
+  EXPECT_EQ(pooled.status, 0) << pooled.output;
+  EXPECT_NE(pooled.output.find("runs 2,"), std::string::npos) << pooled.output;
+  const auto paired = run_command(exe + " compare --a '" + (dir / "s1").string() + "' --b '" +
+                                  (dir / "e1").string() + "'");
+  EXPECT_EQ(paired.status, 0) << paired.output;
+  EXPECT_NE(paired.output.find("\"mcnemar_p\""), std::string::npos) << paired.output;
+  // Other crowds (seed 2 against seed 1): exit 1, one line naming both folders.
+  const auto other = run_command(exe + " compare --a '" + (dir / "s2").string() + "' --b '" +
+                                 (dir / "e1").string() + "'");
+  EXPECT_EQ(other.status, 1);
+  EXPECT_NE(other.output.find("did not run the same crowds"), std::string::npos) << other.output;
+  const auto missing = run_command(exe + " compare --a '" + (dir / "s1").string() + "'");
+  EXPECT_EQ(missing.status, 2) << missing.output;
+  const auto strategies = run_command(exe + " pool --out '" + (dir / "q").string() + "' '" +
+                                      (dir / "s1").string() + "' '" + (dir / "e1").string() + "'");
+  EXPECT_EQ(strategies.status, 1);
+  EXPECT_NE(strategies.output.find("other parameters"), std::string::npos) << strategies.output;
 }
