@@ -126,7 +126,7 @@ def tables(root, out_md, note=""):
             continue  # a strategy this run did not include
         lines += [f"### {title}", "",
                   "| D_p [m] | D_v [m/s] | failure %, ours [95%] | per seed | failure %, thesis "
-                  "| collisions % | other failures | robot v, ours | robot v, thesis | person v, ours "
+                  "| collisions % | other failures [runs] | robot v, ours | robot v, thesis | person v, ours "
                   "| person v, thesis | progress [m] | backwards % | solve p50 / p99 [ms] |",
                   "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for dp, dv in cells:

@@ -2,7 +2,7 @@
 """The solver's worst periods of safewalk-eval outputs.
 
   worst_period.py runs ROOT [TOP]
-      over every ROOT/*/runs.csv (scripts/reproduce_tables.sh's folders):
+      over every ROOT/*/runs.csv (a seed of scripts/reproduce_tables.sh: out/tables/seed1):
       the distribution of the per-run maxima (solve_ms_max, solves_max,
       iterations_max, changes_max: the largest of one period / one solve)
       by strategy, and the TOP (default 5) runs of largest solve_ms_max

@@ -6,6 +6,7 @@ safewalk_add_test(test_sim_units
   SOURCES test_plant.cpp test_constraints.cpp test_crowd.cpp test_scenario.cpp test_world.cpp
           test_runlog_checker.cpp test_world_obstacles.cpp test_events.cpp test_results_io.cpp
           test_export_csv.cpp test_intervals.cpp test_progress_metrics.cpp test_eval_compare.cpp
+          test_results_py.cpp
   LIBS safewalk::sim nlohmann_json::nlohmann_json
   LABELS sim)
 target_compile_definitions(test_sim_units PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}")
