@@ -167,7 +167,6 @@ struct Commands {
   CLI::App* compare = nullptr;
 };
 
-
 // ---- perception: the sensor model of every run (sim/perception.hpp) ----
 void add_sensor_options(CLI::App& app, Options& o) {
   sim::SensorModel& m = o.params.sensor;
@@ -198,7 +197,6 @@ void add_sensor_options(CLI::App& app, Options& o) {
       ->check(CLI::Range(std::nextafter(0.0, 1.0), 1.0));
 }
 // ---- end perception ----
-
 
 Commands add_options(CLI::App& app, Options& o) {
   sim::EvalParams& p = o.params;
