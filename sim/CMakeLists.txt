@@ -7,6 +7,10 @@ add_library(safewalk_sim
   src/constraints.cpp
   src/crowd.cpp
   src/perception.cpp
+  src/crowd_model.cpp
+  src/crowd_model_social_force.cpp
+  src/crowd_model_orca.cpp
+  src/crowd_model_json.cpp
   src/scenario.cpp
   src/run_result.cpp
   src/result_json.cpp

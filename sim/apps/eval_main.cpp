@@ -12,6 +12,7 @@
 //   safewalk-eval pool --out out/pooled out/seed1 out/seed2 out/seed3   one summary of several seeds
 //   safewalk-eval compare --out paired.json --a out/a1 out/a2 --b out/b1 out/b2
 //                                    paired comparison on the same crowds (McNemar, paired bootstrap)
+//   safewalk-eval --crowd-model social_force|orca [--group-sizes 6 3 1] [--standing-fraction 0.1] ...
 #include "safewalk/planner/config.hpp"
 #include "safewalk/obstacles/obstacle_map.hpp"
 #include "safewalk/sim/eval_io.hpp"
@@ -156,6 +157,7 @@ struct Options {
   std::string merge_out;
   std::vector<std::string> shard_dirs;
   std::string occlusion = "none";  ///< --occlusion, into params.sensor.occlusion
+  std::string crowd_model = "inattentive";  ///< --crowd-model, into params.crowd_model.kind
   std::string pool_out, compare_out;
   std::vector<std::string> pool_dirs, compare_a, compare_b;
 };
@@ -198,6 +200,36 @@ void add_sensor_options(CLI::App& app, Options& o) {
 }
 // ---- end perception ----
 
+// Crowd models (docs/crowds.md): how the people move, groups, standing people.
+void add_crowd_model_options(CLI::App& app, Options& o) {
+  sim::EvalParams& p = o.params;
+  app.add_option("--crowd-model", o.crowd_model, "how people move: inattentive | social_force | orca")
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](const std::string& v) {
+            return sim::parse_crowd_model(v) ? std::string()
+                                             : "expects inattentive, social_force or orca, got '" + v + "'";
+          },
+          "MODEL"));
+  app.add_option("--group-sizes", p.crowd_mix.group_size_weights,
+                 "weights of walking units of 1, 2, 3, ... people (e.g. 6 3 1)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--group-spacing", p.crowd_mix.group_spacing, "m between neighbours of a group")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--standing-fraction", p.crowd_mix.standing_fraction, "share of units standing still")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--orca-horizon", p.crowd_model.orca.time_horizon, "ORCA time horizon, s")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--sf-anisotropy", p.crowd_model.social_force.anisotropy,
+                 "social force: weight lambda of a repulsion from behind")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+}
+
 Commands add_options(CLI::App& app, Options& o) {
   sim::EvalParams& p = o.params;
   app.add_option("--strategy", p.strategy, "safe navigation strategy (default: the configuration's)");
@@ -225,6 +257,7 @@ Commands add_options(CLI::App& app, Options& o) {
   app.add_option("--replay", o.replay_dir, "replay one run of this evaluation folder");
   app.add_option("--crowd", o.replay_crowd, "--replay: crowd index");
   app.add_option("--log", o.log_file, "--replay: run log to write (JSON Lines)");
+  add_crowd_model_options(app, o);
   auto* merge = app.add_subcommand("merge", "combine shard folders into one evaluation folder");
   merge->add_option("--out", o.merge_out, "merged output folder")->required();
   merge->add_option("shards", o.shard_dirs, "shard folders")->required();
@@ -283,6 +316,7 @@ int evaluate(Options& o) {
   sim::EvalParams& p = o.params;
   if (!o.shard.empty()) (void)shard_error(o.shard, &p.shard_index, &p.shard_count);  // checked by the parser
   p.sensor.occlusion = *sim::occlusion_from(o.occlusion);                             // checked by the parser
+  p.crowd_model.kind = *sim::parse_crowd_model(o.crowd_model);  // checked by the parser
   if (!p.map.empty()) {
     try {
       p.map = obstacles::resolve_map_path(p.map);  // stored resolved: --replay works from anywhere

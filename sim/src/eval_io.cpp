@@ -1,5 +1,6 @@
 #include "safewalk/sim/eval_io.hpp"
 
+#include "crowd_model_json.hpp"
 #include "result_json.hpp"
 
 #include "safewalk/sim/stats.hpp"
@@ -36,7 +37,9 @@ json params_json(const EvalParams& p) {
           {"shard_count", p.shard_count},
           {"config_file", p.config_file},
           {"map", p.map},
-          {"sensor", json_io::sensor_json(p.sensor)}};
+          {"sensor", json_io::sensor_json(p.sensor)},
+          {"crowd_model", json_io::crowd_model_json(p.crowd_model)},
+          {"crowd_mix", json_io::crowd_mix_json(p.crowd_mix)}};
 }
 
 EvalParams params_from_json(const json& j) {
@@ -65,13 +68,18 @@ EvalParams params_from_json(const json& j) {
       throw EvalError(std::string("params.json: sensor: ") + e.what());
     }
   }
+  // optional: no key, the inattentive crowd of people alone
+  if (j.contains("crowd_model")) p.crowd_model = json_io::crowd_model_from(j.at("crowd_model"));
+  if (j.contains("crowd_mix")) p.crowd_mix = json_io::crowd_mix_from(j.at("crowd_mix"));
   return p;
 }
 
 json crowd_json(const CrowdRecord& c) {
   json people = json::array();
   for (const auto& p : c.people) people.push_back(json_io::person_json(p));
-  return {{"index", c.index}, {"seed", c.seed}, {"people", people}};
+  json j = {{"index", c.index}, {"seed", c.seed}, {"people", people}};
+  if (!c.groups.empty()) j["groups"] = c.groups;  // written only when someone walks in a group
+  return j;
 }
 
 CrowdRecord crowd_from_json(const json& j) {
@@ -79,6 +87,7 @@ CrowdRecord crowd_from_json(const json& j) {
   c.index = j.at("index").get<int>();
   c.seed = j.at("seed").get<std::uint64_t>();
   for (const auto& p : j.at("people")) c.people.push_back(json_io::person_from(p));
+  if (j.contains("groups")) c.groups = j.at("groups").get<std::vector<std::uint32_t>>();
   return c;
 }
 

@@ -45,6 +45,8 @@ planner::PlannerConfig eval_config(const EvalParams& p) {
     throw EvalError("evaluation configuration: " + problem);
   if (p.crowds < 0) throw EvalError("--crowds must be >= 0, got " + std::to_string(p.crowds));
   if (p.persons < 0) throw EvalError("--persons must be >= 0, got " + std::to_string(p.persons));
+  if (const std::string problem = validate(p.crowd_model); !problem.empty())
+    throw EvalError("crowd model: " + problem);
   if (!(p.duration > 0.0)) throw EvalError("--duration must be > 0 s");
   if (const std::string why = sensor_model_error(p.sensor); !why.empty())
     throw EvalError("evaluation sensor model: " + why);
@@ -62,10 +64,13 @@ CrowdRecord make_crowd(const EvalParams& p, int index) {
   g.area = {kCrowdAreaMinX, kCrowdAreaMinY, kCrowdAreaMaxX, kCrowdAreaMaxY};
   g.seed = derive_seed(p.seed, static_cast<std::uint64_t>(index));
   g.robot_position = Vec2::Zero();
+  g.mix = p.crowd_mix;
   CrowdRecord c;
   c.index = index;
   c.seed = g.seed;
-  c.people = generate_crowd(g);
+  c.people = generate_crowd(g, 1, &c.groups);
+  if (std::all_of(c.groups.begin(), c.groups.end(), [](std::uint32_t group) { return group == 0; }))
+    c.groups.clear();  // everybody alone: nothing to record
   return c;
 }
 
@@ -88,6 +93,8 @@ Scenario eval_scenario(const EvalParams& p, const CrowdRecord& crowd) {
   s.name = "eval_crowd_" + std::to_string(crowd.index);
   s.seed = crowd.seed;
   s.people = crowd.people;
+  s.people_groups = crowd.groups;
+  s.crowd_model = p.crowd_model;
   s.perception.range = p.perception_range;
   s.perception.sensor = p.sensor;
   s.map = p.map;

@@ -70,7 +70,58 @@ Footstep parse_support(const yaml::Map& node, Footstep support) {
   return support;
 }
 
+// crowd: model and its parameters (CrowdModelParams).
+void read_crowd_model(const yaml::Map& node, CrowdModelParams& m) {
+  const std::string name = node.text("model", to_string(m.kind));
+  const auto kind = parse_crowd_model(name);
+  if (!kind) node.fail("model", "expected one of: inattentive, social_force, orca");
+  m.kind = *kind;
+  constexpr double kMaxSubstep = 1.0;  // s
+  m.max_speed_factor = node.number("max_speed_factor", yaml::above(0.0), m.max_speed_factor);
+  m.standing_max_speed = node.number("standing_max_speed", yaml::at_least(0.0, "m/s"), m.standing_max_speed);
+  if (const auto f = node.optional_map("social_force")) {
+    SocialForceParams& p = m.social_force;
+    p.relaxation_time = f->number("relaxation_time", yaml::above(0.0, "s"), p.relaxation_time);
+    p.strength = f->number("strength", yaml::at_least(0.0, "m/s^2"), p.strength);
+    p.range = f->number("range", yaml::above(0.0, "m"), p.range);
+    p.wall_strength = f->number("wall_strength", yaml::at_least(0.0, "m/s^2"), p.wall_strength);
+    p.wall_range = f->number("wall_range", yaml::above(0.0, "m"), p.wall_range);
+    p.body_stiffness = f->number("body_stiffness", yaml::at_least(0.0, "1/s^2"), p.body_stiffness);
+    p.friction = f->number("friction", yaml::at_least(0.0, "1/(m s)"), p.friction);
+    p.anisotropy = f->number("anisotropy", yaml::closed(0.0, 1.0), p.anisotropy);
+    p.group_attraction = f->number("group_attraction", yaml::at_least(0.0, "m/s^2"), p.group_attraction);
+    p.group_threshold = f->number("group_threshold", yaml::at_least(0.0, "m"), p.group_threshold);
+    p.wall_cutoff = f->number("wall_cutoff", yaml::above(0.0, "m"), p.wall_cutoff);
+    p.substep = f->number("substep", yaml::open_closed(0.0, kMaxSubstep, "s"), p.substep);
+  }
+  if (const auto o = node.optional_map("orca")) {
+    OrcaParams& p = m.orca;
+    p.time_horizon = o->number("time_horizon", yaml::above(0.0, "s"), p.time_horizon);
+    p.wall_time_horizon = o->number("wall_time_horizon", yaml::above(0.0, "s"), p.wall_time_horizon);
+    p.robot_responsibility = o->number("robot_responsibility", yaml::closed(0.5, 1.0), p.robot_responsibility);
+    p.wall_cutoff = o->number("wall_cutoff", yaml::above(0.0, "m"), p.wall_cutoff);
+    p.substep = o->number("substep", yaml::open_closed(0.0, kMaxSubstep, "s"), p.substep);
+  }
+}
+
+// generator: groups and standing people (CrowdMixParams).
+void parse_crowd_mix(const yaml::Map& g, CrowdMixParams& mix) {
+  if (const auto sizes = g.optional_list("group_sizes")) {
+    if (sizes->size() == 0) sizes->fail("expected weights of units of 1, 2, 3, ... people");
+    mix.group_size_weights.clear();
+    double total = 0.0;
+    for (std::size_t i = 0; i < sizes->size(); ++i) {
+      mix.group_size_weights.push_back(sizes->number(i, yaml::at_least(0.0)));
+      total += mix.group_size_weights.back();
+    }
+    if (!(total > 0.0)) sizes->fail("expected at least one weight > 0");
+  }
+  mix.group_spacing = g.number("group_spacing", yaml::above(0.0, "m"), mix.group_spacing);
+  mix.standing_fraction = g.number("standing_fraction", yaml::closed(0.0, 1.0), mix.standing_fraction);
+}
+
 void parse_crowd(const yaml::Map& node, Scenario& s) {
+  read_crowd_model(node, s.crowd_model);
   if (const auto people = node.optional_list("people")) {
     std::set<std::uint32_t> ids;
     for (std::size_t i = 0; i < people->size(); ++i) {
@@ -84,6 +135,7 @@ void parse_crowd(const yaml::Map& node, Scenario& s) {
       // Not positive: the robot configuration's D_person is used.
       person.radius = p.number("radius", yaml::finite(), 0.0);
       s.people.push_back(person);
+      s.people_groups.push_back(static_cast<std::uint32_t>(p.count("group", kMaxPersonId, 0)));
     }
   }
   if (const auto g = node.optional_map("generator")) {
@@ -105,6 +157,7 @@ void parse_crowd(const yaml::Map& node, Scenario& s) {
     params.radius = g->number("radius", yaml::finite(), params.radius);
     if (params.radius <= 0.0) g->fail("radius", "expected > 0");
     params.seed = g->count("seed", kMaxSeed, s.seed);
+    parse_crowd_mix(*g, params.mix);
     s.generator = params;
   }
 }
@@ -210,14 +263,22 @@ Scenario load_scenario(const std::string& path) {
   }
 }
 
-std::vector<Person> initial_crowd(const Scenario& s) {
+std::vector<Person> initial_crowd(const Scenario& s, std::vector<std::uint32_t>* groups) {
   std::vector<Person> people = s.people;
+  if (groups) {
+    *groups = s.people_groups;
+    groups->resize(people.size(), 0);
+  }
   if (s.generator) {
     std::uint32_t next_id = 1;
     for (const auto& p : people) next_id = std::max(next_id, p.id + 1);
+    std::uint32_t next_group = 1;
+    for (std::uint32_t g : s.people_groups) next_group = std::max(next_group, g + 1);
     try {
-      auto generated = generate_crowd(*s.generator, next_id);
+      std::vector<std::uint32_t> generated_groups;
+      auto generated = generate_crowd(*s.generator, next_id, &generated_groups, next_group);
       people.insert(people.end(), generated.begin(), generated.end());
+      if (groups) groups->insert(groups->end(), generated_groups.begin(), generated_groups.end());
     } catch (const std::invalid_argument& e) {
       throw ScenarioError(scenario_origin(s) + ": " + e.what());
     }

@@ -37,6 +37,10 @@ World::World(Scenario scenario, planner::PlannerConfig config, WorldOptions opti
     scenario_.generator->robot_radius = robot.robot_radius;
   }
   (void)initial_crowd(scenario_);  // throws ScenarioError on bad generator parameters
+  if (const std::string problem = validate(scenario_.crowd_model); !problem.empty())
+    throw ScenarioError(where + ": key 'crowd': " + problem);
+  if (!scenario_.people_groups.empty() && scenario_.people_groups.size() != scenario_.people.size())
+    throw ScenarioError(where + ": key 'crowd.people': one group number per person expected");
   if (!map_) map_ = load_scenario_map(scenario_, robot);  // nullptr when it names none
   if (map_ && !(robot.obstacle_radius > 0.0))
     throw ScenarioError(where + ": the configuration's robot.obstacle_radius must be > 0 with a map, got " +

@@ -41,12 +41,14 @@ WorldRun::WorldRun(const Scenario& scenario, const planner::PlannerConfig& confi
       omega_(omega_of(config.robot)),
       tol_(options.constraint_tolerance),
       periods_(period_count(scenario.duration, config.mpc.tau)),
-      people_(initial_crowd(scenario)),
       plant_(scenario.start_com, scenario.start_support, scenario.start_step_elapsed, 0.0),
       sensor_(make_sensor()),
       metrics_(config.robot.robot_radius, config.robot.person_radius, config.crowd.comfort_distance) {
+  std::vector<std::uint32_t> groups;
+  people_ = initial_crowd(scenario, &groups);
   for (auto& p : people_)
     if (p.radius <= 0.0) p.radius = robot_.person_radius;
+  crowd_model_ = make_crowd_model(scenario.crowd_model, agents_of(people_, groups), map_);
   if (map_) {
     obstacles::QuerySettings qs;
     qs.radius = robot_.obstacle_radius;
@@ -387,11 +389,11 @@ void WorldRun::log_period(const Period& p) const {
 }
 
 void WorldRun::apply(const Guidance& g) {
-  const Vec2 before = plant_.com().position;
+  const RobotDisc robot{plant_.com().position, plant_.com().velocity, robot_.robot_radius};
   just_switched_ = plant_.advance(g.jerk, tau_, g.next) == FootEvent::Switched;
   metrics_.apply(g.jerk, tau_);
-  result_.distance += (plant_.com().position - before).norm();
-  move_crowd(people_, tau_);
+  result_.distance += (plant_.com().position - robot.position).norm();
+  crowd_model_->step(people_, robot, tau_);  // the people as they were when the robot moved
 }
 
 RunResult WorldRun::finish() {

@@ -9,6 +9,7 @@
 #pragma once
 
 #include "safewalk/obstacles/obstacle_query.hpp"
+#include "safewalk/sim/crowd_models.hpp"
 #include "safewalk/sim/events.hpp"
 #include "safewalk/sim/run_log.hpp"
 #include "safewalk/sim/world.hpp"
@@ -95,6 +96,7 @@ class WorldRun {
   const std::uint64_t periods_;
 
   std::vector<Person> people_;
+  std::unique_ptr<CrowdModel> crowd_model_;  ///< moves people_ at the end of each period
   RobotPlant plant_;
   Sensor sensor_;  ///< after people_, robot_, tau_, map_: what the planner is told about people
   RunResult result_;

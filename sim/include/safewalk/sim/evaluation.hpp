@@ -55,6 +55,11 @@ struct EvalParams {
   /// perception within perception_range). Its random draws are seeded with
   /// each crowd's seed, apart from the crowd's own draws.
   SensorModel sensor;
+  /// How the people move and the crowd's groups and standing people
+  /// (--crowd-model, --group-sizes, --group-spacing, --standing-fraction,
+  /// --orca-horizon, --sf-relaxation); the defaults are the thesis's crowd.
+  CrowdModelParams crowd_model;
+  CrowdMixParams crowd_mix;
 };
 
 /// The configuration file used when none is given: the source tree's
@@ -77,6 +82,7 @@ struct CrowdRecord {
   int index = 0;
   std::uint64_t seed = 0;
   std::vector<Person> people;
+  std::vector<std::uint32_t> groups;  ///< per person (0: alone); empty: everybody alone
 };
 
 /// Crowd `index`: generator of section 8.2 over x in [2, 12], y in [-4, 4]

@@ -29,8 +29,17 @@
 //   map_sha256: ab81...9229      # the map file's SHA-256 (64 lower-case hex digits, printed by
 //                                # safewalk-mapgen); a map with another digest is refused [any]
 //   crowd:
+//     model: inattentive         # inattentive | social_force | orca (docs/crowds.md) [inattentive]
+//     max_speed_factor: 1.3      # v_max = factor x |desired velocity| [1.3]
+//     standing_max_speed: 0.3    # m/s, v_max of a standing person [0.3]
+//     social_force: {relaxation_time: 0.5, strength: 25, range: 0.08, wall_strength: 25,
+//                    wall_range: 0.08, body_stiffness: 1500, friction: 3000, anisotropy: 0.12,
+//                    group_attraction: 3.0, group_threshold: 0.6, wall_cutoff: 2.0, substep: 0.01}
+//     orca: {time_horizon: 2.0, wall_time_horizon: 1.0, robot_responsibility: 1.0,
+//            wall_cutoff: 2.0, substep: 0.05}
 //     people:                    # explicit people
-//       - {id: 1, position: [5.0, 0.0], velocity: [-0.5, 0.0], radius: 0.5}
+//       - {id: 1, position: [5.0, 0.0], velocity: [-0.5, 0.0], radius: 0.5, group: 0}
+//                                # group: people with the same number > 0 walk together [0: alone]
 //     generator:                 # and/or a generated crowd (section 8.2)
 //       persons: 16
 //       speed: 0.5               # m/s, walking along -x
@@ -38,6 +47,9 @@
 //       lateral_std: 0.2         # m/s
 //       radius: 0.5              # m
 //       seed: 7                  # [the scenario's seed]
+//       group_sizes: [6, 3, 1]   # weights of units of 1, 2, 3, ... people [[1]: all alone]
+//       group_spacing: 1.2       # m between neighbours of a group [1.2]
+//       standing_fraction: 0.1   # share of units standing still [0]
 //   perception:
 //     range: 10.0                # m: people whose body meets this circle around the CoM are published
 //     position_uncertainty: -1   # m, D_p sent with each observation (-1: not given)
@@ -58,6 +70,7 @@
 #include "safewalk/planner/types.hpp"
 #include "safewalk/sim/crowd.hpp"
 #include "safewalk/sim/perception.hpp"  // PerceptionParams
+#include "safewalk/sim/crowd_models.hpp"
 #include "safewalk/sim/plant.hpp"
 
 #include <cstdint>
@@ -94,6 +107,11 @@ struct Scenario {
   std::string map_sha256;              ///< the map file's pinned SHA-256; "" = not pinned
   std::vector<Person> people;          ///< explicit people at t = 0
   std::optional<CrowdGeneratorParams> generator;
+  /// How the people move (crowd: model and its parameters).
+  CrowdModelParams crowd_model;
+  /// Group number of each explicit person (parallel to `people`; empty:
+  /// everybody alone; 0: alone).
+  std::vector<std::uint32_t> people_groups;
   PerceptionParams perception;
 };
 
@@ -121,8 +139,10 @@ std::shared_ptr<const obstacles::ObstacleMap> load_scenario_map(const Scenario& 
                                                                 const planner::RobotParams& robot);
 
 /// Everybody at t = 0: the explicit people, then the generated ones (ids
-/// continue after the largest explicit id).
-std::vector<Person> initial_crowd(const Scenario& scenario);
+/// continue after the largest explicit id). `groups` (optional) receives
+/// one group number per person (0: alone; generated groups are numbered
+/// after the largest explicit one).
+std::vector<Person> initial_crowd(const Scenario& scenario, std::vector<std::uint32_t>* groups = nullptr);
 
 /// Where a scenario comes from, for messages: its file, else its name.
 std::string scenario_origin(const Scenario& scenario);
