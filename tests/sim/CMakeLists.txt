@@ -19,6 +19,12 @@ safewalk_add_test(test_sim_perception
   LIBS safewalk::sim
   LABELS sim)
 
+# The crowd models against their equations (docs/crowds.md).
+safewalk_add_test(test_sim_crowd_models
+  SOURCES test_crowd_models.cpp
+  LIBS safewalk::sim
+  LABELS sim)
+
 # safewalk-eval's flag checks (no crowd runs but one of 0.5 s).
 safewalk_add_test(test_sim_eval_cli
   SOURCES test_eval_cli.cpp
