@@ -3,11 +3,13 @@
 // anisotropy, body force, walls, robot and group attraction; ORCA's
 // half-plane against a brute-force velocity obstacle, its linear programs
 // against a brute-force grid, head-on agents; the generator's groups and
-// standing people; determinism; the scenario keys.
+// standing people; determinism; the scenario keys; the evaluator's files.
 #include "safewalk/obstacles/map_description.hpp"
 #include "safewalk/obstacles/obstacle_map.hpp"
 #include "safewalk/sim/crowd.hpp"
 #include "safewalk/sim/crowd_models.hpp"
+#include "safewalk/sim/eval_io.hpp"
+#include "safewalk/sim/evaluation.hpp"
 #include "safewalk/sim/scenario.hpp"
 
 #include <gtest/gtest.h>
@@ -529,4 +531,34 @@ TEST(CrowdScenario, TheShippedSocialCrowdLoads) {
   ASSERT_TRUE(s.generator);
   EXPECT_GT(s.generator->mix.standing_fraction, 0.0);
   EXPECT_GE(s.generator->mix.group_size_weights.size(), 2u);
+}
+
+TEST(CrowdEval, ModelAndGroupsReachTheScenarioAndSurviveTheOutputFolder) {
+  EvalParams p;
+  p.crowds = 2;
+  p.crowd_model.kind = CrowdModelKind::Orca;
+  p.crowd_model.orca.time_horizon = 3.5;
+  p.crowd_mix.group_size_weights = {1.0, 1.0, 1.0};
+  p.crowd_mix.standing_fraction = 0.2;
+  std::vector<CrowdRecord> crowds{make_crowd(p, 0), make_crowd(p, 1)};
+  ASSERT_EQ(crowds[0].groups.size(), crowds[0].people.size());
+  const Scenario s = eval_scenario(p, crowds[0]);
+  EXPECT_EQ(s.crowd_model.kind, CrowdModelKind::Orca);
+  EXPECT_EQ(s.people_groups, crowds[0].groups);
+
+  const std::string dir = ::testing::TempDir() + "crowd_eval_io";
+  std::vector<RunRow> rows(2);
+  rows[1].index = 1;
+  write_outputs(dir, p, crowds, rows);
+  const EvalParams back = read_params(dir);
+  EXPECT_EQ(back.crowd_model.kind, CrowdModelKind::Orca);
+  EXPECT_DOUBLE_EQ(back.crowd_model.orca.time_horizon, 3.5);
+  EXPECT_EQ(back.crowd_mix.group_size_weights, p.crowd_mix.group_size_weights);
+  EXPECT_DOUBLE_EQ(back.crowd_mix.standing_fraction, 0.2);
+  const CrowdRecord crowd = read_crowd(dir, 1);
+  EXPECT_EQ(crowd.groups, crowds[1].groups);
+  EXPECT_EQ(make_crowd(back, 1).people.size(), crowd.people.size());
+
+  // The thesis's crowd: nobody in a group, nothing recorded.
+  EXPECT_TRUE(make_crowd(EvalParams{}, 0).groups.empty());
 }

@@ -43,6 +43,11 @@ TEST(EvalCli, BadFlagsExit2BeforeAnyCrowdRuns) {
            {"--shard -1/2", "--shard: expects I/K with 0 <= I < K, got '-1/2'"},
            {"--shard 1/2x", "--shard: expects I/K (e.g. 0/4), got '1/2x'"},
            {"--shard 3", "--shard: expects I/K (e.g. 0/4), got '3'"},
+           // crowd models (docs/crowds.md)
+           {"--crowd-model helbing", "--crowd-model: expects inattentive, social_force or orca, got 'helbing'"},
+           {"--standing-fraction 1.5", "--standing-fraction: Value 1.5 not in range"},
+           {"--group-sizes 1 -1", "--group-sizes"},
+           {"--orca-horizon 0", "--orca-horizon"},
        }) {
     const auto r = eval(out, c.args);
     EXPECT_EQ(r.status, 2) << c.args << ": " << r.output;
