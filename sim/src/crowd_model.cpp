@@ -138,6 +138,23 @@ std::optional<Walls::Nearest> Walls::nearest(const Vec2& position) const {
   return n;
 }
 
+namespace {
+constexpr double kWallReachRadius = 1.0;  // m: the largest body radius the wall look-up serves
+}  // namespace
+
+AgentCrowd::AgentCrowd(const CrowdModelParams& params, std::vector<CrowdAgent> agents,
+                       const std::shared_ptr<const obstacles::ObstacleMap>& map, double wall_cutoff)
+    : params_(params), agents_(std::move(agents)), walls_(map, kWallReachRadius + wall_cutoff) {
+  for (const auto& a : agents_) v_max_.push_back(max_speed(params_, a));
+}
+
+void AgentCrowd::check_people(const std::vector<Person>& people, const char* model) const {
+  if (people.size() != agents_.size())
+    throw std::invalid_argument(std::string(model) + " crowd: one agent per person expected, got " +
+                                std::to_string(people.size()) + " people for " + std::to_string(agents_.size()) +
+                                " agents");
+}
+
 int substeps(double dt, double substep) {
   constexpr double kRoundDown = 1e-9;  // dt = k * substep gives k, not k + 1
   return std::max(1, static_cast<int>(std::ceil(dt / substep - kRoundDown)));

@@ -14,7 +14,6 @@
 #include "crowd_model_parts.hpp"
 
 #include <cmath>
-#include <stdexcept>
 
 namespace safewalk::sim {
 
@@ -176,16 +175,14 @@ namespace {
 constexpr double kReciprocal = 0.5;  // each of two people takes half of the avoidance
 constexpr double kWallRadius = 0.0;  // the nearest wall point is a point
 
-class OrcaCrowd final : public CrowdModel {
+class OrcaCrowd final : public AgentCrowd {
  public:
   OrcaCrowd(const CrowdModelParams& params, std::vector<CrowdAgent> agents,
-            const std::shared_ptr<const obstacles::ObstacleMap>& map, double max_radius)
-      : params_(params), agents_(std::move(agents)), walls_(map, max_radius + params.orca.wall_cutoff) {
-    for (const auto& a : agents_) v_max_.push_back(max_speed(params_, a));
-  }
+            const std::shared_ptr<const obstacles::ObstacleMap>& map)
+      : AgentCrowd(params, std::move(agents), map, params.orca.wall_cutoff) {}
 
   void step(std::vector<Person>& people, const RobotDisc& robot, double dt) override {
-    if (people.size() != agents_.size()) throw std::invalid_argument("orca crowd: one agent per person expected");
+    check_people(people, "orca");
     const OrcaParams& o = params_.orca;
     const int n = substeps(dt, o.substep);
     const double h = dt / n;
@@ -217,10 +214,6 @@ class OrcaCrowd final : public CrowdModel {
   }
 
  private:
-  CrowdModelParams params_;
-  std::vector<CrowdAgent> agents_;
-  std::vector<double> v_max_;
-  Walls walls_;
   std::vector<orca::Line> lines_;  // reused
   std::vector<Vec2> velocities_;
 };
@@ -229,8 +222,7 @@ class OrcaCrowd final : public CrowdModel {
 
 std::unique_ptr<CrowdModel> make_orca(const CrowdModelParams& params, std::vector<CrowdAgent> agents,
                                       const std::shared_ptr<const obstacles::ObstacleMap>& map) {
-  constexpr double kWallReachRadius = 1.0;  // m: the largest body radius the wall look-up serves
-  return std::make_unique<OrcaCrowd>(params, std::move(agents), map, kWallReachRadius);
+  return std::make_unique<OrcaCrowd>(params, std::move(agents), map);
 }
 
 }  // namespace detail

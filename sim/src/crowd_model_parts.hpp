@@ -36,6 +36,22 @@ inline Vec2 robot_at(const RobotDisc& robot, double elapsed) { return robot.posi
 /// Number of fixed sub-steps of at most `substep` in dt (at least 1).
 int substeps(double dt, double substep);
 
+/// What the steering models share: their parameters, the agents, each
+/// agent's speed cap, the walls.
+class AgentCrowd : public CrowdModel {
+ protected:
+  /// `wall_cutoff`: m from the body beyond which walls are not looked for.
+  AgentCrowd(const CrowdModelParams& params, std::vector<CrowdAgent> agents,
+             const std::shared_ptr<const obstacles::ObstacleMap>& map, double wall_cutoff);
+  /// Throws std::invalid_argument naming `model` when people and agents differ in number.
+  void check_people(const std::vector<Person>& people, const char* model) const;
+
+  CrowdModelParams params_;
+  std::vector<CrowdAgent> agents_;
+  std::vector<double> v_max_;  ///< max_speed() of each agent
+  Walls walls_;
+};
+
 std::unique_ptr<CrowdModel> make_social_force(const CrowdModelParams& params, std::vector<CrowdAgent> agents,
                                               const std::shared_ptr<const obstacles::ObstacleMap>& map);
 std::unique_ptr<CrowdModel> make_orca(const CrowdModelParams& params, std::vector<CrowdAgent> agents,

@@ -14,7 +14,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 
 namespace safewalk::sim {
 
@@ -58,11 +57,11 @@ namespace detail {
 
 namespace {
 
-class SocialForceCrowd final : public CrowdModel {
+class SocialForceCrowd final : public AgentCrowd {
  public:
   SocialForceCrowd(const CrowdModelParams& params, std::vector<CrowdAgent> agents,
-                   const std::shared_ptr<const obstacles::ObstacleMap>& map, double max_radius)
-      : params_(params), agents_(std::move(agents)), walls_(map, max_radius + params.social_force.wall_cutoff) {
+                   const std::shared_ptr<const obstacles::ObstacleMap>& map)
+      : AgentCrowd(params, std::move(agents), map, params.social_force.wall_cutoff) {
     // Members of each group, in the people's order.
     for (std::size_t i = 0; i < agents_.size(); ++i) {
       if (agents_[i].group == 0) continue;
@@ -71,12 +70,10 @@ class SocialForceCrowd final : public CrowdModel {
       if (it == groups_.end()) it = groups_.insert(groups_.end(), Group{agents_[i].group, {}});
       it->members.push_back(i);
     }
-    for (const auto& a : agents_) v_max_.push_back(max_speed(params_, a));
   }
 
   void step(std::vector<Person>& people, const RobotDisc& robot, double dt) override {
-    if (people.size() != agents_.size())
-      throw std::invalid_argument("social force crowd: one agent per person expected");
+    check_people(people, "social force");
     const SocialForceParams& p = params_.social_force;
     const int n = substeps(dt, p.substep);
     const double h = dt / n;
@@ -147,11 +144,7 @@ class SocialForceCrowd final : public CrowdModel {
     return Vec2::Zero();
   }
 
-  CrowdModelParams params_;
-  std::vector<CrowdAgent> agents_;
-  std::vector<double> v_max_;
   std::vector<Group> groups_;
-  Walls walls_;
   std::vector<Vec2> forces_;  // per person, reused
 };
 
@@ -159,8 +152,7 @@ class SocialForceCrowd final : public CrowdModel {
 
 std::unique_ptr<CrowdModel> make_social_force(const CrowdModelParams& params, std::vector<CrowdAgent> agents,
                                               const std::shared_ptr<const obstacles::ObstacleMap>& map) {
-  constexpr double kWallReachRadius = 1.0;  // m: the largest body radius the wall look-up serves
-  return std::make_unique<SocialForceCrowd>(params, std::move(agents), map, kWallReachRadius);
+  return std::make_unique<SocialForceCrowd>(params, std::move(agents), map);
 }
 
 }  // namespace detail
