@@ -21,7 +21,8 @@ Checks, for every step line (the state at t and the jerk applied over
               previous one, on the correct side             (tol-constraint, m)
   collision   |c - m| < D_robot + D_person is logged as a collision event at
               the first such step, with n.c_dot and -n.m_dot (n: robot->person)
-  crowd       people move at constant velocity (assumption 6)
+  crowd       people move at constant velocity (assumption 6), unless the
+              header names another crowd_model (docs/crowds.md: not checked)
   ending      the run ends at the first failure/collision; a violation of
               7.11a-c is only allowed at a step that logs it as a failure
   summary     states_sent / plans_received / outcome agree with the lines
@@ -146,6 +147,7 @@ class Checker:
             fail(lineno, None, "header", "unsupported version %r" % h.get("version"))
         r = h["robot"]
         self.tau = float(h["tau"])
+        self.inattentive = h.get("crowd_model", "inattentive") == "inattentive"
         g = float(r.get("gravity", 9.81))
         self.omega2 = g / float(r["com_height"])  # omega^2 of (7.3)
         self.l, self.w = float(r["foot_length"]), float(r["foot_width"])
@@ -319,7 +321,7 @@ class Checker:
                                       "the new %s foot is %.3g m too close laterally (7.11c)" %
                                       (sb["side"], -margin))
         # crowd: constant velocity
-        before = {p["id"]: p for p in a.get("people", [])}
+        before = {p["id"]: p for p in a.get("people", [])} if self.inattentive else {}
         for p in b.get("people", []):
             q = before.get(p["id"])
             if q is None:

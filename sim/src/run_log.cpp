@@ -122,6 +122,9 @@ void RunLogWriter::header(const Scenario& scenario, const planner::PlannerConfig
                      {"position", vec(g.goal.position)},
                      {"max_speed", g.goal.max_speed}});
   h["goals"] = goals;
+  // Written only when the people steer (docs/crowds.md): the checker's
+  // constant-velocity check is for the inattentive crowd.
+  if (scenario.crowd_model.kind != CrowdModelKind::Inattentive) h["crowd_model"] = to_string(scenario.crowd_model.kind);
   out_ << h.dump() << '\n';
 }
 

@@ -22,8 +22,9 @@ safewalk_add_test(test_sim_perception
 # The crowd models against their equations (docs/crowds.md).
 safewalk_add_test(test_sim_crowd_models
   SOURCES test_crowd_models.cpp
-  LIBS safewalk::sim
+  LIBS safewalk::sim nlohmann_json::nlohmann_json
   LABELS sim)
+target_compile_definitions(test_sim_crowd_models PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}")
 
 # safewalk-eval's flag checks (no crowd runs but one of 0.5 s).
 safewalk_add_test(test_sim_eval_cli

@@ -4,18 +4,24 @@
 // half-plane against a brute-force velocity obstacle, its linear programs
 // against a brute-force grid, head-on agents; the generator's groups and
 // standing people; determinism; the scenario keys; the evaluator's files.
+#include "checker_util.hpp"
+#include "fake_drivers.hpp"
+
 #include "safewalk/obstacles/map_description.hpp"
 #include "safewalk/obstacles/obstacle_map.hpp"
 #include "safewalk/sim/crowd.hpp"
 #include "safewalk/sim/crowd_models.hpp"
 #include "safewalk/sim/eval_io.hpp"
 #include "safewalk/sim/evaluation.hpp"
+#include "safewalk/sim/run_log.hpp"
 #include "safewalk/sim/scenario.hpp"
+#include "safewalk/sim/world.hpp"
 
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
 #include <cmath>
+#include <fstream>
 #include <string>
 
 using namespace safewalk;
@@ -561,4 +567,27 @@ TEST(CrowdEval, ModelAndGroupsReachTheScenarioAndSurviveTheOutputFolder) {
 
   // The thesis's crowd: nobody in a group, nothing recorded.
   EXPECT_TRUE(make_crowd(EvalParams{}, 0).groups.empty());
+}
+
+TEST(CrowdWorld, PeopleWhoSeeTheRobotStepAsideAndTheLogPassesTheChecker) {
+  // A person walking at the standing robot, 0.3 m off its axis: the
+  // inattentive one walks into it; the others see it and avoid it.
+  const auto dir = sim::testing::scratch_dir("crowd-world");
+  for (const auto kind : {CrowdModelKind::Inattentive, CrowdModelKind::SocialForce, CrowdModelKind::Orca}) {
+    Scenario s = make_walk_scenario(Vec2::Zero(), 12.0);
+    s.name = std::string("walk_into_") + to_string(kind);
+    s.people.push_back(person(4, Vec2(4.0, 0.3), Vec2(-0.5, 0.0)));
+    s.crowd_model.kind = kind;
+    sim::testing::ScriptedDriver driver;  // zero jerk: the robot stands
+    const auto file = dir / (s.name + ".jsonl");
+    std::ofstream out(file);
+    RunLogWriter log(out);
+    const RunResult r = World(s, planner::PlannerConfig{}).run(driver, &log);
+    out.close();
+    EXPECT_EQ(r.collision.has_value(), kind == CrowdModelKind::Inattentive) << to_string(kind);
+    const auto header = sim::testing::read_lines(file).front();
+    EXPECT_EQ(header.contains("crowd_model"), kind != CrowdModelKind::Inattentive) << to_string(kind);
+    const auto check = sim::testing::check_runlog(file.string());
+    EXPECT_EQ(check.status, 0) << to_string(kind) << ": " << check.output;
+  }
 }

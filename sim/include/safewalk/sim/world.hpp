@@ -1,4 +1,4 @@
-// safewalk::sim — the world: one robot plant, an inattentive crowd and
+// safewalk::sim — the world: one robot plant, a crowd (inattentive by default) and
 // perception, stepped every tau against a planning driver. The same code runs
 // behind safewalk-sim (DDS driver) and safewalk-eval (in-process driver).
 //
@@ -27,7 +27,10 @@
 //   3. apply: the alarm raised when collision_delay >= 0 after a period
 //      without, the step logged, the jerk applied for tau (exact
 //      integration), the support switched to the plan's next footstep when
-//      the step ends, and the people moved at constant velocity.
+//      the step ends, and the people moved by the scenario's crowd model
+//      (crowd_models.hpp: constant velocity by default; the others see the
+//      robot as a disc of radius D_robot moving at the CoM's velocity of
+//      the period's start).
 // Constraints are checked at the control instants only, like the thesis's
 // constraints at the samples (7.2.1).
 #pragma once
