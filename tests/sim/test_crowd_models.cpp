@@ -13,6 +13,8 @@
 #include "safewalk/sim/crowd_models.hpp"
 #include "safewalk/sim/eval_io.hpp"
 #include "safewalk/sim/evaluation.hpp"
+#include "safewalk/planner/planner.hpp"
+#include "safewalk/sim/in_process_driver.hpp"
 #include "safewalk/sim/run_log.hpp"
 #include "safewalk/sim/scenario.hpp"
 #include "safewalk/sim/world.hpp"
@@ -20,6 +22,7 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <string>
@@ -531,12 +534,28 @@ TEST(CrowdScenario, BadModelKeysAreOneClearError) {
   EXPECT_NE(error("crowd: {social_force: {bogus: 1}}\n").find("bogus"), std::string::npos);
 }
 
-TEST(CrowdScenario, TheShippedSocialCrowdLoads) {
-  const Scenario s = load_scenario(std::string(SAFEWALK_SOURCE_DIR) + "/config/scenarios/social_crowd.yaml");
+TEST(CrowdScenario, TheShippedSocialCrowdWalksWithThePlannerAndItsLogPassesTheChecker) {
+  Scenario s = load_scenario(std::string(SAFEWALK_SOURCE_DIR) + "/config/scenarios/social_crowd.yaml");
   EXPECT_EQ(s.crowd_model.kind, CrowdModelKind::SocialForce);
   ASSERT_TRUE(s.generator);
   EXPECT_GT(s.generator->mix.standing_fraction, 0.0);
   EXPECT_GE(s.generator->mix.group_size_weights.size(), 2u);
+  std::vector<std::uint32_t> groups;
+  (void)initial_crowd(s, &groups);
+  EXPECT_TRUE(std::any_of(groups.begin(), groups.end(), [](std::uint32_t g) { return g != 0; }));
+  s.duration = 3.0;  // the first seconds: the crowd model, the planner, the log
+  const planner::PlannerConfig config;
+  World world(s, config);
+  planner::Planner planner(config, world.map());
+  InProcessDriver driver(planner);
+  const auto file = sim::testing::scratch_dir("crowd-shipped") / "social_crowd.jsonl";
+  std::ofstream out(file);
+  RunLogWriter log(out);
+  const RunResult r = world.run(driver, &log);
+  out.close();
+  EXPECT_EQ(r.failure, FailureKind::None) << r.failure_detail;
+  const auto check = sim::testing::check_runlog(file.string());
+  EXPECT_EQ(check.status, 0) << check.output;
 }
 
 TEST(CrowdEval, ModelAndGroupsReachTheScenarioAndSurviveTheOutputFolder) {
