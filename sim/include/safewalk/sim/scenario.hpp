@@ -69,8 +69,8 @@
 #include "safewalk/planner/config.hpp"
 #include "safewalk/planner/types.hpp"
 #include "safewalk/sim/crowd.hpp"
-#include "safewalk/sim/perception.hpp"  // PerceptionParams
 #include "safewalk/sim/crowd_models.hpp"
+#include "safewalk/sim/perception.hpp"  // PerceptionParams
 #include "safewalk/sim/plant.hpp"
 
 #include <cstdint>
