@@ -89,6 +89,12 @@ solver:
   # that cycles.
   max_iterations: 3000       # [1, 1e7]
   max_active_set_changes: 3000  # [1, 1e7]
+  # Work budget of a period (docs/planner.md, "The solver's work limit"): the
+  # iterations and changes summed over the period's solves, each solve
+  # limited to what is left; spent, the deferrable stop tries no shorter
+  # horizon and the planner follows the last safe plan (PLAN_SOLVER_FAILURE).
+  period_max_iterations: 0   # 0 = none [0, 1e7]
+  period_max_active_set_changes: 0  # 0 = none [0, 1e7]
   time_limit: 0.0            # s per solve; 0 = none (plans depend on the inputs only) [0, 60]
                              # a robot's real-time budget per solve, e.g. 0.005
   regularization: 0.0        # damping lambda of (5.17); 0 = none (the jerk objective regularizes) [0, 1]

@@ -193,6 +193,8 @@ json run_result_json(const RunResult& r, ResultDetail detail) {
             {"solves_max", r.solves_max},
             {"iterations_max", r.iterations_max},
             {"changes_max", r.changes_max},
+            {"period_iterations_max", r.period_iterations_max},
+            {"period_changes_max", r.period_changes_max},
             {"collision", r.collision ? collision_json(*r.collision, detail) : json(nullptr)},
             {"perception", perception_stats_json(r.perception)}};
   if (detail == ResultDetail::Full) {
@@ -229,6 +231,8 @@ RunResult run_result_from_json(const json& j) {
   r.solves_max = j.at("solves_max").get<std::uint32_t>();
   r.iterations_max = j.at("iterations_max").get<std::uint32_t>();
   r.changes_max = j.at("changes_max").get<std::uint32_t>();
+  r.period_iterations_max = j.value("period_iterations_max", std::uint32_t{0});
+  r.period_changes_max = j.value("period_changes_max", std::uint32_t{0});
   r.distance = j.at("distance").get<double>();
   r.mean_speed_after_3s = nullable_from(j.at("mean_speed_after_3s"));
   r.mean_forward_speed_after_3s = nullable_from(j.at("mean_forward_speed_after_3s"));

@@ -336,6 +336,8 @@ void WorldRun::count_reply(const PlanReply& reply, const Guidance& g) {
     result_.solves_max = std::max(result_.solves_max, stats.solves);
     result_.iterations_max = std::max(result_.iterations_max, stats.iterations_max);
     result_.changes_max = std::max(result_.changes_max, stats.active_set_changes_max);
+    result_.period_iterations_max = std::max(result_.period_iterations_max, stats.iterations);
+    result_.period_changes_max = std::max(result_.period_changes_max, stats.active_set_changes);
     result_.wait_ms.push_back(reply.wait_ms);
   }
   if (reply.status != PlanReply::Status::Fresh || g.plan != reply.plan) ++result_.plans_stale;

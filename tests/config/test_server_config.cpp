@@ -92,6 +92,8 @@ TEST(config_Server, ShippedConfigLoadsWithTheDefaults) {
   EXPECT_EQ(c.solver.max_iterations, d.solver.max_iterations);
   EXPECT_EQ(c.solver.max_active_set_changes, d.solver.max_active_set_changes);
   EXPECT_EQ(c.solver.time_limit, d.solver.time_limit);
+  EXPECT_EQ(c.period_budget.max_iterations, d.period_budget.max_iterations);
+  EXPECT_EQ(c.period_budget.max_active_set_changes, d.period_budget.max_active_set_changes);
   EXPECT_EQ(c.solver.regularization, d.solver.regularization);
   EXPECT_EQ(c.solver.identification_weight, d.solver.identification_weight);
   EXPECT_EQ(c.strategy, d.strategy);
@@ -164,6 +166,8 @@ TEST(config_Server, ImplausibleValuesAreRefusedWithKeyValueAndRange) {
       {"solver", "identification_weight", "1", "[0, 1)"},
       {"solver", "max_iterations", "0", "[1, 10000000]"},
       {"solver", "max_active_set_changes", "0", "[1, 10000000]"},
+      {"solver", "period_max_iterations", "-1", "[0, 10000000]"},
+      {"solver", "period_max_active_set_changes", "20000000", "[0, 10000000]"},
       {"solver", "time_limit", "-0.001", "[0, 60] s"},
       {"solver", "time_limit", "100", "[0, 60] s"},
   };
@@ -216,10 +220,14 @@ TEST(config_Server, PrintedConfigReadsBackBitForBit) {
   c.robot.com_height = 0.81234567890123;
   c.crowd.split_uncertainty = !c.crowd.split_uncertainty;
   c.solver.max_iterations = 1234;
+  c.period_budget.max_iterations = 4321;
+  c.period_budget.max_active_set_changes = 5678;
   c.goal.position_tolerance = 1.0 / 3.0;
   const std::string text = to_yaml(c);
   const PlannerConfig back = load_config(write_config("printed", text));
   EXPECT_EQ(to_yaml(back), text);
+  EXPECT_EQ(back.period_budget.max_iterations, 4321);
+  EXPECT_EQ(back.period_budget.max_active_set_changes, 5678);
   EXPECT_EQ(back.strategy, Strategy::DeferrableStop);
   EXPECT_EQ(back.mpc.tau, c.mpc.tau);
   EXPECT_EQ(back.robot.com_height, c.robot.com_height);

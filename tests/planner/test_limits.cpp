@@ -224,3 +224,106 @@ TEST(PlannerLimits, ShippedLimitsAreNotReachedInACrowd) {
     }
   }
 }
+
+namespace {
+
+// The period sums (iterations, active-set changes) of a walk's plans, sorted.
+std::vector<std::uint32_t> period_sums(const std::vector<LoopRecord>& run, bool changes) {
+  std::vector<std::uint32_t> v;
+  for (const LoopRecord& r : run) v.push_back(changes ? r.plan.stats.active_set_changes : r.plan.stats.iterations);
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+bool same_samples(const Plan& a, const Plan& b) {
+  if (a.samples.size() != b.samples.size()) return false;
+  for (std::size_t i = 0; i < a.samples.size(); ++i)
+    if (a.samples[i].com != b.samples[i].com || a.samples[i].jerk != b.samples[i].jerk) return false;
+  return true;
+}
+
+}  // namespace
+
+// solver.period_max_iterations / period_max_active_set_changes bound the
+// work of every period: the sums over its solves never exceed them. A
+// period that spends its budget tries no shorter horizon and follows the
+// last safe plan (PLAN_SOLVER_FAILURE, the budget named).
+TEST(PlannerLimits, PeriodBudgetBoundsEveryPeriodOfTheDeferrableStop) {
+  Planner unlimited(config_for(Strategy::DeferrableStop));
+  const std::vector<LoopRecord> free_run = walk_into_crowd(unlimited);
+  const std::vector<std::uint32_t> its = period_sums(free_run, false), chs = period_sums(free_run, true);
+  ASSERT_FALSE(its.empty());
+  PlannerConfig cfg = config_for(Strategy::DeferrableStop);
+  // At the 0.75 quantile of the free walk's periods: some periods spend it.
+  cfg.period_budget.max_iterations = static_cast<int>(its[its.size() * 3 / 4]);
+  cfg.period_budget.max_active_set_changes = static_cast<int>(chs[chs.size() * 3 / 4]);
+  ASSERT_GT(cfg.period_budget.max_iterations, 0);
+  ASSERT_LT(cfg.period_budget.max_iterations, static_cast<int>(its.back()));
+  Planner planner(cfg);
+  const std::vector<LoopRecord> run = walk_into_crowd(planner);
+  int spent = 0, followed = 0;
+  const Plan* last_safe = nullptr;
+  for (std::size_t k = 0; k < run.size(); ++k) {
+    const Plan& p = run[k].plan;
+    const std::string where = "period " + std::to_string(k) + ": " + to_string(p.status) + " " + p.message;
+    EXPECT_LE(p.stats.iterations, static_cast<std::uint32_t>(cfg.period_budget.max_iterations)) << where;
+    EXPECT_LE(p.stats.active_set_changes, static_cast<std::uint32_t>(cfg.period_budget.max_active_set_changes))
+        << where;
+    const std::string plan_part = p.message.substr(0, p.message.find("no stopping continuation: "));
+    if (verified(p.status)) {
+      last_safe = &p;
+      continue;
+    }
+    if (contains(plan_part, "period work budget spent") || contains(plan_part, "the rest of solver.period_max_")) {
+      ++spent;
+      EXPECT_EQ(p.status, PlanStatus::SolverFailure) << where;
+      if (contains(p.message, "following the last safe plan")) {
+        EXPECT_TRUE(last_safe && follows(p, *last_safe)) << where;
+        ++followed;
+        continue;
+      }
+    }
+    if (!(last_safe && follows(p, *last_safe))) last_safe = &p;  // a hold or a new stop
+  }
+  EXPECT_GT(spent, 0);
+  EXPECT_GT(followed, 0);
+}
+
+// A budget above every period's work changes nothing: the same plans.
+TEST(PlannerLimits, PeriodBudgetAboveThePeriodsWorkKeepsThePlans) {
+  Planner unlimited(config_for(Strategy::DeferrableStop));
+  const std::vector<LoopRecord> free_run = walk_into_crowd(unlimited);
+  PlannerConfig cfg = config_for(Strategy::DeferrableStop);
+  cfg.period_budget.max_iterations = static_cast<int>(period_sums(free_run, false).back()) + 1;
+  cfg.period_budget.max_active_set_changes = static_cast<int>(period_sums(free_run, true).back()) + 1;
+  Planner planner(cfg);
+  const std::vector<LoopRecord> run = walk_into_crowd(planner);
+  ASSERT_EQ(run.size(), free_run.size());
+  for (std::size_t k = 0; k < run.size(); ++k) {
+    EXPECT_EQ(run[k].plan.status, free_run[k].plan.status) << "period " << k;
+    EXPECT_EQ(run[k].plan.message, free_run[k].plan.message) << "period " << k;
+    EXPECT_TRUE(same_samples(run[k].plan, free_run[k].plan)) << "period " << k;
+  }
+}
+
+TEST(PlannerLimits, PeriodBudgetIsNamedWithItsValue) {
+  PlannerConfig cfg = config_for(Strategy::DeferrableStop);
+  cfg.period_budget.max_iterations = 1;
+  const Plan p = first_limited_plan(cfg);
+  EXPECT_EQ(p.status, PlanStatus::SolverFailure) << p.message;
+  const int N = cfg.mpc.horizon_samples;
+  EXPECT_TRUE(contains(p.message, "horizon " + std::to_string(N) +
+                                      ": solver stopped at the rest of solver.period_max_iterations = 1 (1 left)"))
+      << p.message;
+  EXPECT_TRUE(contains(p.message, "collision diagnosis: not solved (period work budget spent)")) << p.message;
+  EXPECT_EQ(p.stats.solves, 1u);  // no shorter horizon, no diagnosis
+  EXPECT_EQ(p.stats.iterations, 1u);
+
+  cfg = config_for(Strategy::Mitigation);
+  cfg.period_budget.max_active_set_changes = 2;
+  const Plan q = first_limited_plan(cfg);
+  EXPECT_EQ(q.status, PlanStatus::SolverFailure) << q.message;
+  EXPECT_TRUE(contains(q.message, "solver stopped at the rest of solver.period_max_active_set_changes = 2 (2 left)"))
+      << q.message;
+  EXPECT_LE(q.stats.active_set_changes, 2u);
+}

@@ -1,5 +1,6 @@
 #include "strategies.hpp"
 
+#include <limits>
 #include <sstream>
 
 namespace safewalk::planner {
@@ -12,17 +13,34 @@ constexpr double kViolationTolerance = 1e-6;  // m: a hard row counts as met bel
 // levels are not finished, and the planner never publishes it.
 bool solved(const solver::Result& r) { return r.info.status == solver::Status::Solved; }
 
-// Why a solve did not reach the optimum: the limit reached and its value,
-// or the solver's status, with the work done, e.g.
+constexpr long kUnbounded = std::numeric_limits<int>::max();  // what is left of no budget
+
+// What is left of a period budget (0 = none) once `spent` is used.
+long left_of(int budget, std::uint32_t spent) {
+  return budget <= 0 ? kUnbounded : static_cast<long>(budget) - static_cast<long>(spent);
+}
+
+// Why a solve did not reach the optimum: the limit reached (the per-solve
+// one, or what was left of the period's budget) and its value, or the
+// solver's status, with the work done, e.g.
 //   "solver stopped at solver.max_iterations = 1 (1 iterations, 0 active-set changes)"
-std::string stop_reason(const solver::Result& r, const solver::Settings& settings) {
+std::string stop_reason(const solver::Result& r, const solver::Settings& settings, const SolveLimits& limits,
+                        const PeriodBudget& budget) {
   std::ostringstream m;
   switch (r.info.status) {
     case solver::Status::MaxIterations:
-      if (r.info.iterations >= settings.max_iterations)
-        m << "solver stopped at solver.max_iterations = " << settings.max_iterations;
-      else
+      if (r.info.iterations >= limits.iterations) {
+        if (limits.period_iterations)
+          m << "solver stopped at the rest of solver.period_max_iterations = " << budget.max_iterations << " ("
+            << limits.iterations << " left)";
+        else
+          m << "solver stopped at solver.max_iterations = " << settings.max_iterations;
+      } else if (limits.period_changes) {
+        m << "solver stopped at the rest of solver.period_max_active_set_changes = "
+          << budget.max_active_set_changes << " (" << limits.changes << " left)";
+      } else {
         m << "solver stopped at solver.max_active_set_changes = " << settings.max_active_set_changes;
+      }
       break;
     case solver::Status::TimeLimit:
       m << "solver stopped at solver.time_limit = " << settings.time_limit << " s";
@@ -37,6 +55,43 @@ std::string stop_reason(const solver::Result& r, const solver::Settings& setting
 }
 
 }  // namespace
+
+std::string Strategies::why_stopped(const solver::Result& r) const {
+  return stop_reason(r, cfg_.solver, limits_, cfg_.period_budget);
+}
+
+bool Strategies::limit_solve(HierarchySolver& hs, const Plan* plan) {
+  const solver::Settings& s = cfg_.solver;
+  limits_ = SolveLimits{s.max_iterations, s.max_active_set_changes, false, false};
+  if (plan != nullptr) {
+    const long iterations = left_of(cfg_.period_budget.max_iterations, plan->stats.iterations);
+    const long changes = left_of(cfg_.period_budget.max_active_set_changes, plan->stats.active_set_changes);
+    if (iterations <= 0 || changes <= 0) return false;
+    if (iterations < limits_.iterations) {
+      limits_.iterations = static_cast<int>(iterations);
+      limits_.period_iterations = true;
+    }
+    if (changes < limits_.changes) {
+      limits_.changes = static_cast<int>(changes);
+      limits_.period_changes = true;
+    }
+  }
+  hs.set_work_limits(limits_.iterations, limits_.changes);
+  return true;
+}
+
+std::string Strategies::budget_spent(const Plan& plan) const {
+  const PeriodBudget& b = cfg_.period_budget;
+  std::ostringstream m;
+  m << "period work budget spent: ";
+  if (left_of(b.max_iterations, plan.stats.iterations) <= 0)
+    m << "solver.period_max_iterations = " << b.max_iterations;
+  else
+    m << "solver.period_max_active_set_changes = " << b.max_active_set_changes;
+  m << " (" << plan.stats.iterations << " iterations, " << plan.stats.active_set_changes << " active-set changes in "
+    << plan.stats.solves << " solves)";
+  return m.str();
+}
 
 HierarchySolver& Strategies::solver_for(Hierarchy h, int person_slots) {
   auto it = solvers_.find(h);
@@ -83,11 +138,17 @@ SolveOutcome Strategies::solve_passive_safety(const RobotState& s, PeriodData& d
   const int n_min = cfg_.strategy == Strategy::DeferrableStop ? cfg_.mpc.min_horizon_samples : N;
   std::string stopped;  // the first horizon whose solve stopped short of the optimum
   for (int Na = N; Na >= n_min; --Na) {
+    // The period's budget spent: no shorter horizon is tried, the last
+    // safe plan is followed (as when no horizon is safe).
+    if (!limit_solve(hs, &plan)) {
+      if (stopped.empty()) stopped = "horizon " + std::to_string(Na) + ": " + budget_spent(plan);
+      break;
+    }
     const solver::Result& r = hs.solve(data, Na, now);
     add_solve_stats(plan, r, t0);
     if (!solved(r)) {
       // Not a safe plan; a shorter horizon may still give one.
-      if (stopped.empty()) stopped = "horizon " + std::to_string(Na) + ": " + stop_reason(r, cfg_.solver);
+      if (stopped.empty()) stopped = "horizon " + std::to_string(Na) + ": " + why_stopped(r);
       continue;
     }
     if (hs.builder().level_violation(r.x, 0) <= kViolationTolerance) {
@@ -101,14 +162,19 @@ SolveOutcome Strategies::solve_passive_safety(const RobotState& s, PeriodData& d
   // The alarm: how far ahead the collision is, from the hierarchy of time.
   // A diagnosis stopped short of its optimum dates nothing: no report.
   HierarchySolver& diag = solver_for(Hierarchy::TimeMitigation, person_slots);
+  std::string diagnosis;
+  if (!limit_solve(diag, &plan)) {
+    diagnosis = "collision diagnosis: not solved (period work budget spent)";
+    detail = stopped.empty() ? diagnosis : stopped + "; " + diagnosis;
+    return SolveOutcome::SolverFailed;
+  }
   const solver::Result& r = diag.solve(data, N, now);
   add_solve_stats(plan, r, t0);
-  std::string diagnosis;
   if (solved(r)) {
     diag.remember(r, now);
     write_collision_report(plan, diag.builder(), data, physical(diag.builder(), r.x), N, cfg_.mpc.tau);
   } else {
-    diagnosis = "collision diagnosis: " + stop_reason(r, cfg_.solver);
+    diagnosis = "collision diagnosis: " + why_stopped(r);
   }
   // Every horizon solved and none safe: the emergency of passive safety.
   // A horizon stopped at a limit may have had a safe plan: a solver failure.
@@ -122,10 +188,14 @@ SolveOutcome Strategies::solve_hierarchy(Hierarchy h, const RobotState& s, Perio
                                          Clock::time_point t0) {
   const int N = cfg_.mpc.horizon_samples;
   HierarchySolver& hs = solver_for(h, person_slots);
+  if (!limit_solve(hs, &plan)) {
+    detail = budget_spent(plan);
+    return SolveOutcome::SolverFailed;
+  }
   const solver::Result& r = hs.solve(data, N, now);
   add_solve_stats(plan, r, t0);
   if (!solved(r)) {
-    detail = stop_reason(r, cfg_.solver);
+    detail = why_stopped(r);
     return SolveOutcome::SolverFailed;
   }
   const ProblemBuilder& b = hs.builder();
@@ -173,8 +243,9 @@ Fallback Strategies::fall_back(const RobotState& s, PeriodData& data, int person
 bool Strategies::stand_still(const RobotState& s, PeriodData& data, int person_slots, const SolveClock& now,
                              Plan& plan) {
   const solver::Result* r = nullptr;
-  if (!solve_stop(solver_for(Hierarchy::PassiveSafety, person_slots), s, data, now, plan, stand_detail_, &r))
-    return false;
+  HierarchySolver& hs = solver_for(Hierarchy::PassiveSafety, person_slots);
+  limit_solve(hs, nullptr);  // the per-solve limits only: the last resort of the period
+  if (!solve_stop(hs, s, data, now, plan, stand_detail_, &r)) return false;
   keep_last_safe(plan);
   return true;
 }
@@ -184,6 +255,10 @@ bool Strategies::continuation(const RobotState& s1, PeriodData& data, int person
   if (!continuation_solver_ || continuation_solver_->builder().person_slots() != person_slots)
     continuation_solver_ = std::make_unique<HierarchySolver>(cfg_, Hierarchy::PassiveSafety, person_slots);
   const SolveClock now{s1.stamp, s1.stamp - s1.step_elapsed};
+  if (!limit_solve(*continuation_solver_, &plan)) {
+    why = budget_spent(plan);
+    return false;
+  }
   const solver::Result* r = nullptr;
   const bool ok = solve_stop(*continuation_solver_, s1, data, now, stop, why, &r, people);
   if (r != nullptr) add_solve_stats(plan, *r, t0);
@@ -200,7 +275,7 @@ bool Strategies::solve_stop(HierarchySolver& hs, const RobotState& s, PeriodData
   const solver::Result& r = hs.solve(data, N, now);
   *result = &r;
   if (!solved(r)) {
-    why = "stopping plan: " + stop_reason(r, cfg_.solver);
+    why = "stopping plan: " + why_stopped(r);
     return false;
   }
   if (hs.builder().level_violation(r.x, 0) > kViolationTolerance) {

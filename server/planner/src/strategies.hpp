@@ -37,6 +37,16 @@ enum class Fallback : std::uint8_t {
 /// Whether a stopping plan keeps the predicted people's collision rows.
 enum class StopPeople { Ignore, Respect };
 
+/// The work limits of a solve: the per-solve ones (solver.max_iterations,
+/// max_active_set_changes), or what is left of the period's budget when
+/// that is less (period_*: the limit is the budget's rest).
+struct SolveLimits {
+  int iterations = 0;
+  int changes = 0;
+  bool period_iterations = false;
+  bool period_changes = false;
+};
+
 class Strategies {
  public:
   explicit Strategies(const PlannerConfig& config) : cfg_(config) {}
@@ -99,6 +109,15 @@ class Strategies {
   // level (the robot's constraints, and the people's rows if kept) fails.
   bool solve_stop(HierarchySolver& hs, const RobotState& s, PeriodData& data, const SolveClock& now, Plan& plan,
                   std::string& why, const solver::Result** result, StopPeople people = StopPeople::Ignore);
+  // The period's work budget (PlannerConfig::period_budget): sets hs's
+  // limits for its next solve to the per-solve ones, or to what is left of
+  // the budget after the solves `plan` counts when that is less (plan
+  // nullptr: the per-solve ones). False when the budget is spent: no solve.
+  bool limit_solve(HierarchySolver& hs, const Plan* plan);
+  // "period work budget spent: solver.period_max_iterations = ... (...)".
+  std::string budget_spent(const Plan& plan) const;
+  // Why the last solve (limited by limits_) did not reach its optimum.
+  std::string why_stopped(const solver::Result& r) const;
   // The solution of b in physical units, in a reused buffer.
   const Eigen::VectorXd& physical(const ProblemBuilder& b, const Eigen::VectorXd& x);
 
@@ -109,6 +128,7 @@ class Strategies {
   Plan last_safe_;  // last plan whose hard level held
   bool has_last_safe_ = false;
   std::string stand_detail_;
+  SolveLimits limits_;  // of the last solve
 };
 
 }  // namespace safewalk::planner

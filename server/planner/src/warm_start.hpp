@@ -59,6 +59,11 @@ class HierarchySolver {
   /// shifted to `now`.
   const solver::Result& solve(PeriodData& data, int active_horizon, const SolveClock& now);
 
+  /// The work limits of the next solves (solver::LexLsSolver::set_work_limits).
+  void set_work_limits(int max_iterations, int max_active_set_changes) {
+    solver_.set_work_limits(max_iterations, max_active_set_changes);
+  }
+
   /// Remembers the active set and x of `r`, the last solve of this hierarchy, made at `now`.
   void remember(const solver::Result& r, const SolveClock& now);
 

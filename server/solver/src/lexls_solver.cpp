@@ -190,6 +190,16 @@ const Result& LexLsSolver::solve(const Problem& problem, const WarmStart& warm_s
   return impl_->solve(problem, warm_start);
 }
 
+void LexLsSolver::set_work_limits(int max_iterations, int max_active_set_changes) {
+  if (!impl_) throw_moved_from("set_work_limits");
+  Settings s = impl_->settings;
+  s.max_iterations = max_iterations;
+  s.max_active_set_changes = max_active_set_changes;
+  const std::string e = s.validate();
+  if (!e.empty()) throw std::invalid_argument("safewalk::solver::LexLsSolver::set_work_limits: " + e);
+  impl_->settings = s;
+}
+
 const Settings& LexLsSolver::settings() const {
   static const Settings defaults{};
   return impl_ ? impl_->settings : defaults;

@@ -24,13 +24,15 @@ namespace safewalk::sim {
 
 /// Columns of runs.csv, in order. An empty cell is a null (no failure time,
 /// no collision, no solve time) or the failure of a run that did not fail.
-inline constexpr std::array<const char*, 34> kRunsCsvColumns = {
+inline constexpr std::array<const char*, 36> kRunsCsvColumns = {
     "index", "seed", "outcome", "failure", "failure_time", "first_alarm_time", "anticipation_time",
     "collision_person_id", "collision_robot_velocity", "collision_person_velocity", "false_alarm", "alarms",
     "states_sent", "plans_received", "distance", "mean_speed_after_3s",
     // progress and comfort (progress_metrics.hpp)
     "progress", "goal_reached", "goal_reached_time", "min_person_clearance", "comfort_time",
     "jerk_squared_integral", "solves_max", "iterations_max", "changes_max",
+    // the largest sums over one period's solves
+    "period_iterations_max", "period_changes_max",
     // perception (perception.hpp): coverage of D_p + D_v t, the sensor's counts
     "perception_coverage", "perception_sample_coverage", "perception_max_error", "perception_occluded",
     "perception_missed",

@@ -51,6 +51,8 @@ struct RunResult {
   std::uint32_t solves_max = 0;             ///< most solves in one period
   std::uint32_t iterations_max = 0;         ///< most iterations of one solve
   std::uint32_t changes_max = 0;            ///< most active-set changes of one solve
+  std::uint32_t period_iterations_max = 0;  ///< most iterations of one period (its solves summed)
+  std::uint32_t period_changes_max = 0;     ///< most active-set changes of one period (summed)
   double distance = 0.0;                    ///< CoM path length (m)
   std::optional<double> mean_speed_after_3s;///< |c(T) - c(3)| / (T - 3) (m/s), T > 3 s
   std::optional<double> mean_forward_speed_after_3s;  ///< (c_x(T) - c_x(3)) / (T - 3)

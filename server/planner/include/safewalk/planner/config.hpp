@@ -164,6 +164,17 @@ inline solver::Settings solver_defaults() {
   return s;
 }
 
+/// Work budget of one period: the iterations and the active-set changes
+/// summed over the solves that Plan::stats counts (the strategy's: the
+/// deferrable stop's horizons, the alarm's diagnosis, the settling
+/// schedule's; and the stopping continuation's), each solve limited to what
+/// is left of it (docs/planner.md, "The solver's work limit"). 0 = none.
+/// The emergency's stopping plan has the per-solve limits only.
+struct PeriodBudget {
+  int max_iterations = 0;          ///< [0, 1e7]
+  int max_active_set_changes = 0;  ///< [0, 1e7]
+};
+
 struct PlannerConfig {
   RobotParams robot;
   MpcParams mpc;
@@ -183,6 +194,9 @@ struct PlannerConfig {
   /// The work limits are per solve; a solve that reaches one is no plan
   /// (PLAN_SOLVER_FAILURE). Defaults: solver_defaults().
   solver::Settings solver = solver_defaults();
+  /// Read from the same `solver:` block: period_max_iterations,
+  /// period_max_active_set_changes.
+  PeriodBudget period_budget;
 
   /// Empty when every value is in its range and consistent, else the first
   /// problem found: "mpc.tau must be in [0.01, 1] s (got 100)".

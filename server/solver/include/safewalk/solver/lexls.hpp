@@ -190,6 +190,13 @@ class LexLsSolver {
   /// Solves; never throws on bad data (InvalidInput instead).
   const Result& solve(const Problem& problem, const WarmStart& warm_start = {});
 
+  /// Sets the work limits of the next solves (Settings::max_iterations and
+  /// max_active_set_changes), e.g. what is left of a budget that several
+  /// solves share. Throws std::invalid_argument when the settings with them
+  /// are not valid (max_iterations < 1, max_active_set_changes < 0), and
+  /// std::logic_error on a moved-from solver.
+  void set_work_limits(int max_iterations, int max_active_set_changes);
+
   const Settings& settings() const;
   const Result& result() const;
 
