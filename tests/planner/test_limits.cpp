@@ -245,7 +245,8 @@ bool same_samples(const Plan& a, const Plan& b) {
 }  // namespace
 
 // solver.period_max_iterations / period_max_active_set_changes bound the
-// work of every period: the sums over its solves never exceed them. A
+// work of every period: the iterations summed over its solves never exceed
+// their budget, the changes pass theirs by one solve's at most. A
 // period that spends its budget tries no shorter horizon and follows the
 // last safe plan (PLAN_SOLVER_FAILURE, the budget named).
 TEST(PlannerLimits, PeriodBudgetBoundsEveryPeriodOfTheDeferrableStop) {
@@ -267,7 +268,11 @@ TEST(PlannerLimits, PeriodBudgetBoundsEveryPeriodOfTheDeferrableStop) {
     const Plan& p = run[k].plan;
     const std::string where = "period " + std::to_string(k) + ": " + to_string(p.status) + " " + p.message;
     EXPECT_LE(p.stats.iterations, static_cast<std::uint32_t>(cfg.period_budget.max_iterations)) << where;
-    EXPECT_LE(p.stats.active_set_changes, static_cast<std::uint32_t>(cfg.period_budget.max_active_set_changes))
+    // A solve checks its limits between its steps, and one step may count
+    // several changes (the rows its start violates, a Newton step's): the
+    // last solve of a period may pass the changes' rest by its own changes.
+    EXPECT_LT(p.stats.active_set_changes,
+              static_cast<std::uint32_t>(cfg.period_budget.max_active_set_changes) + p.stats.active_set_changes_max)
         << where;
     const std::string plan_part = p.message.substr(0, p.message.find("no stopping continuation: "));
     if (verified(p.status)) {

@@ -158,6 +158,10 @@ SolveOutcome Strategies::solve_passive_safety(const RobotState& s, PeriodData& d
       if (!stopped.empty()) detail += "; " + stopped;
       return SolveOutcome::SafePlan;
     }
+    // The next, shorter horizon starts from this one's answer (the rows of
+    // its samples are the same, one sample's terminal rows move): the
+    // worst periods' active-set changes halve (docs/performance.md).
+    hs.remember(r, now);
   }
   // The alarm: how far ahead the collision is, from the hierarchy of time.
   // A diagnosis stopped short of its optimum dates nothing: no report.
