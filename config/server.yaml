@@ -93,8 +93,10 @@ solver:
   # iterations and changes summed over the period's solves, each solve
   # limited to what is left; spent, the deferrable stop tries no shorter
   # horizon and the planner follows the last safe plan (PLAN_SOLVER_FAILURE).
-  period_max_iterations: 0   # 0 = none [0, 1e7]
-  period_max_active_set_changes: 0  # 0 = none [0, 1e7]
+  # The slowest setting of the tables' deferrable stop: at most 861
+  # iterations and 1930 changes in a period without it.
+  period_max_iterations: 600  # 0 = none [0, 1e7]
+  period_max_active_set_changes: 1200  # 0 = none [0, 1e7]
   time_limit: 0.0            # s per solve; 0 = none (plans depend on the inputs only) [0, 60]
                              # a robot's real-time budget per solve, e.g. 0.005
   regularization: 0.0        # damping lambda of (5.17); 0 = none (the jerk objective regularizes) [0, 1]

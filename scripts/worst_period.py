@@ -4,7 +4,9 @@
   worst_period.py runs ROOT [TOP]
       over every ROOT/*/runs.csv (a seed of scripts/reproduce_tables.sh: out/tables/seed1):
       the distribution of the per-run maxima (solve_ms_max, solves_max,
-      iterations_max, changes_max: the largest of one period / one solve)
+      iterations_max, changes_max: the largest of one period / one solve;
+      period_iterations_max, period_changes_max: the largest sums over
+      one period's solves, when the runs have them)
       by strategy, and the TOP (default 5) runs of largest solve_ms_max
   worst_period.py log LOG.jsonl [TOP]
       over the step lines of a run log (safewalk-eval --replay DIR --crowd I
@@ -20,6 +22,7 @@ import os
 import sys
 
 COUNTS = ("solves_max", "iterations_max", "changes_max")
+PERIOD_COUNTS = ("period_iterations_max", "period_changes_max")  # absent from older outputs
 
 
 def percentile(values, q):
@@ -54,7 +57,8 @@ def load_runs(root):
 def report_runs(root, top):
     runs = load_runs(root)
     print("%d runs in %s" % (len(runs), root))
-    columns = ("solve_ms_max",) + COUNTS
+    counts = COUNTS + tuple(c for c in PERIOD_COUNTS if all(r.get(c) for r in runs))
+    columns = ("solve_ms_max",) + counts
     print("%-20s %5s  " % ("strategy", "runs") + "  ".join("%-26s" % (c + " p50/p99/max") for c in columns))
     for strategy in sorted({r["strategy"] for r in runs}) + ["all"]:
         rows = [r for r in runs if strategy in ("all", r["strategy"])]
@@ -71,9 +75,9 @@ def report_runs(root, top):
         print("  %-32s crowd %3s  solve_ms_max %8.3f  solves_max %3s  iterations_max %5s  changes_max %5s  %s"
               % (r["setting"], r["index"], number(r["solve_ms_max"]), r["solves_max"], r["iterations_max"],
                  r["changes_max"], r["outcome"]))
-    for c in COUNTS:
+    for c in counts:
         worst = max(runs, key=lambda r: number(r[c]) or 0)
-        print("largest %-15s %6s: %s crowd %s" % (c, worst[c], worst["setting"], worst["index"]))
+        print("largest %-21s %6s: %s crowd %s" % (c, worst[c], worst["setting"], worst["index"]))
 
 
 def report_log(path, top):

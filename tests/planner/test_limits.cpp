@@ -35,6 +35,13 @@ bool verified(PlanStatus s) {
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
+// The strategy's configuration without a period budget.
+PlannerConfig unbudgeted(Strategy strategy) {
+  PlannerConfig cfg = config_for(strategy);
+  cfg.period_budget = PeriodBudget{0, 0};
+  return cfg;
+}
+
 // Walks kPeriods periods against the crowd; every plan with its state.
 std::vector<LoopRecord> walk_into_crowd(Planner& planner) {
   const PlannerConfig& cfg = planner.config();
@@ -96,11 +103,12 @@ struct LimitedWalk {
 // plan is never a limited solve's, a failure follows the last safe plan.
 LimitedWalk limited_walk(Strategy strategy, double quantile) {
   LimitedWalk w;
-  Planner unlimited(config_for(strategy));
+  // The per-solve limits alone (the period's budget is tested below).
+  Planner unlimited(unbudgeted(strategy));
   const std::vector<std::uint32_t> iterations = solve_iterations(walk_into_crowd(unlimited));
   EXPECT_FALSE(iterations.empty());
   if (iterations.empty()) return w;
-  PlannerConfig cfg = config_for(strategy);
+  PlannerConfig cfg = unbudgeted(strategy);
   const auto at = static_cast<std::size_t>(quantile * static_cast<double>(iterations.size() - 1));
   cfg.solver.max_iterations = std::max(1, static_cast<int>(iterations[at]));
   const std::string limit = "solver stopped at solver.max_iterations = " + std::to_string(cfg.solver.max_iterations);
@@ -250,11 +258,11 @@ bool same_samples(const Plan& a, const Plan& b) {
 // period that spends its budget tries no shorter horizon and follows the
 // last safe plan (PLAN_SOLVER_FAILURE, the budget named).
 TEST(PlannerLimits, PeriodBudgetBoundsEveryPeriodOfTheDeferrableStop) {
-  Planner unlimited(config_for(Strategy::DeferrableStop));
+  Planner unlimited(unbudgeted(Strategy::DeferrableStop));
   const std::vector<LoopRecord> free_run = walk_into_crowd(unlimited);
   const std::vector<std::uint32_t> its = period_sums(free_run, false), chs = period_sums(free_run, true);
   ASSERT_FALSE(its.empty());
-  PlannerConfig cfg = config_for(Strategy::DeferrableStop);
+  PlannerConfig cfg = unbudgeted(Strategy::DeferrableStop);
   // At the 0.75 quantile of the free walk's periods: some periods spend it.
   cfg.period_budget.max_iterations = static_cast<int>(its[its.size() * 3 / 4]);
   cfg.period_budget.max_active_set_changes = static_cast<int>(chs[chs.size() * 3 / 4]);
@@ -296,9 +304,9 @@ TEST(PlannerLimits, PeriodBudgetBoundsEveryPeriodOfTheDeferrableStop) {
 
 // A budget above every period's work changes nothing: the same plans.
 TEST(PlannerLimits, PeriodBudgetAboveThePeriodsWorkKeepsThePlans) {
-  Planner unlimited(config_for(Strategy::DeferrableStop));
+  Planner unlimited(unbudgeted(Strategy::DeferrableStop));
   const std::vector<LoopRecord> free_run = walk_into_crowd(unlimited);
-  PlannerConfig cfg = config_for(Strategy::DeferrableStop);
+  PlannerConfig cfg = unbudgeted(Strategy::DeferrableStop);
   cfg.period_budget.max_iterations = static_cast<int>(period_sums(free_run, false).back()) + 1;
   cfg.period_budget.max_active_set_changes = static_cast<int>(period_sums(free_run, true).back()) + 1;
   Planner planner(cfg);
@@ -312,7 +320,7 @@ TEST(PlannerLimits, PeriodBudgetAboveThePeriodsWorkKeepsThePlans) {
 }
 
 TEST(PlannerLimits, PeriodBudgetIsNamedWithItsValue) {
-  PlannerConfig cfg = config_for(Strategy::DeferrableStop);
+  PlannerConfig cfg = unbudgeted(Strategy::DeferrableStop);
   cfg.period_budget.max_iterations = 1;
   const Plan p = first_limited_plan(cfg);
   EXPECT_EQ(p.status, PlanStatus::SolverFailure) << p.message;
@@ -324,7 +332,7 @@ TEST(PlannerLimits, PeriodBudgetIsNamedWithItsValue) {
   EXPECT_EQ(p.stats.solves, 1u);  // no shorter horizon, no diagnosis
   EXPECT_EQ(p.stats.iterations, 1u);
 
-  cfg = config_for(Strategy::Mitigation);
+  cfg = unbudgeted(Strategy::Mitigation);
   cfg.period_budget.max_active_set_changes = 2;
   const Plan q = first_limited_plan(cfg);
   EXPECT_EQ(q.status, PlanStatus::SolverFailure) << q.message;

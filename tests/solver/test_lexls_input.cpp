@@ -151,6 +151,43 @@ TEST(solver_input, IterationLimitReturnsBestIterateFlagged) {
   EXPECT_GT(limited, 5);
 }
 
+// set_work_limits changes the limits of the next solves of the same solver:
+// it stops where a solver built with those settings stops, and solves to
+// the optimum again once the limits are large enough.
+TEST(solver_input, WorkLimitsSetBetweenSolves) {
+  sw::testing::RandomProblemOptions opt;
+  opt.min_variables = 20;
+  opt.max_variables = 30;
+  int limited = 0;
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    const sw::Problem pb = sw::testing::random_problem(seed, opt);
+    sw::LexLsSolver full;
+    const sw::Result done = full.solve(pb);
+    if (done.info.iterations < 3) continue;
+    sw::Settings s;
+    s.max_iterations = done.info.iterations / 2;
+    sw::LexLsSolver built(s);
+    const sw::Result& expected = built.solve(pb);
+    sw::LexLsSolver reused;
+    reused.set_work_limits(s.max_iterations, s.max_active_set_changes);
+    EXPECT_EQ(reused.settings().max_iterations, s.max_iterations);
+    const sw::Result& r = reused.solve(pb);
+    EXPECT_EQ(r.info.status, sw::Status::MaxIterations);
+    EXPECT_EQ(r.info.iterations, expected.info.iterations);
+    EXPECT_EQ(r.x, expected.x);
+    reused.set_work_limits(sw::Settings{}.max_iterations, sw::Settings{}.max_active_set_changes);
+    const sw::Result& again = reused.solve(pb);
+    EXPECT_EQ(again.info.status, sw::Status::Solved);
+    EXPECT_EQ(again.x, done.x);
+    ++limited;
+  }
+  EXPECT_GT(limited, 5);
+  sw::LexLsSolver solver;
+  EXPECT_THROW(solver.set_work_limits(0, 10), std::invalid_argument);
+  EXPECT_THROW(solver.set_work_limits(10, -1), std::invalid_argument);
+  EXPECT_EQ(solver.settings().max_iterations, sw::Settings{}.max_iterations);  // unchanged by a refusal
+}
+
 TEST(solver_input, TimeLimitIsFlagged) {
   sw::testing::RandomProblemOptions opt;
   opt.min_variables = 60;
@@ -198,6 +235,8 @@ TEST(solver_input, MovedFromSolverHasADocumentedContract) {
   EXPECT_NE(solve_error.find("moved from"), std::string::npos) << solve_error;
   const std::string reserve_error = logic_error_of([&] { a.reserve(3, {2, 2}); });
   EXPECT_NE(reserve_error.find("LexLsSolver::reserve"), std::string::npos) << reserve_error;
+  const std::string limits_error = logic_error_of([&] { a.set_work_limits(5, 5); });
+  EXPECT_NE(limits_error.find("LexLsSolver::set_work_limits"), std::string::npos) << limits_error;
   EXPECT_EQ(a.settings().max_iterations, sw::Settings{}.max_iterations);
   EXPECT_EQ(a.result().info.status, sw::Status::NotRun);
   EXPECT_EQ(a.result().x.size(), 0);

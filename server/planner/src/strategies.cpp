@@ -160,8 +160,10 @@ SolveOutcome Strategies::solve_passive_safety(const RobotState& s, PeriodData& d
     }
     // The next, shorter horizon starts from this one's answer (the rows of
     // its samples are the same, one sample's terminal rows move): the
-    // worst periods' active-set changes halve (docs/performance.md).
-    hs.remember(r, now);
+    // worst periods' active-set changes halve (docs/performance.md). The
+    // last horizon's answer is not remembered: the next period starts from
+    // the one before it, or from the last safe plan's solve.
+    if (Na > n_min) hs.remember(r, now);
   }
   // The alarm: how far ahead the collision is, from the hierarchy of time.
   // A diagnosis stopped short of its optimum dates nothing: no report.

@@ -170,9 +170,15 @@ inline solver::Settings solver_defaults() {
 /// schedule's; and the stopping continuation's), each solve limited to what
 /// is left of it (docs/planner.md, "The solver's work limit"). 0 = none.
 /// The emergency's stopping plan has the per-solve limits only.
+/// The defaults: about two thirds of the largest period of the tables'
+/// deferrable stop (861 iterations, 1930 changes in its slowest setting,
+/// D_p = 0.30, D_v = 0.05), which keeps the tables' cells
+/// (docs/planner.md, "The solver's work limit").
+constexpr int kDefaultPeriodMaxIterations = 600;
+constexpr int kDefaultPeriodMaxActiveSetChanges = 1200;
 struct PeriodBudget {
-  int max_iterations = 0;          ///< [0, 1e7]
-  int max_active_set_changes = 0;  ///< [0, 1e7]
+  int max_iterations = kDefaultPeriodMaxIterations;                  ///< [0, 1e7]
+  int max_active_set_changes = kDefaultPeriodMaxActiveSetChanges;    ///< [0, 1e7]
 };
 
 struct PlannerConfig {
