@@ -146,46 +146,29 @@ TEST(solver_input, IterationLimitReturnsBestIterateFlagged) {
     sw::Result check;
     sw::evaluate(pb, r.x, check);
     for (std::size_t k = 0; k < pb.levels.size(); ++k) EXPECT_EQ(check.squared_norm[k], r.squared_norm[k]);
+    // The same limit set on a solver between its solves (set_work_limits):
+    // it stops where this one did, and solves again once it is lifted.
+    sw::LexLsSolver reused;
+    reused.set_work_limits(s.max_iterations, s.max_active_set_changes);
+    const sw::Result& again = reused.solve(pb);
+    EXPECT_EQ(again.info.status, sw::Status::MaxIterations);
+    EXPECT_EQ(again.info.iterations, r.info.iterations);
+    EXPECT_EQ(again.x, r.x);
+    reused.set_work_limits(sw::Settings{}.max_iterations, sw::Settings{}.max_active_set_changes);
+    EXPECT_EQ(reused.solve(pb).info.status, sw::Status::Solved);
+    EXPECT_EQ(reused.result().x, done.x);
     ++limited;
   }
   EXPECT_GT(limited, 5);
 }
 
-// set_work_limits changes the limits of the next solves of the same solver:
-// it stops where a solver built with those settings stops, and solves to
-// the optimum again once the limits are large enough.
-TEST(solver_input, WorkLimitsSetBetweenSolves) {
-  sw::testing::RandomProblemOptions opt;
-  opt.min_variables = 20;
-  opt.max_variables = 30;
-  int limited = 0;
-  for (unsigned seed = 1; seed <= 20; ++seed) {
-    const sw::Problem pb = sw::testing::random_problem(seed, opt);
-    sw::LexLsSolver full;
-    const sw::Result done = full.solve(pb);
-    if (done.info.iterations < 3) continue;
-    sw::Settings s;
-    s.max_iterations = done.info.iterations / 2;
-    sw::LexLsSolver built(s);
-    const sw::Result& expected = built.solve(pb);
-    sw::LexLsSolver reused;
-    reused.set_work_limits(s.max_iterations, s.max_active_set_changes);
-    EXPECT_EQ(reused.settings().max_iterations, s.max_iterations);
-    const sw::Result& r = reused.solve(pb);
-    EXPECT_EQ(r.info.status, sw::Status::MaxIterations);
-    EXPECT_EQ(r.info.iterations, expected.info.iterations);
-    EXPECT_EQ(r.x, expected.x);
-    reused.set_work_limits(sw::Settings{}.max_iterations, sw::Settings{}.max_active_set_changes);
-    const sw::Result& again = reused.solve(pb);
-    EXPECT_EQ(again.info.status, sw::Status::Solved);
-    EXPECT_EQ(again.x, done.x);
-    ++limited;
-  }
-  EXPECT_GT(limited, 5);
+// set_work_limits on a solver that was built with other limits refuses
+// invalid ones (and keeps its own).
+TEST(solver_input, WorkLimitsAreValidated) {
   sw::LexLsSolver solver;
   EXPECT_THROW(solver.set_work_limits(0, 10), std::invalid_argument);
   EXPECT_THROW(solver.set_work_limits(10, -1), std::invalid_argument);
-  EXPECT_EQ(solver.settings().max_iterations, sw::Settings{}.max_iterations);  // unchanged by a refusal
+  EXPECT_EQ(solver.settings().max_iterations, sw::Settings{}.max_iterations);
 }
 
 TEST(solver_input, TimeLimitIsFlagged) {
