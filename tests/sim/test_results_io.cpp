@@ -180,7 +180,8 @@ TEST(RunResultJson, SummaryIsTheFullJsonWithoutTheRowsDetail) {
                                    "position_goal", "goal_reached", "progress", "min_person_clearance",
                                    "comfort_time", "jerk_squared_integral", "min_obstacle_clearance", "capture_point_in_support", "states_sent",
                                    "plans_received", "plans_stale", "solve_ms", "wait_ms", "solves_max",
-                                   "iterations_max", "changes_max", "collision", "perception"}));
+                                   "iterations_max", "changes_max", "period_iterations_max",
+                                   "period_changes_max", "collision", "perception"}));
   for (const auto& [key, value] : summary.items()) {
     if (key == "collision") continue;
     EXPECT_EQ(full.at(key), value) << key;
