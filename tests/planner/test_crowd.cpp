@@ -416,7 +416,10 @@ Guarantees guarantees_of(Strategy s) {
 TEST(Crowd, EveryPeriodOfSixteenPeopleConvergesUnderEveryStrategy) {
   constexpr double kRoundOff = 1e-9;  // relative residual of the model's identities [1.9e-12]
   for (const Strategy strategy : kAll) {
-    Planner planner(config_for(strategy));
+    // Every solve to its end: no period budget (it is tested in test_limits.cpp).
+    PlannerConfig unbudgeted = config_for(strategy);
+    unbudgeted.period_budget = PeriodBudget{0, 0};
+    Planner planner(unbudgeted);
     const PlannerConfig& cfg = planner.config();  // stays valid across reset()
     const Guarantees bound = guarantees_of(strategy);
     WalkGoal g;
