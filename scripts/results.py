@@ -7,6 +7,10 @@
                                  and DIR/paired/ (NOTE: a line written above them)
   results.py fov DIR OUT.png     figure 8.1: failure rate and median
                                  anticipation time against the field of view
+  results.py crowds DIR OUT.md   the evaluation beyond the thesis from
+                                 scripts/reproduce_crowds.sh's DIR/pooled/ and DIR/paired/
+                                 (the tables; OUT.md keeps what is written below its
+                                 "<!-- tables end -->" line)
 """
 import json
 import os
@@ -233,9 +237,85 @@ def fov(root, out_png):
     print(f"wrote {out_png} and {md}")
 
 
+# The crowds and sensors of scripts/reproduce_crowds.sh, in table order.
+CROWDS = {"inattentive": "inattentive (constant velocity, the thesis's)",
+          "social_force": "social force (Helbing-Molnar)",
+          "orca": "ORCA (reciprocal velocity obstacles)",
+          "social_groups": "social force, groups and standing people"}
+SENSORS = {"perfect": "perfect", "realistic": "noise, occlusion, latency"}
+TABLES_END = "<!-- tables end -->"
+
+
+def crowds(root, out_md):
+    pooled, paired = os.path.join(root, "pooled"), os.path.join(root, "paired")
+    if not os.path.isdir(pooled):
+        sys.exit(f"results.py: {root} has no pooled/ folder (scripts/reproduce_crowds.sh writes it)")
+    seeds = seeds_of(root)
+    wall = load(os.path.join(root, "wall_seconds.json"))
+    lines = ["# Beyond the thesis: crowds that steer, a sensor that errs", "",
+             "<!-- written by scripts/results.py crowds; edit below the tables-end line -->", "",
+             f"Seeds {', '.join(n[4:] for n in seeds)}; each cell pools them "
+             "(rates with their 95% Wilson interval, medians with 95% percentile-bootstrap intervals). "
+             "D_p = 0.15 m, D_v = 0.10 m/s, 16 people walking against the robot at 0.5 m/s, H = 1.8 s, "
+             "D_fov = 4 m, 20 s runs. Progress: signed distance covered along the reference (m); "
+             "backwards: runs ending behind their start; clearance: smallest distance between the bodies "
+             "of the robot and any person (m); comfort: time within d_ref of a person (s).", ""]
+    for sensor, sensor_title in SENSORS.items():
+        lines += [f"### Sensor: {sensor_title}", "",
+                  "| crowd | strategy | failure % [95%] | collisions % | progress [m] | backwards % "
+                  "| min clearance [m] | comfort time [s] | runs |",
+                  "|---|---|---|---|---|---|---|---|---|"]
+        for crowd, crowd_title in CROWDS.items():
+            for strategy in TITLES:
+                s = load(os.path.join(pooled, f"{strategy}_{crowd}_{sensor}", "summary.json"))
+                if not s:
+                    continue
+                lines.append(f"| {crowd_title} | {strategy} | {pct(s, 'failure_rate')} | "
+                             f"{100 * s['collision_rate']:.0f} | {med(s, 'median_progress')} | "
+                             f"{pct(s, 'backward_rate')} | {med(s, 'median_min_person_clearance')} | "
+                             f"{med(s, 'median_comfort_time', 1)} | {s['runs']} |")
+        lines.append("")
+    header = ["| comparison | pairs | a failure % | b failure % | a only | b only | a - b, points [95%] "
+              "| McNemar p |", "|---|---|---|---|---|---|---|---|"]
+    rows = []
+    for crowd in CROWDS:
+        for sensor in SENSORS:
+            for a in ("mitigation", "deferrable_stop"):
+                c = load(os.path.join(paired, f"{a}_vs_emergency_stop_{crowd}_{sensor}.json"))
+                if c:
+                    rows.append(paired_row(f"{a} vs emergency_stop, {crowd}, {sensor}", c))
+    if rows:
+        lines += ["### Paired: the strategies against the emergency stop, on the same crowds", ""] + header + rows + [""]
+    rows = []
+    for crowd in CROWDS:
+        for strategy in TITLES:
+            c = load(os.path.join(paired, f"{strategy}_realistic_vs_perfect_{crowd}.json"))
+            if c:
+                rows.append(paired_row(f"{strategy}, {crowd}: realistic vs perfect sensor", c))
+    for crowd in ("social_force", "orca"):
+        for strategy in TITLES:
+            c = load(os.path.join(paired, f"{strategy}_{crowd}_vs_inattentive_perfect.json"))
+            if c:
+                rows.append(paired_row(f"{strategy}, perfect sensor: {crowd} vs inattentive", c))
+    if rows:
+        lines += ["### Paired: what the sensor and the crowd model change, strategy by strategy", ""] + header + rows + [""]
+    if wall:
+        lines += [f"Wall clock: {wall['seconds']} s for {wall['evaluations']} evaluations of {wall['crowds']} crowds "
+                  f"with --jobs {wall['jobs']} (a shared machine: an indication only).", ""]
+    kept = ""
+    if os.path.exists(out_md):
+        text = open(out_md).read()
+        if TABLES_END in text:
+            kept = text.split(TABLES_END, 1)[1]
+    open(out_md, "w").write("\n".join(lines) + "\n" + TABLES_END + kept)
+    print(f"wrote {out_md}")
+
+
 if __name__ == "__main__":
     if sys.argv[1:2] == ["tables"] and len(sys.argv) in (4, 5):
         tables(*sys.argv[2:])
+    elif sys.argv[1:2] == ["crowds"] and len(sys.argv) == 4:
+        crowds(sys.argv[2], sys.argv[3])
     elif sys.argv[1:2] == ["fov"] and len(sys.argv) == 4:
         fov(sys.argv[2], sys.argv[3])
     else:
