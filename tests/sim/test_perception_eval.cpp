@@ -85,7 +85,7 @@ TEST(PerceptionEval, ReplayKeepsTheSensorAndCsvHasCoverage) {
   std::ifstream csv(dir / "runs.csv");
   std::string header;
   std::getline(csv, header);
-  EXPECT_NE(header.find(",changes_max,perception_coverage,perception_sample_coverage,perception_max_error,"),
+  EXPECT_NE(header.find(",period_changes_max,perception_coverage,perception_sample_coverage,perception_max_error,"),
             std::string::npos)
       << header;
 }
