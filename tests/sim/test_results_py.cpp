@@ -1,7 +1,7 @@
 // scripts/results.py tables over hand-made reproduction folders: the pooled
 // rate with its interval and the per-seed rates land in their cells, a thesis
 // value outside our interval is marked, one inside is not, and the paired
-// comparisons are listed.
+// comparisons are listed; results.py crowds likewise.
 #include "checker_util.hpp"
 
 #include <gtest/gtest.h>
@@ -81,4 +81,38 @@ TEST(ResultsPy, TablesShowPooledRatesPerSeedRatesAndMarkTheThesisOutsideTheInter
                                md.string() + "'");
   EXPECT_EQ(bad.status, 1);
   EXPECT_NE(bad.output.find("no seed<S>/ folder"), std::string::npos) << bad.output;
+}
+
+// scripts/results.py crowds: a pooled cell lands in its sensor's table with
+// its interval, a paired comparison in its list, and what is written below
+// the tables-end line of an existing file is kept.
+TEST(ResultsPy, CrowdsTablesShowTheCellsAndKeepTheTextBelowThem) {
+  const auto root = scratch_dir("results-py-crowds") / "crowds";
+  json s = summary(0.06, 0.04, 0.11, 100);
+  s["runs"] = 200;
+  s["median_min_person_clearance"] = 0.23;
+  s["median_comfort_time"] = 9.7;
+  s["ci95"]["median_min_person_clearance"] = {0.22, 0.23};
+  s["ci95"]["median_comfort_time"] = {9.1, 10.3};
+  write(root / "pooled" / "mitigation_orca_perfect" / "summary.json", s);
+  write(root / "seed1" / "mitigation_orca_perfect" / "summary.json", s);
+  write(root / "paired" / "mitigation_vs_emergency_stop_orca_perfect.json",
+        {{"pairs", 200}, {"a_failure_rate", 0.06}, {"b_failure_rate", 0.12}, {"a_only", 12}, {"b_only", 22},
+         {"rate_difference", -0.05}, {"rate_difference_ci95", {-0.10, 0.0}}, {"mcnemar_p", 0.12}});
+  const auto md = root / "crowds.md";
+  std::ofstream(md) << "old tables\n<!-- tables end -->\n\nOur reading.\n";
+  const auto r = run_command(std::string("'") + SAFEWALK_PYTHON + "' '" + SAFEWALK_SOURCE_DIR +
+                             "/scripts/results.py' crowds '" + root.string() + "' '" + md.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string text = text_of(md);
+  EXPECT_NE(text.find("| ORCA (reciprocal velocity obstacles) | mitigation | 6 [4, 11] | 6 | -0.75 [-1.00, -0.50] "
+                      "| 60 [55, 65] | 0.23 [0.22, 0.23] | 9.7 [9.1, 10.3] | 200 |"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("| mitigation vs emergency_stop, orca, perfect | 200 | 6 | 12 | 12 | 22 | -5 [-10, +0] | 0.12 |"),
+            std::string::npos)
+      << text;
+  EXPECT_EQ(text.find("old tables"), std::string::npos) << text;
+  EXPECT_NE(text.find("<!-- tables end -->\n\nOur reading.\n"), std::string::npos) << text;
+  EXPECT_EQ(text.find("social force (Helbing-Molnar) | mitigation"), std::string::npos);  // cells not run are left out
 }
