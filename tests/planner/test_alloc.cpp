@@ -57,3 +57,45 @@ TEST(PlannerAlloc, SteadyWalkingPeriodsDoNotAllocate) {
     EXPECT_EQ(worst, 0) << to_string(strategy) << ": heap allocations in a control period";
   }
 }
+
+// Among people the period also solves the stopping continuation that keeps
+// clear of them: that solve must not allocate either. Two people walk beside
+// the robot's path, in view, so every plan walks and carries a continuation.
+TEST(PlannerAlloc, PeriodsAmongPeopleWithTheirContinuationDoNotAllocate) {
+  PlannerConfig cfg = load_config(std::string(SAFEWALK_SOURCE_DIR) + "/config/server.yaml");
+  cfg.strategy = Strategy::Mitigation;
+  Planner planner(cfg);
+  WalkGoal g;
+  g.velocity = Vec2(0.3, 0.0);
+  planner.set_goal(g);
+  CrowdObservation crowd;
+  crowd.people = {Person{1, Vec2(1.0, 1.6), Vec2(0.3, 0.0), 0.5}, Person{2, Vec2(2.0, -1.6), Vec2(0.3, 0.0), 0.5}};
+  auto observe = [&](const RobotState& s) {
+    CrowdObservation c = crowd;
+    ++crowd.seq;
+    c.seq = crowd.seq;
+    c.stamp = s.stamp;
+    for (auto& p : c.people) p.position += p.velocity * s.stamp;
+    planner.set_crowd(c);
+  };
+  RobotState s = standing_state();
+  for (int k = 0; k < 40; ++k) {
+    observe(s);
+    advance(s, planner.plan(s), cfg);
+  }
+  long worst = 0;
+  int with_continuation = 0;
+  for (int k = 0; k < 60; ++k) {
+    observe(s);
+    g_allocations = 0;
+    g_counting = true;
+    const Plan& p = planner.plan(s);
+    g_counting = false;
+    worst = std::max(worst, g_allocations.load());
+    ASSERT_EQ(p.status, PlanStatus::Walking) << p.message;
+    if (!p.stop_samples.empty()) ++with_continuation;
+    advance(s, p, cfg);
+  }
+  EXPECT_GT(with_continuation, 0) << "the people-aware continuation was never solved";
+  EXPECT_EQ(worst, 0) << "heap allocations in a control period among people";
+}
