@@ -51,6 +51,7 @@ Support next_support(const planner::Footstep& support, double step_elapsed, doub
     return next;
   }
   if (index + 1 >= footsteps.size()) {
+    next.foot.duration = next.step_elapsed + dt;  // held for one more period
     next.event = FootEvent::Overrun;
     return next;
   }

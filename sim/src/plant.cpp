@@ -30,7 +30,12 @@ FootEvent RobotPlant::advance(const Vec2& jerk, double dt, const Footstep* next)
   time_ += dt;
   step_elapsed_ += dt;
   if (step_elapsed_ + kStepEndTolerance < support_.duration) return FootEvent::None;
-  if (next == nullptr) return FootEvent::Overrun;
+  if (next == nullptr) {
+    // Still on the foot: it lasts one more period from now, so the state
+    // keeps the period the planner needs on the support foot.
+    support_.duration = step_elapsed_ + dt;
+    return FootEvent::Overrun;
+  }
   // The step ended `overshoot` seconds ago (0 when durations are multiples of dt).
   double overshoot = step_elapsed_ - support_.duration;
   if (overshoot < kStepEndTolerance) overshoot = 0.0;

@@ -132,6 +132,8 @@ TEST(client_robot, a_step_end_without_next_footstep_is_an_overrun) {
   const client::Support n = client::next_support(client::to_wire(s, "robot"), wire_plan(s, {s.support}, 17), kTau);
   EXPECT_EQ(n.event, client::FootEvent::Overrun);
   EXPECT_EQ(n.foot.side, planner::Side::Left);
+  // Still on the foot for one more period: a state the planner accepts.
+  EXPECT_NEAR(n.foot.duration - n.step_elapsed, kTau, kExact);
 }
 
 // ---- against the simulator ---------------------------------------------------

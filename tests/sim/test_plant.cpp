@@ -105,4 +105,6 @@ TEST(Plant, StaysOnItsFootWithoutANextFootstep) {
   EXPECT_EQ(plant.advance(Vec2::Zero(), 0.1, nullptr), FootEvent::Overrun);
   EXPECT_EQ(plant.support().side, Side::Left);
   EXPECT_NEAR(plant.step_elapsed(), 0.35, 1e-12);
+  // Held for one more period: the state leaves the planner its minimum time.
+  EXPECT_NEAR(plant.support().duration - plant.step_elapsed(), 0.1, 1e-12);
 }

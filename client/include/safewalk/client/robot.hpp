@@ -49,7 +49,9 @@ int find_footstep(const std::vector<planner::Footstep>& footsteps, const planner
 enum class FootEvent : std::uint8_t {
   Kept,      ///< still on the same foot (walking mid-step, settling, standing)
   Switched,  ///< the step ended: the support is the plan's next footstep
-  Overrun,   ///< the step ended but the plan has no next footstep: foot kept
+  Overrun,   ///< the step ended but the plan has no next footstep: foot kept,
+             ///< its duration extended to one period from now (the time left
+             ///< the planner needs on the support foot)
   Held       ///< the plan has no footstep for the support foot (no samples): foot
              ///< kept, its duration extended by dt so the time left stays the same
 };

@@ -39,7 +39,8 @@ Vec2 capture_point(const ComState& x, double omega);
 enum class FootEvent : std::uint8_t {
   None,         ///< still on the same foot, step not over
   Switched,     ///< the step ended and the support became the given next footstep
-  Overrun       ///< the step ended but no next footstep was given: still on the same foot
+  Overrun       ///< the step ended but no next footstep was given: still on the same foot,
+                ///< its duration extended to one period from now
 };
 
 /// The robot: CoM state, clock, the foot on the ground and since when.

@@ -130,6 +130,24 @@ struct SolveStats {
   std::uint32_t active_set_changes_max = 0;  ///< most active-set changes of one solve
 };
 
+/// How a plan's nonlinear MPC (variable step duration and rotation) was
+/// solved: the sequential quadratic programming of docs/safe_sqp.md. With
+/// both step intervals zero the problem is the fixed-timing one, solved once
+/// (method "fixed", one Newton iteration). The wire's SqpStats carries every
+/// field.
+struct SqpStats {
+  std::string method = "fixed";              ///< "fixed" | "safe" | "line_search"
+  std::uint32_t newton_iterations = 0;       ///< QPs solved for this plan's main problem
+  std::int32_t first_feasible_iteration = -1; ///< 1-based Newton iteration whose iterate meets the
+                                              ///< nonlinear constraints to sqp.tolerance; -1: none
+  bool relaxed = false;                      ///< the accepted iterate violates a hard row (6.43)
+  std::uint32_t factorizations = 0;          ///< active-set changes summed over the QPs
+  std::uint32_t factorization_lower_bound = 0; ///< rows whose activity differs between the guess and the answer
+  std::string termination;                   ///< "feasible" | "step" | "max_iterations" | "fixed"
+  double qp_ms = 0.0;                        ///< CPU in the QP solves, ms (an indication)
+  double total_ms = 0.0;                     ///< CPU of the whole SQP, ms (an indication)
+};
+
 /// What became of the latest goal given to the planner.
 enum class GoalFate : std::uint8_t { None, Accepted, Refused };
 inline const char* to_string(GoalFate fate) {
@@ -156,6 +174,7 @@ struct Plan {
   std::vector<PlanSample> samples;         ///< samples[0] = the state answered
   std::vector<Footstep> footsteps;         ///< footsteps[0] = the current support foot
   SolveStats stats;
+  SqpStats sqp;                            ///< the nonlinear MPC's iterations (see SqpStats)
   std::uint64_t goal_seq = 0;              ///< seq of the latest goal received (0: none)
   GoalFate goal_fate = GoalFate::None;     ///< its fate, until the next goal
   std::string goal_message;                ///< why it was refused
