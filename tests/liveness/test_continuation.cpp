@@ -65,6 +65,20 @@ Followed follow(const planner::PlannerConfig& cfg, const std::vector<planner::Pl
   out.com = plant.com();
   out.support = plant.support();
   EXPECT_LE((plant.com().position - samples.back().com).norm(), 1e-6) << what << ": the jerks do not give the samples";
+  // The simulator applies the last sample's jerk too (then stands), and a
+  // server restarted then plans from the state the robot sends (its step
+  // may end exactly there): it must accept it.
+  plant.advance(samples.back().jerk, cfg.mpc.tau, foot + 1 < footsteps.size() ? &footsteps[foot + 1] : nullptr);
+  RobotState end;
+  end.stamp = samples.back().time + cfg.mpc.tau;
+  end.com = plant.com().position;
+  end.com_velocity = plant.com().velocity;
+  end.com_acceleration = plant.com().acceleration;
+  end.support = plant.support();
+  end.step_elapsed = plant.step_elapsed();
+  planner::Planner restarted(cfg);
+  const Plan& answer = restarted.plan(end);
+  EXPECT_NE(answer.status, planner::PlanStatus::InvalidInput) << what << ": the state at the end is refused: " << answer.message;
   return out;
 }
 
