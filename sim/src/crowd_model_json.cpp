@@ -2,6 +2,18 @@
 
 #include <stdexcept>
 
+namespace safewalk::sim {
+
+// The models' parameters, one list each: written by name, read by name with
+// the defaults kept for the keys a file leaves out.
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SocialForceParams, relaxation_time, strength, range, wall_strength,
+                                                wall_range, body_stiffness, friction, anisotropy, group_attraction,
+                                                group_threshold, wall_cutoff, substep)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(OrcaParams, time_horizon, wall_time_horizon, robot_responsibility,
+                                                wall_cutoff, substep)
+
+}  // namespace safewalk::sim
+
 namespace safewalk::sim::json_io {
 
 using nlohmann::json;
@@ -15,30 +27,11 @@ void read(const json& j, const char* key, double& value) {
 }  // namespace
 
 json crowd_model_json(const CrowdModelParams& m) {
-  const SocialForceParams& s = m.social_force;
-  const OrcaParams& o = m.orca;
   return {{"model", to_string(m.kind)},
           {"max_speed_factor", m.max_speed_factor},
           {"standing_max_speed", m.standing_max_speed},
-          {"social_force",
-           {{"relaxation_time", s.relaxation_time},
-            {"strength", s.strength},
-            {"range", s.range},
-            {"wall_strength", s.wall_strength},
-            {"wall_range", s.wall_range},
-            {"body_stiffness", s.body_stiffness},
-            {"friction", s.friction},
-            {"anisotropy", s.anisotropy},
-            {"group_attraction", s.group_attraction},
-            {"group_threshold", s.group_threshold},
-            {"wall_cutoff", s.wall_cutoff},
-            {"substep", s.substep}}},
-          {"orca",
-           {{"time_horizon", o.time_horizon},
-            {"wall_time_horizon", o.wall_time_horizon},
-            {"robot_responsibility", o.robot_responsibility},
-            {"wall_cutoff", o.wall_cutoff},
-            {"substep", o.substep}}}};
+          {"social_force", m.social_force},
+          {"orca", m.orca}};
 }
 
 CrowdModelParams crowd_model_from(const json& j) {
@@ -51,31 +44,8 @@ CrowdModelParams crowd_model_from(const json& j) {
   }
   read(j, "max_speed_factor", m.max_speed_factor);
   read(j, "standing_max_speed", m.standing_max_speed);
-  if (j.contains("social_force")) {
-    const json& f = j.at("social_force");
-    SocialForceParams& s = m.social_force;
-    read(f, "relaxation_time", s.relaxation_time);
-    read(f, "strength", s.strength);
-    read(f, "range", s.range);
-    read(f, "wall_strength", s.wall_strength);
-    read(f, "wall_range", s.wall_range);
-    read(f, "body_stiffness", s.body_stiffness);
-    read(f, "friction", s.friction);
-    read(f, "anisotropy", s.anisotropy);
-    read(f, "group_attraction", s.group_attraction);
-    read(f, "group_threshold", s.group_threshold);
-    read(f, "wall_cutoff", s.wall_cutoff);
-    read(f, "substep", s.substep);
-  }
-  if (j.contains("orca")) {
-    const json& f = j.at("orca");
-    OrcaParams& o = m.orca;
-    read(f, "time_horizon", o.time_horizon);
-    read(f, "wall_time_horizon", o.wall_time_horizon);
-    read(f, "robot_responsibility", o.robot_responsibility);
-    read(f, "wall_cutoff", o.wall_cutoff);
-    read(f, "substep", o.substep);
-  }
+  if (j.contains("social_force")) m.social_force = j.at("social_force").get<SocialForceParams>();
+  if (j.contains("orca")) m.orca = j.at("orca").get<OrcaParams>();
   return m;
 }
 
