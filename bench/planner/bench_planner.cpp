@@ -11,6 +11,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <utility>
 #include <map>
 #include <string>
 #include <vector>
@@ -21,6 +23,15 @@ using namespace safewalk::planner::test;
 namespace {
 
 std::map<std::string, std::vector<double>> g_samples;  // family -> per-period ms
+
+// The period's work in deterministic counts (Plan::stats summed over the
+// period's solves), per family: iterations, active-set changes, solves.
+struct PeriodWork {
+  std::vector<double> iterations, changes, solves, wrong_rows;
+};
+std::map<std::string, PeriodWork> g_work;
+constexpr int kDefaultPeriods = 2000;  // periods per family (--periods N)
+int g_periods = kDefaultPeriods;
 
 void run_period(benchmark::State& st, Strategy strategy, int persons, const std::string& family) {
   PlannerConfig cfg = load_config(std::string(SAFEWALK_SOURCE_CONFIG_DIR) + "/server.yaml");
@@ -33,6 +44,7 @@ void run_period(benchmark::State& st, Strategy strategy, int persons, const std:
   std::vector<Person> people = oncoming_crowd(persons, 1);
   RobotState s = standing_state();
   auto& samples = g_samples[family];
+  PeriodWork& work = g_work[family];
   int k = 0;
   for (auto _ : st) {
     // 20 s episodes: restart from rest so the crowd keeps coming.
@@ -52,6 +64,10 @@ void run_period(benchmark::State& st, Strategy strategy, int persons, const std:
     const Plan& p = planner.plan(s);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     samples.push_back(ms);
+    work.iterations.push_back(p.stats.iterations);
+    work.changes.push_back(p.stats.active_set_changes);
+    work.solves.push_back(p.stats.solves);
+    work.wrong_rows.push_back(p.stats.guess_wrong_rows);
     benchmark::DoNotOptimize(p.samples.data());
     st.PauseTiming();
     advance(s, p, cfg);
@@ -75,11 +91,43 @@ void BM_PeriodCrowd16Relaxed(benchmark::State& st) {
   run_period(st, Strategy::MitigationRelaxed, 16, "period, 16 people (mitigation_relaxed)");
 }
 
-BENCHMARK(BM_PeriodNoCrowd)->Iterations(2000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_PeriodNoCrowdEmergency)->Iterations(2000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_PeriodCrowd16Mitigation)->Iterations(2000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_PeriodCrowd16Emergency)->Iterations(2000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_PeriodCrowd16Relaxed)->Iterations(2000)->Unit(benchmark::kMicrosecond);
+void register_families() {
+  const std::pair<const char*, void (*)(benchmark::State&)> families[] = {
+      {"BM_PeriodNoCrowd", BM_PeriodNoCrowd},
+      {"BM_PeriodNoCrowdEmergency", BM_PeriodNoCrowdEmergency},
+      {"BM_PeriodCrowd16Mitigation", BM_PeriodCrowd16Mitigation},
+      {"BM_PeriodCrowd16Emergency", BM_PeriodCrowd16Emergency},
+      {"BM_PeriodCrowd16Relaxed", BM_PeriodCrowd16Relaxed},
+  };
+  for (const auto& [name, fn] : families)
+    benchmark::RegisterBenchmark(name, fn)->Iterations(g_periods)->Unit(benchmark::kMicrosecond);
+}
+
+// Takes "--periods N" or "--periods=N" out of argv (Google Benchmark's own
+// flags stay); false with a message on a bad value.
+bool take_periods_flag(int& argc, char** argv) {
+  int out = 1;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    std::string value;
+    if (a == "--periods" && i + 1 < argc) value = argv[++i];
+    else if (a.rfind("--periods=", 0) == 0) value = a.substr(10);
+    else {
+      argv[out++] = argv[i];
+      continue;
+    }
+    char* end = nullptr;
+    const long v = std::strtol(value.c_str(), &end, 10);
+    if (value.empty() || *end != '\0' || v < 1 || v > 1000000) {
+      std::fprintf(stderr, "safewalk-bench-planner: --periods: expected an integer in [1, 1000000], got '%s'\n",
+                   value.c_str());
+      return false;
+    }
+    g_periods = static_cast<int>(v);
+  }
+  argc = out;
+  return true;
+}
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
@@ -91,6 +139,8 @@ double percentile(std::vector<double> v, double q) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (!take_periods_flag(argc, argv)) return 2;
+  register_families();
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
@@ -98,5 +148,19 @@ int main(int argc, char** argv) {
   for (const auto& [family, v] : g_samples)
     std::printf("%s: median %.3f ms, p99 %.3f ms, max %.3f ms over %zu periods\n", family.c_str(),
                 percentile(v, 0.5), percentile(v, 0.99), percentile(v, 1.0), v.size());
+  std::printf("\nper-period solver work (Plan::stats summed over the period's solves), median / p99 / max:\n");
+  for (const auto& [family, w] : g_work) {
+    double it = 0, ch = 0, wr = 0;
+    for (double x : w.iterations) it += x;
+    for (double x : w.changes) ch += x;
+    for (double x : w.wrong_rows) wr += x;
+    std::printf("%s: iterations %.0f / %.0f / %.0f, changes %.0f / %.0f / %.0f, solves %.0f / %.0f / %.0f, "
+                "mean iterations %.1f, mean changes %.1f, mean wrong rows of the guesses %.1f\n",
+                family.c_str(), percentile(w.iterations, 0.5), percentile(w.iterations, 0.99),
+                percentile(w.iterations, 1.0), percentile(w.changes, 0.5), percentile(w.changes, 0.99),
+                percentile(w.changes, 1.0), percentile(w.solves, 0.5), percentile(w.solves, 0.99),
+                percentile(w.solves, 1.0), it / static_cast<double>(w.iterations.size()),
+                ch / static_cast<double>(w.changes.size()), wr / static_cast<double>(w.wrong_rows.size()));
+  }
   return 0;
 }

@@ -146,6 +146,7 @@ SolveOutcome Strategies::solve_passive_safety(const RobotState& s, PeriodData& d
     }
     const solver::Result& r = hs.solve(data, Na, now);
     add_solve_stats(plan, r, t0);
+    plan.stats.guess_wrong_rows += static_cast<std::uint32_t>(hs.wrong_rows());
     if (!solved(r)) {
       // Not a safe plan; a shorter horizon may still give one.
       if (stopped.empty()) stopped = "horizon " + std::to_string(Na) + ": " + why_stopped(r);
@@ -153,6 +154,7 @@ SolveOutcome Strategies::solve_passive_safety(const RobotState& s, PeriodData& d
     }
     if (hs.builder().level_violation(r.x, 0) <= kViolationTolerance) {
       hs.remember(r, now);
+      plan_source_ = &hs;
       write_plan(plan, hs.builder(), data, physical(hs.builder(), r.x), s, Na, cfg_);
       if (Na < N) detail = "horizon shortened to " + std::to_string(Na) + " samples (deferrable stop)";
       if (!stopped.empty()) detail += "; " + stopped;
@@ -176,6 +178,7 @@ SolveOutcome Strategies::solve_passive_safety(const RobotState& s, PeriodData& d
   }
   const solver::Result& r = diag.solve(data, N, now);
   add_solve_stats(plan, r, t0);
+  plan.stats.guess_wrong_rows += static_cast<std::uint32_t>(diag.wrong_rows());
   if (solved(r)) {
     diag.remember(r, now);
     write_collision_report(plan, diag.builder(), data, physical(diag.builder(), r.x), N, cfg_.mpc.tau);
@@ -200,6 +203,7 @@ SolveOutcome Strategies::solve_hierarchy(Hierarchy h, const RobotState& s, Perio
   }
   const solver::Result& r = hs.solve(data, N, now);
   add_solve_stats(plan, r, t0);
+  plan.stats.guess_wrong_rows += static_cast<std::uint32_t>(hs.wrong_rows());
   if (!solved(r)) {
     detail = why_stopped(r);
     return SolveOutcome::SolverFailed;
@@ -207,6 +211,7 @@ SolveOutcome Strategies::solve_hierarchy(Hierarchy h, const RobotState& s, Perio
   const ProblemBuilder& b = hs.builder();
   if (!hard_level_holds(b, r.x)) return SolveOutcome::NoSafePlan;
   hs.remember(r, now);
+  plan_source_ = &hs;
   write_plan(plan, b, data, physical(b, r.x), s, N, cfg_);
   write_collision_report(plan, b, data, physical(b, r.x), N, cfg_.mpc.tau);
   if (h == Hierarchy::Relaxed || h == Hierarchy::CollisionFirst) {
@@ -235,6 +240,7 @@ bool Strategies::hard_level_holds(const ProblemBuilder& b, const Eigen::VectorXd
 Fallback Strategies::fall_back(const RobotState& s, PeriodData& data, int person_slots, const SolveClock& now,
                                Plan& plan) {
   if (has_last_safe_ && follow_plan(plan, last_safe_, s, cfg_.mpc.tau)) return Fallback::FollowLastSafe;
+  plan_source_ = nullptr;
   if (at_rest(s, cfg_.robot)) {
     // Passive safety at its end: stand still until walking is safe again.
     write_hold_plan(plan, data, s, cfg_);
@@ -258,27 +264,39 @@ bool Strategies::stand_still(const RobotState& s, PeriodData& data, int person_s
 
 bool Strategies::continuation(const RobotState& s1, PeriodData& data, int person_slots, StopPeople people,
                               Plan& plan, Plan& stop, std::string& why, Clock::time_point t0) {
-  if (!continuation_solver_ || continuation_solver_->builder().person_slots() != person_slots)
-    continuation_solver_ = std::make_unique<HierarchySolver>(cfg_, Hierarchy::PassiveSafety, person_slots);
+  std::unique_ptr<HierarchySolver>& hs = continuation_solvers_[static_cast<std::size_t>(people)];
+  if (!hs || hs->builder().person_slots() != person_slots)
+    hs = std::make_unique<HierarchySolver>(cfg_, Hierarchy::PassiveSafety, person_slots);
   const SolveClock now{s1.stamp, s1.stamp - s1.step_elapsed};
-  if (!limit_solve(*continuation_solver_, &plan)) {
+  if (!limit_solve(*hs, &plan)) {
     why = budget_spent(plan);
     return false;
   }
   const solver::Result* r = nullptr;
-  const bool ok = solve_stop(*continuation_solver_, s1, data, now, stop, why, &r, people);
-  if (r != nullptr) add_solve_stats(plan, *r, t0);
-  if (ok) continuation_solver_->remember(*r, now);
+  // The people-aware stop starts from the plan's own solve shifted by one
+  // sample: the continuation's sample i is the plan's sample i + 1, from
+  // the same state samples[1], with the same people at the same times;
+  // its previous solve started from another state (the previous plan's
+  // samples[1]) and is a worse guess. The stop that ignores people starts
+  // from its own previous solve (the plan's solve has the people's rows).
+  const HierarchySolver* guess = people == StopPeople::Respect ? plan_source_ : nullptr;
+  const bool ok = solve_stop(*hs, s1, data, now, stop, why, &r, people, guess);
+  if (r != nullptr) {
+    add_solve_stats(plan, *r, t0);
+    plan.stats.guess_wrong_rows += static_cast<std::uint32_t>(hs->wrong_rows());
+  }
+  if (r != nullptr && solved(*r)) hs->remember(*r, now);
   return ok;
 }
 
 bool Strategies::solve_stop(HierarchySolver& hs, const RobotState& s, PeriodData& data, const SolveClock& now,
-                            Plan& plan, std::string& why, const solver::Result** result, StopPeople people) {
+                            Plan& plan, std::string& why, const solver::Result** result, StopPeople people,
+                            const HierarchySolver* guess) {
   const int N = cfg_.mpc.horizon_samples;
   if (people == StopPeople::Ignore)
     for (auto& p : data.people) p.active = false;
   for (auto& v : data.velocity_ref) v.setZero();
-  const solver::Result& r = hs.solve(data, N, now);
+  const solver::Result& r = hs.solve_from(guess != nullptr ? *guess : hs, data, N, now);
   *result = &r;
   if (!solved(r)) {
     why = "stopping plan: " + why_stopped(r);

@@ -10,6 +10,8 @@
 #include "safewalk/planner/types.hpp"
 #include "warm_start.hpp"
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -35,7 +37,8 @@ enum class Fallback : std::uint8_t {
 };
 
 /// Whether a stopping plan keeps the predicted people's collision rows.
-enum class StopPeople { Ignore, Respect };
+enum class StopPeople : std::uint8_t { Ignore, Respect };
+inline constexpr std::size_t kNumStopPeople = 2;  // the values of StopPeople
 
 /// The work limits of a solve: the per-solve ones (solver.max_iterations,
 /// max_active_set_changes), or what is left of the period's budget when
@@ -55,7 +58,8 @@ class Strategies {
   /// number of person slots; they are rebuilt on their next use).
   void drop_problems() {
     solvers_.clear();
-    continuation_solver_.reset();
+    for (auto& c : continuation_solvers_) c.reset();
+    plan_source_ = nullptr;
   }
 
   /// Solves the configured strategy for the period `data` (person_slots
@@ -79,6 +83,10 @@ class Strategies {
   /// The stopping continuation from the state `s1` (a plan's samples[1]),
   /// solved by a solver of its own (the strategy's warm starts stay as they
   /// were). `data` is the period's data moved to s1. With
+  /// Each kind of stop has a Hierarchy-1 solver of its own, so that each
+  /// is warm-started from its own previous solve (a converged solve is
+  /// remembered even when its hard level fails: it is the next period's
+  /// guess of the same problem). With
   /// StopPeople::Respect, the passive-safety stop of Hierarchy 1 (the
   /// emergency-stop strategy's: rest at N with every collision row of
   /// data's people met in its hard level); with StopPeople::Ignore, a stop
@@ -108,7 +116,8 @@ class Strategies {
   // into `plan`; false with the reason in `why` when the solve or the hard
   // level (the robot's constraints, and the people's rows if kept) fails.
   bool solve_stop(HierarchySolver& hs, const RobotState& s, PeriodData& data, const SolveClock& now, Plan& plan,
-                  std::string& why, const solver::Result** result, StopPeople people = StopPeople::Ignore);
+                  std::string& why, const solver::Result** result, StopPeople people = StopPeople::Ignore,
+                  const HierarchySolver* guess = nullptr);
   // The period's work budget (PlannerConfig::period_budget): sets hs's
   // limits for its next solve to the per-solve ones, or to what is left of
   // the budget after the solves `plan` counts when that is less (plan
@@ -123,7 +132,12 @@ class Strategies {
 
   PlannerConfig cfg_;
   std::map<Hierarchy, std::unique_ptr<HierarchySolver>> solvers_;
-  std::unique_ptr<HierarchySolver> continuation_solver_;  // Hierarchy 1, for the stopping continuations
+  // Hierarchy 1, for the stopping continuations, one per StopPeople.
+  std::array<std::unique_ptr<HierarchySolver>, kNumStopPeople> continuation_solvers_;
+  // The solver whose memory is the solve of the period's plan (the new
+  // plan's, or the last safe plan's that an emergency follows); nullptr
+  // when the plan is no remembered solve (a hold, a new stopping plan).
+  const HierarchySolver* plan_source_ = nullptr;
   Eigen::VectorXd x_physical_;
   Plan last_safe_;  // last plan whose hard level held
   bool has_last_safe_ = false;

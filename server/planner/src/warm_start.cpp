@@ -43,20 +43,50 @@ HierarchySolver::HierarchySolver(const PlannerConfig& config, Hierarchy hierarch
 }
 
 const solver::Result& HierarchySolver::solve(PeriodData& data, int active_horizon, const SolveClock& now) {
+  return solve_from(*this, data, active_horizon, now);
+}
+
+const solver::Result& HierarchySolver::solve_from(const HierarchySolver& source, PeriodData& data, int active_horizon,
+                                                  const SolveClock& now) {
   data.active_horizon = active_horizon;
   builder_->build(data);
   sign(data, now, current_);
+  const HierarchySolver& from = source.has_memory_ && same_layout(source) ? source : *this;
   if (const Snapshot* then = periodic_match()) {
     prepare_periodic(*then);
   } else {
-    const int shift = has_memory_ ? static_cast<int>(std::lround((now.stamp - memory_stamp_) / tau_)) : -1;
-    const int foot_shift =
-        has_memory_ ? std::max(0, static_cast<int>(std::lround((now.step_start - memory_step_start_) / step_duration_)))
-                    : 0;
-    prepare_warm_start(shift, foot_shift);
+    prepare_warm_start(from, shift_from(from, now), foot_shift_from(from, now));
   }
   solver::WarmStart ws{&warm_set_, &warm_x_};
-  return solver_.solve(builder_->problem(), ws);
+  const solver::Result& r = solver_.solve(builder_->problem(), ws);
+  count_wrong_rows(r);
+  return r;
+}
+
+void HierarchySolver::count_wrong_rows(const solver::Result& r) {
+  wrong_rows_ = 0;
+  const auto& levels = builder_->problem().levels;
+  for (std::size_t l = 0; l < warm_set_.rows.size() && l < r.active_set.rows.size(); ++l)
+    for (std::size_t k = 0; k < warm_set_.rows[l].size() && k < r.active_set.rows[l].size(); ++k)
+      if (warm_set_.rows[l][k] != r.active_set.rows[l][k] &&
+          !(std::isinf(levels[l].lb(k)) && std::isinf(levels[l].ub(k))))  // a free row costs nothing
+        ++wrong_rows_;
+}
+
+bool HierarchySolver::same_layout(const HierarchySolver& source) const {
+  return source.slot_stride_ == slot_stride_ && source.memory_.size() == memory_.size() &&
+         source.builder_->horizon() == builder_->horizon() &&
+         source.builder_->footstep_variables() == builder_->footstep_variables() &&
+         source.memory_x_.size() == memory_x_.size();
+}
+
+int HierarchySolver::shift_from(const HierarchySolver& source, const SolveClock& now) const {
+  return source.has_memory_ ? static_cast<int>(std::lround((now.stamp - source.memory_stamp_) / tau_)) : -1;
+}
+
+int HierarchySolver::foot_shift_from(const HierarchySolver& source, const SolveClock& now) const {
+  if (!source.has_memory_) return 0;
+  return std::max(0, static_cast<int>(std::lround((now.step_start - source.memory_step_start_) / step_duration_)));
 }
 
 void HierarchySolver::sign(const PeriodData& data, const SolveClock& now, Signature& s) const {
@@ -119,10 +149,12 @@ void HierarchySolver::prepare_periodic(const Snapshot& then) {
   warm_guess_ = WarmGuess::Periodic;
 }
 
-void HierarchySolver::prepare_warm_start(int shift, int foot_shift) {
+void HierarchySolver::prepare_warm_start(int shift, int foot_shift) { prepare_warm_start(*this, shift, foot_shift); }
+
+void HierarchySolver::prepare_warm_start(const HierarchySolver& source, int shift, int foot_shift) {
   const ProblemBuilder& b = *builder_;
   const int N = b.horizon();
-  if (!has_memory_ || shift < 0 || shift > N) {
+  if (!source.has_memory_ || shift < 0 || shift > N) {
     for (auto& lv : warm_set_.rows) std::fill(lv.begin(), lv.end(), solver::Bound::Inactive);
     warm_x_.setZero();
     warm_guess_ = WarmGuess::Cold;
@@ -130,22 +162,30 @@ void HierarchySolver::prepare_warm_start(int shift, int foot_shift) {
   }
   const auto& tags = b.tags();
   for (std::size_t l = 0; l < tags.size(); ++l)
-    for (std::size_t r = 0; r < tags[l].size(); ++r) warm_set_.rows[l][r] = guess_for(tags[l][r], shift, foot_shift);
+    for (std::size_t r = 0; r < tags[l].size(); ++r)
+      warm_set_.rows[l][r] = guess_for(source.memory_, tags[l][r], shift, foot_shift);
   // x: jerks shifted by `shift` samples, footsteps by the number of steps taken.
   Eigen::VectorXd& x = warm_x_;
-  const Eigen::VectorXd& old = memory_x_;
+  const Eigen::VectorXd& old = source.memory_x_;
   for (int axis = 0; axis < 2; ++axis)
     for (int i = 0; i < N; ++i) x(axis * N + i) = old(axis * N + std::min(i + shift, N - 1));
+  // A remembered solve that ended at rest stays there with zero jerk: the
+  // jerks entering the horizon keep it at rest instead of repeating the
+  // last one (which left the rest state it reached).
+  if (source.memory_rest_ && &source != this)
+    for (int axis = 0; axis < 2; ++axis)
+      for (int i = std::max(0, N - shift); i < N; ++i) x(axis * N + i) = 0.0;
   const int J = b.footstep_variables();
   for (int axis = 0; axis < 2; ++axis)
     for (int j = 1; j <= J; ++j) x(b.step_var(j, axis)) = old(b.step_var(std::min(j + foot_shift, J), axis));
-  warm_guess_ = WarmGuess::Shifted;
+  warm_guess_ = &source == this ? WarmGuess::Shifted : WarmGuess::Borrowed;
 }
 
-solver::Bound HierarchySolver::guess_for(const RowTag& t, int shift, int foot_shift) const {
+solver::Bound HierarchySolver::guess_for(const std::vector<solver::Bound>& memory, const RowTag& t, int shift,
+                                         int foot_shift) const {
   if (t.sample == 0)  // a footstep pin: the remembered pin of the same footstep
-    return memory_[index(t, 0, std::min(t.slot + foot_shift, builder_->footstep_variables()))];
-  return memory_[index(t, std::min(t.sample + shift, builder_->horizon()), t.slot)];
+    return memory[index(t, 0, std::min(t.slot + foot_shift, builder_->footstep_variables()))];
+  return memory[index(t, std::min(t.sample + shift, builder_->horizon()), t.slot)];
 }
 
 void HierarchySolver::remember(const solver::Result& r, const SolveClock& now) {
@@ -156,6 +196,9 @@ void HierarchySolver::remember(const solver::Result& r, const SolveClock& now) {
       memory_[index(t, t.sample, t.slot)] = r.active_set.rows[l][k];
     }
   memory_x_ = r.x;
+  memory_rest_ = false;
+  for (const auto& level : tags)
+    for (const RowTag& t : level) memory_rest_ |= t.kind == RowKind::RestX;
   has_memory_ = true;
   memory_stamp_ = now.stamp;
   memory_step_start_ = now.step_start;

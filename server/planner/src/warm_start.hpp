@@ -44,7 +44,8 @@ struct SolveClock {
 enum class WarmGuess : std::uint8_t {
   Cold,      ///< no memory: every row inactive, x = 0
   Shifted,   ///< the last solve shifted by the samples and steps elapsed
-  Periodic   ///< the solve of two steps before, (8.2) and (8.3)
+  Periodic,  ///< the solve of two steps before, (8.2) and (8.3)
+  Borrowed   ///< another hierarchy's last solve shifted (solve_from)
 };
 
 class HierarchySolver {
@@ -64,6 +65,13 @@ class HierarchySolver {
     solver_.set_work_limits(max_iterations, max_active_set_changes);
   }
 
+  /// Builds and solves as solve(), warm-started from the memory of
+  /// `source` (another hierarchy's solver of the same layout: horizon,
+  /// footsteps, person slots) shifted to `now`, when it has one and the
+  /// layouts agree; else from this solver's own memory, as solve().
+  const solver::Result& solve_from(const HierarchySolver& source, PeriodData& data, int active_horizon,
+                                   const SolveClock& now);
+
   /// Remembers the active set and x of `r`, the last solve of this hierarchy, made at `now`.
   void remember(const solver::Result& r, const SolveClock& now);
 
@@ -71,11 +79,16 @@ class HierarchySolver {
   /// `foot_shift` footsteps; cold (every row inactive, x = 0) without memory
   /// or when shift is outside [0, N].
   void prepare_warm_start(int shift, int foot_shift);
+  /// The same from the memory of `source` (same layout).
+  void prepare_warm_start(const HierarchySolver& source, int shift, int foot_shift);
 
   bool has_memory() const { return has_memory_; }
   /// The guess of the last solve (or of prepare_warm_start).
   WarmGuess warm_guess() const { return warm_guess_; }
   const solver::ActiveSet& warm_set() const { return warm_set_; }
+  /// Rows whose state in the last solve's guess differs from its answer's
+  /// (the thesis's lower bound on the active-set changes, section 8.3.3).
+  int wrong_rows() const { return wrong_rows_; }
   const Eigen::VectorXd& warm_x() const { return warm_x_; }
 
  private:
@@ -107,12 +120,18 @@ class HierarchySolver {
   int index(const RowTag& t, int sample, int slot) const { return index(sample, static_cast<int>(t.kind), slot); }
   // The remembered state that the row tagged `t` starts from, `shift`
   // samples and `foot_shift` footsteps later.
-  solver::Bound guess_for(const RowTag& t, int shift, int foot_shift) const;
+  solver::Bound guess_for(const std::vector<solver::Bound>& memory, const RowTag& t, int shift, int foot_shift) const;
+  // Whether `source`'s memory tables have this solver's layout.
+  bool same_layout(const HierarchySolver& source) const;
+  // The shift in samples and footsteps from `source`'s remembered solve to `now`.
+  int shift_from(const HierarchySolver& source, const SolveClock& now) const;
+  int foot_shift_from(const HierarchySolver& source, const SolveClock& now) const;
   void sign(const PeriodData& data, const SolveClock& now, Signature& s) const;
   // The remembered solve two steps before whose problem is this one's up to
   // a translation, or nullptr.
   const Snapshot* periodic_match() const;
   void prepare_periodic(const Snapshot& then);
+  void count_wrong_rows(const solver::Result& r);
 
   std::unique_ptr<ProblemBuilder> builder_;
   solver::LexLsSolver solver_;
@@ -123,9 +142,11 @@ class HierarchySolver {
   solver::ActiveSet warm_set_;
   Eigen::VectorXd warm_x_;
   WarmGuess warm_guess_ = WarmGuess::Cold;
+  int wrong_rows_ = 0;
   std::vector<solver::Bound> memory_;  // active-set state of the last solve, by index(sample, kind, slot)
   bool has_memory_ = false;
   Eigen::VectorXd memory_x_;        // x of the remembered solve
+  bool memory_rest_ = false;        // its problem held the rest state at N
   double memory_stamp_ = 0.0;       // state stamp of the remembered solve
   double memory_step_start_ = 0.0;  // start time of its support foot
   Signature current_;               // of the last solve's period

@@ -128,6 +128,10 @@ struct SolveStats {
   std::uint32_t solves = 0;                  ///< solver calls this period
   std::uint32_t iterations_max = 0;          ///< most iterations of one solve
   std::uint32_t active_set_changes_max = 0;  ///< most active-set changes of one solve
+  /// Rows whose state in a solve's warm-start guess differs from its
+  /// answer's, summed over the solves (the lower bound of the active-set
+  /// changes, thesis section 8.3.3; free rows not counted). Not on the wire.
+  std::uint32_t guess_wrong_rows = 0;
 };
 
 /// How a plan's nonlinear MPC (variable step duration and rotation) was
