@@ -5,6 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <map>
+#include <tuple>
+
 using namespace safewalk::planner;
 using namespace safewalk::planner::test;
 using safewalk::solver::Bound;
@@ -139,8 +143,9 @@ namespace {
 // foot when the step ends.
 class Walk {
  public:
-  Walk(const PlannerConfig& cfg, Hierarchy h, int person_slots, const Vec2& velocity)
-      : cfg_(cfg), hs_(cfg, h, person_slots), velocity_(velocity), s_(standing_state()) {
+  Walk(const PlannerConfig& cfg, Hierarchy h, int person_slots, const Vec2& velocity,
+       ShiftedGuess guess = ShiftedGuess::AsRemembered)
+      : cfg_(cfg), hs_(cfg, h, person_slots, guess), velocity_(velocity), s_(standing_state()) {
     d_.people.assign(person_slots, PredictedPerson{});
     for (auto& p : d_.people) p.normals.assign(cfg.mpc.horizon_samples + 1, Vec2(-1.0, 0.0));
   }
@@ -240,4 +245,151 @@ TEST(WarmStart, SomeoneInViewTakesTheShiftedGuess) {
     ASSERT_EQ(walk.period().info.status, safewalk::solver::Status::Solved);
     ASSERT_EQ(walk.hs().warm_guess(), WarmGuess::Shifted) << "period " << k;
   }
+}
+
+namespace {
+
+// The largest violation at x of the rows of level 0 of `b` whose kind
+// passes `pick`, each divided by its row's norm (0 when they hold).
+template <class Pick>
+double worst_row(const ProblemBuilder& b, const Eigen::VectorXd& x, Pick pick) {
+  const auto& L = b.problem().levels[0];
+  double worst = 0.0;
+  for (int k = 0; k < L.A.rows(); ++k) {
+    if (!pick(b.tags()[0][k].kind)) continue;
+    const double ax = L.A.row(k).dot(x), norm = std::max(L.A.row(k).norm(), 1e-12);
+    worst = std::max(worst, std::max(L.lb(k) - ax, ax - L.ub(k)) / norm);
+  }
+  return worst;
+}
+
+bool rest_row(RowKind k) {
+  return k == RowKind::RestX || k == RowKind::RestY || k == RowKind::RestAccX || k == RowKind::RestAccY;
+}
+bool pin_row(RowKind k) { return k == RowKind::UnusedX || k == RowKind::UnusedY; }
+
+}  // namespace
+
+// The stopping continuations' completed guess: after a solve that held the
+// rest state at its end, the jerks entering the horizon keep it at rest;
+// a footstep the problem pins is at its pin; a footstep newly placed within
+// the horizon is where the gait puts it. Over a walk of Hierarchy 1 (rest
+// at N), every shifted guess meets the new problem's rest rows, pins and
+// step placement (7.11c); the guess as remembered does not.
+TEST(WarmStart, TheCompletedGuessMeetsTheRestPinAndPlacementRowsOfTheNewProblem) {
+  const PlannerConfig cfg = default_config();
+  constexpr double kMet = 1e-9;          // m (per unit row norm): a row met by the guess
+  constexpr double kViolated = 1e-3;     // the guess as remembered leaves rows violated by more
+  constexpr int kPeriods = 60;           // 7.5 steps of the walk from rest, before it repeats
+  const auto step_row = [](RowKind k) { return k == RowKind::Step; };
+  double remembered_rest = 0.0, remembered_pin = 0.0, remembered_step = 0.0;
+  int checked = 0;
+  Walk completed(cfg, Hierarchy::PassiveSafety, 0, Vec2(0.4, 0.0), ShiftedGuess::Completed);
+  Walk remembered(cfg, Hierarchy::PassiveSafety, 0, Vec2(0.4, 0.0));
+  for (int k = 0; k < kPeriods; ++k) {
+    ASSERT_EQ(completed.period().info.status, safewalk::solver::Status::Solved);
+    ASSERT_EQ(remembered.period().info.status, safewalk::solver::Status::Solved);
+    if (completed.hs().warm_guess() != WarmGuess::Shifted) continue;
+    const ProblemBuilder& b = completed.hs().builder();
+    const Eigen::VectorXd& x = completed.hs().warm_x();
+    EXPECT_LT(worst_row(b, x, rest_row), kMet) << "period " << k;
+    EXPECT_LT(worst_row(b, x, pin_row), kMet) << "period " << k;
+    EXPECT_LT(worst_row(b, x, step_row), kMet) << "period " << k;
+    ++checked;
+    if (remembered.hs().warm_guess() != WarmGuess::Shifted) continue;
+    const ProblemBuilder& br = remembered.hs().builder();
+    const Eigen::VectorXd& xr = remembered.hs().warm_x();
+    remembered_rest = std::max(remembered_rest, worst_row(br, xr, rest_row));
+    remembered_pin = std::max(remembered_pin, worst_row(br, xr, pin_row));
+    remembered_step = std::max(remembered_step, worst_row(br, xr, step_row));
+  }
+  EXPECT_GT(checked, kPeriods / 2);
+  EXPECT_GT(remembered_rest, kViolated);
+  EXPECT_GT(remembered_pin, kViolated);
+  EXPECT_GT(remembered_step, kViolated);
+}
+
+// solve_from: the people-aware stopping continuation starts from the
+// plan's solve. Its sample i is the plan's sample i + 1 (it starts at the
+// plan's samples[1], one tau later): the guess's jerks are the plan's
+// shifted by one, so that the guess's CoM from samples[1] retraces the
+// plan's, and each row takes the state of the plan's row of the same
+// kind and slot one sample later. A source of another layout is not used.
+TEST(WarmStart, AContinuationBorrowsThePlansSolveShiftedByOneSample) {
+  const PlannerConfig cfg = default_config();
+  const int N = cfg.mpc.horizon_samples, slots = 2;
+  const double tau = cfg.mpc.tau, unit = cfg.mpc.jerk_unit;
+  constexpr double kSameTrajectory = 1e-9;  // m
+  HierarchySolver plan_solver(cfg, Hierarchy::TimeMitigation, slots);
+  HierarchySolver stop_solver(cfg, Hierarchy::PassiveSafety, slots, ShiftedGuess::Completed);
+  // More person slots than footsteps: a memory table of another stride.
+  HierarchySolver other_layout(cfg, Hierarchy::TimeMitigation, slots + 3);
+
+  // A period walking at 0.4 m/s with a person ahead walking towards the robot.
+  PeriodData d = standing_period(cfg);
+  d.x0x = AxisState(0.0, 0.4, 0.0);
+  d.step_elapsed = 0.2;
+  d.people.assign(slots, PredictedPerson{});
+  PredictedPerson& p = d.people[0];
+  p.active = true;
+  p.position = Vec2(2.5, 0.1);
+  p.velocity = Vec2(-0.5, 0.0);
+  p.radius = cfg.robot.person_radius;
+  p.normals.assign(N + 1, Vec2(-1.0, 0.0));
+  d.people[1].normals.assign(N + 1, Vec2(-1.0, 0.0));
+  const SolveClock now{1.0, 1.0 - d.step_elapsed};
+  const auto& r = plan_solver.solve(d, N, now);
+  ASSERT_EQ(r.info.status, safewalk::solver::Status::Solved);
+  plan_solver.remember(r, now);
+  const Eigen::VectorXd plan_x = r.x;
+  std::map<std::tuple<int, int, int>, Bound> plan_rows;  // (kind, sample, slot) -> state
+  for (std::size_t l = 0; l < plan_solver.builder().tags().size(); ++l)
+    for (std::size_t k = 0; k < plan_solver.builder().tags()[l].size(); ++k) {
+      const RowTag& t = plan_solver.builder().tags()[l][k];
+      plan_rows[{static_cast<int>(t.kind), t.sample, t.slot}] = r.active_set.rows[l][k];
+    }
+
+  // The continuation's period: the state of the plan's sample 1, a stop.
+  const Prediction& P = plan_solver.builder().prediction();
+  const auto state_at = [&](const AxisState& x0, const Eigen::VectorXd& x, int axis, int i) {
+    const Eigen::VectorXd u = unit * x.segment(axis * N, N);
+    return AxisState(P.F_pos.row(i).dot(x0) + P.G_pos.row(i).dot(u), P.F_vel.row(i).dot(x0) + P.G_vel.row(i).dot(u),
+                     P.F_acc.row(i).dot(x0) + P.G_acc.row(i).dot(u));
+  };
+  PeriodData c = d;
+  c.x0x = state_at(d.x0x, plan_x, 0, 1);
+  c.x0y = state_at(d.x0y, plan_x, 1, 1);
+  c.step_elapsed = d.step_elapsed + tau;
+  c.stopping = true;
+  for (auto& v : c.velocity_ref) v.setZero();
+  const SolveClock later{now.stamp + tau, now.step_start};
+  stop_solver.solve_from(plan_solver, c, N, later);
+  ASSERT_EQ(stop_solver.warm_guess(), WarmGuess::Borrowed);
+  const Eigen::VectorXd& g = stop_solver.warm_x();
+  for (int i = 1; i < N; ++i)
+    for (int axis = 0; axis < 2; ++axis)
+      EXPECT_NEAR(state_at(axis == 0 ? c.x0x : c.x0y, g, axis, i)(0),
+                  state_at(axis == 0 ? d.x0x : d.x0y, plan_x, axis, i + 1)(0), kSameTrajectory)
+          << "sample " << i << " axis " << axis;
+  int compared = 0;
+  for (std::size_t l = 0; l < stop_solver.builder().tags().size(); ++l)
+    for (std::size_t k = 0; k < stop_solver.builder().tags()[l].size(); ++k) {
+      const RowTag& t = stop_solver.builder().tags()[l][k];
+      if (t.sample == 0 || t.sample >= N) continue;
+      const auto it = plan_rows.find({static_cast<int>(t.kind), t.sample + 1, t.slot});
+      if (it == plan_rows.end()) continue;
+      EXPECT_EQ(stop_solver.warm_set().rows[l][k], it->second)
+          << to_string(t.kind) << " at sample " << t.sample << " slot " << t.slot;
+      ++compared;
+    }
+  EXPECT_GT(compared, 10 * N);
+
+  // Another layout: the solver's own memory (none yet: cold).
+  HierarchySolver fresh(cfg, Hierarchy::PassiveSafety, slots, ShiftedGuess::Completed);
+  PeriodData wide = d;
+  wide.people.resize(slots + 3, d.people[1]);
+  other_layout.remember(other_layout.solve(wide, N, now), now);
+  ASSERT_TRUE(other_layout.has_memory());
+  fresh.solve_from(other_layout, c, N, later);
+  EXPECT_EQ(fresh.warm_guess(), WarmGuess::Cold);
 }

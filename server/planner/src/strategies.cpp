@@ -266,7 +266,7 @@ bool Strategies::continuation(const RobotState& s1, PeriodData& data, int person
                               Plan& plan, Plan& stop, std::string& why, Clock::time_point t0) {
   std::unique_ptr<HierarchySolver>& hs = continuation_solvers_[static_cast<std::size_t>(people)];
   if (!hs || hs->builder().person_slots() != person_slots)
-    hs = std::make_unique<HierarchySolver>(cfg_, Hierarchy::PassiveSafety, person_slots);
+    hs = std::make_unique<HierarchySolver>(cfg_, Hierarchy::PassiveSafety, person_slots, ShiftedGuess::Completed);
   const SolveClock now{s1.stamp, s1.stamp - s1.step_elapsed};
   if (!limit_solve(*hs, &plan)) {
     why = budget_spent(plan);

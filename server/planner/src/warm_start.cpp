@@ -15,8 +15,10 @@ constexpr double kTimeEpsilon = 1e-9;   // s: phases this close are the same
 constexpr double kAngleEpsilon = 1e-9;  // rad: headings this close are the same
 }  // namespace
 
-HierarchySolver::HierarchySolver(const PlannerConfig& config, Hierarchy hierarchy, int person_slots)
+HierarchySolver::HierarchySolver(const PlannerConfig& config, Hierarchy hierarchy, int person_slots,
+                                 ShiftedGuess guess)
     : builder_(std::make_unique<ProblemBuilder>(config, hierarchy, person_slots)),
+      guess_(guess),
       solver_(config.solver),
       tau_(config.mpc.tau),
       step_duration_(config.mpc.step_duration()) {
@@ -171,14 +173,45 @@ void HierarchySolver::prepare_warm_start(const HierarchySolver& source, int shif
     for (int i = 0; i < N; ++i) x(axis * N + i) = old(axis * N + std::min(i + shift, N - 1));
   // A remembered solve that ended at rest stays there with zero jerk: the
   // jerks entering the horizon keep it at rest instead of repeating the
-  // last one (which left the rest state it reached).
-  if (source.memory_rest_ && &source != this)
+  // last one (which leaves the rest state it reached).
+  if (guess_ == ShiftedGuess::Completed && source.memory_rest_)
     for (int axis = 0; axis < 2; ++axis)
       for (int i = std::max(0, N - shift); i < N; ++i) x(axis * N + i) = 0.0;
-  const int J = b.footstep_variables();
-  for (int axis = 0; axis < 2; ++axis)
-    for (int j = 1; j <= J; ++j) x(b.step_var(j, axis)) = old(b.step_var(std::min(j + foot_shift, J), axis));
+  shift_footsteps(source, foot_shift);
   warm_guess_ = &source == this ? WarmGuess::Shifted : WarmGuess::Borrowed;
+}
+
+// Footstep j from the remembered footstep j + foot_shift. A footstep this
+// problem pins (it does not start within the horizon) is at its pin, 0; one
+// that starts within the horizon now and was pinned (or beyond the
+// remembered ones) is placed as the gait repeats: a foot lands where the
+// foot of the same side two steps before did, moved by what the other foot
+// moved, s_j = s_(j-2) + s_(j-1) - s_(j-3) (s_0 the support foot, s_-1 the
+// support foot of the remembered solve when one step was taken since).
+void HierarchySolver::shift_footsteps(const HierarchySolver& source, int foot_shift) {
+  const ProblemBuilder& b = *builder_;
+  const int J = b.footstep_variables();
+  const Eigen::VectorXd& old = source.memory_x_;
+  const int used = std::min(b.footsteps_used(current_.step_elapsed),
+                            b.foot_at(current_.active_horizon, current_.step_elapsed));
+  const int placed = source.memory_used_ - foot_shift;  // remembered footsteps that were placed, renumbered
+  const auto foot = [&](int j) -> Vec2 {  // footstep j of the guess (j >= 0), or the remembered support (-1)
+    if (j == 0) return current_.support.position;
+    if (j < 0) return source.memory_support_;
+    return Vec2(warm_x_(b.step_var(j, 0)), warm_x_(b.step_var(j, 1)));
+  };
+  for (int j = 1; j <= J; ++j) {
+    Vec2 s(old(b.step_var(std::min(j + foot_shift, J), 0)), old(b.step_var(std::min(j + foot_shift, J), 1)));
+    if (guess_ == ShiftedGuess::AsRemembered) {
+      // the remembered footsteps as they were
+    } else if (j > used) {
+      s.setZero();
+    } else if (j > placed && j - 3 >= (foot_shift == 1 ? -1 : 0)) {
+      s = foot(j - 2) + foot(j - 1) - foot(j - 3);
+    }
+    warm_x_(b.step_var(j, 0)) = s.x();
+    warm_x_(b.step_var(j, 1)) = s.y();
+  }
 }
 
 solver::Bound HierarchySolver::guess_for(const std::vector<solver::Bound>& memory, const RowTag& t, int shift,
@@ -196,9 +229,14 @@ void HierarchySolver::remember(const solver::Result& r, const SolveClock& now) {
       memory_[index(t, t.sample, t.slot)] = r.active_set.rows[l][k];
     }
   memory_x_ = r.x;
-  memory_rest_ = false;
-  for (const auto& level : tags)
-    for (const RowTag& t : level) memory_rest_ |= t.kind == RowKind::RestX;
+  memory_rest_ = false;  // a rest row is free unless the problem holds the rest state
+  const auto& levels = builder_->problem().levels;
+  for (std::size_t l = 0; l < tags.size(); ++l)
+    for (std::size_t k = 0; k < tags[l].size(); ++k)
+      memory_rest_ |= tags[l][k].kind == RowKind::RestX && std::isfinite(levels[l].lb(static_cast<int>(k)));
+  memory_used_ = std::min(builder_->footsteps_used(current_.step_elapsed),
+                          builder_->foot_at(current_.active_horizon, current_.step_elapsed));
+  memory_support_ = current_.support.position;
   has_memory_ = true;
   memory_stamp_ = now.stamp;
   memory_step_start_ = now.step_start;

@@ -48,9 +48,26 @@ enum class WarmGuess : std::uint8_t {
   Borrowed   ///< another hierarchy's last solve shifted (solve_from)
 };
 
+/// How the shifted guess fills what the remembered solve does not say.
+enum class ShiftedGuess : std::uint8_t {
+  /// The last jerk repeated for the samples entering the horizon, footstep
+  /// j from the remembered j + steps taken (the last one repeated). The
+  /// strategy's solvers: a different guess changes the path of a solve, and
+  /// the answers of the deep levels of the hierarchy of time depend on the
+  /// path to the solver's accuracy, which changes runs of the tables.
+  AsRemembered,
+  /// Completed: after a solve that held the rest state at its end, zero
+  /// jerks entering the horizon (it stays at rest); footsteps the problem
+  /// pins at their pin (0); a footstep newly placed within the horizon
+  /// where the gait puts it, s_j = s_(j-2) + s_(j-1) - s_(j-3). The
+  /// stopping continuations' solvers.
+  Completed
+};
+
 class HierarchySolver {
  public:
-  HierarchySolver(const PlannerConfig& config, Hierarchy hierarchy, int person_slots);
+  HierarchySolver(const PlannerConfig& config, Hierarchy hierarchy, int person_slots,
+                  ShiftedGuess guess = ShiftedGuess::AsRemembered);
 
   const ProblemBuilder& builder() const { return *builder_; }
 
@@ -132,8 +149,10 @@ class HierarchySolver {
   const Snapshot* periodic_match() const;
   void prepare_periodic(const Snapshot& then);
   void count_wrong_rows(const solver::Result& r);
+  void shift_footsteps(const HierarchySolver& source, int foot_shift);
 
   std::unique_ptr<ProblemBuilder> builder_;
+  ShiftedGuess guess_ = ShiftedGuess::AsRemembered;
   solver::LexLsSolver solver_;
   int slot_stride_ = 1;         // slots per (sample, kind) in a memory table: max(P, J) + 1
   int period_samples_ = 0;      // 2 N_s: two physical steps
@@ -146,7 +165,9 @@ class HierarchySolver {
   std::vector<solver::Bound> memory_;  // active-set state of the last solve, by index(sample, kind, slot)
   bool has_memory_ = false;
   Eigen::VectorXd memory_x_;        // x of the remembered solve
-  bool memory_rest_ = false;        // its problem held the rest state at N
+  bool memory_rest_ = false;        // its problem held the rest state at its last sample
+  int memory_used_ = 0;             // footsteps it placed (the others pinned)
+  Vec2 memory_support_ = Vec2::Zero();  // its support foot's position
   double memory_stamp_ = 0.0;       // state stamp of the remembered solve
   double memory_step_start_ = 0.0;  // start time of its support foot
   Signature current_;               // of the last solve's period
