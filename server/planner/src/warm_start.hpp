@@ -21,6 +21,13 @@
 // Dorante, 2018, section 8.3.3): its active set row by row, its jerks, its
 // footsteps translated by the support foot's displacement. The memory keeps
 // the last 2 N_s solves for it.
+//
+// A solve may also start from another hierarchy's memory of the same layout
+// (solve_from): the stopping continuation among people from the plan's own
+// solve, whose sample i + 1 is the continuation's sample i. The stopping
+// continuations' solvers complete the shifted guess (ShiftedGuess::Completed)
+// where the memory says nothing right: the jerks entering the horizon, and
+// the footsteps pinned or newly placed.
 #pragma once
 
 #include "problem.hpp"
