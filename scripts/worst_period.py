@@ -7,11 +7,14 @@
       iterations_max, changes_max: the largest of one period / one solve;
       period_iterations_max, period_changes_max: the largest sums over
       one period's solves, when the runs have them)
-      by strategy, and the TOP (default 5) runs of largest solve_ms_max
+      by strategy, the TOP (default 5) runs of largest solve_ms_max, and per
+      strategy the run with the largest period in counts
+      (period_iterations_max, then period_changes_max; deterministic)
   worst_period.py log LOG.jsonl [TOP]
       over the step lines of a run log (safewalk-eval --replay DIR --crowd I
-      --log LOG.jsonl): the TOP periods of largest solve_ms with their
-      status, solves, iterations, active-set changes and message
+      --log LOG.jsonl): the TOP periods of largest solve_ms, then the TOP of
+      most iterations (then changes), with their status, solves,
+      iterations, active-set changes and message
 
 solve_ms is wall clock (indicative); the counts are deterministic.
 """
@@ -78,6 +81,14 @@ def report_runs(root, top):
     for c in counts:
         worst = max(runs, key=lambda r: number(r[c]) or 0)
         print("largest %-21s %6s: %s crowd %s" % (c, worst[c], worst["setting"], worst["index"]))
+    if all(c in counts for c in PERIOD_COUNTS):
+        print("\nlargest period per strategy (period_iterations_max, then period_changes_max)")
+        for strategy in sorted({r["strategy"] for r in runs}):
+            rows = [r for r in runs if r["strategy"] == strategy]
+            worst = max(rows, key=lambda r: (number(r[PERIOD_COUNTS[0]]) or 0, number(r[PERIOD_COUNTS[1]]) or 0))
+            print("  %-20s %-32s crowd %3s  period iterations %5s  changes %5s  %s"
+                  % (strategy, worst["setting"], worst["index"], worst[PERIOD_COUNTS[0]], worst[PERIOD_COUNTS[1]],
+                     worst["outcome"]))
 
 
 def report_log(path, top):
@@ -89,12 +100,18 @@ def report_log(path, top):
                 steps.append(j)
     if not steps:
         sys.exit("worst_period: %s has no fresh plan" % path)
+    def line(j):
+        return ("  t %6.2f  solve_ms %8.3f  solves %3s  iterations %5s  changes %5s  observed %3s  %s  %s"
+                % (j["t"], j["solve_ms"], j.get("solves"), j.get("iterations"), j.get("active_set_changes"),
+                   j.get("observed"), j.get("status"), j.get("message", "")))
     steps.sort(key=lambda j: -j["solve_ms"])
     print("%d fresh plans in %s; the %d slowest:" % (len(steps), path, min(top, len(steps))))
     for j in steps[:top]:
-        print("  t %6.2f  solve_ms %8.3f  solves %3s  iterations %5s  changes %5s  observed %3s  %s  %s"
-              % (j["t"], j["solve_ms"], j.get("solves"), j.get("iterations"), j.get("active_set_changes"),
-                 j.get("observed"), j.get("status"), j.get("message", "")))
+        print(line(j))
+    steps.sort(key=lambda j: (-(j.get("iterations") or 0), -(j.get("active_set_changes") or 0)))
+    print("the %d largest in counts (iterations, then changes):" % min(top, len(steps)))
+    for j in steps[:top]:
+        print(line(j))
 
 
 def main(argv):

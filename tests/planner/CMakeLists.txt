@@ -30,3 +30,6 @@ safewalk_add_test(test_planner_safe_rows SOURCES test_safe_rows.cpp LIBS safewal
 target_include_directories(test_planner_safe_rows PRIVATE ${PROJECT_SOURCE_DIR}/server/planner/src)
 safewalk_add_test(test_planner_safe_rows_fixed SOURCES test_safe_rows_fixed.cpp LIBS safewalk::planner LABELS planner)
 target_include_directories(test_planner_safe_rows_fixed PRIVATE ${PROJECT_SOURCE_DIR}/server/planner/src)
+# scripts/worst_period.py: the largest periods in deterministic counts.
+safewalk_add_test(test_planner_worst_period_py SOURCES test_worst_period_py.cpp LABELS planner)
+target_compile_definitions(test_planner_worst_period_py PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}")
