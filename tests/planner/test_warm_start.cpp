@@ -393,3 +393,31 @@ TEST(WarmStart, AContinuationBorrowsThePlansSolveShiftedByOneSample) {
   fresh.solve_from(other_layout, c, N, later);
   EXPECT_EQ(fresh.warm_guess(), WarmGuess::Cold);
 }
+
+// solve_from keeps the better of two guesses, the source's and the
+// solver's own memory: the one whose x violates the new problem's first
+// level less in least squares. A memory of wild jerks loses to a real one.
+TEST(WarmStart, ASolveFromAnotherMemoryKeepsTheGuessThatViolatesTheFirstLevelLess) {
+  const PlannerConfig cfg = default_config();
+  const int N = cfg.mpc.horizon_samples;
+  constexpr double kWild = 1e3;  // scaled jerks: far outside anything walkable
+  PeriodData d = standing_period(cfg);
+  const SolveClock now{1.0, 1.0};
+  const SolveClock later{1.0 + cfg.mpc.tau, 1.0};
+  for (const bool source_is_wild : {true, false}) {
+    HierarchySolver source(cfg, Hierarchy::PassiveSafety, 0);
+    HierarchySolver own(cfg, Hierarchy::PassiveSafety, 0, ShiftedGuess::Completed);
+    const auto& real = source.solve(d, N, now);
+    ASSERT_EQ(real.info.status, safewalk::solver::Status::Solved);
+    safewalk::solver::Result good = real;
+    own.solve(d, N, now);  // builds its rows
+    safewalk::solver::Result wild = synthetic_result(own.builder());
+    wild.x.head(2 * N).setConstant(kWild);
+    source.remember(source_is_wild ? wild : good, now);
+    own.remember(source_is_wild ? good : wild, now);
+    own.solve_from(source, d, N, later);
+    EXPECT_EQ(own.warm_guess(), source_is_wild ? WarmGuess::Shifted : WarmGuess::Borrowed)
+        << (source_is_wild ? "wild source" : "wild own memory");
+    EXPECT_LT(own.warm_x().head(2 * N).lpNorm<Eigen::Infinity>(), kWild);
+  }
+}

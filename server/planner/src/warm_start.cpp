@@ -33,6 +33,9 @@ HierarchySolver::HierarchySolver(const PlannerConfig& config, Hierarchy hierarch
   }
   warm_x_ = Eigen::VectorXd::Zero(builder_->num_variables());
   memory_x_ = warm_x_;
+  spare_set_ = warm_set_;
+  spare_x_ = warm_x_;
+  ax_ = Eigen::VectorXd::Zero(p.levels[0].A.rows());
   memory_.assign(index(builder_->horizon(), kNumRowKinds - 1, slot_stride_ - 1) + 1, solver::Bound::Inactive);
   // Sized once: remembering a solve copies into them without allocating.
   current_.velocity_ref.assign(builder_->horizon() + 1, Vec2::Zero());
@@ -58,11 +61,35 @@ const solver::Result& HierarchySolver::solve_from(const HierarchySolver& source,
     prepare_periodic(*then);
   } else {
     prepare_warm_start(from, shift_from(from, now), foot_shift_from(from, now));
+    // Two candidates, the source's and this solver's own memory: the one
+    // whose x violates the first level less (in least squares) is kept.
+    if (&from != this && has_memory_) {
+      const double borrowed = first_level_residual(warm_x_);
+      spare_set_ = warm_set_;
+      spare_x_ = warm_x_;
+      prepare_warm_start(*this, shift_from(*this, now), foot_shift_from(*this, now));
+      if (warm_guess_ == WarmGuess::Cold || borrowed <= first_level_residual(warm_x_)) {
+        std::swap(warm_set_, spare_set_);
+        warm_x_.swap(spare_x_);
+        warm_guess_ = WarmGuess::Borrowed;
+      }
+    }
   }
   solver::WarmStart ws{&warm_set_, &warm_x_};
   const solver::Result& r = solver_.solve(builder_->problem(), ws);
   count_wrong_rows(r);
   return r;
+}
+
+double HierarchySolver::first_level_residual(const Eigen::VectorXd& x) {
+  const solver::Level& L = builder_->problem().levels[0];
+  ax_.noalias() = L.A * x;
+  double sum = 0.0;
+  for (int k = 0; k < L.A.rows(); ++k) {
+    const double v = ax_(k) < L.lb(k) ? L.lb(k) - ax_(k) : ax_(k) > L.ub(k) ? ax_(k) - L.ub(k) : 0.0;
+    sum += v * v;
+  }
+  return sum;
 }
 
 void HierarchySolver::count_wrong_rows(const solver::Result& r) {

@@ -92,7 +92,9 @@ class HierarchySolver {
   /// Builds and solves as solve(), warm-started from the memory of
   /// `source` (another hierarchy's solver of the same layout: horizon,
   /// footsteps, person slots) shifted to `now`, when it has one and the
-  /// layouts agree; else from this solver's own memory, as solve().
+  /// layouts agree; else from this solver's own memory, as solve(). When
+  /// both exist, the guess kept is the one whose x violates the first
+  /// level less (sum of squared violations).
   const solver::Result& solve_from(const HierarchySolver& source, PeriodData& data, int active_horizon,
                                    const SolveClock& now);
 
@@ -156,6 +158,8 @@ class HierarchySolver {
   const Snapshot* periodic_match() const;
   void prepare_periodic(const Snapshot& then);
   void count_wrong_rows(const solver::Result& r);
+  // sum over the first level's rows of the squared violation at x.
+  double first_level_residual(const Eigen::VectorXd& x);
   void shift_footsteps(const HierarchySolver& source, int foot_shift);
 
   std::unique_ptr<ProblemBuilder> builder_;
@@ -169,6 +173,9 @@ class HierarchySolver {
   Eigen::VectorXd warm_x_;
   WarmGuess warm_guess_ = WarmGuess::Cold;
   int wrong_rows_ = 0;
+  solver::ActiveSet spare_set_;  // the other candidate guess (solve_from), sized once
+  Eigen::VectorXd spare_x_;
+  Eigen::VectorXd ax_;  // first level's A x
   std::vector<solver::Bound> memory_;  // active-set state of the last solve, by index(sample, kind, slot)
   bool has_memory_ = false;
   Eigen::VectorXd memory_x_;        // x of the remembered solve
