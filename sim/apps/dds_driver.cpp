@@ -72,10 +72,12 @@ void DdsDriver::wait_acknowledged(const W& writer, Clock::time_point realtime_li
   if (now < realtime_limit) (void)writer.wait_for_acknowledgments(realtime_limit - now);
 }
 
+double DdsDriver::period_tau() const { return last_.has() ? last_.main().tau : options_.tau; }
+
 void DdsDriver::send_goal(const planner::WalkGoal& goal) {
   goals_->write(client::to_wire(goal, options_.robot_id));
   // The goal must be in the server's queue before the next state.
-  wait_acknowledged(*goals_, Clock::now() + seconds(kRealtimeAckShare * options_.tau));
+  wait_acknowledged(*goals_, Clock::now() + seconds(kRealtimeAckShare * period_tau()));
 }
 
 void DdsDriver::send_crowd(const planner::CrowdObservation& crowd) { pending_crowd_ = crowd; }
@@ -106,15 +108,18 @@ bool DdsDriver::receive_until(std::uint64_t seq, double stamp, Clock::time_point
 PlanReply DdsDriver::request_plan(const planner::RobotState& state) {
   PlanReply reply;
   Clock::time_point period_start, period_end;
+  // The period's length is known when its plan comes: until then, the last
+  // plan's tau (the configured one before any plan).
+  const double tau = period_tau();
   if (options_.realtime) {
-    period_start = start_ + seconds(static_cast<double>(state.seq) * options_.tau);
+    period_start = start_ + seconds(state.stamp);
     std::this_thread::sleep_until(period_start);
-    period_end = period_start + seconds(options_.tau);
+    period_end = period_start + seconds(tau);
     reply.lateness_ms = std::max(0.0, std::chrono::duration<double, std::milli>(Clock::now() - period_start).count());
   }
   if (pending_crowd_) {
     crowds_->write(client::to_wire(*pending_crowd_, options_.robot_id));
-    wait_acknowledged(*crowds_, period_start + seconds(kRealtimeAckShare * options_.tau));  // crowd k before state k
+    wait_acknowledged(*crowds_, period_start + seconds(kRealtimeAckShare * tau));  // crowd k before state k
     pending_crowd_.reset();
   }
   const auto sent = Clock::now();
@@ -122,13 +127,14 @@ PlanReply DdsDriver::request_plan(const planner::RobotState& state) {
   if (sent_.size() > kSentStates) sent_.pop_front();
   states_->write(client::to_wire(state, options_.robot_id));
   // Realtime waits for the first plan as long as lockstep does (the first
-  // solve is the slowest), then re-anchors the 10 Hz clock on it.
+  // solve is the slowest), then re-anchors the schedule on it: the next
+  // period starts when this one's plan came.
   const bool first = !last_.has();
   const auto deadline = options_.realtime && !first ? period_end : sent + seconds(options_.plan_timeout);
   const bool answered = receive_until(state.seq, state.stamp, deadline);
   reply.wait_ms = std::chrono::duration<double, std::milli>(Clock::now() - sent).count();
   if (answered && options_.realtime && first)
-    start_ = Clock::now() - seconds(static_cast<double>(state.seq + 1) * options_.tau);
+    start_ = Clock::now() - seconds(state.stamp + last_.main().tau);
   if (answered) {
     reply.status = PlanReply::Status::Fresh;
     reply.plan = &last_.main();
@@ -141,7 +147,7 @@ PlanReply DdsDriver::request_plan(const planner::RobotState& state) {
   }
   if (options_.realtime && last_.has()) {
     const double lateness = reply.lateness_ms;
-    reply = last_.follow(state.seq);
+    reply = last_.follow(state.stamp);
     reply.lateness_ms = lateness;
     reply.wait_ms = std::chrono::duration<double, std::milli>(Clock::now() - sent).count();
     reply.planner_lost = planner_lost();

@@ -6,8 +6,10 @@
 // Lockstep (default): each request publishes the buffered crowd observation,
 // waits until the server acknowledged it, publishes the state and waits for
 // the plan with that state_seq (older plans are dropped) up to plan_timeout.
-// Realtime: period k starts at wall time T0 + k tau; the driver sleeps until
-// then, publishes, and waits for the answer until T0 + (k + 1) tau; no DDS
+// Realtime: the period of a state starts at wall time T0 + the state's stamp
+// (the simulated clock, whose periods last the followed plan's tau); the
+// driver sleeps until then, publishes, and waits for the answer for one
+// period of the last plan's tau (the configured tau before the first); no DDS
 // call waits past the period (the crowd's and a goal's acknowledgment wait
 // at most ack_share tau, and not at all while the planner is lost: a killed
 // server stays matched for its lease duration, 20 s by default, and never
@@ -44,7 +46,7 @@ struct DdsDriverOptions {
   double discovery_timeout = 10.0; ///< s to find the planner
   double plan_timeout = 5.0;       ///< s without an answer before "planner silent" (lockstep; realtime: the first plan)
   bool realtime = false;
-  double tau = 0.1;                ///< s, realtime period
+  double tau = 0.1;                ///< s, the realtime period until the first plan gives its tau
   double silence_timeout = 0.3;    ///< s without any plan before "planner lost" (realtime)
 };
 
@@ -72,6 +74,8 @@ class DdsDriver final : public PlanDriver {
   template <class W>
   void wait_acknowledged(const W& writer, Clock::time_point realtime_limit) const;
   bool planner_lost() const;
+  /// The current period's expected length: the last plan's tau, the configured one before any.
+  double period_tau() const;
 
   /// States remembered to recognize the plans answering them.
   static constexpr std::size_t kSentStates = 64;

@@ -210,7 +210,14 @@ std::string summary_json(const EvalParams& params, const std::vector<RunRow>& ro
             {"median_comfort_time", nullable(figures.median_comfort_time)},
             {"median_path_length", nullable(figures.median_path_length)},
             {"median_jerk_squared_integral", nullable(figures.median_jerk_squared_integral)},
-            {"median_run_solve_ms_p50", nullable(figures.median_run_solve_ms_p50)}};
+            {"median_run_solve_ms_p50", nullable(figures.median_run_solve_ms_p50)},
+            // the nonlinear MPC and the periods' lengths over the runs
+            {"sqp_iterations_max", figures.sqp_iterations_max},
+            {"sqp_first_feasible_max", figures.sqp_first_feasible_max},
+            {"sqp_relaxed", figures.sqp_relaxed},
+            {"median_sqp_factorizations_p50", nullable(figures.median_sqp_factorizations_p50)},
+            {"plan_tau_min", nullable(figures.plan_tau_min)},
+            {"plan_tau_max", nullable(figures.plan_tau_max)}};
   json ci = json::object();
   for (const auto& [name, interval] : figures.ci95) ci[name] = json::array({interval.low, interval.high});
   s["ci95"] = ci;

@@ -198,12 +198,23 @@ void add_intervals(EvalSummary& s, const std::vector<std::pair<const char*, std:
       s.ci95[medians[m].first] = *i;
 }
 
+// The nonlinear MPC's figures of one run into the summary.
+void add_sqp(EvalSummary& s, const RunResult& r, std::vector<double>& factorizations) {
+  s.sqp_iterations_max = std::max(s.sqp_iterations_max, r.sqp_iterations_max);
+  s.sqp_first_feasible_max = std::max(s.sqp_first_feasible_max, r.sqp_first_feasible_max);
+  s.sqp_relaxed += r.sqp_relaxed;
+  if (r.sqp_factorizations_p50) factorizations.push_back(*r.sqp_factorizations_p50);
+  if (r.plan_tau_min) s.plan_tau_min = std::min(s.plan_tau_min.value_or(*r.plan_tau_min), *r.plan_tau_min);
+  if (r.plan_tau_max) s.plan_tau_max = std::max(s.plan_tau_max.value_or(*r.plan_tau_max), *r.plan_tau_max);
+}
+
 }  // namespace
 
 EvalSummary summarize(const std::vector<RunRow>& rows) {
   EvalSummary s;
   std::vector<double> anticipation, robot_v, person_v, speeds;
   std::vector<double> progress, time_to_goal, clearance, comfort, path, jerk, run_solve;
+  std::vector<double> sqp_factorizations;
   for (const auto& row : rows) {
     const RunResult& r = row.result;
     if (r.progress) {
@@ -228,6 +239,7 @@ EvalSummary summarize(const std::vector<RunRow>& rows) {
     s.iterations_max = std::max(s.iterations_max, r.iterations_max);
     s.changes_max = std::max(s.changes_max, r.changes_max);
     s.perception.add(r.perception);
+    add_sqp(s, r, sqp_factorizations);
     if (r.mean_speed_after_3s) speeds.push_back(*r.mean_speed_after_3s);
     if (r.failed()) {
       ++s.failures;
@@ -267,6 +279,7 @@ EvalSummary summarize(const std::vector<RunRow>& rows) {
   s.median_path_length = median(path);
   s.median_jerk_squared_integral = median(jerk);
   s.median_run_solve_ms_p50 = median(run_solve);
+  s.median_sqp_factorizations_p50 = median(sqp_factorizations);
   add_intervals(s, {{"median_anticipation_time", anticipation},
                     {"median_robot_collision_velocity", robot_v},
                     {"median_person_collision_velocity", person_v},

@@ -1,6 +1,7 @@
 #include "safewalk/sim/driver.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace safewalk::sim {
 
@@ -34,13 +35,16 @@ void LastPlan::keep(const planner::Plan& plan) {
   stop_.stop_footsteps.clear();
 }
 
-PlanReply LastPlan::follow(std::uint64_t seq) const {
+PlanReply LastPlan::follow(double t) const {
   PlanReply reply;
   reply.status = PlanReply::Status::Stale;
   if (!has_) return reply;
   const planner::Plan& plan = has_continuation() ? stop_ : main_;
   reply.plan = &plan;
-  const std::uint64_t ahead = seq > plan.state_seq ? seq - plan.state_seq : 0;
+  // The sample of the period starting at t: periods of the followed plan's
+  // own tau since its first sample.
+  const double periods = (t - plan.stamp) / plan.tau;
+  const std::uint64_t ahead = periods > 0.0 ? static_cast<std::uint64_t>(std::llround(periods)) : 0;
   const std::uint64_t last = plan.samples.empty() ? 0 : plan.samples.size() - 1;
   // Past the end the robot stands, when the plan leaves it at rest (a
   // continuation always does); a plan that ends moving has no sample there.

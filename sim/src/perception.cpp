@@ -10,7 +10,7 @@ namespace safewalk::sim {
 
 namespace {
 
-constexpr double kTimeEpsilon = 1e-9;      // s: latency / tau rounded to whole periods
+constexpr double kTimeEpsilon = 1e-9;      // s: two period starts this close are as near t - latency
 constexpr double kCoverageTolerance = 1e-9;  // m: rounding of p + v t against the integrated crowd
 constexpr double kFractionEpsilon = 1e-12;   // share of rays: k of n blocked against the threshold
 
@@ -99,14 +99,13 @@ std::vector<Person> perceive(const std::vector<Person>& people, const Vec2& com,
   return seen;
 }
 
-Sensor::Sensor(const PerceptionParams& params, double tau, std::uint64_t seed, double default_radius,
+Sensor::Sensor(const PerceptionParams& params, std::uint64_t seed, double default_radius,
                std::shared_ptr<const obstacles::ObstacleMap> map, double dp, double dv, int horizon_samples)
     : params_(params),
       default_radius_(default_radius),
       dp_(dp),
       dv_(dv),
       horizon_samples_(horizon_samples),
-      latency_periods_(static_cast<std::size_t>(std::lround(params.sensor.latency / tau + kTimeEpsilon))),
       rng_(derive_seed(seed, kPerceptionStream)) {
   if (map && by_walls(params_.sensor.occlusion)) walls_ = obstacles::obstacle_footprint(*map);
 }
@@ -178,8 +177,13 @@ bool Sensor::hidden(const Person& target, const Vec2& sensor, const std::vector<
 
 SensedCrowd Sensor::observe(double t, const Vec2& com, const std::vector<Person>& people) {
   history_.push_back({t, com, people});
-  while (history_.size() > latency_periods_ + 1) history_.pop_front();
-  const Snapshot& then = history_.front();  // period k - L, or the first one
+  // The period whose start is nearest t - latency (the older on a tie), or
+  // the first one; the periods before it are never needed again.
+  const double then_t = t - params_.sensor.latency;
+  while (history_.size() > 1 &&
+         std::abs(history_[1].t - then_t) < std::abs(history_[0].t - then_t) - kTimeEpsilon)
+    history_.pop_front();
+  const Snapshot& then = history_.front();
   const SensorModel& m = params_.sensor;
 
   SensedCrowd out;

@@ -51,6 +51,8 @@ Verdict validate_reply(const PlanReply& reply, const planner::RobotState& state,
                        static_cast<unsigned long long>(plan.samples.size()),
                        static_cast<unsigned long long>(reply.sample_index)) +
                 " (status " + planner::to_string(plan.status) + ")"};
+  if (!(std::isfinite(plan.tau) && plan.tau > 0.0))
+    return {FailureKind::InvalidPlan, "the plan's tau (" + std::to_string(plan.tau) + " s) is not a positive duration"};
   const planner::PlanSample& sample = plan.samples[static_cast<std::size_t>(reply.sample_index)];
   if (!sample.jerk.allFinite()) return {FailureKind::InvalidPlan, "the plan's jerk is not finite"};
   if (reply.status == Status::Fresh) {

@@ -195,6 +195,12 @@ json run_result_json(const RunResult& r, ResultDetail detail) {
             {"changes_max", r.changes_max},
             {"period_iterations_max", r.period_iterations_max},
             {"period_changes_max", r.period_changes_max},
+            {"sqp_iterations_max", r.sqp_iterations_max},
+            {"sqp_first_feasible_max", r.sqp_first_feasible_max},
+            {"sqp_relaxed", r.sqp_relaxed},
+            {"sqp_factorizations_p50", nullable(r.sqp_factorizations_p50)},
+            {"plan_tau_min", nullable(r.plan_tau_min)},
+            {"plan_tau_max", nullable(r.plan_tau_max)},
             {"collision", r.collision ? collision_json(*r.collision, detail) : json(nullptr)},
             {"perception", perception_stats_json(r.perception)}};
   if (detail == ResultDetail::Full) {
@@ -233,6 +239,12 @@ RunResult run_result_from_json(const json& j) {
   r.changes_max = j.at("changes_max").get<std::uint32_t>();
   r.period_iterations_max = j.value("period_iterations_max", std::uint32_t{0});
   r.period_changes_max = j.value("period_changes_max", std::uint32_t{0});
+  r.sqp_iterations_max = j.value("sqp_iterations_max", std::uint32_t{0});
+  r.sqp_first_feasible_max = j.value("sqp_first_feasible_max", std::int32_t{-1});
+  r.sqp_relaxed = j.value("sqp_relaxed", std::uint64_t{0});
+  if (j.contains("sqp_factorizations_p50")) r.sqp_factorizations_p50 = nullable_from(j.at("sqp_factorizations_p50"));
+  if (j.contains("plan_tau_min")) r.plan_tau_min = nullable_from(j.at("plan_tau_min"));
+  if (j.contains("plan_tau_max")) r.plan_tau_max = nullable_from(j.at("plan_tau_max"));
   r.distance = j.at("distance").get<double>();
   r.mean_speed_after_3s = nullable_from(j.at("mean_speed_after_3s"));
   r.mean_forward_speed_after_3s = nullable_from(j.at("mean_forward_speed_after_3s"));

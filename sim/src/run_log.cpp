@@ -27,10 +27,30 @@ const char* reply_name(const StepRecord& r) {
   return "unknown";
 }
 
+// The nonlinear MPC's counters of a plan (planner::SqpStats, same names).
+json sqp_json(const planner::SqpStats& q) {
+  return {{"method", q.method},
+          {"newton_iterations", q.newton_iterations},
+          {"first_feasible_iteration", q.first_feasible_iteration},
+          {"relaxed", q.relaxed},
+          {"factorizations", q.factorizations},
+          {"factorization_lower_bound", q.factorization_lower_bound},
+          {"termination", q.termination},
+          {"qp_ms", q.qp_ms},
+          {"total_ms", q.total_ms}};
+}
+
+// A fresh plan followed from its sample 0 (not an older plan followed instead).
+bool fresh_plan(const StepRecord& r) {
+  return r.plan != nullptr && r.requested && r.reply == PlanReply::Status::Fresh && r.fallback_reason.empty();
+}
+
 // The followed plan's fields of a step line (nulls when none is followed)
 // and its first logged samples after sample_index.
 void add_plan_fields(const StepRecord& r, json& s) {
+  s["sqp"] = fresh_plan(r) ? sqp_json(r.plan->sqp) : json(nullptr);
   if (r.plan == nullptr) {
+    s["tau"] = nullptr;
     s["status"] = nullptr;
     s["message"] = "";
     s["collision_delay"] = nullptr;
@@ -40,6 +60,7 @@ void add_plan_fields(const StepRecord& r, json& s) {
     return;
   }
   const planner::Plan& p = *r.plan;
+  s["tau"] = p.tau;  // the period [t, t + tau] the jerk is applied for
   s["status"] = planner::to_string(p.status);
   s["message"] = p.message;
   s["plan_strategy"] = p.strategy;
@@ -113,7 +134,16 @@ void RunLogWriter::header(const Scenario& scenario, const planner::PlannerConfig
             {"horizon_samples", config.mpc.horizon_samples},
             {"fov", config.crowd.fov},
             {"perception_range", scenario.perception.range},
-            {"perception_sensor", sensor_json(scenario.perception.sensor)}};
+            {"perception_sensor", sensor_json(scenario.perception.sensor)},
+            {"timing",
+             {{"step_duration_interval", config.mpc.step_duration_interval},
+              {"step_rotation_interval", config.mpc.step_rotation_interval},
+              {"tau_min", config.mpc.tau_min},
+              {"tau_max", config.mpc.tau_max},
+              {"sqp_method", planner::to_string(config.sqp.method)},
+              {"sqp_warm_start", planner::to_string(config.sqp.warm_start)},
+              {"sqp_tolerance", config.sqp.tolerance},
+              {"sqp_max_iterations", config.sqp.max_iterations}}}};
   json goals = json::array();
   for (const auto& g : scenario.goals)
     goals.push_back({{"t", g.time},

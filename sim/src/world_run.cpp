@@ -1,5 +1,7 @@
 #include "world_run.hpp"
 
+#include "safewalk/sim/stats.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -10,14 +12,10 @@ namespace safewalk::sim {
 
 namespace {
 
-constexpr double kTimeEpsilon = 1e-9;   // s: comparisons of times built from k * tau
+constexpr double kTimeEpsilon = 1e-9;   // s: comparisons of times built from periods of tau
 constexpr double kMeanSpeedFrom = 3.0;  // s: mean speeds are measured after the start-up
 constexpr std::size_t kObstacleDetailChars = 256;  // room for the obstacle contact's detail
 constexpr std::size_t kMapDetailChars = 320;       // room for the planner-without-map detail (two paths)
-
-std::uint64_t period_count(double duration, double tau) {
-  return static_cast<std::uint64_t>(std::floor(duration / tau + kTimeEpsilon));
-}
 
 // Plans the planner verifies against its map (not the emergency fallbacks).
 bool verified(planner::PlanStatus status) {
@@ -37,10 +35,9 @@ WorldRun::WorldRun(const Scenario& scenario, const planner::PlannerConfig& confi
       driver_(driver),
       log_(log),
       robot_(config.robot),
-      tau_(config.mpc.tau),
       omega_(omega_of(config.robot)),
       tol_(options.constraint_tolerance),
-      periods_(period_count(scenario.duration, config.mpc.tau)),
+      clock_(config.mpc.tau),
       plant_(scenario.start_com, scenario.start_support, scenario.start_step_elapsed, 0.0),
       sensor_(make_sensor()),
       metrics_(config.robot.robot_radius, config.robot.person_radius, config.crowd.comfort_distance) {
@@ -67,17 +64,17 @@ Sensor WorldRun::make_sensor() const {
                                                            : config_.crowd.position_uncertainty;
   const double dv = perception.velocity_uncertainty >= 0.0 ? perception.velocity_uncertainty
                                                            : config_.crowd.velocity_uncertainty;
-  return Sensor(perception, tau_, scenario_.seed, robot_.person_radius, map_, dp, dv,
+  return Sensor(perception, scenario_.seed, robot_.person_radius, map_, dp, dv,
                 config_.mpc.horizon_samples);
 }
 
 RunResult WorldRun::run() {
   if (log_) log_->header(scenario_, config_, options_.strategy, driver_.name(), map_ ? map_->source() : "");
   for (std::uint64_t k = 0;; ++k) {
-    const double t = static_cast<double>(k) * tau_;
+    const double t = clock_.now();
     send_due_goals(t);
     Period p = observe(k, t);
-    if (ends(p)) {
+    if (ends()) {
       log_period(p);
       break;
     }
@@ -210,9 +207,9 @@ void WorldRun::check_goal(Period& p) {
   }
 }
 
-bool WorldRun::ends(const Period& p) const {
+bool WorldRun::ends() const {
   const bool stop_now = result_.failure != FailureKind::None && options_.stop_at_failure;
-  return stop_now || p.k >= periods_;
+  return stop_now || clock_.reached(scenario_.duration);
 }
 
 // ---- exchange with the planner -------------------------------------------------
@@ -244,7 +241,7 @@ std::optional<WorldRun::Guidance> WorldRun::exchange(Period& p) {
 // The planner lost (the driver's silence timeout) and back: events, counts,
 // lateness of the period.
 void WorldRun::note_planner(Period& p, const PlanReply& reply) {
-  if (reply.lateness_ms > tau_ * 1e3) ++result_.period_overruns;
+  if (reply.lateness_ms > clock_.tau() * 1e3) ++result_.period_overruns;
   result_.max_period_lateness_ms = std::max(result_.max_period_lateness_ms, reply.lateness_ms);
   if (reply.planner_lost && !planner_lost_) {
     planner_lost_ = true;
@@ -296,7 +293,7 @@ Verdict WorldRun::judge(Period& p, const planner::RobotState& state, const PlanR
 // continuation, or the plan itself when it ends at rest, then stands).
 Verdict WorldRun::follow_previous_plan(Period& p, const planner::RobotState& state, const PlanReply& reply,
                                        Verdict verdict, Guidance& g) const {
-  const PlanReply previous = last_plan_.follow(p.k);
+  const PlanReply previous = last_plan_.follow(p.t);
   const Verdict fallback = validate_reply(previous, state, p.x, options_.state_match_tolerance);
   if (fallback.failure != FailureKind::None) {
     verdict.detail += "; the previous plan cannot be followed either (" + fallback.detail + ")";
@@ -339,10 +336,19 @@ void WorldRun::count_reply(const PlanReply& reply, const Guidance& g) {
     result_.period_iterations_max = std::max(result_.period_iterations_max, stats.iterations);
     result_.period_changes_max = std::max(result_.period_changes_max, stats.active_set_changes);
     result_.wait_ms.push_back(reply.wait_ms);
+    count_sqp(reply.plan->sqp);
   }
   if (reply.status != PlanReply::Status::Fresh || g.plan != reply.plan) ++result_.plans_stale;
   if (reply.status == PlanReply::Status::Fresh && g.plan == reply.plan && g.sample_index == 0)
     last_plan_.keep(*reply.plan);  // a copy: the driver's plan changes
+}
+
+// The nonlinear MPC's counters of a fresh plan into the run's figures.
+void WorldRun::count_sqp(const planner::SqpStats& sqp) {
+  result_.sqp_iterations_max = std::max(result_.sqp_iterations_max, sqp.newton_iterations);
+  result_.sqp_first_feasible_max = std::max(result_.sqp_first_feasible_max, sqp.first_feasible_iteration);
+  if (sqp.relaxed) ++result_.sqp_relaxed;
+  sqp_factorizations_.push_back(static_cast<double>(sqp.factorizations));
 }
 
 // The followed plan's jerk, the support's step duration as the plan sees it,
@@ -390,16 +396,23 @@ void WorldRun::log_period(const Period& p) const {
   for (const auto& e : p.events) log_->event(e);
 }
 
+// The period lasts the followed plan's tau: the jerk, the clock, the
+// metrics and the people advance by it.
 void WorldRun::apply(const Guidance& g) {
+  const double tau = g.plan->tau;
+  result_.plan_tau_min = std::min(result_.plan_tau_min.value_or(tau), tau);
+  result_.plan_tau_max = std::max(result_.plan_tau_max.value_or(tau), tau);
   const RobotDisc robot{plant_.com().position, plant_.com().velocity, robot_.robot_radius};
-  just_switched_ = plant_.advance(g.jerk, tau_, g.next) == FootEvent::Switched;
-  metrics_.apply(g.jerk, tau_);
+  just_switched_ = plant_.advance(g.jerk, tau, g.next) == FootEvent::Switched;
+  metrics_.apply(g.jerk, tau);
   result_.distance += (plant_.com().position - robot.position).norm();
-  crowd_model_->step(people_, robot, tau_);  // the people as they were when the robot moved
+  crowd_model_->step(people_, robot, tau);  // the people as they were when the robot moved
+  clock_.advance(tau);
 }
 
 RunResult WorldRun::finish() {
   metrics_.write(result_);
+  result_.sqp_factorizations_p50 = median(sqp_factorizations_);
   result_.final_com = plant_.com();
   result_.perception = sensor_.stats();
   result_.final_support = plant_.support();

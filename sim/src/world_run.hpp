@@ -4,8 +4,8 @@
 //   observe   the state at t: collisions, the map, (7.11a-c), the goal;
 //   exchange  crowd and state to the planner, its reply validated, the
 //             previous plan followed on PLAN_SOLVER_FAILURE, the map check;
-//   apply     the alarm, the log line, the jerk for tau, the foot switch, the
-//             people moved.
+//   apply     the alarm, the log line, the jerk for the followed plan's tau,
+//             the foot switch, the people moved, the clock advanced by that tau.
 #pragma once
 
 #include "safewalk/obstacles/obstacle_query.hpp"
@@ -14,6 +14,7 @@
 #include "safewalk/sim/run_log.hpp"
 #include "safewalk/sim/world.hpp"
 
+#include "period_clock.hpp"
 #include "progress_metrics.hpp"
 #include "reply_check.hpp"
 
@@ -43,7 +44,7 @@ class WorldRun {
     StepRecord record;
     std::vector<EventRecord> events;
   };
-  /// The plan the robot follows over [t, t + tau].
+  /// The plan the robot follows over [t, t + plan->tau].
   struct Guidance {
     const planner::Plan* plan = nullptr;
     int sample_index = 0;
@@ -59,7 +60,7 @@ class WorldRun {
   std::optional<double> check_obstacles(Period& p, bool had_failure);
   void check_constraints(Period& p);
   void check_goal(Period& p);
-  bool ends(const Period& p) const;
+  bool ends() const;
 
   // ---- exchange with the planner ----
   std::optional<Guidance> exchange(Period& p);
@@ -70,6 +71,7 @@ class WorldRun {
                                Verdict verdict, Guidance& g) const;
   Verdict check_planner_map(const Period& p, const PlanReply& reply, const Guidance& g);
   void count_reply(const PlanReply& reply, const Guidance& g);
+  void count_sqp(const planner::SqpStats& sqp);
   void take_plan(Period& p, Guidance& g);
 
   // ---- apply ----
@@ -90,15 +92,14 @@ class WorldRun {
   PlanDriver& driver_;
   RunLogWriter* log_;
   const RobotParams& robot_;
-  const double tau_;
   const double omega_;
   const double tol_;
-  const std::uint64_t periods_;
+  PeriodClock clock_;  ///< the period's start; periods last the followed plan's tau
 
   std::vector<Person> people_;
   std::unique_ptr<CrowdModel> crowd_model_;  ///< moves people_ at the end of each period
   RobotPlant plant_;
-  Sensor sensor_;  ///< after people_, robot_, tau_, map_: what the planner is told about people
+  Sensor sensor_;  ///< after people_, robot_, map_: what the planner is told about people
   RunResult result_;
   std::optional<obstacles::ObstacleQuery> walls_;  ///< the body cylinder against the map
   bool planner_map_checked_ = false;
@@ -113,6 +114,7 @@ class WorldRun {
   bool planner_lost_ = false;  ///< the driver reported the planner lost, and no plan came since
   planner::CrowdObservation observation_;
   ProgressMetrics metrics_;  ///< progress and comfort figures, once per period
+  std::vector<double> sqp_factorizations_;  ///< SqpStats::factorizations of every fresh plan
 };
 
 }  // namespace safewalk::sim

@@ -43,7 +43,7 @@ Sensor sensor_of(const SensorModel& m, std::uint64_t seed = 1, double dp = 0.0, 
                  std::shared_ptr<const obstacles::ObstacleMap> map = nullptr, int horizon = kHorizon) {
   PerceptionParams params;
   params.sensor = m;
-  return Sensor(params, kTau, seed, kPersonRadius, std::move(map), dp, dv, horizon);
+  return Sensor(params, seed, kPersonRadius, std::move(map), dp, dv, horizon);
 }
 
 std::set<std::uint32_t> ids(const SensedCrowd& c) {
@@ -189,7 +189,7 @@ TEST(Perception, SameSeedSameObservationsAndSeparateEffects) {
 TEST(Perception, DefaultsAreThePeopleWithinRange) {
   PerceptionParams params;
   params.range = 4.0;
-  Sensor s(params, kTau, 99, kPersonRadius, nullptr, 0.0, 0.0, kHorizon);
+  Sensor s(params, 99, kPersonRadius, nullptr, 0.0, 0.0, kHorizon);
   PortableRng rng(1);
   for (int k = 0; k < 50; ++k) {
     std::vector<Person> truth;
@@ -231,7 +231,7 @@ TEST(Perception, LatencyUsesTheSensorPositionThen) {
   PerceptionParams params;
   params.range = 4.0;
   params.sensor.latency = 0.2;
-  Sensor s(params, kTau, 1, kPersonRadius, nullptr, 0.0, 0.0, kHorizon);
+  Sensor s(params, 1, kPersonRadius, nullptr, 0.0, 0.0, kHorizon);
   const std::vector<Person> truth = {person(1, 5.0, 0.0)};
   EXPECT_TRUE(s.observe(0.0, Vec2(0.0, 0.0), truth).people.empty());  // 5 > 4 + 0.5
   EXPECT_TRUE(s.observe(0.1, Vec2(0.3, 0.0), truth).people.empty());

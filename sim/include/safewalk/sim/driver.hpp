@@ -31,7 +31,7 @@ struct PlanReply {
   /// hold plan does), whatever the plan's footstep said.
   bool standing = false;
   /// Realtime: how late this period's request started after its schedule
-  /// (T0 + k tau), ms; 0 in lockstep and in process.
+  /// (T0 + the state's stamp), ms; 0 in lockstep and in process.
   double lateness_ms = 0.0;
   std::string message;
 };
@@ -53,12 +53,13 @@ class LastPlan {
   const planner::Plan& main() const { return main_; }
   /// Whether the plan kept has a stopping continuation.
   bool has_continuation() const { return has_ && !stop_.samples.empty(); }
-  /// The Stale reply for state `seq` (> main().state_seq): the plan
-  /// followed (the continuation as a plan of its own: state_seq + 1, its
-  /// samples from samples[1]'s time, status PLAN_STOPPING, no collision
-  /// report) and its sample for that state (clamped to the last when it is
+  /// The Stale reply for the period starting at time `t` (after
+  /// main().stamp): the plan followed (the continuation as a plan of its
+  /// own: state_seq + 1, its samples from samples[1]'s time, status
+  /// PLAN_STOPPING, no collision report) and its sample for that period,
+  /// (t - stamp) / tau of that plan (rounded; clamped to the last when it is
   /// at rest). Valid until the next keep().
-  PlanReply follow(std::uint64_t seq) const;
+  PlanReply follow(double t) const;
 
  private:
   planner::Plan main_;

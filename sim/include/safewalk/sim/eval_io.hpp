@@ -24,7 +24,7 @@ namespace safewalk::sim {
 
 /// Columns of runs.csv, in order. An empty cell is a null (no failure time,
 /// no collision, no solve time) or the failure of a run that did not fail.
-inline constexpr std::array<const char*, 36> kRunsCsvColumns = {
+inline constexpr std::array<const char*, 42> kRunsCsvColumns = {
     "index", "seed", "outcome", "failure", "failure_time", "first_alarm_time", "anticipation_time",
     "collision_person_id", "collision_robot_velocity", "collision_person_velocity", "false_alarm", "alarms",
     "states_sent", "plans_received", "distance", "mean_speed_after_3s",
@@ -37,7 +37,10 @@ inline constexpr std::array<const char*, 36> kRunsCsvColumns = {
     "perception_coverage", "perception_sample_coverage", "perception_max_error", "perception_occluded",
     "perception_missed",
     // the wall-clock columns last
-    "solve_ms_p50", "solve_ms_p90", "solve_ms_p99", "solve_ms_max"};
+    "solve_ms_p50", "solve_ms_p90", "solve_ms_p99", "solve_ms_max",
+    // the nonlinear MPC (planner::SqpStats of the fresh plans) and the periods' lengths
+    "sqp_iterations_max", "sqp_first_feasible_max", "sqp_relaxed", "sqp_factorizations_p50", "plan_tau_min",
+    "plan_tau_max"};
 
 /// Writes params.json, crowds.jsonl, runs.jsonl, runs.csv, summary.json.
 void write_outputs(const std::string& dir, const EvalParams& params,

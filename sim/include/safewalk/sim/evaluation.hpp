@@ -146,6 +146,13 @@ struct EvalSummary {
   std::optional<double> median_path_length;            ///< m (RunResult::distance)
   std::optional<double> median_jerk_squared_integral;  ///< m^2/s^5
   std::optional<double> median_run_solve_ms_p50;       ///< ms, the runs' median solve times
+  // The nonlinear MPC over the runs (RunResult::sqp_*, plan_tau_*).
+  std::uint32_t sqp_iterations_max = 0;    ///< most Newton iterations of one plan
+  std::int32_t sqp_first_feasible_max = -1;///< latest first feasible iteration (-1: none)
+  std::uint64_t sqp_relaxed = 0;           ///< relaxed plans, summed
+  std::optional<double> median_sqp_factorizations_p50;  ///< the runs' median factorizations per plan
+  std::optional<double> plan_tau_min;      ///< s, the shortest period of any run
+  std::optional<double> plan_tau_max;      ///< s, the longest
   /// 95% intervals, keyed by the figure's summary.json name: Wilson for the
   /// rates, percentile bootstrap (kBootstrapResamples, seeded) for the
   /// medians; figures without a value have none.

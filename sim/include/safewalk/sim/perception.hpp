@@ -3,8 +3,10 @@
 // uncertainty radius covers what it got wrong (docs/perception.md).
 //
 // One observation at period k (time t), in this order:
-//   1. latency: the world of period k - L, L = round(latency / tau) (the
-//      first period's world while the run is younger than that): the robot's
+//   1. latency: the world of the period whose start is nearest t - latency
+//      (the older of two as near; with a fixed tau, period k - L, L =
+//      round(latency / tau); the first period's world while the run is
+//      younger than that; periods may last different taus): the robot's
 //      CoM and the people then; the observation is stamped with that time;
 //   2. range: people whose body meets the circle of `range` around that CoM
 //      (4.3);
@@ -121,14 +123,14 @@ struct SensedCrowd {
 /// The sensor of one run, fed the true world every period.
 class Sensor {
  public:
-  /// `tau`: the control period (s); `seed`: the run's seed; `default_radius`:
+  /// `seed`: the run's seed; `default_radius`:
   /// the body radius of people without one; `map`: the walls (may be null:
   /// nothing to hide behind); `dp`, `dv`: the D_p, D_v the planner uses for
   /// these observations; `horizon_samples`: N.
-  Sensor(const PerceptionParams& params, double tau, std::uint64_t seed, double default_radius,
+  Sensor(const PerceptionParams& params, std::uint64_t seed, double default_radius,
          std::shared_ptr<const obstacles::ObstacleMap> map, double dp, double dv, int horizon_samples);
 
-  /// The observation of period k at time t = k tau, given the robot's CoM and
+  /// The observation of the period starting at t, given the robot's CoM and
   /// everybody now; also checks the pending pairs against `people`.
   SensedCrowd observe(double t, const Vec2& com, const std::vector<Person>& people);
 
@@ -165,10 +167,9 @@ class Sensor {
   double default_radius_;
   double dp_, dv_;
   int horizon_samples_;
-  std::size_t latency_periods_;
   PortableRng rng_;
   std::optional<obstacles::Footprint> walls_;
-  std::deque<Snapshot> history_;            ///< the last latency_periods_ + 1 periods
+  std::deque<Snapshot> history_;            ///< the periods from the one nearest t - latency
   std::map<std::uint32_t, int> lost_for_;   ///< person id -> periods still lost
   std::vector<Pending> pending_;
   PerceptionStats stats_;

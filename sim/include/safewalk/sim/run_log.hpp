@@ -1,6 +1,6 @@
 // safewalk::sim — the run log: JSON Lines, one object per line.
 //
-//   {"type":"header","version":2,"tau":..,"scenario":..,"seed":..,"strategy":..,
+//   {"type":"header","version":3,"tau" (the configured, nominal tau),"scenario":..,"seed":..,"strategy":..,
 //    "map":..|null (the map file, resolved),"obstacle_radius":..,"duration":..,"driver":..,
 //    "robot":{"com_height","gravity","foot_length","foot_width","stride_W",
 //             "stride_L","d0","robot_radius","person_radius"},
@@ -9,9 +9,17 @@
 //    "perception_sensor":{position_noise,velocity_noise,miss_probability,
 //    miss_periods,latency,occlusion,occlusion_rays,occlusion_fraction} (the
 //    sensor model, perception.hpp; all 0 / "none" / 1: perfect perception),
-//    "goals":[{t,mode,velocity,position,max_speed}]}
+//    "goals":[{t,mode,velocity,position,max_speed}],
+//    "timing":{step_duration_interval (N_s dtau, s),step_rotation_interval
+//    (dtheta, degrees),tau_min,tau_max (s),sqp_method,sqp_warm_start,
+//    sqp_tolerance,sqp_max_iterations} (the planner's timing settings)}
 //   {"type":"step","t","seq","com","com_vel","com_acc","jerk"([x,y] or null on
-//    the last line / a failed period),"cop","support":{x,y,theta,side,
+//    the last line / a failed period),"tau" (the followed plan's: the jerk
+//    holds over [t, t + tau], the next line is at t + tau; null when no plan
+//    is followed),"sqp" (the fresh plan's planner::SqpStats, same field names:
+//    method,newton_iterations,first_feasible_iteration,relaxed,factorizations,
+//    factorization_lower_bound,termination,qp_ms,total_ms; null without a
+//    fresh plan followed),"cop","support":{x,y,theta,side,
 //    start_time,duration},"step_elapsed","status"(plan status or null),
 //    "message","plan_strategy","collision_delay","reply"("fresh"|"stale"|"silent"|"error"|
 //    "none"),"sample_index","next_footstep"({..}|null),"plan":[first samples
@@ -55,15 +63,16 @@
 
 namespace safewalk::sim {
 
-/// The header's "version": the step line has plan_footsteps and horizon.
-constexpr int kRunLogVersion = 2;
+/// The header's "version": the header has timing, the step line tau and sqp
+/// (2: plan_footsteps and horizon, the plan's tau the header's).
+constexpr int kRunLogVersion = 3;
 
 /// One control period as logged.
 struct StepRecord {
   double t = 0.0;
   std::uint64_t seq = 0;
   ComState com;
-  std::optional<Vec2> jerk;               ///< applied over [t, t + tau]; none on the last line
+  std::optional<Vec2> jerk;               ///< applied over [t, t + plan->tau]; none on the last line
   double omega = 0.0;                     ///< for cop = com - com_acc / omega^2
   Footstep support;
   double step_elapsed = 0.0;

@@ -53,6 +53,14 @@ struct RunResult {
   std::uint32_t changes_max = 0;            ///< most active-set changes of one solve
   std::uint32_t period_iterations_max = 0;  ///< most iterations of one period (its solves summed)
   std::uint32_t period_changes_max = 0;     ///< most active-set changes of one period (summed)
+  // The nonlinear MPC over the fresh plans (their planner::SqpStats) and the
+  // periods' lengths (the followed plans' tau).
+  std::uint32_t sqp_iterations_max = 0;     ///< most Newton iterations of one plan
+  std::int32_t sqp_first_feasible_max = -1; ///< latest first feasible iteration of a plan (-1: none had one)
+  std::uint64_t sqp_relaxed = 0;            ///< fresh plans whose accepted iterate was relaxed
+  std::optional<double> sqp_factorizations_p50;  ///< median factorizations per fresh plan
+  std::optional<double> plan_tau_min;       ///< s, the shortest period (followed plan's tau)
+  std::optional<double> plan_tau_max;       ///< s, the longest period
   double distance = 0.0;                    ///< CoM path length (m)
   std::optional<double> mean_speed_after_3s;///< |c(T) - c(3)| / (T - 3) (m/s), T > 3 s
   std::optional<double> mean_forward_speed_after_3s;  ///< (c_x(T) - c_x(3)) / (T - 3)
