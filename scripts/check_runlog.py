@@ -6,19 +6,30 @@ equations only (no safewalk code): stdlib Python 3.
                     [--map-occupancy FILE.json]
 
 Checks, for every step line (the state at t and the jerk applied over
-[t, t + tau]):
+[t, t + tau], tau the followed plan's: the line's "tau" from version 3, the
+header's before):
   cop         cop == com - com_acc / omega^2 (7.2b), omega = sqrt(g / c_z)
               from the header                              (tol-dynamics, m)
   dynamics    the next step's state == A x + B jerk (7.4a)-(7.5) per axis,
-              also when the support foot switches            (tol-dynamics, relative)
+              with that period's tau, also when the support foot switches
+                                                             (tol-dynamics, relative)
   time        t and seq advance by tau and 1
+  duration    (version 3) every walking foot the robot steps off lasted, as
+              planned, within [N_s tau_min, N_s tau_max] (header "timing",
+              N_s samples_per_step); a foot the robot stood or settled on
+              (at rest, or kept without a next footstep) is not a walking foot
   support     the foot stays put during a step (step_elapsed grows by tau); a
               switch happens when the step is over, alternates the feet,
               resets step_elapsed
-  7.11a       the CoP is in the support foot rectangle      (tol-constraint, m)
-  7.11b       the CoM is in the CoM region of the support   (tol-constraint, m)
+  7.11a       the CoP is in the support foot rectangle, in the foot's frame
+              (rotated by its theta)                         (tol-constraint, m)
+  7.11b       the CoM is in the CoM region of the support, in its frame
+                                                             (tol-constraint, m)
   7.11c       each new support foot is at the lateral gap w + d0 from the
-              previous one, on the correct side             (tol-constraint, m)
+              previous one, on the correct side, in the previous foot's frame
+                                                             (tol-constraint, m)
+  overlap     two consecutive feet (l x w boxes, each rotated by its theta)
+              are disjoint                                   (tol-constraint, m)
   collision   |c - m| < D_robot + D_person is logged as a collision event at
               the first such step, with n.c_dot and -n.m_dot (n: robot->person)
   crowd       people move at constant velocity (assumption 6), unless the
@@ -31,6 +42,12 @@ Checks, for every step line (the state at t and the jerk applied over
               sample_index points), the logged "plan" samples are its points
               1..n, "plan_footsteps" alternate the sides, the next footstep
               is the one after the support foot in them; [] without a plan
+  plan        (version 3) every fresh plan's predicted samples against the
+              constraints at the plan's tau and yaws: the logged samples'
+              CoP (7.11a) and the horizon's CoM (7.11b) in the foot the plan
+              puts each sample on (sample j at t + j tau: the footstep whose
+              [start_time, start_time + duration) holds it), and its
+              consecutive footsteps apart (7.11c, overlap)  (tol-constraint, m)
   obstacles   when the map's 2D occupancy is available (--map-occupancy, else
               RUN.jsonl.map.json next to the log): every CoM is at least
               obstacle_radius (header) from every occupied cell (squares of
@@ -50,7 +67,10 @@ import os
 import sys
 
 
-SUPPORTED_VERSIONS = (1, 2)  # the run log's header "version"s read here (2: the plan's preview)
+SUPPORTED_VERSIONS = (1, 2, 3)  # the run log's header "version"s read here (2: the plan's preview;
+                                # 3: the period's tau, the plan's sqp, the header's timing)
+REST = 1e-3         # m/s, m/s^2: a CoM this still is at rest (the foot is not a walking foot)
+TIME_EPS = 1e-9     # s: times built from periods of tau
 
 
 class Violation(Exception):
@@ -71,6 +91,30 @@ def foot_frame(foot, point):
 
 def box_margin(offset, lo, hi):
     return min(offset[0] - lo[0], hi[0] - offset[0], offset[1] - lo[1], hi[1] - offset[1])
+
+
+def box_overlap(a, b, length, width):
+    """Depth (m) by which the l x w boxes of feet a and b overlap along their
+    best separating axis (separating axis theorem); <= 0 when disjoint."""
+    axes = []
+    for f in (a, b):
+        c, s = math.cos(f["theta"]), math.sin(f["theta"])
+        axes += [(c, s), (-s, c)]
+    d = (b["x"] - a["x"], b["y"] - a["y"])
+    depth = float("inf")
+    for ax in axes:
+        extent = 0.0
+        for f in (a, b):
+            c, s = math.cos(f["theta"]), math.sin(f["theta"])
+            extent += length / 2 * abs(c * ax[0] + s * ax[1]) + width / 2 * abs(-s * ax[0] + c * ax[1])
+        depth = min(depth, extent - abs(d[0] * ax[0] + d[1] * ax[1]))
+    return depth
+
+
+def placement_margin(previous, nxt, gap):
+    """(7.11c): lateral offset of nxt in previous's frame beyond w + d0, on its side."""
+    lateral = foot_frame(previous, (nxt["x"], nxt["y"]))[1]
+    return (-gap - lateral) if previous["side"] == "left" else (lateral - gap)
 
 
 def same_foot(a, b, tol=1e-9):
@@ -140,6 +184,8 @@ class Checker:
         self.occupancy = occupancy
         self.obstacle_clearance = None   # the current step's recomputed clearance (m) or None
         self.min_obstacle_clearance = None
+        self.plan_violation = None       # (lineno, t, check, message) of the last line's plan
+        self.foot_rested = False         # the robot was at rest or kept its foot without a next one
 
     # ---- header ----
     def on_header(self, lineno, h):
@@ -147,6 +193,13 @@ class Checker:
             fail(lineno, None, "header", "unsupported version %r" % h.get("version"))
         r = h["robot"]
         self.tau = float(h["tau"])
+        self.version = h.get("version")
+        self.samples_per_step = int(h.get("samples_per_step", 8))
+        timing = h.get("timing") or {}
+        if self.version >= 3 and not timing:
+            fail(lineno, None, "header", "a version 3 header without timing")
+        self.tau_min = float(timing.get("tau_min", self.tau))
+        self.tau_max = float(timing.get("tau_max", self.tau))
         self.inattentive = h.get("crowd_model", "inattentive") == "inattentive"
         g = float(r.get("gravity", 9.81))
         self.omega2 = g / float(r["com_height"])  # omega^2 of (7.3)
@@ -162,16 +215,19 @@ class Checker:
         self.header = h
 
     # ---- violations that need an event ----
-    def expect_event(self, lineno, t, kind, message):
-        self.pending.append((lineno, t, kind, message))
+    def expect_event(self, lineno, t, kind, message, check=None):
+        self.pending.append((lineno, t, kind, message, check or kind_check(kind)))
 
     def settle_pending(self):
-        for lineno, t, kind, message in self.pending:
+        for lineno, t, kind, message, check in self.pending:
             events = self.events_at.get(round(t, 9), [])
             if not any(e.get("kind") == "failure" and e.get("failure") == kind for e in events) and \
                not (kind == "collision" and any(e.get("kind") == "collision" for e in events)):
-                fail(lineno, t, kind_check(kind), message + " and no %s event is logged" % kind)
+                fail(lineno, t, check, message + " and no %s event is logged" % kind)
         self.pending = []
+        # A plan's violations come after the state's own (the state is what happened).
+        if self.plan_violation is not None:
+            fail(*self.plan_violation)
 
     # ---- one step ----
     def on_step(self, lineno, s):
@@ -216,11 +272,16 @@ class Checker:
             self.check_obstacles(lineno, t, s, com)
         if self.header.get("version", 1) >= 2:
             self.check_preview(lineno, t, s)
+        if self.version >= 3 and s.get("sqp") is not None:
+            self.check_plan(lineno, t, s)
         self.people_now = {p["id"]: p for p in s.get("people", [])}
         self.com_now, self.vel_now = com, vel
 
         if self.prev is not None:
             self.check_transition(lineno, self.prev, s)
+        if math.hypot(*vel) <= REST and math.hypot(*acc) <= REST or \
+                (s.get("status") is not None and s.get("next_footstep") is None):
+            self.foot_rested = True
         if s.get("reply", "fresh") != "none":
             self.counts["requested"] += 1
         if s.get("reply") == "fresh":
@@ -273,15 +334,24 @@ class Checker:
                 fail(lineno, t, "obstacles", "measured_obstacle_clearance %.9g but no occupied cell is within %.3g m"
                      % (float(logged), cap))
 
+    def period_tau(self, lineno, s):
+        """The length of the period that starts at step line s."""
+        if self.version < 3:
+            return self.tau
+        tau = s.get("tau")
+        if tau is None:
+            fail(lineno, s["t"], "time", "a period without a tau (no plan followed) before another step")
+        return float(tau)
+
     def check_transition(self, lineno, a, b):
         ta, tb = float(a["t"]), float(b["t"])
-        tau = self.tau
-        if abs(tb - ta - tau) > 1e-9 or b["seq"] != a["seq"] + 1:
+        if a["jerk"] is None:
+            fail(lineno, tb, "ending", "a step after the last one (jerk null at t = %.9g)" % ta)
+        tau = self.period_tau(self.prev_lineno, a)
+        if abs(tb - ta - tau) > TIME_EPS or b["seq"] != a["seq"] + 1:
             fail(lineno, tb, "time", "step follows t = %.9g (seq %d) but is at t = %.9g (seq %d)" %
                  (ta, a["seq"], tb, b["seq"]))
         j = a["jerk"]
-        if j is None:
-            fail(lineno, tb, "ending", "a step after the last one (jerk null at t = %.9g)" % ta)
         # (7.4a)-(7.5), per axis: x' = A x + B j
         A = ((1.0, tau, tau * tau / 2.0), (0.0, 1.0, tau), (0.0, 0.0, 1.0))
         B = (tau ** 3 / 6.0, tau * tau / 2.0, tau)
@@ -301,6 +371,7 @@ class Checker:
             if abs(eb - (ea + tau)) > 1e-9:
                 fail(lineno, tb, "support", "step_elapsed %.9g after %.9g on the same foot" % (eb, ea))
         else:
+            self.check_duration(lineno, tb, sa)
             if ea + tau < float(sa["duration"]) - 1e-6:
                 fail(lineno, tb, "support", "the support foot changed %.3g s before its step ended" %
                      (float(sa["duration"]) - ea - tau))
@@ -313,13 +384,15 @@ class Checker:
             if sb["side"] == sa["side"]:
                 self.expect_event(lineno, tb, "step_placement", "two %s feet in a row" % sb["side"])
             else:
-                lateral = foot_frame(sa, (sb["x"], sb["y"]))[1]
-                gap = self.w + self.d0
-                margin = (-gap - lateral) if sa["side"] == "left" else (lateral - gap)
+                margin = placement_margin(sa, sb, self.w + self.d0)
                 if margin < -self.tol_con:
                     self.expect_event(lineno, tb, "step_placement",
                                       "the new %s foot is %.3g m too close laterally (7.11c)" %
                                       (sb["side"], -margin))
+            depth = box_overlap(sa, sb, self.l, self.w)
+            if depth > self.tol_con:
+                self.expect_event(lineno, tb, "step_placement", "the new %s foot overlaps the previous one by "
+                                  "%.3g m (rotated boxes)" % (sb["side"], depth), "overlap")
         # crowd: constant velocity
         before = {p["id"]: p for p in a.get("people", [])} if self.inattentive else {}
         for p in b.get("people", []):
@@ -330,6 +403,61 @@ class Checker:
                 expected = q[k] + q[v] * tau
                 if abs(p[k] - expected) > 1e-9 * max(1.0, abs(expected)) or p[v] != q[v]:
                     fail(lineno, tb, "crowd", "person %s does not move at constant velocity" % p["id"])
+
+    def check_duration(self, lineno, t, foot):
+        """The foot the robot steps off, as planned: within [N_s tau_min, N_s tau_max]."""
+        rested, self.foot_rested = self.foot_rested, False
+        if self.version < 3 or rested:
+            return
+        d = float(foot["duration"])
+        lo, hi = self.samples_per_step * self.tau_min, self.samples_per_step * self.tau_max
+        if d < lo - 1e-6 or d > hi + 1e-6:
+            fail(lineno, t, "duration", "the %s foot stepped off lasted %.6g s, outside [N_s tau_min, N_s tau_max]"
+                 " = [%.6g, %.6g] s" % (foot["side"], d, lo, hi))
+
+    def check_plan(self, lineno, t, s):
+        """The fresh plan's predictions against the constraints at its tau and yaws (reported
+        after the line's own violations are settled)."""
+        if self.plan_violation is not None or s.get("status") is None:
+            return
+        tau, feet = float(s["tau"]), s["plan_footsteps"]
+        if not feet:
+            return
+        k0 = int(s["sample_index"])
+
+        def violation(check, message):
+            self.plan_violation = (lineno, t, check, "the plan for state %s: %s" % (s.get("plan_state_seq"), message))
+
+        def foot_of(j):  # the footstep of sample sample_index + j (at t + j tau)
+            tj = t + j * tau
+            for f in feet:
+                if tj < float(f["start_time"]) + float(f["duration"]) - TIME_EPS:
+                    return f
+            return feet[-1]
+
+        tol = self.tol_con
+        for i, sample in enumerate(s.get("plan", []), start=1):
+            f = foot_of(i)
+            m = box_margin(foot_frame(f, sample["cop"]), (-self.l / 2, -self.w / 2), (self.l / 2, self.w / 2))
+            if m < -tol:
+                return violation("plan (7.11a)", "sample %d's CoP is %.3g m outside its %s foot (theta %.4g)" %
+                                 (k0 + i, -m, f["side"], f["theta"]))
+        for j, com in enumerate(s["horizon"]):
+            f = foot_of(j)
+            lo_y, hi_y = (-self.W, 0.0) if f["side"] == "left" else (0.0, self.W)
+            m = box_margin(foot_frame(f, com), (-self.L / 2, lo_y), (self.L / 2, hi_y))
+            if m < -tol:
+                return violation("plan (7.11b)", "sample %d's CoM is %.3g m outside its region" % (k0 + j, -m))
+        for a, b in zip(feet, feet[1:]):
+            m = placement_margin(a, b, self.w + self.d0)
+            if m < -tol:
+                return violation("plan (7.11c)", "footstep at t = %.4g is %.3g m too close laterally" %
+                                 (float(b["start_time"]), -m))
+            depth = box_overlap(a, b, self.l, self.w)
+            if depth > tol:
+                return violation("plan (overlap)", "footstep at t = %.4g overlaps the previous one by %.3g m" %
+                                 (float(b["start_time"]), depth))
+        return None
 
     # ---- events ----
     def on_event(self, lineno, e):
@@ -370,7 +498,7 @@ class Checker:
     def check_failure_event(self, lineno, t, e):
         # A logged constraint failure must be a real violation of that constraint.
         kind = e.get("failure")
-        pending_kinds = {k for (_, pt, k, _) in self.pending if abs(pt - t) <= 1e-9}
+        pending_kinds = {k for (_, pt, k, _, _) in self.pending if abs(pt - t) <= 1e-9}
         if kind in ("cop_outside_support", "com_outside_region", "step_placement") and kind not in pending_kinds:
             fail(lineno, t, kind_check(kind), "a %s failure is logged but the state satisfies it" % kind)
         if kind == "obstacle_contact" and self.occupancy is not None:

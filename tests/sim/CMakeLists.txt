@@ -14,6 +14,12 @@ target_include_directories(test_sim_units PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
 add_dependencies(test_sim_units safewalk_maps)  # the shipped scenarios' maps
 
 # The sensor model of perception.hpp (noise, misses, latency, occlusion, coverage).
+# The simulator, the run log and the followed plans with variable tau and rotated feet.
+safewalk_add_test(test_sim_variable_timing
+  SOURCES test_variable_timing.cpp
+  LIBS safewalk::sim nlohmann_json::nlohmann_json
+  LABELS sim)
+
 safewalk_add_test(test_sim_perception
   SOURCES test_perception.cpp
   LIBS safewalk::sim

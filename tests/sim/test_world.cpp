@@ -53,7 +53,7 @@ TEST(World, StandingRunCompletesAndLogsEveryState) {
   const auto lines = parse_lines(text.str());
   ASSERT_EQ(lines.size(), 1u + 21u + 1u);  // header, 21 states (t = 0 .. 2), summary
   EXPECT_EQ(lines[0]["type"], "header");
-  EXPECT_EQ(lines[0]["version"], 2);
+  EXPECT_EQ(lines[0]["version"], 3);
   EXPECT_EQ(lines[0]["robot"]["foot_length"], 0.24);
   EXPECT_EQ(lines[0]["robot"]["foot_width"], 0.14);
   EXPECT_EQ(lines[1]["type"], "step");
