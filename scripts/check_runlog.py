@@ -225,7 +225,9 @@ class Checker:
                not (kind == "collision" and any(e.get("kind") == "collision" for e in events)):
                 fail(lineno, t, check, message + " and no %s event is logged" % kind)
         self.pending = []
-        # A plan's violations come after the state's own (the state is what happened).
+
+    def raise_plan_violation(self):
+        # A plan's violations come after the states' own (the states are what happened).
         if self.plan_violation is not None:
             fail(*self.plan_violation)
 
@@ -239,6 +241,9 @@ class Checker:
         com, vel, acc = s["com"], s["com_vel"], s["com_acc"]
         cop = s["cop"]
         sup = s["support"]
+        if self.prev is not None:
+            self.check_transition(lineno, self.prev, s)
+        self.raise_plan_violation()
         # cop (7.2b)
         for i in range(2):
             expected = com[i] - acc[i] / self.omega2
@@ -277,8 +282,6 @@ class Checker:
         self.people_now = {p["id"]: p for p in s.get("people", [])}
         self.com_now, self.vel_now = com, vel
 
-        if self.prev is not None:
-            self.check_transition(lineno, self.prev, s)
         if math.hypot(*vel) <= REST and math.hypot(*acc) <= REST or \
                 (s.get("status") is not None and s.get("next_footstep") is None):
             self.foot_rested = True
@@ -389,10 +392,11 @@ class Checker:
                     self.expect_event(lineno, tb, "step_placement",
                                       "the new %s foot is %.3g m too close laterally (7.11c)" %
                                       (sb["side"], -margin))
+            # Never allowed (the simulator does not report it as a failure).
             depth = box_overlap(sa, sb, self.l, self.w)
             if depth > self.tol_con:
-                self.expect_event(lineno, tb, "step_placement", "the new %s foot overlaps the previous one by "
-                                  "%.3g m (rotated boxes)" % (sb["side"], depth), "overlap")
+                fail(lineno, tb, "overlap", "the new %s foot overlaps the previous one by %.3g m (rotated boxes)"
+                     % (sb["side"], depth))
         # crowd: constant velocity
         before = {p["id"]: p for p in a.get("people", [])} if self.inattentive else {}
         for p in b.get("people", []):
@@ -436,6 +440,15 @@ class Checker:
             return feet[-1]
 
         tol = self.tol_con
+        for a, b in zip(feet, feet[1:]):
+            m = placement_margin(a, b, self.w + self.d0)
+            if m < -tol:
+                return violation("plan (7.11c)", "footstep at t = %.4g is %.3g m too close laterally" %
+                                 (float(b["start_time"]), -m))
+            depth = box_overlap(a, b, self.l, self.w)
+            if depth > tol:
+                return violation("plan (overlap)", "footstep at t = %.4g overlaps the previous one by %.3g m" %
+                                 (float(b["start_time"]), depth))
         for i, sample in enumerate(s.get("plan", []), start=1):
             f = foot_of(i)
             m = box_margin(foot_frame(f, sample["cop"]), (-self.l / 2, -self.w / 2), (self.l / 2, self.w / 2))
@@ -448,15 +461,6 @@ class Checker:
             m = box_margin(foot_frame(f, com), (-self.L / 2, lo_y), (self.L / 2, hi_y))
             if m < -tol:
                 return violation("plan (7.11b)", "sample %d's CoM is %.3g m outside its region" % (k0 + j, -m))
-        for a, b in zip(feet, feet[1:]):
-            m = placement_margin(a, b, self.w + self.d0)
-            if m < -tol:
-                return violation("plan (7.11c)", "footstep at t = %.4g is %.3g m too close laterally" %
-                                 (float(b["start_time"]), -m))
-            depth = box_overlap(a, b, self.l, self.w)
-            if depth > tol:
-                return violation("plan (overlap)", "footstep at t = %.4g overlaps the previous one by %.3g m" %
-                                 (float(b["start_time"]), depth))
         return None
 
     # ---- events ----
@@ -513,6 +517,7 @@ class Checker:
     # ---- summary ----
     def on_summary(self, lineno, s):
         self.settle_pending()
+        self.raise_plan_violation()
         if s.get("states_sent") != self.counts["requested"]:
             fail(lineno, None, "summary", "states_sent %r but %d steps requested a plan" %
                  (s.get("states_sent"), self.counts["requested"]))

@@ -13,13 +13,20 @@ target_compile_definitions(test_sim_units PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SI
 target_include_directories(test_sim_units PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
 add_dependencies(test_sim_units safewalk_maps)  # the shipped scenarios' maps
 
-# The sensor model of perception.hpp (noise, misses, latency, occlusion, coverage).
 # The simulator, the run log and the followed plans with variable tau and rotated feet.
 safewalk_add_test(test_sim_variable_timing
   SOURCES test_variable_timing.cpp
   LIBS safewalk::sim nlohmann_json::nlohmann_json
   LABELS sim)
 
+# scripts/check_runlog.py on version 3 logs (rotated feet, the lines' tau).
+safewalk_add_test(test_sim_runlog_checker_timing
+  SOURCES test_runlog_checker_timing.cpp
+  LIBS safewalk::sim nlohmann_json::nlohmann_json
+  LABELS sim)
+target_compile_definitions(test_sim_runlog_checker_timing PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}")
+
+# The sensor model of perception.hpp (noise, misses, latency, occlusion, coverage).
 safewalk_add_test(test_sim_perception
   SOURCES test_perception.cpp
   LIBS safewalk::sim
