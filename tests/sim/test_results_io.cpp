@@ -48,6 +48,12 @@ RunResult collision_result() {
   r.plans_stale = 1;
   r.solve_ms = {0.31, 0.47, 1.0 / 3.0};
   r.wait_ms = {0.5, 0.6, 2.0 / 3.0};
+  r.sqp_iterations_max = 7;  // the nonlinear MPC's figures
+  r.sqp_first_feasible_max = 3;
+  r.sqp_relaxed = 2;
+  r.sqp_factorizations_p50 = 12.5;
+  r.plan_tau_min = 0.08;
+  r.plan_tau_max = 0.1234567;
   r.perception.observations = 73;  // the sensor's counts (perception.hpp)
   r.perception.reported = 500;
   r.perception.occluded = 40;
@@ -103,6 +109,12 @@ void expect_same(const RunResult& a, const RunResult& b) {
   EXPECT_EQ(a.solves_max, b.solves_max);
   EXPECT_EQ(a.iterations_max, b.iterations_max);
   EXPECT_EQ(a.changes_max, b.changes_max);
+  EXPECT_EQ(a.sqp_iterations_max, b.sqp_iterations_max);
+  EXPECT_EQ(a.sqp_first_feasible_max, b.sqp_first_feasible_max);
+  EXPECT_EQ(a.sqp_relaxed, b.sqp_relaxed);
+  EXPECT_EQ(a.sqp_factorizations_p50, b.sqp_factorizations_p50);
+  EXPECT_EQ(a.plan_tau_min, b.plan_tau_min);
+  EXPECT_EQ(a.plan_tau_max, b.plan_tau_max);
   EXPECT_EQ(a.perception.observations, b.perception.observations);
   EXPECT_EQ(a.perception.reported, b.perception.reported);
   EXPECT_EQ(a.perception.occluded, b.perception.occluded);
@@ -181,7 +193,10 @@ TEST(RunResultJson, SummaryIsTheFullJsonWithoutTheRowsDetail) {
                                    "comfort_time", "jerk_squared_integral", "min_obstacle_clearance", "capture_point_in_support", "states_sent",
                                    "plans_received", "plans_stale", "solve_ms", "wait_ms", "solves_max",
                                    "iterations_max", "changes_max", "period_iterations_max",
-                                   "period_changes_max", "collision", "perception"}));
+                                   "period_changes_max", "collision", "perception",
+                                   // the nonlinear MPC and the periods' lengths
+                                   "sqp_iterations_max", "sqp_first_feasible_max", "sqp_relaxed",
+                                   "sqp_factorizations_p50", "plan_tau_min", "plan_tau_max"}));
   for (const auto& [key, value] : summary.items()) {
     if (key == "collision") continue;
     EXPECT_EQ(full.at(key), value) << key;
