@@ -60,6 +60,18 @@ nlohmann::json to_json(const safewalk::SolveStats& s) {
           {"active_set_changes_max", s.active_set_changes_max()}};
 }
 
+nlohmann::json to_json(const safewalk::SqpStats& q) {
+  return {{"method", q.method()},
+          {"newton_iterations", q.newton_iterations()},
+          {"first_feasible_iteration", q.first_feasible_iteration()},
+          {"relaxed", q.relaxed()},
+          {"factorizations", q.factorizations()},
+          {"factorization_lower_bound", q.factorization_lower_bound()},
+          {"termination", q.termination()},
+          {"qp_ms", number(q.qp_ms())},
+          {"total_ms", number(q.total_ms())}};
+}
+
 nlohmann::json to_json(const safewalk::RobotState& s) {
   return {{"robot_id", s.robot_id()},
           {"seq", s.seq()},
@@ -110,7 +122,8 @@ nlohmann::json to_json(const safewalk::WalkPlan& p) {
           {"goal_fate", to_string(p.goal_fate())},
           {"goal_message", p.goal_message()},
           {"stop_samples", array(p.stop_samples())},
-          {"stop_footsteps", array(p.stop_footsteps())}};
+          {"stop_footsteps", array(p.stop_footsteps())},
+          {"sqp", to_json(p.sqp())}};
 }
 
 nlohmann::json to_json(const safewalk::ServerDiagnostics& d) {
@@ -228,6 +241,11 @@ class Fields {
   E enumeration(const char* name) const {
     return enum_of<E>(at(name), join(path_, name));
   }
+  bool boolean(const char* name) const {
+    const nlohmann::json& v = at(name);
+    if (!v.is_boolean()) fail(join(path_, name), "true or false", v);
+    return v.get<bool>();
+  }
   std::string string(const char* name) const {
     const nlohmann::json& v = at(name);
     if (!v.is_string()) fail(join(path_, name), "a string", v);
@@ -306,6 +324,21 @@ void from_json(const nlohmann::json& j, safewalk::SolveStats& out, const std::st
   out.active_set_changes_max(f.integer<std::uint32_t>("active_set_changes_max"));
 }
 
+void from_json(const nlohmann::json& j, safewalk::SqpStats& out, const std::string& path) {
+  const Fields f(j, path,
+                 {"method", "newton_iterations", "first_feasible_iteration", "relaxed", "factorizations",
+                  "factorization_lower_bound", "termination", "qp_ms", "total_ms"});
+  out.method(f.string("method"));
+  out.newton_iterations(f.integer<std::uint32_t>("newton_iterations"));
+  out.first_feasible_iteration(f.integer<std::int32_t>("first_feasible_iteration"));
+  out.relaxed(f.boolean("relaxed"));
+  out.factorizations(f.integer<std::uint32_t>("factorizations"));
+  out.factorization_lower_bound(f.integer<std::uint32_t>("factorization_lower_bound"));
+  out.termination(f.string("termination"));
+  out.qp_ms(f.number("qp_ms"));
+  out.total_ms(f.number("total_ms"));
+}
+
 void from_json(const nlohmann::json& j, safewalk::RobotState& out, const std::string& path) {
   const Fields f(j, path,
                  {"robot_id", "seq", "stamp", "com", "com_velocity", "com_acceleration", "support", "step_elapsed"});
@@ -345,7 +378,7 @@ void from_json(const nlohmann::json& j, safewalk::WalkPlan& out, const std::stri
                  {"robot_id", "seq", "state_seq", "stamp", "status", "message", "collision_delay",
                   "collision_velocity_robot", "collision_velocity_person", "wire_version", "strategy", "tau",
                   "obstacle_clearance", "samples", "footsteps", "stats", "goal_seq", "goal_fate",
-                  "goal_message", "stop_samples", "stop_footsteps"});
+                  "goal_message", "stop_samples", "stop_footsteps", "sqp"});
   out.robot_id(f.string("robot_id"));
   out.seq(f.integer<std::uint64_t>("seq"));
   out.state_seq(f.integer<std::uint64_t>("state_seq"));
@@ -367,6 +400,7 @@ void from_json(const nlohmann::json& j, safewalk::WalkPlan& out, const std::stri
   out.goal_message(f.string("goal_message"));
   f.sequence("stop_samples", out.stop_samples());
   f.sequence("stop_footsteps", out.stop_footsteps());
+  f.object("sqp", out.sqp());
 }
 
 void from_json(const nlohmann::json& j, safewalk::ServerDiagnostics& out, const std::string& path) {

@@ -200,6 +200,15 @@ inline safewalk::WalkPlan sample_plan(std::uint64_t seq) {
   p.stats().iterations(12);
   p.stats().active_set_changes(5);
   p.stats().levels(21);
+  p.sqp().method("safe");
+  p.sqp().newton_iterations(4);
+  p.sqp().first_feasible_iteration(2);
+  p.sqp().relaxed(true);
+  p.sqp().factorizations(17);
+  p.sqp().factorization_lower_bound(6);
+  p.sqp().termination("feasible");
+  p.sqp().qp_ms(0.125);
+  p.sqp().total_ms(0.375);
   return p;
 }
 

@@ -219,6 +219,35 @@ TEST(dds_client, PlanConversionKeepsEveryField) {
   EXPECT_DOUBLE_EQ(plan.samples[4].jerk.x(), 1.5 - 4);
   EXPECT_EQ(plan.footsteps[1].side, safewalk::planner::Side::Right);
   EXPECT_EQ(client::to_wire(plan, "robot", 8), wire);
+  EXPECT_EQ(plan.sqp.method, "safe");
+  EXPECT_EQ(plan.sqp.newton_iterations, 4u);
+  EXPECT_EQ(plan.sqp.first_feasible_iteration, 2);
+  EXPECT_TRUE(plan.sqp.relaxed);
+  EXPECT_EQ(plan.sqp.factorizations, 17u);
+  EXPECT_EQ(plan.sqp.factorization_lower_bound, 6u);
+  EXPECT_EQ(plan.sqp.termination, "feasible");
+  EXPECT_EQ(plan.sqp.qp_ms, 0.125);
+  EXPECT_EQ(plan.sqp.total_ms, 0.375);
+}
+
+// Variable timing: each plan's own tau, rotated feet and their durations
+// survive both conversions exactly.
+TEST(dds_client, PlanConversionKeepsTauYawsAndDurations) {
+  auto wire = safewalk::test::sample_plan(9);
+  wire.tau(0.12);
+  const double durations[] = {0.64, 0.96, 0.8};
+  for (std::size_t i = 0; i < wire.footsteps().size(); ++i) {
+    wire.footsteps()[i].theta(0.3 * static_cast<double>(i) - 0.25);
+    wire.footsteps()[i].duration(durations[i]);
+  }
+  const safewalk::planner::Plan plan = client::from_wire(wire);
+  EXPECT_EQ(plan.tau, 0.12);
+  ASSERT_EQ(plan.footsteps.size(), 3u);
+  for (std::size_t i = 0; i < plan.footsteps.size(); ++i) {
+    EXPECT_EQ(plan.footsteps[i].theta, 0.3 * static_cast<double>(i) - 0.25);
+    EXPECT_EQ(plan.footsteps[i].duration, durations[i]);
+  }
+  EXPECT_EQ(client::to_wire(plan, "robot", 9), wire);
 }
 
 TEST(dds_client, InputConversionsRoundTrip) {
@@ -252,10 +281,13 @@ TEST(dds_client, JsonHasEveryFieldOfThePlan) {
   for (const char* key : {"robot_id", "seq", "state_seq", "stamp", "status", "message", "collision_delay",
                           "collision_velocity_robot", "collision_velocity_person", "wire_version", "strategy",
                           "tau", "obstacle_clearance", "samples", "footsteps", "stats", "goal_seq", "goal_fate",
-                          "goal_message", "stop_samples", "stop_footsteps"}) {
+                          "goal_message", "stop_samples", "stop_footsteps", "sqp"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
-  EXPECT_EQ(j.size(), 21u);
+  EXPECT_EQ(j.size(), 22u);
+  EXPECT_EQ(j["sqp"].size(), 9u);
+  EXPECT_EQ(j["sqp"]["relaxed"], true);
+  EXPECT_EQ(j["sqp"]["first_feasible_iteration"], 2);
   EXPECT_EQ(j["goal_fate"], "GOAL_REFUSED");
   EXPECT_EQ(j["goal_seq"], 5u);
   EXPECT_EQ(j["status"], "PLAN_COLLISION_MITIGATION");

@@ -73,6 +73,7 @@ TEST(dds_json, EveryTypeRoundTrips) {
   EXPECT_EQ(round_trip(plan.samples()[3]), plan.samples()[3]);
   EXPECT_EQ(round_trip(plan.footsteps()[1]), plan.footsteps()[1]);
   EXPECT_EQ(round_trip(plan.stats()), plan.stats());
+  EXPECT_EQ(round_trip(plan.sqp()), plan.sqp());
   EXPECT_EQ(round_trip(plan.samples()[2].cop()), plan.samples()[2].cop());
 
   auto state = safewalk::test::standing_state("robot", 0);

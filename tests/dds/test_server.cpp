@@ -420,7 +420,7 @@ TEST_F(dds_server_reports, BannerRefusalsGoalFateAndStatistics) {
   EXPECT_GT(d->uptime(), 0.0);
 
   const std::string err = server_->stderr_text();
-  EXPECT_NE(err.find("', wire version 2, no DDS Security, statistics every 0.3 s, robot timeout 2 s\n"), std::string::npos) << err;
+  EXPECT_NE(err.find("', wire version 3, no DDS Security, statistics every 0.3 s, robot timeout 2 s\n"), std::string::npos) << err;
   EXPECT_NE(err.find("robot '" + std::string(kRobot) + "', strategy mitigation, map none"), std::string::npos) << err;
   EXPECT_NE(err.find("safewalk-server: refused goal seq 2: "), std::string::npos) << err;
   EXPECT_NE(err.find("safewalk-server: refused state seq " + std::to_string(nan.seq()) + ": state.com_velocity.y"),

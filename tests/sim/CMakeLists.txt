@@ -26,6 +26,12 @@ safewalk_add_test(test_sim_runlog_checker_timing
   LABELS sim)
 target_compile_definitions(test_sim_runlog_checker_timing PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}")
 
+# The configurations and scenarios of the Safe SQP experiments (tables 8.7-8.9).
+safewalk_add_test(test_sim_sqp_configs
+  SOURCES test_sqp_configs.cpp
+  LIBS safewalk::sim
+  LABELS config)
+
 # The sensor model of perception.hpp (noise, misses, latency, occlusion, coverage).
 safewalk_add_test(test_sim_perception
   SOURCES test_perception.cpp

@@ -25,7 +25,7 @@ TEST(dds_cyclone_interop, CycloneReadsAFastDdsPlan) {
   const std::string out = cyclone.stdout_text();
   for (const std::string field :
        {"robot_id=robot ", "seq=7 ", "state_seq=107 ", "status=3 ", "message=a person approaches from the left ",
-        "collision_delay=7 ", "wire_version=2 ", "strategy=mitigation ", "tau=0.100000 ", "samples=19 ",
+        "collision_delay=7 ", "wire_version=3 ", "strategy=mitigation ", "tau=0.100000 ", "samples=19 ",
         "footsteps=3 ", "samples1_com_x=0.010000 ", "samples1_jerk_y=-1.000000 ", "footsteps1_side=1 ",
         "footsteps1_y=-0.100000 ", "solve_ms=0.420000 ", "levels=21 ",
         "iterations_max=31 ", "goal_seq=5 ", "goal_fate=2 ",

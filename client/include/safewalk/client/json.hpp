@@ -28,6 +28,7 @@ nlohmann::json to_json(const safewalk::Footstep& f);
 nlohmann::json to_json(const safewalk::Person& p);
 nlohmann::json to_json(const safewalk::PlanSample& s);
 nlohmann::json to_json(const safewalk::SolveStats& s);
+nlohmann::json to_json(const safewalk::SqpStats& q);
 nlohmann::json to_json(const safewalk::RobotState& s);
 nlohmann::json to_json(const safewalk::CrowdObservation& c);
 nlohmann::json to_json(const safewalk::WalkGoal& g);
@@ -47,6 +48,7 @@ void from_json(const nlohmann::json& j, safewalk::Footstep& out, const std::stri
 void from_json(const nlohmann::json& j, safewalk::Person& out, const std::string& path = "person");
 void from_json(const nlohmann::json& j, safewalk::PlanSample& out, const std::string& path = "sample");
 void from_json(const nlohmann::json& j, safewalk::SolveStats& out, const std::string& path = "stats");
+void from_json(const nlohmann::json& j, safewalk::SqpStats& out, const std::string& path = "sqp");
 void from_json(const nlohmann::json& j, safewalk::RobotState& out, const std::string& path = "state");
 void from_json(const nlohmann::json& j, safewalk::CrowdObservation& out, const std::string& path = "crowd");
 void from_json(const nlohmann::json& j, safewalk::WalkGoal& out, const std::string& path = "goal");

@@ -1,0 +1,25 @@
+# Adapting the step duration (thesis table 8.7, figure 8.2): 16 people
+# walking against the robot at 1.5 m/s, twice the robot's top speed at 0.8 s
+# steps; with config/tables/8.7.yaml the robot may shorten its steps to get
+# out of their way. It tracks 0.5 m/s along x for 20 s, or until a failure.
+name: fast_crowd
+duration: 20.0            # s
+seed: 87
+robot:
+  com: [0.0, 0.0]
+  support: {x: 0.0, y: 0.05, theta: 0.0, side: left}
+goal:
+  mode: velocity
+  velocity: [0.5, 0.0]    # m/s (table 8.2)
+crowd:
+  generator:
+    persons: 16           # M
+    speed: 1.5            # m/s, along -x
+    area: [2.0, -4.0, 12.0, 4.0]  # m, 10 x 8 m ahead of the robot
+    lateral_std: 0.4      # m/s, speeds along y ~ N(0, 0.4^2)
+    radius: 0.5           # m, D_person
+    seed: 87
+perception:
+  range: 10.0             # m (the planner's D_fov applies on top)
+  position_uncertainty: -1   # -1: not given, the server's D_p is used
+  velocity_uncertainty: -1
