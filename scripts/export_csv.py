@@ -10,8 +10,12 @@ event and summary lines are left out). Columns: t, seq, the CoM state
 support_side, support_duration, step_elapsed), the plan's status, reply,
 collision_delay, collision velocities and obstacle_clearance, the measured
 obstacle clearance, solve_ms, wait_ms, the solver's work, the people
-observed and logged, and the nearest person (its id and the distance from
-the CoM to its centre, m). Numbers are written plain (no brackets, no
+observed and logged, the nearest person (its id and the distance from
+the CoM to its centre, m), and from version 3 the period's tau (the
+followed plan's) and the fresh plan's SQP counters (sqp_method,
+sqp_newton_iterations, sqp_first_feasible_iteration, sqp_relaxed,
+sqp_factorizations, sqp_factorization_lower_bound, sqp_termination; empty
+without a fresh plan). Numbers are written plain (no brackets, no
 quotes: PlotJuggler and spreadsheets read them); a value the line does not
 have (null: e.g. the jerk of the last step, which is not planned) is an
 empty cell. Units SI, as in the log.
@@ -75,7 +79,11 @@ COLUMNS = (
         ("people", lambda s: len(s.get("people") or [])),
         ("nearest_person_id", lambda s: nearest_person(s)[0]),
         ("nearest_person_distance", lambda s: nearest_person(s)[1]),
+        ("tau", lambda s: s.get("tau")),
     ]
+    + [("sqp_" + field, lambda s, field=field: (s.get("sqp") or {}).get(field))
+       for field in ("method", "newton_iterations", "first_feasible_iteration", "relaxed", "factorizations",
+                     "factorization_lower_bound", "termination")]
 )
 
 

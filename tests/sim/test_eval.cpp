@@ -40,13 +40,24 @@ std::string text_of(const std::filesystem::path& file) {
 }
 
 // runs.csv without its solve-time columns (the last four).
+// The rows without their wall-clock cells (the solve_ms_* columns).
 std::vector<std::string> csv_without_times(const std::filesystem::path& file) {
   std::vector<std::string> rows;
   std::istringstream in(text_of(file));
   std::string line;
+  std::vector<bool> keep;
   while (std::getline(in, line)) {
-    for (int k = 0; k < 4; ++k) line = line.substr(0, line.rfind(','));
-    rows.push_back(line);
+    std::vector<std::string> cells;
+    std::size_t from = 0;
+    for (std::size_t comma; (comma = line.find(',', from)) != std::string::npos; from = comma + 1)
+      cells.push_back(line.substr(from, comma - from));
+    cells.push_back(line.substr(from));
+    if (keep.empty())
+      for (const auto& name : cells) keep.push_back(name.rfind("solve_ms_", 0) != 0);
+    std::string row;
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      if (c >= keep.size() || keep[c]) row += (row.empty() ? "" : ",") + cells[c];
+    rows.push_back(row);
   }
   return rows;
 }

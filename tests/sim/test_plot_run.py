@@ -86,7 +86,7 @@ class PlotRunTest(unittest.TestCase):
         self.assertLess(angle_diff(heading, foot["theta"]), GEOMETRY)
 
     def test_the_log_has_a_preview_to_draw(self):
-        self.assertEqual(self.header["version"], 2)
+        self.assertGreaterEqual(self.header["version"], 2)  # 2: the preview; 3 adds tau and sqp
         with_preview = [s for s in self.steps if len(s["plan_footsteps"]) > 1 and s["horizon"]]
         self.assertGreater(len(with_preview), len(self.steps) // 2)
         self.assertTrue(any(s["people"] for s in self.steps))
