@@ -271,8 +271,10 @@ TEST_F(dds_server, ListenPrintsTheLastPlanAsJson) {
   const std::string out = listen.stdout_text();
   ASSERT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
   const auto j = nlohmann::json::parse(out);
-  EXPECT_EQ(j.size(), 21u);
+  EXPECT_EQ(j.size(), 22u);
   EXPECT_EQ(j["robot_id"], kRobot);
+  EXPECT_EQ(j["sqp"]["method"], plan.sqp().method());  // what the server's planner said
+  EXPECT_EQ(j["sqp"]["newton_iterations"], plan.sqp().newton_iterations());
   EXPECT_EQ(j["seq"], plan.seq());
   EXPECT_EQ(j["state_seq"], plan.state_seq());
   EXPECT_EQ(j["strategy"], plan.strategy());

@@ -6,8 +6,11 @@
 //   safewalk::WalkPlan plan = *plans.wait_for_sample(timeout);   // state_seq k
 //   const safewalk::PlanSample* first = safewalk::client::first_sample(plan);
 //   const safewalk::Vec2 jerk = first ? first->jerk() : safewalk::Vec2();  // none: hold still
-//   ... apply jerk for tau, measure the CoM ...
-//   state = safewalk::client::next_state(state, plan, tau, com, com_velocity, com_acceleration);
+//   ... apply jerk for plan.tau(), measure the CoM ...
+//   state = safewalk::client::next_state(state, plan, plan.tau(), com, com_velocity, com_acceleration);
+//
+// The period is the plan's tau, which may change from plan to plan (variable
+// step timing, docs/dds.md "Wire version"): follow each plan for its own tau.
 //
 // The pitfalls these helpers remove:
 // - A plan may have no samples: PLAN_INVALID_INPUT (the state was refused)
@@ -76,7 +79,7 @@ Support next_support(const planner::Footstep& support, double step_elapsed, doub
 Support next_support(const safewalk::RobotState& answered, const safewalk::WalkPlan& plan, double dt);
 
 /// The next state to send after following `plan` (which answers `answered`)
-/// for `dt` seconds: robot_id, seq + 1, stamp + dt, the measured CoM
+/// for `dt` seconds (plan.tau(): its period): robot_id, seq + 1, stamp + dt, the measured CoM
 /// (`com`, `com_velocity`, `com_acceleration`), support and step_elapsed from
 /// next_support().
 safewalk::RobotState next_state(const safewalk::RobotState& answered, const safewalk::WalkPlan& plan, double dt,
