@@ -5,6 +5,7 @@
 // durations end, the support's yaw is the plan's, the clock and the log
 // advance by each plan's tau and a run lasts its scenario's duration.
 #include "safewalk/sim/driver.hpp"
+#include "safewalk/sim/perception.hpp"
 #include "safewalk/sim/run_log.hpp"
 #include "safewalk/sim/world.hpp"
 
@@ -298,4 +299,29 @@ TEST(VariableTiming, StalePlanIsFollowedAtItsOwnTau) {
   const PlanReply cont = last.follow(1.0 + 3 * kLongTau);
   EXPECT_EQ(cont.plan->tau, kLongTau);
   EXPECT_EQ(cont.sample_index, 2);
+}
+
+TEST(VariableTiming, PerceptionLatencyCountsByPeriodStarts) {
+  // Periods of 0.08 s then 0.12 s; a latency of 0.2 s reports the world of
+  // the period start nearest t - 0.2 (the older of two as near).
+  PerceptionParams params;
+  params.range = 100.0;
+  params.sensor.latency = 0.2;
+  Sensor sensor(params, 1, 0.5, nullptr, 0.0, 0.0, kPlanSamples);
+  std::vector<double> starts;
+  for (double t = 0.0; t < kDuration - kTimeEps; t += tau_at(t)) starts.push_back(t);
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    const double t = starts[k];
+    Person p;
+    p.id = 1;
+    p.position = Vec2(static_cast<double>(k), 0.0);  // where the person was tells the period
+    const SensedCrowd seen = sensor.observe(t, Vec2::Zero(), {p});
+    double expected = starts[0];
+    for (std::size_t j = 0; j <= k; ++j)
+      if (std::abs(starts[j] - (t - 0.2)) < std::abs(expected - (t - 0.2)) - kTimeEps) expected = starts[j];
+    EXPECT_NEAR(seen.stamp, expected, kTimeEps) << "period at " << t;
+    ASSERT_EQ(seen.people.size(), 1u);
+    const auto period = static_cast<std::size_t>(seen.people[0].position.x());
+    EXPECT_NEAR(starts[period], expected, kTimeEps) << "period at " << t;
+  }
 }

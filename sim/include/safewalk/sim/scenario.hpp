@@ -58,7 +58,7 @@
 //     velocity_noise: 0.0        # m/s, std per axis of the reported velocities [0, 5]
 //     miss_probability: 0.0      # a person is lost with it, per period [0, 1]
 //     miss_periods: 1            # ... for this many periods [1, 1000]
-//     latency: 0.0               # s: the observation is of t - latency (whole periods) [0, 10]
+//     latency: 0.0               # s: the observation is of the period nearest t - latency [0, 10]
 //     occlusion: none            # none | people | walls | all: who hides people
 //     occlusion_rays: 1          # lines of sight per person (1: its centre) [1, 101]
 //     occlusion_fraction: 1.0    # share of them blocked that hides a person (0, 1]

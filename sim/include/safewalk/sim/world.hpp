@@ -1,5 +1,7 @@
 // safewalk::sim — the world: one robot plant, a crowd (inattentive by default) and
-// perception, stepped every tau against a planning driver. The same code runs
+// perception, stepped period by period against a planning driver; each period
+// lasts the followed plan's tau (the configured tau with fixed timing, the
+// plan's tau* with Safe SQP's variable timing). The same code runs
 // behind safewalk-sim (DDS driver) and safewalk-eval (in-process driver).
 //
 // One control period at time t (state seq k), in three phases (the run's
@@ -10,12 +12,14 @@
 //      obstacle_radius around the CoM against the obstacle voxels:
 //      obstacles::ObstacleQuery::distance - radius < -constraint_tolerance),
 //      CoP in the support foot (7.11a), CoM in its region (7.11b), and the
-//      last footstep (7.11c) if the feet switched; a failure (or
-//      t = duration) ends the run with a last step line whose jerk is null;
+//      last footstep (7.11c) if the feet switched; a failure, or the last
+//      period start whose period of the latest tau would end past the
+//      scenario's duration (s; t = duration when the periods add up to it),
+//      ends the run with a last step line whose jerk is null;
 //   2. exchange with the planner: the crowd observation (the run's Sensor,
 //      perception.hpp: by default the people whose body meets the perception
 //      circle, exactly) then the state are sent; the reply is
-//      validated (answers seq k, has samples, samples[0] is the state,
+//      validated (answers seq k, has samples, a tau > 0, samples[0] is the state,
 //      footsteps[0] is the support foot, finite jerk, status not
 //      PLAN_INVALID_INPUT); a PLAN_SOLVER_FAILURE answer without samples
 //      makes the robot follow the previous plan at this period's sample (as
@@ -25,12 +29,13 @@
 //      planner_map_check of the CoM: the planner has no map (safewalk-server
 //      started without --map);
 //   3. apply: the alarm raised when collision_delay >= 0 after a period
-//      without, the step logged, the jerk applied for tau (exact
-//      integration), the support switched to the plan's next footstep when
-//      the step ends, and the people moved by the scenario's crowd model
-//      (crowd_models.hpp: constant velocity by default; the others see the
-//      robot as a disc of radius D_robot moving at the CoM's velocity of
-//      the period's start).
+//      without, the step logged, the jerk applied for the plan's tau (exact
+//      integration), the support switched to the plan's next footstep (its
+//      position and yaw) when the support's planned duration ends, the
+//      clock, metrics and people advanced by that tau (the people by the
+//      scenario's crowd model, crowd_models.hpp: constant velocity by
+//      default; the others see the robot as a disc of radius D_robot moving
+//      at the CoM's velocity of the period's start).
 // Constraints are checked at the control instants only, like the thesis's
 // constraints at the samples (7.2.1).
 #pragma once
