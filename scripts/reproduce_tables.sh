@@ -26,6 +26,7 @@
 #                                   evaluations present (cells missing a seed are left out)
 #   SAFEWALK_TABLE_RESUME=1         keep the evaluations whose summary.json exists (an
 #                                   interrupted reproduction goes on where it stopped)
+#   SAFEWALK_TABLE_DURATION=SEC     every run's duration (default 20 s, the thesis's)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 crowds=${1:-100}
@@ -40,6 +41,7 @@ dv_scale=${SAFEWALK_TABLE_DV_SCALE:-1}
 note=${SAFEWALK_TABLE_NOTE:-}
 resume=${SAFEWALK_TABLE_RESUME:-0}
 run=${SAFEWALK_TABLE_RUN:-1}
+duration=${SAFEWALK_TABLE_DURATION:-20}
 cells=${SAFEWALK_TABLE_CELLS:-0:0 0:0.05 0:0.10 0.15:0 0.15:0.05 0.15:0.10 0.30:0 0.30:0.05 0.30:0.10}
 [ -x "$eval_bin" ] || { echo "reproduce_tables: $eval_bin not built (run scripts/bootstrap)" >&2; exit 1; }
 [ -f "$config" ] || { echo "reproduce_tables: no configuration $config" >&2; exit 1; }
@@ -67,7 +69,7 @@ for cell in $cells; do
       n=$((n + 1))
       echo "== seed $seed $strategy D_p=$dp D_v=$dv (run with $run_dv) -> $out"
       "$eval_bin" --strategy "$strategy" --crowds "$crowds" --seed "$seed" --persons 16 --crowd-speed 0.5 \
-        --horizon 1.8 --fov 4 --dp "$dp" --dv "$run_dv" --duration 20 --jobs "$jobs" --config "$config" \
+        --horizon 1.8 --fov 4 --dp "$dp" --dv "$run_dv" --duration "$duration" --jobs "$jobs" --config "$config" \
         --out "$out" 2>/dev/null | head -1
     done
   done

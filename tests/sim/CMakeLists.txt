@@ -61,3 +61,23 @@ if(TARGET safewalk-sim AND TARGET safewalk-server)
     SAFEWALK_SERVER_EXE="$<TARGET_FILE:safewalk-server>")
   add_dependencies(test_sim_dds safewalk-sim safewalk-server safewalk_maps)
 endif()
+
+# scripts/plot_sqp.py (figures 8.2-8.7) against synthetic version-3 run logs
+# (tests/sim/test_plot_sqp.py; no planner run).
+safewalk_add_test(test_sim_plot_sqp
+  SOURCES test_plot_sqp.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS sim)
+target_compile_definitions(test_sim_plot_sqp PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}")
+
+# scripts/reproduce_sqp.sh --check end to end (figures 8.2-8.7 over DDS on a
+# private domain, evaluations, docs/results_sqp.md into a scratch folder).
+# Skipped while the configuration reader refuses variable step timing.
+if(TARGET safewalk-sim AND TARGET safewalk-server)
+  safewalk_add_test(test_sim_reproduce_sqp
+    SOURCES test_reproduce_sqp.cpp
+    LIBS nlohmann_json::nlohmann_json
+    LABELS sim slow dds)
+  target_compile_definitions(test_sim_reproduce_sqp PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}")
+  add_dependencies(test_sim_reproduce_sqp safewalk-eval safewalk-sim safewalk-server)
+endif()
