@@ -462,146 +462,179 @@ def maybe_log(path):
         return None, str(e)
 
 
+def ours_text(counts, key, text=None):
+    """Our cell: text(counts[key]) (default: the value), "-" without data."""
+    if counts is None or counts.get(key) is None:
+        return "-"
+    return text(counts[key]) if text else str(counts[key])
+
+
 def report(root, out_md, figures="figures"):
+    """The markdown of scripts/reproduce_sqp.sh from its folder `root`; every
+    table is written with the thesis's numbers, ours "-" where a run is missing."""
     runs = os.path.join(root, "runs")
+    params = results.load(os.path.join(root, "params.json")) or {}
     lines = ["# The thesis's section 8.3 reproduced: variable step duration and rotation (Safe SQP)", "",
              "<!-- written by scripts/plot_sqp.py report (scripts/reproduce_sqp.sh); edit below the "
-             "tables-end line -->", ""]
-    params = results.load(os.path.join(root, "params.json")) or {}
-    lines += ["Written by `scripts/reproduce_sqp.sh %s %s`%s. Configurations: `config/tables/8.7.yaml`, "
-              "`8.8.yaml`, `8.9.yaml` and the variants derived from them in `%s/configs/` (one key changed, "
-              "named in the file name). Counts and rates, not milliseconds: the thesis's times are of an "
-              "Octave implementation. The design: [safe_sqp.md](safe_sqp.md); metrics and intervals: "
-              "[results.md](results.md) (\"Metrics\")." % (params.get("crowds", "?"), params.get("jobs", "?"),
-                                                           " (check mode: tiny sizes)" if params.get("check")
-                                                           else "", root), ""]
+             "tables-end line -->", "",
+             "    scripts/reproduce_sqp.sh 100 2            # seed 1 (SAFEWALK_SQP_SEEDS=\"1 2 3\" for more): out/sqp/, "
+             "docs/figures/fig_8_2.png ... fig_8_7.png, this page",
+             "    SAFEWALK_SQP_RESUME=1 scripts/reproduce_sqp.sh 100 2   # keep the runs already complete",
+             "    scripts/reproduce_sqp.sh --check          # everything on 2 crowds of 3 s (out/sqp-check/)",
+             "    scripts/plot_sqp.py fig82|fig83|cumulative LOG... -o OUT.png   # one figure from run logs",
+             "",
+             "Configurations: `config/tables/8.7.yaml`, `8.8.yaml`, `8.9.yaml`, and the variants derived "
+             "from their effective configuration (`safewalk-server --print-config`) with one key changed, "
+             "named in the file name (`out/sqp/configs/`). Figures 8.2-8.7 are single runs of "
+             "`safewalk-sim` in lockstep with `safewalk-server` (the run logs in `out/sqp/runs/`); the rates "
+             "are `safewalk-eval`'s. Counts and rates, not milliseconds: the thesis's times are of an "
+             "Octave implementation, ours are an indication only. The design: [safe_sqp.md](safe_sqp.md); "
+             "metrics and intervals: [results.md](results.md) (\"Metrics\")."]
+    if params:
+        lines += ["", "This page: %s crowds per evaluation, seeds %s, --jobs %s%s." % (
+            params.get("crowds"), params.get("seeds"), params.get("jobs"),
+            " (check mode: 3 s runs, tiny sizes; not a result)" if params.get("check") else "")]
+    lines.append("")
     notes = []
+
+    def run_log(name):
+        log, why = maybe_log(os.path.join(runs, name + ".jsonl"))
+        if why:
+            notes.append(why)
+        return log
+
     # Figure 8.2
-    variable, why_v = maybe_log(os.path.join(runs, "fig82_variable.jsonl"))
-    fixed, why_f = maybe_log(os.path.join(runs, "fig82_fixed.jsonl"))
+    variable, fixed = run_log("fig82_variable"), run_log("fig82_fixed")
+    v = fig82_counts(variable) if variable else None
+    f = fig82_counts(fixed) if fixed else None
     lines += ["## Figure 8.2: adapting the step duration (table 8.7, `fast_crowd.yaml`)", "",
               "![figure 8.2](%s/fig_8_2.png)" % figures, "",
               "The same crowd (16 people walking at %.1f m/s against the robot) walked with table 8.7's "
-              "step-duration box (variable) and with the same configuration at zero width (fixed). Top: "
-              "s_j^x - c^x at each touchdown with the maximal step +-L/2; middle: c_dot^x with the "
-              "fixed-timing speed caps of [planner.md](planner.md) (\"The speed cap\"); bottom: the time "
-              "spent on each foot." % abs(THESIS_FIG82_CROWD_SPEED), ""]
-    if variable and fixed:
-        v, f = fig82_counts(variable), fig82_counts(fixed)
-        lines += ["| figure | thesis | ours, variable | ours, fixed |", "|---|---|---|---|",
-                  "| fastest backward c_dot^x [m/s] | %.2f (people at %.1f) | %.2f | %.2f |"
-                  % (THESIS_FIG82_MIN_VELOCITY, THESIS_FIG82_CROWD_SPEED, v["min_velocity_x"], f["min_velocity_x"]),
-                  "| fixed-timing cap [m/s] | - | %.2f (jerky gait %.2f) | |" % (SMOOTH_SPEED_CAP,
-                                                                             OPEN_LOOP_SPEED_CAP),
-                  "| steps made | - | %d | %d |" % (v["steps"], f["steps"]),
-                  "| shortest step [s] (nominal %.1f) | shorter than nominal 3-11 s | %s | %s |"
-                  % (v["nominal_duration"], results.fmt(v["min_duration"]), results.fmt(f["min_duration"])),
-                  "| steps shorter than nominal % | - | " + percent(v["shorter_than_nominal"]) + " | "
-                  + percent(f["shorter_than_nominal"]) + " |",
-                  "| tau followed [s] | - | %.3f-%.3f | %.3f-%.3f |" % (v["min_tau"], v["max_tau"], f["min_tau"],
-                                                                      f["max_tau"]),
-                  "| outcome | walks through, 16-20 s at the reference | %s at %.1f s | %s at %.1f s |"
-                  % (v["outcome"], v["end_time"], f["outcome"], f["end_time"]), ""]
-    else:
-        notes += [why_v or why_f]
-    lines += rates_section(root)
+              "step-duration box (40 ms, variable) and with the same configuration at zero width (fixed). "
+              "Top: s_j^x - c^x at each touchdown with the maximal step +-L/2; middle: c_dot^x with the "
+              "fixed-timing speed caps of [planner.md](planner.md) (\"The speed cap\") and the reference; "
+              "bottom: the time spent on each foot, with N_s tau_min and N_s tau_max. The thesis: nominal "
+              "0.8 s steps while nobody is in view (2 s), backwards 2-16 s, first longer steps only "
+              "(about %.2f m/s at nominal duration against people at %.1f m/s), then faster steps 3-11 s, "
+              "forward again at 11 s, at the reference 16-20 s." % (
+                  abs(THESIS_FIG82_CROWD_SPEED), THESIS_FIG82_MIN_VELOCITY, THESIS_FIG82_CROWD_SPEED), "",
+              "| figure | thesis | ours, variable | ours, fixed |", "|---|---|---|---|",
+              "| fastest backward c_dot^x [m/s] | %.2f (people at %.1f) | %s | %s |" % (
+                  THESIS_FIG82_MIN_VELOCITY, THESIS_FIG82_CROWD_SPEED,
+                  ours_text(v, "min_velocity_x", results.fmt), ours_text(f, "min_velocity_x", results.fmt)),
+              "| fixed-timing cap [m/s] | - | %.2f (jerky gait %.2f) | |" % (SMOOTH_SPEED_CAP, OPEN_LOOP_SPEED_CAP),
+              "| steps made | - | %s | %s |" % (ours_text(v, "steps"), ours_text(f, "steps")),
+              "| shortest step [s] (nominal 0.8) | shorter than nominal 3-11 s | %s | %s |" % (
+                  ours_text(v, "min_duration", results.fmt), ours_text(f, "min_duration", results.fmt)),
+              "| steps shorter than nominal %% | - | %s | %s |" % (
+                  ours_text(v, "shorter_than_nominal", percent), ours_text(f, "shorter_than_nominal", percent)),
+              "| tau followed [s] | - | %s | %s |" % tuple(
+                  "%.3f-%.3f" % (c["min_tau"], c["max_tau"]) if c else "-" for c in (v, f)),
+              "| outcome | walks through, at the reference 16-20 s | %s | %s |" % tuple(
+                  "%s at %.1f s" % (c["outcome"], c["end_time"]) if c else "-" for c in (v, f)), ""]
+    lines += rates_section(root, params)
     # Figure 8.3
-    turning, why = maybe_log(os.path.join(runs, "fig83.jsonl"))
+    turning = run_log("fig83")
+    y = yaw_counts(turning) if turning else None
     lines += ["## Figure 8.3: adapting the rotation of the steps (table 8.8, `turning_crowd.yaml`)", "",
               "![figure 8.3](%s/fig_8_3.png)" % figures, "",
-              "20 people at 0.5 m/s against the robot, yaw box 30 degrees: every foot of the walk, "
-              "snapshots (body, foot on the ground filled, previewed steps outlined, numbered people), "
-              "the support foot's yaw.", ""]
-    if turning:
-        y = yaw_counts(turning)
-        lines += ["| figure | thesis | ours |", "|---|---|---|",
-                  "| turns | several times, back to 0 deg near 18 s | %d of %d steps rotated |"
-                  % (y["turning_steps"], y["steps"]),
-                  "| largest yaw [deg] | - | %.1f |" % y["max_abs_yaw"],
-                  "| largest yaw between two steps [deg] | - | %.1f |" % y["max_relative_yaw"],
-                  "| yaw at the end [deg] | 0 | %.1f |" % y["final_yaw"],
-                  "| outcome | - | %s at %.1f s |" % (y["outcome"], y["end_time"]), ""]
-    else:
-        notes.append(why)
+              "20 people at 0.5 m/s against the robot, a yaw box of 30 degrees: every foot of the walk "
+              "(filled), snapshots (body, foot on the ground filled, previewed steps outlined, numbered "
+              "people), the support foot's yaw against time. The thesis: the robot turns several times to "
+              "avoid people and turns back to 0 degrees once past the crowd, near 18 s.", "",
+              "| figure | thesis | ours |", "|---|---|---|",
+              "| steps rotated | several turns | %s |" % (
+                  "%d of %d" % (y["turning_steps"], y["steps"]) if y else "-"),
+              "| largest yaw [deg] | - | %s |" % ours_text(y, "max_abs_yaw", lambda x: "%.1f" % x),
+              "| largest yaw between two steps [deg] | - | %s |" % ours_text(y, "max_relative_yaw",
+                                                                             lambda x: "%.1f" % x),
+              "| yaw at the end [deg] | 0 (from about 18 s) | %s |" % ours_text(y, "final_yaw", lambda x: "%.1f" % x),
+              "| outcome | - | %s |" % ("%s at %.1f s" % (y["outcome"], y["end_time"]) if y else "-"), ""]
     # Figures 8.4-8.7
     lines += ["## Figures 8.4-8.7: Safe SQP against line-search SQP (table 8.9)", "",
-              "80 ms x 30 degrees; `sqp_walk.yaml` (nobody) and `sqp_crowd.yaml` (10 people), "
-              "`sqp.method` safe and line_search. Each figure: the cumulative share of problems against "
-              "CPU time (QP solves dashed, whole SQP solid), factorizations and Newton iterations (to "
-              "termination solid, to the first feasible iterate dashed: a problem never feasible keeps the "
-              "curve below 100%), and the factorizations of every problem with their lower bound (the rows "
-              "whose activity differs between the guess and the answer).", ""]
+              "Boxes of 80 ms x 30 degrees; `sqp_walk.yaml` (nobody) and `sqp_crowd.yaml` (10 people), "
+              "`sqp.method` safe and line_search, 0.5 m/s reference for 20 s. Each figure: the cumulative "
+              "share of problems against CPU time (QP solves dashed, whole SQP solid), factorizations and "
+              "Newton iterations (to termination solid, to the first feasible iterate dashed: problems "
+              "never feasible keep that curve below 100%), and the factorizations of every problem with "
+              "their lower bound (the rows whose activity differs between the guess and the answer). The "
+              "thesis: alone, Safe SQP feasible after one iteration for every problem, 65% with at most "
+              "one factorization, the lower bound 0 after about 50 problems; line search feasible within "
+              "five; in the crowd, Safe SQP 92% after one iteration and 100% after two (the 8% relaxed), "
+              "line search 92% within five and 98% within ten iterations, 2% infeasible.", ""]
     counts = {}
     for fig, (scenario, method, _) in THESIS_SQP.items():
-        log, why = maybe_log(os.path.join(runs, "%s_%s.jsonl" % (scenario.replace("sqp_", ""), method)))
-        lines += ["![figure %s](%s/fig_%s.png)" % (fig, figures, fig.replace(".", "_"))]
+        lines.append("![figure %s](%s/fig_%s.png)" % (fig, figures, fig.replace(".", "_")))
+        log = run_log("%s_%s" % (scenario.replace("sqp_", ""), method))
         if log:
             counts[fig] = sqp_counts(log)
-        else:
-            notes.append(why)
     lines.append("")
-    if counts:
-        def ours(fig, text):
-            return text(counts[fig]) if fig in counts else "-"
-        lines += ["| figure | " + " | ".join("%s thesis | %s ours" % (fig, fig) for fig in THESIS_SQP) + " |",
-                  "|---|" + "---|---|" * len(THESIS_SQP),
-                  "| scenario, method | " + " | ".join(
-                      "%s, %s | %s" % (sc, m, ours(fig, lambda c: c["method"]))
-                      for fig, (sc, m, _) in THESIS_SQP.items()) + " |",
-                  "| problems | " + " | ".join("- | %s" % ours(fig, lambda c: c["problems"])
-                                              for fig in THESIS_SQP) + " |"]
-        for key, what in SQP_ROWS:
-            lines.append("| %s | %s |" % (what, " | ".join(
-                "%s | %s" % (percent(THESIS_SQP[fig][2].get(key)), ours(fig, lambda c: percent(c[key])))
-                for fig in THESIS_SQP)))
-        lines += ["| most Newton iterations | " + " | ".join(
-                      "- | %s" % ours(fig, lambda c: c["max_newton_iterations"]) for fig in THESIS_SQP) + " |",
-                  "| median factorizations / lower bound | " + " | ".join(
-                      "- | %s" % ours(fig, lambda c: "%g / %g" % (c["median_factorizations"], c["median_lower_bound"]))
-                      for fig in THESIS_SQP) + " |",
-                  "| terminations | " + " | ".join(
-                      "- | %s" % ours(fig, lambda c: ", ".join("%s %d" % kv for kv in sorted(c["terminations"].items())))
-                      for fig in THESIS_SQP) + " |", ""]
+
+    def ours(fig, text):
+        return text(counts[fig]) if fig in counts else "-"
+    lines += ["| figure | " + " | ".join("%s thesis | %s ours" % (fig, fig) for fig in THESIS_SQP) + " |",
+              "|---|" + "---|---|" * len(THESIS_SQP),
+              "| scenario, method | " + " | ".join(
+                  "%s, %s | %s" % (sc, m, ours(fig, lambda c: c["method"]))
+                  for fig, (sc, m, _) in THESIS_SQP.items()) + " |",
+              "| problems | " + " | ".join("- | %s" % ours(fig, lambda c: c["problems"]) for fig in THESIS_SQP) + " |"]
+    for key, what in SQP_ROWS:
+        lines.append("| %s | %s |" % (what, " | ".join(
+            "%s | %s" % (percent(THESIS_SQP[fig][2].get(key)), ours(fig, lambda c: percent(c[key])))
+            for fig in THESIS_SQP)))
+    lines += ["| most Newton iterations | " + " | ".join(
+                  "- | %s" % ours(fig, lambda c: c["max_newton_iterations"]) for fig in THESIS_SQP) + " |",
+              "| median factorizations / lower bound | " + " | ".join(
+                  "- | %s" % ours(fig, lambda c: "%g / %g" % (c["median_factorizations"], c["median_lower_bound"]))
+                  for fig in THESIS_SQP) + " |",
+              "| terminations | " + " | ".join(
+                  "- | %s" % ours(fig, lambda c: ", ".join("%s %d" % kv for kv in sorted(c["terminations"].items())))
+                  for fig in THESIS_SQP) + " |", ""]
     lines += tables_section(root)
     wall = results.load(os.path.join(root, "wall_seconds.json"))
     if wall:
-        lines += ["Wall clock: %d s with --jobs %s (a shared machine: an indication only)."
-                  % (wall["seconds"], wall["jobs"]), ""]
-    if any(notes):
-        lines += ["Not drawn: " + "; ".join(n for n in notes if n) + ".", ""]
+        lines += ["Wall clock: %d s for %d runs and %d evaluations (and the tables) with --jobs %s (a shared "
+                  "machine: an indication only)." % (wall["seconds"], wall["runs"], wall["evaluations"],
+                                                    wall["jobs"]), ""]
+    if notes:
+        lines += ["Not drawn: " + "; ".join(notes) + ".", ""]
     kept = ""
     if os.path.exists(out_md):
-        text = open(out_md).read()
+        with open(out_md) as f_in:
+            text = f_in.read()
         if TABLES_END in text:
             kept = text.split(TABLES_END, 1)[1]
-    with open(out_md, "w") as f:
-        f.write("\n".join(lines) + "\n" + TABLES_END + (kept or "\n"))
+    with open(out_md, "w") as f_out:
+        f_out.write("\n".join(lines) + "\n" + TABLES_END + (kept or "\n"))
     print("plot_sqp: wrote %s" % out_md)
 
 
+DEFAULT_TABLE_CELLS = [("0", "0"), ("0.15", "0.10")]  # scripts/reproduce_sqp.sh's SAFEWALK_SQP_TABLE_CELLS
 PAIRED_HEADER = ["| comparison | pairs | a failure % | b failure % | a only | b only | a - b, points [95%] "
                  "| McNemar p |", "|---|---|---|---|---|---|---|---|"]
 
 
-def rates_section(root):
-    """Failure rates of table 8.7's crowd, variable against fixed timing, on the same crowds."""
+def rates_section(root, params):
+    """Failure rates in table 8.7's crowd, variable against fixed timing, on the same crowds."""
     pooled = os.path.join(root, "rates", "pooled")
     v = results.load(os.path.join(pooled, "variable", "summary.json"))
     f = results.load(os.path.join(pooled, "fixed", "summary.json"))
-    if not (v and f):
-        return []
     c = results.load(os.path.join(root, "rates", "paired", "variable_vs_fixed.json"))
     lines = ["### Failure rates in table 8.7's crowd", "",
-             "safewalk-eval's crowds of section 8.2 with 16 people at 1.5 m/s, %s runs per arm, the two arms "
-             "on the same crowds. Rates with their 95%% Wilson interval; the paired comparison: crowds where "
-             "only one arm failed, the difference with its paired-bootstrap interval, McNemar's exact test."
-             % v["runs"], "",
+             "safewalk-eval's crowds of section 8.2 with 16 people at 1.5 m/s (%s), the strategy and "
+             "uncertainty settings of `8.7.yaml`, both arms on the same crowds. Rates with their 95%% Wilson "
+             "interval; the paired comparison: crowds where only one arm failed, the difference with its "
+             "paired-bootstrap interval, McNemar's exact test. The thesis gives no rate for this crowd."
+             % params.get("lateral", "lateral speeds of safewalk-eval's generator"), "",
              "| timing | failure % [95%] | collisions % | progress [m] | backwards % | runs |",
              "|---|---|---|---|---|---|"]
     for name, s in (("variable (table 8.7)", v), ("fixed", f)):
-        lines.append("| %s | %s | %.0f | %s | %s | %d |" % (name, results.pct(s, "failure_rate"),
-                                                          100 * s["collision_rate"], results.med(s, "median_progress"),
-                                                          results.pct(s, "backward_rate"), s["runs"]))
+        if s:
+            lines.append("| %s | %s | %.0f | %s | %s | %d |" % (
+                name, results.pct(s, "failure_rate"), 100 * s["collision_rate"], results.med(s, "median_progress"),
+                results.pct(s, "backward_rate"), s["runs"]))
+        else:
+            lines.append("| %s | - | - | - | - | - |" % name)
     lines.append("")
     if c:
         lines += PAIRED_HEADER + [results.paired_row("variable vs fixed timing", c), ""]
@@ -619,7 +652,7 @@ def tables_section(root):
                 cell = "%s_dp%s_dv%s" % (strategy, dp, dv)
                 f = results.load(os.path.join(fixed_root, cell, "summary.json"))
                 s = results.load(os.path.join(sqp_root, cell, "summary.json"))
-                if not (f or s):
+                if not (f or s) and (dp, dv) not in DEFAULT_TABLE_CELLS:
                     continue
                 thesis = results.THESIS[strategy][(float(dp), float(dv))][2]
                 rows.append("| %s | %s | %s | %s | %s | %s |" % (
@@ -628,8 +661,6 @@ def tables_section(root):
                 c = results.load(os.path.join(paired, "%s.json" % cell))
                 if c:
                     pairs.append(results.paired_row("%s, D_p %s, D_v %s: table 8.9 vs fixed" % (strategy, dp, dv), c))
-    if not rows:
-        return []
     return (["## Tables 8.5/8.6 with table 8.9's box", "",
              "The crowds of tables 8.5/8.6 (16 people at 0.5 m/s, H = 1.8 s, D_fov = 4 m) walked with the "
              "fixed-timing configuration and with table 8.9's (80 ms, 30 degrees, Safe SQP), on the same "
