@@ -448,6 +448,21 @@ SQP_ROWS = [("feasible_within_1", "feasible after 1 Newton iteration %"),
             ("lower_bound_zero", "lower bound 0 %")]
 
 
+def describe_timing(log):
+    """The run's timing settings (the header's "timing") in one line."""
+    t = log.header["timing"]
+    n_s = log.header["samples_per_step"]
+
+    def num(key, scale=1.0, digits=3):
+        v = t.get(key)
+        return "?" if v is None else ("%%.%dg" % digits) % (scale * v)
+    return ("`%s`: N_s dtau = %s ms, dtheta = %s deg, tau in [%s, %s] s (steps of %s-%s s), sqp %s "
+            "(warm start %s, tolerance %s, at most %s iterations)" % (
+                os.path.basename(log.path), num("step_duration_interval", 1000), num("step_rotation_interval"),
+                num("tau_min"), num("tau_max"), num("tau_min", n_s), num("tau_max", n_s), t.get("sqp_method"),
+                t.get("sqp_warm_start"), num("sqp_tolerance"), t.get("sqp_max_iterations")))
+
+
 def percent(v):
     return "-" if v is None else "%.0f" % (100 * v)
 
@@ -532,6 +547,8 @@ def report(root, out_md, figures="figures"):
                   "%.3f-%.3f" % (c["min_tau"], c["max_tau"]) if c else "-" for c in (v, f)),
               "| outcome | walks through, at the reference 16-20 s | %s | %s |" % tuple(
                   "%s at %.1f s" % (c["outcome"], c["end_time"]) if c else "-" for c in (v, f)), ""]
+    lines += ["Runs: " + "; ".join(describe_timing(log) for log in (variable, fixed) if log) + ".", ""] \
+        if variable or fixed else []
     lines += rates_section(root, params)
     # Figure 8.3
     turning = run_log("fig83")
@@ -550,6 +567,8 @@ def report(root, out_md, figures="figures"):
                                                                              lambda x: "%.1f" % x),
               "| yaw at the end [deg] | 0 (from about 18 s) | %s |" % ours_text(y, "final_yaw", lambda x: "%.1f" % x),
               "| outcome | - | %s |" % ("%s at %.1f s" % (y["outcome"], y["end_time"]) if y else "-"), ""]
+    if turning:
+        lines += ["Run: %s." % describe_timing(turning), ""]
     # Figures 8.4-8.7
     lines += ["## Figures 8.4-8.7: Safe SQP against line-search SQP (table 8.9)", "",
               "Boxes of 80 ms x 30 degrees; `sqp_walk.yaml` (nobody) and `sqp_crowd.yaml` (10 people), "
@@ -562,13 +581,16 @@ def report(root, out_md, figures="figures"):
               "one factorization, the lower bound 0 after about 50 problems; line search feasible within "
               "five; in the crowd, Safe SQP 92% after one iteration and 100% after two (the 8% relaxed), "
               "line search 92% within five and 98% within ten iterations, 2% infeasible.", ""]
-    counts = {}
+    counts, timings = {}, []
     for fig, (scenario, method, _) in THESIS_SQP.items():
         lines.append("![figure %s](%s/fig_%s.png)" % (fig, figures, fig.replace(".", "_")))
         log = run_log("%s_%s" % (scenario.replace("sqp_", ""), method))
         if log:
             counts[fig] = sqp_counts(log)
+            timings.append("figure %s %s" % (fig, describe_timing(log)))
     lines.append("")
+    if timings:
+        lines += ["Runs: " + "; ".join(timings) + ".", ""]
 
     def ours(fig, text):
         return text(counts[fig]) if fig in counts else "-"
@@ -614,6 +636,12 @@ PAIRED_HEADER = ["| comparison | pairs | a failure % | b failure % | a only | b 
                  "| McNemar p |", "|---|---|---|---|---|---|---|---|"]
 
 
+def tau_range(summary):
+    """'min-max' of an evaluation's periods (summary.json's plan_tau_min / _max; "-" without them)."""
+    lo, hi = summary.get("plan_tau_min"), summary.get("plan_tau_max")
+    return "-" if lo is None or hi is None else "%.3f-%.3f" % (lo, hi)
+
+
 def rates_section(root, params):
     """Failure rates in table 8.7's crowd, variable against fixed timing, on the same crowds."""
     pooled = os.path.join(root, "rates", "pooled")
@@ -626,15 +654,17 @@ def rates_section(root, params):
              "interval; the paired comparison: crowds where only one arm failed, the difference with its "
              "paired-bootstrap interval, McNemar's exact test. The thesis gives no rate for this crowd."
              % params.get("lateral", "lateral speeds of safewalk-eval's generator"), "",
-             "| timing | failure % [95%] | collisions % | progress [m] | backwards % | runs |",
-             "|---|---|---|---|---|---|"]
+             "| timing | failure % [95%] | collisions % | progress [m] | backwards % | periods tau [s] "
+             "| most Newton iterations | relaxed plans | runs |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for name, s in (("variable (table 8.7)", v), ("fixed", f)):
         if s:
-            lines.append("| %s | %s | %.0f | %s | %s | %d |" % (
+            lines.append("| %s | %s | %.0f | %s | %s | %s | %s | %s | %d |" % (
                 name, results.pct(s, "failure_rate"), 100 * s["collision_rate"], results.med(s, "median_progress"),
-                results.pct(s, "backward_rate"), s["runs"]))
+                results.pct(s, "backward_rate"), tau_range(s), s.get("sqp_iterations_max", "-"),
+                s.get("sqp_relaxed", "-"), s["runs"]))
         else:
-            lines.append("| %s | - | - | - | - | - |" % name)
+            lines.append("| %s | - | - | - | - | - | - | - | - |" % name)
     lines.append("")
     if c:
         lines += PAIRED_HEADER + [results.paired_row("variable vs fixed timing", c), ""]
@@ -655,9 +685,9 @@ def tables_section(root):
                 if not (f or s) and (dp, dv) not in DEFAULT_TABLE_CELLS:
                     continue
                 thesis = results.THESIS[strategy][(float(dp), float(dv))][2]
-                rows.append("| %s | %s | %s | %s | %s | %s |" % (
+                rows.append("| %s | %s | %s | %s | %s | %s | %s |" % (
                     strategy, dp, dv, thesis, results.pct(f, "failure_rate") if f else "-",
-                    results.pct(s, "failure_rate") if s else "-"))
+                    results.pct(s, "failure_rate") if s else "-", tau_range(s) if s else "-"))
                 c = results.load(os.path.join(paired, "%s.json" % cell))
                 if c:
                     pairs.append(results.paired_row("%s, D_p %s, D_v %s: table 8.9 vs fixed" % (strategy, dp, dv), c))
@@ -665,8 +695,9 @@ def tables_section(root):
              "The crowds of tables 8.5/8.6 (16 people at 0.5 m/s, H = 1.8 s, D_fov = 4 m) walked with the "
              "fixed-timing configuration and with table 8.9's (80 ms, 30 degrees, Safe SQP), on the same "
              "crowds; failure rates with their 95% Wilson interval.", "",
-             "| strategy | D_p [m] | D_v [m/s] | thesis (fixed) % | ours, fixed % [95%] | ours, table 8.9 % [95%] |",
-             "|---|---|---|---|---|---|"] + rows + [""]
+             "| strategy | D_p [m] | D_v [m/s] | thesis (fixed) % | ours, fixed % [95%] | ours, table 8.9 % [95%] "
+             "| table 8.9: periods tau [s] |",
+             "|---|---|---|---|---|---|---|"] + rows + [""]
             + ((PAIRED_HEADER + pairs + [""]) if pairs else []))
 
 

@@ -39,6 +39,7 @@ SKIP_CODE=77           # ctest's SKIP_RETURN_CODE convention (automake's "skippe
 CHECK_CROWDS=2         # --check: crowds per evaluation
 CHECK_DURATION=3       # s: --check: every run's duration
 DEFAULT_DOMAIN=43      # the demo uses 42
+MIN_RATE_CROWDS=20     # crowds per arm of the failure rates: fewer give intervals too wide to tell the timings apart
 FAST_CROWD_PERSONS=16  # table 8.7: M
 FAST_CROWD_SPEED=1.5   # m/s: table 8.7, people along -x
 FAST_CROWD_LATERAL=0.4 # m/s: table 8.7, lateral speeds N(0, 0.4)
@@ -71,6 +72,7 @@ if [ "$check" != 0 ]; then
   strategies=${SAFEWALK_SQP_TABLE_STRATEGIES:-mitigation}
   duration_flag=(--duration "$CHECK_DURATION")
 else
+  [ "$crowds" -ge "$MIN_RATE_CROWDS" ] || { echo "reproduce_sqp: CROWDS: at least $MIN_RATE_CROWDS crowds per rate, got $crowds (--check for a quick run)" >&2; exit 2; }
   out_root=${SAFEWALK_SQP_OUT:-out/sqp}
   md=${SAFEWALK_SQP_MD:-docs/results_sqp.md}
   figures=${SAFEWALK_SQP_FIGURES:-docs/figures}
@@ -83,6 +85,12 @@ for seed in $seeds; do
   case "$seed" in ''|*[!0-9]*) echo "reproduce_sqp: SAFEWALK_SQP_SEEDS: '$seed' is not a seed" >&2; exit 2;; esac
 done
 mkdir -p "$out_root/configs" "$out_root/runs" "$figures"
+if [ -z "${SAFEWALK_SQP_DOMAIN:-}" ]; then
+  # the default domain is claimed as the DDS tests claim theirs (tests/support/private_domain.hpp);
+  # a caller that sets SAFEWALK_SQP_DOMAIN holds its own claim
+  exec 9> "/tmp/safewalk-dds-domain-$domain.lock"
+  flock -n 9 || fail "DDS domain $domain is held by another process: set SAFEWALK_SQP_DOMAIN"
+fi
 start=$(date +%s)
 
 # ---- configurations ------------------------------------------------------------

@@ -291,7 +291,9 @@ class Report(unittest.TestCase):
         for arm in ("variable", "fixed"):
             os.makedirs(os.path.join(root, "rates", "pooled", arm), exist_ok=True)
             with open(os.path.join(root, "rates", "pooled", arm, "summary.json"), "w") as f:
-                json.dump(summary, f)
+                # the SQP figures of summary.json are read by name, absent in the fixed arm
+                json.dump(dict(summary, plan_tau_min=0.07, plan_tau_max=0.12, sqp_iterations_max=4, sqp_relaxed=3)
+                          if arm == "variable" else summary, f)
         md = os.path.join(SCRATCH, "results_sqp.md")
         with open(md, "w") as f:
             f.write("old\n" + plot_sqp.TABLES_END + "\nkept text\n")
@@ -306,7 +308,14 @@ class Report(unittest.TestCase):
         self.assertIn("| feasible after 1 Newton iteration %% | 100 | %.0f |" % (100 * c["feasible_within_1"]), text)
         self.assertIn("| never feasible %% | - | %.0f |" % (100 * c["never_feasible"]), text)
         self.assertIn("-0.75 (people at -1.5)", text)
-        self.assertIn("| variable (table 8.7) | 25 [11, 47] |", text)
+        self.assertIn("| variable (table 8.7) | 25 [11, 47] | 20 | -1.00 [-2.00, 0.50] | 50 [30, 70] | 0.070-0.120 "
+                      "| 4 | 3 | 20 |", text)
+        self.assertIn("| fixed | 25 [11, 47] | 20 | -1.00 [-2.00, 0.50] | 50 [30, 70] | - | - | - | 20 |", text)
+        # the header's timing, as written
+        self.assertIn("`fig83.jsonl`: N_s dtau = 80 ms, dtheta = 30 deg, tau in [0.06, 0.14] s (steps of 0.48-1.12 s), "
+                      "sqp safe (warm start two_steps, tolerance 1e-06, at most 10 iterations)", text)
+        # the tables' default cells are written with the thesis's values even when not run
+        self.assertIn("| mitigation | 0.15 | 0.10 | 2 | - | - | - |", text)
         for fig in ("fig_8_2", "fig_8_3", "fig_8_4", "fig_8_5", "fig_8_6", "fig_8_7"):
             self.assertIn("figures/%s.png" % fig, text)
 
