@@ -586,7 +586,11 @@ def report(root, out_md, figures="figures"):
         lines.append("![figure %s](%s/fig_%s.png)" % (fig, figures, fig.replace(".", "_")))
         log = run_log("%s_%s" % (scenario.replace("sqp_", ""), method))
         if log:
-            counts[fig] = sqp_counts(log)
+            try:
+                counts[fig] = sqp_counts(log)
+            except LogError as e:  # a log without SQP statistics: noted, the rest written
+                notes.append(str(e))
+                continue
             timings.append("figure %s %s" % (fig, describe_timing(log)))
     lines.append("")
     if timings:

@@ -230,7 +230,7 @@ table_run() {  # OUT CONFIG
     scripts/reproduce_tables.sh "$crowds" "$jobs" > "$1.log" 2>&1 || fail "scripts/reproduce_tables.sh $1: $(tail -1 "$1.log")"
 }
 echo "== tables 8.5/8.6: fixed timing, table 8.9"
-table_run "$out_root/tables_fixed" "$out_root/configs/server.yaml"
+table_run "$out_root/tables_fixed" config/server.yaml  # what scripts/reproduce_tables.sh runs
 table_run "$out_root/tables_8.9" "$c89_safe"
 mkdir -p "$out_root/tables_paired"
 for strategy in $strategies; do
