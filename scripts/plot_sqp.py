@@ -152,6 +152,7 @@ def sqp_counts(log):
     feasible = [int(v) for v in d["first_feasible"] if v >= 1]
     terminations = {}
     for t in d["termination"]:
+        t = t or "(none)"
         terminations[t] = terminations.get(t, 0) + 1
     return {
         "problems": n,
