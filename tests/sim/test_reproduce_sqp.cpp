@@ -4,7 +4,8 @@
 // markdown. Skipped (GTEST_SKIP) only when the script exits with its skip
 // code, which it does only when the configuration reader refuses a non-zero
 // step interval as "not supported yet" (a build whose planner keeps the step
-// timing fixed); any other failure fails. A configuration refused for another
+// timing fixed); any other failure fails. The runs drawn must pass
+// scripts/check_runlog.py. A configuration refused for another
 // reason, or missing, is a failure, not a skip.
 #include "checker_util.hpp"
 #include "private_domain.hpp"
@@ -50,6 +51,18 @@ TEST(ReproduceSqp, RunsEndToEndOnTinySizes) {
   EXPECT_NE(md.find("| variable vs fixed timing | 2 |"), std::string::npos) << md;
   EXPECT_EQ(md.find("Not drawn"), std::string::npos) << md;
   EXPECT_NE(r.output.find("s wall clock"), std::string::npos) << r.output;
+  // The runs drawn pass the independent run-log checker, and figure 8.4's
+  // count of problems is the number of fresh plans in its log.
+  for (const char* run : {"fig82_variable", "fig82_fixed", "fig83", "walk_safe", "walk_line_search", "crowd_safe",
+                          "crowd_line_search"}) {
+    const CheckResult check = check_runlog((out / "runs" / (std::string(run) + ".jsonl")).string());
+    EXPECT_EQ(check.status, 0) << run << ": " << check.output;
+  }
+  int problems = 0;
+  for (const auto& line : read_lines(out / "runs" / "walk_safe.jsonl"))
+    if (line.value("type", "") == "step" && line.contains("sqp") && !line["sqp"].is_null()) ++problems;
+  EXPECT_GT(problems, 0);
+  EXPECT_NE(md.find("| problems | - | " + std::to_string(problems) + " |"), std::string::npos) << md;
 }
 
 TEST(ReproduceSqp, AConfigurationRefusedForAnotherReasonFailsInsteadOfSkipping) {
