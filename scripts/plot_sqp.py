@@ -198,6 +198,7 @@ def max_step(log):
 
 
 def nominal_step_duration(log):
+    """N_s tau with the configured tau (the fixed-timing step)."""
     return log.header["samples_per_step"] * log.tau
 
 
@@ -210,6 +211,7 @@ def reference_speed(log):
 
 
 def fig82_data(log):
+    """The arrays figure 8.2 draws for one run."""
     tds = touchdowns(log)
     done = [d for d in tds if d["duration"] is not None]
     return {
@@ -219,7 +221,8 @@ def fig82_data(log):
         "velocity_x": np.array([s["com_vel"][0] for s in log.steps]),
         "duration_t": np.array([d["t"] for d in done]),
         "duration": np.array([d["duration"] for d in done]),
-        "tau": np.array([s.get("tau", log.tau) if s.get("tau") is not None else log.tau for s in log.steps]),
+        # the followed plan's period; the header's tau on lines that follow no plan
+        "tau": np.array([s["tau"] if s.get("tau") is not None else log.tau for s in log.steps]),
     }
 
 
