@@ -56,6 +56,7 @@ SQP_FIELDS = ("method", "newton_iterations", "first_feasible_iteration", "relaxe
 # docs/planner.md, "The speed cap": the fixed-timing caps of the walking formulation (tau = 0.1 s, N_s = 8).
 SMOOTH_SPEED_CAP = 0.4286     # m/s: L / ((N_s - 1) tau), the gait the MPC walks
 OPEN_LOOP_SPEED_CAP = 0.4889  # m/s: the jerky open-loop gait that exploits the sampling
+PERIODIC_FROM = 50         # problems: section 8.3.3's walk is periodic after about 50 problems
 SNAPSHOT_COUNT = 4         # fig83's default snapshots, at 1/5 ... 4/5 of the run
 FIGURE_WIDTH = 9.0         # in
 PANEL_HEIGHT = 2.4         # in: one time panel
@@ -169,6 +170,8 @@ def sqp_counts(log):
         "median_factorizations": float(np.median(d["factorizations"])),
         "median_lower_bound": float(np.median(d["lower_bound"])),
         "lower_bound_zero": share_at_most(list(d["lower_bound"]), 0),
+        "lower_bound_zero_periodic": (share_at_most(list(d["lower_bound"][PERIODIC_FROM:]), 0)
+                                      if n > PERIODIC_FROM else None),
         "qp_share_of_total": (float(d["qp_ms"].sum() / d["total_ms"].sum()) if d["total_ms"].sum() > 0
                               else None),
         "terminations": terminations,
@@ -436,7 +439,8 @@ TABLES_END = "<!-- tables end -->"
 THESIS_FIG82_MIN_VELOCITY = -0.75  # m/s: the backward speed at nominal step duration (8.3.1)
 THESIS_FIG82_CROWD_SPEED = -1.5    # m/s: the people of table 8.7
 THESIS_SQP = {  # figure: (scenario, method, what the thesis says)
-    "8.4": ("sqp_walk", "safe", {"feasible_within_1": 1.00, "factorizations_at_most_1": 0.65}),
+    "8.4": ("sqp_walk", "safe", {"feasible_within_1": 1.00, "factorizations_at_most_1": 0.65,
+                                 "lower_bound_zero_periodic": 1.00}),
     "8.5": ("sqp_walk", "line_search", {"feasible_within_5": 1.00}),
     "8.6": ("sqp_crowd", "safe", {"feasible_within_1": 0.92, "feasible_within_2": 1.00}),
     "8.7": ("sqp_crowd", "line_search", {"feasible_within_5": 0.92, "feasible_within_10": 0.98,
@@ -449,7 +453,8 @@ SQP_ROWS = [("feasible_within_1", "feasible after 1 Newton iteration %"),
             ("never_feasible", "never feasible %"),
             ("relaxed", "relaxed (6.43) %"),
             ("factorizations_at_most_1", "at most 1 factorization %"),
-            ("lower_bound_zero", "lower bound 0 %")]
+            ("lower_bound_zero", "lower bound 0 %"),
+            ("lower_bound_zero_periodic", "lower bound 0 after problem %d %%" % PERIODIC_FROM)]
 
 
 def describe_timing(log):

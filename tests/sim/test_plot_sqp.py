@@ -31,11 +31,11 @@ SCRATCH = None
 EXACT = 1e-12        # drawn from the logged doubles
 GEOMETRY = 1e-9      # m: corners recomputed by the test
 N_S = 8              # samples per step of the synthetic walk
-STEPS = 6            # feet after the starting one
+STEPS = 9            # feet after the starting one (more than PERIODIC_FROM problems)
 FOOT_LENGTH, FOOT_WIDTH, STRIDE_L = 0.24, 0.14, 0.30
 # The periods of the synthetic walk: every foot k is walked with its own tau.
-TAUS = [0.1, 0.08, 0.12, 0.09, 0.1, 0.11, 0.07]
-YAWS = [0.0, 0.1, 0.25, 0.25, -0.1, 0.0, 0.05]  # rad, foot k
+TAUS = [0.1, 0.08, 0.12, 0.09, 0.1, 0.11, 0.07, 0.1, 0.13, 0.06]
+YAWS = [0.0, 0.1, 0.25, 0.25, -0.1, 0.0, 0.05, 0.05, -0.2, 0.0]  # rad, foot k
 # Per problem (a line whose index is not a multiple of NO_PLAN_EVERY has one):
 NO_PLAN_EVERY = 5
 NEWTON = [1, 1, 2, 1, 3, 1, 4]
@@ -237,6 +237,9 @@ class Cumulative(unittest.TestCase):
                                sum(1 for p in problems if p["factorizations"] <= 1) / float(n))
         self.assertAlmostEqual(c["relaxed"], sum(1 for p in problems if p["relaxed"]) / float(n))
         self.assertEqual(c["max_newton_iterations"], max(p["newton_iterations"] for p in problems))
+        later = [p["factorization_lower_bound"] for p in problems[plot_sqp.PERIODIC_FROM:]]
+        self.assertGreater(len(later), 0)
+        self.assertAlmostEqual(c["lower_bound_zero_periodic"], sum(1 for v in later if v == 0) / float(len(later)))
         two = run("cumulative", path, path, "-o", os.path.join(SCRATCH, "cumulative.png"))
         self.assertEqual(two.returncode, 0, two.stderr)
 
