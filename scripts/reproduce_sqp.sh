@@ -106,11 +106,13 @@ print_config() {
   fi
   rm -f "$2.err"
 }
+# The printed configuration's layout: "section:" at column 0, "  key: value" below it.
+# awk_key_line: the awk condition of SECTION.KEY's line (variables sec and key).
+awk_key_line='/^[^ #][^:]*:/ { cur = $0; sub(/:.*/, "", cur) } cur == sec && $0 ~ ("^  " key ":")'
 # cfg_get FILE SECTION.KEY: a value of a printed configuration.
 cfg_get() {
-  awk -v sec="${2%%.*}" -v key="${2#*.}" '
-    /^[^ #][^:]*:/ { cur = $0; sub(/:.*/, "", cur) }
-    cur == sec && $0 ~ ("^  " key ":") { v = $0; sub(/^[^:]*: */, "", v); sub(/ *#.*/, "", v); print v; exit }' "$1"
+  awk -v sec="${2%%.*}" -v key="${2#*.}" \
+    "$awk_key_line"' { v = $0; sub(/^[^:]*: */, "", v); sub(/ *#.*/, "", v); print v; exit }' "$1"
 }
 # derive BASE OUT SECTION.KEY VALUE ...: BASE (printed) with the keys rewritten, checked by the reader.
 derive() {
@@ -119,11 +121,9 @@ derive() {
   cp "$base" "$out.tmp"
   while [ $# -ge 2 ]; do
     tmp=$out.tmp2
-    awk -v sec="${1%%.*}" -v key="${1#*.}" -v val="$2" '
-      /^[^ #][^:]*:/ { cur = $0; sub(/:.*/, "", cur) }
-      cur == sec && $0 ~ ("^  " key ":") { print "  " key ": " val; found = 1; next }
-      { print }
-      END { if (!found) exit 3 }' "$out.tmp" > "$tmp" || fail "$base has no key $1"
+    awk -v sec="${1%%.*}" -v key="${1#*.}" -v val="$2" \
+      "$awk_key_line"' { print "  " key ": " val; found = 1; next } { print } END { if (!found) exit 3 }' \
+      "$out.tmp" > "$tmp" || fail "$base has no key $1"
     mv "$tmp" "$out.tmp"
     shift 2
   done
@@ -144,6 +144,7 @@ derive "$c87" "$c87_fixed" mpc.step_duration_interval 0 mpc.step_rotation_interv
 derive "$out_root/configs/8.9.yaml" "$c89_safe" sqp.method safe
 derive "$out_root/configs/8.9.yaml" "$c89_ls" sqp.method line_search
 [ "$(cfg_get "$c89_ls" sqp.method)" = line_search ] || fail "$c89_ls: sqp.method did not take"
+[ "$(cfg_get "$c87_fixed" mpc.step_duration_interval)" = 0 ] || fail "$c87_fixed: the interval did not take"
 for s in fast_crowd turning_crowd sqp_walk sqp_crowd; do
   [ -f "$scenarios/$s.yaml" ] || fail "no scenario $scenarios/$s.yaml"
 done
