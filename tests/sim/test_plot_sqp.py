@@ -160,7 +160,11 @@ class Fig83(unittest.TestCase):
         lines, feet = synthetic()
         path = write("turning.jsonl", lines)
         log = plot_sqp.read_v3(path)
-        times = [lines[10]["t"], lines[30]["t"]]
+        # a time between two lines of a foot walked with tau = 0.13 s: the nearer line
+        k = TAUS.index(max(TAUS))
+        a, b = lines[1 + k * N_S + 2], lines[1 + k * N_S + 3]
+        between = a["t"] + 0.45 * (b["t"] - a["t"])
+        times = [lines[10]["t"], lines[30]["t"], between]
         fig = plot_sqp.build_fig83(log, times)
         top = fig.axes[0]
         prints = [p for p in top.patches if p.get_gid() == plot_sqp.GID_FOOTPRINT and isinstance(p, Polygon)]
@@ -176,8 +180,11 @@ class Fig83(unittest.TestCase):
                 self.assertAlmostEqual(py, ey, delta=GEOMETRY)
         panels = [a for a in fig.axes if a.get_gid() == plot_run.GID_SNAPSHOT]
         self.assertEqual(len(panels), len(times))
-        for ax, t in zip(panels, times):
-            self.assertEqual(ax.get_title(), "t = %.1f s" % t)
+        for ax, line in zip(panels, [lines[10], lines[30], a]):
+            self.assertEqual(ax.get_title(), "t = %.1f s" % line["t"])
+            robot = [p for p in ax.patches if p.get_gid() == plot_run.GID_ROBOT]
+            self.assertEqual(len(robot), 1)
+            self.assertEqual(tuple(robot[0].center), tuple(line["com"]))  # the line nearest to the time asked
             ground = [p for p in ax.patches if p.get_gid() == plot_run.GID_FOOT_GROUND]
             self.assertEqual(len(ground), 1)
         yaw = [l for a in fig.axes for l in gid_lines(a, plot_sqp.GID_YAW)][0]
