@@ -8,6 +8,7 @@ add_library(safewalk_solver
   src/level_solve.cpp
   src/identification.cpp
   src/certification.cpp
+  src/cone_test.cpp
   src/residuals.cpp
   src/lexls_solver.cpp
   src/cascade_solver.cpp)

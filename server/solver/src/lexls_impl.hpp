@@ -242,8 +242,17 @@ struct LexLsSolver::Impl : detail::Workspace {
   int first_level_violating(int gi);
   bool certify_multipliers(int k, double scale);
   bool wrong_sign(int r, double gscale) const;
+
+  // ---- the cone test (cone_test.cpp): factorizations continued from level
+  // to level of one certification pass ----
+  void cone_reset();
+  void cone_add_level(int j);
   int cone_multipliers(int k);
   int nnls(const Eigen::Ref<const Eigen::MatrixXd>& E, const Eigen::Ref<const Eigen::VectorXd>& f, int h);
+  int cone_levels = 0;  ///< levels whose held rows are in CF and NE
+  int cone_rf = 0;      ///< independent fixed rows in CF (its reflectors)
+  int cone_nh = 0;      ///< rows at a bound in NE (its columns)
+  int cone_warm = 0;    ///< passive columns of the pass's last nonnegative least squares (nn_warm)
   int cert_g1 = 0, cert_g2 = 0;  ///< hold_candidate's group ends (rows to fix; guessed rows)
   void accept_certified();
   int certification_handoff(int kf);

@@ -36,7 +36,8 @@ void Workspace::ensure_capacity(int nv, int total_rows, int max_level_rows, int 
   Ro.resize(N, N); H.resize(N, N); H0.resize(N, N); Hs.resize(N, N); lsu.resize(R); lsl.resize(R);
   co.resize(N); hg.resize(N); hp.resize(N); hr.resize(N);
   cres.resize(R); cnorm2.resize(W); ctarget.resize(W);
-  widx2.resize(R); sidx2.resize(2 * R); NE.resize(N, R); nn_x.resize(R); nn_w.resize(R); nn_state.resize(R); nn_pidx.resize(N);
+  widx2.resize(R); sidx2.resize(2 * R); NE.resize(N, R); CF.resize(N, R); tauF.resize(W); permF.resize(W);
+  cf_row.resize(N); ne_row.resize(R); nn_warm.resize(N); nn_x.resize(R); nn_w.resize(R); nn_state.resize(R); nn_pidx.resize(N);
   nn_z.resize(N); nn_q.resize(N); nn_r.resize(N); nn_f.resize(N);
   id_guess.rows.resize(2);
   id_guess.bounds.resize(2);

@@ -114,8 +114,14 @@ struct Workspace {
   Eigen::VectorXd ctarget;       ///< W: targets b - a x of a level's held rows, in row order
   std::vector<int> cert_begin;   ///< L: columns of C (W's independent rows) before each level
   std::vector<int> widx2;        ///< R: the rows of a level's multipliers
-  std::vector<int> sidx2;        ///< R: the rows at a bound of the cone test, then its pivoted fixed rows
-  Eigen::MatrixXd NE;            ///< N x R: the cone test's rows at a bound, signed, off the fixed rows
+  std::vector<int> sidx2;        ///< R: a level's fixed rows entering the cone test's CF
+  Eigen::MatrixXd CF;            ///< N x R: the cone test's QR of the fixed rows' transposes, continued level by level
+  Eigen::VectorXd tauF;          ///< W: CF's reflector coefficients
+  Eigen::VectorXi permF;         ///< W: CF's column permutations (per level's block)
+  std::vector<int> cf_row;       ///< N: the row of each independent column of CF
+  Eigen::MatrixXd NE;            ///< N x R: the cone test's rows at a bound, signed, off the fixed rows (Q_F^T s a)
+  std::vector<int> ne_row;       ///< R: the row of each column of NE
+  std::vector<int> nn_warm;      ///< N: the last nonnegative least squares' passive columns (the next one's start)
   Eigen::VectorXd nn_x;          ///< R: the nonnegative least squares' solution
   Eigen::VectorXd nn_w;          ///< R: its gradient E^T r
   std::vector<char> nn_state;    ///< R: its columns at zero (0), passive (1), dependent (2)
