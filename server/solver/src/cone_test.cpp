@@ -55,8 +55,7 @@ void LexLsSolver::Impl::cone_add_level(int j) {
     sidx2[m++] = gi;
   }
   if (m > 0 && rf0 < n) {
-    for (int i = 0; i < rf0; ++i)
-      CFn.block(i, rf0, n - i, m).applyHouseholderOnTheLeft(CFn.col(i).tail(n - i - 1), tauF[i], work.data());
+    for (int c = rf0; c < rf0 + m; ++c) detail::reflect_qt(CFn, tauF, rf0, CFn.col(c).data());
     // the block's pivoting reorders its columns: their part above it follows
     auto top = T.block(0, 0, rf0, m);
     top = CFn.block(0, rf0, rf0, m);
@@ -68,8 +67,8 @@ void LexLsSolver::Impl::cone_add_level(int j) {
       if (rf0 > 0) CFn.col(rf0 + i).head(rf0) = top.col(permF[rf0 + i]);
       cf_row[rf0 + i] = sidx2[permF[rf0 + i]];
     }
-    for (int i = rf0; i < rf0 + r2 && cone_nh > 0; ++i)
-      NEn.block(i, 0, n - i, cone_nh).applyHouseholderOnTheLeft(CFn.col(i).tail(n - i - 1), tauF[i], work.data());
+    for (int c = 0; c < cone_nh; ++c)
+      for (int i = rf0; i < rf0 + r2; ++i) detail::reflect(&CFn(std::min(i + 1, n - 1), i), tauF[i], &NEn(i, c), n - i);
     cone_rf = rf0 + r2;
   }
   for (int gi = offset[j]; gi < offset[j + 1]; ++gi) {
@@ -79,8 +78,7 @@ void LexLsSolver::Impl::cone_add_level(int j) {
     auto col = NEn.col(cone_nh);
     load_row(gi, col.data());
     if (s == RowState::Lower) col = -col;
-    for (int i = 0; i < cone_rf; ++i)
-      col.tail(n - i).applyHouseholderOnTheLeft(CFn.col(i).tail(n - i - 1), tauF[i], work.data());
+    detail::reflect_qt(CFn, tauF, cone_rf, col.data());
     ne_row[cone_nh++] = gi;
   }
 }
@@ -96,7 +94,7 @@ int LexLsSolver::Impl::cone_multipliers(int k) {
   // f = -Q_F^T g: its last d entries are the projected problem's right-hand side
   auto f = nn_f.head(n);
   f = -hg.head(n);
-  detail::apply_qt(CFn, tauF.head(rf), rf, f, work.data());
+  detail::reflect_qt(CFn, tauF, rf, f.data());
   if (nnls(NE.block(rf, 0, d, nh), f.tail(d), nh) < 0) return -1;
   // the rows at a bound that took a multiplier, then the fixed rows' from
   // R_F mu_F = (Q_F^T (-g - sum_j mu_j a_j))_(1..rf)
@@ -114,7 +112,7 @@ int LexLsSolver::Impl::cone_multipliers(int k) {
     widx2[cnt] = gi;
     c[cnt++] = mu;
   }
-  detail::apply_qt(CFn, tauF.head(rf), rf, hr.head(n), work.data());
+  detail::reflect_qt(CFn, tauF, rf, hr.data());
   c.head(rf) = hr.head(rf);
   detail::solve_r(CFn, rf, c.data());
   for (int i = 0; i < rf; ++i) widx2[i] = cf_row[i];
@@ -146,8 +144,7 @@ int LexLsSolver::Impl::nnls(const Eigen::Ref<const Eigen::MatrixXd>& E, const Ei
   const auto enter = [&](int j) {
     auto col = Z.col(np).head(d);
     col = E.col(j);
-    for (int i = 0; i < np; ++i)
-      col.tail(d - i).applyHouseholderOnTheLeft(Z.col(i).segment(i + 1, d - i - 1), tauT[i], work.data());
+    for (int i = 0; i < np; ++i) detail::reflect(&Z(i + 1, i), tauT[i], col.data() + i, d - i);
     if (col.tail(d - np).norm() <= settings.rank_tolerance * E.col(j).norm()) {
       nn_state[j] = 2;
       return false;
@@ -168,7 +165,7 @@ int LexLsSolver::Impl::nnls(const Eigen::Ref<const Eigen::MatrixXd>& E, const Ei
   const auto solve_passive = [&]() {
     auto q = nn_q.head(d);
     q = f;
-    detail::apply_qt(Z.block(0, 0, d, np), tauT.head(np), np, q, work.data());
+    detail::reflect_qt(Z.block(0, 0, d, np), tauT, np, q.data());
     detail::solve_r(Z.block(0, 0, d, np), np, q.data());
     for (int i = 0; i < np; ++i) nn_z[i] = q[i];
   };

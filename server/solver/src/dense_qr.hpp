@@ -109,6 +109,28 @@ inline int householder_qr(MatRef A, int group_end, double rel_tol, double abs_to
   return rank;
 }
 
+/// v[0, len) <- (I - tau e e^T) v, e = [1; ess[0, len - 1)]: one reflector
+/// of householder_qr applied to one vector, without the expression
+/// machinery of Eigen's applyHouseholderOnTheLeft (the cone test applies
+/// thousands of them to vectors of a few dozen entries).
+inline void reflect(const double* ess, double tau, double* v, int len) {
+  if (len <= 0 || tau == 0.0) return;
+  double s = v[0];
+  for (int i = 1; i < len; ++i) s += ess[i - 1] * v[i];
+  s *= tau;
+  v[0] -= s;
+  for (int i = 1; i < len; ++i) v[i] -= s * ess[i - 1];
+}
+
+/// v <- Q^T v with the first r reflectors of A (from householder_qr), by reflect().
+inline void reflect_qt(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& tau,
+                       int r, double* v) {
+  const int m = static_cast<int>(A.rows());
+  const double* a = A.data();
+  const Eigen::Index ld = A.outerStride();
+  for (int k = 0; k < r; ++k) reflect(a + k * ld + k + 1, tau[k], v + k, m - k);
+}
+
 /// v <- Q^T v with the first r reflectors stored in A (from householder_qr).
 inline void apply_qt(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& tau,
                      int r, VecRef v, double* work) {
