@@ -20,3 +20,6 @@ if(SAFEWALK_WITH_IPOPT)
   safewalk_add_test(test_solver_ipopt SOURCES test_lexls_ipopt.cpp support/ipopt_cascade.cpp
     LIBS safewalk_solver_testsupport PkgConfig::IPOPT LABELS solver)
 endif()
+# Certification of candidate active sets on problems of 10 to 30 levels.
+safewalk_add_test(test_solver_certification SOURCES test_lexls_certification.cpp
+  LIBS safewalk_solver_testsupport LABELS solver)

@@ -93,9 +93,12 @@ int LexLsSolver::Impl::certify(const ActiveSet& cand) {
   if (failed == num_levels) failed = certify_final_point();
   if (failed == num_levels) {
     accept_certified();
+    result.info.certified_levels = num_levels;
     return num_levels;
   }
-  return certification_handoff(failed);
+  const int kept = certification_handoff(failed);
+  result.info.certified_levels = std::max(result.info.certified_levels, kept);
+  return kept;
 }
 
 // States of level k's rows as the candidate holds them: equalities always;

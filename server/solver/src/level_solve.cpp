@@ -95,6 +95,7 @@ bool LexLsSolver::Impl::run_level(int k) {
   while (true) {
     if (out_of_budget()) return false;
     ++result.info.iterations;
+    ++result.info.level_iterations;
     s_current = false;
     const int q = collect_s(first_k, end_k);
     const int rank = wqr.size();

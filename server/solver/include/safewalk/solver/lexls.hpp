@@ -115,6 +115,16 @@ struct Info {
   int activations = 0;
   int deactivations = 0;
   int active_set_changes = 0;  ///< activations + deactivations (the thesis's "factorizations")
+  /// Levels of the problem whose optimum a certification of a candidate
+  /// active set (the warm start's, or the identification phase's) accepted:
+  /// all of them (the damping level counting as one more) when the candidate
+  /// was the answer, k when the cascade repaired from level k, 0 when no
+  /// certification kept a level (LexLsSolver only).
+  int certified_levels = 0;
+  /// Iterations of the cascade's active-set method on the levels (iterations
+  /// less the certification passes and the identification phase's Newton
+  /// steps): 0 when a certified candidate is the answer (LexLsSolver only).
+  int level_iterations = 0;
   double setup_time_s = 0.0;   ///< time spent checking and preparing the problem
   double solve_time_s = 0.0;   ///< time spent iterating
   std::string message;         ///< InvalidInput: what is wrong and where; empty otherwise
