@@ -453,3 +453,69 @@ void LexLsSolver::Impl::adopt_prefix(int k, int j) {
 }
 
 }  // namespace safewalk::solver
+
+namespace safewalk::solver {
+
+// The repair's re-certification: the cascade has solved the levels before k1
+// (their rows fixed or held as it left them, x their optimum); the candidate
+// (repair_cand) is certified again with those levels' states in place of its
+// own, for the levels from k1 on. A pass that certifies the rest ends the
+// solve; one that fails at a later level hands the cascade over there (as
+// certify() does); one that keeps no level beyond k1 returns the cascade to
+// its state before the pass. Returns the level the cascade goes on from.
+int LexLsSolver::Impl::recertify(int k1) {
+  ++recertifications;
+  for (int k = 0; k < num_levels; ++k) {
+    const bool own = k >= k1;
+    auto& rows = repair_guess.rows[k];
+    auto& bounds = repair_guess.bounds[k];
+    rows.resize(rows_a[k]);
+    bounds.resize(rows_b[k]);
+    for (int r = 0; r < rows_a[k] + rows_b[k]; ++r) {
+      const int gi = offset[k] + r;
+      Bound b = Bound::Inactive;
+      if (own) b = guessed(k, r, repair_cand);
+      else if (state[gi] != RowState::Free && state[gi] != RowState::Inactive) b = held[gi];
+      (r < rows_a[k] ? rows[r] : bounds[r - rows_a[k]]) = b;
+    }
+  }
+  for (int k = num_levels; k < static_cast<int>(repair_guess.rows.size()); ++k) {
+    repair_guess.rows[k].clear();
+    repair_guess.bounds[k].clear();
+  }
+  repair_backup(false);
+  const int kept = certify(repair_guess);
+  if (kept == num_levels) return kept;
+  if (kept > k1) return kept;
+  repair_backup(true);
+  return k1;
+}
+
+// Saves (restore false) or restores the cascade's state that a pass changes:
+// the rows' states, bounds held, fixed values and a x, x, and the multipliers
+// kept for Info.
+void LexLsSolver::Impl::repair_backup(bool restore) {
+  const int rows = offset[num_levels];
+  const std::size_t mult = static_cast<std::size_t>(num_levels) * n;
+  if (!restore) {
+    std::copy_n(state.begin(), rows, bk_state.begin());
+    std::copy_n(held.begin(), rows, bk_held.begin());
+    bk_fixed.head(rows) = fixed.head(rows);
+    bk_ax.head(rows) = ax.head(rows);
+    bk_x.head(n) = x.head(n);
+    std::copy_n(mult_row.begin(), mult, bk_mult_row.begin());
+    std::copy_n(mult_val.begin(), mult, bk_mult_val.begin());
+    std::copy_n(mult_count.begin(), num_levels, bk_mult_count.begin());
+    return;
+  }
+  std::copy_n(bk_state.begin(), rows, state.begin());
+  std::copy_n(bk_held.begin(), rows, held.begin());
+  fixed.head(rows) = bk_fixed.head(rows);
+  ax.head(rows) = bk_ax.head(rows);
+  x.head(n) = bk_x.head(n);
+  std::copy_n(bk_mult_row.begin(), mult, mult_row.begin());
+  std::copy_n(bk_mult_val.begin(), mult, mult_val.begin());
+  std::copy_n(bk_mult_count.begin(), num_levels, mult_count.begin());
+}
+
+}  // namespace safewalk::solver

@@ -58,6 +58,11 @@ inline constexpr int kMaxNnlsExtraIterations = 10;
 /// periods from their own answer, 1e-7 35, 1e-6 43.
 inline constexpr double kNnlsResidualFactor = 1000.0;
 
+/// Certification passes after a repaired level (recertify) in one solve: the
+/// candidate of a degenerate hierarchy often fails at two or three levels,
+/// each pass costs about one batch factorization per level.
+inline constexpr int kMaxRecertifications = 3;
+
 /// Relative balance sum_r a_r v_r of level 1's violations below which the
 /// warm start's x is taken to be its active set's answer (guess_is_consistent):
 /// looser than kCertifyTolerance, since it only decides whether certifying is

@@ -256,6 +256,10 @@ struct LexLsSolver::Impl : detail::Workspace {
   int cert_g1 = 0, cert_g2 = 0;  ///< hold_candidate's group ends (rows to fix; guessed rows)
   void accept_certified();
   int certification_handoff(int kf);
+  int recertify(int k1);
+  void repair_backup(bool restore);
+  const ActiveSet* repair_cand = nullptr;  ///< the candidate a failed certification is repairing (null: none)
+  int recertifications = 0;               ///< recertify()'s passes in this solve
   bool prefix_feasible(int k, int j);
   void adopt_prefix(int k, int j);
 

@@ -91,12 +91,15 @@ void LexLsSolver::Impl::start_point(const WarmStart& ws) {
 // has to solve; identified: the cascade starts from the phase's active set.
 int LexLsSolver::Impl::warm_start(const Problem& pb, const WarmStart& ws, bool& identified) {
   ro_ready = false;
+  repair_cand = nullptr;
+  recertifications = 0;
   probe_limit = std::numeric_limits<int>::max();
   probe_exhausted = false;
   identified = false;
   const bool phase = identification_applies();
   if (ws.active_set != nullptr && guess_is_consistent(*ws.active_set)) {
     const int k = certify(*ws.active_set);
+    if (k < num_levels) repair_cand = ws.active_set;
     if (k > 0) return k;  // certified (num_levels), or repaired from level k
   }
   if (!(settings.identification_weight > 0.0 && phase)) return 0;
@@ -135,6 +138,10 @@ int LexLsSolver::Impl::run_levels(int k0, const ActiveSet* guess) {
   for (; k < num_levels && status == Status::Solved; ++k) {
     if (start_level(k, guess) && !run_level(k)) break;
     finish_level(k);
+    if (repair_cand != nullptr && k + 1 < num_levels && recertifications < detail::kMaxRecertifications) {
+      const int kept = recertify(k + 1);
+      if (kept > k + 1) k = kept - 1;  // (the loop's ++k: the cascade goes on from kept)
+    }
   }
   return k;
 }

@@ -14,6 +14,17 @@ void Workspace::ensure_capacity(int nv, int total_rows, int max_level_rows, int 
     mult_count.assign(std::max(cap_levels, 1), 0);
     XL.resize(std::max({nv, cap_n, 1}), std::max(cap_levels, 1));
     cert_begin.resize(std::max(cap_levels, 1));
+    bk_mult_row.resize(size);
+    bk_mult_val.resize(size);
+    bk_mult_count.resize(std::max(cap_levels, 1));
+  }
+  if (static_cast<int>(repair_guess.rows.size()) < cap_levels ||
+      (cap_levels > 0 && static_cast<int>(repair_guess.rows[0].capacity()) < std::max(max_level_rows, cap_level))) {
+    const int q = std::max({max_level_rows, cap_level, 1});
+    repair_guess.rows.resize(std::max(cap_levels, 1));
+    repair_guess.bounds.resize(std::max(cap_levels, 1));
+    for (auto& r : repair_guess.rows) r.reserve(q);
+    for (auto& b : repair_guess.bounds) b.reserve(q);
   }
   if (nv <= cap_n && total_rows <= cap_rows && max_level_rows <= cap_level) return;
   cap_n = std::max(nv, cap_n);
@@ -35,6 +46,7 @@ void Workspace::ensure_capacity(int nv, int total_rows, int max_level_rows, int 
   sflag.assign(R, 0); sord.resize(R);
   Ro.resize(N, N); H.resize(N, N); H0.resize(N, N); Hs.resize(N, N); lsu.resize(R); lsl.resize(R);
   co.resize(N); hg.resize(N); hp.resize(N); hr.resize(N);
+  bk_state.resize(R); bk_held.resize(R); bk_fixed.resize(R); bk_ax.resize(R); bk_x.resize(N);
   cres.resize(R); cnorm2.resize(W); ctarget.resize(W);
   widx2.resize(R); sidx2.resize(2 * R); NE.resize(N, R); CF.resize(N, R); tauF.resize(W); permF.resize(W);
   cf_row.resize(N); ne_row.resize(R); nn_warm.resize(N); nn_x.resize(R); nn_w.resize(R); nn_state.resize(R); nn_pidx.resize(N);

@@ -128,6 +128,17 @@ struct Workspace {
   std::vector<int> nn_pidx;      ///< N: its passive columns
   Eigen::VectorXd nn_z, nn_q, nn_r, nn_f;  ///< N: its trial point, Q^T f, residual, right-hand side
 
+  // ---- the repair's re-certification (recertify): the candidate it tries, and
+  // the cascade's state it returns to when the pass keeps no further level ----
+  ActiveSet repair_guess;             ///< L levels, Q rows reserved each
+  std::vector<RowState> bk_state;     ///< R
+  std::vector<Bound> bk_held;         ///< R
+  Eigen::VectorXd bk_fixed, bk_ax;    ///< R
+  Eigen::VectorXd bk_x;               ///< N
+  std::vector<int> bk_mult_row;       ///< L x N
+  std::vector<double> bk_mult_val;    ///< L x N
+  std::vector<int> bk_mult_count;     ///< L
+
   // ---- multipliers kept for Info's residuals (L x N entries each; level k
   // of a problem of n variables at [k n, k n + mult_count[k])) ----
   std::vector<int> mult_row;     ///< the row of each multiplier level k keeps (a column of W at its optimum)
