@@ -100,7 +100,7 @@ void BM_LexLs(benchmark::State& state, Family fam, Start start, const std::strin
   for (const Sample& s : samples) solver.solve(s.problem);  // size the buffers
   std::vector<double>& t = times()[name];
   std::size_t i = 0;
-  int changes = 0, iterations = 0, statuses_ok = 0;
+  int changes = 0, iterations = 0, statuses_ok = 0, certified = 0;
   for (auto _ : state) {
     const Sample& s = samples[i++ % samples.size()];
     sw::WarmStart ws;
@@ -114,10 +114,13 @@ void BM_LexLs(benchmark::State& state, Family fam, Start start, const std::strin
     changes += r.info.active_set_changes;
     iterations += r.info.iterations;
     statuses_ok += r.info.status == sw::Status::Solved;
+    certified += r.info.certified_levels >= static_cast<int>(s.problem.levels.size()) && r.info.level_iterations == 0;
   }
   state.counters["changes"] = benchmark::Counter(changes, benchmark::Counter::kAvgIterations);
   state.counters["iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
   state.counters["solved"] = benchmark::Counter(statuses_ok, benchmark::Counter::kAvgIterations);
+  // the share of solves whose candidate was the answer (certified, no cascade iteration)
+  state.counters["certified"] = benchmark::Counter(certified, benchmark::Counter::kAvgIterations);
 }
 
 void BM_Ipopt(benchmark::State& state, Family fam, const std::string& name) {

@@ -35,7 +35,8 @@
 // optimum (more rows at a bound than the multipliers need, common in the
 // hierarchy of time) says nothing of the optimum, the cone test decides:
 // the fixed rows' multipliers free, the others' signs imposed, by a
-// nonnegative least squares (cone_multipliers). That test accepts a
+// nonnegative least squares (cone_multipliers, cone_test.cpp, whose
+// factorizations are continued from level to level of a pass). That test accepts a
 // stationarity residual kNnlsResidualFactor times kCertifyTolerance (1e-6
 // of the level's scale, the accuracy of the cascade's own answers at the
 // deep levels of the hierarchy of time, whose KKT residuals reach 1e-8 at
@@ -46,7 +47,8 @@
 // their free rows within their bounds there), so the cascade continues from
 // that level with those levels' rows fixed or held, from the candidate's
 // point of the failing level when it is feasible for them, else from the
-// point before it.
+// point before it. After each level the cascade solves in a repair, the
+// candidate is certified again for the later levels (recertify).
 #include "lexls_impl.hpp"
 
 #include "dense_qr.hpp"
