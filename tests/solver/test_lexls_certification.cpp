@@ -44,19 +44,6 @@ void expect_same_optimum(const sw::Problem& pb, const sw::Result& ref, const sw:
   EXPECT_LE(sw::testing::kkt_residual(pb, r.x), kKktTolerance) << what;
 }
 
-// The guess with `flips` rows of random levels changed (held <-> inactive).
-sw::ActiveSet flipped(const sw::Problem& pb, sw::ActiveSet as, int flips, std::mt19937& rng) {
-  for (int f = 0; f < flips; ++f) {
-    const int k = std::uniform_int_distribution<int>(0, static_cast<int>(as.rows.size()) - 1)(rng);
-    if (as.rows[k].empty()) continue;
-    const int r = std::uniform_int_distribution<int>(0, static_cast<int>(as.rows[k].size()) - 1)(rng);
-    sw::Bound& b = as.rows[k][r];
-    b = b == sw::Bound::Inactive ? (std::isfinite(pb.levels[k].ub[r]) ? sw::Bound::Upper : sw::Bound::Lower)
-                                 : sw::Bound::Inactive;
-  }
-  return as;
-}
-
 }  // namespace
 
 TEST(solver_certification, ManyLevelGuessesExactNearlyExactAndWrong) {
@@ -90,7 +77,7 @@ TEST(solver_certification, ManyLevelGuessesExactNearlyExactAndWrong) {
 
     std::mt19937 rng(seed);
     for (int flips = 1; flips <= 3; ++flips) {
-      const sw::ActiveSet near = flipped(pb, first.active_set, flips, rng);
+      const sw::ActiveSet near = sw::testing::flip_rows(pb, first.active_set, flips, rng);
       const sw::Result nearly = solver.solve(pb, {&near, &first.x});
       expect_same_optimum(pb, ref, nearly, std::to_string(flips) + " rows wrong, " + id);
     }

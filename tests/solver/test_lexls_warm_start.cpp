@@ -171,15 +171,7 @@ TEST(solver_warm_start, ManyLevelGuessesExactNearlyExactAndWrong) {
     certified += exact.info.active_set_changes == 0 && exact.info.iterations == 1;
 
     std::mt19937 rng(seed);
-    sw::ActiveSet near = first.active_set;
-    for (int flips = 0; flips < 2; ++flips) {
-      const int k = std::uniform_int_distribution<int>(0, static_cast<int>(near.rows.size()) - 1)(rng);
-      if (near.rows[k].empty()) continue;
-      const int r = std::uniform_int_distribution<int>(0, static_cast<int>(near.rows[k].size()) - 1)(rng);
-      sw::Bound& b = near.rows[k][r];
-      b = b == sw::Bound::Inactive ? (std::isfinite(pb.levels[k].ub[r]) ? sw::Bound::Upper : sw::Bound::Lower)
-                                   : sw::Bound::Inactive;
-    }
+    const sw::ActiveSet near = sw::testing::flip_rows(pb, first.active_set, 2, rng);
     const sw::Result nearly = solver.solve(pb, {&near, &first.x});
     ASSERT_EQ(nearly.info.status, sw::Status::Solved) << "seed " << seed;
     expect_same_norms(ref, nearly, scale, "nearly exact, seed " + std::to_string(seed));

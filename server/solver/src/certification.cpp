@@ -498,26 +498,19 @@ int LexLsSolver::Impl::recertify(int k1) {
 // kept for Info.
 void LexLsSolver::Impl::repair_backup(bool restore) {
   const int rows = offset[num_levels];
-  const std::size_t mult = static_cast<std::size_t>(num_levels) * n;
-  if (!restore) {
-    std::copy_n(state.begin(), rows, bk_state.begin());
-    std::copy_n(held.begin(), rows, bk_held.begin());
-    bk_fixed.head(rows) = fixed.head(rows);
-    bk_ax.head(rows) = ax.head(rows);
-    bk_x.head(n) = x.head(n);
-    std::copy_n(mult_row.begin(), mult, bk_mult_row.begin());
-    std::copy_n(mult_val.begin(), mult, bk_mult_val.begin());
-    std::copy_n(mult_count.begin(), num_levels, bk_mult_count.begin());
-    return;
-  }
-  std::copy_n(bk_state.begin(), rows, state.begin());
-  std::copy_n(bk_held.begin(), rows, held.begin());
-  fixed.head(rows) = bk_fixed.head(rows);
-  ax.head(rows) = bk_ax.head(rows);
-  x.head(n) = bk_x.head(n);
-  std::copy_n(bk_mult_row.begin(), mult, mult_row.begin());
-  std::copy_n(bk_mult_val.begin(), mult, mult_val.begin());
-  std::copy_n(bk_mult_count.begin(), num_levels, mult_count.begin());
+  const int mult = num_levels * n;
+  const auto keep = [restore](auto& live, auto& saved, int count) {
+    if (restore) std::copy_n(saved.begin(), count, live.begin());
+    else std::copy_n(live.begin(), count, saved.begin());
+  };
+  keep(state, bk_state, rows);
+  keep(held, bk_held, rows);
+  keep(fixed, bk_fixed, rows);
+  keep(ax, bk_ax, rows);
+  keep(x, bk_x, n);
+  keep(mult_row, bk_mult_row, mult);
+  keep(mult_val, bk_mult_val, mult);
+  keep(mult_count, bk_mult_count, num_levels);
 }
 
 }  // namespace safewalk::solver

@@ -148,6 +148,19 @@ inline Problem random_two_level_problem(unsigned seed, const RandomProblemOption
 }
 
 /// A scale for relative comparisons: 1 + largest finite bound + largest row norm.
+/// The active set with `flips` rows of random levels changed (held <-> inactive;
+/// a row becomes held at its upper bound when it has one, else at its lower one).
+inline ActiveSet flip_rows(const Problem& pb, ActiveSet as, int flips, std::mt19937& rng) {
+  for (int f = 0; f < flips; ++f) {
+    const int k = std::uniform_int_distribution<int>(0, static_cast<int>(as.rows.size()) - 1)(rng);
+    if (as.rows[k].empty()) continue;
+    const int r = std::uniform_int_distribution<int>(0, static_cast<int>(as.rows[k].size()) - 1)(rng);
+    Bound& b = as.rows[k][r];
+    b = b == Bound::Inactive ? (std::isfinite(pb.levels[k].ub[r]) ? Bound::Upper : Bound::Lower) : Bound::Inactive;
+  }
+  return as;
+}
+
 inline double problem_scale(const Problem& pb) {
   double s = 1.0;
   for (const Level& L : pb.levels) {
