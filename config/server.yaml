@@ -38,8 +38,7 @@ mpc:                   # table 8.2
   reach_speed: 2.0     # m/s, bound on the CoM speed (peaks seen: 0.9): rows of people out of reach are left out; 0 = keep all [0, 10]
   state_margin: 0.10   # m; states whose CoM is farther outside the support foot's region are refused [0, 1]
   # Safe SQP (docs/safe_sqp.md): widths of the trust-region box and bounds on tau.
-  # Read and checked; this build's period keeps tau and the yaws fixed, so a
-  # non-zero interval is refused ("not supported yet by this build").
+  # A non-zero interval makes the period solve the nonlinear MPC (Algorithm 3).
   step_duration_interval: 0.0  # N_s dtau, s: width of the step-duration box; 0 = fixed steps [0, 1]
   step_rotation_interval: 0.0  # dtheta, degrees: width of each future foot's yaw box; 0 = fixed yaw [0, 60]
   tau_min: 0.1         # s, lowest sampling period; absent: tau [0.01, 1], at most tau
@@ -51,8 +50,8 @@ weights:               # objectives (7.55), relative squared weights of the last
   jerk: 0.0001         # CoM jerk (smoothness, regularization)
   capture_point: 0.1   # p_N = xi_N (7.51) as an objective
   comfort: 1.0         # distance >= comfort_distance from every person in view (soft)
-  duration: 1.0        # Safe SQP: (tau - tau_ref) / tau_ref per sample (the thesis gives no weight; unused by this build)
-  heading: 1.0         # Safe SQP: foot yaw along the CoM velocity (unused by this build)
+  duration: 1.0        # Safe SQP: (tau - tau_ref) / tau_ref per sample (the thesis gives no weight; with a duration interval)
+  heading: 1.0         # Safe SQP: foot yaw along the CoM velocity (with a rotation interval)
 
 crowd:
   fov: 4.0                   # D_fov, m (4.3): people whose body intersects this disc are considered (0, 100]
@@ -73,11 +72,11 @@ goal:
   settle_speed: 0.10         # m/s; a stopping robot slower than this settles on its support foot (no more steps) (0, 1]
   approach_time: 2.0         # s; reference speed = min(max_speed, distance / approach_time) (0, 60]
 
-sqp:                           # Safe SQP (docs/safe_sqp.md); unused while both intervals of mpc are 0
+sqp:                           # Safe SQP (docs/safe_sqp.md); used when an interval of mpc is not 0
   tolerance: 1.0e-6            # eps of Algorithms 2 and 3 (feasibility, step size) (0, 1e-2]
   max_iterations: 10           # Newton iterations per problem (K) [1, 1000]
-  method: safe                 # safe (Algorithm 3, trust region, feasible iterates) | line_search (Algorithm 2)
-  warm_start: shifted          # shifted (previous problem, one sample on) | two_steps (2 N_s problems back, (8.2)-(8.3))
+  method: safe                 # safe (Algorithm 3, trust region, feasible iterates); line_search (Algorithm 2) is refused: not built yet
+  warm_start: shifted          # shifted (the previous problem's answer) | two_steps (2 N_s problems back, (8.2)-(8.3))
 
 solver:
   feasibility_tolerance: 1.0e-9  # (0, 1e-2]

@@ -33,9 +33,14 @@ std::map<std::string, PeriodWork> g_work;
 constexpr int kDefaultPeriods = 2000;  // periods per family (--periods N)
 int g_periods = kDefaultPeriods;
 
-void run_period(benchmark::State& st, Strategy strategy, int persons, const std::string& family) {
+std::map<std::string, std::vector<double>> g_newton;  // family -> Newton iterations per period (Safe SQP)
+
+// `adjust` (if any) changes the shipped configuration (the Safe SQP family).
+void run_period(benchmark::State& st, Strategy strategy, int persons, const std::string& family,
+                void (*adjust)(PlannerConfig&) = nullptr) {
   PlannerConfig cfg = load_config(std::string(SAFEWALK_SOURCE_CONFIG_DIR) + "/server.yaml");
   cfg.strategy = strategy;
+  if (adjust) adjust(cfg);
   Planner planner(cfg);
   WalkGoal g;
   g.mode = GoalMode::Velocity;
@@ -64,6 +69,7 @@ void run_period(benchmark::State& st, Strategy strategy, int persons, const std:
     const Plan& p = planner.plan(s);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     samples.push_back(ms);
+    if (adjust) g_newton[family].push_back(p.sqp.newton_iterations);
     work.iterations.push_back(p.stats.iterations);
     work.changes.push_back(p.stats.active_set_changes);
     work.solves.push_back(p.stats.solves);
@@ -71,7 +77,7 @@ void run_period(benchmark::State& st, Strategy strategy, int persons, const std:
     benchmark::DoNotOptimize(p.samples.data());
     st.PauseTiming();
     advance(s, p, cfg);
-    for (auto& q : people) q.position += cfg.mpc.tau * q.velocity;
+    for (auto& q : people) q.position += p.tau * q.velocity;  // the plan's period (Safe SQP: its tau)
     ++k;
     st.ResumeTiming();
   }
@@ -91,6 +97,22 @@ void BM_PeriodCrowd16Relaxed(benchmark::State& st) {
   run_period(st, Strategy::MitigationRelaxed, 16, "period, 16 people (mitigation_relaxed)");
 }
 
+// Safe SQP (docs/safe_sqp.md): table 8.9's boxes (N_s dtau = 80 ms, 30
+// degrees, tau in [0.05, 0.15] s), the robot following each plan's tau; the
+// same episodes as above.
+void table_8_9(PlannerConfig& cfg) {
+  cfg.mpc.step_duration_interval = 0.08;
+  cfg.mpc.step_rotation_interval = 30.0;
+  cfg.mpc.tau_min = 0.05;
+  cfg.mpc.tau_max = 0.15;
+}
+void BM_SqpTable89NoCrowd(benchmark::State& st) {
+  run_period(st, Strategy::Mitigation, 0, "Safe SQP table 8.9, no crowd (mitigation)", table_8_9);
+}
+void BM_SqpTable89Crowd16(benchmark::State& st) {
+  run_period(st, Strategy::Mitigation, 16, "Safe SQP table 8.9, 16 people (mitigation)", table_8_9);
+}
+
 void register_families() {
   const std::pair<const char*, void (*)(benchmark::State&)> families[] = {
       {"BM_PeriodNoCrowd", BM_PeriodNoCrowd},
@@ -98,6 +120,8 @@ void register_families() {
       {"BM_PeriodCrowd16Mitigation", BM_PeriodCrowd16Mitigation},
       {"BM_PeriodCrowd16Emergency", BM_PeriodCrowd16Emergency},
       {"BM_PeriodCrowd16Relaxed", BM_PeriodCrowd16Relaxed},
+      {"BM_SqpTable89NoCrowd", BM_SqpTable89NoCrowd},
+      {"BM_SqpTable89Crowd16", BM_SqpTable89Crowd16},
   };
   for (const auto& [name, fn] : families)
     benchmark::RegisterBenchmark(name, fn)->Iterations(g_periods)->Unit(benchmark::kMicrosecond);
@@ -162,5 +186,16 @@ int main(int argc, char** argv) {
                 percentile(w.solves, 1.0), it / static_cast<double>(w.iterations.size()),
                 ch / static_cast<double>(w.changes.size()), wr / static_cast<double>(w.wrong_rows.size()));
   }
+  // Safe SQP against the fixed-timing period of the same run (wall clock: an indication).
+  const auto ratio = [&](const char* sqp, const char* fixed, double q) {
+    if (!g_samples.count(sqp) || !g_samples.count(fixed)) return;
+    const double a = percentile(g_samples[sqp], q), b = percentile(g_samples[fixed], q);
+    std::printf("%s / %s: %s ratio %.2f\n", sqp, fixed, q == 0.5 ? "median" : "p99", b > 0 ? a / b : 0.0);
+  };
+  ratio("Safe SQP table 8.9, no crowd (mitigation)", "period, no crowd (mitigation)", 0.5);
+  ratio("Safe SQP table 8.9, 16 people (mitigation)", "period, 16 people (mitigation)", 0.99);
+  for (const auto& [family, v] : g_newton)
+    std::printf("%s: Newton iterations per period median %.0f, p99 %.0f, max %.0f\n", family.c_str(),
+                percentile(v, 0.5), percentile(v, 0.99), percentile(v, 1.0));
   return 0;
 }

@@ -6,6 +6,8 @@ add_library(safewalk_planner
   src/timing_model.cpp
   src/safe_rows.cpp
   src/problem.cpp
+  src/sqp_problem.cpp
+  src/sqp.cpp
   src/crowd_prediction.cpp
   src/warm_start.cpp
   src/static_obstacles.cpp

@@ -2,8 +2,8 @@
 // mpc.step_rotation_interval, mpc.tau_min, mpc.tau_max, weights.duration,
 // weights.heading, the sqp section): defaults that keep the fixed-timing
 // planner, the refusals naming the key (bad ranges, inconsistent bounds, and
-// the non-zero intervals this build does not use), and --print-config's text
-// (to_yaml) reading back to the same values.
+// the choices this build does not implement: sqp.method line_search), and
+// --print-config's text (to_yaml) reading back to the same values.
 #include "config_files.hpp"
 #include "safewalk/planner/config.hpp"
 
@@ -86,18 +86,23 @@ TEST(config_SafeSqp, BadValuesAreRefusedNamingTheKey) {
   }
 }
 
-// The period does not use the intervals yet: a non-zero width is refused, not ignored.
-TEST(config_SafeSqp, NonZeroIntervalsAreNotSupportedYet) {
-  const std::string duration = refusal_of("duration", "mpc:\n  tau_min: 0.09\n  tau_max: 0.11\n"
-                                                      "  step_duration_interval: 0.04\n");
-  EXPECT_TRUE(contains(duration, "key 'mpc.step_duration_interval': expected 0: a non-zero interval is not supported "
-                                 "yet by this build"))
-      << duration;
-  EXPECT_TRUE(contains(duration, "got '0.04' (line 4)")) << duration;
-  const std::string rotation = refusal_of("rotation", "mpc: {step_rotation_interval: 30}\n");
-  EXPECT_TRUE(contains(rotation, "key 'mpc.step_rotation_interval': expected 0: a non-zero interval is not supported "
-                                 "yet by this build"))
-      << rotation;
+// The period solves the nonlinear MPC for non-zero intervals (Safe SQP).
+TEST(config_SafeSqp, NonZeroIntervalsAreAccepted) {
+  const PlannerConfig c = load_config(write_config("intervals", "mpc:\n  tau_min: 0.05\n  tau_max: 0.15\n"
+                                                                "  step_duration_interval: 0.08\n"
+                                                                "  step_rotation_interval: 30\n"));
+  EXPECT_EQ(c.mpc.step_duration_interval, 0.08);
+  EXPECT_EQ(c.mpc.step_rotation_interval, 30.0);
+  EXPECT_EQ(c.mpc.tau_min, 0.05);
+  EXPECT_EQ(c.mpc.tau_max, 0.15);
+}
+
+// The line-search SQP (Algorithm 2) is not built: refused, not ignored.
+TEST(config_SafeSqp, LineSearchIsNotSupportedYet) {
+  const std::string e = refusal_of("line_search", "sqp:\n  method: line_search\n");
+  EXPECT_TRUE(contains(e, "key 'sqp.method': expected 'safe': the line-search SQP (Algorithm 2) is not supported yet"))
+      << e;
+  EXPECT_TRUE(contains(e, "(line 2)")) << e;
 }
 
 TEST(config_SafeSqp, ValidateChecksTheSameInCode) {
@@ -116,7 +121,10 @@ TEST(config_SafeSqp, ValidateChecksTheSameInCode) {
   EXPECT_EQ(c.validate(), "mpc.step_rotation_interval must be in [0, 60] degrees (got 75)");
   c = PlannerConfig{};
   c.mpc.step_duration_interval = 0.04;
-  EXPECT_TRUE(contains(c.validate(), "mpc.step_duration_interval: expected 0: a non-zero interval is not supported yet"))
+  EXPECT_EQ(c.validate(), "");
+  c = PlannerConfig{};
+  c.sqp.method = SqpMethod::LineSearch;
+  EXPECT_TRUE(contains(c.validate(), "sqp.method: expected 'safe': the line-search SQP (Algorithm 2) is not supported yet"))
       << c.validate();
   c = PlannerConfig{};
   c.sqp.max_iterations = 0;
@@ -129,7 +137,8 @@ TEST(config_SafeSqp, PrintedConfigReadsBack) {
   c.mpc.tau_max = 0.15;
   c.weights.duration = 2.5;
   c.weights.heading = 1.0 / 3.0;
-  c.sqp.method = SqpMethod::LineSearch;
+  c.mpc.step_duration_interval = 0.08;
+  c.mpc.step_rotation_interval = 30;
   c.sqp.warm_start = SqpWarmStart::TwoSteps;
   c.sqp.tolerance = 1e-7;
   c.sqp.max_iterations = 25;
@@ -140,12 +149,14 @@ TEST(config_SafeSqp, PrintedConfigReadsBack) {
   EXPECT_EQ(back.mpc.tau_max, 0.15);
   EXPECT_EQ(back.weights.duration, 2.5);
   EXPECT_EQ(back.weights.heading, 1.0 / 3.0);
-  EXPECT_EQ(back.sqp.method, SqpMethod::LineSearch);
+  EXPECT_EQ(back.sqp.method, SqpMethod::Safe);
+  EXPECT_EQ(back.mpc.step_duration_interval, 0.08);
+  EXPECT_EQ(back.mpc.step_rotation_interval, 30.0);
   EXPECT_EQ(back.sqp.warm_start, SqpWarmStart::TwoSteps);
   EXPECT_EQ(back.sqp.tolerance, 1e-7);
   EXPECT_EQ(back.sqp.max_iterations, 25);
-  for (const char* key : {"step_duration_interval: 0", "step_rotation_interval: 0", "tau_min: 0.05", "tau_max: 0.15",
-                          "method: line_search", "warm_start: two_steps", "duration: 2.5"})
+  for (const char* key : {"step_duration_interval: 0.08", "step_rotation_interval: 30", "tau_min: 0.05",
+                          "tau_max: 0.15", "method: safe", "warm_start: two_steps", "duration: 2.5"})
     EXPECT_TRUE(contains(text, key)) << key << " missing in:\n" << text;
   EXPECT_STREQ(to_string(SqpMethod::Safe), "safe");
   EXPECT_STREQ(to_string(SqpWarmStart::Shifted), "shifted");

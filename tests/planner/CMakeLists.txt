@@ -33,3 +33,8 @@ target_include_directories(test_planner_safe_rows_fixed PRIVATE ${PROJECT_SOURCE
 # scripts/worst_period.py: the largest periods in deterministic counts.
 safewalk_add_test(test_planner_worst_period_py SOURCES test_worst_period_py.cpp LABELS planner)
 target_compile_definitions(test_planner_worst_period_py PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}")
+# The nonlinear MPC (Safe SQP): at zero width the fixed-timing plans.
+safewalk_add_test(test_planner_sqp SOURCES test_sqp_fixed.cpp LIBS safewalk::planner LABELS planner)
+target_include_directories(test_planner_sqp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)
+safewalk_add_test(test_planner_sqp_safe SOURCES test_sqp_safe.cpp LIBS safewalk::planner LABELS planner)
+target_include_directories(test_planner_sqp_safe PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)

@@ -43,9 +43,9 @@ inline RobotState standing_state() {
   return s;
 }
 
-/// Advances `s` by one period following `plan` (its first jerk).
+/// Advances `s` by one period of the plan's tau following `plan` (its first jerk).
 inline void advance(RobotState& s, const Plan& plan, const PlannerConfig& cfg) {
-  const double tau = cfg.mpc.tau;
+  const double tau = plan.tau > 0.0 ? plan.tau : cfg.mpc.tau;  // the plan's period (Safe SQP: its tau)
   const Vec2 jerk = plan.samples.empty() ? Vec2::Zero() : plan.samples.front().jerk;
   AxisState x(s.com.x(), s.com_velocity.x(), s.com_acceleration.x());
   AxisState y(s.com.y(), s.com_velocity.y(), s.com_acceleration.y());
@@ -65,10 +65,10 @@ inline void advance(RobotState& s, const Plan& plan, const PlannerConfig& cfg) {
   }
 }
 
-/// A crowd of `m` people walking against the robot (section 8.2): uniform over
-/// x in [2, 12], y in [-4, 4]; v_x = -0.5, v_y ~ N(0, 0.2) (Box-Muller, so the
-/// same seed gives the same crowd on every platform).
-inline std::vector<Person> oncoming_crowd(int m, std::uint64_t seed) {
+/// A crowd of `m` people walking against the robot (sections 8.2, 8.3):
+/// uniform over x in [2, 12], y in [-4, 4]; v_x given, v_y ~ N(0, sigma)
+/// (Box-Muller, so the same seed gives the same crowd on every platform).
+inline std::vector<Person> walking_crowd(int m, double vx, double sigma, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   auto uni = [&] { return (rng() >> 11) * (1.0 / 9007199254740992.0); };
   std::vector<Person> out;
@@ -77,11 +77,25 @@ inline std::vector<Person> oncoming_crowd(int m, std::uint64_t seed) {
     p.id = static_cast<std::uint32_t>(k);
     p.position = Vec2(2 + 10 * uni(), -4 + 8 * uni());
     const double u1 = std::max(uni(), 1e-300), u2 = uni();
-    p.velocity = Vec2(-0.5, 0.2 * std::sqrt(-2 * std::log(u1)) * std::cos(6.283185307179586 * u2));
+    p.velocity = Vec2(vx, sigma * std::sqrt(-2 * std::log(u1)) * std::cos(6.283185307179586 * u2));
     p.radius = 0.5;
     out.push_back(p);
   }
   return out;
+}
+
+/// Section 8.2's crowd: v_x = -0.5, v_y ~ N(0, 0.2).
+inline std::vector<Person> oncoming_crowd(int m, std::uint64_t seed) { return walking_crowd(m, -0.5, 0.2, seed); }
+
+/// The planner perceives `people` (observation `seq`, at `stamp`; none:
+/// nothing is sent): set_crowd's answer ("" when taken).
+inline std::string observe(Planner& planner, const std::vector<Person>& people, std::uint64_t seq, double stamp) {
+  if (people.empty()) return {};
+  CrowdObservation o;
+  o.seq = seq;
+  o.stamp = stamp;
+  o.people = people;
+  return planner.set_crowd(o);
 }
 
 /// Runs `steps` periods from `s`; returns every (state, plan) pair.

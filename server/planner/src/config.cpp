@@ -37,10 +37,10 @@ constexpr yaml::Name<SqpWarmStart> kSqpWarmStarts[] = {
 // foot), and the largest Newton iteration budget per problem.
 constexpr double kMaxRotationInterval = 60.0;
 constexpr int kMaxSqpIterations = 1000;
-// What a non-zero Safe SQP interval gets while the period does not use it.
-constexpr const char* kNotSupportedYet =
-    "expected 0: a non-zero interval is not supported yet by this build (the planner's period keeps tau and "
-    "the yaws fixed; docs/safe_sqp.md)";
+// What a Safe SQP choice the period does not implement gets.
+constexpr const char* kMethodNotSupportedYet =
+    "expected 'safe': the line-search SQP (Algorithm 2) is not supported yet by this build (docs/safe_sqp.md)";
+
 
 template <typename E, std::size_t N>
 const char* name_of(const yaml::Name<E> (&names)[N], E value) {
@@ -177,13 +177,12 @@ std::string number_text(double v) {
 
 // The Safe SQP keys checked against each other and against this build, as
 // validate() words them ("" when none).
-std::string sqp_problem(const MpcParams& m) {
+std::string sqp_problem(const MpcParams& m, const SqpParams& q) {
   if (m.tau_min > m.tau_max) return "mpc.tau_min must be at most mpc.tau_max (got " + number_text(m.tau_min) + " > " + number_text(m.tau_max) + ")";
   if (m.tau < m.tau_min || m.tau > m.tau_max)
     return "mpc.tau must be in [mpc.tau_min, mpc.tau_max] = [" + number_text(m.tau_min) + ", " + number_text(m.tau_max) +
            "] s (got " + number_text(m.tau) + ")";
-  if (m.step_duration_interval != 0.0) return std::string("mpc.step_duration_interval: ") + kNotSupportedYet;
-  if (m.step_rotation_interval != 0.0) return std::string("mpc.step_rotation_interval: ") + kNotSupportedYet;
+  if (q.method != SqpMethod::Safe) return std::string("sqp.method: ") + kMethodNotSupportedYet;
   return {};
 }
 
@@ -222,7 +221,7 @@ std::string PlannerConfig::validate() const {
   if (goal.default_max_speed > goal.max_speed_limit)
     return "goal.default_max_speed exceeds goal.max_speed_limit";
   if (auto e = solver.validate(); !e.empty()) return "solver: " + e;
-  if (auto e = sqp_problem(mpc); !e.empty()) return e;
+  if (auto e = sqp_problem(mpc, sqp); !e.empty()) return e;
   return {};
 }
 
@@ -324,7 +323,7 @@ PlannerConfig load_config(const std::string& path, MapPin pin) {
     if (c.goal.default_max_speed > c.goal.max_speed_limit)
       refuse("goal", "default_max_speed", "expected at most goal.max_speed_limit = " + number_text(c.goal.max_speed_limit));
     // Safe SQP: the names of the sqp section, tau within its bounds, and the
-    // intervals this build does not use.
+    // choices this build does not implement.
     if (const auto& m = sections.at("sqp")) {
       c.sqp.method = m->choice("method", kSqpMethods, c.sqp.method);
       c.sqp.warm_start = m->choice("warm_start", kSqpWarmStarts, c.sqp.warm_start);
@@ -340,8 +339,7 @@ PlannerConfig load_config(const std::string& path, MapPin pin) {
       refuse("mpc", "tau", "expected at most mpc.tau_max = " + number_text(c.mpc.tau_max));
       refuse("mpc", "tau_max", "expected at least mpc.tau = " + number_text(c.mpc.tau));
     }
-    if (c.mpc.step_duration_interval != 0.0) refuse("mpc", "step_duration_interval", kNotSupportedYet);
-    if (c.mpc.step_rotation_interval != 0.0) refuse("mpc", "step_rotation_interval", kNotSupportedYet);
+    if (c.sqp.method != SqpMethod::Safe) refuse("sqp", "method", kMethodNotSupportedYet);
     doc.finish();
   } catch (const yaml::Error& e) {
     throw ConfigError(e.what());

@@ -10,6 +10,7 @@
 #include "plan_output.hpp"
 #include "previous_plan.hpp"
 #include "problem.hpp"
+#include "sqp.hpp"
 #include "static_obstacles.hpp"
 #include "strategies.hpp"
 #include "validation.hpp"
@@ -25,6 +26,7 @@ namespace safewalk::planner {
 namespace {
 constexpr double kClockEpsilon = 1e-9;     // s: a stamp this much before the previous one went back
 constexpr double kMinGoalDistance = 1e-9;  // m: closer to the goal than this, no direction to it
+constexpr double kSampleCountTolerance = 1e-6;  // samples: a time left this close to a whole count is one
 
 // What the robot is given in place of the plan it could not have.
 const char* fallback_action(Fallback f) {
@@ -85,7 +87,9 @@ struct Planner::Impl {
   const Plan& run(const RobotState& s) {
     const auto t0 = Clock::now();
     start_plan(plan, s, cfg);
-    if (std::string why = validate_state(s, cfg); !why.empty()) {
+    std::string why_invalid = validate_state(s, cfg);
+    if (why_invalid.empty()) why_invalid = timing_disagreement(s);
+    if (std::string why = why_invalid; !why.empty()) {
       plan.status = PlanStatus::InvalidInput;
       plan.message = why;
       report_goal(plan);
@@ -123,6 +127,7 @@ struct Planner::Impl {
     // Phase of the fixed step schedule: the time left on the support foot
     // decides when the next foot lands (a held support lasts longer than T).
     data.step_elapsed = phase_of(s);
+    data.follow_tau = follow_tau();
     if (crowd_prediction.predict(crowd, s, previous, data)) strategies.drop_problems();  // sized by the slots
     const bool stopping = set_velocity_reference(s);
     data.stopping = stopping || !has_goal;
@@ -149,7 +154,7 @@ struct Planner::Impl {
           break;
         }
         for (int i = 1; i <= N; ++i) {
-          const Vec2 c = previous.com_at(s.stamp + i * cfg.mpc.tau, cfg.mpc.tau, s.com);
+          const Vec2 c = previous.com_at(s.stamp + i * cfg.mpc.tau, follow_tau(), s.com);
           const Vec2 e = goal.position - c;
           const double dist = e.norm();
           const double speed = std::min(vmax, dist / cfg.goal.approach_time);
@@ -164,7 +169,35 @@ struct Planner::Impl {
   // Equivalent elapsed time of a T-long step: T minus the time left on the
   // foot; negative while the robot settles on its foot (the foot lasts longer).
   double phase_of(const RobotState& s) const {
-    return std::clamp(T - (s.support.duration - s.step_elapsed), settle_phase(), T - cfg.mpc.tau);
+    return std::clamp(T - time_left_on_foot(s), settle_phase(), T - cfg.mpc.tau);
+  }
+  // The time left on the support foot, in seconds of mpc.tau: with the
+  // nonlinear MPC (variable tau) the count of samples of the followed plan's
+  // tau that the robot has left on it, so that the phase is a count of
+  // samples (docs/safe_sqp.md).
+  double time_left_on_foot(const RobotState& s) const {
+    const double left = s.support.duration - s.step_elapsed;
+    if (!nonlinear_mpc(cfg)) return left;
+    return std::round(left / follow_tau()) * cfg.mpc.tau;
+  }
+  // The tau of the plan the robot follows: the last plan's.
+  double follow_tau() const {
+    const Plan* p = previous.get();
+    return p && p->tau > 0.0 ? p->tau : cfg.mpc.tau;
+  }
+  // With variable tau, "" when the state's time left on its foot is a whole
+  // number of samples of the followed plan's tau (or of mpc.tau: the hold
+  // and stopping plans); else why not, naming the field.
+  std::string timing_disagreement(const RobotState& s) const {
+    if (!nonlinear_mpc(cfg)) return {};
+    const double left = s.support.duration - s.step_elapsed;
+    for (const double tau : {follow_tau(), cfg.mpc.tau})
+      if (std::abs(left / tau - std::round(left / tau)) <= kSampleCountTolerance) return {};
+    std::ostringstream m;
+    m << "state.support.duration " << s.support.duration << " s with state.step_elapsed " << s.step_elapsed
+      << " s leaves " << left << " s on the support foot, not a whole number of samples of the last plan's tau "
+      << follow_tau() << " s";
+    return m.str();
   }
   // Phase that keeps the support foot beyond the horizon.
   double settle_phase() const { return T - (N + 1) * cfg.mpc.tau; }

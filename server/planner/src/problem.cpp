@@ -43,57 +43,62 @@ ProblemBuilder::ProblemBuilder(const PlannerConfig& config, Hierarchy hierarchy,
   allocate_levels();
 }
 
-// The blocks of each level, in the order of the hierarchy (see problem.hpp).
-void ProblemBuilder::lay_out_levels() {
+std::vector<std::vector<RowBlock>> level_layout(Hierarchy h, int N, bool split_uncertainty) {
+  using Group = RowGroup;
+  using Block = RowBlock;
   auto F = [](int i) { return Block{Group::Feasibility, i}; };
   auto O = [](int i) { return Block{Group::Obstacle, i}; };
   auto C = [](int i) { return Block{Group::Collision, i}; };
   auto Cm = [](int i) { return Block{Group::CollisionMargin, i}; };
   const Block objectives{Group::Objective, 0};
-  layout_.clear();
-  switch (hierarchy_) {
+  std::vector<std::vector<Block>> layout;
+  switch (h) {
     case Hierarchy::PassiveSafety: {
       std::vector<Block> hard;
-      for (int i = 1; i <= N_; ++i) hard.insert(hard.end(), {F(i), O(i), C(i)});
-      layout_.push_back(hard);
-      layout_.push_back({objectives});
+      for (int i = 1; i <= N; ++i) hard.insert(hard.end(), {F(i), O(i), C(i)});
+      layout.push_back(hard);
+      layout.push_back({objectives});
       break;
     }
     case Hierarchy::TimeMitigation: {
       std::vector<Block> hard;
-      for (int i = 1; i <= N_; ++i) hard.insert(hard.end(), {F(i), O(i)});
-      layout_.push_back(hard);
-      for (int i = 1; i <= N_; ++i) layout_.push_back({C(i)});
-      if (config_.crowd.split_uncertainty)
-        for (int i = 1; i <= N_; ++i) layout_.push_back({Cm(i)});
-      layout_.push_back({objectives});
+      for (int i = 1; i <= N; ++i) hard.insert(hard.end(), {F(i), O(i)});
+      layout.push_back(hard);
+      for (int i = 1; i <= N; ++i) layout.push_back({C(i)});
+      if (split_uncertainty)
+        for (int i = 1; i <= N; ++i) layout.push_back({Cm(i)});
+      layout.push_back({objectives});
       break;
     }
     case Hierarchy::Relaxed: {
       std::vector<Block> first{F(1), C(1)};
-      for (int i = 1; i <= N_; ++i) first.push_back(O(i));
-      layout_.push_back(first);
-      for (int i = 2; i <= N_; ++i) layout_.push_back({F(i), C(i)});
-      layout_.push_back({objectives});
+      for (int i = 1; i <= N; ++i) first.push_back(O(i));
+      layout.push_back(first);
+      for (int i = 2; i <= N; ++i) layout.push_back({F(i), C(i)});
+      layout.push_back({objectives});
       break;
     }
     case Hierarchy::Plain: {
       std::vector<Block> hard;
-      for (int i = 1; i <= N_; ++i) hard.insert(hard.end(), {F(i), O(i)});
-      layout_.push_back(hard);
-      layout_.push_back({objectives});
+      for (int i = 1; i <= N; ++i) hard.insert(hard.end(), {F(i), O(i)});
+      layout.push_back(hard);
+      layout.push_back({objectives});
       break;
     }
     case Hierarchy::CollisionFirst: {
       std::vector<Block> first;
-      for (int i = 1; i <= N_; ++i) first.insert(first.end(), {C(i), O(i)});
-      layout_.push_back(first);
-      for (int i = 1; i <= N_; ++i) layout_.push_back({F(i)});
-      layout_.push_back({objectives});
+      for (int i = 1; i <= N; ++i) first.insert(first.end(), {C(i), O(i)});
+      layout.push_back(first);
+      for (int i = 1; i <= N; ++i) layout.push_back({F(i)});
+      layout.push_back({objectives});
       break;
     }
   }
+  return layout;
 }
+
+// The blocks of each level, in the order of the hierarchy (see problem.hpp).
+void ProblemBuilder::lay_out_levels() { layout_ = level_layout(hierarchy_, N_, config_.crowd.split_uncertainty); }
 
 // Sizes every level for its blocks (rows free until build()) and writes the
 // jerk bounds.
@@ -157,21 +162,13 @@ int ProblemBuilder::collision_level(int i) const {
   return -1;
 }
 
-// Cursor over the rows of one level: begin() fully rewrites the next row
-// (coefficients zero, bounds free, its tag), so stale data never leaks
-// between periods; a row that does not apply this period stays free.
-struct ProblemBuilder::RowWriter {
-  solver::Level& L;
-  std::vector<RowTag>& tags;
-  int r = 0;
-  int begin(RowKind kind, int sample, int slot) {
-    L.A.row(r).setZero();
-    L.lb(r) = -kInf;
-    L.ub(r) = kInf;
-    tags[r] = RowTag{static_cast<std::int16_t>(sample), kind, static_cast<std::int16_t>(slot)};
-    return r++;
-  }
-};
+int LevelWriter::begin(RowKind kind, int sample, int slot) {
+  L.A.row(r).setZero();
+  L.lb(r) = -kInf;
+  L.ub(r) = kInf;
+  tags[r] = RowTag{static_cast<std::int16_t>(sample), kind, static_cast<std::int16_t>(slot)};
+  return r++;
+}
 
 void write_halfspace_row(const Prediction& P, const AxisState& x0x, const AxisState& x0y, int i, const Vec2& n,
                          double offset, double weight, solver::Level& L, int row) {

@@ -102,6 +102,8 @@ struct PeriodData {
   std::vector<SampleHalfspace> obstacles;  ///< per sample 1..N
   double position_uncertainty = 0.0;   ///< D_p
   double velocity_uncertainty = 0.0;   ///< D_v
+  double follow_tau = 0.0;             ///< tau of the plan the robot follows (0: mpc.tau); the
+                                       ///< nonlinear MPC's box is centred on it
 
   /// Whether some person slot is active (someone is in view).
   bool anyone_in_view() const {
@@ -122,6 +124,27 @@ struct PeriodData {
 /// columns 0, ub = +inf).
 void write_halfspace_row(const Prediction& P, const AxisState& x0x, const AxisState& x0y, int i, const Vec2& n,
                          double offset, double weight, solver::Level& L, int row);
+
+/// Cursor over the rows of one level: begin() fully rewrites the next row
+/// (coefficients zero, bounds free, its tag), so stale data never leaks
+/// between periods; a row that does not apply this period stays free.
+struct LevelWriter {
+  solver::Level& L;
+  std::vector<RowTag>& tags;
+  int r = 0;
+  int begin(RowKind kind, int sample, int slot);
+};
+
+/// The row families of the problem (a level is a list of blocks).
+enum class RowGroup : std::uint8_t { Feasibility, Obstacle, Collision, CollisionMargin, Objective };
+struct RowBlock {
+  RowGroup group;
+  int sample;  ///< 1..N; 0 for the objective block (all samples)
+};
+/// The blocks of each level of hierarchy `h` over N samples, in priority
+/// order (the strategies of the header comment; split_uncertainty:
+/// crowd.split_uncertainty).
+std::vector<std::vector<RowBlock>> level_layout(Hierarchy h, int N, bool split_uncertainty);
 
 /// Builds and holds the lexicographic problem of one hierarchy, for a given
 /// horizon and number of person slots. Sizes never change after
@@ -172,13 +195,9 @@ class ProblemBuilder {
   double feasibility_violation(const Eigen::VectorXd& x, RowTag* worst = nullptr) const;
 
  private:
-  /// The row families of the problem (a level is a list of blocks).
-  enum class Group : std::uint8_t { Feasibility, Obstacle, Collision, CollisionMargin, Objective };
-  struct Block {
-    Group group;
-    int sample;  ///< 1..N; 0 for the objective block (all samples)
-  };
-  struct RowWriter;  // cursor over the rows of one level (problem.cpp)
+  using Group = RowGroup;
+  using Block = RowBlock;
+  using RowWriter = LevelWriter;
 
   void lay_out_levels();
   void allocate_levels();

@@ -43,7 +43,19 @@ double step_offset_increase(double foot_length, double foot_width, double relati
 SafeLayout::SafeLayout(int N_, int samples_per_step_, int elapsed_)
     : N(N_), samples_per_step(samples_per_step_), elapsed(elapsed_) {}
 
-int SafeLayout::foot_at(int i) const { return (elapsed + i) / samples_per_step; }
+int SafeLayout::foot_at(int i) const {
+  const int k = elapsed + i;
+  // floor division (k may be negative while the robot settles on its foot)
+  const int j = k >= 0 ? k / samples_per_step : -((-k + samples_per_step - 1) / samples_per_step);
+  return std::max(0, j);
+}
+
+int SafeLayout::samples_on(int j) const {
+  int count = 0;
+  for (int i = 1; i <= N; ++i)
+    if (foot_at(i) == j) ++count;
+  return count;
+}
 
 namespace {
 
@@ -100,8 +112,13 @@ class Writer {
     const int J = L_.future_feet();
     feet_.assign(static_cast<std::size_t>(J + 1), zero_quadratic(n_));
     for (int j = 0; j <= J; ++j) feet_[static_cast<std::size_t>(j)] = foot(j);
-    for (int i = 1; i <= N; ++i) write_sample(i);
-    if (in_.terminal) write_terminal();
+    const int horizon = in_.active_horizon > 0 ? in_.active_horizon : N;
+    for (int i = 1; i <= N; ++i) {
+      const int first = row_;
+      write_sample(i);
+      if (i > horizon) free_rows_but_jerk(first, row_);
+    }
+    if (in_.terminal) write_terminal(horizon);
     else
       for (int k = 0; k < kBoxRows; ++k) tag_free(SafeRowKind::TermX, N);
   }
@@ -126,9 +143,7 @@ class Writer {
       for (int a = 0; a < 2; ++a) s.q[a][0].constant = in_.support.position(a);
       return s;
     }
-    int count = 0;
-    for (int i = 1; i <= L_.N; ++i)
-      if (L_.foot_at(i) == j) ++count;
+    const int count = L_.samples_on(j);
     for (int i = 1; i <= L_.N; ++i)
       if (L_.foot_at(i) == j) add(s, state(pred_.cop, i), 1.0 / count);
     for (int a = 0; a < 2; ++a) s.q[a][0].row(L_.foot_var(j, a)) += 1.0;
@@ -164,6 +179,15 @@ class Writer {
     return r;
   }
   void tag_free(SafeRowKind kind, int i) { next(kind, i, 0, 0, 0); }
+  // Rows first..last-1 free, the jerk bound's kept.
+  void free_rows_but_jerk(int first, int last) {
+    for (int r = first; r < last; ++r) {
+      if (out_.tags[static_cast<std::size_t>(r)].kind == SafeRowKind::Jerk) continue;
+      out_.A.row(r).setZero();
+      out_.lb(r) = -kInf;
+      out_.ub(r) = kInf;
+    }
+  }
 
   // A control point of a collapsed interval end duplicates point 0 (or angle 0): free.
   bool used(int p, int angle, const Interval& theta) const {
@@ -279,10 +303,10 @@ class Writer {
     }
   }
 
-  // (7.54) the capture point at N in the last foot (its box shrunk as the CoP's).
-  void write_terminal() {
-    const int N = L_.N;
-    write_foot_box(SafeRowKind::TermX, SafeRowKind::TermY, N, state(pred_.cp, N), L_.foot_at(N));
+  // (7.54) the capture point at the last constrained sample i in the foot on
+  // the ground then (its box shrunk as the CoP's).
+  void write_terminal(int i) {
+    write_foot_box(SafeRowKind::TermX, SafeRowKind::TermY, i, state(pred_.cp, i), L_.foot_at(i));
   }
 
   const RobotParams& R_;
@@ -338,14 +362,21 @@ double nonlinear_violation(const RobotParams& robot, const SafeLayout& layout, c
   const double hl = 0.5 * robot.foot_length, hw = 0.5 * robot.foot_width;
   double worst = 0.0;
   for (int j = 1; j <= J; ++j) worst = std::max(worst, std::abs(yaw(j) - yaw(j - 1)) - in.max_relative_rotation);
+  const int horizon = in.active_horizon > 0 ? in.active_horizon : N;
   for (int i = 1; i <= N; ++i) {
+    if (in.max_jerk > 0.0) {
+      const double jx = pred.acc.value(i, in.x0x, ax, tau) - pred.acc.value(i - 1, in.x0x, ax, tau);
+      const double jy = pred.acc.value(i, in.x0y, ay, tau) - pred.acc.value(i - 1, in.x0y, ay, tau);
+      worst = std::max(worst, std::max(std::abs(jx), std::abs(jy)) / tau - in.max_jerk);
+    }
+    if (i > horizon) continue;
     const int j = layout.foot_at(i);
     const bool left = side(j) == Side::Left;
     const Vec2 c = at(pred.pos, i);
     worst = std::max(worst, outside_box(local(at(pred.cop, i), j), hl, -hw, hw));
     worst = std::max(worst, outside_box(local(c, j), 0.5 * robot.stride_L, left ? -robot.stride_W : 0.0,
                                         left ? 0.0 : robot.stride_W));
-    if (i == N && in.terminal) worst = std::max(worst, outside_box(local(at(pred.cp, i), j), hl, -hw, hw));
+    if (i == horizon && in.terminal) worst = std::max(worst, outside_box(local(at(pred.cp, i), j), hl, -hw, hw));
     if (j >= 1 && layout.foot_at(i - 1) == j - 1) {
       // (7.11c) and the corners of foot j beyond the edge of foot j-1 plus d0.
       const double sign = side(j - 1) == Side::Left ? -1.0 : 1.0;
@@ -357,11 +388,6 @@ double nonlinear_violation(const RobotParams& robot, const SafeLayout& layout, c
           const Vec2 corner = foot[static_cast<std::size_t>(j)] + cx * ex + cy * ey;
           worst = std::max(worst, hw + robot.d0 - sign * local(corner, j - 1).y());
         }
-    }
-    if (in.max_jerk > 0.0) {
-      const double jx = pred.acc.value(i, in.x0x, ax, tau) - pred.acc.value(i - 1, in.x0x, ax, tau);
-      const double jy = pred.acc.value(i, in.x0y, ay, tau) - pred.acc.value(i - 1, in.x0y, ay, tau);
-      worst = std::max(worst, std::max(std::abs(jx), std::abs(jy)) / tau - in.max_jerk);
     }
     for (const SafePerson& m : in.people)
       worst = std::max(worst, m.d0 + m.dv * i * tau - (c - (m.position + i * tau * m.velocity)).norm());

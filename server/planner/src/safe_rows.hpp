@@ -92,6 +92,9 @@ struct SafeRowsInput {
   double max_relative_rotation = 0.0;  ///< |theta_j - theta_{j-1}| bound, rad
   double max_jerk = 0.0;         ///< |(a_i - a_{i-1}) / tau| bound per axis, m/s^3; 0 = none
   bool terminal = true;          ///< (7.54): xi_N in the last foot
+  int active_horizon = 0;        ///< samples constrained (the deferrable stop's shorter horizon):
+                                 ///< the rows of later samples are free, but for the jerk bound; 0 = N.
+                                 ///< (7.54) applies at the last constrained sample
   std::vector<SafePerson> people;
   std::vector<SampleHalfspace> obstacles;  ///< n . c_i >= offset per sample 1..N (index i), or empty
 };
@@ -125,8 +128,12 @@ struct SafeLayout {
   SafeLayout(int N, int samples_per_step, int elapsed);
   int future_feet() const { return foot_at(N); }  ///< J
   int num_variables() const { return 2 * N + 2 * future_feet(); }
-  /// Foot on the ground at sample i (0 = support foot).
+  /// Foot on the ground at sample i (0 = support foot): floor((elapsed + i)
+  /// / N_s), never below 0 (a negative `elapsed` keeps the support foot
+  /// longer than one step).
   int foot_at(int i) const;
+  /// Number of samples 1..N on foot j.
+  int samples_on(int j) const;
   int acc_var(int i, int axis) const { return axis * N + (i - 1); }  ///< a_i, i = 1..N
   int foot_var(int j, int axis) const { return 2 * N + axis * future_feet() + (j - 1); }  ///< s0_j, j = 1..J
 };

@@ -54,6 +54,22 @@ std::string stop_reason(const solver::Result& r, const solver::Settings& setting
   return m.str();
 }
 
+// SqpStats of a fixed-timing solve: one Newton iteration, its active-set
+// changes and their lower bound from the guess (activations_needed).
+void fixed_sqp_stats(SqpStats& st, const HierarchySolver& hs, const solver::Result& r) {
+  st = SqpStats{};
+  st.method = "fixed";
+  st.termination = "fixed";
+  st.newton_iterations = 1;
+  st.first_feasible_iteration = hs.builder().level_violation(r.x, 0) <= kViolationTolerance ? 1 : -1;
+  st.relaxed = st.first_feasible_iteration < 0;
+  st.factorizations = static_cast<std::uint32_t>(r.info.active_set_changes);
+  st.factorization_lower_bound =
+      activations_needed(hs.warm_guess() == WarmGuess::Cold ? nullptr : &hs.warm_set(), r.active_set);
+  st.qp_ms = r.info.solve_time_s * 1e3;
+  st.total_ms = st.qp_ms;
+}
+
 }  // namespace
 
 std::string Strategies::why_stopped(const solver::Result& r) const {
@@ -104,12 +120,71 @@ HierarchySolver& Strategies::solver_for(Hierarchy h, int person_slots) {
     // collision (false alarms 21 -> 62 of 100 crowds, first alarms long
     // before the failure: figure 8.1's anticipation no longer saturating
     // at H).
-    PlannerConfig c = cfg_;
-    if (h == Hierarchy::TimeMitigation && hierarchy_of(cfg_.strategy) == Hierarchy::PassiveSafety)
-      c.mpc.terminal_rest = false;
-    it = solvers_.emplace(h, std::make_unique<HierarchySolver>(c, h, person_slots)).first;
+    it = solvers_.emplace(h, std::make_unique<HierarchySolver>(hierarchy_config(h), h, person_slots)).first;
   }
   return *it->second;
+}
+
+PlannerConfig Strategies::hierarchy_config(Hierarchy h) const {
+  PlannerConfig c = cfg_;
+  if (h == Hierarchy::TimeMitigation && hierarchy_of(cfg_.strategy) == Hierarchy::PassiveSafety)
+    c.mpc.terminal_rest = false;
+  return c;
+}
+
+// The nonlinear MPC (docs/safe_sqp.md) when configured, else the
+// fixed-timing solve of `hs`; the plan's SqpStats of the solve either way.
+const solver::Result& Strategies::solve_main(HierarchySolver& hs, PeriodData& data, int active_horizon,
+                                             const SolveClock& now, Plan& plan) {
+  const Hierarchy h = hs.builder().hierarchy();
+  if (!nonlinear_mpc(cfg_)) {
+    const solver::Result& r = hs.solve(data, active_horizon, now);
+    fixed_sqp_stats(plan.sqp, hs, r);
+    return r;
+  }
+  const int slots = hs.builder().person_slots();
+  auto it = sqp_solvers_.find(h);
+  if (it == sqp_solvers_.end() || it->second->problem().person_slots() != slots)
+    it = sqp_solvers_.insert_or_assign(h, std::make_unique<SqpSolver>(hierarchy_config(h), h, slots)).first;
+  SqpSolver& q = *it->second;
+  q.set_work_limits(limits_.iterations, limits_.changes);
+  const solver::Result& r = q.solve(data, active_horizon, now, data.follow_tau > 0.0 ? data.follow_tau : cfg_.mpc.tau);
+  plan.sqp = q.stats();
+  return r;
+}
+
+const SqpSolver* Strategies::sqp_of(const HierarchySolver& hs) const {
+  if (!nonlinear_mpc(cfg_)) return nullptr;
+  return sqp_solvers_.at(hs.builder().hierarchy()).get();
+}
+
+const ProblemBuilder& Strategies::main_builder(const HierarchySolver& hs) const {
+  const SqpSolver* q = sqp_of(hs);
+  return q ? q->builder() : hs.builder();
+}
+
+void Strategies::remember_main(HierarchySolver& hs, const solver::Result& r, const SolveClock& now) {
+  if (nonlinear_mpc(cfg_)) sqp_solvers_.at(hs.builder().hierarchy())->remember(now);
+  else hs.remember(r, now);
+}
+
+bool Strategies::main_holds(const HierarchySolver& hs, const Eigen::VectorXd& x) const {
+  const SqpSolver* q = sqp_of(hs);
+  return q ? q->feasible() : hs.builder().level_violation(x, 0) <= kViolationTolerance;
+}
+
+void Strategies::write_main_plan(const HierarchySolver& hs, Plan& plan, const PeriodData& data,
+                                 const Eigen::VectorXd& x, const RobotState& s, int horizon) {
+  if (const SqpSolver* q = sqp_of(hs)) q->write_plan(plan, data, s, horizon);
+  else write_plan(plan, hs.builder(), data, physical(hs.builder(), x), s, horizon, cfg_);
+}
+
+void Strategies::write_main_collision_report(const HierarchySolver& hs, Plan& plan, const PeriodData& data,
+                                             const Eigen::VectorXd& x, int horizon) {
+  if (const SqpSolver* q = sqp_of(hs))
+    write_collision_report(plan, q->builder(), q->fixed_data(), physical(q->builder(), x), horizon, q->tau());
+  else
+    write_collision_report(plan, hs.builder(), data, physical(hs.builder(), x), horizon, cfg_.mpc.tau);
 }
 
 const Eigen::VectorXd& Strategies::physical(const ProblemBuilder& b, const Eigen::VectorXd& x) {
@@ -119,6 +194,7 @@ const Eigen::VectorXd& Strategies::physical(const ProblemBuilder& b, const Eigen
 
 SolveOutcome Strategies::solve(const RobotState& s, PeriodData& data, int person_slots, const SolveClock& now,
                                Plan& plan, std::string& detail, Clock::time_point t0) {
+  plan.sqp = SqpStats{};
   Hierarchy h = hierarchy_of(cfg_.strategy);
   // Nobody in view: Hierarchy 3's N collision levels are empty, and the
   // two-level problem {F, O} > objectives has exactly the same solution.
@@ -144,18 +220,18 @@ SolveOutcome Strategies::solve_passive_safety(const RobotState& s, PeriodData& d
       if (stopped.empty()) stopped = "horizon " + std::to_string(Na) + ": " + budget_spent(plan);
       break;
     }
-    const solver::Result& r = hs.solve(data, Na, now);
+    const solver::Result& r = solve_main(hs, data, Na, now, plan);
     add_solve_stats(plan, r, t0);
-    plan.stats.guess_wrong_rows += static_cast<std::uint32_t>(hs.wrong_rows());
+    plan.stats.guess_wrong_rows += nonlinear_mpc(cfg_) ? 0u : static_cast<std::uint32_t>(hs.wrong_rows());
     if (!solved(r)) {
       // Not a safe plan; a shorter horizon may still give one.
       if (stopped.empty()) stopped = "horizon " + std::to_string(Na) + ": " + why_stopped(r);
       continue;
     }
-    if (hs.builder().level_violation(r.x, 0) <= kViolationTolerance) {
-      hs.remember(r, now);
-      plan_source_ = &hs;
-      write_plan(plan, hs.builder(), data, physical(hs.builder(), r.x), s, Na, cfg_);
+    if (main_holds(hs, r.x)) {
+      remember_main(hs, r, now);
+      plan_source_ = sqp_of(hs) ? nullptr : &hs;
+      write_main_plan(hs, plan, data, r.x, s, Na);
       if (Na < N) detail = "horizon shortened to " + std::to_string(Na) + " samples (deferrable stop)";
       if (!stopped.empty()) detail += "; " + stopped;
       return SolveOutcome::SafePlan;
@@ -165,7 +241,7 @@ SolveOutcome Strategies::solve_passive_safety(const RobotState& s, PeriodData& d
     // worst periods' active-set changes halve (docs/performance.md). The
     // last horizon's answer is not remembered: the next period starts from
     // the one before it, or from the last safe plan's solve.
-    if (Na > n_min) hs.remember(r, now);
+    if (Na > n_min) remember_main(hs, r, now);
   }
   // The alarm: how far ahead the collision is, from the hierarchy of time.
   // A diagnosis stopped short of its optimum dates nothing: no report.
@@ -176,12 +252,14 @@ SolveOutcome Strategies::solve_passive_safety(const RobotState& s, PeriodData& d
     detail = stopped.empty() ? diagnosis : stopped + "; " + diagnosis;
     return SolveOutcome::SolverFailed;
   }
-  const solver::Result& r = diag.solve(data, N, now);
+  const SqpStats main_sqp = plan.sqp;  // the counters stay those of the main problem
+  const solver::Result& r = solve_main(diag, data, N, now, plan);
+  plan.sqp = main_sqp;
   add_solve_stats(plan, r, t0);
-  plan.stats.guess_wrong_rows += static_cast<std::uint32_t>(diag.wrong_rows());
+  plan.stats.guess_wrong_rows += nonlinear_mpc(cfg_) ? 0u : static_cast<std::uint32_t>(diag.wrong_rows());
   if (solved(r)) {
-    diag.remember(r, now);
-    write_collision_report(plan, diag.builder(), data, physical(diag.builder(), r.x), N, cfg_.mpc.tau);
+    remember_main(diag, r, now);
+    write_main_collision_report(diag, plan, data, r.x, N);
   } else {
     diagnosis = "collision diagnosis: " + why_stopped(r);
   }
@@ -201,19 +279,22 @@ SolveOutcome Strategies::solve_hierarchy(Hierarchy h, const RobotState& s, Perio
     detail = budget_spent(plan);
     return SolveOutcome::SolverFailed;
   }
-  const solver::Result& r = hs.solve(data, N, now);
+  const solver::Result& r = solve_main(hs, data, N, now, plan);
   add_solve_stats(plan, r, t0);
-  plan.stats.guess_wrong_rows += static_cast<std::uint32_t>(hs.wrong_rows());
+  plan.stats.guess_wrong_rows += nonlinear_mpc(cfg_) ? 0u : static_cast<std::uint32_t>(hs.wrong_rows());
   if (!solved(r)) {
     detail = why_stopped(r);
     return SolveOutcome::SolverFailed;
   }
-  const ProblemBuilder& b = hs.builder();
-  if (!hard_level_holds(b, r.x)) return SolveOutcome::NoSafePlan;
-  hs.remember(r, now);
-  plan_source_ = &hs;
-  write_plan(plan, b, data, physical(b, r.x), s, N, cfg_);
-  write_collision_report(plan, b, data, physical(b, r.x), N, cfg_.mpc.tau);
+  const ProblemBuilder& b = main_builder(hs);
+  // Hierarchy 3: feasibility + obstacles + stop. Hierarchies 4 and 5 relax
+  // feasibility by design; what they must never relax is the obstacle rows.
+  const bool checked = h == Hierarchy::TimeMitigation || h == Hierarchy::Plain;
+  if (checked && !main_holds(hs, r.x)) return SolveOutcome::NoSafePlan;
+  remember_main(hs, r, now);
+  plan_source_ = sqp_of(hs) ? nullptr : &hs;
+  write_main_plan(hs, plan, data, r.x, s, N);
+  write_main_collision_report(hs, plan, data, r.x, N);
   if (h == Hierarchy::Relaxed || h == Hierarchy::CollisionFirst) {
     // These hierarchies trade the robot's feasibility for collisions: say
     // so when the plan does (it may not be walkable: a fall).
@@ -229,17 +310,12 @@ SolveOutcome Strategies::solve_hierarchy(Hierarchy h, const RobotState& s, Perio
   return SolveOutcome::SafePlan;
 }
 
-bool Strategies::hard_level_holds(const ProblemBuilder& b, const Eigen::VectorXd& x) const {
-  // Hierarchy 3: feasibility + obstacles + stop. Hierarchies 4 and 5 relax
-  // feasibility by design; what they must never relax is the obstacle rows.
-  if (b.hierarchy() == Hierarchy::TimeMitigation || b.hierarchy() == Hierarchy::Plain)
-    return b.level_violation(x, 0) <= kViolationTolerance;
-  return true;
-}
-
 Fallback Strategies::fall_back(const RobotState& s, PeriodData& data, int person_slots, const SolveClock& now,
                                Plan& plan) {
-  if (has_last_safe_ && follow_plan(plan, last_safe_, s, cfg_.mpc.tau)) return Fallback::FollowLastSafe;
+  if (has_last_safe_ && follow_plan(plan, last_safe_, s, last_safe_.tau)) {
+    plan.tau = last_safe_.tau;  // its samples' period (the nonlinear MPC's tau)
+    return Fallback::FollowLastSafe;
+  }
   plan_source_ = nullptr;
   if (at_rest(s, cfg_.robot)) {
     // Passive safety at its end: stand still until walking is safe again.

@@ -6,6 +6,7 @@
 
 #include "plan_output.hpp"
 #include "problem.hpp"
+#include "sqp.hpp"
 #include "safewalk/planner/config.hpp"
 #include "safewalk/planner/types.hpp"
 #include "warm_start.hpp"
@@ -58,6 +59,7 @@ class Strategies {
   /// number of person slots; they are rebuilt on their next use).
   void drop_problems() {
     solvers_.clear();
+    sqp_solvers_.clear();
     for (auto& c : continuation_solvers_) c.reset();
     plan_source_ = nullptr;
   }
@@ -106,11 +108,29 @@ class Strategies {
 
  private:
   HierarchySolver& solver_for(Hierarchy h, int person_slots);
+  // The configuration of hierarchy h's problem (the passive-safety
+  // strategies' diagnosis of Hierarchy 3 has no rest state).
+  PlannerConfig hierarchy_config(Hierarchy h) const;
+  // The solve of the period's problem of hs's hierarchy: the nonlinear MPC
+  // (sqp.hpp) when configured, else hs's own; its builder (the fixed-timing
+  // rows of the answer's tau) and its memory for the next period.
+  const solver::Result& solve_main(HierarchySolver& hs, PeriodData& data, int active_horizon,
+                                   const SolveClock& now, Plan& plan);
+  const ProblemBuilder& main_builder(const HierarchySolver& hs) const;
+  void remember_main(HierarchySolver& hs, const solver::Result& r, const SolveClock& now);
+  // The nonlinear MPC's solver of hs's hierarchy (nullptr: fixed timing).
+  const SqpSolver* sqp_of(const HierarchySolver& hs) const;
+  // The answer x of hs's hierarchy can be followed: its hard level holds
+  // (the nonlinear MPC: its nonlinear constraints hold).
+  bool main_holds(const HierarchySolver& hs, const Eigen::VectorXd& x) const;
+  void write_main_plan(const HierarchySolver& hs, Plan& plan, const PeriodData& data, const Eigen::VectorXd& x,
+                       const RobotState& s, int horizon);
+  void write_main_collision_report(const HierarchySolver& hs, Plan& plan, const PeriodData& data,
+                                   const Eigen::VectorXd& x, int horizon);
   SolveOutcome solve_passive_safety(const RobotState& s, PeriodData& data, int person_slots, const SolveClock& now,
                                     Plan& plan, std::string& detail, Clock::time_point t0);
   SolveOutcome solve_hierarchy(Hierarchy h, const RobotState& s, PeriodData& data, int person_slots,
                                const SolveClock& now, Plan& plan, std::string& detail, Clock::time_point t0);
-  bool hard_level_holds(const ProblemBuilder& b, const Eigen::VectorXd& x) const;
   bool stand_still(const RobotState& s, PeriodData& data, int person_slots, const SolveClock& now, Plan& plan);
   // A stop from `s` ignoring people (or respecting them), solved by `hs`
   // into `plan`; false with the reason in `why` when the solve or the hard
@@ -132,6 +152,7 @@ class Strategies {
 
   PlannerConfig cfg_;
   std::map<Hierarchy, std::unique_ptr<HierarchySolver>> solvers_;
+  std::map<Hierarchy, std::unique_ptr<SqpSolver>> sqp_solvers_;  // the nonlinear MPC's, when configured
   // Hierarchy 1, for the stopping continuations, one per StopPeople.
   std::array<std::unique_ptr<HierarchySolver>, kNumStopPeople> continuation_solvers_;
   // The solver whose memory is the solve of the period's plan (the new

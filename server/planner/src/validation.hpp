@@ -46,12 +46,14 @@ inline std::string validate_state(const RobotState& s, const PlannerConfig& c) {
   // The current step may last longer than T (a robot settling or holding
   // still keeps its support foot); what the schedule needs is the time left
   // on this foot: at least one period, at most a step beyond the horizon.
+  // With a variable tau (Safe SQP) the bounds are those of tau_min and
+  // tau_max (both mpc.tau otherwise).
   const double remaining = s.support.duration - s.step_elapsed;
-  const double max_remaining = T + (c.mpc.horizon_samples + 1) * c.mpc.tau;
-  if (s.step_elapsed < -1e-9 || s.support.duration <= 0.0 || remaining < c.mpc.tau - 1e-6 ||
+  const double max_remaining = (T + (c.mpc.horizon_samples + 1) * c.mpc.tau) * (c.mpc.tau_max / c.mpc.tau);
+  if (s.step_elapsed < -1e-9 || s.support.duration <= 0.0 || remaining < c.mpc.tau_min - 1e-6 ||
       remaining > max_remaining + 1e-6) {
     m << "state.step_elapsed " << s.step_elapsed << " s with state.support.duration " << s.support.duration
-      << " s leaves " << remaining << " s on the support foot, outside [" << c.mpc.tau << ", " << max_remaining << "] s";
+      << " s leaves " << remaining << " s on the support foot, outside [" << c.mpc.tau_min << ", " << max_remaining << "] s";
     return m.str();
   }
   if (s.support.side != Side::Left && s.support.side != Side::Right) return "state.support.side is not a side";

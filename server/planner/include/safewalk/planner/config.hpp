@@ -78,9 +78,7 @@ struct MpcParams {
   double step_duration() const { return tau * samples_per_step; }
 
   // Safe SQP (docs/safe_sqp.md): the box of the trust region and the bounds
-  // on tau. Parsed, validated and printed; the planner's period does not use
-  // them yet, so a non-zero interval is refused ("not supported yet by this
-  // build"), never silently ignored.
+  // on tau. A non-zero interval makes the period solve the nonlinear MPC.
   double step_duration_interval = 0.0;  ///< N_s dtau: width of the step-duration box, s [0, 1]; 0 = fixed
   double step_rotation_interval = 0.0;  ///< dtheta: width of each foot's yaw box, degrees [0, 60]; 0 = fixed
   double tau_min = 0.1;                 ///< lowest sampling period, s [0.01, 1], <= tau; absent from the file: tau
@@ -96,7 +94,7 @@ struct Weights {
   double jerk = 1e-4;           ///< jerk (smoothness, regularization) [0, 1e8]
   double capture_point = 1e-1;  ///< p_N = xi_N (7.51) as an objective [0, 1e8]
   double comfort = 1.0;         ///< distance >= d_ref from people [0, 1e8]
-  // Safe SQP objectives (7.55) (the thesis gives no weights; unused by this build).
+  // Safe SQP objectives (7.55) (the thesis gives no weights), with a non-zero interval.
   double duration = 1.0;        ///< (tau - tau_ref) / tau_ref per sample [0, 1e8]
   double heading = 1.0;         ///< foot yaw along the CoM velocity, per sample of each step [0, 1e8]
 };
@@ -112,12 +110,16 @@ enum class SqpWarmStart : std::uint8_t { Shifted, TwoSteps };
 const char* to_string(SqpWarmStart w);  ///< "shifted", "two_steps"
 
 /// Settings of the SQP iterations (used when an interval of MpcParams is
-/// not zero; not by this build).
+/// not zero). SqpMethod::LineSearch is refused: not built yet.
 struct SqpParams {
   SqpMethod method = SqpMethod::Safe;
   double tolerance = 1e-6;          ///< eps of Algorithms 2 and 3 (feasibility, step size) (0, 1e-2]
   int max_iterations = 10;          ///< Newton iterations per problem (K) [1, 1000]
   SqpWarmStart warm_start = SqpWarmStart::Shifted;
+  /// Solve the nonlinear MPC even with both intervals zero (in code only, not
+  /// a file key: the regression test of the formulation against the
+  /// fixed-timing problem).
+  bool always = false;
 };
 
 struct CrowdParams {

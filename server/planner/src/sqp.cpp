@@ -1,0 +1,308 @@
+#include "sqp.hpp"
+
+#include "plan_output.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace safewalk::planner {
+namespace {
+
+constexpr double kMsPerSecond = 1e3;
+constexpr double kDegrees = M_PI / 180.0;
+// Algorithm 3: below this fraction of the configured width the box is a
+// point, the fixed problem of the box's centre (so Safe SQP is never less
+// feasible than fixed timing there).
+constexpr double kCollapseFraction = 1e-3;
+constexpr double kBoxShrink = 0.5;     // the box halves after a rejected iterate
+constexpr double kTimeEpsilon = 1e-9;  // s: a support foot that started later than this is a new one
+constexpr double kTauEpsilon = 1e-15;  // s: a tau this close to the built one is the same
+constexpr int kTwoSteps = 2;           // (8.2): the walk repeats every two physical steps (left, right)
+// m, m/s, m/s^2: the state relative to the support foot (and the reference
+// velocity) of two problems whose guess (8.2)-(8.3) is taken for the other:
+// a guess from a problem that is not the same up to a rotation and a
+// translation can cost more than the shifted one (as in warm_start.cpp).
+constexpr double kPeriodicStateTolerance = 1e-3;
+
+// m: a level-1 violation above this (up to sqp.tolerance) is an iterate of
+// the relaxed QP (6.43), reported relaxed; below it the rows hold to the
+// solver's round-off.
+constexpr double kExactlyHeld = 1e-10;
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return kMsPerSecond * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+bool solved(const solver::Result& r) { return r.info.status == solver::Status::Solved; }
+
+}  // namespace
+
+std::uint32_t activations_needed(const solver::ActiveSet* guess, const solver::ActiveSet& answer) {
+  const auto held = [](solver::Bound b) { return b == solver::Bound::Lower || b == solver::Bound::Upper; };
+  const auto count = [&](const std::vector<std::vector<solver::Bound>>& g,
+                         const std::vector<std::vector<solver::Bound>>& a) {
+    std::uint32_t n = 0;
+    for (std::size_t l = 0; l < a.size(); ++l)
+      for (std::size_t k = 0; k < a[l].size(); ++k) {
+        const solver::Bound before = guess && l < g.size() && k < g[l].size() ? g[l][k] : solver::Bound::Inactive;
+        n += held(a[l][k]) && before != a[l][k];
+      }
+    return n;
+  };
+  return count(guess ? guess->rows : answer.rows, answer.rows) +
+         count(guess ? guess->bounds : answer.bounds, answer.bounds);
+}
+
+namespace {
+}  // namespace
+
+bool nonlinear_mpc(const PlannerConfig& config) {
+  return config.sqp.always || config.mpc.step_duration_interval > 0.0 || config.mpc.step_rotation_interval > 0.0;
+}
+
+SqpSolver::SqpSolver(const PlannerConfig& config, Hierarchy hierarchy, int person_slots)
+    : config_(config),
+      hierarchy_(hierarchy),
+      person_slots_(person_slots),
+      problem_(config, hierarchy, person_slots),
+      solver_(config.solver) {
+  fixed_tau_ = config.mpc.tau;
+  fixed_ = std::make_unique<ProblemBuilder>(config_, hierarchy_, person_slots_);
+  const int J = problem_.footstep_variables();
+  z_ = Eigen::VectorXd::Zero(problem_.num_variables());
+  z_k_ = z_new_ = memory_z_ = z_;
+  box_.theta.assign(static_cast<std::size_t>(J), Interval{});
+  centre_theta_.assign(static_cast<std::size_t>(J), 0.0);
+  memory_theta_ = centre_theta_;
+  two_steps_.resize(static_cast<std::size_t>(kTwoSteps * config.mpc.samples_per_step));
+}
+
+// The centre of the first box: the tau the robot follows, and the yaws of
+// the last accepted answer (shifted by one foot when a step ended since),
+// the support foot's yaw for the feet it did not have.
+void SqpSolver::centre(const PeriodData& data, const SolveClock& now, double centre_tau) {
+  const auto& m = config_.mpc;
+  centre_tau_ = std::clamp(centre_tau, m.tau_min, m.tau_max);
+  const int J = problem_.footstep_variables();
+  const int shift = has_memory_ && now.step_start > memory_step_start_ + kTimeEpsilon ? 1 : 0;
+  double last = data.support.theta;
+  for (int j = 1; j <= J; ++j) {
+    if (m.step_rotation_interval > 0.0 && has_memory_ && j + shift <= J)
+      last = memory_theta_[static_cast<std::size_t>(j + shift - 1)];
+    centre_theta_[static_cast<std::size_t>(j - 1)] = last;
+  }
+}
+
+// The box of `scale` times the configured widths around the iterate z_k_,
+// tau within [tau_min, tau_max]; a point while the rest rows apply (they
+// cannot hold over an interval of tau) and for the feet the horizon does
+// not reach.
+void SqpSolver::box_at(const PeriodData& data, double scale, SqpBox& box) const {
+  const auto& m = config_.mpc;
+  const double tau = z_k_(problem_.tau_var());
+  const bool rest = (m.terminal_rest && hierarchy_ != Hierarchy::Plain) || data.stopping;
+  const double half_tau = rest ? 0.0 : 0.5 * scale * m.step_duration_interval / m.samples_per_step;
+  box.tau = {std::max(m.tau_min, tau - half_tau), std::min(m.tau_max, tau + half_tau)};
+  const double half_theta = 0.5 * scale * m.step_rotation_interval * kDegrees;
+  const int reached = problem_.layout().future_feet();
+  for (int j = 1; j <= problem_.footstep_variables(); ++j) {
+    const double t = z_k_(problem_.theta_var(j));
+    const double h = j <= reached ? half_theta : 0.0;
+    box.theta[static_cast<std::size_t>(j - 1)] = {t - h, t + h};
+  }
+}
+
+// The first iterate: the last answer's accelerations one sample on (the
+// linearization point of the objective), tau and yaws at the centre.
+void SqpSolver::shifted_guess(const PeriodData& data) {
+  (void)data;
+  const int N = problem_.horizon();
+  z_k_.setZero();
+  if (has_memory_)
+    for (int axis = 0; axis < 2; ++axis)
+      for (int i = 1; i <= N; ++i)
+        z_k_(problem_.acc_var(i, axis)) = memory_z_(problem_.acc_var(std::min(i + 1, N), axis));
+  z_k_(problem_.tau_var()) = centre_tau_;
+  for (int j = 1; j <= problem_.footstep_variables(); ++j)
+    z_k_(problem_.theta_var(j)) = centre_theta_[static_cast<std::size_t>(j - 1)];
+}
+
+const ProblemBuilder& SqpSolver::builder_for(double tau, const PeriodData& data) {
+  if (std::abs(tau - fixed_tau_) > kTauEpsilon) {
+    PlannerConfig c = config_;
+    c.mpc.tau = tau;
+    fixed_ = std::make_unique<ProblemBuilder>(c, hierarchy_, person_slots_);
+    fixed_tau_ = tau;
+  }
+  fixed_data_ = data;
+  fixed_data_.step_elapsed = problem_.layout().elapsed * tau;
+  fixed_->build(fixed_data_);
+  return *fixed_;
+}
+
+void SqpSolver::answer_to_fixed(const PeriodData& data) {
+  builder_for(tau(), data);
+  problem_.fixed_timing(z_, x_fixed_);
+  x_fixed_.head(2 * problem_.horizon()) /= config_.mpc.jerk_unit;
+  result_.x = x_fixed_;
+}
+
+const solver::Result& SqpSolver::solve(PeriodData& data, int active_horizon, const SolveClock& now,
+                                       double centre_tau) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto& m = config_.mpc;
+  const double eps = config_.sqp.tolerance;
+  data.active_horizon = active_horizon;
+  period_ = data;
+  const bool zero_width = !(m.step_duration_interval > 0.0 || m.step_rotation_interval > 0.0);
+  centre(data, now, zero_width ? m.tau : centre_tau);
+  // The schedule first (the box needs the feet the horizon reaches).
+  problem_.schedule(data, m.tau);
+  shifted_guess(data);
+  stats_ = SqpStats{};
+  stats_.method = zero_width ? "fixed" : (config_.sqp.method == SqpMethod::Safe ? "safe" : "line_search");
+  result_.info = solver::Info{};
+  feasible_ = false;
+  double scale = 1.0;
+  const int K = zero_width ? 1 : config_.sqp.max_iterations;
+  for (int k = 1; k <= K; ++k) {
+    const bool point = zero_width || scale < kCollapseFraction || k == K;
+    if (point && !zero_width) {
+      // The last resort: the fixed-timing problem of the followed tau, every
+      // foot at the support foot's yaw (so Safe SQP is never less feasible
+      // than fixed timing), linearized there.
+      z_k_(problem_.tau_var()) = centre_tau_;
+      for (int j = 1; j <= problem_.footstep_variables(); ++j) z_k_(problem_.theta_var(j)) = data.support.theta;
+    }
+    box_at(data, point ? 0.0 : scale, box_);
+    problem_.build(data, m.tau, box_, z_k_);
+    const auto tq = std::chrono::steady_clock::now();
+    // Iteration k > 1 starts from iteration k-1's answer; the first from
+    // the last period's (same rows, one sample later) when enabled.
+    const bool two_steps = k == 1 && config_.sqp.warm_start == SqpWarmStart::TwoSteps && two_steps_guess(data);
+    // shifted: the last problem's active set and point as they are
+    const bool warm = k > 1 || two_steps || has_guess_;
+    solver::WarmStart ws{warm ? &guess_set_ : nullptr, warm ? &guess_x_ : nullptr};
+    if (k == 1) {
+      first_guess_valid_ = warm;
+      if (warm) first_guess_ = guess_set_;
+    }
+    const solver::Result& r = solver_.solve(problem_.problem(), ws);
+    if (solved(r)) {
+      guess_set_ = r.active_set;
+      guess_x_ = r.x;
+      has_guess_ = true;
+    }
+    stats_.qp_ms += ms_since(tq);
+    stats_.newton_iterations = static_cast<std::uint32_t>(k);
+    stats_.factorizations += static_cast<std::uint32_t>(r.info.active_set_changes);
+    stats_.factorization_lower_bound = activations_needed(first_guess_valid_ ? &first_guess_ : nullptr, r.active_set);
+    const int iterations = result_.info.iterations + r.info.iterations;
+    const int changes = result_.info.active_set_changes + r.info.active_set_changes;
+    result_.info = r.info;
+    result_.info.iterations = iterations;
+    result_.info.active_set_changes = changes;
+    result_.squared_norm = r.squared_norm;
+    if (!solved(r)) {
+      stats_.termination = "solver";
+      break;
+    }
+    z_new_ = r.x;
+    const double step = (z_new_ - z_k_).norm();
+    z_ = z_new_;
+    // Level 1 holds: the iterate meets the nonlinear constraints on the
+    // whole box (6.33)-(6.35). Relaxed (6.43): accepted only when its
+    // nonlinear violation (6.44) is within eps at its own tau and yaws.
+    const double hard = problem_.level_violation(z_new_, 0);
+    const bool holds = hard <= eps;
+    if (holds || problem_.nonlinear_violation(z_new_) <= eps) {
+      feasible_ = true;
+      stats_.relaxed = hard > kExactlyHeld;
+      stats_.first_feasible_iteration = k;
+      stats_.termination = zero_width ? "fixed" : "feasible";  // section 8.3: the first feasible iterate
+      break;
+    }
+    // Rejected: x_k kept, the box halved around it.
+    scale *= kBoxShrink;
+    if (step <= eps) {
+      stats_.termination = "step";
+      break;
+    }
+    stats_.termination = "max_iterations";
+  }
+  if (zero_width && stats_.first_feasible_iteration < 0) stats_.relaxed = true;
+  answer_to_fixed(data);
+  stats_.total_ms = ms_since(t0);
+  return result_;
+}
+
+void SqpSolver::write_plan(Plan& plan, const PeriodData& data, const RobotState& s, int horizon) const {
+  (void)data;
+  PlannerConfig c = config_;
+  c.mpc.tau = tau();
+  Eigen::VectorXd x;
+  fixed_->physical(result_.x, x);
+  planner::write_plan(plan, *fixed_, fixed_data_, x, s, horizon, c);
+  plan.tau = tau();
+  for (std::size_t j = 1; j < plan.footsteps.size(); ++j)
+    plan.footsteps[j].theta = z_(problem_.theta_var(static_cast<int>(j)));
+}
+
+void SqpSolver::sign(const PeriodData& data, TwoStepsEntry& e) const {
+  const double c = std::cos(data.support.theta), s = std::sin(data.support.theta);
+  const auto local = [&](double x, double y) { return Vec2(c * x + s * y, -s * x + c * y); };
+  const Vec2 p = local(data.x0x(0) - data.support.position.x(), data.x0y(0) - data.support.position.y());
+  const Vec2 v = local(data.x0x(1), data.x0y(1)), a = local(data.x0x(2), data.x0y(2));
+  e.state << p.x(), p.y(), v.x(), v.y(), a.x(), a.y();
+  e.elapsed = problem_.layout().elapsed;
+  const Vec2 r = data.velocity_ref.size() > 1 ? data.velocity_ref[1] : Vec2::Zero();
+  e.velocity_ref = local(r.x(), r.y());
+}
+
+bool SqpSolver::two_steps_guess(const PeriodData& data) {
+  const TwoStepsEntry& then = two_steps_[static_cast<std::size_t>(two_steps_next_)];  // the oldest
+  if (!then.valid || data.anyone_in_view() || then.support.side != data.support.side) return false;
+  for (const SampleHalfspace& h : data.obstacles)
+    if (h.active) return false;
+  TwoStepsEntry now;
+  sign(data, now);
+  if (now.elapsed != then.elapsed || (now.state - then.state).cwiseAbs().maxCoeff() > kPeriodicStateTolerance ||
+      (now.velocity_ref - then.velocity_ref).cwiseAbs().maxCoeff() > kPeriodicStateTolerance)
+    return false;
+  guess_set_ = then.active_set;
+  guess_x_ = then.z;
+  const double turn = data.support.theta - then.support.theta;
+  const double c = std::cos(turn), s = std::sin(turn);
+  const int N = problem_.horizon(), J = problem_.footstep_variables();
+  for (int i = 1; i <= N; ++i) {
+    const double ax = then.z(problem_.acc_var(i, 0)), ay = then.z(problem_.acc_var(i, 1));
+    guess_x_(problem_.acc_var(i, 0)) = c * ax - s * ay;
+    guess_x_(problem_.acc_var(i, 1)) = s * ax + c * ay;
+  }
+  for (int j = 1; j <= J; ++j) {
+    const Vec2 d(then.z(problem_.foot_var(j, 0)) - then.support.position.x(),
+                 then.z(problem_.foot_var(j, 1)) - then.support.position.y());
+    guess_x_(problem_.foot_var(j, 0)) = data.support.position.x() + c * d.x() - s * d.y();
+    guess_x_(problem_.foot_var(j, 1)) = data.support.position.y() + s * d.x() + c * d.y();
+    guess_x_(problem_.theta_var(j)) += turn;
+  }
+  return true;
+}
+
+void SqpSolver::remember(const SolveClock& now) {
+  TwoStepsEntry& e = two_steps_[static_cast<std::size_t>(two_steps_next_)];
+  e.valid = has_guess_;
+  e.active_set = guess_set_;
+  e.z = z_;
+  e.support = problem_.safe_input().support;
+  sign(period_, e);
+  two_steps_next_ = (two_steps_next_ + 1) % static_cast<int>(two_steps_.size());
+  has_memory_ = true;
+  memory_z_ = z_;
+  for (int j = 1; j <= problem_.footstep_variables(); ++j)
+    memory_theta_[static_cast<std::size_t>(j - 1)] = z_(problem_.theta_var(j));
+  memory_step_start_ = now.step_start;
+}
+
+}  // namespace safewalk::planner

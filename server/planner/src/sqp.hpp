@@ -1,0 +1,126 @@
+// safewalk::planner — the nonlinear MPC (7.57) of one hierarchy solved by
+// Safe SQP (Algorithm 3 of N. Bohórquez Dorante, "Design of safe control
+// laws for the locomotion of biped robots", PhD thesis, Université Grenoble
+// Alpes, 2018; docs/safe_sqp.md): its QP at an iterate (sqp_problem.hpp),
+// the trust-region box on (tau, theta), the iterations, the counters of
+// SqpStats. The answer is also given in the fixed-timing variables of
+// ProblemBuilder at the answer's tau, with a ProblemBuilder of that tau, so
+// that the strategies' reports and the plan output read it as a
+// fixed-timing solution of that tau.
+#pragma once
+
+#include "problem.hpp"
+#include "sqp_problem.hpp"
+#include "warm_start.hpp"
+
+#include "safewalk/planner/config.hpp"
+#include "safewalk/planner/types.hpp"
+#include "safewalk/solver/lexls.hpp"
+
+#include <memory>
+#include <vector>
+
+namespace safewalk::planner {
+
+/// Whether the planner solves the nonlinear MPC (a non-zero interval, or
+/// sqp.always) rather than the fixed-timing problem.
+bool nonlinear_mpc(const PlannerConfig& config);
+
+/// The rows and simple bounds held at a bound (lb or ub; equalities are
+/// held from the start) in `answer` and not so in `guess` (nullptr: a cold
+/// start): each is at least one activation, so their count is a lower bound
+/// of the active-set changes of the solves from `guess` to `answer`
+/// (SqpStats::factorization_lower_bound).
+std::uint32_t activations_needed(const solver::ActiveSet* guess, const solver::ActiveSet& answer);
+
+class SqpSolver {
+ public:
+  SqpSolver(const PlannerConfig& config, Hierarchy hierarchy, int person_slots);
+
+  /// Solves the problem of `data` with `active_horizon` constrained samples
+  /// (stored in data.active_horizon; data.step_elapsed counts samples of
+  /// mpc.tau, as the fixed-timing schedule). The box is centred on
+  /// `centre_tau` (the tau the robot follows) and on the yaws remembered of
+  /// the last accepted answer. The returned result's x is in the variables
+  /// of builder() (scaled as ProblemBuilder's), its info the sum of the QPs'
+  /// work and the last QP's status.
+  const solver::Result& solve(PeriodData& data, int active_horizon, const SolveClock& now, double centre_tau);
+
+  /// The answer meets the nonlinear constraints (its hard rows hold, or
+  /// their nonlinear violation (6.44) is within sqp.tolerance).
+  bool feasible() const { return feasible_; }
+  /// The fixed-timing problem at the last answer's tau, built for its data.
+  const ProblemBuilder& builder() const { return *fixed_; }
+  /// The period's data as builder() reads it (the phase in samples of tau()).
+  const PeriodData& fixed_data() const { return fixed_data_; }
+  const SqpProblem& problem() const { return problem_; }
+  const SqpStats& stats() const { return stats_; }
+  /// The last answer (z of SqpProblem) and its tau.
+  const Eigen::VectorXd& answer() const { return z_; }
+  double tau() const { return z_(problem_.tau_var()); }
+
+  /// Writes the plan of the last answer (samples 0..horizon at its tau,
+  /// footsteps with its yaws and durations N_s tau).
+  void write_plan(Plan& plan, const PeriodData& data, const RobotState& s, int horizon) const;
+  /// The next problems' box is centred on this answer's yaws.
+  void remember(const SolveClock& now);
+
+  void set_work_limits(int max_iterations, int max_active_set_changes) {
+    solver_.set_work_limits(max_iterations, max_active_set_changes);
+  }
+
+ private:
+  void centre(const PeriodData& data, const SolveClock& now, double centre_tau);
+  void box_at(const PeriodData& data, double scale, SqpBox& box) const;
+  void shifted_guess(const PeriodData& data);
+  const ProblemBuilder& builder_for(double tau, const PeriodData& data);
+  void answer_to_fixed(const PeriodData& data);
+
+  PlannerConfig config_;
+  Hierarchy hierarchy_;
+  int person_slots_ = 0;
+  SqpProblem problem_;
+  solver::LexLsSolver solver_;
+  std::unique_ptr<ProblemBuilder> fixed_;
+  double fixed_tau_ = 0.0;  // the tau fixed_ is built for
+  PeriodData fixed_data_;   // data with the phase in samples of fixed_tau_
+  PeriodData period_;       // the last solve's data
+  SqpBox box_;
+  double centre_tau_ = 0.0;
+  std::vector<double> centre_theta_;  // per future foot 1..J
+  Eigen::VectorXd z_, z_k_, z_new_, x_fixed_;
+  solver::Result result_;
+  SqpStats stats_;
+  bool feasible_ = false;
+  // The last accepted answer: its yaws and when it was made.
+  bool has_memory_ = false;
+  std::vector<double> memory_theta_;
+  Eigen::VectorXd memory_z_;
+  double memory_step_start_ = 0.0;
+  // sqp.warm_start two_steps, (8.2)-(8.3): the answers of the last 2 N_s
+  // accepted problems, a ring; the oldest is the problem two physical
+  // steps back.
+  struct TwoStepsEntry {
+    bool valid = false;
+    solver::ActiveSet active_set;
+    Eigen::VectorXd z;
+    Footstep support;
+    Eigen::Matrix<double, 6, 1> state;  // the CoM state in the support foot's frame (signature)
+    int elapsed = 0;                    // samples on the support foot
+    Vec2 velocity_ref = Vec2::Zero();   // in the support foot's frame, at sample 1
+  };
+  // The signature of `data`'s problem into e (its state, phase, reference).
+  void sign(const PeriodData& data, TwoStepsEntry& e) const;
+  // Sets guess_set_ and guess_x_ from the problem two steps back, rotated by
+  // the support foot's yaw change (and moved with it); false without one.
+  bool two_steps_guess(const PeriodData& data);
+  std::vector<TwoStepsEntry> two_steps_;
+  int two_steps_next_ = 0;
+  // The QP guess: the last solved QP's active set and point.
+  bool has_guess_ = false;
+  solver::ActiveSet guess_set_, first_guess_;  // the next QP's; the first QP's of the period
+  bool first_guess_valid_ = false;
+  Eigen::VectorXd guess_x_;
+};
+
+}  // namespace safewalk::planner
