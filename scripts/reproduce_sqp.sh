@@ -95,10 +95,16 @@ start=$(date +%s)
 
 # ---- configurations ------------------------------------------------------------
 # print_config FILE OUT: the effective configuration; a refused non-zero
-# interval ("not supported yet") skips the whole reproduction.
+# interval ("not supported yet") skips the whole reproduction, or, with
+# optional=1 set, returns 3 (a part the reproduction can go without).
 print_config() {
   if ! "$server_bin" --config "$1" --print-config > "$2" 2> "$2.err"; then
     if grep -q "not supported yet" "$2.err"; then
+      if [ "${optional:-0}" = 1 ]; then
+        echo "reproduce_sqp: not run: $(head -1 "$2.err")"
+        rm -f "$2" "$2.err"
+        return 3
+      fi
       echo "reproduce_sqp: skipped: this build refuses variable step timing: $(head -1 "$2.err")"
       exit "$SKIP_CODE"
     fi
@@ -127,8 +133,10 @@ derive() {
     mv "$tmp" "$out.tmp"
     shift 2
   done
-  print_config "$out.tmp" "$out"
+  local status=0
+  print_config "$out.tmp" "$out" || status=$?
   rm -f "$out.tmp"
+  return "$status"
 }
 for t in 8.7 8.8 8.9; do
   [ -f "$tables/$t.yaml" ] || fail "no configuration $tables/$t.yaml (table $t)"
@@ -142,8 +150,10 @@ c89_safe=$out_root/configs/8.9-sqp.method_safe.yaml
 c89_ls=$out_root/configs/8.9-sqp.method_line_search.yaml
 derive "$c87" "$c87_fixed" mpc.step_duration_interval 0 mpc.step_rotation_interval 0
 derive "$out_root/configs/8.9.yaml" "$c89_safe" sqp.method safe
-derive "$out_root/configs/8.9.yaml" "$c89_ls" sqp.method line_search
-[ "$(cfg_get "$c89_ls" sqp.method)" = line_search ] || fail "$c89_ls: sqp.method did not take"
+# The line-search baseline (Algorithm 2, figures 8.5 and 8.7) runs when this build has it.
+line_search=1
+optional=1 derive "$out_root/configs/8.9.yaml" "$c89_ls" sqp.method line_search || line_search=0
+[ "$line_search" = 0 ] || [ "$(cfg_get "$c89_ls" sqp.method)" = line_search ] || fail "$c89_ls: sqp.method did not take"
 [ "$(cfg_get "$c87_fixed" mpc.step_duration_interval)" = 0 ] || fail "$c87_fixed: the interval did not take"
 for s in fast_crowd turning_crowd sqp_walk sqp_crowd; do
   [ -f "$scenarios/$s.yaml" ] || fail "no scenario $scenarios/$s.yaml"
@@ -182,9 +192,9 @@ sim_run fig82_variable fast_crowd "$c87"
 sim_run fig82_fixed fast_crowd "$c87_fixed"
 sim_run fig83 turning_crowd "$c88"
 sim_run walk_safe sqp_walk "$c89_safe"
-sim_run walk_line_search sqp_walk "$c89_ls"
+[ "$line_search" = 0 ] || sim_run walk_line_search sqp_walk "$c89_ls"
 sim_run crowd_safe sqp_crowd "$c89_safe"
-sim_run crowd_line_search sqp_crowd "$c89_ls"
+[ "$line_search" = 0 ] || sim_run crowd_line_search sqp_crowd "$c89_ls"
 
 # ---- failure rates in table 8.7's crowd: variable against fixed timing ----------
 n_evals=0
@@ -252,9 +262,9 @@ runs=$out_root/runs
 "$python" scripts/plot_sqp.py fig82 "$runs/fig82_variable.jsonl" "$runs/fig82_fixed.jsonl" -o "$figures/fig_8_2.png"
 "$python" scripts/plot_sqp.py fig83 "$runs/fig83.jsonl" -o "$figures/fig_8_3.png"
 "$python" scripts/plot_sqp.py cumulative "$runs/walk_safe.jsonl" -o "$figures/fig_8_4.png"
-"$python" scripts/plot_sqp.py cumulative "$runs/walk_line_search.jsonl" -o "$figures/fig_8_5.png"
+[ "$line_search" = 0 ] || "$python" scripts/plot_sqp.py cumulative "$runs/walk_line_search.jsonl" -o "$figures/fig_8_5.png"
 "$python" scripts/plot_sqp.py cumulative "$runs/crowd_safe.jsonl" -o "$figures/fig_8_6.png"
-"$python" scripts/plot_sqp.py cumulative "$runs/crowd_line_search.jsonl" -o "$figures/fig_8_7.png"
+[ "$line_search" = 0 ] || "$python" scripts/plot_sqp.py cumulative "$runs/crowd_line_search.jsonl" -o "$figures/fig_8_7.png"
 end=$(date +%s)
 printf '{"crowds": %d, "jobs": %d, "seeds": "%s", "check": %s, "lateral": "%s"}\n' "$crowds" "$jobs" "$seeds" \
   "$([ "$check" != 0 ] && echo true || echo false)" "$lateral_note" > "$out_root/params.json"

@@ -10,6 +10,7 @@
 #   - a single pillar at x = 6, y = -0.55, radius 0.2: 2.05 m free on its left
 #     (y from -0.35 to 1.7), so the robot has to sidestep to y >= 0.15.
 # Walls 2.0 m high (above the body's 1.5 m), 0.2 m thick.
+---
 name: corridor
 resolution: 0.05          # m, leaf voxel size
 bounds:                   # m; voxels outside are dropped
@@ -26,3 +27,4 @@ obstacles:
   - {type: pillar, name: p2,       center: [6.0, -0.55], radius: 0.2, height: 2.0}
   - {type: pillar, name: p3 left,  center: [9.0,  1.0], radius: 0.2, height: 2.0}
   - {type: pillar, name: p3 right, center: [9.0, -1.0], radius: 0.2, height: 2.0}
+...

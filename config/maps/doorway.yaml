@@ -7,6 +7,7 @@
 # wide (y in [-0.9, 0.9]), is in the dividing wall at x = 4, on its way.
 # With a body radius of 0.5 m the robot's centre has 0.8 m of lateral room in
 # the door. A box (a cabinet) stands in room 2 out of the straight line.
+---
 name: doorway
 resolution: 0.05
 bounds:
@@ -27,3 +28,4 @@ obstacles:
     gap_center: [4.0, 0.0]   # on the wall
     gap_width: 1.8           # m
   - {type: box, name: cabinet, min: [7.0, 1.6, 0.0], max: [8.0, 2.6, 1.2]}
+...

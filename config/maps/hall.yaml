@@ -7,6 +7,7 @@
 # thick outside that, 2.5 m high). Pillars of radius 0.3 m in two rows at
 # y = -4 and y = 4, every 6 m along x, and one square column at the centre.
 # The robot starts near (2, 0) facing +x.
+---
 name: hall
 resolution: 0.05
 bounds:
@@ -27,3 +28,4 @@ obstacles:
   - {type: pillar, center: [18.0, 4.0], radius: 0.3, height: 2.5}
   - {type: pillar, center: [24.0, 4.0], radius: 0.3, height: 2.5}
   - {type: box, name: central column, center: [15.0, 0.0, 1.25], size: [0.6, 0.6, 2.5]}
+...

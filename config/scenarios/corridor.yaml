@@ -1,5 +1,6 @@
 # Walk down a 14 m corridor between pillars (config/maps/corridor.yaml) to a
 # goal at the far end, and stop there (a goal_reached event). No crowd.
+---
 name: corridor
 duration: 45.0            # s: 12 m at <= 0.5 m/s, a sidestep, and the stop
 seed: 1
@@ -11,3 +12,4 @@ goal:
   mode: position
   position: [12.0, 0.0]   # m, near the far wall (x = 14)
   max_speed: 0.5          # m/s
+...

@@ -2,6 +2,7 @@
 # path or walk towards it, one at a time: the planner slows down, lets them
 # pass or steps aside, and reaches the goal (the default scenario of
 # scripts/demo). Explicit people: position [m], velocity [m/s], radius [m].
+---
 name: crossing
 duration: 30.0            # s: 8 m at <= 0.5 m/s, the waits, and the stop
 seed: 1
@@ -24,3 +25,4 @@ perception:
   range: 10.0
   position_uncertainty: -1
   velocity_uncertainty: -1
+...

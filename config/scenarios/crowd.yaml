@@ -1,5 +1,6 @@
 # 16 people walking against the robot at 0.5 m/s (thesis table 8.4): the
 # robot tracks 0.5 m/s along x through them for 20 s, or until a failure.
+---
 name: crowd
 duration: 20.0            # s
 seed: 7
@@ -21,3 +22,4 @@ perception:
   range: 10.0             # m (the planner's D_fov applies on top)
   position_uncertainty: -1   # -1: not given, the server's D_p is used
   velocity_uncertainty: -1
+...

@@ -1,5 +1,6 @@
 # A 20 s walk on free ground at 0.3 m/s along x (no crowd, no map).
 # Format: sim/include/safewalk/sim/scenario.hpp. Units SI.
+---
 name: demo
 duration: 20.0          # s
 seed: 1
@@ -11,3 +12,4 @@ goal:
   velocity: [0.3, 0.0]  # m/s, world frame
 perception:
   range: 10.0           # m
+...

@@ -3,6 +3,7 @@
 # way through the same door, others cross or stand. (Inattentive people walk
 # through walls: the simulated crowd knows no map, assumption 6.) Walls are hard constraints in every strategy;
 # people are handled by the strategy.
+---
 name: doorway_crowd
 duration: 30.0            # s
 seed: 3
@@ -26,3 +27,4 @@ perception:
   range: 10.0
   position_uncertainty: -1
   velocity_uncertainty: -1
+...

@@ -2,6 +2,7 @@
 # walking against the robot at 1.5 m/s, twice the robot's top speed at 0.8 s
 # steps; with config/tables/8.7.yaml the robot may shorten its steps to get
 # out of their way. It tracks 0.5 m/s along x for 20 s, or until a failure.
+---
 name: fast_crowd
 duration: 20.0            # s
 seed: 87
@@ -23,3 +24,4 @@ perception:
   range: 10.0             # m (the planner's D_fov applies on top)
   position_uncertainty: -1   # -1: not given, the server's D_p is used
   velocity_uncertainty: -1
+...

@@ -1,5 +1,6 @@
 # Walk to a point 5 m ahead and stop there (position goal). The goal is
 # reached when the CoM is within goal.position_tolerance (config) and at rest.
+---
 name: goal_5m
 duration: 25.0          # s: time to get there at <= 0.5 m/s and to stop
 seed: 1
@@ -10,3 +11,4 @@ goal:
   mode: position
   position: [5.0, 0.0]  # m
   max_speed: 0.5        # m/s
+...

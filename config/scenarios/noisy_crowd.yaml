@@ -3,6 +3,7 @@
 # positions and velocities, people missed for a few periods, observations
 # 0.1 s old, and people hidden behind each other. The observations carry
 # the D_p, D_v meant to cover those errors.
+---
 name: noisy_crowd
 duration: 20.0            # s
 seed: 7                   # also seeds the sensor's draws (their own stream)
@@ -32,3 +33,4 @@ perception:
   occlusion: people       # hidden behind a closer person
   occlusion_rays: 5       # lines of sight across each person
   occlusion_fraction: 0.6 # hidden when 3 of 5 are blocked
+...

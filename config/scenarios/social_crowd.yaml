@@ -2,6 +2,7 @@
 # behave like people (docs/crowds.md): the social force model, about one in
 # three walking units a pair or a triple side by side, one unit in ten
 # standing still. The planner still predicts everybody at constant velocity.
+---
 name: social_crowd
 duration: 20.0            # s
 seed: 7
@@ -30,3 +31,4 @@ perception:
   range: 10.0             # m (the planner's D_fov applies on top)
   position_uncertainty: -1   # -1: not given, the server's D_p is used
   velocity_uncertainty: -1
+...

@@ -1,7 +1,8 @@
 # Safe SQP against the line-search SQP among people (thesis table 8.9,
 # figures 8.6-8.7): 10 people walking against the robot at 0.5 m/s (the
-# crowd of table 8.4, smaller), with config/tables/8.9.yaml or
-# 8.9_line_search.yaml. The robot tracks 0.5 m/s along x for 20 s.
+# crowd of table 8.4, smaller), with config/tables/8.9.yaml (sqp.method safe
+# or line_search). The robot tracks 0.5 m/s along x for 20 s.
+---
 name: sqp_crowd
 duration: 20.0            # s
 seed: 90
@@ -23,3 +24,4 @@ perception:
   range: 10.0             # m (the planner's D_fov applies on top)
   position_uncertainty: -1   # -1: not given, the server's D_p is used
   velocity_uncertainty: -1
+...

@@ -2,6 +2,7 @@
 # walking against the robot at 0.5 m/s, spreading sideways; with
 # config/tables/8.8.yaml the robot may turn its feet to face where it walks.
 # It tracks 0.5 m/s along x for 20 s, or until a failure.
+---
 name: turning_crowd
 duration: 20.0            # s
 seed: 88
@@ -23,3 +24,4 @@ perception:
   range: 10.0             # m (the planner's D_fov applies on top)
   position_uncertainty: -1   # -1: not given, the server's D_p is used
   velocity_uncertainty: -1
+...

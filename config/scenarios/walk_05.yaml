@@ -3,6 +3,7 @@
 # CoM crosses its kinematic region (7.11b) in the 7 sampling intervals of a
 # step, which caps the mean speed near 0.43 m/s (docs/planner.md, "The speed
 # cap"): expect it to walk at that cap.
+---
 name: walk_05
 duration: 20.0          # s
 seed: 1
@@ -12,3 +13,4 @@ robot:
 goal:
   mode: velocity
   velocity: [0.5, 0.0]  # m/s
+...

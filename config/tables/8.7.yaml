@@ -8,6 +8,7 @@
 
 # Safe navigation strategy (chapter 4): emergency_stop | deferrable_stop |
 # mitigation | mitigation_relaxed | collision_first. --strategy overrides.
+---
 strategy: mitigation
 
 # OctoMap of static obstacles (.bt/.ot); empty = none. --map overrides.
@@ -100,3 +101,4 @@ solver:
                              # a robot's real-time budget per solve, e.g. 0.005
   regularization: 0.0        # damping lambda of (5.17); 0 = none (the jerk objective regularizes) [0, 1]
   identification_weight: 1.0e-6  # two-level problems start with their weighted form (docs/solver.md); 0 = off [0, 1)
+...

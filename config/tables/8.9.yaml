@@ -3,13 +3,15 @@
 # Université Grenoble Alpes, 2018, table 8.9, figures 8.4-8.7): N_s dtau =
 # 80 ms, dtheta = 30 degrees, eps = 1e-6, the active set of two steps ago as
 # the warm start (8.2)-(8.3); tau in [0.05, 0.15] s. This file: Safe SQP
-# (Algorithm 3); 8.9_line_search.yaml: the baseline. Scenarios:
+# (Algorithm 3); the baseline is this file with sqp.method line_search
+# (scripts/reproduce_sqp.sh derives it). Scenarios:
 # config/scenarios/sqp_walk.yaml (no people), sqp_crowd.yaml (10 people).
 # Every other key is the thesis's tables 8.1-8.2 (config/server.yaml); the
 # crowd of the experiment is a scenario. Read strictly, as config/server.yaml.
 
 # Safe navigation strategy (chapter 4): emergency_stop | deferrable_stop |
 # mitigation | mitigation_relaxed | collision_first. --strategy overrides.
+---
 strategy: mitigation
 
 # OctoMap of static obstacles (.bt/.ot); empty = none. --map overrides.
@@ -102,3 +104,4 @@ solver:
                              # a robot's real-time budget per solve, e.g. 0.005
   regularization: 0.0        # damping lambda of (5.17); 0 = none (the jerk objective regularizes) [0, 1]
   identification_weight: 1.0e-6  # two-level problems start with their weighted form (docs/solver.md); 0 = off [0, 1)
+...

@@ -72,16 +72,22 @@ TEST(files, AScenarioWhoseLastKeyLostItsBlockIsRefused) {
 }
 
 TEST(files, EveryLineEndCutOfAFramedScenarioIsRefused) {
-  const std::string body = read_text(kScenario);
-  ASSERT_FALSE(body.empty()) << kScenario;
-  const std::string framed = "---\n" + body + "...\n";
-  // The whole framed file is the same scenario as the unframed one.
-  const auto plain = safewalk::sim::load_scenario(kScenario);
-  const auto whole = safewalk::sim::load_scenario(scratch_file("framed.yaml", framed));
-  EXPECT_EQ(whole.name, plain.name);
-  EXPECT_EQ(whole.duration, plain.duration);
-  EXPECT_EQ(whole.people.size(), plain.people.size());
-  EXPECT_EQ(whole.goals.size(), plain.goals.size());
+  // The shipped files are framed by '---' ... '...', so that a cut at a line
+  // end is told from a whole file; the same scenario unframed is not.
+  const std::string framed = read_text(kScenario);
+  ASSERT_FALSE(framed.empty()) << kScenario;
+  ASSERT_NE(framed.find("\n---\n"), std::string::npos) << kScenario << " is not framed";
+  ASSERT_EQ(framed.substr(framed.size() - 4), "...\n") << kScenario << " is not framed";
+  std::string body = framed;
+  body.erase(body.find("\n---\n") + 1, 4);
+  body.erase(body.size() - 4);
+  // The whole unframed file is the same scenario as the framed one.
+  const auto shipped = safewalk::sim::load_scenario(kScenario);
+  const auto plain = safewalk::sim::load_scenario(scratch_file("plain.yaml", body));
+  EXPECT_EQ(plain.name, shipped.name);
+  EXPECT_EQ(plain.duration, shipped.duration);
+  EXPECT_EQ(plain.people.size(), shipped.people.size());
+  EXPECT_EQ(plain.goals.size(), shipped.goals.size());
 
   int framed_refused = 0, plain_refused = 0, framed_cuts = 0, plain_cuts = 0;
   for (const std::string& cut : line_end_cuts(framed)) {
@@ -97,6 +103,7 @@ TEST(files, EveryLineEndCutOfAFramedScenarioIsRefused) {
   std::printf("[ files ] %s cut at each line end: %d of %d cuts refused unframed, %d of %d framed by '---' ... '...'\n",
               fs::path(kScenario).filename().c_str(), plain_refused, plain_cuts, framed_refused, framed_cuts);
   EXPECT_EQ(framed_refused, framed_cuts);
+  EXPECT_LT(plain_refused, plain_cuts);  // the frame is what tells the cuts
 }
 
 // A pin that does not match: ServerApp refuses it with the map loader's

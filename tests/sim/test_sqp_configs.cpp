@@ -35,8 +35,6 @@ TEST(SqpConfigs, TableConfigurationsLoadWithTheirTiming) {
       {"config/tables/8.7.yaml", 0.04, 0.0, 0.05, 0.15, planner::SqpMethod::Safe, planner::SqpWarmStart::Shifted},
       {"config/tables/8.8.yaml", 0.0, 30.0, 0.1, 0.1, planner::SqpMethod::Safe, planner::SqpWarmStart::Shifted},
       {"config/tables/8.9.yaml", 0.08, 30.0, 0.05, 0.15, planner::SqpMethod::Safe, planner::SqpWarmStart::TwoSteps},
-      {"config/tables/8.9_line_search.yaml", 0.08, 30.0, 0.05, 0.15, planner::SqpMethod::LineSearch,
-       planner::SqpWarmStart::TwoSteps},
   };
   const planner::PlannerConfig defaults;
   for (const Table& t : tables) {
