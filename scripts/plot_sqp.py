@@ -716,7 +716,7 @@ def tables_section(root):
                     pairs.append(results.paired_row("%s, D_p %s, D_v %s: table 8.9 vs fixed" % (strategy, dp, dv), c))
     return (["## Tables 8.5/8.6 with table 8.9's box", "",
              "The crowds of tables 8.5/8.6 (16 people at 0.5 m/s, H = 1.8 s, D_fov = 4 m) walked with the "
-             "fixed-timing configuration and with table 8.9's (80 ms, 30 degrees, Safe SQP), on the same "
+             "configuration of table 8.9 at zero width (fixed timing) and with its box (80 ms, 30 degrees, Safe SQP), on the same "
              "crowds; failure rates with their 95% Wilson interval.", "",
              "| strategy | D_p [m] | D_v [m/s] | thesis (fixed) % | ours, fixed % [95%] | ours, table 8.9 % [95%] "
              "| table 8.9: periods tau [s] |",

@@ -10,7 +10,7 @@
 #   figure 8.3   turning_crowd.yaml with 8.8.yaml;
 #   figures 8.4-8.7  sqp_walk.yaml and sqp_crowd.yaml with 8.9.yaml, sqp.method safe
 #                and line_search;
-#   tables 8.5/8.6  scripts/reproduce_tables.sh with config/server.yaml and with 8.9.yaml
+#   tables 8.5/8.6  scripts/reproduce_tables.sh with 8.9.yaml at zero width (fixed timing) and with 8.9.yaml
 #                (Safe SQP), on the same crowds, compared cell by cell.
 # Derived configurations (one key changed) are the effective configuration of
 # `safewalk-server --config FILE --print-config` with that key rewritten, in DIR/configs/.
@@ -148,8 +148,10 @@ c87_fixed=$out_root/configs/8.7-fixed_timing.yaml
 c88=$out_root/configs/8.8.yaml
 c89_safe=$out_root/configs/8.9-sqp.method_safe.yaml
 c89_ls=$out_root/configs/8.9-sqp.method_line_search.yaml
+c89_fixed=$out_root/configs/8.9-fixed_timing.yaml
 derive "$c87" "$c87_fixed" mpc.step_duration_interval 0 mpc.step_rotation_interval 0
 derive "$out_root/configs/8.9.yaml" "$c89_safe" sqp.method safe
+derive "$out_root/configs/8.9.yaml" "$c89_fixed" mpc.step_duration_interval 0 mpc.step_rotation_interval 0
 # The line-search baseline (Algorithm 2, figures 8.5 and 8.7) runs when this build has it.
 line_search=1
 optional=1 derive "$out_root/configs/8.9.yaml" "$c89_ls" sqp.method line_search || line_search=0
@@ -241,7 +243,7 @@ table_run() {  # OUT CONFIG
     scripts/reproduce_tables.sh "$crowds" "$jobs" > "$1.log" 2>&1 || fail "scripts/reproduce_tables.sh $1: $(tail -1 "$1.log")"
 }
 echo "== tables 8.5/8.6: fixed timing, table 8.9"
-table_run "$out_root/tables_fixed" config/server.yaml  # what scripts/reproduce_tables.sh runs
+table_run "$out_root/tables_fixed" "$c89_fixed"  # the same configuration at zero width
 table_run "$out_root/tables_8.9" "$c89_safe"
 mkdir -p "$out_root/tables_paired"
 for strategy in $strategies; do

@@ -3,7 +3,8 @@
 # Université Grenoble Alpes, 2018, table 8.7, figure 8.2): N_s dtau = 40 ms,
 # no rotation; tau in [0.05, 0.15] s (steps of 0.4-1.2 s; the thesis gives no
 # bound). Crowd: config/scenarios/fast_crowd.yaml (16 people at -1.5 m/s).
-# Every other key is the thesis's tables 8.1-8.2 (config/server.yaml); the
+# Every other key is the thesis's tables 8.1-8.2 (config/server.yaml) but
+# mpc.terminal_rest (the terminal constraint (7.54) of (7.57)); the
 # crowd of the experiment is a scenario. Read strictly, as config/server.yaml.
 
 # Safe navigation strategy (chapter 4): emergency_stop | deferrable_stop |
@@ -34,7 +35,7 @@ mpc:                   # table 8.2
   samples_per_step: 8  # N_s; step duration N_s * tau = 0.8 s (fixed step duration) [1, 100]
   horizon_samples: 18  # N; horizon H = N * tau = 1.8 s (table 8.4) [2, 200]
   min_horizon_samples: 8  # N_min of the deferrable stop (4.27) [1, horizon_samples]
-  terminal_rest: true  # "stop at the end" (x_N in T_Omega) of Hierarchies 1, 3, 4, 5 while someone is in view: at rest (c_dot_N = c_ddot_N = 0) at the end of the horizon, not only capturable (7.54); with nobody in view, (7.54) only
+  terminal_rest: false  # the MPC (7.57) of section 8.3: capturable at the end (7.54), not at rest; at rest the tau box is a point whenever someone is in view (docs/safe_sqp.md)
   max_jerk: 0.0        # m/s^3 per axis, hard bounds of level 1 (7.58h); 0 = unbounded (section 8.2 gives no value) [0, 1e4]
   jerk_unit: 10.0      # m/s^3, unit of the jerk variables inside the solver (scaling only) [1e-3, 1e4]
   reach_speed: 2.0     # m/s, bound on the CoM speed (peaks seen: 0.9): rows of people out of reach are left out; 0 = keep all [0, 10]
