@@ -100,6 +100,7 @@ void print_summary(const std::string& summary_text, const std::string& dir,
 
 constexpr int kMaxJobs = 1024;        // more worker threads than any machine here has cores
 constexpr int kMaxCrowds = 10000000;  // 10^7 crowds: far beyond any evaluation (100 in the thesis)
+constexpr double kMaxLateralStd = 5.0;  // m/s: a wider spread of sideways speeds is not people walking
 
 // --shard I/K: two integers, 0 <= I < K; "" when valid, else why not.
 std::string shard_error(const std::string& shard, int* index = nullptr, int* count = nullptr) {
@@ -239,6 +240,9 @@ Commands add_options(CLI::App& app, Options& o) {
       ->check(CLI::Validator(seed_error, "UINT64"));
   app.add_option("--persons", p.persons, "people per crowd M")->capture_default_str();
   app.add_option("--crowd-speed", p.crowd_speed, "crowd speed V along -x, m/s")->capture_default_str();
+  app.add_option("--lateral-std", p.lateral_std, "standard deviation of the people's speeds along y, m/s")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, kMaxLateralStd));
   app.add_option("--horizon", p.horizon, "horizon H, s (N = round(H / tau))")->capture_default_str();
   app.add_option("--fov", p.fov, "field of view D_fov, m")->capture_default_str();
   app.add_option("--dp", p.position_uncertainty, "position uncertainty D_p, m")->capture_default_str();

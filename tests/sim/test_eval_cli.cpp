@@ -5,9 +5,12 @@
 #include "checker_util.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 using namespace safewalk::sim::testing;
 
@@ -38,6 +41,7 @@ TEST(EvalCli, BadFlagsExit2BeforeAnyCrowdRuns) {
            {"--jobs 100000", "--jobs: Value 100000 not in range"},
            {"--jobs two", "--jobs"},
            {"--crowds 0", "--crowds: Value 0 not in range"},
+           {"--lateral-std -0.1", "--lateral-std: Value -0.1 not in range"},
            {"--shard 2/2", "--shard: expects I/K with 0 <= I < K, got '2/2'"},
            {"--shard 0/0", "--shard: expects I/K with 0 <= I < K, got '0/0'"},
            {"--shard -1/2", "--shard: expects I/K with 0 <= I < K, got '-1/2'"},
@@ -71,6 +75,36 @@ TEST(EvalCli, ValidEdgeValuesRun) {
   const auto r = eval((dir / "e").string(), "--seed 18446744073709551615 --jobs 1 --shard 0/1");
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(std::filesystem::exists(dir / "e" / "runs.csv"));
+}
+
+// --lateral-std reaches the crowd generator: the same seed draws the same
+// standard normals, so the people's speeds along y scale with it (none at
+// 0), and params.json records it.
+TEST(EvalCli, LateralStdSetsTheSpreadOfSidewaysSpeeds) {
+  const auto dir = scratch_dir("eval-cli-lateral");
+  const auto sideways = [&](const std::string& name, const std::string& value) {
+    const auto r = run_command(std::string(SAFEWALK_EVAL_EXE) + " --crowds 3 --persons 2 --duration 0.5 --out '" +
+                               (dir / name).string() + "' --lateral-std " + value);
+    EXPECT_EQ(r.status, 0) << r.output;
+    std::vector<double> vy;
+    std::ifstream crowds(dir / name / "crowds.jsonl");
+    for (std::string line; std::getline(crowds, line);) {
+      const nlohmann::json crowd = nlohmann::json::parse(line);
+      for (const auto& person : crowd.at("people")) vy.push_back(person.at("vy").get<double>());
+    }
+    std::ifstream params(dir / name / "params.json");
+    EXPECT_DOUBLE_EQ(nlohmann::json::parse(params).at("lateral_std").get<double>(), std::stod(value));
+    return vy;
+  };
+  const std::vector<double> none = sideways("none", "0"), base = sideways("base", "0.2"), wide = sideways("wide", "0.4");
+  ASSERT_EQ(base.size(), 6u);  // 3 crowds of 2 people
+  ASSERT_EQ(none.size(), base.size());
+  ASSERT_EQ(wide.size(), base.size());
+  for (std::size_t k = 0; k < base.size(); ++k) {
+    EXPECT_EQ(none[k], 0.0) << k;
+    EXPECT_NE(base[k], 0.0) << k;
+    EXPECT_NEAR(wide[k], 2.0 * base[k], 1e-12) << k;
+  }
 }
 
 TEST(EvalCli, PoolAndCompareTakeEvaluationFoldersAndNameWhatIsWrong) {
