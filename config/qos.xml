@@ -22,10 +22,21 @@
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
 
+    <!-- UDPv4 only: Fast DDS 2.9's shared-memory transport loses the
+         samples sent to a participant killed and started again on the same
+         host (docs/dds.md, "Transports"). -->
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>safewalk_udp</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
+    </transport_descriptors>
+
     <participant profile_name="safewalk_participant">
       <rtps>
         <name>safewalk</name>
-        <!-- Default transports (UDPv4 + shared memory on the same host). -->
+        <userTransports><transport_id>safewalk_udp</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
 

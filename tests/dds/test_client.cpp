@@ -8,6 +8,9 @@
 #include "safewalk/client/json.hpp"
 #include "safewalk/client/node.hpp"
 
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -208,6 +211,22 @@ TEST(dds_client, QosFileResolution) {
   unsetenv("SAFEWALK_QOS_FILE");
   EXPECT_EQ(client::resolve_qos_file(), client::default_qos_file());
   EXPECT_THROW(client::Node(233), client::DdsError);
+}
+
+// The shipped participant talks UDPv4 only: Fast DDS 2.9's shared-memory
+// transport loses the samples sent to a participant that was killed and
+// started again on the same host (its port is reopened as a zombie and the
+// segment the peers still write to is removed), which is the restart every
+// robot must survive (docs/dds.md, "Transports").
+TEST(dds_client, ShippedParticipantUsesUdpOnly) {
+  client::Node node(private_domain_id());
+  const auto& transport = node.participant()->get_qos().transport();
+  EXPECT_FALSE(transport.use_builtin_transports) << "the builtin transports include shared memory";
+  ASSERT_EQ(transport.user_transports.size(), 1u);
+  EXPECT_NE(std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(
+                transport.user_transports.front()),
+            nullptr)
+      << "the one transport is UDPv4";
 }
 
 TEST(dds_client, PlanConversionKeepsEveryField) {
