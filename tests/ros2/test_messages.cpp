@@ -244,6 +244,14 @@ TEST(ros2_messages, diagnostics_carry_the_plan_the_server_and_the_bridge) {
   EXPECT_EQ(value_of(s, "collision_delay"), "7");
   EXPECT_EQ(value_of(s, "goal_fate"), "GOAL_REFUSED");
   EXPECT_EQ(value_of(s, "goal_message"), plan.goal_message());
+  EXPECT_EQ(value_of(s, "tau"), "0.1");
+  EXPECT_EQ(value_of(s, "sqp_method"), "safe");
+  EXPECT_EQ(value_of(s, "sqp_newton_iterations"), "4");
+  EXPECT_EQ(value_of(s, "sqp_first_feasible_iteration"), "2");
+  EXPECT_EQ(value_of(s, "sqp_relaxed"), "true");
+  EXPECT_EQ(value_of(s, "sqp_factorizations"), "17");
+  EXPECT_EQ(value_of(s, "sqp_factorization_lower_bound"), "6");
+  EXPECT_EQ(value_of(s, "sqp_termination"), "feasible");
   EXPECT_EQ(value_of(s, "inputs_skipped"), "<missing inputs_skipped>");  // no server diagnostics heard
   EXPECT_EQ(array.status()[1].name(), "safewalk/robot/ros2_bridge");
   EXPECT_EQ(array.status()[1].level(), dm::DiagnosticStatus_Constants::OK);

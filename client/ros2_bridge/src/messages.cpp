@@ -331,6 +331,15 @@ dm::DiagnosticArray diagnostics(const safewalk::WalkPlan* plan, const safewalk::
     v.push_back(key_value("goal_message", plan->goal_message()));
     v.push_back(key_value("strategy", plan->strategy()));
     v.push_back(key_value("state_seq", text(plan->state_seq())));
+    v.push_back(key_value("tau", text(plan->tau())));
+    const safewalk::SqpStats& sqp = plan->sqp();
+    v.push_back(key_value("sqp_method", sqp.method()));
+    v.push_back(key_value("sqp_newton_iterations", text(sqp.newton_iterations())));
+    v.push_back(key_value("sqp_first_feasible_iteration", text(sqp.first_feasible_iteration())));
+    v.push_back(key_value("sqp_relaxed", sqp.relaxed() ? "true" : "false"));
+    v.push_back(key_value("sqp_factorizations", text(sqp.factorizations())));
+    v.push_back(key_value("sqp_factorization_lower_bound", text(sqp.factorization_lower_bound())));
+    v.push_back(key_value("sqp_termination", sqp.termination()));
   }
   if (server != nullptr) {
     auto& v = planner.values();
