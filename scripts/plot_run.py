@@ -47,6 +47,7 @@ writer), 2 bad usage.
 """
 
 import argparse
+import bisect
 import json
 import math
 import os
@@ -85,7 +86,7 @@ TIME_CMAP = "viridis"      # the tracks' colour against t
 SIDE_COLOUR = {"left": "tab:blue", "right": "tab:green"}
 PERSON_COLOUR = "tab:red"
 HORIZON_COLOUR = "tab:purple"
-TIME_MATCH = 0.5           # a snapshot time picks the step line within TIME_MATCH * tau of it
+TIME_MATCH = 0.5           # share of a period: a time this close beyond the first or last step line is in the run
 
 # gids of the drawn artists (what the tests look up)
 GID_ROBOT = "robot"                  # Circle: the body (robot_radius) at the CoM
@@ -120,13 +121,24 @@ class RunLog:
         self.path, self.header, self.steps, self.events, self.summary = path, header, steps, events, summary
         self.robot = header["robot"]
         self.tau = float(header["tau"])
+        self.step_times = [s["t"] for s in steps]
+
+    def step_tau(self, s):
+        """A step line's own period (run logs of version 3 carry it when a plan
+        was followed; else the header's)."""
+        tau = s.get("tau")
+        return float(tau) if tau is not None else self.tau
 
     def step_at(self, t):
-        """The step line at time t (within TIME_MATCH * tau)."""
-        best = min(self.steps, key=lambda s: abs(s["t"] - t))
-        if abs(best["t"] - t) > TIME_MATCH * self.tau:
-            raise UsageError("t = %g s is outside the run [%g, %g] s" % (t, self.steps[0]["t"], self.steps[-1]["t"]))
-        return best
+        """The step line nearest to time t. The lines are the periods' starts,
+        spaced by each period's own tau: t must lie within TIME_MATCH of the
+        first line's period before it or of the last line's period after it."""
+        first, last = self.steps[0], self.steps[-1]
+        if not first["t"] - TIME_MATCH * self.step_tau(first) <= t <= last["t"] + TIME_MATCH * self.step_tau(last):
+            raise UsageError("t = %g s is outside the run [%g, %g] s" % (t, first["t"], last["t"]))
+        k = bisect.bisect_left(self.step_times, t)
+        near = [self.steps[i] for i in (k - 1, k) if 0 <= i < len(self.steps)]
+        return min(near, key=lambda s: abs(s["t"] - t))
 
     def person_radius(self, p):
         r = p.get("radius", 0.0)

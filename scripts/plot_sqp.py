@@ -317,16 +317,6 @@ def build_fig82(variable, fixed):
 
 # ---- figure 8.3 -----------------------------------------------------------------
 
-def step_near(log, t):
-    """The step line nearest to t; UsageError when t is outside the run. The
-    lines are the periods' starts, spaced by each period's own tau (plot_run's
-    step_at matches within a share of the header's tau)."""
-    first, last = log.steps[0]["t"], log.steps[-1]["t"]
-    if not first - TIME_EPS <= t <= last + TIME_EPS:
-        raise UsageError("t = %g s is outside the run [%g, %g] s" % (t, first, last))
-    return min(log.steps, key=lambda s: abs(s["t"] - t))
-
-
 def default_snapshot_times(log):
     t0, t1 = log.steps[0]["t"], log.steps[-1]["t"]
     return [t0 + (k + 1) * (t1 - t0) / (SNAPSHOT_COUNT + 1) for k in range(SNAPSHOT_COUNT)]
@@ -344,7 +334,7 @@ def build_fig83(log, times=None):
     plot_run.GID_SNAPSHOT, in the order of `times`."""
     plot_run.publication_style()
     times = times or default_snapshot_times(log)
-    steps = [step_near(log, t) for t in times]
+    steps = [log.step_at(t) for t in times]
     ncols = min(len(steps), plot_run.SNAPSHOT_COLUMNS)
     nrows = int(math.ceil(len(steps) / float(ncols)))
     fig = plt.figure(figsize=(FIGURE_WIDTH, 2.6 + nrows * 3.4 + PANEL_HEIGHT), constrained_layout=True)
@@ -759,7 +749,7 @@ def main(argv=None):
             log = read_v3(args.log)
             if args.snapshots is not None:
                 for t in args.snapshots:
-                    step_near(log, t)  # a bad time before drawing anything
+                    log.step_at(t)  # a bad time before drawing anything
             save(build_fig83(log, args.snapshots), args.output, "figure 8.3")
         elif args.command == "cumulative":
             save(build_cumulative([read_v3(path) for path in args.logs]), args.output,

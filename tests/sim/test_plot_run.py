@@ -85,6 +85,21 @@ class PlotRunTest(unittest.TestCase):
         self.assertAlmostEqual(width, robot["foot_width"], delta=GEOMETRY)
         self.assertLess(angle_diff(heading, foot["theta"]), GEOMETRY)
 
+    def test_a_time_picks_the_nearest_step_line_whatever_each_period_lasts(self):
+        # Periods of 0.15, 0.05 and 0.15 s (Safe SQP's tau* changes from plan
+        # to plan): a time falls to the nearest period start, and up to half
+        # the last period beyond the last line.
+        steps = [dict(s, t=t, tau=tau) for s, t, tau in
+                 zip(self.steps[:3], (1.0, 1.15, 1.2), (0.15, 0.05, 0.15))]
+        log = plot_run.RunLog(LOG, self.header, steps, [], None)
+        self.assertEqual(log.step_at(1.07)["t"], 1.0)
+        self.assertEqual(log.step_at(1.08)["t"], 1.15)
+        self.assertEqual(log.step_at(1.19)["t"], 1.2)
+        self.assertEqual(log.step_at(1.27)["t"], 1.2)
+        for outside in (1.0 - 0.08, 1.2 + 0.08):
+            with self.assertRaisesRegex(plot_run.UsageError, "outside the run"):
+                log.step_at(outside)
+
     def test_the_log_has_a_preview_to_draw(self):
         self.assertGreaterEqual(self.header["version"], 2)  # 2: the preview; 3 adds tau and sqp
         with_preview = [s for s in self.steps if len(s["plan_footsteps"]) > 1 and s["horizon"]]
