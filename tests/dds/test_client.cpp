@@ -10,14 +10,17 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <sys/wait.h>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <condition_variable>
+#include <csignal>
 #include <cstdlib>
 #include <map>
 #include <mutex>
+#include <thread>
 
 using namespace std::chrono_literals;
 namespace client = safewalk::client;
@@ -40,6 +43,54 @@ TEST(PrivateDomain, ClaimsAreDistinctHeldAndStable) {
     EXPECT_NE(::flock(fd, LOCK_EX | LOCK_NB), 0) << "domain " << id << " is not held";
     ::close(fd);
   }
+}
+
+// A process the test started keeps the test's domain claimed after the test
+// died: a "test" claims a domain, starts a long-lived "server" and exits; the
+// domain stays held while the server lives and is free once it is gone.
+TEST(PrivateDomain, AProcessLeftRunningKeepsTheDomainClaimed) {
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  const pid_t test = ::fork();
+  ASSERT_GE(test, 0);
+  if (test == 0) {
+    ::close(fds[0]);
+    const int id = private_domain_id(97);  // an index no other test of this process claims
+    int exec_fds[2];  // closed by the server's exec: EOF says the server runs "sleep"
+    if (::pipe2(exec_fds, O_CLOEXEC) != 0) ::_exit(1);
+    const pid_t server = ::fork();
+    if (server == 0) {
+      ::close(exec_fds[0]);
+      ::execlp("sleep", "sleep", "30", static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    ::close(exec_fds[1]);
+    char byte = 0;
+    while (::read(exec_fds[0], &byte, 1) > 0) {
+    }
+    const long message[2] = {id, static_cast<long>(server)};
+    const ssize_t written = ::write(fds[1], message, sizeof message);
+    ::_exit(written == static_cast<ssize_t>(sizeof message) ? 0 : 1);
+  }
+  ::close(fds[1]);
+  long message[2] = {0, 0};
+  ASSERT_EQ(::read(fds[0], message, sizeof message), static_cast<ssize_t>(sizeof message));
+  ::close(fds[0]);
+  int status = 0;
+  ASSERT_EQ(::waitpid(test, &status, 0), test);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  const std::string path = "/tmp/safewalk-dds-domain-" + std::to_string(message[0]) + ".lock";
+  const int fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
+  ASSERT_GE(fd, 0) << path;
+  EXPECT_NE(::flock(fd, LOCK_EX | LOCK_NB), 0) << "domain " << message[0] << " was freed while its server lives";
+  ::kill(static_cast<pid_t>(message[1]), SIGKILL);
+  bool freed = false;
+  for (int i = 0; i < 500 && !freed; ++i) {  // the kernel drops the lock as the server's files close
+    freed = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
+    if (!freed) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_TRUE(freed) << "domain " << message[0] << " still held after its server died";
+  ::close(fd);
 }
 
 namespace {

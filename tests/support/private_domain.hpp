@@ -6,7 +6,10 @@
 // the pid alone is not enough: two processes can draw the same id, and then a
 // plan of one test's server answers the other's robot (seen in CI). The id is
 // claimed with an exclusive flock(2) on /tmp/safewalk-dds-domain-<id>.lock,
-// held until the process exits (the kernel drops it even on a crash).
+// held until the process exits (the kernel drops it even on a crash). The
+// lock's descriptor is inherited by the processes the test starts (no
+// O_CLOEXEC): a server left running by a test that died keeps its domain
+// claimed, so the next test cannot draw it and hear that server's plans.
 #pragma once
 
 #include <fcntl.h>
@@ -29,7 +32,7 @@ inline int private_domain_id(int index = 0) {
   for (int k = 0; k < kCount; ++k) {
     const int id = kFirst + (start + k) % kCount;
     const std::string path = "/tmp/safewalk-dds-domain-" + std::to_string(id) + ".lock";
-    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT, 0666);
     if (fd < 0) continue;
     if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {  // kept open: the lock lives as long as we do
       claimed.emplace(index, id);
