@@ -76,7 +76,7 @@ goal:
 sqp:                           # Safe SQP (docs/safe_sqp.md); used when an interval of mpc is not 0
   tolerance: 1.0e-6            # eps of Algorithms 2 and 3 (feasibility, step size) (0, 1e-2]
   max_iterations: 10           # Newton iterations per problem (K) [1, 1000]
-  method: safe                 # safe (Algorithm 3, trust region, feasible iterates); line_search (Algorithm 2) is refused: not built yet
+  method: safe                 # safe (Algorithm 3, trust region, feasible iterates); line_search (Algorithm 2, the baseline: infeasible iterates)
   warm_start: shifted          # shifted (the previous problem's answer) | two_steps (2 N_s problems back, (8.2)-(8.3))
 
 solver:

@@ -8,6 +8,7 @@ add_library(safewalk_planner
   src/problem.cpp
   src/sqp_problem.cpp
   src/sqp.cpp
+  src/line_search_sqp.cpp
   src/crowd_prediction.cpp
   src/warm_start.cpp
   src/static_obstacles.cpp

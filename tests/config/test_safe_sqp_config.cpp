@@ -1,8 +1,8 @@
 // The Safe SQP keys of server.yaml (mpc.step_duration_interval,
 // mpc.step_rotation_interval, mpc.tau_min, mpc.tau_max, weights.duration,
 // weights.heading, the sqp section): defaults that keep the fixed-timing
-// planner, the refusals naming the key (bad ranges, inconsistent bounds, and
-// the choices this build does not implement: sqp.method line_search), and
+// planner, the refusals naming the key (bad ranges, inconsistent bounds,
+// names that are not choices), sqp.method line_search read, and
 // --print-config's text (to_yaml) reading back to the same values.
 #include "config_files.hpp"
 #include "safewalk/planner/config.hpp"
@@ -97,12 +97,14 @@ TEST(config_SafeSqp, NonZeroIntervalsAreAccepted) {
   EXPECT_EQ(c.mpc.tau_max, 0.15);
 }
 
-// The line-search SQP (Algorithm 2) is not built: refused, not ignored.
-TEST(config_SafeSqp, LineSearchIsNotSupportedYet) {
-  const std::string e = refusal_of("line_search", "sqp:\n  method: line_search\n");
-  EXPECT_TRUE(contains(e, "key 'sqp.method': expected 'safe': the line-search SQP (Algorithm 2) is not supported yet"))
-      << e;
-  EXPECT_TRUE(contains(e, "(line 2)")) << e;
+// The line-search SQP (Algorithm 2) is read and validated like Safe SQP.
+TEST(config_SafeSqp, LineSearchIsRead) {
+  const PlannerConfig c = load_config(write_config(
+      "line_search", "mpc: {step_duration_interval: 0.08, tau_min: 0.05, tau_max: 0.15}\nsqp:\n  method: line_search\n"));
+  EXPECT_EQ(c.sqp.method, SqpMethod::LineSearch);
+  EXPECT_EQ(c.mpc.step_duration_interval, 0.08);
+  EXPECT_EQ(c.validate(), "");
+  EXPECT_EQ(load_config(write_config("safe", "sqp:\n  method: safe\n")).sqp.method, SqpMethod::Safe);
 }
 
 TEST(config_SafeSqp, ValidateChecksTheSameInCode) {
@@ -124,8 +126,7 @@ TEST(config_SafeSqp, ValidateChecksTheSameInCode) {
   EXPECT_EQ(c.validate(), "");
   c = PlannerConfig{};
   c.sqp.method = SqpMethod::LineSearch;
-  EXPECT_TRUE(contains(c.validate(), "sqp.method: expected 'safe': the line-search SQP (Algorithm 2) is not supported yet"))
-      << c.validate();
+  EXPECT_EQ(c.validate(), "");
   c = PlannerConfig{};
   c.sqp.max_iterations = 0;
   EXPECT_EQ(c.validate(), "sqp.max_iterations must be in [1, 1000] (got 0)");

@@ -38,3 +38,6 @@ safewalk_add_test(test_planner_sqp SOURCES test_sqp_fixed.cpp LIBS safewalk::pla
 target_include_directories(test_planner_sqp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)
 safewalk_add_test(test_planner_sqp_safe SOURCES test_sqp_safe.cpp LIBS safewalk::planner LABELS planner)
 target_include_directories(test_planner_sqp_safe PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)
+# The line-search SQP baseline (Algorithm 2) and Algorithm 3's trust region with rho (6.42).
+safewalk_add_test(test_planner_sqp_line_search SOURCES test_sqp_line_search.cpp LIBS safewalk::planner LABELS planner)
+target_include_directories(test_planner_sqp_line_search PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)

@@ -37,9 +37,6 @@ constexpr yaml::Name<SqpWarmStart> kSqpWarmStarts[] = {
 // foot), and the largest Newton iteration budget per problem.
 constexpr double kMaxRotationInterval = 60.0;
 constexpr int kMaxSqpIterations = 1000;
-// What a Safe SQP choice the period does not implement gets.
-constexpr const char* kMethodNotSupportedYet =
-    "expected 'safe': the line-search SQP (Algorithm 2) is not supported yet by this build (docs/safe_sqp.md)";
 
 
 template <typename E, std::size_t N>
@@ -182,7 +179,7 @@ std::string sqp_problem(const MpcParams& m, const SqpParams& q) {
   if (m.tau < m.tau_min || m.tau > m.tau_max)
     return "mpc.tau must be in [mpc.tau_min, mpc.tau_max] = [" + number_text(m.tau_min) + ", " + number_text(m.tau_max) +
            "] s (got " + number_text(m.tau) + ")";
-  if (q.method != SqpMethod::Safe) return std::string("sqp.method: ") + kMethodNotSupportedYet;
+  (void)q;  // both methods are built (sqp.cpp, line_search_sqp.cpp)
   return {};
 }
 
@@ -339,7 +336,6 @@ PlannerConfig load_config(const std::string& path, MapPin pin) {
       refuse("mpc", "tau", "expected at most mpc.tau_max = " + number_text(c.mpc.tau_max));
       refuse("mpc", "tau_max", "expected at least mpc.tau = " + number_text(c.mpc.tau));
     }
-    if (c.sqp.method != SqpMethod::Safe) refuse("sqp", "method", kMethodNotSupportedYet);
     doc.finish();
   } catch (const yaml::Error& e) {
     throw ConfigError(e.what());

@@ -16,6 +16,17 @@ constexpr double kDegrees = M_PI / 180.0;
 // feasible than fixed timing there).
 constexpr double kCollapseFraction = 1e-3;
 constexpr double kBoxShrink = 0.5;     // the box halves after a rejected iterate
+// Algorithm 3's trust region (lines 17-31) with rho (6.42): halve below
+// 1/4, double (capped at the configured width) above 3/4 with the answer on
+// a side of the box, accept above eta (in [0, 1/4)).
+constexpr double kShrinkBelow = 0.25;
+constexpr double kGrowAbove = 0.75;
+constexpr double kBoxGrowth = 2.0;
+constexpr double kAcceptAbove = 0.1;
+// A model decrease below this is none (rho: 1 when f did not increase either).
+constexpr double kNoDecrease = 1e-12;
+// s, rad: a tau or yaw this close to a side of the box is on it.
+constexpr double kOnSide = 1e-9;
 constexpr double kTimeEpsilon = 1e-9;  // s: a support foot that started later than this is a new one
 constexpr double kTauEpsilon = 1e-15;  // s: a tau this close to the built one is the same
 constexpr int kTwoSteps = 2;           // (8.2): the walk repeats every two physical steps (left, right)
@@ -148,6 +159,52 @@ void SqpSolver::answer_to_fixed(const PeriodData& data) {
   result_.x = x_fixed_;
 }
 
+const solver::Result& SqpSolver::solve_qp(const solver::Problem& qp, int k, const PeriodData& data) {
+  const auto tq = std::chrono::steady_clock::now();
+  // Iteration k > 1 starts from iteration k-1's answer; the first from
+  // the last period's (same rows, one sample later) when enabled.
+  const bool two_steps = k == 1 && config_.sqp.warm_start == SqpWarmStart::TwoSteps && two_steps_guess(data);
+  // shifted: the last problem's active set and point as they are
+  const bool warm = k > 1 || two_steps || has_guess_;
+  solver::WarmStart ws{warm ? &guess_set_ : nullptr, warm ? &guess_x_ : nullptr};
+  if (k == 1) {
+    first_guess_valid_ = warm;
+    if (warm) first_guess_ = guess_set_;
+  }
+  const solver::Result& r = solver_.solve(qp, ws);
+  if (solved(r)) {
+    guess_set_ = r.active_set;
+    guess_x_ = r.x;
+    has_guess_ = true;
+  }
+  stats_.qp_ms += ms_since(tq);
+  stats_.newton_iterations = static_cast<std::uint32_t>(k);
+  stats_.factorizations += static_cast<std::uint32_t>(r.info.active_set_changes);
+  stats_.factorization_lower_bound = activations_needed(first_guess_valid_ ? &first_guess_ : nullptr, r.active_set);
+  const int iterations = result_.info.iterations + r.info.iterations;
+  const int changes = result_.info.active_set_changes + r.info.active_set_changes;
+  result_.info = r.info;
+  result_.info.iterations = iterations;
+  result_.info.active_set_changes = changes;
+  result_.squared_norm = r.squared_norm;
+  return r;
+}
+
+bool SqpSolver::on_box_side(const Eigen::VectorXd& z) const {
+  const auto& m = config_.mpc;
+  const auto at = [](double v, double side) { return std::abs(v - side) <= kOnSide; };
+  const double tau = z(problem_.tau_var());
+  if (!box_.tau.collapsed() && ((at(tau, box_.tau.lo) && box_.tau.lo > m.tau_min + kOnSide) ||
+                                (at(tau, box_.tau.hi) && box_.tau.hi < m.tau_max - kOnSide)))
+    return true;
+  for (int j = 1; j <= problem_.footstep_variables(); ++j) {
+    const Interval& t = box_.theta[static_cast<std::size_t>(j - 1)];
+    const double v = z(problem_.theta_var(j));
+    if (!t.collapsed() && (at(v, t.lo) || at(v, t.hi))) return true;
+  }
+  return false;
+}
+
 const solver::Result& SqpSolver::solve(PeriodData& data, int active_horizon, const SolveClock& now,
                                        double centre_tau) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -164,10 +221,18 @@ const solver::Result& SqpSolver::solve(PeriodData& data, int active_horizon, con
   stats_.method = zero_width ? "fixed" : (config_.sqp.method == SqpMethod::Safe ? "safe" : "line_search");
   result_.info = solver::Info{};
   feasible_ = false;
+  if (!zero_width && config_.sqp.method == SqpMethod::LineSearch) {
+    solve_line_search(data);
+    answer_to_fixed(data);
+    stats_.total_ms = ms_since(t0);
+    return result_;
+  }
   double scale = 1.0;
   const int K = zero_width ? 1 : config_.sqp.max_iterations;
+  const bool first_feasible = config_.sqp.stop_at_first_feasible || zero_width;
   for (int k = 1; k <= K; ++k) {
-    const bool point = zero_width || scale < kCollapseFraction || k == K;
+    // The last resort (k == K) only while no feasible answer is accepted.
+    const bool point = zero_width || scale < kCollapseFraction || (k == K && !feasible_);
     if (point && !zero_width) {
       // The last resort: the fixed-timing problem of the followed tau, every
       // foot at the support foot's yaw (so Safe SQP is never less feasible
@@ -177,54 +242,70 @@ const solver::Result& SqpSolver::solve(PeriodData& data, int active_horizon, con
     }
     box_at(data, point ? 0.0 : scale, box_);
     problem_.build(data, m.tau, box_, z_k_);
-    const auto tq = std::chrono::steady_clock::now();
-    // Iteration k > 1 starts from iteration k-1's answer; the first from
-    // the last period's (same rows, one sample later) when enabled.
-    const bool two_steps = k == 1 && config_.sqp.warm_start == SqpWarmStart::TwoSteps && two_steps_guess(data);
-    // shifted: the last problem's active set and point as they are
-    const bool warm = k > 1 || two_steps || has_guess_;
-    solver::WarmStart ws{warm ? &guess_set_ : nullptr, warm ? &guess_x_ : nullptr};
-    if (k == 1) {
-      first_guess_valid_ = warm;
-      if (warm) first_guess_ = guess_set_;
-    }
-    const solver::Result& r = solver_.solve(problem_.problem(), ws);
-    if (solved(r)) {
-      guess_set_ = r.active_set;
-      guess_x_ = r.x;
-      has_guess_ = true;
-    }
-    stats_.qp_ms += ms_since(tq);
-    stats_.newton_iterations = static_cast<std::uint32_t>(k);
-    stats_.factorizations += static_cast<std::uint32_t>(r.info.active_set_changes);
-    stats_.factorization_lower_bound = activations_needed(first_guess_valid_ ? &first_guess_ : nullptr, r.active_set);
-    const int iterations = result_.info.iterations + r.info.iterations;
-    const int changes = result_.info.active_set_changes + r.info.active_set_changes;
-    result_.info = r.info;
-    result_.info.iterations = iterations;
-    result_.info.active_set_changes = changes;
-    result_.squared_norm = r.squared_norm;
+    const solver::Result& r = solve_qp(problem_.problem(), k, data);
     if (!solved(r)) {
       stats_.termination = "solver";
       break;
     }
+    SqpIterate it;
+    it.iteration = k;
+    it.box_scale = point ? 0.0 : scale;
     z_new_ = r.x;
     const double step = (z_new_ - z_k_).norm();
-    z_ = z_new_;
     // Level 1 holds: the iterate meets the nonlinear constraints on the
     // whole box (6.33)-(6.35). Relaxed (6.43): accepted only when its
     // nonlinear violation (6.44) is within eps at its own tau and yaws.
     const double hard = problem_.level_violation(z_new_, 0);
     const bool holds = hard <= eps;
-    if (holds || problem_.nonlinear_violation(z_new_) <= eps) {
-      feasible_ = true;
-      stats_.relaxed = hard > kExactlyHeld;
-      stats_.first_feasible_iteration = k;
-      stats_.termination = zero_width ? "fixed" : "feasible";  // section 8.3: the first feasible iterate
-      break;
+    const bool meets = holds || problem_.nonlinear_violation(z_new_) <= eps;
+    if (first_feasible) {
+      z_ = z_new_;
+      if (meets) {
+        feasible_ = true;
+        stats_.relaxed = hard > kExactlyHeld;
+        stats_.first_feasible_iteration = k;
+        stats_.termination = zero_width ? "fixed" : "feasible";  // section 8.3: the first feasible iterate
+        it.accepted = true;
+        record(it);
+        break;
+      }
+      // Rejected: x_k kept, the box halved around it.
+      record(it);
+      scale *= kBoxShrink;
+    } else {
+      // Algorithm 3 in full (lines 7-31).
+      bool accept = meets;
+      if (!holds) {
+        scale *= kBoxShrink;  // lines 7-14: the linear constraints were inconsistent
+      } else {
+        // (6.42): the actual against the Gauss-Newton model's decrease.
+        const double f_k = objective_value(problem_.problem().levels.back(), z_k_);
+        const double m_new = objective_value(problem_.problem().levels.back(), z_new_);
+        it.box_bound_active = on_box_side(z_new_);
+        const double f_new = objective_at(problem_, data, m.tau, box_, z_new_);
+        const double predicted = f_k - m_new, actual = f_k - f_new;
+        it.rho = predicted > kNoDecrease ? actual / predicted : (actual >= -kNoDecrease ? 1.0 : 0.0);
+        it.rho_computed = true;
+        if (it.rho < kShrinkBelow) scale *= kBoxShrink;
+        else if (it.rho > kGrowAbove && it.box_bound_active) scale = std::min(1.0, scale * kBoxGrowth);
+        accept = it.rho > kAcceptAbove;
+      }
+      if (accept) {
+        z_ = z_new_;
+        z_k_ = z_new_;
+        if (!feasible_) stats_.first_feasible_iteration = k;
+        feasible_ = true;
+        stats_.relaxed = stats_.relaxed || hard > kExactlyHeld;
+      } else if (!feasible_) {
+        z_ = z_new_;  // no feasible answer yet: the last one, as with the first-feasible termination
+      }
+      it.accepted = accept;
+      record(it);
+      if (zero_width) {
+        stats_.termination = "fixed";
+        break;
+      }
     }
-    // Rejected: x_k kept, the box halved around it.
-    scale *= kBoxShrink;
     if (step <= eps) {
       stats_.termination = "step";
       break;

@@ -3,12 +3,14 @@
 // laws for the locomotion of biped robots", PhD thesis, Université Grenoble
 // Alpes, 2018; docs/safe_sqp.md): its QP at an iterate (sqp_problem.hpp),
 // the trust-region box on (tau, theta), the iterations, the counters of
-// SqpStats. The answer is also given in the fixed-timing variables of
+// SqpStats; or by the line-search SQP baseline (Algorithm 2,
+// line_search_sqp.cpp) with sqp.method line_search. The answer is also given in the fixed-timing variables of
 // ProblemBuilder at the answer's tau, with a ProblemBuilder of that tau, so
 // that the strategies' reports and the plan output read it as a
 // fixed-timing solution of that tau.
 #pragma once
 
+#include "line_search_sqp.hpp"
 #include "problem.hpp"
 #include "sqp_problem.hpp"
 #include "warm_start.hpp"
@@ -75,6 +77,18 @@ class SqpSolver {
   void shifted_guess(const PeriodData& data);
   const ProblemBuilder& builder_for(double tau, const PeriodData& data);
   void answer_to_fixed(const PeriodData& data);
+  // Solves the QP of Newton iteration k (warm-started from the last QP, the
+  // first from the last period's or, with two_steps, two steps back) and
+  // adds its work to stats_ and result_.
+  const solver::Result& solve_qp(const solver::Problem& qp, int k, const PeriodData& data);
+  // z (an answer in box_) on a side of the box that is not tau_min, tau_max.
+  bool on_box_side(const Eigen::VectorXd& z) const;
+  // Algorithm 2 from z_k_ (line_search_sqp.cpp).
+  void solve_line_search(PeriodData& data);
+  // Appends an iteration to sqp.trace when set.
+  void record(const SqpIterate& it) const {
+    if (config_.sqp.trace) config_.sqp.trace->iterates.push_back(it);
+  }
 
   PlannerConfig config_;
   Hierarchy hierarchy_;
@@ -86,6 +100,7 @@ class SqpSolver {
   PeriodData fixed_data_;   // data with the phase in samples of fixed_tau_
   PeriodData period_;       // the last solve's data
   SqpBox box_;
+  LineSearchModel line_search_;
   double centre_tau_ = 0.0;
   std::vector<double> centre_theta_;  // per future foot 1..J
   Eigen::VectorXd z_, z_k_, z_new_, x_fixed_;

@@ -72,6 +72,10 @@ class SqpProblem {
   /// The safe rows' input of the last build (the nonlinear violation's too).
   const SafeRowsInput& safe_input() const { return input_; }
 
+  /// Where each row of level `level` comes from (the line-search SQP's
+  /// linearization reads the step rows' places).
+  const std::vector<RowTag>& tags(int level) const { return tags_[static_cast<std::size_t>(level)]; }
+
   /// Max violation of the rows and simple bounds of level `level` at z.
   double level_violation(const Eigen::VectorXd& z, int level) const;
   /// The nonlinear violation G (6.44) of the last build's constraints at

@@ -15,6 +15,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace safewalk::planner {
 
@@ -109,8 +110,34 @@ const char* to_string(SqpMethod m);  ///< "safe", "line_search"
 enum class SqpWarmStart : std::uint8_t { Shifted, TwoSteps };
 const char* to_string(SqpWarmStart w);  ///< "shifted", "two_steps"
 
+/// One Newton iteration of the nonlinear MPC, as recorded in an SqpTrace.
+struct SqpIterate {
+  SqpMethod method = SqpMethod::Safe;
+  int iteration = 0;  ///< k, 1-based within its problem
+  bool accepted = false;  ///< x_{k+1} != x_k
+  // Algorithm 2 (line search):
+  double merit = 0.0;       ///< phi_1(x_k, mu_k) (6.17)
+  double merit_next = 0.0;  ///< phi_1(x_{k+1}, mu_k) (phi_1(x_k) when not accepted)
+  double directional_derivative = 0.0;  ///< D(phi_1(x_k, mu_k), p_k) (6.19)
+  double mu = 0.0;          ///< mu_k (6.21)
+  double alpha = 0.0;       ///< the accepted step length (0: none)
+  bool correction = false;  ///< the step is p_k + the second-order correction (6.22)
+  double violation = 0.0;   ///< ||c^-(x_{k+1})||_inf, m (the hard constraints)
+  // Algorithm 3 (trust region):
+  double box_scale = 1.0;   ///< the box of this iteration, a fraction of the configured widths
+  double rho = 0.0;         ///< (6.42) when the iterate met level 1 and rho was computed, else 0
+  bool rho_computed = false;
+  bool box_bound_active = false;  ///< x_k + p_k on a side of the box (not tau_min / tau_max)
+};
+
+/// The iterations of every problem solved, appended in order (a diagnostic
+/// for tests and studies, in code only).
+struct SqpTrace {
+  std::vector<SqpIterate> iterates;
+};
+
 /// Settings of the SQP iterations (used when an interval of MpcParams is
-/// not zero). SqpMethod::LineSearch is refused: not built yet.
+/// not zero).
 struct SqpParams {
   SqpMethod method = SqpMethod::Safe;
   double tolerance = 1e-6;          ///< eps of Algorithms 2 and 3 (feasibility, step size) (0, 1e-2]
@@ -120,6 +147,13 @@ struct SqpParams {
   /// a file key: the regression test of the formulation against the
   /// fixed-timing problem).
   bool always = false;
+  /// Safe SQP stops at its first feasible iterate (section 8.3's
+  /// termination). false (in code only): Algorithm 3 in full, rho (6.42)
+  /// accepting the feasible iterates and halving or doubling the box, until
+  /// the step test or max_iterations.
+  bool stop_at_first_feasible = true;
+  /// When set (in code only), every Newton iteration is appended to it.
+  SqpTrace* trace = nullptr;
 };
 
 struct CrowdParams {
