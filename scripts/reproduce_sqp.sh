@@ -152,10 +152,9 @@ c89_fixed=$out_root/configs/8.9-fixed_timing.yaml
 derive "$c87" "$c87_fixed" mpc.step_duration_interval 0 mpc.step_rotation_interval 0
 derive "$out_root/configs/8.9.yaml" "$c89_safe" sqp.method safe
 derive "$out_root/configs/8.9.yaml" "$c89_fixed" mpc.step_duration_interval 0 mpc.step_rotation_interval 0
-# The line-search baseline (Algorithm 2, figures 8.5 and 8.7) runs when this build has it.
-line_search=1
-optional=1 derive "$out_root/configs/8.9.yaml" "$c89_ls" sqp.method line_search || line_search=0
-[ "$line_search" = 0 ] || [ "$(cfg_get "$c89_ls" sqp.method)" = line_search ] || fail "$c89_ls: sqp.method did not take"
+# The line-search baseline (Algorithm 2, figures 8.5 and 8.7).
+derive "$out_root/configs/8.9.yaml" "$c89_ls" sqp.method line_search
+[ "$(cfg_get "$c89_ls" sqp.method)" = line_search ] || fail "$c89_ls: sqp.method did not take"
 [ "$(cfg_get "$c87_fixed" mpc.step_duration_interval)" = 0 ] || fail "$c87_fixed: the interval did not take"
 for s in fast_crowd turning_crowd sqp_walk sqp_crowd; do
   [ -f "$scenarios/$s.yaml" ] || fail "no scenario $scenarios/$s.yaml"
@@ -194,9 +193,9 @@ sim_run fig82_variable fast_crowd "$c87"
 sim_run fig82_fixed fast_crowd "$c87_fixed"
 sim_run fig83 turning_crowd "$c88"
 sim_run walk_safe sqp_walk "$c89_safe"
-[ "$line_search" = 0 ] || sim_run walk_line_search sqp_walk "$c89_ls"
+sim_run walk_line_search sqp_walk "$c89_ls"
 sim_run crowd_safe sqp_crowd "$c89_safe"
-[ "$line_search" = 0 ] || sim_run crowd_line_search sqp_crowd "$c89_ls"
+sim_run crowd_line_search sqp_crowd "$c89_ls"
 
 # ---- failure rates in table 8.7's crowd: variable against fixed timing ----------
 n_evals=0
@@ -264,9 +263,9 @@ runs=$out_root/runs
 "$python" scripts/plot_sqp.py fig82 "$runs/fig82_variable.jsonl" "$runs/fig82_fixed.jsonl" -o "$figures/fig_8_2.png"
 "$python" scripts/plot_sqp.py fig83 "$runs/fig83.jsonl" -o "$figures/fig_8_3.png"
 "$python" scripts/plot_sqp.py cumulative "$runs/walk_safe.jsonl" -o "$figures/fig_8_4.png"
-[ "$line_search" = 0 ] || "$python" scripts/plot_sqp.py cumulative "$runs/walk_line_search.jsonl" -o "$figures/fig_8_5.png"
+"$python" scripts/plot_sqp.py cumulative "$runs/walk_line_search.jsonl" -o "$figures/fig_8_5.png"
 "$python" scripts/plot_sqp.py cumulative "$runs/crowd_safe.jsonl" -o "$figures/fig_8_6.png"
-[ "$line_search" = 0 ] || "$python" scripts/plot_sqp.py cumulative "$runs/crowd_line_search.jsonl" -o "$figures/fig_8_7.png"
+"$python" scripts/plot_sqp.py cumulative "$runs/crowd_line_search.jsonl" -o "$figures/fig_8_7.png"
 end=$(date +%s)
 printf '{"crowds": %d, "jobs": %d, "seeds": "%s", "check": %s, "lateral": "%s"}\n' "$crowds" "$jobs" "$seeds" \
   "$([ "$check" != 0 ] && echo true || echo false)" "$lateral_note" > "$out_root/params.json"

@@ -149,7 +149,8 @@ TEST(LineSearchSqp, TrustRegionHalvesOnPoorModelsAndDoublesOnActiveBounds) {
     double duration, rotation;
     Vec2 goal;
   };
-  int halvings = 0, doublings = 0;
+  int halvings[2] = {0, 0}, doublings[2] = {0, 0}, capped[2] = {0, 0};
+  int index = 0;
   for (const Case& c : {Case{"table 8.9", 0.08, 30.0, Vec2(0.3, 0.3)}, Case{"large box", 0.32, 60.0, Vec2(0.5, 0.5)}}) {
     PlannerConfig cfg = table89(SqpMethod::Safe);
     cfg.mpc.step_duration_interval = c.duration;
@@ -178,17 +179,23 @@ TEST(LineSearchSqp, TrustRegionHalvesOnPoorModelsAndDoublesOnActiveBounds) {
       EXPECT_EQ(it.accepted, it.rho > 0.1) << c.what << " rho " << it.rho;
       if (it.rho < 0.25) {
         EXPECT_NEAR(next.box_scale, 0.5 * it.box_scale, kBoxRoundOff) << c.what << " rho " << it.rho;
-        ++halvings;
+        ++halvings[index];
       } else if (it.rho > 0.75 && it.box_bound_active) {
         EXPECT_NEAR(next.box_scale, std::min(1.0, 2.0 * it.box_scale), kBoxRoundOff) << c.what << " rho " << it.rho;
-        doublings += it.box_scale < 1.0;
+        doublings[index] += it.box_scale < 1.0;
+        capped[index] += it.box_scale == 1.0;
       } else {
         EXPECT_NEAR(next.box_scale, it.box_scale, kBoxRoundOff) << c.what << " rho " << it.rho;
       }
     }
-    std::printf("%-10s %zu iterations, %d with rho and a next one\n", c.what, trace.iterates.size(), computed);
+    std::printf("%-10s %zu iterations, %d with rho and a next one: %d halvings, %d doublings, %d capped at the "
+                "configured width\n",
+                c.what, trace.iterates.size(), computed, halvings[index], doublings[index], capped[index]);
+    ++index;
   }
-  std::printf("halvings %d, doublings below the configured width %d\n", halvings, doublings);
-  EXPECT_GT(halvings, 0);
-  EXPECT_GT(doublings, 0);
+  // The large box: the first-order model in tau and theta is poor far from the iterate.
+  EXPECT_GT(halvings[1], 0);
+  // Good agreement on a side of the box: doubled back, and capped at the configured width.
+  EXPECT_GT(doublings[0] + doublings[1], 0);
+  EXPECT_GT(capped[0] + capped[1], 0);
 }
