@@ -5,8 +5,12 @@
 // rotation, the footstep durations N_s tau.
 #pragma once
 
+#include "closed_loop.hpp"
+
 #include "safewalk/planner/config.hpp"
 #include "safewalk/planner/types.hpp"
+
+#include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
@@ -93,6 +97,27 @@ inline Check check_plan(const Plan& p, const PlannerConfig& c) {
     out.duration_error = std::max(out.duration_error, std::abs(b.duration - c.mpc.samples_per_step * tau));
   }
   return out;
+}
+
+// A closed loop of `periods` periods at the goal velocity v_goal, the robot
+// following each plan's tau, the people walking on: on_plan(k, plan) after
+// each plan (k from 0).
+template <class OnPlan>
+void velocity_loop(Planner& planner, const PlannerConfig& cfg, std::vector<Person> people, const Vec2& v_goal,
+                   int periods, OnPlan on_plan) {
+  WalkGoal g;
+  g.mode = GoalMode::Velocity;
+  g.velocity = v_goal;
+  EXPECT_EQ(planner.set_goal(g), "");
+  RobotState s = standing_state();
+  for (int k = 0; k < periods; ++k) {
+    EXPECT_EQ(observe(planner, people, static_cast<std::uint64_t>(k), s.stamp), "");
+    const Plan& p = planner.plan(s);
+    on_plan(k, p);
+    advance(s, p, cfg);
+    const double dt = p.tau > 0.0 ? p.tau : cfg.mpc.tau;
+    for (Person& m : people) m.position += dt * m.velocity;
+  }
 }
 
 }  // namespace safewalk::planner::test

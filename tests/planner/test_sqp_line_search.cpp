@@ -50,16 +50,9 @@ struct LineSearchRun {
 LineSearchRun run(PlannerConfig cfg, std::vector<Person> people, const Vec2& v_goal, int periods, SqpTrace& trace) {
   cfg.sqp.trace = &trace;
   Planner planner(cfg);
-  WalkGoal g;
-  g.mode = GoalMode::Velocity;
-  g.velocity = v_goal;
-  EXPECT_EQ(planner.set_goal(g), "");
-  RobotState s = standing_state();
   LineSearchRun out;
-  for (int k = 0; k < periods; ++k) {
-    EXPECT_EQ(observe(planner, people, static_cast<std::uint64_t>(k), s.stamp), "");
-    const std::size_t before = trace.iterates.size();
-    const Plan& p = planner.plan(s);
+  std::size_t before = 0;  // the trace's size before this period's problems
+  velocity_loop(planner, cfg, std::move(people), v_goal, periods, [&](int k, const Plan& p) {
     EXPECT_NE(p.status, PlanStatus::InvalidInput) << "period " << k << ": " << p.message;
     const SqpStats& q = p.sqp;
     if (q.method == "line_search") {
@@ -105,10 +98,8 @@ LineSearchRun run(PlannerConfig cfg, std::vector<Person> people, const Vec2& v_g
       EXPECT_LE(c.duration_error, 1e-12);
       out.worst = std::max(out.worst, c.violation);
     }
-    advance(s, p, cfg);
-    const double dt = p.tau > 0.0 ? p.tau : cfg.mpc.tau;
-    for (Person& m : people) m.position += dt * m.velocity;
-  }
+    before = trace.iterates.size();
+  });
   return out;
 }
 
@@ -159,16 +150,7 @@ TEST(LineSearchSqp, TrustRegionHalvesOnPoorModelsAndDoublesOnActiveBounds) {
     SqpTrace trace;
     cfg.sqp.trace = &trace;
     Planner planner(cfg);
-    WalkGoal g;
-    g.mode = GoalMode::Velocity;
-    g.velocity = c.goal;
-    ASSERT_EQ(planner.set_goal(g), "");
-    RobotState s = standing_state();
-    for (int k = 0; k < 40; ++k) {
-      ASSERT_EQ(observe(planner, {}, static_cast<std::uint64_t>(k), s.stamp), "");
-      const Plan& p = planner.plan(s);
-      advance(s, p, cfg);
-    }
+    velocity_loop(planner, cfg, {}, c.goal, 40, [](int, const Plan&) {});
     int computed = 0;
     for (std::size_t i = 0; i + 1 < trace.iterates.size(); ++i) {
       const SqpIterate& it = trace.iterates[i];

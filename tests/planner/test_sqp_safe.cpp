@@ -51,15 +51,8 @@ struct LoopRun {
 // A closed loop of `periods` periods, the robot following each plan's tau.
 LoopRun run(const PlannerConfig& cfg, std::vector<Person> people, const Vec2& v_goal, int periods) {
   Planner planner(cfg);
-  WalkGoal g;
-  g.mode = GoalMode::Velocity;
-  g.velocity = v_goal;
-  EXPECT_EQ(planner.set_goal(g), "");
-  RobotState s = standing_state();
   LoopRun r;
-  for (int k = 0; k < periods; ++k) {
-    EXPECT_EQ(observe(planner, people, static_cast<std::uint64_t>(k), s.stamp), "");
-    const Plan& p = planner.plan(s);
+  velocity_loop(planner, cfg, std::move(people), v_goal, periods, [&](int k, const Plan& p) {
     EXPECT_NE(p.status, PlanStatus::InvalidInput) << "period " << k << ": " << p.message;
     EXPECT_NE(p.status, PlanStatus::SolverFailure) << "period " << k << ": " << p.message;
     const SqpStats& q = p.sqp;
@@ -104,10 +97,7 @@ LoopRun run(const PlannerConfig& cfg, std::vector<Person> people, const Vec2& v_
       const double span = p.samples.back().time - p.samples.front().time;
       r.fastest_back = std::min(r.fastest_back, (p.samples.back().com.x() - p.samples.front().com.x()) / span);
     }
-    advance(s, p, cfg);
-    const double dt = p.tau > 0.0 ? p.tau : cfg.mpc.tau;
-    for (Person& m : people) m.position += dt * m.velocity;
-  }
+  });
   return r;
 }
 
