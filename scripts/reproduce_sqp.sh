@@ -95,16 +95,10 @@ start=$(date +%s)
 
 # ---- configurations ------------------------------------------------------------
 # print_config FILE OUT: the effective configuration; a refused non-zero
-# interval ("not supported yet") skips the whole reproduction, or, with
-# optional=1 set, returns 3 (a part the reproduction can go without).
+# interval ("not supported yet") skips the whole reproduction.
 print_config() {
   if ! "$server_bin" --config "$1" --print-config > "$2" 2> "$2.err"; then
     if grep -q "not supported yet" "$2.err"; then
-      if [ "${optional:-0}" = 1 ]; then
-        echo "reproduce_sqp: not run: $(head -1 "$2.err")"
-        rm -f "$2" "$2.err"
-        return 3
-      fi
       echo "reproduce_sqp: skipped: this build refuses variable step timing: $(head -1 "$2.err")"
       exit "$SKIP_CODE"
     fi
@@ -133,10 +127,8 @@ derive() {
     mv "$tmp" "$out.tmp"
     shift 2
   done
-  local status=0
-  print_config "$out.tmp" "$out" || status=$?
+  print_config "$out.tmp" "$out"
   rm -f "$out.tmp"
-  return "$status"
 }
 for t in 8.7 8.8 8.9; do
   [ -f "$tables/$t.yaml" ] || fail "no configuration $tables/$t.yaml (table $t)"

@@ -43,16 +43,10 @@ TEST(ReproduceSqp, RunsEndToEndOnTinySizes) {
   const CheckResult r = reproduce(out);
   if (r.status == kSkipCode) GTEST_SKIP() << r.output;
   ASSERT_EQ(r.status, 0) << r.output;
-  // A build without the line-search baseline (Algorithm 2) refuses
-  // sqp.method line_search as "not supported yet": its two runs and figures
-  // 8.5 and 8.7 are left out, and the markdown says so.
-  const bool line_search = r.output.find("reproduce_sqp: not run:") == std::string::npos;
-  std::vector<std::string> figures = {"fig_8_2", "fig_8_3", "fig_8_4", "fig_8_6"};
-  std::vector<std::string> runs = {"fig82_variable", "fig82_fixed", "fig83", "walk_safe", "crowd_safe"};
-  if (line_search) {
-    figures.insert(figures.end(), {"fig_8_5", "fig_8_7"});
-    runs.insert(runs.end(), {"walk_line_search", "crowd_line_search"});
-  }
+  // Safe SQP and the line-search baseline (Algorithm 2): seven runs, six figures.
+  const std::vector<std::string> figures = {"fig_8_2", "fig_8_3", "fig_8_4", "fig_8_5", "fig_8_6", "fig_8_7"};
+  const std::vector<std::string> runs = {"fig82_variable", "fig82_fixed", "fig83",           "walk_safe",
+                                         "walk_line_search", "crowd_safe", "crowd_line_search"};
   for (const std::string& fig : figures) {
     const fs::path png = out / "figures" / (fig + ".png");
     EXPECT_TRUE(fs::exists(png) && fs::file_size(png) > 0) << png;
@@ -61,12 +55,10 @@ TEST(ReproduceSqp, RunsEndToEndOnTinySizes) {
   EXPECT_NE(md.find("| feasible after 1 Newton iteration % | 100 |"), std::string::npos) << md;
   EXPECT_NE(md.find("-0.75 (people at -1.5)"), std::string::npos) << md;
   EXPECT_NE(md.find("| variable vs fixed timing | 2 |"), std::string::npos) << md;
-  if (line_search) {
-    EXPECT_EQ(md.find("Not drawn"), std::string::npos) << md;
-  } else {
-    EXPECT_NE(md.find("walk_line_search.jsonl: not run"), std::string::npos) << md;
-    EXPECT_NE(md.find("crowd_line_search.jsonl: not run"), std::string::npos) << md;
-  }
+  EXPECT_EQ(md.find("Not drawn"), std::string::npos) << md;
+  EXPECT_NE(md.find("| scenario, method | sqp_walk, safe | safe | sqp_walk, line_search | line_search |"),
+            std::string::npos)
+      << md;
   EXPECT_NE(r.output.find("s wall clock"), std::string::npos) << r.output;
   // The runs drawn pass the independent run-log checker, and figure 8.4's
   // count of problems is the number of fresh plans in its log.

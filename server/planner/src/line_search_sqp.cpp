@@ -18,8 +18,9 @@ constexpr double kThetaStep = 1e-6;
 constexpr double kArmijo = 1e-4;
 // (6.20)-(6.21): rho of the penalty's choice, in (0, 1).
 constexpr double kPenaltyRho = 0.5;
-// mu above the bound (6.21), and its smallest value (phi_1 is exact for mu
-// above the multipliers' size: the hard rows' multipliers are of order 1).
+// mu above the bound (6.21), and its value at the start of each problem (it
+// never decreases within a problem; decisions.md: a start at 1000 gained no
+// feasibility).
 constexpr double kPenaltyMargin = 1e-3;
 constexpr double kInitialPenalty = 1.0;
 // alpha halves at most this many times (alpha >= 2^-30); no sufficient
@@ -130,7 +131,8 @@ void LineSearchModel::linearize(SqpProblem& p, const RobotParams& robot, const P
   // Their first-order terms in tau and in the yaws the box leaves free.
   if (!box.tau.collapsed()) add_derivative(p, d, phase_tau, z, p.tau_var(), kTauStep);
   for (int j = 1; j <= p.footstep_variables(); ++j)
-    if (!box.theta[static_cast<std::size_t>(j - 1)].collapsed()) add_derivative(p, d, phase_tau, z, p.theta_var(j), kThetaStep);
+    if (!box.theta[static_cast<std::size_t>(j - 1)].collapsed())
+      add_derivative(p, d, phase_tau, z, p.theta_var(j), kThetaStep);
   // The last build is of z's point box again for the tags and the feet.
   p.build(d, phase_tau, point_box(p, z), z);
   split_steps(p, robot, z);

@@ -82,7 +82,6 @@ class LineSearchModel {
   std::vector<Corner> corners_;  // level 0's corner rows of the last linearization
   solver::Problem qp_;
   solver::Problem base_;  // the point build at z_k (constraint levels)
-  solver::Level minus_, plus_;  // scratch: the rows of one perturbed build
   Eigen::VectorXd z_k_;
   Eigen::VectorXd residual_;  // F(z_k): the objective level's residuals
   Values at_z_;

@@ -301,10 +301,6 @@ const solver::Result& SqpSolver::solve(PeriodData& data, int active_horizon, con
       }
       it.accepted = accept;
       record(it);
-      if (zero_width) {
-        stats_.termination = "fixed";
-        break;
-      }
     }
     if (step <= eps) {
       stats_.termination = "step";
