@@ -60,6 +60,9 @@ LineSearchRun run(PlannerConfig cfg, std::vector<Person> people, const Vec2& v_g
       EXPECT_GE(q.newton_iterations, 1u);
       EXPECT_LE(q.newton_iterations, static_cast<std::uint32_t>(cfg.sqp.max_iterations));
       EXPECT_LE(q.qp_ms, q.total_ms + 1e-9);
+      EXPECT_LE(q.factorization_lower_bound, q.factorizations);
+      // The trace holds one iterate per Newton iteration of this problem.
+      EXPECT_GE(trace.iterates.size() - before, q.newton_iterations);
       EXPECT_TRUE(q.termination == "feasible" || q.termination == "step" || q.termination == "max_iterations" ||
                   q.termination == "line_search" || q.termination == "solver")
           << q.termination;
