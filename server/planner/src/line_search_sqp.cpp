@@ -133,8 +133,8 @@ void LineSearchModel::linearize(SqpProblem& p, const RobotParams& robot, const P
   for (int j = 1; j <= p.footstep_variables(); ++j)
     if (!box.theta[static_cast<std::size_t>(j - 1)].collapsed())
       add_derivative(p, d, phase_tau, z, p.theta_var(j), kThetaStep);
-  // The last build is of z's point box again for the tags and the feet.
-  p.build(d, phase_tau, point_box(p, z), z);
+  // The tags and the feet (SqpProblem::foot at a point's own tau) do not
+  // depend on the box of the last build.
   split_steps(p, robot, z);
 }
 
