@@ -31,7 +31,9 @@
 #include "constants.hpp"
 #include "workspace.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cstddef>
 #include <cmath>
 #include <limits>
 
@@ -77,15 +79,8 @@ struct LexLsSolver::Impl : detail::Workspace {
 
   /// Level k's row r of A, or its simple-bound row, into out (n entries).
   void load_row(int gi, double* out) const {
-    const int k = row_level[gi];
-    const int r = gi - offset[k];
-    if (r < rows_a[k]) {
-      const Eigen::MatrixXd& A = problem->levels[k].A;
-      for (int j = 0; j < n; ++j) out[j] = A(r, j);
-    } else {
-      for (int j = 0; j < n; ++j) out[j] = 0.0;
-      out[r - rows_a[k]] = unit[k];
-    }
+    const double* row = rows_t.data() + static_cast<std::ptrdiff_t>(gi) * rows_t.outerStride();
+    std::copy_n(row, n, out);
   }
 
   /// ax or ap of every row of level k for the vector v.

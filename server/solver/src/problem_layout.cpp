@@ -48,15 +48,22 @@ void LexLsSolver::Impl::prepare(const Problem& pb, bool keep_s) {
   }
 }
 
-// lo, hi and rnorm of level k's rows (the damping level: lambda x = 0).
+// lo, hi, rnorm and the contiguous copies (rows_t) of level k's rows (the
+// damping level: lambda x = 0).
 void LexLsSolver::Impl::load_level_bounds(int k) {
   const int o = offset[k];
+  if (rows_b[k] > 0) {
+    auto unit_rows = rows_t.block(0, o + rows_a[k], n, rows_b[k]);
+    unit_rows.setZero();
+    unit_rows.diagonal().setConstant(unit[k]);
+  }
   if (k < static_cast<int>(problem->levels.size())) {
     const Level& L = problem->levels[k];
     if (rows_a[k] > 0) {
       lo.segment(o, rows_a[k]) = L.lb;
       hi.segment(o, rows_a[k]) = L.ub;
       rnorm.segment(o, rows_a[k]) = L.A.rowwise().norm();
+      rows_t.block(0, o, n, rows_a[k]) = L.A.transpose();
     }
     if (rows_b[k] > 0) {
       lo.segment(o + rows_a[k], rows_b[k]) = L.x_lb;

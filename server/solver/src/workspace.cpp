@@ -33,7 +33,7 @@ void Workspace::ensure_capacity(int nv, int total_rows, int max_level_rows, int 
   const int N = cap_n, R = std::max(cap_rows, 1), Q = std::max(cap_level, 1);
   const int W = std::max({N, R, Q}) + 1;
   lo.resize(R); hi.resize(R); rnorm.resize(R); tol.resize(R); ax.resize(R); ap.resize(R); fixed.resize(R);
-  state.resize(R); held.resize(R); row_level.resize(R);
+  state.resize(R); held.resize(R); row_level.resize(R); rows_t.resize(N, R);
   C.resize(N, R); Z.resize(N, N); AST.resize(N, Q); M.resize(Q, N); T.resize(N, Q);
   tauC.resize(W); tauM.resize(W); tauT.resize(W); norm2.resize(W); orig2.resize(W); work.resize(2 * W + 2);
   permC.resize(W); permM.resize(W); permT.resize(W);

@@ -51,6 +51,8 @@ struct Workspace {
   std::vector<RowState> state;  ///< each row's state in the iteration
   std::vector<Bound> held;      ///< the bound a held or Fixed row was held at (for the active set)
   std::vector<int> row_level;   ///< level of each row
+  Eigen::MatrixXd rows_t;       ///< N x R: every row as a contiguous column (A's rows transposed, then the
+                                ///< simple bounds' unit rows), copied once per solve for load_row
 
   // ---- dense work matrices ----
   Eigen::MatrixXd C;    ///< N x R: certification's held rows of every level (as columns), one pivoted QR
