@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace sw = safewalk::solver;
 
@@ -75,6 +76,33 @@ TEST(solver_input, NonFiniteMatrix) {
   pb = small_problem();
   pb.levels[0].A(0, 1) = -sw::kInfinity;
   expect_invalid(pb, "level 0 row 0 column 1: A is inf");
+}
+
+// A level large enough for the finite test's vectorized sum (odd sizes:
+// its packets and the remainder): one non-finite entry anywhere is found
+// and named, and entries of any finite size, whose squares and sums would
+// overflow, are accepted.
+TEST(solver_input, NonFiniteEntryOfALargeMatrix) {
+  constexpr int kRows = 37, kCols = 41;
+  sw::Problem pb;
+  pb.num_variables = kCols;
+  sw::Level level;
+  level.A = Eigen::MatrixXd::Constant(kRows, kCols, 1e308);
+  for (int c = 0; c < kCols; c += 2) level.A.col(c) *= -1.0;
+  level.lb = Eigen::VectorXd::Constant(kRows, -1.0);
+  level.ub = Eigen::VectorXd::Constant(kRows, 1.0);
+  pb.levels.push_back(level);
+  EXPECT_EQ(sw::check_problem(pb), "");
+  const int cells[][2] = {{0, 0}, {kRows - 1, kCols - 1}, {18, 20}, {kRows - 1, 0}, {0, kCols - 1}};
+  for (const auto& cell : cells) {
+    for (const double bad : {sw::kInfinity, -sw::kInfinity, std::numeric_limits<double>::quiet_NaN()}) {
+      sw::Problem p = pb;
+      p.levels[0].A(cell[0], cell[1]) = bad;
+      const std::string what = std::isnan(bad) ? "NaN" : "inf";
+      EXPECT_EQ(sw::check_problem(p), "level 0 row " + std::to_string(cell[0]) + " column " +
+                                          std::to_string(cell[1]) + ": A is " + what);
+    }
+  }
 }
 
 TEST(solver_input, BadBounds) {
