@@ -35,6 +35,20 @@ int g_periods = kDefaultPeriods;
 
 std::map<std::string, std::vector<double>> g_newton;  // family -> Newton iterations per period (Safe SQP)
 
+// --dump-plans FILE: every plan of the Safe SQP families (tau, samples,
+// footsteps, %.17g), to compare the plans of two builds on the same
+// episodes (docs/safe_sqp.md, "Cost").
+std::FILE* g_dump = nullptr;
+
+void dump_plan(const std::string& family, int period, const Plan& p) {
+  std::fprintf(g_dump, "%s %d %d tau %.17g\n", family.c_str(), period, static_cast<int>(p.status), p.tau);
+  for (const PlanSample& q : p.samples)
+    std::fprintf(g_dump, "s %.17g %.17g %.17g %.17g %.17g %.17g\n", q.com.x(), q.com.y(), q.com_velocity.x(),
+                 q.com_velocity.y(), q.cop.x(), q.cop.y());
+  for (const Footstep& f : p.footsteps)
+    std::fprintf(g_dump, "f %.17g %.17g %.17g %.17g\n", f.position.x(), f.position.y(), f.theta, f.duration);
+}
+
 // `adjust` (if any) changes the shipped configuration (the Safe SQP family).
 void run_period(benchmark::State& st, Strategy strategy, int persons, const std::string& family,
                 void (*adjust)(PlannerConfig&) = nullptr) {
@@ -70,6 +84,7 @@ void run_period(benchmark::State& st, Strategy strategy, int persons, const std:
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     samples.push_back(ms);
     if (adjust) g_newton[family].push_back(p.sqp.newton_iterations);
+    if (adjust && g_dump) dump_plan(family, k, p);
     work.iterations.push_back(p.stats.iterations);
     work.changes.push_back(p.stats.active_set_changes);
     work.solves.push_back(p.stats.solves);
@@ -127,13 +142,21 @@ void register_families() {
     benchmark::RegisterBenchmark(name, fn)->Iterations(g_periods)->Unit(benchmark::kMicrosecond);
 }
 
-// Takes "--periods N" or "--periods=N" out of argv (Google Benchmark's own
-// flags stay); false with a message on a bad value.
+// Takes "--periods N" or "--periods=N" (and "--dump-plans FILE") out of
+// argv (Google Benchmark's own flags stay); false with a message on a bad value.
 bool take_periods_flag(int& argc, char** argv) {
   int out = 1;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     std::string value;
+    if (a == "--dump-plans" && i + 1 < argc) {
+      g_dump = std::fopen(argv[++i], "w");
+      if (!g_dump) {
+        std::fprintf(stderr, "safewalk-bench-planner: --dump-plans: cannot write '%s'\n", argv[i]);
+        return false;
+      }
+      continue;
+    }
     if (a == "--periods" && i + 1 < argc) value = argv[++i];
     else if (a.rfind("--periods=", 0) == 0) value = a.substr(10);
     else {
@@ -168,6 +191,7 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
+  if (g_dump) std::fclose(g_dump);
   std::printf("\nper-period build + solve (planner.plan), closed loop, warm-started:\n");
   for (const auto& [family, v] : g_samples)
     std::printf("%s: median %.3f ms, p99 %.3f ms, max %.3f ms over %zu periods\n", family.c_str(),

@@ -20,6 +20,11 @@ target_include_directories(test_planner_limits PRIVATE ${CMAKE_CURRENT_SOURCE_DI
 # Separate binary: it replaces the global operator new to count allocations.
 safewalk_add_test(test_planner_alloc SOURCES test_alloc.cpp LIBS safewalk::planner LABELS planner)
 target_include_directories(test_planner_alloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)
+# The Safe SQP period (table 8.9's boxes) does not allocate either (its own binary, the same counter).
+safewalk_add_test(test_planner_sqp_alloc SOURCES test_sqp_alloc.cpp LIBS safewalk::planner LABELS planner)
+target_include_directories(test_planner_sqp_alloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)
+target_link_options(test_planner_sqp_alloc PRIVATE -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc
+  -Wl,--wrap=_ZN8safewalk6solver11LexLsSolver5solveERKNS0_7ProblemERKNS0_9WarmStartE)  # LexLsSolver::solve
 # Crowd observations of another time than the state's: brought forward, grown radius, stale.
 safewalk_add_test(test_planner_stale SOURCES test_stale.cpp LIBS safewalk::planner LABELS planner)
 target_include_directories(test_planner_stale PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)

@@ -39,6 +39,13 @@ struct Prediction {
 
   Prediction() = default;
   Prediction(int N, double tau, double omega);
+  /// The same matrices for another tau (same N and omega), in place: no
+  /// allocation once the scratch below is sized (the Safe SQP period's
+  /// fixed-timing problem of tau*).
+  void set_tau(double tau);
+
+  // Scratch of set_tau: the stacked A^i and forced responses, one product.
+  Eigen::MatrixXd stacked_F, stacked_G, step_product;
 };
 
 }  // namespace safewalk::planner

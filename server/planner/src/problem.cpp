@@ -43,6 +43,11 @@ ProblemBuilder::ProblemBuilder(const PlannerConfig& config, Hierarchy hierarchy,
   allocate_levels();
 }
 
+void ProblemBuilder::set_tau(double tau) {
+  config_.mpc.tau = tau;
+  pred_.set_tau(tau);
+}
+
 std::vector<std::vector<RowBlock>> level_layout(Hierarchy h, int N, bool split_uncertainty) {
   using Group = RowGroup;
   using Block = RowBlock;

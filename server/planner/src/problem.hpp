@@ -155,6 +155,9 @@ class ProblemBuilder {
 
   /// Fills every level from `data`.
   void build(const PeriodData& data);
+  /// The problem of another mpc.tau (the next build()'s), sizes unchanged,
+  /// without allocation: the Safe SQP period's fixed-timing problem of tau*.
+  void set_tau(double tau);
 
   /// The solver works in scaled variables: a jerk variable is the jerk in
   /// units of mpc.jerk_unit (m/s^3), so that jerks and footsteps (m) are of

@@ -68,36 +68,28 @@ constexpr int kBoxRows = 2 * kTauCoefficients * kAngles;
 constexpr int kStepRows = kTauCoefficients * kAngles;
 constexpr int kJerkRows = 2;
 
-// An affine scalar of the variables: row . x + constant.
-struct Affine {
-  Eigen::RowVectorXd row;
-  double constant = 0.0;
-};
+using Quadratic = SafeQuadratic;
+constexpr int kQuadraticRows = 2 * kTauCoefficients;  // rows of a SafeQuadratic: axis a, coefficient k at a * 3 + k
+constexpr int qrow(int axis, int k) { return axis * kTauCoefficients + k; }
 
-// A planar quadratic in tau: coefficient k of axis a is q[a][k].
-struct Quadratic {
-  std::array<std::array<Affine, kTauCoefficients>, 2> q;
-};
-
-Quadratic zero_quadratic(int n) {
-  Quadratic z;
-  for (auto& axis : z.q)
-    for (auto& c : axis) c = {Eigen::RowVectorXd::Zero(n), 0.0};
-  return z;
+void clear(Quadratic& q) {
+  q.rows.setZero();
+  q.constant.setZero();
 }
 
 void add(Quadratic& to, const Quadratic& from, double w) {
   for (int a = 0; a < 2; ++a)
     for (int k = 0; k < kTauCoefficients; ++k) {
-      to.q[a][k].row += w * from.q[a][k].row;
-      to.q[a][k].constant += w * from.q[a][k].constant;
+      to.rows.row(qrow(a, k)) += w * from.rows.row(qrow(a, k));
+      to.constant(qrow(a, k)) += w * from.constant(qrow(a, k));
     }
 }
 
 class Writer {
  public:
-  Writer(const RobotParams& robot, const SafeLayout& layout, const SafeRowsInput& in, SafeRows& out)
-      : R_(robot), L_(layout), in_(in), out_(out), pred_(layout.N, robot.omega()), n_(layout.num_variables()),
+  Writer(const RobotParams& robot, const SafeLayout& layout, const SafeRowsInput& in, SafeRows& out,
+         SafeRowsWorkspace& ws)
+      : R_(robot), L_(layout), in_(in), out_(out), ws_(ws), pred_(ws.pred), n_(layout.num_variables()),
         M_(bernstein_matrix(in.tau)) {}
 
   void run() {
@@ -110,8 +102,7 @@ class Writer {
     out_.ub.setConstant(rows, kInf);
     out_.tags.assign(static_cast<std::size_t>(rows), SafeRowTag{});
     const int J = L_.future_feet();
-    feet_.assign(static_cast<std::size_t>(J + 1), zero_quadratic(n_));
-    for (int j = 0; j <= J; ++j) feet_[static_cast<std::size_t>(j)] = foot(j);
+    for (int j = 0; j <= J; ++j) foot(j, ws_.feet[static_cast<std::size_t>(j)]);
     const int horizon = in_.active_horizon > 0 ? in_.active_horizon : N;
     for (int i = 1; i <= N; ++i) {
       const int first = row_;
@@ -124,33 +115,34 @@ class Writer {
   }
 
  private:
-  // Output q (of the timing prediction) at sample i, both axes.
-  Quadratic state(const TauPolynomials& q, int i) const {
-    Quadratic s = zero_quadratic(n_);
+  // Output q (of the timing prediction) at sample i, both axes, into s.
+  void state(const TauPolynomials& q, int i, Quadratic& s) const {
+    clear(s);
     const AxisState* x0[2] = {&in_.x0x, &in_.x0y};
     for (int a = 0; a < 2; ++a)
       for (int k = 0; k < kTauCoefficients; ++k) {
-        s.q[a][k].constant = q.F[k].row(i).dot(*x0[a]);
-        s.q[a][k].row.segment(a * L_.N, L_.N) = q.G[k].row(i);
+        s.constant(qrow(a, k)) = q.F[k].row(i).dot(*x0[a]);
+        s.rows.row(qrow(a, k)).segment(a * L_.N, L_.N) = q.G[k].row(i);
       }
-    return s;
   }
 
   // s_j(tau): the support foot's fixed position, or s0_j + the CoP centroid of step j.
-  Quadratic foot(int j) const {
-    Quadratic s = zero_quadratic(n_);
+  void foot(int j, Quadratic& s) const {
+    clear(s);
     if (j == 0) {
-      for (int a = 0; a < 2; ++a) s.q[a][0].constant = in_.support.position(a);
-      return s;
+      for (int a = 0; a < 2; ++a) s.constant(qrow(a, 0)) = in_.support.position(a);
+      return;
     }
     const int count = L_.samples_on(j);
     for (int i = 1; i <= L_.N; ++i)
-      if (L_.foot_at(i) == j) add(s, state(pred_.cop, i), 1.0 / count);
-    for (int a = 0; a < 2; ++a) s.q[a][0].row(L_.foot_var(j, a)) += 1.0;
-    return s;
+      if (L_.foot_at(i) == j) {
+        state(pred_.cop, i, ws_.tmp);
+        add(s, ws_.tmp, 1.0 / count);
+      }
+    for (int a = 0; a < 2; ++a) s.rows(qrow(a, 0), L_.foot_var(j, a)) += 1.0;
   }
 
-  const Quadratic& foot_of(int j) const { return feet_[static_cast<std::size_t>(j)]; }
+  const Quadratic& foot_of(int j) const { return ws_.feet[static_cast<std::size_t>(j)]; }
 
   Interval theta_of(int j) const {
     if (j == 0) return {in_.support.theta, in_.support.theta};
@@ -158,18 +150,22 @@ class Writer {
   }
   Side side_of(int j) const { return (j % 2 == 0) ? in_.support.side : other(in_.support.side); }
 
-  // Control point p of the scalar e . v(tau) (+ extra tau^1 coefficient).
-  Affine point(const Quadratic& v, const Vec2& e, int p, double extra_linear = 0.0) const {
-    Affine r{Eigen::RowVectorXd::Zero(n_), 0.0};
+  // Row r := control point p of the scalar e . v(tau) (+ extra tau^1
+  // coefficient) moved to [lo, hi] (its constant out of the bounds).
+  void point(int r, const Quadratic& v, const Vec2& e, int p, double lo, double hi, double extra_linear = 0.0) {
+    auto row = out_.A.row(r);
+    row.setZero();
+    double constant = 0.0;
     for (int k = 0; k < kTauCoefficients; ++k) {
       const double m = M_(p, k);
       for (int a = 0; a < 2; ++a) {
-        r.row += (m * e(a)) * v.q[a][k].row;
-        r.constant += (m * e(a)) * v.q[a][k].constant;
+        row += (m * e(a)) * v.rows.row(qrow(a, k));
+        constant += (m * e(a)) * v.constant(qrow(a, k));
       }
     }
-    r.constant += M_(p, 1) * extra_linear;
-    return r;
+    constant += M_(p, 1) * extra_linear;
+    out_.lb(r) = lo - constant;
+    out_.ub(r) = hi - constant;
   }
 
   int next(SafeRowKind kind, int i, int p, int angle, int slot) {
@@ -203,17 +199,16 @@ class Writer {
       for (int p = 0; p < kTauCoefficients; ++p) {
         const int r = next(kind, i, p, angle, slot);
         if (!used(p, angle, theta)) continue;
-        const Affine b = point(v, e, p);
-        out_.A.row(r) = b.row;
-        out_.lb(r) = lo - b.constant;
-        out_.ub(r) = hi - b.constant;
+        point(r, v, e, p, lo, hi);
       }
     }
   }
 
-  // The foot box (7.16a) of foot j for the output v (CoP, capture point).
+  // The foot box (7.16a) of foot j for the output `out` (CoP, capture point).
   void write_foot_box(SafeRowKind kx, SafeRowKind ky, int i, const Quadratic& out, int j) {
-    Quadratic rel = out;
+    Quadratic& rel = ws_.rel;
+    rel.rows = out.rows;
+    rel.constant = out.constant;
     add(rel, foot_of(j), -1.0);
     const Interval theta = theta_of(j);
     const double kappa = rotation_shrink(theta.width());
@@ -224,10 +219,14 @@ class Writer {
 
   void write_sample(int i) {
     const int j = L_.foot_at(i);
-    const Quadratic c = state(pred_.pos, i);
-    write_foot_box(SafeRowKind::CopX, SafeRowKind::CopY, i, state(pred_.cop, i), j);
+    Quadratic& c = ws_.com;
+    state(pred_.pos, i, c);
+    state(pred_.cop, i, ws_.out);
+    write_foot_box(SafeRowKind::CopX, SafeRowKind::CopY, i, ws_.out, j);
     // (7.16b) the CoM region: forward size as it is, lateral size shrunk, inward of foot j.
-    Quadratic rel = c;
+    Quadratic& rel = ws_.rel;
+    rel.rows = c.rows;
+    rel.constant = c.constant;
     add(rel, foot_of(j), -1.0);
     const Interval theta = theta_of(j);
     const double W = rotation_shrink(theta.width()) * R_.stride_W;
@@ -247,7 +246,9 @@ class Writer {
       for (int k = 0; k < kStepRows; ++k) tag_free(SafeRowKind::Step, i);
       return;
     }
-    Quadratic rel = foot_of(j);
+    Quadratic& rel = ws_.rel;
+    rel.rows = foot_of(j).rows;
+    rel.constant = foot_of(j).constant;
     add(rel, foot_of(j - 1), -1.0);
     const Interval prev = theta_of(j - 1), cur = theta_of(j);
     const double turn = std::max(std::abs(cur.hi - prev.lo), std::abs(cur.lo - prev.hi));
@@ -279,51 +280,70 @@ class Writer {
       const int r = next(SafeRowKind::Obstacle, i, p, 0, 0);
       if (!active || !used(p, 0, in_.tau)) continue;
       const SampleHalfspace& h = in_.obstacles[static_cast<std::size_t>(i)];
-      const Affine b = point(c, h.normal, p);
-      out_.A.row(r) = b.row;
-      out_.lb(r) = h.offset - b.constant;
+      point(r, c, h.normal, p, h.offset, kInf);
     }
   }
 
   // (7.38)-(7.40) with the normal of (C.7): n . (c_i(tau) - m_i(tau)) - dv i tau >= d0.
   void write_person(int i, const Quadratic& c, int slot) {
     const SafePerson& m = in_.people[static_cast<std::size_t>(slot)];
-    Quadratic rel = c;
-    for (int a = 0; a < 2; ++a) {
-      rel.q[a][0].constant -= m.position(a);
-      rel.q[a][1].constant -= i * m.velocity(a);
+    Quadratic& rel = ws_.rel;
+    if (m.active) {
+      rel.rows = c.rows;
+      rel.constant = c.constant;
+      for (int a = 0; a < 2; ++a) {
+        rel.constant(qrow(a, 0)) -= m.position(a);
+        rel.constant(qrow(a, 1)) -= i * m.velocity(a);
+      }
     }
-    const Vec2& n = m.normals[static_cast<std::size_t>(i)];
     for (int p = 0; p < kTauCoefficients; ++p) {
       const int r = next(SafeRowKind::Person, i, p, 0, slot);
-      if (!used(p, 0, in_.tau)) continue;
-      const Affine b = point(rel, n, p, -m.dv * i);
-      out_.A.row(r) = b.row;
-      out_.lb(r) = m.d0 - b.constant;
+      if (!m.active || !used(p, 0, in_.tau)) continue;
+      point(r, rel, m.normals[static_cast<std::size_t>(i)], p, m.d0, kInf, -m.dv * i);
     }
   }
 
   // (7.54) the capture point at the last constrained sample i in the foot on
   // the ground then (its box shrunk as the CoP's).
   void write_terminal(int i) {
-    write_foot_box(SafeRowKind::TermX, SafeRowKind::TermY, i, state(pred_.cp, i), L_.foot_at(i));
+    state(pred_.cp, i, ws_.out);
+    write_foot_box(SafeRowKind::TermX, SafeRowKind::TermY, i, ws_.out, L_.foot_at(i));
   }
 
   const RobotParams& R_;
   const SafeLayout& L_;
   const SafeRowsInput& in_;
   SafeRows& out_;
-  TimingPrediction pred_;
+  SafeRowsWorkspace& ws_;
+  const TimingPrediction& pred_;
   int n_;
   Eigen::Matrix3d M_;
   int row_ = 0;
-  std::vector<Quadratic> feet_;
 };
 
 }  // namespace
 
+void SafeRowsWorkspace::fit(const SafeLayout& layout, double omega) {
+  if (pred.N != layout.N || pred.omega != omega) pred = TimingPrediction(layout.N, omega);
+  const int n = layout.num_variables();
+  const std::size_t feet_count = static_cast<std::size_t>(layout.future_feet() + 1);
+  if (feet.size() < feet_count) feet.resize(feet_count);
+  for (SafeQuadratic* q : {&out, &com, &rel, &tmp}) q->rows.resize(kQuadraticRows, n);
+  for (SafeQuadratic& q : feet) q.rows.resize(kQuadraticRows, n);
+  if (foot_points.size() < feet_count) foot_points.resize(feet_count);
+  ax.resize(layout.N);
+  ay.resize(layout.N);
+}
+
 void build_safe_rows(const RobotParams& robot, const SafeLayout& layout, const SafeRowsInput& in, SafeRows& out) {
-  Writer(robot, layout, in, out).run();
+  SafeRowsWorkspace ws;
+  build_safe_rows(robot, layout, in, out, ws);
+}
+
+void build_safe_rows(const RobotParams& robot, const SafeLayout& layout, const SafeRowsInput& in, SafeRows& out,
+                     SafeRowsWorkspace& ws) {
+  ws.fit(layout, robot.omega());
+  Writer(robot, layout, in, out, ws).run();
 }
 
 namespace {
@@ -337,13 +357,25 @@ double outside_box(const Vec2& r, double hx, double ylo, double yhi) {
 
 double nonlinear_violation(const RobotParams& robot, const SafeLayout& layout, const SafeRowsInput& in,
                            const Eigen::VectorXd& x, double tau, const std::vector<double>& theta) {
+  SafeRowsWorkspace ws;
+  return nonlinear_violation(robot, layout, in, x, tau, theta, ws);
+}
+
+double nonlinear_violation(const RobotParams& robot, const SafeLayout& layout, const SafeRowsInput& in,
+                           const Eigen::VectorXd& x, double tau, const std::vector<double>& theta,
+                           SafeRowsWorkspace& ws) {
   const int N = layout.N, J = layout.future_feet();
-  const TimingPrediction pred(N, robot.omega());
-  const Eigen::VectorXd ax = x.segment(0, N), ay = x.segment(N, N);
+  ws.fit(layout, robot.omega());
+  const TimingPrediction& pred = ws.pred;
+  Eigen::VectorXd& ax = ws.ax;
+  Eigen::VectorXd& ay = ws.ay;
+  ax = x.segment(0, N);
+  ay = x.segment(N, N);
   const auto at = [&](const TauPolynomials& q, int i) {
     return Vec2(q.value(i, in.x0x, ax, tau), q.value(i, in.x0y, ay, tau));
   };
-  std::vector<Vec2> foot(static_cast<std::size_t>(J + 1), in.support.position);
+  std::vector<Vec2>& foot = ws.foot_points;
+  foot[0] = in.support.position;
   for (int j = 1; j <= J; ++j) {
     Vec2 sum = Vec2::Zero();
     int count = 0;
@@ -390,7 +422,7 @@ double nonlinear_violation(const RobotParams& robot, const SafeLayout& layout, c
         }
     }
     for (const SafePerson& m : in.people)
-      worst = std::max(worst, m.d0 + m.dv * i * tau - (c - (m.position + i * tau * m.velocity)).norm());
+      if (m.active) worst = std::max(worst, m.d0 + m.dv * i * tau - (c - (m.position + i * tau * m.velocity)).norm());
     if (static_cast<int>(in.obstacles.size()) > i && in.obstacles[static_cast<std::size_t>(i)].active) {
       const SampleHalfspace& h = in.obstacles[static_cast<std::size_t>(i)];
       worst = std::max(worst, h.offset - h.normal.dot(c));

@@ -76,6 +76,7 @@ double step_offset_increase(double foot_length, double foot_width, double relati
 /// through the fixed normal of (C.7) (normals[i], i = 1..N, unit, from the
 /// person towards the robot).
 struct SafePerson {
+  bool active = true;  ///< false: a slot without a person, its rows free
   Vec2 position = Vec2::Zero();
   Vec2 velocity = Vec2::Zero();
   double d0 = 0.0;  ///< D_robot + D_person + D_p (+ margin), m
@@ -138,12 +139,36 @@ struct SafeLayout {
   int foot_var(int j, int axis) const { return 2 * N + axis * future_feet() + (j - 1); }  ///< s0_j, j = 1..J
 };
 
+/// A planar quadratic in tau over the variables: row a * 3 + k (axis a,
+/// coefficient k of 1, tau, tau^2) of `rows` and `constant`.
+struct SafeQuadratic {
+  Eigen::Matrix<double, 6, Eigen::Dynamic> rows;
+  Eigen::Matrix<double, 6, 1> constant = Eigen::Matrix<double, 6, 1>::Zero();
+};
+
+/// What build_safe_rows and nonlinear_violation compute on the way, kept
+/// between calls so that a caller with fixed sizes (the Safe SQP period)
+/// does not allocate: the timing prediction of the layout's N and omega,
+/// the feet as quadratics, scratch. Sized by the first call of a layout.
+struct SafeRowsWorkspace {
+  TimingPrediction pred;
+  std::vector<SafeQuadratic> feet;  ///< s_j(tau), j = 0..J
+  SafeQuadratic out, com, rel, tmp;
+  std::vector<Vec2> foot_points;  ///< nonlinear_violation: the feet at its tau
+  Eigen::VectorXd ax, ay;         ///< nonlinear_violation: the accelerations per axis
+  /// Sizes everything for `layout` and omega (no allocation when unchanged).
+  void fit(const SafeLayout& layout, double omega);
+};
+
 /// Writes the safe rows of `in` into `out` (sized by the layout and the
 /// number of people and obstacles; the same sizes for every box: rows of a
-/// collapsed interval end are free). `robot` gives the foot, the CoM region,
-/// the feet separation and omega; `layout` the footstep schedule (the
-/// samples already spent on the support foot).
+/// collapsed interval end are free; an inactive person's rows are free).
+/// `robot` gives the foot, the CoM region, the feet separation and omega;
+/// `layout` the footstep schedule (the samples already spent on the support
+/// foot). With `ws` a call of unchanged sizes does not allocate.
 void build_safe_rows(const RobotParams& robot, const SafeLayout& layout, const SafeRowsInput& in, SafeRows& out);
+void build_safe_rows(const RobotParams& robot, const SafeLayout& layout, const SafeRowsInput& in, SafeRows& out,
+                     SafeRowsWorkspace& ws);
 
 /// The nonlinear violation G of (6.44) at one point of the box: the largest
 /// violation (m; the jerk bound in m/s^3, the relative rotation in rad) by
@@ -154,5 +179,8 @@ void build_safe_rows(const RobotParams& robot, const SafeLayout& layout, const S
 /// point (7.54), the jerk bound, people (7.36), obstacles. 0 when all hold.
 double nonlinear_violation(const RobotParams& robot, const SafeLayout& layout, const SafeRowsInput& in,
                            const Eigen::VectorXd& x, double tau, const std::vector<double>& theta);
+double nonlinear_violation(const RobotParams& robot, const SafeLayout& layout, const SafeRowsInput& in,
+                           const Eigen::VectorXd& x, double tau, const std::vector<double>& theta,
+                           SafeRowsWorkspace& ws);
 
 }  // namespace safewalk::planner

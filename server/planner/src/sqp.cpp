@@ -80,6 +80,7 @@ SqpSolver::SqpSolver(const PlannerConfig& config, Hierarchy hierarchy, int perso
       solver_(config.solver) {
   fixed_tau_ = config.mpc.tau;
   fixed_ = std::make_unique<ProblemBuilder>(config_, hierarchy_, person_slots_);
+  plan_config_ = config_;
   const int J = problem_.footstep_variables();
   z_ = Eigen::VectorXd::Zero(problem_.num_variables());
   z_k_ = z_new_ = memory_z_ = z_;
@@ -141,9 +142,7 @@ void SqpSolver::shifted_guess(const PeriodData& data) {
 
 const ProblemBuilder& SqpSolver::builder_for(double tau, const PeriodData& data) {
   if (std::abs(tau - fixed_tau_) > kTauEpsilon) {
-    PlannerConfig c = config_;
-    c.mpc.tau = tau;
-    fixed_ = std::make_unique<ProblemBuilder>(c, hierarchy_, person_slots_);
+    fixed_->set_tau(tau);  // in place: no allocation
     fixed_tau_ = tau;
   }
   fixed_data_ = data;
@@ -159,20 +158,29 @@ void SqpSolver::answer_to_fixed(const PeriodData& data) {
   result_.x = x_fixed_;
 }
 
-const solver::Result& SqpSolver::solve_qp(const solver::Problem& qp, int k, const PeriodData& data) {
+const solver::Result& SqpSolver::solve_qp(const solver::Problem& qp, int k, const PeriodData& data,
+                                          bool point_only) {
   const auto tq = std::chrono::steady_clock::now();
   // Iteration k > 1 starts from iteration k-1's answer; the first from
   // the last period's (same rows, one sample later) when enabled.
   const bool two_steps = k == 1 && config_.sqp.warm_start == SqpWarmStart::TwoSteps && two_steps_guess(data);
-  // shifted: the last problem's active set and point as they are
+  // shifted: the last QP's active set and point (Algorithm 3: moved by the
+  // samples elapsed, shift_guess)
   const bool warm = k > 1 || two_steps || has_guess_;
   solver::WarmStart ws{warm ? &guess_set_ : nullptr, warm ? &guess_x_ : nullptr};
+  // point_only (Algorithm 3 with nobody in view: two levels): the solver's
+  // identification phase names the set from the shifted point alone better
+  // than from the shifted set too (docs/safe_sqp.md, "Cost"); the two-steps
+  // guess keeps its set.
+  if (k == 1 && point_only && !two_steps) ws.active_set = nullptr;
   if (k == 1) {
     first_guess_valid_ = warm;
-    if (warm) first_guess_ = guess_set_;
+    if (ws.active_set) first_guess_ = guess_set_;
+    else if (warm) SqpProblem::violated_set(qp, guess_x_, first_guess_);
   }
   const solver::Result& r = solver_.solve(qp, ws);
   if (solved(r)) {
+    guess_fresh_ = true;
     guess_set_ = r.active_set;
     guess_x_ = r.x;
     has_guess_ = true;
@@ -242,7 +250,8 @@ const solver::Result& SqpSolver::solve(PeriodData& data, int active_horizon, con
     }
     box_at(data, point ? 0.0 : scale, box_);
     problem_.build(data, m.tau, box_, z_k_);
-    const solver::Result& r = solve_qp(problem_.problem(), k, data);
+    if (k == 1) shift_guess(now);  // the shifted guess (two_steps replaces it when it applies)
+    const solver::Result& r = solve_qp(problem_.problem(), k, data, !data.anyone_in_view());
     if (!solved(r)) {
       stats_.termination = "solver";
       break;
@@ -309,18 +318,41 @@ const solver::Result& SqpSolver::solve(PeriodData& data, int active_horizon, con
     stats_.termination = "max_iterations";
   }
   if (zero_width && stats_.first_feasible_iteration < 0) stats_.relaxed = true;
+  if (guess_fresh_) note_guess(now);  // else the guess keeps the time shift_guess gave it
   answer_to_fixed(data);
   stats_.total_ms = ms_since(t0);
   return result_;
 }
 
+// The guess is of `now`: its feet in the last build's problem (the same
+// layout as the guess's QP), its time.
+void SqpSolver::note_guess(const SolveClock& now) {
+  guess_fresh_ = false;
+  guess_feet_.resize(static_cast<std::size_t>(problem_.footstep_variables() + 1));
+  for (int j = 1; j <= problem_.footstep_variables(); ++j)
+    guess_feet_[static_cast<std::size_t>(j)] = problem_.foot(guess_x_, j);
+  guess_stamp_ = now.stamp;
+  guess_step_start_ = now.step_start;
+}
+
+void SqpSolver::shift_guess(const SolveClock& now) {
+  if (!has_guess_ || guess_feet_.empty()) return;
+  const double tau = guess_x_(problem_.tau_var());
+  const int shift = static_cast<int>(std::lround((now.stamp - guess_stamp_) / tau));
+  if (shift <= 0 || shift > problem_.horizon()) return;
+  const int foot_shift = now.step_start > guess_step_start_ + kTimeEpsilon ? 1 : 0;
+  problem_.shift_active_set(guess_set_, shift, shifted_set_);
+  problem_.shift_point(guess_x_, shift, foot_shift, guess_feet_, shifted_x_);
+  std::swap(guess_set_, shifted_set_);
+  std::swap(guess_x_, shifted_x_);
+  note_guess(now);  // a period whose QPs all fail keeps this guess, of now
+}
+
 void SqpSolver::write_plan(Plan& plan, const PeriodData& data, const RobotState& s, int horizon) const {
   (void)data;
-  PlannerConfig c = config_;
-  c.mpc.tau = tau();
-  Eigen::VectorXd x;
-  fixed_->physical(result_.x, x);
-  planner::write_plan(plan, *fixed_, fixed_data_, x, s, horizon, c);
+  plan_config_.mpc.tau = tau();
+  fixed_->physical(result_.x, plan_x_);
+  planner::write_plan(plan, *fixed_, fixed_data_, plan_x_, s, horizon, plan_config_);
   plan.tau = tau();
   for (std::size_t j = 1; j < plan.footsteps.size(); ++j)
     plan.footsteps[j].theta = z_(problem_.theta_var(static_cast<int>(j)));

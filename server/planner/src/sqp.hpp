@@ -79,8 +79,9 @@ class SqpSolver {
   void answer_to_fixed(const PeriodData& data);
   // Solves the QP of Newton iteration k (warm-started from the last QP, the
   // first from the last period's or, with two_steps, two steps back) and
-  // adds its work to stats_ and result_.
-  const solver::Result& solve_qp(const solver::Problem& qp, int k, const PeriodData& data);
+  // adds its work to stats_ and result_; point_only: the first QP from the
+  // guess's point alone.
+  const solver::Result& solve_qp(const solver::Problem& qp, int k, const PeriodData& data, bool point_only = false);
   // z (an answer in box_) on a side of the box that is not tau_min, tau_max.
   bool on_box_side(const Eigen::VectorXd& z) const;
   // Algorithm 2 from z_k_ (line_search_sqp.cpp).
@@ -98,6 +99,9 @@ class SqpSolver {
   std::unique_ptr<ProblemBuilder> fixed_;
   double fixed_tau_ = 0.0;  // the tau fixed_ is built for
   PeriodData fixed_data_;   // data with the phase in samples of fixed_tau_
+  // write_plan's: the configuration at tau* and the answer in physical units.
+  mutable PlannerConfig plan_config_;
+  mutable Eigen::VectorXd plan_x_;
   PeriodData period_;       // the last solve's data
   SqpBox box_;
   LineSearchModel line_search_;
@@ -136,6 +140,16 @@ class SqpSolver {
   solver::ActiveSet guess_set_, first_guess_;  // the next QP's; the first QP's of the period
   bool first_guess_valid_ = false;
   Eigen::VectorXd guess_x_;
+  // The period's first QP starts from the last QP's guess shifted by the
+  // samples and steps elapsed since (SqpProblem::shift_active_set,
+  // shift_point): when it was solved, its tau and feet.
+  void shift_guess(const SolveClock& now);
+  void note_guess(const SolveClock& now);
+  double guess_stamp_ = 0.0, guess_step_start_ = 0.0;
+  bool guess_fresh_ = false;  // a QP of this period solved (note_guess)
+  std::vector<Vec2> guess_feet_;  // 1..J (0 unused)
+  solver::ActiveSet shifted_set_;
+  Eigen::VectorXd shifted_x_;
 };
 
 }  // namespace safewalk::planner

@@ -7,6 +7,7 @@ namespace safewalk::planner {
 namespace {
 
 constexpr double kInf = solver::kInfinity;
+constexpr int kNumRowGroups = static_cast<int>(RowGroup::Objective) + 1;
 // The safe rows of one sample, in build_safe_rows' order: CoP x, CoP y, CoM
 // x, CoM y (3 control points x 2 angles each), the step (3 x 2), the jerk
 // bound (one per axis), the obstacle (3 points), then 3 per person. The
@@ -51,6 +52,17 @@ SqpProblem::SqpProblem(const PlannerConfig& config, Hierarchy hierarchy, int per
     L.ub = Eigen::VectorXd::Constant(m, kInf);
     tags_[l].resize(m);
   }
+  block_place_.assign(static_cast<std::size_t>(kNumRowGroups * (N_ + 1)), BlockPlace{});
+  for (std::size_t l = 0; l < layout_levels_.size(); ++l) {
+    int row = 0;
+    for (const RowBlock& b : layout_levels_[l]) {
+      const std::size_t at = static_cast<std::size_t>(static_cast<int>(b.group) * (N_ + 1) + b.sample);
+      block_place_[at] = {static_cast<int>(l), row};
+      row += rows_of(b);
+    }
+  }
+  stores_.reserve(static_cast<std::size_t>(J_ + 1));  // future_feet() is in [0, J]
+  stores_.emplace_back();  // store() is valid before the first build
   problem_.levels[0].x_lb = Eigen::VectorXd::Constant(n_, -kInf);
   problem_.levels[0].x_ub = Eigen::VectorXd::Constant(n_, kInf);
   z_ = Eigen::VectorXd::Zero(n_);
@@ -82,22 +94,24 @@ void SqpProblem::fill_safe_input(const PeriodData& d, const SqpBox& box) {
   input_.terminal = true;
   input_.active_horizon = d.active_horizon;
   input_.obstacles = d.obstacles;
-  input_.people.clear();
+  // One entry per slot (fixed sizes: no allocation once the normals are
+  // sized), a slot without a person inactive (its rows free).
+  input_.people.resize(static_cast<std::size_t>(P_));
   person_of_slot_.assign(static_cast<std::size_t>(P_), -1);
   // With crowd.split_uncertainty (Hierarchy 3) C_i holds the real discs;
   // C'_i adds D_p + D_v t to the same rows (written from them).
   const bool split = config_.crowd.split_uncertainty && hierarchy_ == Hierarchy::TimeMitigation;
-  for (int k = 0; k < P_ && k < static_cast<int>(d.people.size()); ++k) {
+  for (int k = 0; k < P_; ++k) {
+    SafePerson& m = input_.people[static_cast<std::size_t>(k)];
+    m.active = k < static_cast<int>(d.people.size()) && d.people[static_cast<std::size_t>(k)].active;
+    if (!m.active) continue;
     const PredictedPerson& p = d.people[static_cast<std::size_t>(k)];
-    if (!p.active) continue;
-    SafePerson m;
     m.position = p.position;
     m.velocity = p.velocity;
     m.d0 = R.robot_radius + p.radius + config_.crowd.safety_margin + (split ? 0.0 : d.position_uncertainty);
     m.dv = split ? 0.0 : d.velocity_uncertainty;
     m.normals = p.normals;
-    person_of_slot_[static_cast<std::size_t>(k)] = static_cast<int>(input_.people.size());
-    input_.people.push_back(std::move(m));
+    person_of_slot_[static_cast<std::size_t>(k)] = k;
   }
 }
 
@@ -115,7 +129,13 @@ void SqpProblem::build(const PeriodData& d, double phase_tau, const SqpBox& box,
   duration_ = !box.tau.collapsed();
   rotation_ = config_.mpc.step_rotation_interval > 0.0;
   fill_safe_input(d, box);
-  build_safe_rows(config_.robot, layout_, input_, safe_);
+  store_ = 0;
+  while (store_ < stores_.size() && stores_[store_].variables >= 0 &&
+         stores_[store_].variables != layout_.num_variables())
+    ++store_;
+  if (store_ == stores_.size()) stores_.emplace_back();  // a new count (the capacity is reserved)
+  store().variables = layout_.num_variables();
+  build_safe_rows(config_.robot, layout_, input_, store().rows, store().workspace);
   for (std::size_t l = 0; l < layout_levels_.size(); ++l) {
     LevelWriter c{problem_.levels[l], tags_[l]};
     for (const RowBlock& b : layout_levels_[l]) write_block(b, d, c);
@@ -145,11 +165,11 @@ void SqpProblem::copy_safe(LevelWriter& c, int first, int count, RowKind kind, i
   for (int k = 0; k < count; ++k) {
     const int s = first + k;
     const int r = c.begin(kind, sample, slot);
-    c.L.A.row(r).head(2 * N_) = safe_.A.row(s).head(2 * N_);
+    c.L.A.row(r).head(2 * N_) = store().rows.A.row(s).head(2 * N_);
     for (int axis = 0; axis < 2; ++axis)
-      for (int j = 1; j <= Js; ++j) c.L.A(r, foot_var(j, axis)) = safe_.A(s, 2 * N_ + axis * Js + (j - 1));
-    c.L.lb(r) = safe_.lb(s);
-    c.L.ub(r) = safe_.ub(s);
+      for (int j = 1; j <= Js; ++j) c.L.A(r, foot_var(j, axis)) = store().rows.A(s, 2 * N_ + axis * Js + (j - 1));
+    c.L.lb(r) = store().rows.lb(s);
+    c.L.ub(r) = store().rows.ub(s);
   }
 }
 
@@ -212,7 +232,7 @@ void SqpProblem::write_feasibility(int i, const PeriodData& d, LevelWriter& c) c
   // The rest state at the end: exact at the iterate's tau (a point box then).
   const bool rest =
       end && ((config_.mpc.terminal_rest && hierarchy_ != Hierarchy::Plain) || d.stopping);
-  Affine a;
+  Affine& a = scratch_;
   for (int axis = 0; axis < 2; ++axis) {
     const RowKind kv = axis == 0 ? RowKind::RestX : RowKind::RestY;
     const RowKind ka = axis == 0 ? RowKind::RestAccX : RowKind::RestAccY;
@@ -301,7 +321,7 @@ void SqpProblem::write_collision(int i, bool margin, const PeriodData& d, LevelW
     for (int p = 0; p < kPointRows; ++p) {
       const int row = first + kPointRows * s + p;
       copy_safe(c, row, 1, kind, i, k);
-      if (safe_.lb(row) > -kInf) c.L.lb(c.r - 1) += extra_d0 + extra_dv * i * M(p, 1);
+      if (store().rows.lb(row) > -kInf) c.L.lb(c.r - 1) += extra_d0 + extra_dv * i * M(p, 1);
     }
   }
 }
@@ -314,7 +334,7 @@ void SqpProblem::write_objectives(const PeriodData& d, LevelWriter& c) const {
   const double wd = std::sqrt(W.duration), wh = std::sqrt(W.heading);
   const double tau_ref = config_.mpc.tau;
   const int Na = d.active_horizon;
-  Affine a;
+  Affine& a = scratch_;
   for (int s = 1; s <= N_; ++s) {
     const bool active = s <= Na;
     const int j = layout_.foot_at(s);
@@ -406,6 +426,65 @@ void SqpProblem::write_objectives(const PeriodData& d, LevelWriter& c) const {
   }
 }
 
+void SqpProblem::shift_active_set(const solver::ActiveSet& from, int shift, solver::ActiveSet& to) const {
+  to = from;
+  if (shift <= 0 || from.rows.size() != layout_levels_.size()) return;
+  for (std::size_t l = 0; l < layout_levels_.size(); ++l)
+    if (static_cast<int>(from.rows[l].size()) != problem_.levels[l].A.rows()) return;
+  for (std::size_t l = 0; l < layout_levels_.size(); ++l)
+    for (const RowBlock& b : layout_levels_[l]) {
+      if (b.group == RowGroup::Objective) continue;
+      const RowBlock source{b.group, std::min(b.sample + shift, N_)};
+      if (source.sample == b.sample) continue;
+      const BlockPlace& at = block_place_[static_cast<std::size_t>(static_cast<int>(b.group) * (N_ + 1) + b.sample)];
+      const BlockPlace& src =
+          block_place_[static_cast<std::size_t>(static_cast<int>(b.group) * (N_ + 1) + source.sample)];
+      const int count = std::min(rows_of(b), rows_of(source));
+      for (int o = 0; o < count; ++o)
+        to.rows[l][static_cast<std::size_t>(at.row + o)] =
+            from.rows[static_cast<std::size_t>(src.level)][static_cast<std::size_t>(src.row + o)];
+    }
+}
+
+void SqpProblem::violated_set(const solver::Problem& qp, const Eigen::VectorXd& x, solver::ActiveSet& set) {
+  const auto state = [](double v, double lb, double ub) {
+    if (lb == ub) return solver::Bound::Equality;
+    if (v > ub) return solver::Bound::Upper;
+    if (v < lb) return solver::Bound::Lower;
+    return solver::Bound::Inactive;
+  };
+  set.rows.resize(qp.levels.size());
+  set.bounds.resize(qp.levels.size());
+  for (std::size_t l = 0; l < qp.levels.size(); ++l) {
+    const solver::Level& L = qp.levels[l];
+    set.rows[l].resize(static_cast<std::size_t>(L.A.rows()));
+    for (int r = 0; r < L.A.rows(); ++r)
+      set.rows[l][static_cast<std::size_t>(r)] = state(L.A.row(r).dot(x), L.lb(r), L.ub(r));
+    set.bounds[l].resize(static_cast<std::size_t>(L.x_lb.size()));
+    for (int k = 0; k < L.x_lb.size(); ++k)
+      set.bounds[l][static_cast<std::size_t>(k)] = state(x(k), L.x_lb(k), L.x_ub(k));
+  }
+}
+
+void SqpProblem::shift_point(const Eigen::VectorXd& from, int shift, int foot_shift, const std::vector<Vec2>& feet,
+                             Eigen::VectorXd& to) const {
+  to = from;
+  if (shift <= 0 || from.size() != n_) return;
+  for (int axis = 0; axis < 2; ++axis)
+    for (int i = 1; i <= N_; ++i) to(acc_var(i, axis)) = from(acc_var(std::min(i + shift, N_), axis));
+  for (int j = 1; j <= J_; ++j) {
+    const int old = std::min(j + std::max(foot_shift, 0), J_);
+    to(theta_var(j)) = from(theta_var(old));
+    to(foot_var(j, 0)) = to(foot_var(j, 1)) = 0.0;
+  }
+  for (int j = 1; j <= J_; ++j) {
+    const int old = std::min(j + std::max(foot_shift, 0), J_);
+    const Vec2 centroid = foot(to, j);  // s0_j = 0: the CoP centroid alone
+    to(foot_var(j, 0)) = feet[static_cast<std::size_t>(old)].x() - centroid.x();
+    to(foot_var(j, 1)) = feet[static_cast<std::size_t>(old)].y() - centroid.y();
+  }
+}
+
 double SqpProblem::level_violation(const Eigen::VectorXd& z, int level) const {
   const solver::Level& L = problem_.levels[static_cast<std::size_t>(level)];
   double worst = 0.0;
@@ -451,14 +530,16 @@ void SqpProblem::fixed_timing(const Eigen::VectorXd& z, Eigen::VectorXd& out) co
 
 double SqpProblem::nonlinear_violation(const Eigen::VectorXd& z) const {
   const int Js = layout_.future_feet();
-  Eigen::VectorXd x(layout_.num_variables());
+  Eigen::VectorXd& x = violation_x_;
+  x.resize(layout_.num_variables());
   x.head(2 * N_) = z.head(2 * N_);
-  std::vector<double> theta(static_cast<std::size_t>(Js));
+  std::vector<double>& theta = violation_theta_;
+  theta.resize(static_cast<std::size_t>(Js));
   for (int j = 1; j <= Js; ++j) {
     for (int axis = 0; axis < 2; ++axis) x(layout_.foot_var(j, axis)) = z(foot_var(j, axis));
     theta[static_cast<std::size_t>(j - 1)] = z(theta_var(j));
   }
-  return planner::nonlinear_violation(config_.robot, layout_, input_, x, z(tau_var()), theta);
+  return planner::nonlinear_violation(config_.robot, layout_, input_, x, z(tau_var()), theta, store().workspace);
 }
 
 }  // namespace safewalk::planner

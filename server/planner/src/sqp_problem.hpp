@@ -75,6 +75,24 @@ class SqpProblem {
   /// Where each row of level `level` comes from (the line-search SQP's
   /// linearization reads the step rows' places).
   const std::vector<RowTag>& tags(int level) const { return tags_[static_cast<std::size_t>(level)]; }
+  /// The warm start of the first QP of a period `shift` samples after the
+  /// one whose last QP gave `from`: row r of the block of sample i takes
+  /// the state of the same row of sample i + shift (the last sample's for
+  /// the samples entering the horizon), as the fixed-timing period's
+  /// shifted guess (warm_start.hpp); the objective's rows and the simple
+  /// bounds as they are. `to` = `from` when the sizes do not fit.
+  void shift_active_set(const solver::ActiveSet& from, int shift, solver::ActiveSet& to) const;
+  /// The rows and simple bounds of `qp` that `x` violates, as held at the
+  /// violated bound (the start of the solver's identification phase from a
+  /// point alone): the guess of SqpStats::factorization_lower_bound for
+  /// such a start.
+  static void violated_set(const solver::Problem& qp, const Eigen::VectorXd& x, solver::ActiveSet& set);
+  /// The point of that warm start, after build(): the accelerations shifted
+  /// by `shift` samples (the last repeated), the yaws by `foot_shift` feet,
+  /// tau as it is, and s0_j such that foot j is at `feet[j + foot_shift]`
+  /// (the last answer's feet 1..J, index 0 unused; the last repeated).
+  void shift_point(const Eigen::VectorXd& from, int shift, int foot_shift, const std::vector<Vec2>& feet,
+                   Eigen::VectorXd& to) const;
 
   /// Max violation of the rows and simple bounds of level `level` at z.
   double level_violation(const Eigen::VectorXd& z, int level) const;
@@ -115,13 +133,32 @@ class SqpProblem {
   Hierarchy hierarchy_;
   int N_ = 0, J_ = 0, P_ = 0, n_ = 0;
   std::vector<std::vector<RowBlock>> layout_levels_;
+  // Where each block starts: index group * (N + 1) + sample.
+  struct BlockPlace {
+    int level = -1;
+    int row = 0;
+  };
+  std::vector<BlockPlace> block_place_;
   solver::Problem problem_;
   std::vector<std::vector<RowTag>> tags_;
   TimingPrediction pred_;
   // Of the last build.
   SafeLayout layout_{0, 1, 0};
   SafeRowsInput input_;
-  SafeRows safe_;
+  // The safe rows and their workspace, one per variable count of the safe
+  // rows (the feet the horizon reaches, 0..J), so that a period does not
+  // resize them as the step goes on; the last build's.
+  struct SafeStore {
+    int variables = -1;
+    SafeRows rows;
+    SafeRowsWorkspace workspace;
+  };
+  mutable std::vector<SafeStore> stores_;
+  std::size_t store_ = 0;
+  SafeStore& store() const { return stores_[store_]; }
+  mutable Affine scratch_;               // the row being written
+  mutable Eigen::VectorXd violation_x_;  // nonlinear_violation: z in the safe rows' variables
+  mutable std::vector<double> violation_theta_;
   std::vector<int> person_of_slot_;  // slot -> index in input_.people, or -1
   SqpBox box_;
   Eigen::VectorXd z_;  // the iterate of the linearization

@@ -2,13 +2,13 @@
 
 namespace safewalk::planner {
 
-Eigen::Vector3d TauPolynomials::coefficients(int i, const AxisState& x0, const Eigen::VectorXd& a) const {
+Eigen::Vector3d TauPolynomials::coefficients(int i, const AxisState& x0, const Eigen::Ref<const Eigen::VectorXd>& a) const {
   Eigen::Vector3d q;
   for (int k = 0; k < kTauCoefficients; ++k) q(k) = F[k].row(i).dot(x0) + G[k].row(i).dot(a);
   return q;
 }
 
-double TauPolynomials::value(int i, const AxisState& x0, const Eigen::VectorXd& a, double tau) const {
+double TauPolynomials::value(int i, const AxisState& x0, const Eigen::Ref<const Eigen::VectorXd>& a, double tau) const {
   const Eigen::Vector3d q = coefficients(i, x0, a);
   return q(0) + tau * (q(1) + tau * q(2));
 }

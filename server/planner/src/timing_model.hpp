@@ -36,9 +36,9 @@ struct TauPolynomials {
   std::array<Eigen::MatrixXd, kTauCoefficients> G;
 
   /// (q0, q1, q2) of sample i for the initial state x0 and accelerations a (size N).
-  Eigen::Vector3d coefficients(int i, const AxisState& x0, const Eigen::VectorXd& a) const;
+  Eigen::Vector3d coefficients(int i, const AxisState& x0, const Eigen::Ref<const Eigen::VectorXd>& a) const;
   /// q_i(tau).
-  double value(int i, const AxisState& x0, const Eigen::VectorXd& a, double tau) const;
+  double value(int i, const AxisState& x0, const Eigen::Ref<const Eigen::VectorXd>& a, double tau) const;
 };
 
 /// The outputs of one axis as polynomials of tau, for a horizon of N samples
