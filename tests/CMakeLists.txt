@@ -1,3 +1,10 @@
+# The heap counter of the allocation tests (support/heap_counter.hpp): an
+# object library, so that its operator new always replaces the standard
+# library's, with the linker's --wrap of the C allocator for the binaries
+# that link it.
+add_library(safewalk_heap_counter OBJECT support/heap_counter.cpp)
+target_link_options(safewalk_heap_counter INTERFACE -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
+
 # One subfolder per component under test; each uses safewalk_add_test().
 add_subdirectory(solver)
 add_subdirectory(obstacles)

@@ -17,14 +17,12 @@ add_dependencies(test_planner_closed_loop safewalk_maps)  # the corridor map is 
 # The solver's work limits: plans of solves stopped at a limit.
 safewalk_add_test(test_planner_limits SOURCES test_limits.cpp LIBS safewalk::planner LABELS planner)
 target_include_directories(test_planner_limits PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)
-# Separate binary: it replaces the global operator new to count allocations.
-safewalk_add_test(test_planner_alloc SOURCES test_alloc.cpp LIBS safewalk::planner LABELS planner)
+# Separate binaries: they replace the global operator new and wrap malloc to count allocations.
+safewalk_add_test(test_planner_alloc SOURCES test_alloc.cpp LIBS safewalk::planner safewalk_heap_counter LABELS planner)
 target_include_directories(test_planner_alloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)
 # The Safe SQP period (table 8.9's boxes) does not allocate either (its own binary, the same counter).
-safewalk_add_test(test_planner_sqp_alloc SOURCES test_sqp_alloc.cpp LIBS safewalk::planner LABELS planner)
+safewalk_add_test(test_planner_sqp_alloc SOURCES test_sqp_alloc.cpp LIBS safewalk::planner safewalk_heap_counter LABELS planner)
 target_include_directories(test_planner_sqp_alloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)
-target_link_options(test_planner_sqp_alloc PRIVATE -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc
-  -Wl,--wrap=_ZN8safewalk6solver11LexLsSolver5solveERKNS0_7ProblemERKNS0_9WarmStartE)  # LexLsSolver::solve
 # Crowd observations of another time than the state's: brought forward, grown radius, stale.
 safewalk_add_test(test_planner_stale SOURCES test_stale.cpp LIBS safewalk::planner LABELS planner)
 target_include_directories(test_planner_stale PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)

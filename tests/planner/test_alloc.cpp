@@ -1,37 +1,26 @@
 // The control loop does not allocate: once the problem sizes have been seen,
-// a period of steady walking (build + solve + plan) touches no heap.
+// a period of steady walking (build + solve + plan) touches no heap: neither
+// operator new nor malloc (support/heap_counter.hpp).
 #include "closed_loop.hpp"
+#include "heap_counter.hpp"
 
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include <Eigen/Dense>
+
 #include <vector>
 
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-
+using safewalk::test::heap_allocations_during;
 using namespace safewalk::planner;
 using namespace safewalk::planner::test;
 
 TEST(PlannerAlloc, TheCounterSeesAllocations) {
-  g_allocations = 0;
-  g_counting = true;
-  std::vector<double>* v = new std::vector<double>(64);
-  g_counting = false;
+  std::vector<double>* v = nullptr;
+  EXPECT_GE(heap_allocations_during([&] { v = new std::vector<double>(64); }), 2);
   delete v;
-  EXPECT_GE(g_allocations.load(), 2);
+  Eigen::MatrixXd m;
+  EXPECT_GE(heap_allocations_during([&] { m = Eigen::MatrixXd::Zero(8, 8); }), 1);  // Eigen's own malloc
+  EXPECT_EQ(m.rows(), 8);
 }
 
 TEST(PlannerAlloc, SteadyWalkingPeriodsDoNotAllocate) {
@@ -46,11 +35,9 @@ TEST(PlannerAlloc, SteadyWalkingPeriodsDoNotAllocate) {
     for (int k = 0; k < 40; ++k) advance(s, planner.plan(s), cfg);  // warm-up: every phase seen
     long worst = 0;
     for (int k = 0; k < 80; ++k) {
-      g_allocations = 0;
-      g_counting = true;
-      const Plan& p = planner.plan(s);
-      g_counting = false;
-      worst = std::max(worst, g_allocations.load());
+      const Plan* p_ptr = nullptr;
+      worst = std::max(worst, heap_allocations_during([&] { p_ptr = &planner.plan(s); }));
+      const Plan& p = *p_ptr;
       ASSERT_EQ(p.status, PlanStatus::Walking);
       advance(s, p, cfg);
     }
@@ -87,11 +74,9 @@ TEST(PlannerAlloc, PeriodsAmongPeopleWithTheirContinuationDoNotAllocate) {
   int with_continuation = 0;
   for (int k = 0; k < 60; ++k) {
     observe(s);
-    g_allocations = 0;
-    g_counting = true;
-    const Plan& p = planner.plan(s);
-    g_counting = false;
-    worst = std::max(worst, g_allocations.load());
+    const Plan* p_ptr = nullptr;
+    worst = std::max(worst, heap_allocations_during([&] { p_ptr = &planner.plan(s); }));
+    const Plan& p = *p_ptr;
     ASSERT_EQ(p.status, PlanStatus::Walking) << p.message;
     if (!p.stop_samples.empty()) ++with_continuation;
     advance(s, p, cfg);

@@ -3,99 +3,20 @@
 // degrees, tau in [0.05, 0.15] s), walking alone or among people, touches no
 // heap, as the fixed-timing period (test_alloc.cpp).
 //
-// Counted: operator new, and malloc, calloc and realloc called from the
-// statically linked code (the planner, Eigen's matrices: the binary links
-// with -Wl,--wrap of the three). The solver's own work
-// (solver::LexLsSolver::solve, wrapped too) is counted apart: its Eigen
-// temporaries are the solver's (docs/safe_sqp.md, "Cost").
-//
-// SAFEWALK_ALLOC_TRACE=1 prints the call stack of every allocation counted
-// (to find the one a failure reports).
+// Counted (support/heap_counter.hpp): operator new, and malloc, calloc and
+// realloc called from the statically linked code (the planner, the solver,
+// Eigen's matrices).
 #include "closed_loop.hpp"
-#include "safewalk/solver/lexls.hpp"
+#include "heap_counter.hpp"
 
 #include <gtest/gtest.h>
 
-#include <execinfo.h>
-#include <unistd.h>
+#include <Eigen/Dense>
 
-#include <atomic>
-#include <cstdio>
-#include <cstdlib>
-#include <new>
+#include <algorithm>
 #include <vector>
 
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<long> g_solver_allocations{0};  // inside LexLsSolver::solve
-std::atomic<bool> g_counting{false};
-bool g_in_solver = false;
-bool g_trace = false;
-constexpr int kTraceDepth = 24;  // frames printed per allocation with SAFEWALK_ALLOC_TRACE
-
-[[gnu::noinline]] void trace_allocation();
-
-void count_allocation() {
-  if (!g_counting.load(std::memory_order_relaxed)) return;
-  if (g_in_solver) {
-    g_solver_allocations.fetch_add(1, std::memory_order_relaxed);
-    return;
-  }
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (g_trace) trace_allocation();
-}
-
-void trace_allocation() {
-  g_counting = false;
-  void* frames[kTraceDepth];
-  const int depth = backtrace(frames, kTraceDepth);
-  backtrace_symbols_fd(frames, depth, STDERR_FILENO);
-  (void)!write(STDERR_FILENO, "--\n", 3);
-  g_counting = true;
-}
-}  // namespace
-
-extern "C" {
-void* __real_malloc(std::size_t n);
-void* __real_calloc(std::size_t count, std::size_t n);
-void* __real_realloc(void* p, std::size_t n);
-void* __wrap_malloc(std::size_t n) {
-  count_allocation();
-  return __real_malloc(n);
-}
-void* __wrap_calloc(std::size_t count, std::size_t n) {
-  count_allocation();
-  return __real_calloc(count, n);
-}
-void* __wrap_realloc(void* p, std::size_t n) {
-  count_allocation();
-  return __real_realloc(p, n);
-}
-// safewalk::solver::LexLsSolver::solve(const Problem&, const WarmStart&), called by the planner.
-const safewalk::solver::Result& __real__ZN8safewalk6solver11LexLsSolver5solveERKNS0_7ProblemERKNS0_9WarmStartE(
-    safewalk::solver::LexLsSolver* self, const safewalk::solver::Problem& problem,
-    const safewalk::solver::WarmStart& warm_start);
-const safewalk::solver::Result& __wrap__ZN8safewalk6solver11LexLsSolver5solveERKNS0_7ProblemERKNS0_9WarmStartE(
-    safewalk::solver::LexLsSolver* self, const safewalk::solver::Problem& problem,
-    const safewalk::solver::WarmStart& warm_start) {
-  g_in_solver = true;
-  const safewalk::solver::Result& r =
-      __real__ZN8safewalk6solver11LexLsSolver5solveERKNS0_7ProblemERKNS0_9WarmStartE(self, problem, warm_start);
-  g_in_solver = false;
-  return r;
-}
-}
-
-void* operator new(std::size_t n) {
-  count_allocation();
-  if (void* p = __real_malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-// operator new takes its memory from __real_malloc, which GCC does not know
-// as malloc: freeing it with free is right, not a mismatch.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+using safewalk::test::heap_allocations_during;
 
 using namespace safewalk::planner;
 using namespace safewalk::planner::test;
@@ -113,8 +34,7 @@ PlannerConfig table_8_9() {
 }
 
 struct Counted {
-  long worst = 0;         // outside the solver
-  long solver_worst = 0;  // inside LexLsSolver::solve
+  long worst = 0;
   int walking = 0;
   int varied_tau = 0;  // plans whose tau is not the previous plan's
   int people_rows = 0;  // plans made with someone in view
@@ -137,14 +57,11 @@ Counted count(const PlannerConfig& cfg, std::vector<Person> people, int warmup, 
       planner.set_crowd(crowd);
     }
     const bool counted = k >= warmup;
-    g_allocations = 0;
-    g_solver_allocations = 0;
-    g_counting = counted;
-    const Plan& p = planner.plan(s);
-    g_counting = false;
+    const Plan* p_ptr = nullptr;
+    const long allocations = heap_allocations_during([&] { p_ptr = &planner.plan(s); });
+    const Plan& p = *p_ptr;
     if (counted) {
-      c.worst = std::max(c.worst, g_allocations.load());
-      c.solver_worst = std::max(c.solver_worst, g_solver_allocations.load());
+      c.worst = std::max(c.worst, allocations);
       c.walking += p.status == PlanStatus::Walking;
       c.varied_tau += p.tau != last_tau;
       c.people_rows += !people.empty();
@@ -160,13 +77,7 @@ Counted count(const PlannerConfig& cfg, std::vector<Person> people, int warmup, 
 
 // The counter sees operator new and Eigen's malloc.
 TEST(SqpAlloc, TheCounterSeesAllocations) {
-  const auto counted = [](auto&& f) {
-    g_allocations = 0;
-    g_counting = true;
-    f();
-    g_counting = false;
-    return g_allocations.load();
-  };
+  const auto counted = [](auto&& f) { return heap_allocations_during(f); };
   std::vector<double>* v = nullptr;
   EXPECT_GE(counted([&] { v = new std::vector<double>(64); }), 2);
   delete v;
@@ -176,22 +87,18 @@ TEST(SqpAlloc, TheCounterSeesAllocations) {
 }
 
 TEST(SqpAlloc, WalkingAlonePeriodsDoNotAllocate) {
-  g_trace = std::getenv("SAFEWALK_ALLOC_TRACE") != nullptr;
   const Counted c = count(table_8_9(), {}, 40, 80);
   EXPECT_EQ(c.walking, 80);
   EXPECT_GT(c.varied_tau, 40) << "tau* hardly changed: the period's tau-dependent work was not exercised";
   EXPECT_EQ(c.worst, 0) << "heap allocations in a Safe SQP period walking alone";
-  std::printf("walking alone: at most %ld allocations a period inside the solver\n", c.solver_worst);
 }
 
 // Two people walk beside the robot's path, in view: their rows, the
 // continuation among people.
 TEST(SqpAlloc, PeriodsAmongPeopleDoNotAllocate) {
-  g_trace = std::getenv("SAFEWALK_ALLOC_TRACE") != nullptr;
   const std::vector<Person> people = {Person{1, Vec2(1.0, 1.6), Vec2(0.3, 0.0), 0.5},
                                       Person{2, Vec2(2.0, -1.6), Vec2(0.3, 0.0), 0.5}};
   const Counted c = count(table_8_9(), people, 40, 60);
   EXPECT_EQ(c.walking, 60);
   EXPECT_EQ(c.worst, 0) << "heap allocations in a Safe SQP period among people";
-  std::printf("among people: at most %ld allocations a period inside the solver\n", c.solver_worst);
 }

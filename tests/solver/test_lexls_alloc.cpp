@@ -1,56 +1,36 @@
-// Once set up for a problem size, solve() does not touch the heap: global
-// operator new/delete are replaced in this test binary by counting versions.
+// Once set up for a problem size, solve() does not touch the heap: neither
+// operator new nor malloc (Eigen's temporaries), counted by
+// support/heap_counter.hpp.
+#include "heap_counter.hpp"
 #include "safewalk/solver/lexls.hpp"
 #include "support/random_problems.hpp"
 #include "support/walking_mpc.hpp"
 
 #include <gtest/gtest.h>
 
-#include <atomic>
+#include <Eigen/Dense>
+
 #include <functional>
-#include <new>
-
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // false positive on replaced operators
-#endif
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept {
-  if (p != nullptr && g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  std::free(p);
-}
-void operator delete[](void* p) noexcept { operator delete(p); }
-void operator delete(void* p, std::size_t) noexcept { operator delete(p); }
-void operator delete[](void* p, std::size_t) noexcept { operator delete(p); }
+#include <vector>
 
 namespace sw = safewalk::solver;
 
 namespace {
 
-long count_during(const std::function<void()>& f) {
-  g_allocations = 0;
-  g_counting = true;
-  f();
-  g_counting = false;
-  return g_allocations.load();
-}
+long count_during(const std::function<void()>& f) { return safewalk::test::heap_allocations_during(f); }
 
 }  // namespace
 
 TEST(solver_alloc, CountingAllocatorSeesAllocations) {
-  // The instrument works: a vector allocation is counted.
-  const long n = count_during([] { std::vector<double> v(100); (void)v; });
-  EXPECT_GE(n, 1);
+  // The instrument works: a vector's allocation, and an Eigen matrix's
+  // (Eigen calls malloc, not operator new).
+  EXPECT_GE(count_during([] { std::vector<double> v(100); (void)v; }), 1);
+  EXPECT_GE(count_during([] {
+              Eigen::MatrixXd m = Eigen::MatrixXd::Identity(20, 20);
+              Eigen::VectorXd y = -(m * Eigen::VectorXd::Ones(20));
+              (void)y;
+            }),
+            1);
 }
 
 TEST(solver_alloc, WalkingMpcSolvesDoNotAllocate) {

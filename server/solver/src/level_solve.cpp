@@ -221,7 +221,13 @@ LexLsSolver::Impl::Blocking LexLsSolver::Impl::ratio_test(int k, int rank, doubl
       // A held row must be independent of W (else it cannot block).
       if (d == 0) continue;
       load_row(gi, tmp.data());
-      const double proj = rank > 0 ? (Zd.transpose() * tmp.head(n)).norm() : tmp.head(n).norm();
+      double proj;
+      if (rank > 0) {
+        zproj.head(d).noalias() = Zd.transpose() * tmp.head(n);  // into the workspace: no temporary
+        proj = zproj.head(d).norm();
+      } else {
+        proj = tmp.head(n).norm();
+      }
       if (proj <= rank_tol * rnorm[gi] * detail::kBlockingIndependenceFactor) continue;
     }
     alpha = step;
@@ -286,7 +292,8 @@ double LexLsSolver::Impl::w_multipliers(int q, int rank, bool reduced) {
   }
   g.head(n).noalias() = ASt * resS.head(qm);
   const double gscale = 1.0 + g.head(n).lpNorm<Eigen::Infinity>();
-  y.head(rank).noalias() = -(wqr.Q().leftCols(rank).transpose() * g.head(n));
+  y.head(rank).noalias() = wqr.Q().leftCols(rank).transpose() * g.head(n);  // negated in place:
+  y.head(rank) = -y.head(rank);                                                // -(product) would be a temporary
   detail::solve_r(wqr.R(), rank, y.data());
   return gscale;
 }

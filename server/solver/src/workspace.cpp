@@ -37,7 +37,7 @@ void Workspace::ensure_capacity(int nv, int total_rows, int max_level_rows, int 
   C.resize(N, R); Z.resize(N, N); AST.resize(N, Q); M.resize(Q, N); T.resize(N, Q);
   tauC.resize(W); tauM.resize(W); tauT.resize(W); norm2.resize(W); orig2.resize(W); work.resize(2 * W + 2);
   permC.resize(W); permM.resize(W); permT.resize(W);
-  x.resize(N); p.resize(N); ppart.resize(N); t.resize(W); delta.resize(N); g.resize(N);
+  x.resize(N); p.resize(N); ppart.resize(N); t.resize(W); delta.resize(N); g.resize(N); zproj.resize(N);
   y.resize(W); resS.resize(W); tmp.resize(W);
   widx.resize(R); sidx.resize(Q);
   SR.resize(Q, N); cS.resize(Q); tauS.resize(W); permS.resize(W);

@@ -79,6 +79,7 @@ struct Workspace {
   Eigen::VectorXd ppart;  ///< N: the particular step onto W's targets (certification: level 1's point)
   Eigen::VectorXd delta;  ///< N: the least-squares step in the null space of W
   Eigen::VectorXd g;      ///< N: gradient of the level's least squares
+  Eigen::VectorXd zproj;  ///< N: a row projected on the null space of W (the ratio test's independence test)
   Eigen::VectorXd t;      ///< W: targets of the least-squares system (rows of S)
   Eigen::VectorXd y;      ///< W: multipliers of W / the triangular solves' right-hand side
   Eigen::VectorXd resS;   ///< W: residuals of S (also the condition estimate's scratch)
