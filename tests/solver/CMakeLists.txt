@@ -6,11 +6,11 @@ target_include_directories(safewalk_solver_testsupport PUBLIC ${CMAKE_CURRENT_SO
 target_link_libraries(safewalk_solver_testsupport PUBLIC safewalk::solver)
 
 safewalk_add_test(test_solver_random SOURCES test_lexls_random.cpp
-  LIBS safewalk_solver_testsupport safewalk_heap_counter LABELS solver)
+  LIBS safewalk_solver_testsupport LABELS solver)
 safewalk_add_test(test_solver_warm_start SOURCES test_lexls_warm_start.cpp
-  LIBS safewalk_solver_testsupport safewalk_heap_counter LABELS solver)
+  LIBS safewalk_solver_testsupport LABELS solver)
 safewalk_add_test(test_solver_input SOURCES test_lexls_input.cpp
-  LIBS safewalk_solver_testsupport safewalk_heap_counter LABELS solver)
+  LIBS safewalk_solver_testsupport LABELS solver)
 # The pivoted QR kernel itself (an internal header of server/solver/src).
 safewalk_add_test(test_solver_dense_qr SOURCES test_dense_qr.cpp LIBS safewalk::solver LABELS solver)
 target_include_directories(test_solver_dense_qr PRIVATE ${PROJECT_SOURCE_DIR}/server/solver/src)
@@ -22,4 +22,4 @@ if(SAFEWALK_WITH_IPOPT)
 endif()
 # Certification of candidate active sets on problems of 10 to 30 levels.
 safewalk_add_test(test_solver_certification SOURCES test_lexls_certification.cpp
-  LIBS safewalk_solver_testsupport safewalk_heap_counter LABELS solver)
+  LIBS safewalk_solver_testsupport LABELS solver)
