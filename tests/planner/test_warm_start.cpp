@@ -421,3 +421,64 @@ TEST(WarmStart, ASolveFromAnotherMemoryKeepsTheGuessThatViolatesTheFirstLevelLes
     EXPECT_LT(own.warm_x().head(2 * N).lpNorm<Eigen::Infinity>(), kWild);
   }
 }
+
+// solve_first_level_from: the problem's first level alone decides whether
+// it can hold, as the whole solve does (its least-squares violation is
+// unique and comes first), and leaves the guess of solve_from() prepared,
+// so that solve_prepared() is the same solve as solve_from(). A stop from
+// 0.4 m/s with a person walking at the robot: out of reach when it starts
+// 0.7 m ahead at 1 m/s (the first level cannot hold), a stop well clear
+// of it when it starts 6 m ahead at 0.5 m/s.
+TEST(WarmStart, TheFirstLevelAloneHoldsExactlyWhenTheWholeSolvesFirstLevelDoes) {
+  const PlannerConfig cfg = default_config();
+  const int N = cfg.mpc.horizon_samples, slots = 1;
+  constexpr double kHolds = 1e-6;          // m: the planner's tolerance on a hard row
+  constexpr double kSameMinimum = 1e-6;    // relative: two least-squares minima of the same level
+  const SolveClock now{1.0, 1.0 - 0.2};
+  for (const bool reachable : {false, true}) {
+    PeriodData d = standing_period(cfg);
+    d.x0x = AxisState(0.0, 0.4, 0.0);
+    d.step_elapsed = 0.2;
+    d.stopping = true;
+    for (auto& v : d.velocity_ref) v.setZero();
+    d.people.assign(slots, PredictedPerson{});
+    PredictedPerson& p = d.people[0];
+    p.active = true;
+    p.position = reachable ? Vec2(6.0, 0.0) : Vec2(0.7 + cfg.robot.person_radius, 0.0);
+    p.velocity = reachable ? Vec2(-0.5, 0.0) : Vec2(-1.0, 0.0);
+    p.radius = cfg.robot.person_radius;
+    p.normals.assign(N + 1, Vec2(-1.0, 0.0));
+    HierarchySolver alone(cfg, Hierarchy::PassiveSafety, slots, ShiftedGuess::Completed);
+    HierarchySolver whole(cfg, Hierarchy::PassiveSafety, slots, ShiftedGuess::Completed);
+    const safewalk::solver::Result first = alone.solve_first_level_from(alone, d, N, now);
+    ASSERT_EQ(first.info.status, safewalk::solver::Status::Solved);
+    ASSERT_EQ(first.active_set.rows.size(), 1u);  // one level
+    const safewalk::solver::Result prepared = alone.solve_prepared();
+    PeriodData e = d;
+    const safewalk::solver::Result& direct = whole.solve_from(whole, e, N, now);
+    ASSERT_EQ(direct.info.status, safewalk::solver::Status::Solved);
+    EXPECT_EQ(prepared.x, direct.x);
+    EXPECT_EQ(prepared.active_set.rows, direct.active_set.rows);
+    // The first level's squared violation, rows and simple bounds, at x.
+    const safewalk::solver::Level& L = whole.builder().problem().levels[0];
+    const auto squared_violation = [&](const Eigen::VectorXd& x) {
+      const Eigen::VectorXd ax = L.A * x;
+      double sum = 0.0;
+      for (int k = 0; k < ax.size(); ++k) {
+        const double v = std::max({0.0, L.lb(k) - ax(k), ax(k) - L.ub(k)});
+        sum += v * v;
+      }
+      for (int j = 0; j < L.x_lb.size(); ++j) {
+        const double v = std::max({0.0, L.x_lb(j) - x(j), x(j) - L.x_ub(j)});
+        sum += v * v;
+      }
+      return sum;
+    };
+    const double v_first = whole.builder().level_violation(first.x, 0);
+    const double v_whole = whole.builder().level_violation(direct.x, 0);
+    EXPECT_EQ(v_first > kHolds, v_whole > kHolds) << v_first << " " << v_whole;
+    EXPECT_EQ(v_whole > kHolds, !reachable) << v_whole;
+    const double s_first = squared_violation(first.x), s_whole = squared_violation(direct.x);
+    EXPECT_NEAR(s_first, s_whole, kSameMinimum * std::max(1.0, s_whole)) << (reachable ? "reachable" : "unreachable");
+  }
+}

@@ -7,6 +7,12 @@ namespace safewalk::planner {
 namespace {
 
 constexpr double kViolationTolerance = 1e-6;  // m: a hard row counts as met below this
+// The stopping continuations' solvers weight the objective of their
+// identification phase this many times solver.identification_weight: from
+// guesses that violate collision rows, the weighted form's answer then
+// needs fewer corrections (16 people, mitigation: -9% of the
+// continuations' instructions at 100x, less at 10x and 1000x; docs/planner.md).
+constexpr double kContinuationIdentificationScale = 100.0;
 
 // Only an optimum is a plan: a solve stopped at a limit (MaxIterations,
 // TimeLimit) or by a breakdown (NumericalError) returns an iterate whose
@@ -68,6 +74,23 @@ void fixed_sqp_stats(SqpStats& st, const HierarchySolver& hs, const solver::Resu
       activations_needed(hs.warm_guess() == WarmGuess::Cold ? nullptr : &hs.warm_set(), r.active_set);
   st.qp_ms = r.info.solve_time_s * 1e3;
   st.total_ms = st.qp_ms;
+}
+
+// A stop's data: no reference velocity; the people's rows free when it ignores them.
+void stop_references(PeriodData& data, StopPeople people) {
+  if (people == StopPeople::Ignore)
+    for (auto& p : data.people) p.active = false;
+  for (auto& v : data.velocity_ref) v.setZero();
+}
+
+// "stopping plan: solver solved, feasibility violated by <v> m (<kind> at sample <i>)".
+std::string first_level_violated(const ProblemBuilder& b, const solver::Result& r) {
+  std::ostringstream m;
+  RowTag t;
+  const double v = b.level_violation(r.x, 0, &t);
+  m << "stopping plan: solver " << solver::to_string(r.info.status) << ", feasibility violated by " << v << " m ("
+    << to_string(t.kind) << " at sample " << t.sample << ")";
+  return m.str();
 }
 
 }  // namespace
@@ -342,13 +365,34 @@ bool Strategies::continuation(const RobotState& s1, PeriodData& data, int person
                               Plan& plan, Plan& stop, std::string& why, Clock::time_point t0) {
   std::unique_ptr<HierarchySolver>& hs = continuation_solvers_[static_cast<std::size_t>(people)];
   if (!hs || hs->builder().person_slots() != person_slots)
-    hs = std::make_unique<HierarchySolver>(cfg_, Hierarchy::PassiveSafety, person_slots, ShiftedGuess::Completed);
+    hs = std::make_unique<HierarchySolver>(cfg_, Hierarchy::PassiveSafety, person_slots, ShiftedGuess::Completed,
+                                           kContinuationIdentificationScale);
   const SolveClock now{s1.stamp, s1.stamp - s1.step_elapsed};
   if (!limit_solve(*hs, &plan)) {
     why = budget_spent(plan);
     return false;
   }
   const solver::Result* r = nullptr;
+  bool prepared = false;
+  if (people == StopPeople::Respect && plan.collision_delay >= 0) {
+    // A plan that predicts a collision seldom has a people-aware stop from
+    // its samples[1] (16 of 360 in the oncoming crowd under mitigation):
+    // the first level alone decides whether it holds, for less work than
+    // the whole solve when it does not (docs/planner.md).
+    stop_references(data, people);
+    const solver::Result& c = hs->solve_first_level_from(plan_source_ != nullptr ? *plan_source_ : *hs, data,
+                                                         cfg_.mpc.horizon_samples, now);
+    add_solve_stats(plan, c, t0);
+    if (solved(c) && hs->builder().level_violation(c.x, 0) > kViolationTolerance) {
+      why = first_level_violated(hs->builder(), c);
+      return false;
+    }
+    if (!limit_solve(*hs, &plan)) {
+      why = budget_spent(plan);
+      return false;
+    }
+    prepared = true;
+  }
   // The people-aware stop starts from the plan's own solve shifted by one
   // sample: the continuation's sample i is the plan's sample i + 1, from
   // the same state samples[1], with the same people at the same times;
@@ -356,7 +400,7 @@ bool Strategies::continuation(const RobotState& s1, PeriodData& data, int person
   // samples[1]) and is a worse guess. The stop that ignores people starts
   // from its own previous solve (the plan's solve has the people's rows).
   const HierarchySolver* guess = people == StopPeople::Respect ? plan_source_ : nullptr;
-  const bool ok = solve_stop(*hs, s1, data, now, stop, why, &r, people, guess);
+  const bool ok = solve_stop(*hs, s1, data, now, stop, why, &r, people, guess, prepared);
   if (r != nullptr) {
     add_solve_stats(plan, *r, t0);
     plan.stats.guess_wrong_rows += static_cast<std::uint32_t>(hs->wrong_rows());
@@ -367,24 +411,17 @@ bool Strategies::continuation(const RobotState& s1, PeriodData& data, int person
 
 bool Strategies::solve_stop(HierarchySolver& hs, const RobotState& s, PeriodData& data, const SolveClock& now,
                             Plan& plan, std::string& why, const solver::Result** result, StopPeople people,
-                            const HierarchySolver* guess) {
+                            const HierarchySolver* guess, bool prepared) {
   const int N = cfg_.mpc.horizon_samples;
-  if (people == StopPeople::Ignore)
-    for (auto& p : data.people) p.active = false;
-  for (auto& v : data.velocity_ref) v.setZero();
-  const solver::Result& r = hs.solve_from(guess != nullptr ? *guess : hs, data, N, now);
+  stop_references(data, people);
+  const solver::Result& r = prepared ? hs.solve_prepared() : hs.solve_from(guess != nullptr ? *guess : hs, data, N, now);
   *result = &r;
   if (!solved(r)) {
     why = "stopping plan: " + why_stopped(r);
     return false;
   }
   if (hs.builder().level_violation(r.x, 0) > kViolationTolerance) {
-    std::ostringstream m;
-    RowTag t;
-    const double v = hs.builder().level_violation(r.x, 0, &t);
-    m << "stopping plan: solver " << solver::to_string(r.info.status) << ", feasibility violated by " << v << " m ("
-      << to_string(t.kind) << " at sample " << t.sample << ")";
-    why = m.str();
+    why = first_level_violated(hs.builder(), r);
     return false;
   }
   write_plan(plan, hs.builder(), data, physical(hs.builder(), r.x), s, N, cfg_);

@@ -137,7 +137,7 @@ class Strategies {
   // level (the robot's constraints, and the people's rows if kept) fails.
   bool solve_stop(HierarchySolver& hs, const RobotState& s, PeriodData& data, const SolveClock& now, Plan& plan,
                   std::string& why, const solver::Result** result, StopPeople people = StopPeople::Ignore,
-                  const HierarchySolver* guess = nullptr);
+                  const HierarchySolver* guess = nullptr, bool prepared = false);
   // The period's work budget (PlannerConfig::period_budget): sets hs's
   // limits for its next solve to the per-solve ones, or to what is left of
   // the budget after the solves `plan` counts when that is less (plan

@@ -13,15 +13,34 @@ constexpr int kPeriodSteps = 2;  // (8.2): the walk repeats every two physical s
 constexpr double kPeriodicStateTolerance = 1e-3;
 constexpr double kTimeEpsilon = 1e-9;   // s: phases this close are the same
 constexpr double kAngleEpsilon = 1e-9;  // rad: headings this close are the same
+// The damping lambda of the first level solved alone (solve_first_level_from):
+// its n rows lambda x = 0 make the one-level problem two levels, which the
+// identification phase solves in its weighted form. The first level's
+// minimum does not depend on it (the damping comes after it); 1e-3 to 1e-1
+// take the same work.
+constexpr double kFirstLevelDamping = 1e-2;
+// The highest identification weight a scale gives (Settings: below 1).
+constexpr double kMaxIdentificationWeight = 0.1;
+
+solver::Settings scaled_identification(solver::Settings s, double scale) {
+  s.identification_weight = std::min(s.identification_weight * scale, kMaxIdentificationWeight);
+  return s;
+}
+
+solver::Settings damped(solver::Settings s) {
+  s.regularization = std::max(s.regularization, kFirstLevelDamping);
+  return s;
+}
 }  // namespace
 
 HierarchySolver::HierarchySolver(const PlannerConfig& config, Hierarchy hierarchy, int person_slots,
-                                 ShiftedGuess guess)
+                                 ShiftedGuess guess, double identification_scale)
     : builder_(std::make_unique<ProblemBuilder>(config, hierarchy, person_slots)),
       guess_(guess),
-      solver_(config.solver),
+      solver_(scaled_identification(config.solver, identification_scale)),
       tau_(config.mpc.tau),
-      step_duration_(config.mpc.step_duration()) {
+      step_duration_(config.mpc.step_duration()),
+      first_solver_(damped(config.solver)) {
   slot_stride_ = std::max(builder_->person_slots(), builder_->footstep_variables()) + 1;
   period_samples_ = kPeriodSteps * config.mpc.samples_per_step;
   const auto& p = builder_->problem();
@@ -39,6 +58,10 @@ HierarchySolver::HierarchySolver(const PlannerConfig& config, Hierarchy hierarch
   memory_.assign(index(builder_->horizon(), kNumRowKinds - 1, slot_stride_ - 1) + 1, solver::Bound::Inactive);
   // Sized once: remembering a solve copies into them without allocating.
   current_.velocity_ref.assign(builder_->horizon() + 1, Vec2::Zero());
+  first_problem_.num_variables = p.num_variables;
+  first_problem_.levels.assign(1, p.levels[0]);
+  first_set_.rows.assign(1, warm_set_.rows[0]);
+  first_set_.bounds.assign(1, warm_set_.bounds[0]);
   history_.resize(period_samples_);
   for (Snapshot& s : history_) {
     s.signature.velocity_ref = current_.velocity_ref;
@@ -53,6 +76,29 @@ const solver::Result& HierarchySolver::solve(PeriodData& data, int active_horizo
 
 const solver::Result& HierarchySolver::solve_from(const HierarchySolver& source, PeriodData& data, int active_horizon,
                                                   const SolveClock& now) {
+  prepare_from(source, data, active_horizon, now);
+  return solve_prepared();
+}
+
+const solver::Result& HierarchySolver::solve_first_level_from(const HierarchySolver& source, PeriodData& data,
+                                                              int active_horizon, const SolveClock& now) {
+  prepare_from(source, data, active_horizon, now);
+  first_problem_.levels[0] = builder_->problem().levels[0];  // same sizes: copied without allocating
+  first_set_.rows[0] = warm_set_.rows[0];
+  first_set_.bounds[0] = warm_set_.bounds[0];
+  solver::WarmStart ws{&first_set_, &warm_x_};
+  return first_solver_.solve(first_problem_, ws);
+}
+
+const solver::Result& HierarchySolver::solve_prepared() {
+  solver::WarmStart ws{&warm_set_, &warm_x_};
+  const solver::Result& r = solver_.solve(builder_->problem(), ws);
+  count_wrong_rows(r);
+  return r;
+}
+
+void HierarchySolver::prepare_from(const HierarchySolver& source, PeriodData& data, int active_horizon,
+                                   const SolveClock& now) {
   data.active_horizon = active_horizon;
   builder_->build(data);
   sign(data, now, current_);
@@ -75,10 +121,6 @@ const solver::Result& HierarchySolver::solve_from(const HierarchySolver& source,
       }
     }
   }
-  solver::WarmStart ws{&warm_set_, &warm_x_};
-  const solver::Result& r = solver_.solve(builder_->problem(), ws);
-  count_wrong_rows(r);
-  return r;
 }
 
 double HierarchySolver::first_level_residual(const Eigen::VectorXd& x) {

@@ -73,8 +73,11 @@ enum class ShiftedGuess : std::uint8_t {
 
 class HierarchySolver {
  public:
+  /// `identification_scale` multiplies config.solver.identification_weight
+  /// for the solves of the whole problem (at most 0.1); the first level
+  /// solved alone keeps config.solver's.
   HierarchySolver(const PlannerConfig& config, Hierarchy hierarchy, int person_slots,
-                  ShiftedGuess guess = ShiftedGuess::AsRemembered);
+                  ShiftedGuess guess = ShiftedGuess::AsRemembered, double identification_scale = 1.0);
 
   const ProblemBuilder& builder() const { return *builder_; }
 
@@ -87,6 +90,7 @@ class HierarchySolver {
   /// The work limits of the next solves (solver::LexLsSolver::set_work_limits).
   void set_work_limits(int max_iterations, int max_active_set_changes) {
     solver_.set_work_limits(max_iterations, max_active_set_changes);
+    first_solver_.set_work_limits(max_iterations, max_active_set_changes);
   }
 
   /// Builds and solves as solve(), warm-started from the memory of
@@ -97,6 +101,20 @@ class HierarchySolver {
   /// level less (sum of squared violations).
   const solver::Result& solve_from(const HierarchySolver& source, PeriodData& data, int active_horizon,
                                    const SolveClock& now);
+
+  /// Builds the problem and its guess as solve_from() does, then solves the
+  /// problem's first level alone (a one-level problem, from the guess's
+  /// first level). The least-squares violation of the first level is unique
+  /// and comes first in the whole problem too: the first level holds in
+  /// this answer exactly when it holds in the whole solve's, which a level
+  /// that cannot hold reaches with more work (the last level solved among
+  /// the first level's minimizers). The guess stays prepared for
+  /// solve_prepared(); nothing is remembered.
+  const solver::Result& solve_first_level_from(const HierarchySolver& source, PeriodData& data, int active_horizon,
+                                               const SolveClock& now);
+  /// Solves the whole problem from the guess solve_first_level_from()
+  /// prepared: the same solve as solve_from() with its arguments.
+  const solver::Result& solve_prepared();
 
   /// Remembers the active set and x of `r`, the last solve of this hierarchy, made at `now`.
   void remember(const solver::Result& r, const SolveClock& now);
@@ -161,6 +179,8 @@ class HierarchySolver {
   // sum over the first level's rows of the squared violation at x.
   double first_level_residual(const Eigen::VectorXd& x);
   void shift_footsteps(const HierarchySolver& source, int foot_shift);
+  // Builds the problem from `data` and prepares the guess of solve_from().
+  void prepare_from(const HierarchySolver& source, PeriodData& data, int active_horizon, const SolveClock& now);
 
   std::unique_ptr<ProblemBuilder> builder_;
   ShiftedGuess guess_ = ShiftedGuess::AsRemembered;
@@ -187,6 +207,11 @@ class HierarchySolver {
   Signature current_;               // of the last solve's period
   std::vector<Snapshot> history_;   // the last 2 N_s remembered solves, a ring
   int history_next_ = 0;            // the ring's slot for the next one
+  // The first level alone (solve_first_level_from): its problem, guess and
+  // solver, sized once.
+  solver::Problem first_problem_;
+  solver::ActiveSet first_set_;
+  solver::LexLsSolver first_solver_;
 };
 
 }  // namespace safewalk::planner
