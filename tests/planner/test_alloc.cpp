@@ -1,6 +1,7 @@
 // The control loop does not allocate: once the problem sizes have been seen,
 // a period of steady walking (build + solve + plan) touches no heap.
 #include "closed_loop.hpp"
+#include "warm_start.hpp"
 
 #include <gtest/gtest.h>
 
@@ -98,4 +99,44 @@ TEST(PlannerAlloc, PeriodsAmongPeopleWithTheirContinuationDoNotAllocate) {
   }
   EXPECT_GT(with_continuation, 0) << "the people-aware continuation was never solved";
   EXPECT_EQ(worst, 0) << "heap allocations in a control period among people";
+}
+
+// The people-aware stop's first level alone (a plan that predicts a
+// collision): once its sizes have been seen, building it, copying the first
+// level into its own problem, solving it and then the whole problem from the
+// same guess touch no heap. A stop from 0.4 m/s with a person walking at the
+// robot from 0.7 m to 1.2 m away (the first level cannot hold at first).
+TEST(PlannerAlloc, TheFirstLevelAloneAndTheWholeSolveAfterItDoNotAllocate) {
+  const PlannerConfig cfg = default_config();
+  const int N = cfg.mpc.horizon_samples, slots = 2;
+  HierarchySolver hs(cfg, Hierarchy::PassiveSafety, slots, ShiftedGuess::Completed);
+  PeriodData d;
+  d.x0x = AxisState(0.0, 0.4, 0.0);
+  d.x0y = AxisState(0.0, 0.0, 0.0);
+  d.support = standing_state().support;
+  d.step_elapsed = 0.2;
+  d.stopping = true;
+  d.velocity_ref.assign(N + 1, Vec2::Zero());
+  d.obstacles.assign(N + 1, SampleHalfspace{});
+  d.people.assign(slots, PredictedPerson{});
+  for (auto& p : d.people) p.normals.assign(N + 1, Vec2(-1.0, 0.0));
+  d.people[0].active = true;
+  d.people[0].velocity = Vec2(-1.0, 0.0);
+  d.people[0].radius = cfg.robot.person_radius;
+  constexpr int kRounds = 6;
+  long worst = 0;
+  for (int k = 0; k < kRounds; ++k) {
+    d.people[0].position = Vec2(0.7 + 0.1 * k + cfg.robot.person_radius, 0.0);
+    const SolveClock now{1.0 + 0.1 * k, 0.8};
+    g_allocations = 0;
+    g_counting = k > 0;  // the first round sizes the solvers
+    const auto& first = hs.solve_first_level_from(hs, d, N, now);
+    const auto& whole = hs.solve_prepared();
+    g_counting = false;
+    ASSERT_EQ(first.info.status, safewalk::solver::Status::Solved) << k;
+    ASSERT_EQ(whole.info.status, safewalk::solver::Status::Solved) << k;
+    hs.remember(whole, now);
+    worst = std::max(worst, g_allocations.load());
+  }
+  EXPECT_EQ(worst, 0) << "heap allocations in the first level's solve or the whole solve after it";
 }
