@@ -8,10 +8,13 @@ add_library(safewalk_client STATIC
   src/robot.cpp)
 add_library(safewalk::client ALIAS safewalk_client)
 set_target_properties(safewalk_client PROPERTIES EXPORT_NAME client)
-# The planner's types.hpp is header-only (the client does not link the
-# planner): convert.hpp's conversions and robot.hpp's helpers use its types,
-# so it is part of the client's public headers and installed with them.
-set(SAFEWALK_PLANNER_TYPES_HEADER ${PROJECT_SOURCE_DIR}/server/planner/include/safewalk/planner/types.hpp)
+# The planner's types.hpp and step_end.hpp are header-only (the client does
+# not link the planner): convert.hpp's conversions and robot.hpp's helpers
+# use its types and its step-end rule, so they are part of the client's
+# public headers and installed with them.
+set(SAFEWALK_PLANNER_TYPES_HEADER
+  ${PROJECT_SOURCE_DIR}/server/planner/include/safewalk/planner/types.hpp
+  ${PROJECT_SOURCE_DIR}/server/planner/include/safewalk/planner/step_end.hpp)
 target_include_directories(safewalk_client PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/server/planner/include>

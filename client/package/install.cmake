@@ -1,7 +1,7 @@
 # Installed layout (cmake --install <build> --prefix P):
 #   P/bin/safewalk-{server,sim,eval,listen,bridge,ros2-bridge,mapgen}
 #   P/lib/libsafewalk_{client,idl,paths}.a
-#   P/include/safewalk/{client,paths,planner/types.hpp,version.hpp}, P/include/safewalk/idl/safewalk*.h
+#   P/include/safewalk/{client,paths,planner/{types,step_end}.hpp,version.hpp}, P/include/safewalk/idl/safewalk*.h
 #   P/share/safewalk/{qos.xml,server.yaml,scenarios/,maps/,idl/safewalk.idl}
 #   P/lib/cmake/safewalk/safewalk{Config,ConfigVersion,Targets}.cmake
 #   P/lib/pkgconfig/safewalk.pc

@@ -1,10 +1,12 @@
 // safewalk::client — plan accessors and the next state's support fields
-// (robot.hpp). The foot rules are the simulator's (sim::RobotPlant::advance
-// with the duration the plan gives the support foot); tests/dds/
-// test_client_robot.cpp checks them against whole simulated walks.
+// (robot.hpp). The step-end rule is the planner's advance_support
+// (safewalk/planner/step_end.hpp), the one the simulator's plant applies,
+// with the duration the plan gives the support foot; tests/dds/
+// test_client_robot.cpp checks it against whole simulated walks.
 #include "safewalk/client/robot.hpp"
 
 #include "safewalk/client/convert.hpp"
+#include "safewalk/planner/step_end.hpp"
 
 #include <cmath>
 
@@ -13,7 +15,6 @@ namespace safewalk::client {
 namespace {
 
 constexpr double kFootMatch = 1e-6;        // m, rad: "this footstep is the support foot"
-constexpr double kStepEndTolerance = 1e-6; // s: eight periods of 0.1 s end a 0.8 s step
 
 }  // namespace
 
@@ -37,31 +38,22 @@ Support next_support(const planner::Footstep& support, double step_elapsed, doub
                      const std::vector<planner::Footstep>& footsteps, double dt) {
   Support next;
   next.foot = support;
-  next.step_elapsed = step_elapsed + dt;
   const int f = find_footstep(footsteps, support);
   if (f < 0) {
+    next.step_elapsed = step_elapsed + dt;
     next.foot.duration = support.duration + dt;
     next.event = FootEvent::Held;
     return next;
   }
   const auto index = static_cast<std::size_t>(f);
   next.foot.duration = footsteps[index].duration;  // extended when the robot settles or stands
-  if (next.step_elapsed + kStepEndTolerance < next.foot.duration) {
-    next.event = FootEvent::Kept;
-    return next;
+  next.step_elapsed = step_elapsed;
+  const planner::Footstep* following = index + 1 < footsteps.size() ? &footsteps[index + 1] : nullptr;
+  switch (planner::advance_support(next.foot, next.step_elapsed, dt, stamp + dt, following)) {
+    case planner::StepEnd::Kept: next.event = FootEvent::Kept; break;
+    case planner::StepEnd::Switched: next.event = FootEvent::Switched; break;
+    case planner::StepEnd::Overrun: next.event = FootEvent::Overrun; break;
   }
-  if (index + 1 >= footsteps.size()) {
-    next.foot.duration = next.step_elapsed + dt;  // held for one more period
-    next.event = FootEvent::Overrun;
-    return next;
-  }
-  // The step ended `overshoot` seconds ago (0 when durations are multiples of dt).
-  double overshoot = next.step_elapsed - next.foot.duration;
-  if (overshoot < kStepEndTolerance) overshoot = 0.0;
-  next.foot = footsteps[index + 1];
-  next.foot.start_time = stamp + dt - overshoot;
-  next.step_elapsed = overshoot;
-  next.event = FootEvent::Switched;
   return next;
 }
 

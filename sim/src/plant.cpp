@@ -28,22 +28,10 @@ RobotPlant::RobotPlant(const ComState& com, const Footstep& support, double step
 FootEvent RobotPlant::advance(const Vec2& jerk, double dt, const Footstep* next) {
   com_ = integrate_jerk(com_, jerk, dt);
   time_ += dt;
-  step_elapsed_ += dt;
-  if (step_elapsed_ + kStepEndTolerance < support_.duration) return FootEvent::None;
-  if (next == nullptr) {
-    // Still on the foot: it lasts one more period from now, so the state
-    // keeps the period the planner needs on the support foot.
-    support_.duration = step_elapsed_ + dt;
-    return FootEvent::Overrun;
-  }
-  // The step ended `overshoot` seconds ago (0 when durations are multiples of dt).
-  double overshoot = step_elapsed_ - support_.duration;
-  if (overshoot < kStepEndTolerance) overshoot = 0.0;
-  previous_support_ = support_;
-  support_ = *next;
-  step_elapsed_ = overshoot;
-  support_.start_time = time_ - overshoot;
-  return FootEvent::Switched;
+  const Footstep before = support_;
+  const FootEvent event = planner::advance_support(support_, step_elapsed_, dt, time_, next);
+  if (event == FootEvent::Switched) previous_support_ = before;
+  return event;
 }
 
 }  // namespace safewalk::sim

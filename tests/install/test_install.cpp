@@ -77,6 +77,7 @@ TEST(install_package, installs_the_libraries_headers_executables_and_data) {
        {"lib/libsafewalk_client.a", "lib/libsafewalk_idl.a", "lib/libsafewalk_paths.a",
         "include/safewalk/client/node.hpp", "include/safewalk/client/robot.hpp", "include/safewalk/idl/safewalk.h",
         "include/safewalk/idl/safewalkPubSubTypes.h", "include/safewalk/planner/types.hpp",
+        "include/safewalk/planner/step_end.hpp",
         "include/safewalk/version.hpp", "include/safewalk/paths/data_dir.hpp", "bin/safewalk-server",
         "bin/safewalk-sim", "bin/safewalk-eval", "bin/safewalk-listen", "bin/safewalk-bridge", "bin/safewalk-ros2-bridge", "bin/safewalk-mapgen",
         "share/safewalk/qos.xml", "share/safewalk/server.yaml", "share/safewalk/idl/safewalk.idl",

@@ -86,7 +86,7 @@ TEST(Plant, SwitchesTheSupportFootWhenTheStepEnds) {
   Footstep right{Vec2(0.2, -0.12), 0.0, Side::Right, 0.8, 0.8};
   RobotPlant plant(ComState{}, left, 0.0, 0.0);
   for (int k = 1; k < 8; ++k) {
-    EXPECT_EQ(plant.advance(Vec2::Zero(), 0.1, &right), FootEvent::None) << "period " << k;
+    EXPECT_EQ(plant.advance(Vec2::Zero(), 0.1, &right), FootEvent::Kept) << "period " << k;
     EXPECT_NEAR(plant.step_elapsed(), 0.1 * k, 1e-12);
   }
   // Eight additions of 0.1 s end the 0.8 s step although they sum to 0.7999999999999999.

@@ -5,6 +5,7 @@
 // integrates the jerk it is given and switches feet when a step ends.
 #pragma once
 
+#include "safewalk/planner/step_end.hpp"
 #include "safewalk/planner/types.hpp"
 
 namespace safewalk::sim {
@@ -35,13 +36,9 @@ Vec2 centre_of_pressure(const ComState& x, double omega);
 /// Instantaneous capture point (divergent component): xi = c + c_dot / omega.
 Vec2 capture_point(const ComState& x, double omega);
 
-/// What RobotPlant::advance did to the feet.
-enum class FootEvent : std::uint8_t {
-  None,         ///< still on the same foot, step not over
-  Switched,     ///< the step ended and the support became the given next footstep
-  Overrun       ///< the step ended but no next footstep was given: still on the same foot,
-                ///< its duration extended to one period from now
-};
+/// What RobotPlant::advance did to the feet (the planner's step-end rule,
+/// safewalk/planner/step_end.hpp).
+using FootEvent = planner::StepEnd;
 
 /// The robot: CoM state, clock, the foot on the ground and since when.
 class RobotPlant {
@@ -49,14 +46,10 @@ class RobotPlant {
   /// `support.start_time` is set to `time - step_elapsed`.
   RobotPlant(const ComState& com, const Footstep& support, double step_elapsed, double time);
 
-  /// Tolerance (s) on "step_elapsed reached the step duration", so that eight
-  /// additions of 0.1 s end a 0.8 s step.
-  static constexpr double kStepEndTolerance = 1e-6;
-
-  /// Applies `jerk` for `dt` seconds, advances the clock and step_elapsed.
-  /// When step_elapsed reaches support().duration the support foot becomes
-  /// `next` (touching down at the step's end time); with next == nullptr the
-  /// robot stays on its foot (FootEvent::Overrun).
+  /// Applies `jerk` for `dt` seconds, advances the clock, and the feet by
+  /// planner::advance_support: when step_elapsed reaches support().duration
+  /// the support foot becomes `next` (touching down at the step's end time);
+  /// with next == nullptr the robot stays on its foot (FootEvent::Overrun).
   FootEvent advance(const Vec2& jerk, double dt, const Footstep* next);
 
   /// The current step's duration as the latest plan sees it (s).
