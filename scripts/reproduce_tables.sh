@@ -27,6 +27,10 @@
 #   SAFEWALK_TABLE_RESUME=1         keep the evaluations whose summary.json exists (an
 #                                   interrupted reproduction goes on where it stopped)
 #   SAFEWALK_TABLE_DURATION=SEC     every run's duration (default 20 s, the thesis's)
+#   SAFEWALK_TABLE_CONTINUATION=1   the planner computes its stopping continuations (default 0:
+#                                   safewalk-eval --no-continuation; a run follows one only after a
+#                                   PLAN_SOLVER_FAILURE without samples, which the tables' runs never
+#                                   get, and they are a third of the planner's work: docs/performance.md)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 crowds=${1:-100}
@@ -42,6 +46,9 @@ note=${SAFEWALK_TABLE_NOTE:-}
 resume=${SAFEWALK_TABLE_RESUME:-0}
 run=${SAFEWALK_TABLE_RUN:-1}
 duration=${SAFEWALK_TABLE_DURATION:-20}
+continuation=${SAFEWALK_TABLE_CONTINUATION:-0}
+case "$continuation" in 0) continuation_flag=(--no-continuation);; 1) continuation_flag=();;
+  *) echo "reproduce_tables: SAFEWALK_TABLE_CONTINUATION: '$continuation' is not 0 or 1" >&2; exit 2;; esac
 cells=${SAFEWALK_TABLE_CELLS:-0:0 0:0.05 0:0.10 0.15:0 0.15:0.05 0.15:0.10 0.30:0 0.30:0.05 0.30:0.10}
 [ -x "$eval_bin" ] || { echo "reproduce_tables: $eval_bin not built (run scripts/bootstrap)" >&2; exit 1; }
 [ -f "$config" ] || { echo "reproduce_tables: no configuration $config" >&2; exit 1; }
@@ -70,7 +77,7 @@ for cell in $cells; do
       echo "== seed $seed $strategy D_p=$dp D_v=$dv (run with $run_dv) -> $out"
       "$eval_bin" --strategy "$strategy" --crowds "$crowds" --seed "$seed" --persons 16 --crowd-speed 0.5 \
         --horizon 1.8 --fov 4 --dp "$dp" --dv "$run_dv" --duration "$duration" --jobs "$jobs" --config "$config" \
-        --out "$out" 2>/dev/null | head -1
+        "${continuation_flag[@]}" --out "$out" 2>/dev/null | head -1
     done
   done
 done

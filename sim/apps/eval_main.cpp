@@ -253,6 +253,9 @@ Commands add_options(CLI::App& app, Options& o) {
       ->capture_default_str()
       ->check(CLI::Range(1, kMaxJobs));
   app.add_option("--out", o.out, "output folder")->capture_default_str();
+  app.add_flag("--no-continuation{false}", p.stopping_continuation,
+               "the planner computes no stopping continuations (a run follows one only after a "
+               "PLAN_SOLVER_FAILURE without samples; a third less planner work)");
   app.add_option("--shard", o.shard, "I/K: run the crowds with index % K == I")
       ->check(CLI::Validator([](const std::string& v) { return shard_error(v); }, "I/K"));
   app.add_option("--config", p.config_file, "planner configuration (YAML)")->capture_default_str();

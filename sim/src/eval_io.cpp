@@ -39,7 +39,8 @@ json params_json(const EvalParams& p) {
           {"map", p.map},
           {"sensor", json_io::sensor_json(p.sensor)},
           {"crowd_model", json_io::crowd_model_json(p.crowd_model)},
-          {"crowd_mix", json_io::crowd_mix_json(p.crowd_mix)}};
+          {"crowd_mix", json_io::crowd_mix_json(p.crowd_mix)},
+          {"stopping_continuation", p.stopping_continuation}};
 }
 
 EvalParams params_from_json(const json& j) {
@@ -71,6 +72,7 @@ EvalParams params_from_json(const json& j) {
   // optional: no key, the inattentive crowd of people alone
   if (j.contains("crowd_model")) p.crowd_model = json_io::crowd_model_from(j.at("crowd_model"));
   if (j.contains("crowd_mix")) p.crowd_mix = json_io::crowd_mix_from(j.at("crowd_mix"));
+  p.stopping_continuation = j.value("stopping_continuation", true);  // optional: no key, continuations
   return p;
 }
 

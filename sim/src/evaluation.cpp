@@ -41,6 +41,7 @@ planner::PlannerConfig eval_config(const EvalParams& p) {
   config.crowd.fov = p.fov;
   config.crowd.position_uncertainty = p.position_uncertainty;
   config.crowd.velocity_uncertainty = p.velocity_uncertainty;
+  config.stopping_continuation = p.stopping_continuation;
   if (const std::string problem = config.validate(); !problem.empty())
     throw EvalError("evaluation configuration: " + problem);
   if (p.crowds < 0) throw EvalError("--crowds must be >= 0, got " + std::to_string(p.crowds));

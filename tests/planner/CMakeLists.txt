@@ -14,6 +14,10 @@ safewalk_add_test(test_planner_closed_loop
 target_include_directories(test_planner_closed_loop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/server/planner/src)
 add_dependencies(test_planner_closed_loop safewalk_maps)  # the corridor map is built from config/maps
+# Plans without their stopping continuations (PlannerConfig::stopping_continuation).
+safewalk_add_test(test_planner_no_continuation SOURCES test_no_continuation.cpp LIBS safewalk::planner LABELS planner)
+target_include_directories(test_planner_no_continuation PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+  ${PROJECT_SOURCE_DIR}/server/planner/src)
 # The solver's work limits: plans of solves stopped at a limit.
 safewalk_add_test(test_planner_limits SOURCES test_limits.cpp LIBS safewalk::planner LABELS planner)
 target_include_directories(test_planner_limits PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)

@@ -314,7 +314,7 @@ struct Planner::Impl {
   // first the passive-safety stop that keeps clear of the predicted people
   // (continuation_among_people); the stop that ignores them otherwise.
   void add_continuation(Clock::time_point t0) {
-    if (plan.samples.size() < 2) return;
+    if (!cfg.stopping_continuation || plan.samples.size() < 2) return;
     const bool among_people = data.anyone_in_view();
     if (ends_at_rest(plan, cfg.robot) && !(among_people && plan.collision_delay >= 0)) return;
     const RobotState s1 = state_at_sample(plan, 1);

@@ -60,6 +60,11 @@ struct EvalParams {
   /// --orca-horizon, --sf-relaxation); the defaults are the thesis's crowd.
   CrowdModelParams crowd_model;
   CrowdMixParams crowd_mix;
+  /// The planner's stopping continuations (PlannerConfig::stopping_continuation).
+  /// A run follows one only after a PLAN_SOLVER_FAILURE without samples;
+  /// false (--no-continuation) skips their solves, a third of a crowd
+  /// period's work (docs/performance.md, "Evaluations").
+  bool stopping_continuation = true;
 };
 
 /// The configuration file used when none is given: the source tree's

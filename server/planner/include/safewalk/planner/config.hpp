@@ -239,6 +239,12 @@ struct PlannerConfig {
   /// Read from the same `solver:` block: period_max_iterations,
   /// period_max_active_set_changes.
   PeriodBudget period_budget;
+  /// Every plan that does not end at rest carries its stopping continuation
+  /// (docs/planner.md, "The stopping continuation"). Not a file key: a
+  /// server always sends one; only a caller that never loses the planner
+  /// may go without (safewalk-eval --no-continuation, docs/performance.md,
+  /// "Evaluations").
+  bool stopping_continuation = true;
 
   /// Empty when every value is in its range and consistent, else the first
   /// problem found: "mpc.tau must be in [0.01, 1] s (got 100)".
