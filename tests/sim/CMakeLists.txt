@@ -62,6 +62,13 @@ safewalk_add_test(test_sim_plot
   LABELS sim slow)
 target_compile_definitions(test_sim_plot PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}")
 
+# safewalk-eval --no-continuation: the same runs, less solver work.
+safewalk_add_test(test_sim_eval_continuation
+  SOURCES test_eval_continuation.cpp
+  LIBS safewalk::sim nlohmann_json::nlohmann_json
+  LABELS sim)
+target_compile_definitions(test_sim_eval_continuation PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}")
+
 safewalk_add_test(test_sim_closed_loop
   SOURCES test_acceptance.cpp test_eval.cpp test_perception_eval.cpp test_eval_progress.cpp
   LIBS safewalk::sim nlohmann_json::nlohmann_json
