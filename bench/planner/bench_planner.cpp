@@ -55,6 +55,7 @@ void run_period(benchmark::State& st, Strategy strategy, int persons, const std:
   PlannerConfig cfg = load_config(std::string(SAFEWALK_SOURCE_CONFIG_DIR) + "/server.yaml");
   cfg.strategy = strategy;
   if (adjust) adjust(cfg);
+  const bool sqp = cfg.mpc.step_duration_interval > 0.0 || cfg.mpc.step_rotation_interval > 0.0;
   Planner planner(cfg);
   WalkGoal g;
   g.mode = GoalMode::Velocity;
@@ -83,8 +84,8 @@ void run_period(benchmark::State& st, Strategy strategy, int persons, const std:
     const Plan& p = planner.plan(s);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     samples.push_back(ms);
-    if (adjust) g_newton[family].push_back(p.sqp.newton_iterations);
-    if (adjust && g_dump) dump_plan(family, k, p);
+    if (sqp) g_newton[family].push_back(p.sqp.newton_iterations);
+    if (sqp && g_dump) dump_plan(family, k, p);
     work.iterations.push_back(p.stats.iterations);
     work.changes.push_back(p.stats.active_set_changes);
     work.solves.push_back(p.stats.solves);
@@ -107,6 +108,11 @@ void BM_PeriodCrowd16Mitigation(benchmark::State& st) {
 }
 void BM_PeriodCrowd16Emergency(benchmark::State& st) {
   run_period(st, Strategy::EmergencyStop, 16, "period, 16 people (emergency_stop)");
+}
+// The period of safewalk-eval --no-continuation: the strategy's solves alone.
+void no_continuation(PlannerConfig& cfg) { cfg.stopping_continuation = false; }
+void BM_PeriodCrowd16NoContinuation(benchmark::State& st) {
+  run_period(st, Strategy::Mitigation, 16, "period, 16 people (mitigation, no continuation)", no_continuation);
 }
 void BM_PeriodCrowd16Relaxed(benchmark::State& st) {
   run_period(st, Strategy::MitigationRelaxed, 16, "period, 16 people (mitigation_relaxed)");
@@ -135,6 +141,7 @@ void register_families() {
       {"BM_PeriodCrowd16Mitigation", BM_PeriodCrowd16Mitigation},
       {"BM_PeriodCrowd16Emergency", BM_PeriodCrowd16Emergency},
       {"BM_PeriodCrowd16Relaxed", BM_PeriodCrowd16Relaxed},
+      {"BM_PeriodCrowd16NoContinuation", BM_PeriodCrowd16NoContinuation},
       {"BM_SqpTable89NoCrowd", BM_SqpTable89NoCrowd},
       {"BM_SqpTable89Crowd16", BM_SqpTable89Crowd16},
   };
