@@ -161,6 +161,7 @@ struct Options {
   std::string crowd_model = "inattentive";  ///< --crowd-model, into params.crowd_model.kind
   std::string pool_out, compare_out;
   std::vector<std::string> pool_dirs, compare_a, compare_b;
+  bool no_continuation = false;  ///< --no-continuation, into params.stopping_continuation
 };
 
 // The subcommands besides the evaluation itself.
@@ -253,7 +254,7 @@ Commands add_options(CLI::App& app, Options& o) {
       ->capture_default_str()
       ->check(CLI::Range(1, kMaxJobs));
   app.add_option("--out", o.out, "output folder")->capture_default_str();
-  app.add_flag("--no-continuation{false}", p.stopping_continuation,
+  app.add_flag("--no-continuation", o.no_continuation,
                "the planner computes no stopping continuations (a run follows one only after a "
                "PLAN_SOLVER_FAILURE without samples; a third less planner work)");
   app.add_option("--shard", o.shard, "I/K: run the crowds with index % K == I")
@@ -324,6 +325,7 @@ int evaluate(Options& o) {
   if (!o.shard.empty()) (void)shard_error(o.shard, &p.shard_index, &p.shard_count);  // checked by the parser
   p.sensor.occlusion = *sim::occlusion_from(o.occlusion);                             // checked by the parser
   p.crowd_model.kind = *sim::parse_crowd_model(o.crowd_model);  // checked by the parser
+  p.stopping_continuation = !o.no_continuation;
   if (!p.map.empty()) {
     try {
       p.map = obstacles::resolve_map_path(p.map);  // stored resolved: --replay works from anywhere

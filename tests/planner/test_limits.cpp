@@ -4,6 +4,7 @@
 // safe plan (or stands still at rest), says which limit stopped the solve,
 // and plans again as soon as a solve converges.
 #include "closed_loop.hpp"
+#include "crowd_walk.hpp"
 
 #include <gtest/gtest.h>
 
@@ -44,24 +45,7 @@ PlannerConfig unbudgeted(Strategy strategy) {
 
 // Walks kPeriods periods against the crowd; every plan with its state.
 std::vector<LoopRecord> walk_into_crowd(Planner& planner) {
-  const PlannerConfig& cfg = planner.config();
-  planner.set_goal(velocity_goal(0.5));
-  std::vector<Person> people = oncoming_crowd(kCrowdSize, kCrowdSeed);
-  RobotState s = standing_state();
-  std::vector<LoopRecord> run;
-  for (int k = 0; k < kPeriods; ++k) {
-    CrowdObservation o;
-    o.seq = static_cast<std::uint64_t>(k);
-    o.stamp = s.stamp;
-    o.people = people;
-    EXPECT_EQ(planner.set_crowd(o), "");
-    const Plan& p = planner.plan(s);
-    run.push_back({s, p});
-    if (p.samples.size() < 2) break;  // nothing to follow: the walk ends
-    advance(s, p, cfg);
-    for (Person& q : people) q.position += cfg.mpc.tau * q.velocity;
-  }
-  return run;
+  return test::walk_into_crowd(planner, kCrowdSize, kCrowdSeed, kPeriods);
 }
 
 // The largest single solve's iterations of the periods, sorted.

@@ -5,6 +5,7 @@
 // and are solved after the period's plan is final, so nothing of the plan
 // may depend on them.
 #include "closed_loop.hpp"
+#include "crowd_walk.hpp"
 
 #include <gtest/gtest.h>
 
@@ -19,27 +20,6 @@ namespace {
 constexpr int kPeriods = 150;           // 15 s of walking into the crowd
 constexpr int kCrowdSize = 16;          // section 8.2's crowds
 constexpr std::uint64_t kCrowdSeed = 2;
-
-// Walks kPeriods periods against the oncoming crowd; every plan with its state.
-std::vector<LoopRecord> walk_into_crowd(Planner& planner) {
-  planner.set_goal(velocity_goal(0.5));
-  std::vector<Person> people = oncoming_crowd(kCrowdSize, kCrowdSeed);
-  RobotState s = standing_state();
-  std::vector<LoopRecord> run;
-  for (int k = 0; k < kPeriods; ++k) {
-    CrowdObservation o;
-    o.seq = static_cast<std::uint64_t>(k);
-    o.stamp = s.stamp;
-    o.people = people;
-    EXPECT_EQ(planner.set_crowd(o), "");
-    const Plan& p = planner.plan(s);
-    run.push_back({s, p});
-    if (p.samples.size() < 2) break;
-    advance(s, p, planner.config());
-    for (auto& q : people) q.position += p.tau * q.velocity;
-  }
-  return run;
-}
 
 void expect_same_plan(const Plan& a, const Plan& b, int k) {
   EXPECT_EQ(a.status, b.status) << "period " << k;
@@ -66,8 +46,8 @@ TEST(NoContinuation, SamePlansWithoutTheirContinuationsAndTheirSolves) {
     PlannerConfig without_cfg = with_cfg;
     without_cfg.stopping_continuation = false;
     Planner with(with_cfg), without(without_cfg);
-    const auto a = walk_into_crowd(with);
-    const auto b = walk_into_crowd(without);
+    const auto a = walk_into_crowd(with, kCrowdSize, kCrowdSeed, kPeriods);
+    const auto b = walk_into_crowd(without, kCrowdSize, kCrowdSeed, kPeriods);
     ASSERT_EQ(a.size(), b.size());
     int continuations = 0, fewer_solves = 0;
     for (std::size_t k = 0; k < a.size(); ++k) {

@@ -67,7 +67,9 @@ safewalk_add_test(test_sim_eval_continuation
   SOURCES test_eval_continuation.cpp
   LIBS safewalk::sim nlohmann_json::nlohmann_json
   LABELS sim)
-target_compile_definitions(test_sim_eval_continuation PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}")
+target_compile_definitions(test_sim_eval_continuation PRIVATE SAFEWALK_PYTHON="${SAFEWALK_SIM_PYTHON}"
+  SAFEWALK_EVAL_EXE="$<TARGET_FILE:safewalk-eval>")
+add_dependencies(test_sim_eval_continuation safewalk-eval)
 
 safewalk_add_test(test_sim_closed_loop
   SOURCES test_acceptance.cpp test_eval.cpp test_perception_eval.cpp test_eval_progress.cpp

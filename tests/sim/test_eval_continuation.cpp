@@ -100,3 +100,14 @@ TEST(EvalNoContinuation, StoredInParamsAndReadAsOnWhenAbsent) {
   EXPECT_TRUE(read_params((dir / "off").string()).stopping_continuation);
   EXPECT_TRUE(eval_config(small_eval()).stopping_continuation);  // the default
 }
+
+TEST(EvalNoContinuation, CommandLineFlag) {
+  const auto dir = scratch_dir("eval_no_continuation_cli");
+  for (const bool off : {false, true}) {
+    const auto out = dir / (off ? "off" : "on");
+    const std::string cmd = std::string("'") + SAFEWALK_EVAL_EXE + "' --crowds 1 --duration 1 --persons 4 --out '" +
+                            out.string() + "'" + (off ? " --no-continuation" : "") + " > /dev/null 2>&1";
+    ASSERT_EQ(run_command(cmd).status, 0) << cmd;
+    EXPECT_EQ(read_params(out.string()).stopping_continuation, !off) << cmd;
+  }
+}
