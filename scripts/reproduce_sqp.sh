@@ -231,6 +231,7 @@ table_run() {  # OUT CONFIG
   SAFEWALK_EVAL=$eval_bin SAFEWALK_TABLE_CONFIG=$2 SAFEWALK_TABLE_OUT=$1 SAFEWALK_TABLE_MD=$1.md \
     SAFEWALK_TABLE_SEEDS=$seeds SAFEWALK_TABLE_CELLS=$cells SAFEWALK_TABLE_STRATEGIES=$strategies \
     SAFEWALK_TABLE_RESUME=$resume SAFEWALK_TABLE_DURATION=$table_duration \
+    SAFEWALK_TABLE_CONTINUATION=${SAFEWALK_TABLE_CONTINUATION:-1} \
     scripts/reproduce_tables.sh "$crowds" "$jobs" > "$1.log" 2>&1 || fail "scripts/reproduce_tables.sh $1: $(tail -1 "$1.log")"
 }
 echo "== tables 8.5/8.6: fixed timing, table 8.9"
