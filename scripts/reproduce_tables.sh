@@ -30,7 +30,7 @@
 #   SAFEWALK_TABLE_CONTINUATION=1   the planner computes its stopping continuations (default 0:
 #                                   safewalk-eval --no-continuation; a run follows one only after a
 #                                   PLAN_SOLVER_FAILURE without samples, which the tables' runs never
-#                                   get, and they are a third of the planner's work: docs/performance.md)
+#                                   get, and they are a fifth of the tables' CPU: docs/performance.md)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 crowds=${1:-100}

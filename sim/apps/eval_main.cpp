@@ -256,7 +256,7 @@ Commands add_options(CLI::App& app, Options& o) {
   app.add_option("--out", o.out, "output folder")->capture_default_str();
   app.add_flag("--no-continuation", o.no_continuation,
                "the planner computes no stopping continuations (a run follows one only after a "
-               "PLAN_SOLVER_FAILURE without samples; a third less planner work)");
+               "PLAN_SOLVER_FAILURE without samples; a fifth to a third less planner work)");
   app.add_option("--shard", o.shard, "I/K: run the crowds with index % K == I")
       ->check(CLI::Validator([](const std::string& v) { return shard_error(v); }, "I/K"));
   app.add_option("--config", p.config_file, "planner configuration (YAML)")->capture_default_str();
