@@ -12,6 +12,7 @@
 //   *_exact_guess : warm-started from the problem's own answer (the floor of
 //                   a warm solve, whatever the guessing)
 // --no_residuals: Settings::compute_residuals off (Info's residuals not computed).
+// --dump_answers FILE: every solve's answer written out (see dump_answers), nothing timed.
 // At the end, one line per family:
 //   <family>: <median solver time> vs Ipopt <median Ipopt time>: <ratio>x
 #include "safewalk/solver/lexls.hpp"
@@ -151,9 +152,43 @@ std::string human(double s) {
   return buf;
 }
 
+// --dump_answers FILE: every family's solves (cold, shifted, exact guess), one
+// line each with the status, counters, Info's residuals and x in hexadecimal
+// floating point, to compare two builds of the solver bit for bit.
+int dump_answers(const char* path) {
+  std::FILE* f = std::fopen(path, "w");
+  if (f == nullptr) {
+    std::fprintf(stderr, "cannot write %s\n", path);
+    return 1;
+  }
+  const std::pair<const char*, Family> fams[] = {
+      {"one_level", Family::OneLevel}, {"hierarchy20", Family::Hierarchy20}, {"walking", Family::Walking}};
+  const std::pair<const char*, Start> starts[] = {{"cold", Start::Cold}, {"shifted", Start::Shifted}, {"exact", Start::Exact}};
+  for (const auto& [fname, fam] : fams)
+    for (const auto& [sname, start] : starts) {
+      sw::LexLsSolver solver;
+      int i = 0;
+      for (const Sample& s : family(fam)) {
+        sw::WarmStart ws;
+        if (start == Start::Shifted) ws = {&s.as_guess, &s.x_guess};
+        if (start == Start::Exact) ws = {&s.as_final, &s.x_final};
+        const sw::Result& r = solver.solve(s.problem, ws);
+        std::fprintf(f, "%s %s %d status=%d it=%d changes=%d certified=%d level_it=%d kkt=%a primal=%a x=", fname, sname,
+                     i++, static_cast<int>(r.info.status), r.info.iterations, r.info.active_set_changes,
+                     r.info.certified_levels, r.info.level_iterations, r.info.kkt_residual, r.info.primal_residual);
+        for (int j = 0; j < r.x.size(); ++j) std::fprintf(f, "%a ", r.x[j]);
+        std::fprintf(f, "\n");
+      }
+    }
+  std::fclose(f);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::string(argv[i]) == "--dump_answers") return dump_answers(argv[i + 1]);
   const int n_one = static_cast<int>(family(Family::OneLevel).size());
   const int n_hot = static_cast<int>(family(Family::Hierarchy20).size());
   const int n_walk = static_cast<int>(family(Family::Walking).size());
