@@ -145,16 +145,18 @@ struct LexLsSolver::Impl : detail::Workspace {
   const Result& invalid_input(const Problem& pb, std::string msg);
   void start_point(const WarmStart& ws);
   /// The first level still to solve after the warm start, certification and identification.
-  int warm_start(const Problem& pb, const WarmStart& ws, bool& identified);
-  int probe_first_level(const Problem& pb, const WarmStart& ws);
+  int warm_start(const WarmStart& ws, bool& identified);
+  int probe_first_level(const WarmStart& ws);
   /// The cascade from level k0; returns the levels whose optimum it reached.
   int run_levels(int k0, const ActiveSet* guess);
   void write_result(const Problem& pb);
 
   // ---- problem layout (problem_layout.cpp) ----
   /// Lays out the problem; no allocation when within capacity.
-  /// keep_s: the first level's QR of S (sqr) is kept (a restart of the same problem).
-  void prepare(const Problem& pb, bool keep_s = false);
+  void prepare(const Problem& pb);
+  /// The rows' states as prepare() leaves them (a restart of the same problem);
+  /// keep_s: the first level's QR of S (sqr) is kept.
+  void restart(bool keep_s);
   void load_level_bounds(int k);
   void init_level_rows(int k);
   void write_active_set();

@@ -47,7 +47,7 @@ const Result& LexLsSolver::Impl::solve(const Problem& pb, const WarmStart& ws) {
   info.setup_time_s = std::chrono::duration<double>(t_setup - t_start).count();
 
   bool identified = false;
-  const int k0 = warm_start(pb, ws, identified);
+  const int k0 = warm_start(ws, identified);
   levels_done = run_levels(k0, identified ? &id_guess : ws.active_set);
   write_result(pb);
   info.solve_time_s = seconds_since(t_setup);
@@ -89,7 +89,7 @@ void LexLsSolver::Impl::start_point(const WarmStart& ws) {
 // the shifted guess); when it does not, the problem restarts with the phase,
 // whose set is certified in turn. Returns the first level the cascade still
 // has to solve; identified: the cascade starts from the phase's active set.
-int LexLsSolver::Impl::warm_start(const Problem& pb, const WarmStart& ws, bool& identified) {
+int LexLsSolver::Impl::warm_start(const WarmStart& ws, bool& identified) {
   ro_ready = false;
   repair_cand = nullptr;
   recertifications = 0;
@@ -104,7 +104,7 @@ int LexLsSolver::Impl::warm_start(const Problem& pb, const WarmStart& ws, bool& 
   }
   if (!(settings.identification_weight > 0.0 && phase)) return 0;
   int k0 = 0;
-  if (ws.active_set != nullptr && ws.x != nullptr) k0 = probe_first_level(pb, ws);
+  if (ws.active_set != nullptr && ws.x != nullptr) k0 = probe_first_level(ws);
   if (k0 == 0 && status == Status::Solved) identified = identify(ws.active_set);
   if (identified && status == Status::Solved) {
     const int k = certify(id_guess);
@@ -116,7 +116,7 @@ int LexLsSolver::Impl::warm_start(const Problem& pb, const WarmStart& ws, bool& 
 // The probe: level 0 from the warm start, at most kProbeIterations. Returns 1
 // when it finished the level; else 0, and a probe that ran out restarts the
 // problem (the counters of info are kept, and the probe's QR of S serves again).
-int LexLsSolver::Impl::probe_first_level(const Problem& pb, const WarmStart& ws) {
+int LexLsSolver::Impl::probe_first_level(const WarmStart& ws) {
   probe_limit = result.info.iterations + detail::kProbeIterations;
   const bool done = !start_level(0, ws.active_set) || run_level(0);
   probe_limit = std::numeric_limits<int>::max();
@@ -125,7 +125,7 @@ int LexLsSolver::Impl::probe_first_level(const Problem& pb, const WarmStart& ws)
     return 1;
   }
   if (probe_exhausted) {
-    prepare(pb, true);
+    restart(true);
     start_point(ws);
   }
   return 0;

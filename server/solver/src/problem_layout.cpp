@@ -6,7 +6,7 @@
 
 namespace safewalk::solver {
 
-void LexLsSolver::Impl::prepare(const Problem& pb, bool keep_s) {
+void LexLsSolver::Impl::prepare(const Problem& pb) {
   problem = &pb;
   n = pb.num_variables;
   const int P = static_cast<int>(pb.levels.size());
@@ -33,10 +33,16 @@ void LexLsSolver::Impl::prepare(const Problem& pb, bool keep_s) {
   }
   offset[num_levels] = total;
   ensure_capacity(n, total, max_level, num_levels);
-  for (int k = 0; k < num_levels; ++k) {
-    load_level_bounds(k);
-    init_level_rows(k);
-  }
+  for (int k = 0; k < num_levels; ++k) load_level_bounds(k);
+  restart(false);
+}
+
+// Every row back to its state after prepare() (Free or Inactive), W empty,
+// S's QR kept when keep_s (the probe's, for the cascade after the phase).
+// The rows' data (bounds, norms, the contiguous copies) are not touched: no
+// step of a solve changes them.
+void LexLsSolver::Impl::restart(bool keep_s) {
+  for (int k = 0; k < num_levels; ++k) init_level_rows(k);
   for (int k = 0; k < num_levels; ++k) mult_count[k] = 0;
   levels_done = 0;
   wqr.reset(n);
