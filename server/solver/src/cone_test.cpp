@@ -22,8 +22,9 @@
 //   - the nonnegative least squares starts from the passive set of the
 //     pass's previous cone test (the levels' multipliers are carried mostly
 //     by the same rows: the halfspaces of consecutive samples, the CoP rows
-//     of one foot), kept where its least-squares values are positive, and a
-//     column that leaves refactorizes only the passive columns after it.
+//     of one foot), kept where its least-squares values are positive; its
+//     passive least squares is a Cholesky factor of the passive columns'
+//     Gram matrix, so that a column that leaves costs no inner product.
 #include "lexls_impl.hpp"
 
 #include "dense_qr.hpp"
@@ -119,16 +120,20 @@ int LexLsSolver::Impl::cone_multipliers(int k) {
   return cnt;
 }
 
-// min ||E nu - f||, nu >= 0 (Lawson-Hanson; E is d x h): the passive
-// columns are an unpivoted QR in Z (one reflector per column, in the order
-// of nn_pidx), extended by one reflector per column that enters; when
-// columns leave, the passive columns from the first one that left are
-// factorized again (the reflectors before it stay). It starts from the
-// previous cone test's passive set (nn_warm, cone_warm columns; every one
-// is still a column of E), less the columns whose least-squares values are
-// not positive. nu into nn_x, the passive set into nn_warm. Returns how many
-// are passive, -1 when the residual is not small (the caller's stationarity
-// test decides with the full rows; this is its search).
+// min ||E nu - f||, nu >= 0 (Lawson-Hanson; E is d x h). The passive
+// columns' least squares is solved by the semi-normal equations: their Gram
+// matrix (nn_G, one column per passive column, in the order of nn_pidx) and
+// its Cholesky factor U^T U (nn_U, upper), so that a column that enters costs
+// its inner products with the passive ones and one column of U, and columns
+// that leave cost only the columns of U after the first one that left
+// (their Gram entries are kept). The final point is refined once by the
+// corrected semi-normal equations (dnu from U^T U dnu = E_P^T r), which
+// gives it the accuracy of a QR solve. It starts from the previous cone
+// test's passive set (nn_warm, cone_warm columns; every one is still a
+// column of E), less the columns whose least-squares values are not
+// positive. nu into nn_x, the passive set into nn_warm. Returns how many are
+// passive, -1 when the residual is not small (the caller's stationarity test
+// decides with the full rows; this is its search).
 int LexLsSolver::Impl::nnls(const Eigen::Ref<const Eigen::MatrixXd>& E, const Eigen::Ref<const Eigen::VectorXd>& f,
                             int h) {
   const int d = static_cast<int>(E.rows());
@@ -137,60 +142,99 @@ int LexLsSolver::Impl::nnls(const Eigen::Ref<const Eigen::MatrixXd>& E, const Ei
     nn_state[j] = 0;  // 0: at zero, 1: passive, 2: dependent on the passive ones
   }
   const double fscale = 1.0 + f.lpNorm<Eigen::Infinity>();
+  const double dep2 = detail::kNnlsGramDependence * detail::kNnlsGramDependence;
   auto r = nn_r.head(d);
   int np = 0;
+  // column i of U from column i of the Gram matrix; false when the passive
+  // column i depends on the ones before it
+  const auto factor_column = [&](int i) {
+    for (int j = 0; j < i; ++j)
+      nn_U(j, i) = (nn_G(j, i) - nn_U.col(j).head(j).dot(nn_U.col(i).head(j))) / nn_U(j, j);
+    const double s = nn_G(i, i) - nn_U.col(i).head(i).squaredNorm();
+    if (!(s > dep2 * nn_G(i, i))) return false;
+    nn_U(i, i) = std::sqrt(s);
+    return true;
+  };
   // column j of E as the passive column at position np, unless it depends
   // on the ones before it (then it is marked dependent)
   const auto enter = [&](int j) {
-    auto col = Z.col(np).head(d);
-    col = E.col(j);
-    for (int i = 0; i < np; ++i) detail::reflect(&Z(i + 1, i), tauT[i], col.data() + i, d - i);
-    if (col.tail(d - np).norm() <= settings.rank_tolerance * E.col(j).norm()) {
+    const auto e = E.col(j);
+    for (int i = 0; i < np; ++i) nn_G(i, np) = E.col(nn_pidx[i]).dot(e);
+    nn_G(np, np) = e.squaredNorm();
+    if (!factor_column(np)) {
       nn_state[j] = 2;
       return false;
     }
-    double beta = 0.0;
-    col.tail(d - np).makeHouseholderInPlace(tauT[np], beta);
-    Z(np, np) = beta;
+    nn_bp[np] = e.dot(f);
     nn_pidx[np++] = j;
     nn_state[j] = 1;
     return true;
   };
-  // the passive columns nn_pidx[from, count) entered again after the ones before from
-  const auto refactor_from = [&](int from, int count) {
-    np = from;
-    for (int i = from; i < count && np < d; ++i) enter(nn_pidx[i]);
+  // the passive positions nn_keep[0, count) (increasing) are the new passive
+  // set: their Gram entries, values and columns move down to their new
+  // positions. Returns the first position that changed (count when none).
+  const auto move_kept = [&](int count) {
+    int first = count;
+    for (int a = 0; a < count; ++a) {
+      const int oa = nn_keep[a];
+      if (oa == a) continue;
+      if (first == count) first = a;
+      for (int b = 0; b <= a; ++b) nn_G(b, a) = nn_G(nn_keep[b], oa);
+      nn_bp[a] = nn_bp[oa];
+      nn_pidx[a] = nn_pidx[oa];
+    }
+    np = count;
+    return first;
+  };
+  // the new passive set nn_keep[0, count), with U factorized again from the
+  // first position that changed (a column that turns out dependent there,
+  // by round-off, leaves too)
+  const auto compact = [&](int count) {
+    for (int a = move_kept(count); a < np; ++a) {
+      if (factor_column(a)) continue;
+      nn_state[nn_pidx[a]] = 2;
+      int c = 0;
+      for (int i = 0; i < np; ++i)
+        if (i != a) nn_keep[c++] = i;
+      move_kept(c);
+      --a;  // (the column now at position a)
+    }
   };
   // the least-squares values of the passive columns: z in nn_z
   const auto solve_passive = [&]() {
-    auto q = nn_q.head(d);
-    q = f;
-    detail::reflect_qt(Z.block(0, 0, d, np), tauT, np, q.data());
-    detail::solve_r(Z.block(0, 0, d, np), np, q.data());
-    for (int i = 0; i < np; ++i) nn_z[i] = q[i];
+    auto z = nn_z.head(np);
+    z = nn_bp.head(np);
+    const auto U = nn_U.topLeftCorner(np, np).triangularView<Eigen::Upper>();
+    U.transpose().solveInPlace(z);
+    U.solveInPlace(z);
   };
-  // the start: the previous passive set, less its columns of non-positive value
-  for (int i = 0; i < cone_warm && i < h; ++i) nn_pidx[i] = nn_warm[i];
-  refactor_from(0, std::min(cone_warm, h));
-  while (np > 0) {
-    solve_passive();
-    int first_out = -1, kept = 0;
+  // the passive columns whose value z is positive are kept (nn_keep); the
+  // others go to zero. Returns the first position that left, -1 when none.
+  const auto keep_positive = [&](int& kept) {
+    int first_out = -1;
+    kept = 0;
     for (int i = 0; i < np; ++i) {
-      const int j = nn_pidx[i];
       if (nn_z[i] > 0.0) {
-        nn_pidx[kept++] = j;
+        nn_keep[kept++] = i;
         continue;
       }
-      nn_state[j] = 0;
+      nn_state[nn_pidx[i]] = 0;
       if (first_out < 0) first_out = i;
     }
-    if (first_out < 0) {
+    return first_out;
+  };
+  // the start: the previous passive set, less its columns of non-positive value
+  for (int i = 0; i < cone_warm && i < h; ++i) enter(nn_warm[i]);
+  while (np > 0) {
+    solve_passive();
+    int kept = 0;
+    if (keep_positive(kept) < 0) {
       for (int i = 0; i < np; ++i) nn_x[nn_pidx[i]] = nn_z[i];
       break;
     }
     for (int j = 0; j < h; ++j)
       if (nn_state[j] == 2) nn_state[j] = 0;
-    refactor_from(first_out, kept);
+    compact(kept);
   }
   r = f;
   for (int i = 0; i < np; ++i) r.noalias() -= nn_x[nn_pidx[i]] * E.col(nn_pidx[i]);
@@ -239,16 +283,31 @@ int LexLsSolver::Impl::nnls(const Eigen::Ref<const Eigen::MatrixXd>& E, const Ei
           if (first_out < 0) first_out = i;
           continue;
         }
-        nn_pidx[kept++] = j;
+        nn_keep[kept++] = i;
       }
       if (first_out < 0) break;
       for (int j = 0; j < h; ++j)
         if (nn_state[j] == 2) nn_state[j] = 0;  // may be independent of the smaller set
-      refactor_from(first_out, kept);
+      compact(kept);
       solve_passive();
     }
     r = f;
     for (int i = 0; i < np; ++i) r.noalias() -= nn_x[nn_pidx[i]] * E.col(nn_pidx[i]);
+  }
+  // one correction of the semi-normal equations, kept when it keeps nu > 0
+  if (np > 0) {
+    auto c = nn_z.head(np);
+    for (int i = 0; i < np; ++i) c[i] = E.col(nn_pidx[i]).dot(r);
+    const auto U = nn_U.topLeftCorner(np, np).triangularView<Eigen::Upper>();
+    U.transpose().solveInPlace(c);
+    U.solveInPlace(c);
+    bool positive = true;
+    for (int i = 0; i < np; ++i) positive = positive && nn_x[nn_pidx[i]] + c[i] > 0.0;
+    if (positive) {
+      for (int i = 0; i < np; ++i) nn_x[nn_pidx[i]] += c[i];
+      r = f;
+      for (int i = 0; i < np; ++i) r.noalias() -= nn_x[nn_pidx[i]] * E.col(nn_pidx[i]);
+    }
   }
   cone_warm = 0;
   for (int i = 0; i < np; ++i)

@@ -49,6 +49,16 @@ inline constexpr double kCertifyTolerance = 1e-9;
 /// column (Lawson-Hanson terminates in finitely many; this bounds round-off).
 inline constexpr int kMaxNnlsExtraIterations = 10;
 
+/// A column of the cone test's nonnegative least squares depends on its
+/// passive columns when the part of it orthogonal to them is at most this
+/// fraction of its norm. The passive least squares works on the columns'
+/// Gram matrix, whose squared remaining norms cancel below sqrt(eps) (1.5e-8)
+/// of the column's norm. On the hierarchy of time from its own answer, 1e-6
+/// (and 1e-5) certify 50 of 55 periods in one pass, 1e-7 and 1e-8 48: a
+/// nearly dependent column admitted into the passive set makes its values
+/// inaccurate, and the cone test then fails.
+inline constexpr double kNnlsGramDependence = 1e-6;
+
 /// The stationarity residual the cone test (a degenerate level's multipliers
 /// with their signs imposed) accepts, as a factor of kCertifyTolerance: 1e-6
 /// of the level's scale. The rows at a bound of a degenerate optimum are

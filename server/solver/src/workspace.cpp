@@ -50,7 +50,8 @@ void Workspace::ensure_capacity(int nv, int total_rows, int max_level_rows, int 
   cres.resize(R); cnorm2.resize(W); ctarget.resize(W);
   widx2.resize(R); sidx2.resize(2 * R); NE.resize(N, R); CF.resize(N, R); tauF.resize(W); permF.resize(W);
   cf_row.resize(N); ne_row.resize(R); nn_warm.resize(N); nn_x.resize(R); nn_w.resize(R); nn_state.resize(R); nn_pidx.resize(N);
-  nn_z.resize(N); nn_q.resize(N); nn_r.resize(N); nn_f.resize(N);
+  nn_z.resize(N); nn_r.resize(N); nn_f.resize(N);
+  nn_G.resize(N, N); nn_U.resize(N, N); nn_bp.resize(N); nn_keep.resize(N);
   id_guess.rows.resize(2);
   id_guess.bounds.resize(2);
   for (int k = 0; k < 2; ++k) {

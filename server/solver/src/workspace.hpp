@@ -129,7 +129,10 @@ struct Workspace {
   Eigen::VectorXd nn_w;          ///< R: its gradient E^T r
   std::vector<char> nn_state;    ///< R: its columns at zero (0), passive (1), dependent (2)
   std::vector<int> nn_pidx;      ///< N: its passive columns
-  Eigen::VectorXd nn_z, nn_q, nn_r, nn_f;  ///< N: its trial point, Q^T f, residual, right-hand side
+  Eigen::VectorXd nn_z, nn_r, nn_f;  ///< N: its trial point (and correction), residual, right-hand side
+  Eigen::MatrixXd nn_G, nn_U;    ///< N x N: the passive columns' Gram matrix (upper part) and its Cholesky factor U
+  Eigen::VectorXd nn_bp;         ///< N: E_P^T f of the passive columns
+  std::vector<int> nn_keep;      ///< N: the passive positions kept after columns leave
 
   // ---- the repair's re-certification (recertify): the candidate it tries, and
   // the cascade's state it returns to when the pass keeps no further level ----
