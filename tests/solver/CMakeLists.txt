@@ -23,3 +23,6 @@ endif()
 # Certification of candidate active sets on problems of 10 to 30 levels.
 safewalk_add_test(test_solver_certification SOURCES test_lexls_certification.cpp
   LIBS safewalk_solver_testsupport LABELS solver)
+# Degenerate many-level optima certified by the cone test.
+safewalk_add_test(test_solver_cone_test SOURCES test_lexls_cone_test.cpp
+  LIBS safewalk_solver_testsupport LABELS solver)
