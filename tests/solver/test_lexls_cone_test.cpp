@@ -12,8 +12,8 @@
 // the solver); most exact guesses are certified in one pass, with no
 // cascade iteration and no active-set change.
 #include "safewalk/solver/lexls.hpp"
-#include "support/kkt_check.hpp"
 #include "support/random_problems.hpp"
+#include "support/same_optimum.hpp"
 
 #include <gtest/gtest.h>
 
@@ -108,13 +108,7 @@ sw::Problem degenerate_hierarchy(unsigned seed) {
 }
 
 void expect_same_optimum(const sw::Problem& pb, const sw::Result& ref, const sw::Result& r, const std::string& what) {
-  ASSERT_EQ(r.info.status, sw::Status::Solved) << what;
-  ASSERT_EQ(ref.squared_norm.size(), r.squared_norm.size()) << what;
-  const double scale = sw::testing::problem_scale(pb);
-  for (std::size_t k = 0; k < ref.squared_norm.size(); ++k)
-    EXPECT_NEAR(std::sqrt(ref.squared_norm[k]), std::sqrt(r.squared_norm[k]), kNormTolerance * scale)
-        << what << " level " << k;
-  EXPECT_LE(sw::testing::kkt_residual(pb, r.x), kKktTolerance) << what;
+  sw::testing::expect_same_optimum(pb, ref, r, what, kNormTolerance, kKktTolerance);
   EXPECT_LE(r.info.kkt_residual, kKktTolerance) << what;
 }
 
