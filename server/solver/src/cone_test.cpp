@@ -158,6 +158,10 @@ int LexLsSolver::Impl::nnls(const Eigen::Ref<const Eigen::MatrixXd>& E, const Ei
   // column j of E as the passive column at position np, unless it depends
   // on the ones before it (then it is marked dependent)
   const auto enter = [&](int j) {
+    if (np >= d) {  // d passive columns span the space
+      nn_state[j] = 2;
+      return false;
+    }
     const auto e = E.col(j);
     for (int i = 0; i < np; ++i) nn_G(i, np) = E.col(nn_pidx[i]).dot(e);
     nn_G(np, np) = e.squaredNorm();
