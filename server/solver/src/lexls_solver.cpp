@@ -77,8 +77,8 @@ void LexLsSolver::Impl::start_point(const WarmStart& ws) {
 }
 
 // A guess whose x agrees with it on level 1 (guess_is_consistent: true of a
-// problem's own answer, false of a crowd period's shifted guess) is first
-// certified (certify()): a right guess costs one batch factorization per
+// problem's own answer, false of a crowd period's shifted guess), or one the
+// caller marks (WarmStart::certify), is first certified (certify()): a right guess costs one batch factorization per
 // level instead of the cascade's row-by-row updates, and a nearly right one
 // is repaired from its first wrong level. Otherwise, in the two-level
 // problems of the identification phase, the phase (identify()) names the
@@ -97,7 +97,7 @@ int LexLsSolver::Impl::warm_start(const WarmStart& ws, bool& identified) {
   probe_exhausted = false;
   identified = false;
   const bool phase = identification_applies();
-  if (ws.active_set != nullptr && guess_is_consistent(*ws.active_set)) {
+  if (ws.active_set != nullptr && (ws.certify || guess_is_consistent(*ws.active_set))) {
     const int k = certify(*ws.active_set);
     if (k < num_levels) repair_cand = ws.active_set;
     if (k > 0) return k;  // certified (num_levels), or repaired from level k

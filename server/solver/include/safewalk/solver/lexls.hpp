@@ -82,6 +82,12 @@ struct ActiveSet {
 struct WarmStart {
   const ActiveSet* active_set = nullptr;
   const Eigen::VectorXd* x = nullptr;
+  /// Certify active_set first even when x disagrees with it on level 1 (a
+  /// guess believed exact whose x is of a nearly equal problem: the
+  /// planner's periodic guess). The certification checks the optimality
+  /// conditions at its own point, so the answer does not depend on it; a
+  /// wrong guess is repaired from its first failing level.
+  bool certify = false;
 };
 
 /// Tunables, validated once (validate() / the solver's constructor).
