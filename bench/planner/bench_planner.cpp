@@ -119,13 +119,15 @@ void BM_PeriodCrowd16Relaxed(benchmark::State& st) {
 }
 
 // Safe SQP (docs/safe_sqp.md): table 8.9's boxes (N_s dtau = 80 ms, 30
-// degrees, tau in [0.05, 0.15] s), the robot following each plan's tau; the
-// same episodes as above.
+// degrees, tau in [0.05, 0.15] s) and its warm start (8.2)-(8.3)
+// (two_steps), the robot following each plan's tau; the same episodes as
+// above.
 void table_8_9(PlannerConfig& cfg) {
   cfg.mpc.step_duration_interval = 0.08;
   cfg.mpc.step_rotation_interval = 30.0;
   cfg.mpc.tau_min = 0.05;
   cfg.mpc.tau_max = 0.15;
+  cfg.sqp.warm_start = SqpWarmStart::TwoSteps;
 }
 void BM_SqpTable89NoCrowd(benchmark::State& st) {
   run_period(st, Strategy::Mitigation, 0, "Safe SQP table 8.9, no crowd (mitigation)", table_8_9);

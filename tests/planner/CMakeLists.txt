@@ -48,3 +48,6 @@ target_include_directories(test_planner_sqp_safe PRIVATE ${CMAKE_CURRENT_SOURCE_
 # The line-search SQP baseline (Algorithm 2) and Algorithm 3's trust region with rho (6.42).
 safewalk_add_test(test_planner_sqp_line_search SOURCES test_sqp_line_search.cpp LIBS safewalk::planner LABELS planner)
 target_include_directories(test_planner_sqp_line_search PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)
+# Safe SQP's warm start (the two-steps guess, the lower bound of factorizations) and its work budget.
+safewalk_add_test(test_planner_sqp_warm SOURCES test_sqp_warm.cpp LIBS safewalk::planner LABELS planner)
+target_include_directories(test_planner_sqp_warm PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)

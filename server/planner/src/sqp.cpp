@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace safewalk::planner {
 namespace {
@@ -29,12 +30,26 @@ constexpr double kNoDecrease = 1e-12;
 constexpr double kOnSide = 1e-9;
 constexpr double kTimeEpsilon = 1e-9;  // s: a support foot that started later than this is a new one
 constexpr double kTauEpsilon = 1e-15;  // s: a tau this close to the built one is the same
-constexpr int kTwoSteps = 2;           // (8.2): the walk repeats every two physical steps (left, right)
-// m, m/s, m/s^2: the state relative to the support foot (and the reference
-// velocity) of two problems whose guess (8.2)-(8.3) is taken for the other:
-// a guess from a problem that is not the same up to a rotation and a
-// translation can cost more than the shifted one (as in warm_start.cpp).
-constexpr double kPeriodicStateTolerance = 1e-3;
+constexpr int kTwoSteps = 2;  // (8.2): the walk repeats every two physical steps (left, right)
+// The walk alone at table 8.9's boxes settles into a cycle of four steps,
+// not two: the heading objective turns the feet with the CoM's sway and the
+// left foot's yaw alternates between two values (docs/safe_sqp.md,
+// "Counters"). The guess is the nearer in signature of the problems two and
+// four steps back.
+constexpr int kCycleSteps = 4;
+// m, m/s, m/s^2: the largest difference of the state relative to the
+// support foot (and of the reference velocity) between two problems whose
+// guess (8.2)-(8.3) is taken for the other. Its x then misses the rows by
+// about as much, so the solver certifies the guess from it
+// (WarmStart::certify); a guess that is not the answer costs a repair of
+// the objective level (hundreds of changes), more than the shifted guess:
+// 1e-2 gave the fewest changes of 1e-3, 5e-3, 1e-2, 2e-2 (decisions.md).
+constexpr double kPeriodicStateTolerance = 1e-2;
+// Active-set changes the solve from the periodic guess may take before the
+// QP is solved again from the shifted guess: a right guess is certified
+// with none, one off by a few rows repaired with some ten; a wrong one
+// took 700-1200.
+constexpr int kPeriodicGuessChanges = 50;
 
 // m: a level-1 violation above this (up to sqp.tolerance) is an iterate of
 // the relaxed QP (6.43), reported relaxed; below it the rows hold to the
@@ -65,8 +80,23 @@ std::uint32_t activations_needed(const solver::ActiveSet* guess, const solver::A
          count(guess ? guess->bounds : answer.bounds, answer.bounds);
 }
 
-namespace {
-}  // namespace
+std::uint32_t active_set_distance(const solver::ActiveSet* guess, const solver::ActiveSet& answer) {
+  const auto held = [](solver::Bound b) { return b == solver::Bound::Lower || b == solver::Bound::Upper; };
+  const auto count = [&](const std::vector<std::vector<solver::Bound>>* g,
+                         const std::vector<std::vector<solver::Bound>>& a) {
+    std::uint32_t n = 0;
+    for (std::size_t l = 0; l < a.size(); ++l)
+      for (std::size_t k = 0; k < a[l].size(); ++k) {
+        const solver::Bound before = g && l < g->size() && k < (*g)[l].size() ? (*g)[l][k] : solver::Bound::Inactive;
+        const solver::Bound after = a[l][k];
+        if (before == after) continue;
+        n += held(after);   // an activation
+        n += held(before);  // a deactivation
+      }
+    return n;
+  };
+  return count(guess ? &guess->rows : nullptr, answer.rows) + count(guess ? &guess->bounds : nullptr, answer.bounds);
+}
 
 bool nonlinear_mpc(const PlannerConfig& config) {
   return config.sqp.always || config.mpc.step_duration_interval > 0.0 || config.mpc.step_rotation_interval > 0.0;
@@ -87,7 +117,7 @@ SqpSolver::SqpSolver(const PlannerConfig& config, Hierarchy hierarchy, int perso
   box_.theta.assign(static_cast<std::size_t>(J), Interval{});
   centre_theta_.assign(static_cast<std::size_t>(J), 0.0);
   memory_theta_ = centre_theta_;
-  two_steps_.resize(static_cast<std::size_t>(kTwoSteps * config.mpc.samples_per_step));
+  two_steps_.resize(static_cast<std::size_t>(kCycleSteps * config.mpc.samples_per_step));
 }
 
 // The centre of the first box: the tau the robot follows, and the yaws of
@@ -161,41 +191,67 @@ void SqpSolver::answer_to_fixed(const PeriodData& data) {
 const solver::Result& SqpSolver::solve_qp(const solver::Problem& qp, int k, const PeriodData& data,
                                           bool point_only) {
   const auto tq = std::chrono::steady_clock::now();
-  // Iteration k > 1 starts from iteration k-1's answer; the first from
-  // the last period's (same rows, one sample later) when enabled.
+  // The first QP from the problem two (or four) steps back when it is the
+  // same problem up to a rotation and a translation (two_steps, (8.2)-(8.3)):
+  // its x is the answer of a nearly equal problem, which misses the rows the
+  // guess holds by about the state's difference, so the solver certifies
+  // the guess from it (WarmStart::certify) rather than identifying the set
+  // again. A guess that is not the answer would cost a repair of the
+  // objective level (hundreds of changes): that solve stops at
+  // kPeriodicGuessChanges and the QP is solved again from the shifted guess.
   const bool two_steps = k == 1 && config_.sqp.warm_start == SqpWarmStart::TwoSteps && two_steps_guess(data);
-  // shifted: the last QP's active set and point (Algorithm 3: moved by the
-  // samples elapsed, shift_guess)
-  const bool warm = k > 1 || two_steps || has_guess_;
-  solver::WarmStart ws{warm ? &guess_set_ : nullptr, warm ? &guess_x_ : nullptr};
-  // point_only (Algorithm 3 with nobody in view: two levels): the solver's
-  // identification phase names the set from the shifted point alone better
-  // than from the shifted set too (docs/safe_sqp.md, "Cost"); the two-steps
-  // guess keeps its set.
-  if (k == 1 && point_only && !two_steps) ws.active_set = nullptr;
-  if (k == 1) {
-    first_guess_valid_ = warm;
-    if (ws.active_set) first_guess_ = guess_set_;
-    else if (warm) SqpProblem::violated_set(qp, guess_x_, first_guess_);
+  const solver::Result* r = nullptr;
+  int iterations = result_.info.iterations, changes = result_.info.active_set_changes;
+  const auto add_work = [&](const solver::Result& q) {
+    iterations += q.info.iterations;
+    changes += q.info.active_set_changes;
+    stats_.factorizations += static_cast<std::uint32_t>(q.info.active_set_changes);
+  };
+  if (two_steps) {
+    const solver::Settings& st = solver_.settings();
+    const int max_iterations = st.max_iterations, max_changes = st.max_active_set_changes;
+    solver_.set_work_limits(max_iterations, std::min(max_changes, kPeriodicGuessChanges));
+    r = &solver_.solve(qp, solver::WarmStart{&periodic_set_, &periodic_x_, true});
+    solver_.set_work_limits(max_iterations, max_changes);
+    add_work(*r);
+    first_guess_valid_ = true;
+    first_guess_ = periodic_set_;
+    if (!solved(*r)) r = nullptr;
   }
-  const solver::Result& r = solver_.solve(qp, ws);
-  if (solved(r)) {
+  if (r == nullptr) {
+    // Iteration k > 1 starts from iteration k-1's answer; the first from the
+    // last period's QP shifted by the samples elapsed (shift_guess).
+    const bool warm = k > 1 || has_guess_;
+    solver::WarmStart ws{warm ? &guess_set_ : nullptr, warm ? &guess_x_ : nullptr};
+    // point_only (Algorithm 3 with nobody in view: two levels): the solver's
+    // identification phase names the set from the shifted point alone better
+    // than from the shifted set too (docs/safe_sqp.md, "Cost").
+    if (k == 1 && point_only) ws.active_set = nullptr;
+    if (k == 1) {
+      // The lower bound counts from the working set the solver starts
+      // from (docs/safe_sqp.md, "Counters").
+      first_guess_valid_ = warm;
+      if (ws.active_set)
+        SqpProblem::start_set(qp, guess_x_, &guess_set_, solver_.settings().feasibility_tolerance, first_guess_);
+      else if (warm) SqpProblem::violated_set(qp, guess_x_, first_guess_);
+    }
+    r = &solver_.solve(qp, ws);
+    add_work(*r);
+  }
+  if (solved(*r)) {
     guess_fresh_ = true;
-    guess_set_ = r.active_set;
-    guess_x_ = r.x;
+    guess_set_ = r->active_set;
+    guess_x_ = r->x;
     has_guess_ = true;
   }
   stats_.qp_ms += ms_since(tq);
   stats_.newton_iterations = static_cast<std::uint32_t>(k);
-  stats_.factorizations += static_cast<std::uint32_t>(r.info.active_set_changes);
-  stats_.factorization_lower_bound = activations_needed(first_guess_valid_ ? &first_guess_ : nullptr, r.active_set);
-  const int iterations = result_.info.iterations + r.info.iterations;
-  const int changes = result_.info.active_set_changes + r.info.active_set_changes;
-  result_.info = r.info;
+  stats_.factorization_lower_bound = active_set_distance(first_guess_valid_ ? &first_guess_ : nullptr, r->active_set);
+  result_.info = r->info;
   result_.info.iterations = iterations;
   result_.info.active_set_changes = changes;
-  result_.squared_norm = r.squared_norm;
-  return r;
+  result_.squared_norm = r->squared_norm;
+  return *r;
 }
 
 bool SqpSolver::on_box_side(const Eigen::VectorXd& z) const {
@@ -238,9 +294,20 @@ const solver::Result& SqpSolver::solve(PeriodData& data, int active_horizon, con
   double scale = 1.0;
   const int K = zero_width ? 1 : config_.sqp.max_iterations;
   const bool first_feasible = config_.sqp.stop_at_first_feasible || zero_width;
+  // The period's work budget (sqp.period_changes, sqp.period_time_limit)
+  // and the rejected iterates that make no progress: either sends the
+  // period to the last resort at once.
+  double last_hard = std::numeric_limits<double>::infinity();
+  bool to_last_resort = false, budget_ended = false;
+  const auto over_budget = [&] {
+    const auto& q = config_.sqp;
+    return (q.period_changes > 0 && result_.info.active_set_changes >= q.period_changes) ||
+           (q.period_time_limit > 0.0 && ms_since(t0) >= kMsPerSecond * q.period_time_limit);
+  };
   for (int k = 1; k <= K; ++k) {
     // The last resort (k == K) only while no feasible answer is accepted.
-    const bool point = zero_width || scale < kCollapseFraction || (k == K && !feasible_);
+    const bool last_resort = !feasible_ && (k == K || to_last_resort);
+    const bool point = zero_width || scale < kCollapseFraction || last_resort;
     if (point && !zero_width) {
       // The last resort: the fixed-timing problem of the followed tau, every
       // foot at the support foot's yaw (so Safe SQP is never less feasible
@@ -250,7 +317,7 @@ const solver::Result& SqpSolver::solve(PeriodData& data, int active_horizon, con
     }
     box_at(data, point ? 0.0 : scale, box_);
     problem_.build(data, m.tau, box_, z_k_);
-    if (k == 1) shift_guess(now);  // the shifted guess (two_steps replaces it when it applies)
+    if (k == 1) shift_guess(now);  // the shifted guess (the periodic one goes first when it applies)
     const solver::Result& r = solve_qp(problem_.problem(), k, data, !data.anyone_in_view());
     if (!solved(r)) {
       stats_.termination = "solver";
@@ -273,14 +340,27 @@ const solver::Result& SqpSolver::solve(PeriodData& data, int active_horizon, con
         feasible_ = true;
         stats_.relaxed = hard > kExactlyHeld;
         stats_.first_feasible_iteration = k;
-        stats_.termination = zero_width ? "fixed" : "feasible";  // section 8.3: the first feasible iterate
+        // section 8.3: the first feasible iterate
+        stats_.termination = zero_width ? "fixed" : (budget_ended ? "budget" : "feasible");
         it.accepted = true;
         record(it);
         break;
       }
-      // Rejected: x_k kept, the box halved around it.
+      // Rejected: x_k kept, the box halved around it. The last resort
+      // follows at once when the halved box did not lower the level-1
+      // violation (the box's centre, not its width, is infeasible: the
+      // violation then grows towards that of the point, and 9 halvings
+      // ended at the last resort anyway; docs/safe_sqp.md, "Rejected
+      // iterations"), or when the period's budget is spent.
       record(it);
       scale *= kBoxShrink;
+      if (last_resort) {
+        stats_.termination = budget_ended ? "budget" : (k < K ? "no_progress" : "max_iterations");
+        break;
+      }
+      if (!(hard < last_hard)) to_last_resort = true;
+      last_hard = hard;
+      if (over_budget()) to_last_resort = budget_ended = true;
     } else {
       // Algorithm 3 in full (lines 7-31).
       bool accept = meets;
@@ -316,6 +396,13 @@ const solver::Result& SqpSolver::solve(PeriodData& data, int active_horizon, con
       break;
     }
     stats_.termination = "max_iterations";
+    if (!first_feasible && over_budget()) {
+      // Anytime: the best feasible iterate so far (z_), or the last resort next.
+      budget_ended = true;
+      stats_.termination = "budget";
+      if (feasible_) break;
+      to_last_resort = true;
+    }
   }
   if (zero_width && stats_.first_feasible_iteration < 0) stats_.relaxed = true;
   if (guess_fresh_) note_guess(now);  // else the guess keeps the time shift_guess gave it
@@ -370,31 +457,45 @@ void SqpSolver::sign(const PeriodData& data, TwoStepsEntry& e) const {
 }
 
 bool SqpSolver::two_steps_guess(const PeriodData& data) {
-  const TwoStepsEntry& then = two_steps_[static_cast<std::size_t>(two_steps_next_)];  // the oldest
-  if (!then.valid || data.anyone_in_view() || then.support.side != data.support.side) return false;
+  if (data.anyone_in_view()) return false;
   for (const SampleHalfspace& h : data.obstacles)
     if (h.active) return false;
   TwoStepsEntry now;
   sign(data, now);
-  if (now.elapsed != then.elapsed || (now.state - then.state).cwiseAbs().maxCoeff() > kPeriodicStateTolerance ||
-      (now.velocity_ref - then.velocity_ref).cwiseAbs().maxCoeff() > kPeriodicStateTolerance)
-    return false;
-  guess_set_ = then.active_set;
-  guess_x_ = then.z;
+  // The nearest in signature of the problems two and four steps back (the
+  // ring's entries 2 N_s and 4 N_s problems old), within the tolerance.
+  const int size = static_cast<int>(two_steps_.size());
+  const TwoStepsEntry* best = nullptr;
+  double best_distance = kPeriodicStateTolerance;
+  for (int steps = kTwoSteps; steps <= kCycleSteps; steps += kTwoSteps) {
+    const int age = steps * config_.mpc.samples_per_step;
+    const TwoStepsEntry& e = two_steps_[static_cast<std::size_t>((two_steps_next_ + size - age) % size)];
+    if (!e.valid || e.support.side != data.support.side || e.elapsed != now.elapsed) continue;
+    const double d = std::max((now.state - e.state).cwiseAbs().maxCoeff(),
+                              (now.velocity_ref - e.velocity_ref).cwiseAbs().maxCoeff());
+    if (d <= best_distance) {
+      best = &e;
+      best_distance = d;
+    }
+  }
+  if (best == nullptr) return false;
+  const TwoStepsEntry& then = *best;
+  periodic_set_ = then.active_set;
+  periodic_x_ = then.z;
   const double turn = data.support.theta - then.support.theta;
   const double c = std::cos(turn), s = std::sin(turn);
   const int N = problem_.horizon(), J = problem_.footstep_variables();
   for (int i = 1; i <= N; ++i) {
     const double ax = then.z(problem_.acc_var(i, 0)), ay = then.z(problem_.acc_var(i, 1));
-    guess_x_(problem_.acc_var(i, 0)) = c * ax - s * ay;
-    guess_x_(problem_.acc_var(i, 1)) = s * ax + c * ay;
+    periodic_x_(problem_.acc_var(i, 0)) = c * ax - s * ay;
+    periodic_x_(problem_.acc_var(i, 1)) = s * ax + c * ay;
   }
   for (int j = 1; j <= J; ++j) {
     const Vec2 d(then.z(problem_.foot_var(j, 0)) - then.support.position.x(),
                  then.z(problem_.foot_var(j, 1)) - then.support.position.y());
-    guess_x_(problem_.foot_var(j, 0)) = data.support.position.x() + c * d.x() - s * d.y();
-    guess_x_(problem_.foot_var(j, 1)) = data.support.position.y() + s * d.x() + c * d.y();
-    guess_x_(problem_.theta_var(j)) += turn;
+    periodic_x_(problem_.foot_var(j, 0)) = data.support.position.x() + c * d.x() - s * d.y();
+    periodic_x_(problem_.foot_var(j, 1)) = data.support.position.y() + s * d.x() + c * d.y();
+    periodic_x_(problem_.theta_var(j)) += turn;
   }
   return true;
 }

@@ -35,6 +35,15 @@ bool nonlinear_mpc(const PlannerConfig& config);
 /// (SqpStats::factorization_lower_bound).
 std::uint32_t activations_needed(const solver::ActiveSet* guess, const solver::ActiveSet& answer);
 
+/// The thesis's lower bound of factorizations (section 8.3.3: the fewest
+/// additions and removals of the working set from the guess to the optimal
+/// active set): the rows and simple bounds held at a bound in `answer` and
+/// not so in `guess` (activations) plus those held in `guess` and not so in
+/// `answer` (deactivations; a row held at the other bound counts twice).
+/// Equalities are held in both. The Safe SQP period's
+/// SqpStats::factorization_lower_bound.
+std::uint32_t active_set_distance(const solver::ActiveSet* guess, const solver::ActiveSet& answer);
+
 class SqpSolver {
  public:
   SqpSolver(const PlannerConfig& config, Hierarchy hierarchy, int person_slots);
@@ -130,11 +139,14 @@ class SqpSolver {
   };
   // The signature of `data`'s problem into e (its state, phase, reference).
   void sign(const PeriodData& data, TwoStepsEntry& e) const;
-  // Sets guess_set_ and guess_x_ from the problem two steps back, rotated by
-  // the support foot's yaw change (and moved with it); false without one.
+  // Sets periodic_set_ and periodic_x_ from the problem two or four steps
+  // back, rotated by the support foot's yaw change (and moved with it);
+  // false without one.
   bool two_steps_guess(const PeriodData& data);
   std::vector<TwoStepsEntry> two_steps_;
   int two_steps_next_ = 0;
+  solver::ActiveSet periodic_set_;  // two_steps_guess's set and point
+  Eigen::VectorXd periodic_x_;
   // The QP guess: the last solved QP's active set and point.
   bool has_guess_ = false;
   solver::ActiveSet guess_set_, first_guess_;  // the next QP's; the first QP's of the period

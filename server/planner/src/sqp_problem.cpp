@@ -447,11 +447,30 @@ void SqpProblem::shift_active_set(const solver::ActiveSet& from, int shift, solv
 }
 
 void SqpProblem::violated_set(const solver::Problem& qp, const Eigen::VectorXd& x, solver::ActiveSet& set) {
-  const auto state = [](double v, double lb, double ub) {
-    if (lb == ub) return solver::Bound::Equality;
-    if (v > ub) return solver::Bound::Upper;
-    if (v < lb) return solver::Bound::Lower;
-    return solver::Bound::Inactive;
+  start_set(qp, x, nullptr, 0.0, set);
+}
+
+void SqpProblem::start_set(const solver::Problem& qp, const Eigen::VectorXd& x, const solver::ActiveSet* guess,
+                           double feasibility_tolerance, solver::ActiveSet& set) {
+  using solver::Bound;
+  // The solver's start of a row (its level_solve start_state): violated,
+  // held at the violated bound; guessed and at its bound (to the row's
+  // tolerance, as the solver scales it), held there; else inactive.
+  const auto state = [&](double v, double lb, double ub, double norm, Bound g) {
+    if (lb == ub) return Bound::Equality;
+    double b = 0.0;
+    if (std::isfinite(lb)) b = std::abs(lb);
+    if (std::isfinite(ub)) b = std::max(b, std::abs(ub));
+    const double tol = feasibility_tolerance * std::max(1.0, norm + b);
+    if (v > ub + tol) return Bound::Upper;
+    if (v < lb - tol) return Bound::Lower;
+    if (g == Bound::Upper && std::isfinite(ub) && v >= ub - tol) return Bound::Upper;
+    if (g == Bound::Lower && std::isfinite(lb) && v <= lb + tol) return Bound::Lower;
+    return Bound::Inactive;
+  };
+  const auto guessed = [&](const std::vector<std::vector<Bound>>* g, std::size_t l, int k) {
+    return g && l < g->size() && static_cast<std::size_t>(k) < (*g)[l].size() ? (*g)[l][static_cast<std::size_t>(k)]
+                                                                              : Bound::Inactive;
   };
   set.rows.resize(qp.levels.size());
   set.bounds.resize(qp.levels.size());
@@ -459,10 +478,12 @@ void SqpProblem::violated_set(const solver::Problem& qp, const Eigen::VectorXd& 
     const solver::Level& L = qp.levels[l];
     set.rows[l].resize(static_cast<std::size_t>(L.A.rows()));
     for (int r = 0; r < L.A.rows(); ++r)
-      set.rows[l][static_cast<std::size_t>(r)] = state(L.A.row(r).dot(x), L.lb(r), L.ub(r));
+      set.rows[l][static_cast<std::size_t>(r)] = state(L.A.row(r).dot(x), L.lb(r), L.ub(r), L.A.row(r).norm(),
+                                                       guessed(guess ? &guess->rows : nullptr, l, r));
     set.bounds[l].resize(static_cast<std::size_t>(L.x_lb.size()));
     for (int k = 0; k < L.x_lb.size(); ++k)
-      set.bounds[l][static_cast<std::size_t>(k)] = state(x(k), L.x_lb(k), L.x_ub(k));
+      set.bounds[l][static_cast<std::size_t>(k)] =
+          state(x(k), L.x_lb(k), L.x_ub(k), 1.0, guessed(guess ? &guess->bounds : nullptr, l, k));
   }
 }
 

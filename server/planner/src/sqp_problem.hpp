@@ -87,6 +87,15 @@ class SqpProblem {
   /// point alone): the guess of SqpStats::factorization_lower_bound for
   /// such a start.
   static void violated_set(const solver::Problem& qp, const Eigen::VectorXd& x, solver::ActiveSet& set);
+  /// The working set the solver starts `qp` from with the warm start
+  /// (`guess`, `x`) outside a certification: the rows and simple bounds `x`
+  /// violates (held at the violated bound) and the guessed ones at their
+  /// bound at `x` (the rows' tolerance `feasibility_tolerance` scaled as
+  /// the solver's); a guessed row inside its bounds at `x` is dropped by
+  /// the solver without a change, so it is not in the set. `guess` nullptr:
+  /// violated_set (feasibility_tolerance 0).
+  static void start_set(const solver::Problem& qp, const Eigen::VectorXd& x, const solver::ActiveSet* guess,
+                        double feasibility_tolerance, solver::ActiveSet& set);
   /// The point of that warm start, after build(): the accelerations shifted
   /// by `shift` samples (the last repeated), the yaws by `foot_shift` feet,
   /// tau as it is, and s0_j such that foot j is at `feet[j + foot_shift]`

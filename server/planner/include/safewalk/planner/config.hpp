@@ -152,6 +152,15 @@ struct SqpParams {
   /// accepting the feasible iterates and halving or doubling the box, until
   /// the step test or max_iterations.
   bool stop_at_first_feasible = true;
+  /// The period's work budget (in code only; 0: none): once the solver's
+  /// active-set changes summed over the period's QPs reach period_changes,
+  /// or the period's wall clock period_time_limit seconds (off by default:
+  /// plans stay deterministic), no further trust-region iteration starts:
+  /// the period publishes its feasible iterate, else solves the last resort
+  /// (the fixed-timing problem of the followed tau); SqpStats::termination
+  /// "budget".
+  int period_changes = 0;
+  double period_time_limit = 0.0;
   /// When set (in code only), every Newton iteration is appended to it.
   SqpTrace* trace = nullptr;
 };

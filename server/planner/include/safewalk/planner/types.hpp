@@ -147,7 +147,10 @@ struct SqpStats {
   bool relaxed = false;                      ///< the accepted iterate violates a hard row (6.43)
   std::uint32_t factorizations = 0;          ///< active-set changes summed over the QPs
   std::uint32_t factorization_lower_bound = 0; ///< rows whose activity differs between the guess and the answer
-  std::string termination;                   ///< "feasible" | "step" | "max_iterations" | "fixed"
+  std::string termination;                   ///< "feasible" | "step" | "max_iterations" | "fixed" |
+                                              ///< "budget" (sqp.period_changes) | "no_progress"
+                                              ///< (the last resort after a rejected iterate that
+                                              ///< did not lower the violation, itself infeasible)
   double qp_ms = 0.0;                        ///< CPU in the QP solves, ms (an indication)
   double total_ms = 0.0;                     ///< CPU of the whole SQP, ms (an indication)
 };
