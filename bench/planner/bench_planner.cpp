@@ -34,6 +34,9 @@ constexpr int kDefaultPeriods = 2000;  // periods per family (--periods N)
 int g_periods = kDefaultPeriods;
 
 std::map<std::string, std::vector<double>> g_newton;  // family -> Newton iterations per period (Safe SQP)
+// Safe SQP: per period, the factorizations (the main problem's active-set
+// changes) and their lower bound (SqpStats; docs/safe_sqp.md, "Counters").
+std::map<std::string, std::vector<double>> g_factorizations, g_lower_bound;
 
 // --dump-plans FILE: every plan of the Safe SQP families (tau, samples,
 // footsteps, %.17g), to compare the plans of two builds on the same
@@ -84,7 +87,11 @@ void run_period(benchmark::State& st, Strategy strategy, int persons, const std:
     const Plan& p = planner.plan(s);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     samples.push_back(ms);
-    if (sqp) g_newton[family].push_back(p.sqp.newton_iterations);
+    if (sqp) {
+      g_newton[family].push_back(p.sqp.newton_iterations);
+      g_factorizations[family].push_back(p.sqp.factorizations);
+      g_lower_bound[family].push_back(p.sqp.factorization_lower_bound);
+    }
     if (sqp && g_dump) dump_plan(family, k, p);
     work.iterations.push_back(p.stats.iterations);
     work.changes.push_back(p.stats.active_set_changes);
@@ -230,5 +237,16 @@ int main(int argc, char** argv) {
   for (const auto& [family, v] : g_newton)
     std::printf("%s: Newton iterations per period median %.0f, p99 %.0f, max %.0f\n", family.c_str(),
                 percentile(v, 0.5), percentile(v, 0.99), percentile(v, 1.0));
+  for (const auto& [family, f] : g_factorizations) {
+    const std::vector<double>& lb = g_lower_bound[family];
+    std::size_t one = 0, zero = 0;
+    for (double x : f) one += x <= 1.0;
+    for (double x : lb) zero += x == 0.0;
+    std::printf("%s: factorizations median %.0f, p99 %.0f; lower bound median %.0f; at most one factorization "
+                "%.0f%%, lower bound 0 %.0f%%\n",
+                family.c_str(), percentile(f, 0.5), percentile(f, 0.99), percentile(lb, 0.5),
+                100.0 * static_cast<double>(one) / static_cast<double>(f.size()),
+                100.0 * static_cast<double>(zero) / static_cast<double>(lb.size()));
+  }
   return 0;
 }
