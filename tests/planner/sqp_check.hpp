@@ -20,6 +20,17 @@ namespace safewalk::planner::test {
 constexpr double kDegrees = M_PI / 180.0;
 constexpr double kTimeEpsilon = 1e-9;  // s
 
+/// Table 8.9's boxes (N_s dtau = 80 ms, 30 degrees) on the shipped
+/// configuration with `strategy`, tau in [0.05, 0.15] s.
+inline PlannerConfig table_8_9_config(Strategy strategy = Strategy::Mitigation) {
+  PlannerConfig c = config_for(strategy);
+  c.mpc.step_duration_interval = 0.08;
+  c.mpc.step_rotation_interval = 30.0;
+  c.mpc.tau_min = 0.05;
+  c.mpc.tau_max = 0.15;
+  return c;
+}
+
 // How far r leaves [-hx, hx] x [ylo, yhi] in the frame (theta) of the foot at f.
 inline double outside(const Vec2& r, const Vec2& f, double theta, double hx, double ylo, double yhi) {
   const Vec2 d = r - f;

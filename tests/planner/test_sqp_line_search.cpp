@@ -30,11 +30,7 @@ constexpr double kMeritRoundOff = 1e-12;  // relative: phi_1 evaluated twice on 
 constexpr double kBoxRoundOff = 1e-12;
 
 PlannerConfig table89(SqpMethod method) {
-  PlannerConfig c = config_for(Strategy::Mitigation);
-  c.mpc.step_duration_interval = 0.08;
-  c.mpc.step_rotation_interval = 30.0;
-  c.mpc.tau_min = 0.05;
-  c.mpc.tau_max = 0.15;
+  PlannerConfig c = table_8_9_config();
   c.sqp.method = method;
   return c;
 }

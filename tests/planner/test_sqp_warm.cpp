@@ -27,11 +27,7 @@ constexpr int kSettled = 60;            // problems before the walk alone is per
 constexpr double kNonlinearTolerance = 1e-9;  // m: "meets the nonlinear constraints"
 
 PlannerConfig table_8_9(SqpWarmStart w) {
-  PlannerConfig c = config_for(Strategy::Mitigation);
-  c.mpc.step_duration_interval = 0.08;
-  c.mpc.step_rotation_interval = 30.0;
-  c.mpc.tau_min = 0.05;
-  c.mpc.tau_max = 0.15;
+  PlannerConfig c = table_8_9_config();
   c.sqp.warm_start = w;
   return c;
 }

@@ -62,25 +62,10 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 
 bool solved(const solver::Result& r) { return r.info.status == solver::Status::Solved; }
 
-}  // namespace
-
-std::uint32_t activations_needed(const solver::ActiveSet* guess, const solver::ActiveSet& answer) {
-  const auto held = [](solver::Bound b) { return b == solver::Bound::Lower || b == solver::Bound::Upper; };
-  const auto count = [&](const std::vector<std::vector<solver::Bound>>& g,
-                         const std::vector<std::vector<solver::Bound>>& a) {
-    std::uint32_t n = 0;
-    for (std::size_t l = 0; l < a.size(); ++l)
-      for (std::size_t k = 0; k < a[l].size(); ++k) {
-        const solver::Bound before = guess && l < g.size() && k < g[l].size() ? g[l][k] : solver::Bound::Inactive;
-        n += held(a[l][k]) && before != a[l][k];
-      }
-    return n;
-  };
-  return count(guess ? guess->rows : answer.rows, answer.rows) +
-         count(guess ? guess->bounds : answer.bounds, answer.bounds);
-}
-
-std::uint32_t active_set_distance(const solver::ActiveSet* guess, const solver::ActiveSet& answer) {
+// The rows and simple bounds whose state differs between `guess` (nullptr:
+// a cold start, nothing held) and `answer`: those held at a bound in the
+// answer (activations), and with `deactivations` those held in the guess.
+std::uint32_t changed_rows(const solver::ActiveSet* guess, const solver::ActiveSet& answer, bool deactivations) {
   const auto held = [](solver::Bound b) { return b == solver::Bound::Lower || b == solver::Bound::Upper; };
   const auto count = [&](const std::vector<std::vector<solver::Bound>>* g,
                          const std::vector<std::vector<solver::Bound>>& a) {
@@ -90,12 +75,22 @@ std::uint32_t active_set_distance(const solver::ActiveSet* guess, const solver::
         const solver::Bound before = g && l < g->size() && k < (*g)[l].size() ? (*g)[l][k] : solver::Bound::Inactive;
         const solver::Bound after = a[l][k];
         if (before == after) continue;
-        n += held(after);   // an activation
-        n += held(before);  // a deactivation
+        n += held(after);
+        n += deactivations && held(before);
       }
     return n;
   };
   return count(guess ? &guess->rows : nullptr, answer.rows) + count(guess ? &guess->bounds : nullptr, answer.bounds);
+}
+
+}  // namespace
+
+std::uint32_t activations_needed(const solver::ActiveSet* guess, const solver::ActiveSet& answer) {
+  return changed_rows(guess, answer, false);
+}
+
+std::uint32_t active_set_distance(const solver::ActiveSet* guess, const solver::ActiveSet& answer) {
+  return changed_rows(guess, answer, true);
 }
 
 bool nonlinear_mpc(const PlannerConfig& config) {
