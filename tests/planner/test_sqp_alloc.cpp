@@ -102,3 +102,13 @@ TEST(SqpAlloc, PeriodsAmongPeopleDoNotAllocate) {
   EXPECT_EQ(c.walking, 60);
   EXPECT_EQ(c.worst, 0) << "heap allocations in a Safe SQP period among people";
 }
+
+// The periodic guess (sqp.warm_start two_steps: the problem two or four
+// steps back, certified) and its fallback to the shifted guess, walking alone.
+TEST(SqpAlloc, PeriodicGuessPeriodsDoNotAllocate) {
+  PlannerConfig cfg = table_8_9();
+  cfg.sqp.warm_start = SqpWarmStart::TwoSteps;
+  const Counted c = count(cfg, {}, 60, 100);
+  EXPECT_EQ(c.walking, 100);
+  EXPECT_EQ(c.worst, 0) << "heap allocations in a Safe SQP period from the periodic guess";
+}
