@@ -111,15 +111,32 @@ namespace {
 // per run, not one reset() per thread: reset() keeps the planner's
 // person-slot layout of earlier runs, which changes the numerics (runs would
 // then depend on which crowds a thread ran before).
-RunResult run_crowd(const EvalParams& params, const planner::PlannerConfig& config,
-                    const std::shared_ptr<const obstacles::ObstacleMap>& map, const CrowdRecord& crowd,
-                    RunLogWriter* log) {
+RunResult run_crowd_once(const EvalParams& params, const planner::PlannerConfig& config,
+                         const std::shared_ptr<const obstacles::ObstacleMap>& map, const CrowdRecord& crowd,
+                         RunLogWriter* log) {
   planner::Planner planner(config, map);
   InProcessDriver driver(planner);
   WorldOptions options;
   options.strategy = planner::to_string(config.strategy);
   World world(eval_scenario(params, crowd), config, options, map);
   return world.run(driver, log);
+}
+
+// Without the stopping continuations (--no-continuation) a run is the full
+// planner's as long as every period follows its own fresh plan: in process a
+// continuation is followed only after a period whose plan has no samples (a
+// solver failure), which makes that period stale. A run with a stale period
+// is run again with the continuations, so the flag changes the solver's work
+// and never an outcome. With a run log the first run is not logged.
+RunResult run_crowd(const EvalParams& params, const planner::PlannerConfig& config,
+                    const std::shared_ptr<const obstacles::ObstacleMap>& map, const CrowdRecord& crowd,
+                    RunLogWriter* log) {
+  if (config.stopping_continuation) return run_crowd_once(params, config, map, crowd, log);
+  RunResult without = run_crowd_once(params, config, map, crowd, nullptr);
+  if (without.plans_stale == 0 && log == nullptr) return without;
+  planner::PlannerConfig again = config;
+  again.stopping_continuation = without.plans_stale > 0;
+  return run_crowd_once(params, again, map, crowd, log);
 }
 
 // Calls run(j) for j in [0, count) on `jobs` threads (this one included);
