@@ -17,6 +17,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <csignal>
+#include <fstream>
 #include <cstdlib>
 #include <map>
 #include <mutex>
@@ -28,15 +29,19 @@ using safewalk::test::private_domain_id;
 
 // The domain allocator: two claims of one process differ, a claimed domain's
 // lock cannot be taken by anybody else while we live, and the same index
-// gives the same domain again.
+// gives the same domain again. Every RTPS port of a claimed domain (up to
+// participant 20) lies below the kernel's ephemeral range, so no outgoing
+// socket of another process can hold its discovery port.
 TEST(PrivateDomain, ClaimsAreDistinctHeldAndStable) {
+  int ephemeral_low = 32768;
+  if (std::ifstream range("/proc/sys/net/ipv4/ip_local_port_range"); range) range >> ephemeral_low;
   const int a = private_domain_id(0);
   const int b = private_domain_id(1);
   EXPECT_NE(a, b);
   EXPECT_EQ(private_domain_id(0), a);
   for (const int id : {a, b}) {
     EXPECT_GE(id, 1);
-    EXPECT_LE(id, 232);
+    EXPECT_LT(7400 + 250 * id + 11 + 2 * 20, ephemeral_low) << "domain " << id;
     const std::string path = "/tmp/safewalk-dds-domain-" + std::to_string(id) + ".lock";
     const int fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
     ASSERT_GE(fd, 0) << path;

@@ -10,6 +10,13 @@
 // lock's descriptor is inherited by the processes the test starts (no
 // O_CLOEXEC): a server left running by a test that died keeps its domain
 // claimed, so the next test cannot draw it and hear that server's plans.
+//
+// Only domains 1..100 are drawn. A domain's RTPS ports are
+// 7400 + 250 * id + {0, 1, 10 + 2p, 11 + 2p} (participant p), and from id 102
+// they lie in Linux's ephemeral range (32768-60999,
+// /proc/sys/net/ipv4/ip_local_port_range): any process's outgoing socket can
+// then hold the domain's discovery port, and a server and robot on that
+// domain never discover each other (seen as "no planner found" under load).
 #pragma once
 
 #include <fcntl.h>
@@ -22,12 +29,13 @@
 
 namespace safewalk::test {
 
-/// The `index`-th private domain of this process (1..232; Fast DDS accepts
-/// ids up to 232). The same index gives the same id for the process's life.
+/// The `index`-th private domain of this process (1..100, every port below
+/// the ephemeral range). The same index gives the same id for the process's
+/// life.
 inline int private_domain_id(int index = 0) {
   static std::map<int, int> claimed;
   if (const auto it = claimed.find(index); it != claimed.end()) return it->second;
-  constexpr int kFirst = 1, kCount = 232;
+  constexpr int kFirst = 1, kCount = 100;
   const int start = static_cast<int>((getpid() * 7L + index * 13L) % kCount);
   for (int k = 0; k < kCount; ++k) {
     const int id = kFirst + (start + k) % kCount;
@@ -40,7 +48,7 @@ inline int private_domain_id(int index = 0) {
     }
     ::close(fd);
   }
-  throw std::runtime_error("private_domain_id: every DDS domain 1..232 is held by another process");
+  throw std::runtime_error("private_domain_id: every DDS domain 1..100 is held by another process");
 }
 
 }  // namespace safewalk::test
