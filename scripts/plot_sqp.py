@@ -33,6 +33,8 @@ statistics), 2 bad usage.
 """
 
 import argparse
+import csv
+import glob
 import json
 import math
 import os
@@ -711,7 +713,47 @@ def tables_section(root):
              "| strategy | D_p [m] | D_v [m/s] | thesis (fixed) % | ours, fixed % [95%] | ours, table 8.9 % [95%] "
              "| table 8.9: periods tau [s] |",
              "|---|---|---|---|---|---|---|"] + rows + [""]
-            + ((PAIRED_HEADER + pairs + [""]) if pairs else []))
+            + ((PAIRED_HEADER + pairs + [""]) if pairs else []) + collisions_section(root))
+
+
+def collision_velocities(root, arm, cell):
+    """The robot's velocity towards the person at every collision of one arm's cell, over its seeds
+    (runs.csv's collision_robot_velocity; < 0: the robot moving away)."""
+    values = []
+    for path in sorted(glob.glob(os.path.join(root, arm, "seed*", cell, "runs.csv"))):
+        with open(path) as f:
+            values += [float(r["collision_robot_velocity"]) for r in csv.DictReader(f)
+                       if r.get("collision_robot_velocity")]
+    return values
+
+
+def collisions_section(root):
+    """How the robot meets the people it collides with, per arm: what the box changes in the collisions."""
+    rows = []
+    for strategy in results.TITLES:
+        for dp, dv in DEFAULT_TABLE_CELLS:
+            cell = "%s_dp%s_dv%s" % (strategy, dp, dv)
+            for arm, name in (("tables_fixed", "fixed"), ("tables_8.9", "table 8.9")):
+                s = results.load(os.path.join(root, arm, "pooled", cell, "summary.json"))
+                if not s:
+                    continue
+                v = collision_velocities(root, arm, cell)
+                away = sum(1 for x in v if x < -SMOOTH_SPEED_CAP)
+                rows.append("| %s | %s | %s | %s | %d | %s | %s | %s | %s | %s |" % (
+                    strategy, dp, dv, name, len(v), results.med(s, "median_robot_collision_velocity"),
+                    "%.2f" % min(v) if v else "-", "%d" % away if v else "-",
+                    results.med(s, "median_progress"), results.pct(s, "backward_rate")))
+    if not rows:
+        return []
+    return (["### The collisions, by timing", "",
+             "The robot's velocity towards the person at each collision (`collision_robot_velocity` of "
+             "runs.csv; negative: moving away), its median with the bootstrap interval and its most negative "
+             "value; the collisions where the robot was moving away faster than the fixed-timing cap "
+             "(%.2f m/s, a speed only variable timing reaches); the median progress along the reference and "
+             "the share of runs that end behind their start." % SMOOTH_SPEED_CAP, "",
+             "| strategy | D_p [m] | D_v [m/s] | timing | collisions | robot velocity [m/s] | most negative "
+             "| away faster than the cap | progress [m] | backwards % |",
+             "|---|---|---|---|---|---|---|---|---|---|"] + rows + [""])
 
 
 # ---- command line ---------------------------------------------------------------

@@ -60,7 +60,11 @@ def fmt(v, digits=2):
 
 
 def load(path):
-    return json.load(open(path)) if os.path.exists(path) else None
+    """A JSON file's content, None when it does not exist."""
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        return json.load(f)
 
 
 def seeds_of(root):

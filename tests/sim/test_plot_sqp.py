@@ -329,6 +329,34 @@ class Report(unittest.TestCase):
         for fig in ("fig_8_2", "fig_8_3", "fig_8_4", "fig_8_5", "fig_8_6", "fig_8_7"):
             self.assertIn("figures/%s.png" % fig, text)
 
+    def test_the_collisions_table_counts_every_seeds_runs(self):
+        root = os.path.join(SCRATCH, "collisions")
+        cell = "mitigation_dp0.15_dv0.10"
+        # the robot's velocity towards the person at each collision, per arm and seed ("" = no collision)
+        velocities = {"tables_fixed": {1: ["-0.30", "", "0.10"], 2: ["0.20"]},
+                      "tables_8.9": {1: ["-0.50", "-0.44", ""], 2: ["", "0.05"]}}
+        for arm, seeds in velocities.items():
+            for seed, values in seeds.items():
+                d = os.path.join(root, arm, "seed%d" % seed, cell)
+                os.makedirs(d, exist_ok=True)
+                with open(os.path.join(d, "runs.csv"), "w") as f:
+                    f.write("index,outcome,collision_robot_velocity\n")
+                    for i, v in enumerate(values):
+                        f.write("%d,%s,%s\n" % (i, "collision" if v else "completed", v))
+            pooled = os.path.join(root, arm, "pooled", cell)
+            os.makedirs(pooled, exist_ok=True)
+            with open(os.path.join(pooled, "summary.json"), "w") as f:
+                json.dump({"runs": 5, "failure_rate": 0.6, "median_robot_collision_velocity": -0.1,
+                           "median_progress": -1.0, "backward_rate": 0.4,
+                           "ci95": {"median_robot_collision_velocity": [-0.3, 0.1]}}, f)
+        text = "\n".join(plot_sqp.collisions_section(root))
+        # fixed: 3 collisions, the most negative -0.30, none faster than the cap away; the box: 3, two of them
+        self.assertIn("| mitigation | 0.15 | 0.10 | fixed | 3 | -0.10 [-0.30, 0.10] | -0.30 | 0 | -1.00 | 40 |", text)
+        self.assertIn("| mitigation | 0.15 | 0.10 | table 8.9 | 3 | -0.10 [-0.30, 0.10] | -0.50 | 2 | -1.00 | 40 |",
+                      text)
+        # cells without outputs are left out
+        self.assertNotIn("emergency_stop", text)
+
 
 if __name__ == "__main__":
     SCRATCH = sys.argv[1]
