@@ -38,9 +38,11 @@ std::map<std::string, std::vector<double>> g_newton;  // family -> Newton iterat
 // changes) and their lower bound (SqpStats; docs/safe_sqp.md, "Counters").
 std::map<std::string, std::vector<double>> g_factorizations, g_lower_bound;
 
-// --dump-plans FILE: every plan of the Safe SQP families (tau, samples,
-// footsteps, %.17g), to compare the plans of two builds on the same
-// episodes (docs/safe_sqp.md, "Cost").
+// --dump-plans FILE: every plan of every family run (status, tau, samples,
+// footsteps, then its stopping continuation's samples and footsteps, %.17g),
+// to compare the plans of two builds on the same episodes (docs/safe_sqp.md,
+// "Cost"; docs/planner.md, "The stopping continuation"). Lines "s" and "f"
+// are the published plan, "ss" and "sf" its continuation.
 std::FILE* g_dump = nullptr;
 
 void dump_plan(const std::string& family, int period, const Plan& p) {
@@ -50,6 +52,11 @@ void dump_plan(const std::string& family, int period, const Plan& p) {
                  q.com_velocity.y(), q.cop.x(), q.cop.y());
   for (const Footstep& f : p.footsteps)
     std::fprintf(g_dump, "f %.17g %.17g %.17g %.17g\n", f.position.x(), f.position.y(), f.theta, f.duration);
+  for (const PlanSample& q : p.stop_samples)
+    std::fprintf(g_dump, "ss %.17g %.17g %.17g %.17g %.17g %.17g\n", q.com.x(), q.com.y(), q.com_velocity.x(),
+                 q.com_velocity.y(), q.cop.x(), q.cop.y());
+  for (const Footstep& f : p.stop_footsteps)
+    std::fprintf(g_dump, "sf %.17g %.17g %.17g %.17g\n", f.position.x(), f.position.y(), f.theta, f.duration);
 }
 
 // `adjust` (if any) changes the shipped configuration (the Safe SQP family).
@@ -92,7 +99,7 @@ void run_period(benchmark::State& st, Strategy strategy, int persons, const std:
       g_factorizations[family].push_back(p.sqp.factorizations);
       g_lower_bound[family].push_back(p.sqp.factorization_lower_bound);
     }
-    if (sqp && g_dump) dump_plan(family, k, p);
+    if (g_dump) dump_plan(family, k, p);
     work.iterations.push_back(p.stats.iterations);
     work.changes.push_back(p.stats.active_set_changes);
     work.solves.push_back(p.stats.solves);
