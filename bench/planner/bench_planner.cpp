@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <utility>
@@ -28,6 +29,7 @@ std::map<std::string, std::vector<double>> g_samples;  // family -> per-period m
 // period's solves), per family: iterations, active-set changes, solves.
 struct PeriodWork {
   std::vector<double> iterations, changes, solves, wrong_rows;
+  std::uint64_t periodic_guesses = 0, periodic_certified = 0;  // fixed-timing solves (SolveStats)
 };
 std::map<std::string, PeriodWork> g_work;
 constexpr int kDefaultPeriods = 2000;  // periods per family (--periods N)
@@ -104,6 +106,8 @@ void run_period(benchmark::State& st, Strategy strategy, int persons, const std:
     work.changes.push_back(p.stats.active_set_changes);
     work.solves.push_back(p.stats.solves);
     work.wrong_rows.push_back(p.stats.guess_wrong_rows);
+    work.periodic_guesses += p.stats.periodic_guesses;
+    work.periodic_certified += p.stats.periodic_certified;
     benchmark::DoNotOptimize(p.samples.data());
     st.PauseTiming();
     advance(s, p, cfg);
@@ -226,12 +230,15 @@ int main(int argc, char** argv) {
     for (double x : w.changes) ch += x;
     for (double x : w.wrong_rows) wr += x;
     std::printf("%s: iterations %.0f / %.0f / %.0f, changes %.0f / %.0f / %.0f, solves %.0f / %.0f / %.0f, "
-                "mean iterations %.1f, mean changes %.1f, mean wrong rows of the guesses %.1f\n",
+                "mean iterations %.1f, mean changes %.1f, mean wrong rows of the guesses %.1f, "
+                "periodic guesses %llu (certified %llu)\n",
                 family.c_str(), percentile(w.iterations, 0.5), percentile(w.iterations, 0.99),
                 percentile(w.iterations, 1.0), percentile(w.changes, 0.5), percentile(w.changes, 0.99),
                 percentile(w.changes, 1.0), percentile(w.solves, 0.5), percentile(w.solves, 0.99),
                 percentile(w.solves, 1.0), it / static_cast<double>(w.iterations.size()),
-                ch / static_cast<double>(w.changes.size()), wr / static_cast<double>(w.wrong_rows.size()));
+                ch / static_cast<double>(w.changes.size()), wr / static_cast<double>(w.wrong_rows.size()),
+                static_cast<unsigned long long>(w.periodic_guesses),
+                static_cast<unsigned long long>(w.periodic_certified));
   }
   // Safe SQP against the fixed-timing period of the same run (wall clock: an indication).
   const auto ratio = [&](const char* sqp, const char* fixed, double q) {

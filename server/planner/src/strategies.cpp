@@ -14,6 +14,14 @@ constexpr double kViolationTolerance = 1e-6;  // m: a hard row counts as met bel
 // continuations' instructions at 100x, less at 10x and 1000x; docs/planner.md).
 constexpr double kContinuationIdentificationScale = 100.0;
 
+// The stop that ignores people repeats with a walk alone, every four steps
+// when the walk's feet's yaws alternate (Safe SQP): its periodic guess looks
+// two and four steps back and is certified. The people-aware stop is never
+// periodic (someone is in view).
+PeriodicGuess continuation_periodic_guess(StopPeople people) {
+  return people == StopPeople::Ignore ? PeriodicGuess::FourStepsCertified : PeriodicGuess::TwoSteps;
+}
+
 // Only an optimum is a plan: a solve stopped at a limit (MaxIterations,
 // TimeLimit) or by a breakdown (NumericalError) returns an iterate whose
 // levels are not finished, and the planner never publishes it.
@@ -91,6 +99,16 @@ std::string first_level_violated(const ProblemBuilder& b, const solver::Result& 
   m << "stopping plan: solver " << solver::to_string(r.info.status) << ", feasibility violated by " << v << " m ("
     << to_string(t.kind) << " at sample " << t.sample << ")";
   return m.str();
+}
+
+// The guess of hs's last solve r in the plan's statistics: its wrong rows,
+// and whether it was periodic and certified as the answer.
+void add_guess_stats(Plan& plan, const HierarchySolver& hs, const solver::Result& r) {
+  plan.stats.guess_wrong_rows += static_cast<std::uint32_t>(hs.wrong_rows());
+  if (hs.warm_guess() != WarmGuess::Periodic) return;
+  ++plan.stats.periodic_guesses;
+  if (r.info.level_iterations == 0 && r.info.certified_levels >= static_cast<int>(hs.builder().problem().levels.size()))
+    ++plan.stats.periodic_certified;
 }
 
 }  // namespace
@@ -245,7 +263,7 @@ SolveOutcome Strategies::solve_passive_safety(const RobotState& s, PeriodData& d
     }
     const solver::Result& r = solve_main(hs, data, Na, now, plan);
     add_solve_stats(plan, r, t0);
-    plan.stats.guess_wrong_rows += nonlinear_mpc(cfg_) ? 0u : static_cast<std::uint32_t>(hs.wrong_rows());
+    if (!nonlinear_mpc(cfg_)) add_guess_stats(plan, hs, r);
     if (!solved(r)) {
       // Not a safe plan; a shorter horizon may still give one.
       if (stopped.empty()) stopped = "horizon " + std::to_string(Na) + ": " + why_stopped(r);
@@ -279,7 +297,7 @@ SolveOutcome Strategies::solve_passive_safety(const RobotState& s, PeriodData& d
   const solver::Result& r = solve_main(diag, data, N, now, plan);
   plan.sqp = main_sqp;
   add_solve_stats(plan, r, t0);
-  plan.stats.guess_wrong_rows += nonlinear_mpc(cfg_) ? 0u : static_cast<std::uint32_t>(diag.wrong_rows());
+  if (!nonlinear_mpc(cfg_)) add_guess_stats(plan, diag, r);
   if (solved(r)) {
     remember_main(diag, r, now);
     write_main_collision_report(diag, plan, data, r.x, N);
@@ -304,7 +322,7 @@ SolveOutcome Strategies::solve_hierarchy(Hierarchy h, const RobotState& s, Perio
   }
   const solver::Result& r = solve_main(hs, data, N, now, plan);
   add_solve_stats(plan, r, t0);
-  plan.stats.guess_wrong_rows += nonlinear_mpc(cfg_) ? 0u : static_cast<std::uint32_t>(hs.wrong_rows());
+  if (!nonlinear_mpc(cfg_)) add_guess_stats(plan, hs, r);
   if (!solved(r)) {
     detail = why_stopped(r);
     return SolveOutcome::SolverFailed;
@@ -366,7 +384,7 @@ bool Strategies::continuation(const RobotState& s1, PeriodData& data, int person
   std::unique_ptr<HierarchySolver>& hs = continuation_solvers_[static_cast<std::size_t>(people)];
   if (!hs || hs->builder().person_slots() != person_slots)
     hs = std::make_unique<HierarchySolver>(cfg_, Hierarchy::PassiveSafety, person_slots, ShiftedGuess::Completed,
-                                           kContinuationIdentificationScale);
+                                           kContinuationIdentificationScale, continuation_periodic_guess(people));
   const SolveClock now{s1.stamp, s1.stamp - s1.step_elapsed};
   if (!limit_solve(*hs, &plan)) {
     why = budget_spent(plan);
@@ -403,7 +421,7 @@ bool Strategies::continuation(const RobotState& s1, PeriodData& data, int person
   const bool ok = solve_stop(*hs, s1, data, now, stop, why, &r, people, guess, prepared);
   if (r != nullptr) {
     add_solve_stats(plan, *r, t0);
-    plan.stats.guess_wrong_rows += static_cast<std::uint32_t>(hs->wrong_rows());
+    add_guess_stats(plan, *hs, *r);
   }
   if (r != nullptr && solved(*r)) hs->remember(*r, now);
   return ok;

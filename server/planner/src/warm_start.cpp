@@ -11,6 +11,12 @@ constexpr int kPeriodSteps = 2;  // (8.2): the walk repeats every two physical s
 // settling into its cycle is within it well before it repeats to round-off,
 // and its guess of two steps before is already better than the shifted one.
 constexpr double kPeriodicStateTolerance = 1e-3;
+// PeriodicGuess::FourStepsCertified: the walk repeats every four steps (the
+// Safe SQP walk's feet's yaws alternate, docs/safe_sqp.md), and a guess
+// matched to 1e-2 in the state (m, m/s, m/s^2) and the support heading (rad)
+// is certified, as Safe SQP's own periodic guess (sqp.cpp).
+constexpr int kCycleSteps = 4;
+constexpr double kCycleStateTolerance = 1e-2;
 constexpr double kTimeEpsilon = 1e-9;   // s: phases this close are the same
 constexpr double kAngleEpsilon = 1e-9;  // rad: headings this close are the same
 // The damping lambda of the first level solved alone (solve_first_level_from):
@@ -34,9 +40,10 @@ solver::Settings damped(solver::Settings s) {
 }  // namespace
 
 HierarchySolver::HierarchySolver(const PlannerConfig& config, Hierarchy hierarchy, int person_slots,
-                                 ShiftedGuess guess, double identification_scale)
+                                 ShiftedGuess guess, double identification_scale, PeriodicGuess periodic)
     : builder_(std::make_unique<ProblemBuilder>(config, hierarchy, person_slots)),
       guess_(guess),
+      periodic_(periodic),
       solver_(scaled_identification(config.solver, identification_scale)),
       tau_(config.mpc.tau),
       step_duration_(config.mpc.step_duration()),
@@ -62,7 +69,8 @@ HierarchySolver::HierarchySolver(const PlannerConfig& config, Hierarchy hierarch
   first_problem_.levels.assign(1, p.levels[0]);
   first_set_.rows.assign(1, warm_set_.rows[0]);
   first_set_.bounds.assign(1, warm_set_.bounds[0]);
-  history_.resize(period_samples_);
+  history_.resize((periodic_ == PeriodicGuess::FourStepsCertified ? kCycleSteps : kPeriodSteps) *
+                  config.mpc.samples_per_step);
   for (Snapshot& s : history_) {
     s.signature.velocity_ref = current_.velocity_ref;
     s.rows = memory_;
@@ -91,7 +99,8 @@ const solver::Result& HierarchySolver::solve_first_level_from(const HierarchySol
 }
 
 const solver::Result& HierarchySolver::solve_prepared() {
-  solver::WarmStart ws{&warm_set_, &warm_x_};
+  const bool certify = periodic_ == PeriodicGuess::FourStepsCertified && warm_guess_ == WarmGuess::Periodic;
+  solver::WarmStart ws{&warm_set_, &warm_x_, certify};
   const solver::Result& r = solver_.solve(builder_->problem(), ws);
   count_wrong_rows(r);
   return r;
@@ -103,7 +112,8 @@ void HierarchySolver::prepare_from(const HierarchySolver& source, PeriodData& da
   builder_->build(data);
   sign(data, now, current_);
   const HierarchySolver& from = source.has_memory_ && same_layout(source) ? source : *this;
-  if (const Snapshot* then = periodic_match()) {
+  const Snapshot* then = periodic_ == PeriodicGuess::FourStepsCertified ? cycle_match() : periodic_match();
+  if (then != nullptr) {
     prepare_periodic(*then);
   } else {
     prepare_warm_start(from, shift_from(from, now), foot_shift_from(from, now));
@@ -182,21 +192,44 @@ const HierarchySolver::Snapshot* HierarchySolver::periodic_match() const {
   if (!now.periodic) return nullptr;
   const double then_stamp = now.stamp - period_samples_ * tau_;
   for (const Snapshot& s : history_) {
-    const Signature& then = s.signature;
-    if (!s.valid || std::abs(then.stamp - then_stamp) > 0.5 * tau_) continue;
-    const bool same = then.stopping == now.stopping && then.active_horizon == now.active_horizon &&
-                      std::abs(then.step_elapsed - now.step_elapsed) <= kTimeEpsilon &&
-                      then.support.side == now.support.side &&
-                      std::abs(then.support.theta - now.support.theta) <= kAngleEpsilon &&
-                      (then.x0x - now.x0x).lpNorm<Eigen::Infinity>() <= kPeriodicStateTolerance &&
-                      (then.x0y - now.x0y).lpNorm<Eigen::Infinity>() <= kPeriodicStateTolerance &&
-                      std::equal(then.velocity_ref.begin(), then.velocity_ref.end(), now.velocity_ref.begin(),
-                                 [](const Vec2& a, const Vec2& b) {
-                                   return (a - b).lpNorm<Eigen::Infinity>() <= kPeriodicStateTolerance;
-                                 });
-    if (same) return &s;
+    if (!s.valid || std::abs(s.signature.stamp - then_stamp) > 0.5 * tau_) continue;
+    if (same_problem(s.signature, kPeriodicStateTolerance, kAngleEpsilon, nullptr)) return &s;
   }
   return nullptr;
+}
+
+const HierarchySolver::Snapshot* HierarchySolver::cycle_match() const {
+  if (!current_.periodic) return nullptr;
+  const int size = static_cast<int>(history_.size());
+  const int step_samples = period_samples_ / kPeriodSteps;
+  const Snapshot* best = nullptr;
+  double best_distance = kCycleStateTolerance;
+  for (int steps = kPeriodSteps; steps <= kCycleSteps; steps += kPeriodSteps) {
+    const Snapshot& s = history_[static_cast<std::size_t>((history_next_ + size - steps * step_samples) % size)];
+    double d = 0.0;
+    if (!s.valid || !same_problem(s.signature, kCycleStateTolerance, kCycleStateTolerance, &d)) continue;
+    if (d <= best_distance) {
+      best = &s;
+      best_distance = d;
+    }
+  }
+  return best;
+}
+
+bool HierarchySolver::same_problem(const Signature& then, double tolerance, double heading_tolerance,
+                                   double* distance) const {
+  const Signature& now = current_;
+  if (then.stopping != now.stopping || then.active_horizon != now.active_horizon ||
+      std::abs(then.step_elapsed - now.step_elapsed) > kTimeEpsilon || then.support.side != now.support.side)
+    return false;
+  double d = std::abs(then.support.theta - now.support.theta);
+  if (d > heading_tolerance) return false;
+  d = std::max({d, (then.x0x - now.x0x).lpNorm<Eigen::Infinity>(), (then.x0y - now.x0y).lpNorm<Eigen::Infinity>()});
+  for (std::size_t i = 0; i < then.velocity_ref.size() && i < now.velocity_ref.size(); ++i)
+    d = std::max(d, (then.velocity_ref[i] - now.velocity_ref[i]).lpNorm<Eigen::Infinity>());
+  if (d > tolerance) return false;
+  if (distance != nullptr) *distance = d;
+  return true;
 }
 
 // (8.2) and (8.3): the rows as they were, the jerks as they were, the placed

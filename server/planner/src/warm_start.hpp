@@ -71,13 +71,29 @@ enum class ShiftedGuess : std::uint8_t {
   Completed
 };
 
+/// Which remembered solves the periodic guess (8.2)-(8.3) looks back to.
+enum class PeriodicGuess : std::uint8_t {
+  /// The solve of two steps before (2 N_s samples, by its stamp), matched to
+  /// 1e-3 with the same support heading; the solver certifies the guess when
+  /// its x agrees with it. The strategy's solvers.
+  TwoSteps,
+  /// The nearer in signature of the solves 2 N_s and 4 N_s remembered solves
+  /// back (a walk whose feet's yaws alternate repeats every four steps: the
+  /// stopping continuation of a Safe SQP walk), matched to 1e-2 in the state
+  /// and the support heading, and certified by the solver whatever its x
+  /// (WarmStart::certify: the answer does not depend on the guess). The
+  /// stopping continuation that ignores people.
+  FourStepsCertified
+};
+
 class HierarchySolver {
  public:
   /// `identification_scale` multiplies config.solver.identification_weight
   /// for the solves of the whole problem (at most 0.1); the first level
   /// solved alone keeps config.solver's.
   HierarchySolver(const PlannerConfig& config, Hierarchy hierarchy, int person_slots,
-                  ShiftedGuess guess = ShiftedGuess::AsRemembered, double identification_scale = 1.0);
+                  ShiftedGuess guess = ShiftedGuess::AsRemembered, double identification_scale = 1.0,
+                  PeriodicGuess periodic = PeriodicGuess::TwoSteps);
 
   const ProblemBuilder& builder() const { return *builder_; }
 
@@ -174,6 +190,11 @@ class HierarchySolver {
   // The remembered solve two steps before whose problem is this one's up to
   // a translation, or nullptr.
   const Snapshot* periodic_match() const;
+  // PeriodicGuess::FourStepsCertified: the nearer in signature of the
+  // solves 2 N_s and 4 N_s remembered solves back, or nullptr.
+  const Snapshot* cycle_match() const;
+  // Whether `then`'s problem is this one's up to a translation, to `tolerance`.
+  bool same_problem(const Signature& then, double tolerance, double heading_tolerance, double* distance) const;
   void prepare_periodic(const Snapshot& then);
   void count_wrong_rows(const solver::Result& r);
   // sum over the first level's rows of the squared violation at x.
@@ -184,6 +205,7 @@ class HierarchySolver {
 
   std::unique_ptr<ProblemBuilder> builder_;
   ShiftedGuess guess_ = ShiftedGuess::AsRemembered;
+  PeriodicGuess periodic_ = PeriodicGuess::TwoSteps;
   solver::LexLsSolver solver_;
   int slot_stride_ = 1;         // slots per (sample, kind) in a memory table: max(P, J) + 1
   int period_samples_ = 0;      // 2 N_s: two physical steps
@@ -205,7 +227,7 @@ class HierarchySolver {
   double memory_stamp_ = 0.0;       // state stamp of the remembered solve
   double memory_step_start_ = 0.0;  // start time of its support foot
   Signature current_;               // of the last solve's period
-  std::vector<Snapshot> history_;   // the last 2 N_s remembered solves, a ring
+  std::vector<Snapshot> history_;   // the last 2 N_s (FourStepsCertified: 4 N_s) remembered solves, a ring
   int history_next_ = 0;            // the ring's slot for the next one
   // The first level alone (solve_first_level_from): its problem, guess and
   // solver, sized once.

@@ -132,6 +132,12 @@ struct SolveStats {
   /// answer's, summed over the solves (the lower bound of the active-set
   /// changes, thesis section 8.3.3; free rows not counted). Not on the wire.
   std::uint32_t guess_wrong_rows = 0;
+  /// Fixed-timing solves (the strategy's, the stopping continuations') that
+  /// started from a periodic guess (8.2)-(8.3), and those of them whose
+  /// guess the solver certified as the answer (every level, no active-set
+  /// iteration). Not on the wire.
+  std::uint32_t periodic_guesses = 0;
+  std::uint32_t periodic_certified = 0;
 };
 
 /// How a plan's nonlinear MPC (variable step duration and rotation) was
