@@ -51,3 +51,8 @@ target_include_directories(test_planner_sqp_line_search PRIVATE ${CMAKE_CURRENT_
 # Safe SQP's warm start (the two-steps guess, the lower bound of factorizations) and its work budget.
 safewalk_add_test(test_planner_sqp_warm SOURCES test_sqp_warm.cpp LIBS safewalk::planner LABELS planner)
 target_include_directories(test_planner_sqp_warm PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)
+# The stopping continuation of a walk alone: its certified periodic guess, and its answer against a cold stop.
+safewalk_add_test(test_planner_continuation_periodic SOURCES test_continuation_periodic.cpp LIBS safewalk::planner
+  LABELS planner)
+target_include_directories(test_planner_continuation_periodic PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+  ${PROJECT_SOURCE_DIR}/server/planner/src)

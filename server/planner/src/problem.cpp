@@ -120,6 +120,7 @@ void ProblemBuilder::allocate_levels() {
     L0.x_lb.head(2 * N_).setConstant(-bound);
     L0.x_ub.head(2 * N_).setConstant(bound);
   }
+  int largest = 0;
   for (std::size_t l = 0; l < layout_.size(); ++l) {
     int m = 0;
     for (const Block& b : layout_[l]) m += rows_of(b);
@@ -128,7 +129,9 @@ void ProblemBuilder::allocate_levels() {
     L.lb = Eigen::VectorXd::Constant(m, -kInf);
     L.ub = Eigen::VectorXd::Constant(m, kInf);
     tags_[l].resize(m);
+    largest = std::max(largest, m);
   }
+  ax_ = Eigen::VectorXd::Zero(largest);
 }
 
 int ProblemBuilder::rows_of(const Block& b) const {
@@ -466,9 +469,11 @@ double ProblemBuilder::collision_violation(const PeriodData& d, const Eigen::Vec
 
 double ProblemBuilder::level_violation(const Eigen::VectorXd& x, int level, RowTag* worst_tag) const {
   const solver::Level& L = problem_.levels[level];
+  auto ax = ax_.head(L.A.rows());
+  ax.noalias() = L.A * x;
   double worst = 0.0;
   for (int r = 0; r < L.A.rows(); ++r) {
-    const double a = L.A.row(r).dot(x);
+    const double a = ax(r);
     const double v = std::max(L.lb(r) - a, a - L.ub(r));
     if (v > worst) {
       worst = v;

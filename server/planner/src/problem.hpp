@@ -229,6 +229,7 @@ class ProblemBuilder {
   std::vector<std::vector<Block>> layout_;
   solver::Problem problem_;
   std::vector<std::vector<RowTag>> tags_;
+  mutable Eigen::VectorXd ax_;  // level_violation's A x (one matrix-vector product), sized for the largest level
 };
 
 }  // namespace safewalk::planner
