@@ -397,9 +397,15 @@ bool Strategies::continuation(const RobotState& s1, PeriodData& data, int person
     // its samples[1] (16 of 360 in the oncoming crowd under mitigation):
     // the first level alone decides whether it holds, for less work than
     // the whole solve when it does not (docs/planner.md).
+    // With the nonlinear MPC the plan is no fixed-timing solve to borrow:
+    // the guess is this stop's own previous solve, a stop whose first level
+    // held, and its active set is a poor start for a first level that does
+    // not (16 people at table 8.9's boxes: -7.7% of the continuations'
+    // instructions from its point alone; decisions.md, "Planner").
     stop_references(data, people);
+    const FirstLevelGuess first = nonlinear_mpc(cfg_) ? FirstLevelGuess::PointOnly : FirstLevelGuess::SetAndPoint;
     const solver::Result& c = hs->solve_first_level_from(plan_source_ != nullptr ? *plan_source_ : *hs, data,
-                                                         cfg_.mpc.horizon_samples, now);
+                                                         cfg_.mpc.horizon_samples, now, first);
     add_solve_stats(plan, c, t0);
     if (solved(c) && hs->builder().level_violation(c.x, 0) > kViolationTolerance) {
       why = first_level_violated(hs->builder(), c);

@@ -89,12 +89,13 @@ const solver::Result& HierarchySolver::solve_from(const HierarchySolver& source,
 }
 
 const solver::Result& HierarchySolver::solve_first_level_from(const HierarchySolver& source, PeriodData& data,
-                                                              int active_horizon, const SolveClock& now) {
+                                                              int active_horizon, const SolveClock& now,
+                                                              FirstLevelGuess guess) {
   prepare_from(source, data, active_horizon, now);
   first_problem_.levels[0] = builder_->problem().levels[0];  // same sizes: copied without allocating
   first_set_.rows[0] = warm_set_.rows[0];
   first_set_.bounds[0] = warm_set_.bounds[0];
-  solver::WarmStart ws{&first_set_, &warm_x_};
+  solver::WarmStart ws{guess == FirstLevelGuess::PointOnly ? nullptr : &first_set_, &warm_x_};
   return first_solver_.solve(first_problem_, ws);
 }
 

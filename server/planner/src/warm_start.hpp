@@ -86,6 +86,12 @@ enum class PeriodicGuess : std::uint8_t {
   FourStepsCertified
 };
 
+/// What of the prepared guess the first level solved alone starts from.
+enum class FirstLevelGuess : std::uint8_t {
+  SetAndPoint,  ///< its first level's active set and its x
+  PointOnly     ///< its x alone
+};
+
 class HierarchySolver {
  public:
   /// `identification_scale` multiplies config.solver.identification_weight
@@ -126,8 +132,11 @@ class HierarchySolver {
   /// that cannot hold reaches with more work (the last level solved among
   /// the first level's minimizers). The guess stays prepared for
   /// solve_prepared(); nothing is remembered.
+  /// With FirstLevelGuess::PointOnly the first level starts from the
+  /// guess's x alone (the solver's identification phase names its set).
   const solver::Result& solve_first_level_from(const HierarchySolver& source, PeriodData& data, int active_horizon,
-                                               const SolveClock& now);
+                                               const SolveClock& now,
+                                               FirstLevelGuess guess = FirstLevelGuess::SetAndPoint);
   /// Solves the whole problem from the guess solve_first_level_from()
   /// prepared: the same solve as solve_from() with its arguments.
   const solver::Result& solve_prepared();
