@@ -423,7 +423,15 @@ bool Strategies::continuation(const RobotState& s1, PeriodData& data, int person
   // its previous solve started from another state (the previous plan's
   // samples[1]) and is a worse guess. The stop that ignores people starts
   // from its own previous solve (the plan's solve has the people's rows).
-  const HierarchySolver* guess = people == StopPeople::Respect ? plan_source_ : nullptr;
+  // With nobody in view the plain hierarchy's plan (mitigation walking
+  // alone: {F, O} > objectives) is a candidate for the stop that ignores
+  // people too, beside its own memory (the one of the two whose x violates
+  // the first level less): fixed timing walking alone, -8% of the
+  // continuation's instructions. Not from Hierarchy 1's plan (the
+  // emergency stop's walk: +33%; decisions.md, "Planner").
+  const bool plain_plan = plan_source_ != nullptr && plan_source_->builder().hierarchy() == Hierarchy::Plain;
+  const HierarchySolver* guess =
+      people == StopPeople::Respect || (plain_plan && !data.anyone_in_view()) ? plan_source_ : nullptr;
   const bool ok = solve_stop(*hs, s1, data, now, stop, why, &r, people, guess, prepared);
   if (r != nullptr) {
     add_solve_stats(plan, *r, t0);
