@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 
 using namespace safewalk::planner;
@@ -67,6 +68,7 @@ TEST(ContinuationPeriodic, SafeSqpWalkAloneTakesTheCertifiedGuess) {
 // (test_planner_no_continuation).
 TEST(ContinuationPeriodic, FixedTimingContinuationIsTheColdStop) {
   const PlannerConfig cfg = default_config();
+  ASSERT_EQ(cfg.strategy, Strategy::Mitigation) << "the walk alone plans with the plain hierarchy";
   PlannerConfig without_cfg = cfg;
   without_cfg.stopping_continuation = false;
   Planner planner(cfg), without(without_cfg);
@@ -108,6 +110,32 @@ TEST(ContinuationPeriodic, FixedTimingContinuationIsTheColdStop) {
   EXPECT_GE(taken, settled * 9 / 10) << "the continuation's periodic guess taken in " << taken << " of " << settled
                                     << " settled periods";
   EXPECT_EQ(certified, taken) << "a periodic guess of a settled walk is its answer";
-  RecordProperty("largest_difference", std::to_string(worst));
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g m", worst);
+  RecordProperty("largest_difference", text);
   RecordProperty("periodic_taken", std::to_string(taken) + " of " + std::to_string(settled));
+}
+
+// The emergency-stop strategy walking alone gives a continuation in some
+// periods only (its other plans end at rest): its solves are not of
+// consecutive periods, and each continuation is still the cold stop.
+TEST(ContinuationPeriodic, EmergencyStopWalkContinuationsAreTheColdStop) {
+  const PlannerConfig cfg = config_for(Strategy::EmergencyStop);
+  Planner planner(cfg);
+  planner.set_goal(velocity_goal(kWalkSpeed));
+  const auto loop = run_loop(planner, standing_state(), kPeriods);
+  int compared = 0;
+  for (int k = 0; k < kPeriods; ++k) {
+    const Plan& p = loop[static_cast<std::size_t>(k)].plan;
+    if (p.stop_samples.empty()) continue;
+    Planner cold(cfg);
+    const Plan& c = cold.plan(state_at_sample(p, 1));
+    ASSERT_EQ(c.samples.size(), p.stop_samples.size()) << "period " << k << ": " << c.message;
+    for (std::size_t i = 0; i < c.samples.size(); ++i)
+      EXPECT_LE(largest_difference(c.samples[i], p.stop_samples[i]), kSameAnswer) << "period " << k << " sample " << i;
+    ++compared;
+  }
+  EXPECT_GT(compared, 0) << "no continuation to compare";
+  EXPECT_LT(compared, kPeriods) << "every plan had a continuation: the periods are consecutive";
+  RecordProperty("compared", std::to_string(compared));
 }

@@ -17,6 +17,10 @@ constexpr double kPeriodicStateTolerance = 1e-3;
 // is certified, as Safe SQP's own periodic guess (sqp.cpp).
 constexpr int kCycleSteps = 4;
 constexpr double kCycleStateTolerance = 1e-2;
+// Two solves are of consecutive periods when the later one's stamp is
+// after the earlier one's by at most this many times the longest sampling
+// period (mpc.tau, or mpc.tau_max with variable timing).
+constexpr double kConsecutiveGap = 1.5;
 constexpr double kTimeEpsilon = 1e-9;   // s: phases this close are the same
 constexpr double kAngleEpsilon = 1e-9;  // rad: headings this close are the same
 // The damping lambda of the first level solved alone (solve_first_level_from):
@@ -47,6 +51,7 @@ HierarchySolver::HierarchySolver(const PlannerConfig& config, Hierarchy hierarch
       solver_(scaled_identification(config.solver, identification_scale)),
       tau_(config.mpc.tau),
       step_duration_(config.mpc.step_duration()),
+      period_gap_(kConsecutiveGap * std::max(config.mpc.tau, config.mpc.tau_max)),
       first_solver_(damped(config.solver)) {
   slot_stride_ = std::max(builder_->person_slots(), builder_->footstep_variables()) + 1;
   period_samples_ = kPeriodSteps * config.mpc.samples_per_step;
@@ -100,8 +105,7 @@ const solver::Result& HierarchySolver::solve_first_level_from(const HierarchySol
 }
 
 const solver::Result& HierarchySolver::solve_prepared() {
-  const bool certify = periodic_ == PeriodicGuess::FourStepsCertified && warm_guess_ == WarmGuess::Periodic;
-  solver::WarmStart ws{&warm_set_, &warm_x_, certify};
+  solver::WarmStart ws{&warm_set_, &warm_x_, certify_guess_ && warm_guess_ == WarmGuess::Periodic};
   const solver::Result& r = solver_.solve(builder_->problem(), ws);
   count_wrong_rows(r);
   return r;
@@ -113,7 +117,15 @@ void HierarchySolver::prepare_from(const HierarchySolver& source, PeriodData& da
   builder_->build(data);
   sign(data, now, current_);
   const HierarchySolver& from = source.has_memory_ && same_layout(source) ? source : *this;
-  const Snapshot* then = periodic_ == PeriodicGuess::FourStepsCertified ? cycle_match() : periodic_match();
+  // The two-steps match first (the problem two steps back to 1e-3: the
+  // solver certifies it when its x agrees); with FourStepsCertified, else
+  // the nearer of two or four steps back to 1e-2, certified whatever its x.
+  const Snapshot* then = periodic_match();
+  certify_guess_ = false;
+  if (periodic_ == PeriodicGuess::FourStepsCertified) {
+    if (then == nullptr) then = cycle_match();
+    certify_guess_ = then != nullptr;
+  }
   if (then != nullptr) {
     prepare_periodic(*then);
   } else {
@@ -205,8 +217,20 @@ const HierarchySolver::Snapshot* HierarchySolver::cycle_match() const {
   const int step_samples = period_samples_ / kPeriodSteps;
   const Snapshot* best = nullptr;
   double best_distance = kCycleStateTolerance;
+  const auto at_age = [&](int age) -> const Snapshot& {
+    return history_[static_cast<std::size_t>((history_next_ + size - age) % size)];
+  };
+  // How far back the remembered solves are of consecutive periods, the
+  // latest one's included (this solve's period follows it).
+  int consecutive = 0;
+  for (double later = current_.stamp; consecutive < size; ++consecutive) {
+    const double gap = later - at_age(consecutive + 1).stamp;
+    if (gap <= kTimeEpsilon || gap > period_gap_) break;
+    later = at_age(consecutive + 1).stamp;
+  }
   for (int steps = kPeriodSteps; steps <= kCycleSteps; steps += kPeriodSteps) {
-    const Snapshot& s = history_[static_cast<std::size_t>((history_next_ + size - steps * step_samples) % size)];
+    if (steps * step_samples > consecutive) break;
+    const Snapshot& s = at_age(steps * step_samples);
     double d = 0.0;
     if (!s.valid || !same_problem(s.signature, kCycleStateTolerance, kCycleStateTolerance, &d)) continue;
     if (d <= best_distance) {
@@ -345,6 +369,7 @@ void HierarchySolver::remember(const solver::Result& r, const SolveClock& now) {
   memory_step_start_ = now.step_start;
   Snapshot& s = history_[history_next_];
   history_next_ = (history_next_ + 1) % static_cast<int>(history_.size());
+  s.stamp = now.stamp;
   s.valid = current_.periodic;  // only a walk that can repeat is a periodic guess
   if (!s.valid) return;
   s.signature = current_;  // same sizes: copied without allocating

@@ -20,7 +20,9 @@
 // from that solve as it was, the thesis's guess (8.2) and (8.3) (Bohórquez
 // Dorante, 2018, section 8.3.3): its active set row by row, its jerks, its
 // footsteps translated by the support foot's displacement. The memory keeps
-// the last 2 N_s solves for it.
+// the last 2 N_s solves for it (PeriodicGuess::FourStepsCertified, the
+// stopping continuation that ignores people: 4 N_s, for a walk that repeats
+// every four steps).
 //
 // A solve may also start from another hierarchy's memory of the same layout
 // (solve_from): the stopping continuation among people from the plan's own
@@ -77,12 +79,14 @@ enum class PeriodicGuess : std::uint8_t {
   /// 1e-3 with the same support heading; the solver certifies the guess when
   /// its x agrees with it. The strategy's solvers.
   TwoSteps,
-  /// The nearer in signature of the solves 2 N_s and 4 N_s remembered solves
-  /// back (a walk whose feet's yaws alternate repeats every four steps: the
-  /// stopping continuation of a Safe SQP walk), matched to 1e-2 in the state
+  /// The two-steps guess above when it matches; else the nearer in
+  /// signature of the solves 2 N_s and 4 N_s remembered solves back (a walk
+  /// whose feet's yaws alternate repeats every four steps: the stopping
+  /// continuation of a Safe SQP walk), matched to 1e-2 in the state
   /// and the support heading, and certified by the solver whatever its x
-  /// (WarmStart::certify: the answer does not depend on the guess). The
-  /// stopping continuation that ignores people.
+  /// (WarmStart::certify: the answer does not depend on the guess), when
+  /// the solves between are of consecutive periods. The stopping
+  /// continuation that ignores people.
   FourStepsCertified
 };
 
@@ -175,6 +179,7 @@ class HierarchySolver {
   // One remembered solve.
   struct Snapshot {
     bool valid = false;
+    double stamp = 0.0;  // of its solve, valid or not (cycle_match: solves of consecutive periods)
     Signature signature;
     std::vector<solver::Bound> rows;  // by index(sample, kind, slot)
     Eigen::VectorXd x;
@@ -200,7 +205,9 @@ class HierarchySolver {
   // a translation, or nullptr.
   const Snapshot* periodic_match() const;
   // PeriodicGuess::FourStepsCertified: the nearer in signature of the
-  // solves 2 N_s and 4 N_s remembered solves back, or nullptr.
+  // solves 2 N_s and 4 N_s remembered solves back, when every solve between
+  // is a period's after the one before (a solver used in some periods only
+  // counts no time by its solves), or nullptr.
   const Snapshot* cycle_match() const;
   // Whether `then`'s problem is this one's up to a translation, to `tolerance`.
   bool same_problem(const Signature& then, double tolerance, double heading_tolerance, double* distance) const;
@@ -215,11 +222,13 @@ class HierarchySolver {
   std::unique_ptr<ProblemBuilder> builder_;
   ShiftedGuess guess_ = ShiftedGuess::AsRemembered;
   PeriodicGuess periodic_ = PeriodicGuess::TwoSteps;
+  bool certify_guess_ = false;  // the prepared periodic guess is the cycle match's: certified whatever its x
   solver::LexLsSolver solver_;
   int slot_stride_ = 1;         // slots per (sample, kind) in a memory table: max(P, J) + 1
   int period_samples_ = 0;      // 2 N_s: two physical steps
   double tau_ = 0.0;            // sampling period, s
   double step_duration_ = 0.0;  // T, s
+  double period_gap_ = 0.0;     // s: the longest gap between the solves of two consecutive periods
   solver::ActiveSet warm_set_;
   Eigen::VectorXd warm_x_;
   WarmGuess warm_guess_ = WarmGuess::Cold;
