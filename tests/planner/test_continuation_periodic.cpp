@@ -4,12 +4,14 @@
 // on the guess: it is the stop that a planner with no memory plans from the
 // same state.
 #include "closed_loop.hpp"
+#include "crowd_walk.hpp"
 #include "plan_output.hpp"
 #include "sqp_check.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -138,4 +140,61 @@ TEST(ContinuationPeriodic, EmergencyStopWalkContinuationsAreTheColdStop) {
   EXPECT_GT(compared, 0) << "no continuation to compare";
   EXPECT_LT(compared, kPeriods) << "every plan had a continuation: the periods are consecutive";
   RecordProperty("compared", std::to_string(compared));
+}
+
+namespace {
+
+// Samples of `tau` from `t` to the end of `foot` (a whole number with
+// variable timing: every foot lasts whole samples of the plan it is on).
+double samples_left(const Footstep& foot, double t, double tau) { return (foot.start_time + foot.duration - t) / tau; }
+
+// Table 8.9's boxes, Safe SQP: every continuation (a fixed-timing stop, at
+// mpc.tau) keeps its first foot for as many samples as the period's plan
+// (at its own tau*) has left on it after samples[1], where the continuation
+// branches. Counting them in the last plan's tau instead gives another count
+// whenever tau* moved between two periods. A continuation that settles on
+// its foot (a robot slower than goal.settle_speed at samples[1]) keeps the
+// foot beyond its horizon instead and is not compared. Returns the plans
+// compared and, through `moved`, those whose tau differs from the last plan's.
+int check_continuation_foot(const std::vector<LoopRecord>& loop, const PlannerConfig& cfg, int& moved) {
+  constexpr double kWhole = 1e-6;  // samples: a whole count
+  int compared = 0;
+  moved = 0;
+  for (std::size_t k = 1; k < loop.size(); ++k) {
+    const Plan& p = loop[k].plan;
+    if (p.stop_samples.empty() || p.samples.size() < 2) continue;
+    const RobotState s1 = state_at_sample(p, 1);
+    if (s1.com_velocity.norm() < cfg.goal.settle_speed) continue;
+    const double plan_left = samples_left(s1.support, s1.stamp, p.tau);
+    const double stop_left = samples_left(p.stop_footsteps.front(), p.stop_samples.front().time, cfg.mpc.tau);
+    EXPECT_NEAR(plan_left, std::round(plan_left), kWhole) << "period " << k << ": the plan's foot, tau " << p.tau;
+    EXPECT_NEAR(stop_left, plan_left, kWhole)
+        << "period " << k << ": the continuation's first foot (tau " << cfg.mpc.tau << ") against the plan's (tau "
+        << p.tau << ", the last plan's " << loop[k - 1].plan.tau << ")";
+    moved += std::abs(p.tau - loop[k - 1].plan.tau) > 1e-12;
+    ++compared;
+  }
+  return compared;
+}
+
+}  // namespace
+
+TEST(ContinuationTiming, SafeSqpContinuationKeepsThePlansSampleCountOnTheFoot) {
+  const PlannerConfig cfg = table_8_9_config();
+  {
+    Planner planner(cfg);
+    planner.set_goal(velocity_goal(kWalkSpeed));
+    int moved = 0;
+    const int compared = check_continuation_foot(run_loop(planner, standing_state(), kPeriods), cfg, moved);
+    EXPECT_GE(compared, kPeriods / 2) << "walking alone";
+    EXPECT_GE(moved, compared / 2) << "tau seldom moved between two periods: the test shows little";
+    RecordProperty("alone", std::to_string(compared) + " compared, tau moved in " + std::to_string(moved));
+  }
+  {
+    Planner planner(cfg);
+    int moved = 0;
+    const int compared = check_continuation_foot(walk_into_crowd(planner, 10, 3, 120), cfg, moved);
+    EXPECT_GT(compared, 0) << "among people";
+    RecordProperty("crowd", std::to_string(compared) + " compared, tau moved in " + std::to_string(moved));
+  }
 }

@@ -126,7 +126,7 @@ struct Planner::Impl {
     data.support = s.support;
     // Phase of the fixed step schedule: the time left on the support foot
     // decides when the next foot lands (a held support lasts longer than T).
-    data.step_elapsed = phase_of(s);
+    data.step_elapsed = phase_of(s, follow_tau());
     data.follow_tau = follow_tau();
     if (crowd_prediction.predict(crowd, s, previous, data)) strategies.drop_problems();  // sized by the slots
     const bool stopping = set_velocity_reference(s);
@@ -168,18 +168,23 @@ struct Planner::Impl {
 
   // Equivalent elapsed time of a T-long step: T minus the time left on the
   // foot; negative while the robot settles on its foot (the foot lasts longer).
-  double phase_of(const RobotState& s) const {
-    return std::clamp(T - time_left_on_foot(s), settle_phase(), T - cfg.mpc.tau);
+  // `on_tau`: the tau of the plan the state lies on (time_left_on_foot).
+  double phase_of(const RobotState& s, double on_tau) const {
+    return std::clamp(T - time_left_on_foot(s, on_tau), settle_phase(), T - cfg.mpc.tau);
   }
   // The time left on the support foot, in seconds of mpc.tau: with the
-  // nonlinear MPC (variable tau) the count of samples of the followed plan's
-  // tau that the robot has left on it, so that the phase is a count of
-  // samples (docs/safe_sqp.md).
-  double time_left_on_foot(const RobotState& s) const {
+  // nonlinear MPC (variable tau) the count of samples of `on_tau` (the tau
+  // of the plan that brought the robot to s: the followed plan's for the
+  // period's state, the period's own plan's for its samples[1]) that the
+  // robot has left on it, so that the phase is a count of samples
+  // (docs/safe_sqp.md).
+  double time_left_on_foot(const RobotState& s, double on_tau) const {
     const double left = s.support.duration - s.step_elapsed;
     if (!nonlinear_mpc(cfg)) return left;
-    return std::round(left / follow_tau()) * cfg.mpc.tau;
+    return std::round(left / on_tau) * cfg.mpc.tau;
   }
+  // The tau of the period's own plan (samples[1] lies on it).
+  double plan_tau() const { return plan.tau > 0.0 ? plan.tau : cfg.mpc.tau; }
   // The tau of the plan the robot follows: the last plan's.
   double follow_tau() const {
     const Plan* p = previous.get();
@@ -211,7 +216,7 @@ struct Planner::Impl {
     const bool settle = data.stopping && s.com_velocity.norm() < cfg.goal.settle_speed;
     SolveOutcome outcome = SolveOutcome::NoSafePlan;
     for (int attempt = settle ? 0 : 1; attempt < 2 && outcome != SolveOutcome::SafePlan; ++attempt) {
-      data.step_elapsed = attempt == 0 ? settle_phase() : phase_of(s);
+      data.step_elapsed = attempt == 0 ? settle_phase() : phase_of(s, follow_tau());
       detail.clear();
       outcome = strategies.solve(s, data, crowd_prediction.capacity(), now, plan, detail, t0);
     }
@@ -343,7 +348,7 @@ struct Planner::Impl {
   bool solve_continuation(const RobotState& s1, StopPeople people, std::string& why, Clock::time_point t0) {
     const bool settle = s1.com_velocity.norm() < cfg.goal.settle_speed;
     for (int attempt = settle ? 0 : 1; attempt < 2; ++attempt) {
-      stop_data.step_elapsed = attempt == 0 ? settle_phase() : phase_of(s1);
+      stop_data.step_elapsed = attempt == 0 ? settle_phase() : phase_of(s1, plan_tau());
       if (strategies.continuation(s1, stop_data, crowd_prediction.capacity(), people, plan, stop_plan, why, t0))
         return true;
     }
