@@ -57,6 +57,7 @@ SQP_FIELDS = ("method", "newton_iterations", "first_feasible_iteration", "relaxe
               "factorization_lower_bound", "termination", "qp_ms", "total_ms")
 # docs/planner.md, "The speed cap": the fixed-timing caps of the walking formulation (tau = 0.1 s, N_s = 8).
 SMOOTH_SPEED_CAP = 0.4286     # m/s: L / ((N_s - 1) tau), the gait the MPC walks
+MEAN_VELOCITY_WINDOW = 10.0   # s: figures 8.4-8.7's mean velocity, the second half of the 20 s walks
 OPEN_LOOP_SPEED_CAP = 0.4889  # m/s: the jerky open-loop gait that exploits the sampling
 PERIODIC_FROM = 50         # problems: section 8.3.3's walk is periodic after about 50 problems
 SNAPSHOT_COUNT = 4         # fig83's default snapshots, at 1/5 ... 4/5 of the run
@@ -177,7 +178,19 @@ def sqp_counts(log):
         "qp_share_of_total": (float(d["qp_ms"].sum() / d["total_ms"].sum()) if d["total_ms"].sum() > 0
                               else None),
         "terminations": terminations,
+        "mean_velocity": mean_velocity(log),
     }
+
+
+def mean_velocity(log, window=MEAN_VELOCITY_WINDOW):
+    """The CoM's mean velocity (x, y) over the log's last `window` seconds: the
+    displacement between the first and the last step line of that window over
+    their time apart; None when the window holds fewer than two lines."""
+    steps = [s for s in log.steps if s["t"] >= log.steps[-1]["t"] - window] if log.steps else []
+    if len(steps) < 2 or steps[-1]["t"] <= steps[0]["t"]:
+        return None
+    dt = steps[-1]["t"] - steps[0]["t"]
+    return tuple((steps[-1]["com"][i] - steps[0]["com"][i]) / dt for i in (0, 1))
 
 
 def touchdowns(log):
@@ -624,6 +637,9 @@ def report(root, out_md, figures="figures"):
               "| median factorizations / lower bound | " + " | ".join(
                   "- | %s" % ours(fig, lambda c: "%g / %g" % (c["median_factorizations"], c["median_lower_bound"]))
                   for fig in THESIS_SQP) + " |",
+              "| mean CoM velocity x, y over the last %g s [m/s] | " % MEAN_VELOCITY_WINDOW + " | ".join(
+                  "- | %s" % ours(fig, lambda c: "%.3f, %.3f" % c["mean_velocity"] if c["mean_velocity"] else "-")
+                  for fig in THESIS_SQP) + " |",
               "| terminations | " + " | ".join(
                   "- | %s" % ours(fig, lambda c: ", ".join("%s %d" % kv for kv in sorted(c["terminations"].items())))
                   for fig in THESIS_SQP) + " |", ""]
@@ -749,7 +765,7 @@ def collisions_section(root):
              "The robot's velocity towards the person at each collision (`collision_robot_velocity` of "
              "runs.csv; negative: moving away), its median with the bootstrap interval and its most negative "
              "value; the collisions where the robot was moving away faster than the fixed-timing cap "
-             "(%.2f m/s, a speed only variable timing reaches); the median progress along the reference and "
+             "(%.2f m/s, the mean speed of the fixed-timing gait; within a step the CoM swings above it); the median progress along the reference and "
              "the share of runs that end behind their start." % SMOOTH_SPEED_CAP, "",
              "| strategy | D_p [m] | D_v [m/s] | timing | collisions | robot velocity [m/s] | most negative "
              "| away faster than the cap | progress [m] | backwards % |",
