@@ -516,7 +516,7 @@ def report(root, out_md, figures="figures"):
     lines = ["# The thesis's section 8.3 reproduced: variable step duration and rotation (Safe SQP)", "",
              "<!-- written by scripts/plot_sqp.py report (scripts/reproduce_sqp.sh); edit below the "
              "tables-end line -->", "",
-             "    scripts/reproduce_sqp.sh 100 2            # seed 1 (SAFEWALK_SQP_SEEDS=\"1 2 3\" for more): out/sqp/, "
+             "    scripts/reproduce_sqp.sh 100 2            # seeds 1 2 3 (SAFEWALK_SQP_SEEDS), about 40 min: out/sqp/, "
              "docs/figures/fig_8_2.png ... fig_8_7.png, this page",
              "    SAFEWALK_SQP_RESUME=1 scripts/reproduce_sqp.sh 100 2   # keep the runs already complete",
              "    scripts/reproduce_sqp.sh --check          # everything on 2 crowds of 3 s (out/sqp-check/)",

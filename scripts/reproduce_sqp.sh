@@ -19,7 +19,7 @@
 #   --check                        everything on CHECK_CROWDS crowds of CHECK_DURATION s, one seed,
 #                                  one table cell and strategy, outputs in DIR (about a minute;
 #                                  also SAFEWALK_SQP_CHECK=1)
-#   SAFEWALK_SQP_SEEDS="1 2"       the evaluations' seeds (default "1")
+#   SAFEWALK_SQP_SEEDS="1 2"       the evaluations' seeds (default "1 2 3"; --check: "1")
 #   SAFEWALK_SQP_OUT=DIR           output folder (default out/sqp; --check: out/sqp-check)
 #   SAFEWALK_SQP_MD=FILE           the markdown (default docs/results_sqp.md; --check: DIR/results_sqp.md)
 #   SAFEWALK_SQP_FIGURES=DIR       the figures (default docs/figures; --check: DIR/figures)
@@ -56,7 +56,7 @@ python=/usr/bin/python3
 [ -x "$python" ] || python=$(command -v python3)
 tables=${SAFEWALK_SQP_TABLES:-config/tables}
 scenarios=${SAFEWALK_SQP_SCENARIOS:-config/scenarios}
-seeds=${SAFEWALK_SQP_SEEDS:-1}
+seeds=${SAFEWALK_SQP_SEEDS:-1 2 3}
 resume=${SAFEWALK_SQP_RESUME:-0}
 domain=${SAFEWALK_SQP_DOMAIN:-$DEFAULT_DOMAIN}
 cells=${SAFEWALK_SQP_TABLE_CELLS:-0:0 0.15:0.10}
