@@ -98,6 +98,19 @@ inline constexpr int kMaxNewtonIterations = 30;
 /// bounds the round-off the rank-one updates accumulate.
 inline constexpr int kHessianRebuildPeriod = 8;
 
+/// The Cholesky factor of the generalized Hessian is updated by rank-one
+/// updates and downdates (O(n^2) each) when at most this many rows entered
+/// or left S since the last Newton step; more changes refactorize it
+/// (O(n^3 / 6)), which costs about as much as this many updates at n = 40.
+inline constexpr int kMaxFactorUpdates = 8;
+
+/// A downdate (a row leaving S) has lost the factor when a new pivot is at
+/// most this times the old one: the pivot's square has then cancelled by
+/// more than 1e-8 (a weight-1 row leaving a direction that only the
+/// eps-weighted objective holds), and the factor is recomputed from the
+/// Hessian instead.
+inline constexpr double kDowndatePivotFloor = 1e-4;
+
 /// A Newton step at most this times (1 + ||x||) with S unchanged is round-off:
 /// x minimizes the weighted function.
 inline constexpr double kNewtonStepNegligible = 1e-9;

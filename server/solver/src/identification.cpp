@@ -81,18 +81,22 @@ void LexLsSolver::Impl::set_objective_hessian(double eps) {
 }
 
 // The Newton system at x: the gradient hg of F, and S (the rows violated at
-// x; at it == 0 also the rows the guess holds) with Hs = H0 + sum over S of
-// w a a^T, rebuilt or updated by the rows that enter or leave S (lower
-// triangle), copied into H. Returns how many rows changed state.
-int LexLsSolver::Impl::newton_system(int it, int m0, int m1, double eps, bool rebuild, const ActiveSet* guess) {
+// x; at it == 0 also the rows the guess holds), whose rows go to hS scaled by
+// the square roots of their weights w (1, or eps for the objective's
+// inequalities): the generalized Hessian is H0 + hS hS^T. The rows that
+// entered or left S since the last step go to hchg, for the update of H's
+// Cholesky factor (newton_direction); when refactor is set or more than
+// kMaxFactorUpdates rows moved, H gets the Hessian itself, to be factorized
+// (hchg_count -1). Returns how many rows changed state.
+int LexLsSolver::Impl::newton_system(int it, int m0, int m1, double eps, bool refactor, const ActiveSet* guess) {
   auto Rv = Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>();
   hr.head(n).noalias() = Rv * x.head(n);
   hr.head(n) -= co.head(n);
   hg.head(n).noalias() = Rv.transpose() * hr.head(n);
   hg.head(n) *= eps;
-  auto Hsum = Hs.block(0, 0, n, n);
-  if (rebuild) Hsum = H0.block(0, 0, n, n);
-  int changes = 0;
+  const double sqrt_eps = std::sqrt(eps);
+  int changes = 0, moved = 0;
+  hs_cols = 0;
   for (int gi = 0; gi < m1; ++gi) {
     const bool second = gi >= m0;  // the objective's inequalities, weighted by eps
     if (state[gi] == RowState::Free || (second && lo[gi] == hi[gi])) continue;
@@ -118,21 +122,86 @@ int LexLsSolver::Impl::newton_system(int it, int m0, int m1, double eps, bool re
     const bool was_in = state[gi] != RowState::Inactive, in = s1 != RowState::Inactive;
     if (s1 != state[gi]) ++changes;
     state[gi] = s1;
-    if (!in && (rebuild || !was_in)) continue;
-    load_row(gi, tmp.data());
-    if (rebuild ? in : in != was_in)
-      Hsum.template selfadjointView<Eigen::Lower>().rankUpdate(tmp.head(n), in ? w : -w);
-    if (in) hg.head(n) += (w * res) * tmp.head(n);
+    if (in != was_in) hchg[moved++] = in ? gi + 1 : -(gi + 1);
+    if (!in) continue;
+    auto col = hS.col(hs_cols++).head(n);
+    load_row(gi, col.data());
+    hg.head(n) += (w * res) * col;
+    if (second) col *= sqrt_eps;
   }
-  H.block(0, 0, n, n).template triangularView<Eigen::Lower>() = Hsum;
+  if (refactor || hchg_count < 0 || moved > detail::kMaxFactorUpdates) {
+    hessian_to_h();
+    hchg_count = -1;
+  } else {
+    hchg_count = moved;
+  }
   return changes;
 }
 
-// Newton direction hp: H hp = -hg (Cholesky in place, lower triangle).
-// False when H is not positive definite (a singular objective) or hp not finite.
-bool LexLsSolver::Impl::newton_direction() {
+// H (lower triangle) = H0 + hS hS^T, the generalized Hessian at this step.
+void LexLsSolver::Impl::hessian_to_h() {
   auto Hn = H.block(0, 0, n, n);
-  if (!cholesky_in_place(Hn)) return false;
+  Hn.template triangularView<Eigen::Lower>() = H0.block(0, 0, n, n);
+  if (hs_cols > 0) Hn.template selfadjointView<Eigen::Lower>().rankUpdate(hS.block(0, 0, n, hs_cols));
+}
+
+// L L^T + sigma v v^T (sigma = +1 or -1) in place of the lower triangular L
+// (v is overwritten). False when a pivot falls to kDowndatePivotFloor times
+// its old value or below (L is then no longer a usable factor).
+bool LexLsSolver::Impl::cholesky_rank_one(Eigen::Ref<Eigen::MatrixXd> L, Eigen::Ref<Eigen::VectorXd> v, double sigma) {
+  const int m = static_cast<int>(L.rows());
+  for (int k = 0; k < m; ++k) {
+    const double lkk = L(k, k), vk = v[k];
+    if (vk == 0.0) continue;  // the column is unchanged
+    const double r2 = lkk * lkk + sigma * vk * vk;
+    if (!(r2 > detail::kDowndatePivotFloor * detail::kDowndatePivotFloor * lkk * lkk)) return false;
+    const double r = std::sqrt(r2), c = r / lkk, s = vk / lkk;
+    L(k, k) = r;
+    if (k + 1 == m) break;
+    auto lc = L.col(k).tail(m - k - 1);
+    auto vt = v.tail(m - k - 1);
+    lc = (lc + (sigma * s) * vt) / c;
+    vt = c * vt - s * lc;
+  }
+  return true;
+}
+
+// H's factor updated by the rows in hchg: the rows that entered S first
+// (their updates only raise the pivots), then the downdates of those that
+// left. False when a downdate lost the factor.
+bool LexLsSolver::Impl::update_factor(int m0, double eps) {
+  auto Hn = H.block(0, 0, n, n);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int j = 0; j < hchg_count; ++j) {
+      const int code = hchg[j];
+      if ((code > 0) != (pass == 0)) continue;
+      const int gi = std::abs(code) - 1;
+      load_row(gi, hv.data());
+      hv.head(n) *= std::sqrt(gi >= m0 ? eps : 1.0);
+      ++result.info.newton_factor_updates;
+      if (!cholesky_rank_one(Hn, hv.head(n), code > 0 ? 1.0 : -1.0)) return false;
+    }
+  }
+  return true;
+}
+
+// Newton direction hp: H hp = -hg, with H's Cholesky factor (lower triangle)
+// updated from the last step's (update_factor) or computed in place.
+// False when H is not positive definite (a singular objective) or hp not finite.
+bool LexLsSolver::Impl::newton_direction(int m0, double eps) {
+  auto Hn = H.block(0, 0, n, n);
+  if (hchg_count < 0 || !update_factor(m0, eps)) {
+    if (hchg_count >= 0) {  // a downdate lost the factor: factorize the Hessian
+      ++result.info.newton_factor_losses;
+      hessian_to_h();
+    }
+    ++result.info.newton_factorizations;
+    if (!cholesky_in_place(Hn)) {
+      hchg_count = -1;
+      return false;
+    }
+  }
+  hchg_count = 0;  // H is the factor of this step's Hessian
   hp.head(n) = -hg.head(n);
   Hn.template triangularView<Eigen::Lower>().solveInPlace(hp.head(n));
   Hn.template triangularView<Eigen::Lower>().transpose().solveInPlace(hp.head(n));
@@ -170,6 +239,7 @@ bool LexLsSolver::Impl::identify(const ActiveSet* guess) {
   set_objective_hessian(eps);
   int prev_changes = -1;
   bool force_rebuild = false;
+  hchg_count = -1;
   auto next_stage = [&] {
     if (eps <= eps_final) return false;
     eps = std::max(eps_final, eps * detail::kContinuationFactor);
@@ -182,15 +252,15 @@ bool LexLsSolver::Impl::identify(const ActiveSet* guess) {
   if (m1 > m0) level_product(1, x, ax);
   for (int it = 0; it < detail::kMaxNewtonIterations; ++it) {
     if (out_of_budget()) break;
-    const bool rebuild = it % detail::kHessianRebuildPeriod == 0 || force_rebuild;
+    const bool refactor = it % detail::kHessianRebuildPeriod == 0 || force_rebuild;
     force_rebuild = false;
-    const int changes = newton_system(it, m0, m1, eps, rebuild, guess);
+    const int changes = newton_system(it, m0, m1, eps, refactor, guess);
     if (it > 0) result.info.activations += changes;  // S changes of the phase count as working-set changes
     if (it > 0 && changes == 0 && prev_changes >= 0) {  // the last full step kept S: x minimizes F
       if (next_stage()) { --it; continue; }
       break;
     }
-    if (!newton_direction()) break;
+    if (!newton_direction(m0, eps)) break;
     if (it > 0 && changes == 0 && hp.head(n).norm() <= detail::kNewtonStepNegligible * (1.0 + x.head(n).norm())) {
       if (next_stage()) { --it; continue; }
       break;  // S kept and the Newton step is round-off: x minimizes F

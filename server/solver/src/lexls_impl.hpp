@@ -65,6 +65,8 @@ struct LexLsSolver::Impl : detail::Workspace {
 
   // ---- identification phase ----
   bool ro_ready = false;         ///< Ro, co describe the whole last level of this solve
+  int hchg_count = 0;            ///< rows in hchg (-1: H holds the Hessian, to be factorized)
+  int hs_cols = 0;               ///< rows of S in hS at this Newton step
   int probe_limit = 0;           ///< iterations allowed to the probe of a warm first level
   bool probe_exhausted = false;  ///< the probe stopped at probe_limit
 
@@ -205,8 +207,11 @@ struct LexLsSolver::Impl : detail::Workspace {
   void reduce_last_level();
   bool identification_eps(int m0, double& eps_final) const;
   void set_objective_hessian(double eps);
-  int newton_system(int it, int m0, int m1, double eps, bool rebuild, const ActiveSet* guess);
-  bool newton_direction();
+  int newton_system(int it, int m0, int m1, double eps, bool refactor, const ActiveSet* guess);
+  void hessian_to_h();
+  bool newton_direction(int m0, double eps);
+  bool update_factor(int m0, double eps);
+  static bool cholesky_rank_one(Eigen::Ref<Eigen::MatrixXd> L, Eigen::Ref<Eigen::VectorXd> v, double sigma);
   double newton_step_length(int m0, int m1, double eps);
   bool identify(const ActiveSet* guess);
   void write_identified_set();

@@ -34,6 +34,7 @@ const Result& LexLsSolver::Impl::solve(const Problem& pb, const WarmStart& ws) {
   info.status = Status::NotRun;
   info.iterations = info.activations = info.deactivations = info.active_set_changes = 0;
   info.certified_levels = info.level_iterations = 0;
+  info.newton_factorizations = info.newton_factor_updates = info.newton_factor_losses = 0;
   info.setup_time_s = info.solve_time_s = 0.0;
   info.primal_residual = info.kkt_residual = 0.0;
   info.message.clear();

@@ -45,7 +45,7 @@ void Workspace::ensure_capacity(int nv, int total_rows, int max_level_rows, int 
   sqr.reserve(N, R); sdep.resize(R); didx.resize(R); G.resize(2 * N + 1, N + 1); B.resize(N, R);
   sflag.assign(R, 0); sord.resize(R);
   Ro.resize(N, N); H.resize(N, N); H0.resize(N, N); Hs.resize(N, N); lsu.resize(R); lsl.resize(R);
-  co.resize(N); hg.resize(N); hp.resize(N); hr.resize(N);
+  co.resize(N); hg.resize(N); hp.resize(N); hr.resize(N); hchg.resize(R); hv.resize(N); hS.resize(N, R);
   bk_state.resize(R); bk_held.resize(R); bk_fixed.resize(R); bk_ax.resize(R); bk_x.resize(N);
   cres.resize(R); cnorm2.resize(W); ctarget.resize(W);
   widx2.resize(R); sidx2.resize(2 * R); NE.resize(N, R); CF.resize(N, R); tauF.resize(W); permF.resize(W);

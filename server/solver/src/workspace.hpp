@@ -101,7 +101,10 @@ struct Workspace {
   Eigen::MatrixXd Ro;   ///< N x N: the last level's equalities reduced to R (upper triangle)
   Eigen::MatrixXd H;    ///< N x N: generalized Hessian, then its Cholesky factor (lower triangle)
   Eigen::MatrixXd H0;   ///< N x N: eps Ro^T Ro (lower triangle)
-  Eigen::MatrixXd Hs;   ///< N x N: H0 + sum over S of w a a^T (certification: I + K^T K)
+  Eigen::MatrixXd Hs;   ///< N x N: certification's I + K^T K
+  Eigen::MatrixXd hS;   ///< N x R: the identification phase's rows of S, times sqrt(w) (Hessian H0 + hS hS^T)
+  std::vector<int> hchg;  ///< R: rows that entered (gi + 1) or left (-(gi + 1)) S at this Newton step
+  Eigen::VectorXd hv;     ///< N: a row scaled by the square root of its weight (the factor's update)
   Eigen::VectorXd lsu;  ///< R: the line search's breakpoints at the upper bounds
   Eigen::VectorXd lsl;  ///< R: the line search's breakpoints at the lower bounds
   Eigen::VectorXd co;   ///< N: Q^T b of the reduced last level (Ro x = co)

@@ -131,6 +131,14 @@ struct Info {
   /// less the certification passes and the identification phase's Newton
   /// steps): 0 when a certified candidate is the answer (LexLsSolver only).
   int level_iterations = 0;
+  /// The identification phase's Newton systems (LexLsSolver only): full
+  /// Cholesky factorizations of the generalized Hessian, rank-one updates
+  /// and downdates of its factor by the rows that enter or leave S (instead
+  /// of a factorization), and the factorizations made because a downdate
+  /// lost the factor (a pivot fell below its relative floor).
+  int newton_factorizations = 0;
+  int newton_factor_updates = 0;
+  int newton_factor_losses = 0;
   double setup_time_s = 0.0;   ///< time spent checking and preparing the problem
   double solve_time_s = 0.0;   ///< time spent iterating
   std::string message;         ///< InvalidInput: what is wrong and where; empty otherwise
