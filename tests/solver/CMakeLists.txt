@@ -26,3 +26,7 @@ safewalk_add_test(test_solver_certification SOURCES test_lexls_certification.cpp
 # Degenerate many-level optima certified by the cone test.
 safewalk_add_test(test_solver_cone_test SOURCES test_lexls_cone_test.cpp
   LIBS safewalk_solver_testsupport LABELS solver)
+# The identification phase's Cholesky factor updated by the rows entering and
+# leaving S, and refactorized when a downdate loses it.
+safewalk_add_test(test_solver_newton_factor SOURCES test_lexls_newton_factor.cpp
+  LIBS safewalk_solver_testsupport LABELS solver)

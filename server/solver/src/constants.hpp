@@ -93,16 +93,20 @@ inline constexpr double kContinuationFactor = 1e-2;
 /// active set; the cascade verifies or corrects it.
 inline constexpr int kMaxNewtonIterations = 30;
 
-/// The generalized Hessian is rebuilt from scratch every this many Newton
+/// The generalized Hessian's factor is computed afresh every this many Newton
 /// iterations (in between it is updated by the rows entering or leaving S):
-/// bounds the round-off the rank-one updates accumulate.
-inline constexpr int kHessianRebuildPeriod = 8;
+/// bounds the round-off the rank-one updates and downdates accumulate. 16
+/// against 8: 5.89 against 5.97 M instructions per shifted one-level solve
+/// (never within the phase's 30 steps: 5.86).
+inline constexpr int kHessianRebuildPeriod = 16;
 
 /// The Cholesky factor of the generalized Hessian is updated by rank-one
 /// updates and downdates (O(n^2) each) when at most this many rows entered
-/// or left S since the last Newton step; more changes refactorize it
-/// (O(n^3 / 6)), which costs about as much as this many updates at n = 40.
-inline constexpr int kMaxFactorUpdates = 8;
+/// or left S since the last Newton step; more changes refactorize it (the
+/// Hessian H0 + hS hS^T and its Cholesky factor, about 15 updates' worth at
+/// n = 40). On the shifted one-level benchmark 4, 8 and 16 give 6.09, 5.98
+/// and 5.97 M instructions per solve (refactorized every 8 steps).
+inline constexpr int kMaxFactorUpdates = 16;
 
 /// A downdate (a row leaving S) has lost the factor when a new pivot is at
 /// most this times the old one: the pivot's square has then cancelled by
