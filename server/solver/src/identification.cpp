@@ -336,16 +336,31 @@ void LexLsSolver::Impl::line_search_slope(int cnt, int m0, double w1, double c1,
 // over alpha > 0 (phi' nondecreasing and piecewise linear): Newton steps on
 // phi' inside the piece at hand, safeguarded by a bracket.
 double LexLsSolver::Impl::exact_line_search(int m0, int m1, double w1, double c1, double c2) {
-  // the rows that move, and their breakpoints (NaN: none on that side);
-  // rows m0..m1 (the objective's inequalities) weigh w1
+  // the rows that move with a breakpoint ahead (alpha > 0), and their
+  // breakpoints (NaN: none on that side); rows m0..m1 (the objective's
+  // inequalities) weigh w1. A row without a breakpoint ahead keeps its side
+  // for every alpha > 0: violated (at the bound it moves away from) its term
+  // w a (ax + alpha a - bound) joins c1 and c2, else it adds nothing.
   const double nan = std::numeric_limits<double>::quiet_NaN();
   int cnt = 0;
   for (int gi = 0; gi < m1; ++gi) {
-    if (state[gi] == RowState::Free || ap[gi] == 0.0 || (gi >= m0 && lo[gi] == hi[gi])) continue;
-    const double inv = 1.0 / ap[gi];
+    const double a = ap[gi];
+    if (state[gi] == RowState::Free || a == 0.0 || (gi >= m0 && lo[gi] == hi[gi])) continue;
+    const double inv = 1.0 / a;
+    const double bu = hi[gi] != kInfinity ? (hi[gi] - ax[gi]) * inv : nan;
+    const double bl = lo[gi] != -kInfinity && lo[gi] != hi[gi] ? (lo[gi] - ax[gi]) * inv : nan;
+    if (!(bu > 0.0) && !(bl > 0.0)) {
+      const double bound = a > 0.0 ? hi[gi] : lo[gi];
+      if (std::isfinite(bound)) {
+        const double w = gi < m0 ? 1.0 : w1;
+        c1 += w * a * (ax[gi] - bound);
+        c2 += w * a * a;
+      }
+      continue;
+    }
     widx[cnt] = gi;
-    lsu[cnt] = hi[gi] != kInfinity ? (hi[gi] - ax[gi]) * inv : nan;
-    lsl[cnt] = lo[gi] != -kInfinity && lo[gi] != hi[gi] ? (lo[gi] - ax[gi]) * inv : nan;
+    lsu[cnt] = bu;
+    lsl[cnt] = bl;
     ++cnt;
   }
   LineSearchPoint pt;
