@@ -105,7 +105,8 @@ inline constexpr int kHessianRebuildPeriod = 16;
 /// or left S since the last Newton step; more changes refactorize it (the
 /// Hessian H0 + hS hS^T and its Cholesky factor, about 15 updates' worth at
 /// n = 40). On the shifted one-level benchmark 4, 8 and 16 give 6.09, 5.98
-/// and 5.97 M instructions per solve (refactorized every 8 steps).
+/// and 5.97 M instructions per solve (refactorized every 8 steps; every
+/// solve of the benchmark's run counted; docs/decisions.md).
 inline constexpr int kMaxFactorUpdates = 16;
 
 /// A downdate (a row leaving S) has lost the factor when a new pivot is at
