@@ -1,5 +1,6 @@
 #include "sqp.hpp"
 
+#include "periodic_guess.hpp"
 #include "plan_output.hpp"
 
 #include <algorithm>
@@ -30,21 +31,15 @@ constexpr double kNoDecrease = 1e-12;
 constexpr double kOnSide = 1e-9;
 constexpr double kTimeEpsilon = 1e-9;  // s: a support foot that started later than this is a new one
 constexpr double kTauEpsilon = 1e-15;  // s: a tau this close to the built one is the same
-constexpr int kTwoSteps = 2;  // (8.2): the walk repeats every two physical steps (left, right)
 // The walk alone at table 8.9's boxes settles into a cycle of four steps,
 // not two: the heading objective turns the feet with the CoM's sway and the
 // left foot's yaw alternates between two values (docs/safe_sqp.md,
 // "Counters"). The guess is the nearer in signature of the problems two and
-// four steps back.
-constexpr int kCycleSteps = 4;
-// m, m/s, m/s^2: the largest difference of the state relative to the
-// support foot (and of the reference velocity) between two problems whose
-// guess (8.2)-(8.3) is taken for the other. Its x then misses the rows by
-// about as much, so the solver certifies the guess from it
-// (WarmStart::certify); a guess that is not the answer costs a repair of
-// the objective level (hundreds of changes), more than the shifted guess:
-// 1e-2 gave the fewest changes of 1e-3, 5e-3, 1e-2, 2e-2 (decisions.md).
-constexpr double kPeriodicStateTolerance = 1e-2;
+// four steps back (nearest_cycle_entry), within kCycleMatchTolerance: its x
+// then misses the rows by about as much, so the solver certifies the guess
+// from it (WarmStart::certify); a guess that is not the answer costs a
+// repair of the objective level (hundreds of changes), more than the
+// shifted guess.
 // Active-set changes the solve from the periodic guess may take before the
 // QP is solved again from the shifted guess: a right guess is certified
 // with none, one off by a few rows repaired with some ten; a wrong one
@@ -112,7 +107,7 @@ SqpSolver::SqpSolver(const PlannerConfig& config, Hierarchy hierarchy, int perso
   box_.theta.assign(static_cast<std::size_t>(J), Interval{});
   centre_theta_.assign(static_cast<std::size_t>(J), 0.0);
   memory_theta_ = centre_theta_;
-  two_steps_.resize(static_cast<std::size_t>(kCycleSteps * config.mpc.samples_per_step));
+  two_steps_.resize(static_cast<std::size_t>(kFourStepCycle * config.mpc.samples_per_step));
 }
 
 // The centre of the first box: the tau the robot follows, and the yaws of
@@ -458,21 +453,14 @@ bool SqpSolver::two_steps_guess(const PeriodData& data) {
   TwoStepsEntry now;
   sign(data, now);
   // The nearest in signature of the problems two and four steps back (the
-  // ring's entries 2 N_s and 4 N_s problems old), within the tolerance.
-  const int size = static_cast<int>(two_steps_.size());
-  const TwoStepsEntry* best = nullptr;
-  double best_distance = kPeriodicStateTolerance;
-  for (int steps = kTwoSteps; steps <= kCycleSteps; steps += kTwoSteps) {
-    const int age = steps * config_.mpc.samples_per_step;
-    const TwoStepsEntry& e = two_steps_[static_cast<std::size_t>((two_steps_next_ + size - age) % size)];
-    if (!e.valid || e.support.side != data.support.side || e.elapsed != now.elapsed) continue;
-    const double d = std::max((now.state - e.state).cwiseAbs().maxCoeff(),
-                              (now.velocity_ref - e.velocity_ref).cwiseAbs().maxCoeff());
-    if (d <= best_distance) {
-      best = &e;
-      best_distance = d;
-    }
-  }
+  // ring's entries 2 N_s and 4 N_s problems old).
+  const TwoStepsEntry* best = nearest_cycle_entry(
+      two_steps_, two_steps_next_, config_.mpc.samples_per_step, static_cast<int>(two_steps_.size()),
+      [&](const TwoStepsEntry& e) {
+        if (!e.valid || e.support.side != data.support.side || e.elapsed != now.elapsed) return -1.0;
+        return std::max((now.state - e.state).cwiseAbs().maxCoeff(),
+                        (now.velocity_ref - e.velocity_ref).cwiseAbs().maxCoeff());
+      });
   if (best == nullptr) return false;
   const TwoStepsEntry& then = *best;
   periodic_set_ = then.active_set;

@@ -1,5 +1,7 @@
 #include "warm_start.hpp"
 
+#include "periodic_guess.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -11,12 +13,11 @@ constexpr int kPeriodSteps = 2;  // (8.2): the walk repeats every two physical s
 // settling into its cycle is within it well before it repeats to round-off,
 // and its guess of two steps before is already better than the shifted one.
 constexpr double kPeriodicStateTolerance = 1e-3;
-// PeriodicGuess::FourStepsCertified: the walk repeats every four steps (the
-// Safe SQP walk's feet's yaws alternate, docs/safe_sqp.md), and a guess
-// matched to 1e-2 in the state (m, m/s, m/s^2) and the support heading (rad)
-// is certified, as Safe SQP's own periodic guess (sqp.cpp).
-constexpr int kCycleSteps = 4;
-constexpr double kCycleStateTolerance = 1e-2;
+// PeriodicGuess::FourStepsCertified: the walk repeats every four steps
+// when its feet's yaws alternate (the Safe SQP walk, docs/safe_sqp.md);
+// the guess two or four steps back, matched to kCycleMatchTolerance in the
+// state and the support heading, is certified, as Safe SQP's own periodic
+// guess (periodic_guess.hpp).
 // Two solves are of consecutive periods when the later one's stamp is
 // after the earlier one's by at most this many times the longest sampling
 // period (mpc.tau, or mpc.tau_max with variable timing).
@@ -74,7 +75,7 @@ HierarchySolver::HierarchySolver(const PlannerConfig& config, Hierarchy hierarch
   first_problem_.levels.assign(1, p.levels[0]);
   first_set_.rows.assign(1, warm_set_.rows[0]);
   first_set_.bounds.assign(1, warm_set_.bounds[0]);
-  history_.resize((periodic_ == PeriodicGuess::FourStepsCertified ? kCycleSteps : kPeriodSteps) *
+  history_.resize((periodic_ == PeriodicGuess::FourStepsCertified ? kFourStepCycle : kPeriodSteps) *
                   config.mpc.samples_per_step);
   for (Snapshot& s : history_) {
     s.signature.velocity_ref = current_.velocity_ref;
@@ -214,9 +215,6 @@ const HierarchySolver::Snapshot* HierarchySolver::periodic_match() const {
 const HierarchySolver::Snapshot* HierarchySolver::cycle_match() const {
   if (!current_.periodic) return nullptr;
   const int size = static_cast<int>(history_.size());
-  const int step_samples = period_samples_ / kPeriodSteps;
-  const Snapshot* best = nullptr;
-  double best_distance = kCycleStateTolerance;
   const auto at_age = [&](int age) -> const Snapshot& {
     return history_[static_cast<std::size_t>((history_next_ + size - age) % size)];
   };
@@ -228,17 +226,14 @@ const HierarchySolver::Snapshot* HierarchySolver::cycle_match() const {
     if (gap <= kTimeEpsilon || gap > period_gap_) break;
     later = at_age(consecutive + 1).stamp;
   }
-  for (int steps = kPeriodSteps; steps <= kCycleSteps; steps += kPeriodSteps) {
-    if (steps * step_samples > consecutive) break;
-    const Snapshot& s = at_age(steps * step_samples);
-    double d = 0.0;
-    if (!s.valid || !same_problem(s.signature, kCycleStateTolerance, kCycleStateTolerance, &d)) continue;
-    if (d <= best_distance) {
-      best = &s;
-      best_distance = d;
-    }
-  }
-  return best;
+  return nearest_cycle_entry(history_, history_next_, period_samples_ / kPeriodSteps, consecutive,
+                             [&](const Snapshot& s) {
+                               double d = 0.0;
+                               if (!s.valid || !same_problem(s.signature, kCycleMatchTolerance,
+                                                             kCycleMatchTolerance, &d))
+                                 return -1.0;
+                               return d;
+                             });
 }
 
 bool HierarchySolver::same_problem(const Signature& then, double tolerance, double heading_tolerance,
