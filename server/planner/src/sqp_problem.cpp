@@ -453,20 +453,9 @@ void SqpProblem::violated_set(const solver::Problem& qp, const Eigen::VectorXd& 
 void SqpProblem::start_set(const solver::Problem& qp, const Eigen::VectorXd& x, const solver::ActiveSet* guess,
                            double feasibility_tolerance, solver::ActiveSet& set) {
   using solver::Bound;
-  // The solver's start of a row (its level_solve start_state): violated,
-  // held at the violated bound; guessed and at its bound (to the row's
-  // tolerance, as the solver scales it), held there; else inactive.
+  // The solver's start of a row (solver::start_bound, with its tolerance).
   const auto state = [&](double v, double lb, double ub, double norm, Bound g) {
-    if (lb == ub) return Bound::Equality;
-    double b = 0.0;
-    if (std::isfinite(lb)) b = std::abs(lb);
-    if (std::isfinite(ub)) b = std::max(b, std::abs(ub));
-    const double tol = feasibility_tolerance * std::max(1.0, norm + b);
-    if (v > ub + tol) return Bound::Upper;
-    if (v < lb - tol) return Bound::Lower;
-    if (g == Bound::Upper && std::isfinite(ub) && v >= ub - tol) return Bound::Upper;
-    if (g == Bound::Lower && std::isfinite(lb) && v <= lb + tol) return Bound::Lower;
-    return Bound::Inactive;
+    return solver::start_bound(v, lb, ub, solver::row_tolerance(feasibility_tolerance, norm, lb, ub), g);
   };
   const auto guessed = [&](const std::vector<std::vector<Bound>>* g, std::size_t l, int k) {
     return g && l < g->size() && static_cast<std::size_t>(k) < (*g)[l].size() ? (*g)[l][static_cast<std::size_t>(k)]

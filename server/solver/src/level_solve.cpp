@@ -36,19 +36,16 @@ bool LexLsSolver::Impl::start_level(int k, const ActiveSet* guess) {
 // not hold counts as an activation).
 RowState LexLsSolver::Impl::start_state(int k, int r, const ActiveSet* guess) {
   const int gi = offset[k] + r;
-  if (lo[gi] == hi[gi]) return RowState::Equal;
   const Bound gb = guessed(k, r, guess);
-  if (ax[gi] > hi[gi] + tol[gi]) {
-    if (gb != Bound::Upper) ++result.info.activations;
-    return RowState::Upper;
+  const Bound b = start_bound(ax[gi], lo[gi], hi[gi], tol[gi], gb);
+  switch (b) {
+    case Bound::Equality: return RowState::Equal;
+    case Bound::Inactive: return RowState::Inactive;
+    case Bound::Upper:
+    case Bound::Lower:
+      if (b != gb) ++result.info.activations;  // held only because it is violated
+      return b == Bound::Upper ? RowState::Upper : RowState::Lower;
   }
-  if (ax[gi] < lo[gi] - tol[gi]) {
-    if (gb != Bound::Lower) ++result.info.activations;
-    return RowState::Lower;
-  }
-  if (gb == Bound::Upper && std::isfinite(hi[gi]) && ax[gi] >= hi[gi] - tol[gi])
-    return RowState::Upper;  // guessed and at its bound: held there
-  if (gb == Bound::Lower && std::isfinite(lo[gi]) && ax[gi] <= lo[gi] + tol[gi]) return RowState::Lower;
   return RowState::Inactive;
 }
 

@@ -92,10 +92,7 @@ void LexLsSolver::Impl::init_level_rows(int k) {
     const bool free = lo[gi] == -kInfinity && hi[gi] == kInfinity;
     state[gi] = free ? RowState::Free : RowState::Inactive;
     held[gi] = Bound::Inactive;
-    double b = 0.0;
-    if (std::isfinite(lo[gi])) b = std::abs(lo[gi]);
-    if (std::isfinite(hi[gi])) b = std::max(b, std::abs(hi[gi]));
-    tol[gi] = settings.feasibility_tolerance * std::max(1.0, rnorm[gi] + b);
+    tol[gi] = row_tolerance(settings.feasibility_tolerance, rnorm[gi], lo[gi], hi[gi]);
     implied[gi] = 0;
     sdep[gi] = 0;
   }

@@ -17,6 +17,8 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -75,6 +77,29 @@ struct ActiveSet {
   std::vector<std::vector<Bound>> rows;
   std::vector<std::vector<Bound>> bounds;
 };
+
+/// The feasibility tolerance of one row (or simple bound, `row_norm` 1) as
+/// the solver scales it: feasibility_tolerance * max(1, |a| + b), b the
+/// largest magnitude of its finite bounds.
+inline double row_tolerance(double feasibility_tolerance, double row_norm, double lb, double ub) {
+  double b = 0.0;
+  if (std::isfinite(lb)) b = std::abs(lb);
+  if (std::isfinite(ub)) b = std::max(b, std::abs(ub));
+  return feasibility_tolerance * std::max(1.0, row_norm + b);
+}
+
+/// The state a row starts its level in, at a point where a x = v, with the
+/// guess's bound `guessed` and the row's tolerance `tol` (row_tolerance):
+/// Equality when lb == ub; violated by more than tol, held at the violated
+/// bound; guessed and within tol of its bound, held there; else Inactive.
+inline Bound start_bound(double v, double lb, double ub, double tol, Bound guessed) {
+  if (lb == ub) return Bound::Equality;
+  if (v > ub + tol) return Bound::Upper;
+  if (v < lb - tol) return Bound::Lower;
+  if (guessed == Bound::Upper && std::isfinite(ub) && v >= ub - tol) return Bound::Upper;
+  if (guessed == Bound::Lower && std::isfinite(lb) && v <= lb + tol) return Bound::Lower;
+  return Bound::Inactive;
+}
 
 /// Warm start: an explicit input, never hidden state. Either pointer may be
 /// null. A guess that does not fit the problem's sizes, or that is not
