@@ -56,3 +56,6 @@ safewalk_add_test(test_planner_continuation_periodic SOURCES test_continuation_p
   LABELS planner)
 target_include_directories(test_planner_continuation_periodic PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/server/planner/src)
+# Facing a wall of people: the two formulations' problems and their lexicographic optima compared.
+safewalk_add_test(test_planner_sqp_wall SOURCES test_sqp_wall.cpp LIBS safewalk::planner LABELS planner)
+target_include_directories(test_planner_sqp_wall PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/server/planner/src)

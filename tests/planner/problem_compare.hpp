@@ -1,0 +1,248 @@
+// The fixed-timing problem (ProblemBuilder) and the nonlinear MPC's QP on a
+// point box (SqpProblem) compared as lexicographic problems, and the data of
+// a fixed-timing planner's period rebuilt outside the planner.
+//
+// Comparison: every row of both is written in the free variables of the QP
+// (the accelerations and the constant parts of the feet; tau and the yaws
+// are pinned by the box), the fixed-timing jerks and feet being an affine
+// map of them (SqpProblem::fixed_timing). A level is then a sum of penalty
+// terms w^2 dist(a^T z, bound)^2, one per finite bound of a row with a
+// unit direction a: two levels are the same lexicographic level when their
+// terms (direction, side, bound, weight) agree, up to one common factor of
+// the weights (a level scaled as a whole has the same minimizers). Terms of
+// one direction, side and bound are summed (duplicated rows weigh more).
+#pragma once
+
+#include "closed_loop.hpp"
+#include "crowd_prediction.hpp"
+#include "previous_plan.hpp"
+#include "problem.hpp"
+#include "sqp_problem.hpp"
+#include "static_obstacles.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace safewalk::planner::test {
+
+constexpr double kSameDirection = 1e-9;  // unit directions this close are the same row
+constexpr double kSameBound = 1e-9;      // bounds (m, relative to 1 + |b|) this close are the same
+constexpr double kSameWeight = 1e-9;     // relative: weights' ratios this close are one factor
+constexpr double kZeroRow = 1e-12;       // a row with a smaller norm constrains no variable
+
+/// One penalty term of a level: w^2 dist(a . z, [bound, inf)) (lower) or
+/// (-inf, bound] (upper), a of unit norm.
+struct PenaltyTerm {
+  Eigen::VectorXd direction;
+  bool upper = false;
+  double bound = 0.0;
+  double weight2 = 0.0;  // w^2, summed over the rows of the same term
+  RowTag tag;            // the first row's
+};
+
+/// The same penalty: the same direction, side and bound, or the opposite
+/// direction, the other side and the opposite bound (weights aside).
+inline bool same_term(const PenaltyTerm& t, const PenaltyTerm& u) {
+  const bool flip = t.upper != u.upper;
+  const double b = flip ? -u.bound : u.bound;
+  if (std::abs(t.bound - b) > kSameBound * (1 + std::abs(t.bound))) return false;
+  return (flip ? (t.direction + u.direction).norm() : (t.direction - u.direction).norm()) <= kSameDirection;
+}
+
+struct LevelDifference {
+  int terms_fixed = 0, terms_sqp = 0;  // after summing equal terms
+  std::vector<PenaltyTerm> only_fixed, only_sqp;
+  double min_ratio = 0.0, max_ratio = 0.0;  // weight2 ratios sqp / fixed of the matched terms
+  PenaltyTerm min_ratio_term, max_ratio_term;
+  int constant_violations = 0;  // zero rows whose bounds exclude 0 (either problem)
+  bool same() const {
+    return only_fixed.empty() && only_sqp.empty() && constant_violations == 0 &&
+           max_ratio <= min_ratio * (1.0 + kSameWeight);
+  }
+};
+
+/// The affine map from the QP's free variables to ProblemBuilder's
+/// (scaled) variables at the point z of the box: x = T z_free + t.
+struct FreeMap {
+  Eigen::MatrixXd T;
+  Eigen::VectorXd t;
+  Eigen::VectorXd z0;  // z with the free variables zero (tau, yaws as given)
+  int free = 0;
+};
+
+inline void to_builder_variables(const SqpProblem& sp, const PlannerConfig& cfg, const Eigen::VectorXd& z,
+                                 Eigen::VectorXd& x) {
+  sp.fixed_timing(z, x);
+  x.head(2 * sp.horizon()) /= cfg.mpc.jerk_unit;
+}
+
+inline FreeMap free_map(const SqpProblem& sp, const PlannerConfig& cfg, const Eigen::VectorXd& z) {
+  FreeMap m;
+  m.free = 2 * sp.horizon() + 2 * sp.footstep_variables();
+  m.z0 = z;
+  m.z0.head(m.free).setZero();
+  to_builder_variables(sp, cfg, m.z0, m.t);
+  m.T.resize(m.t.size(), m.free);
+  Eigen::VectorXd zk = m.z0, xk;
+  for (int k = 0; k < m.free; ++k) {
+    zk(k) = 1.0;
+    to_builder_variables(sp, cfg, zk, xk);
+    m.T.col(k) = xk - m.t;
+    zk(k) = 0.0;
+  }
+  return m;
+}
+
+// Appends the terms of row (coef . z_free + offset in [lb, ub]).
+inline void add_terms(const Eigen::VectorXd& coef, double offset, double lb, double ub, const RowTag& tag,
+                      std::vector<PenaltyTerm>& out, int& constant_violations) {
+  if (!std::isfinite(lb) && !std::isfinite(ub)) return;
+  const double s = coef.norm();
+  if (s < kZeroRow) {
+    if (lb - offset > kSameBound || offset - ub > kSameBound) ++constant_violations;
+    return;
+  }
+  Eigen::VectorXd d = coef / s;
+  double lo = (lb - offset) / s, hi = (ub - offset) / s;
+  const auto add = [&](bool upper, double b) {
+    PenaltyTerm u{d, upper, b, s * s, tag};
+    for (PenaltyTerm& t : out)
+      if (same_term(t, u)) {
+        t.weight2 += u.weight2;
+        return;
+      }
+    out.push_back(std::move(u));
+  };
+  if (std::isfinite(lo)) add(false, lo);
+  if (std::isfinite(hi)) add(true, hi);
+}
+
+/// The terms of level `l` of the fixed-timing problem in the QP's free variables.
+inline std::vector<PenaltyTerm> fixed_terms(const ProblemBuilder& fb, const FreeMap& m, int l, int& constants) {
+  std::vector<PenaltyTerm> out;
+  const solver::Level& L = fb.problem().levels[static_cast<std::size_t>(l)];
+  for (int r = 0; r < L.A.rows(); ++r) {
+    const Eigen::VectorXd coef = (L.A.row(r) * m.T).transpose();
+    add_terms(coef, L.A.row(r).dot(m.t), L.lb(r), L.ub(r), fb.tags()[static_cast<std::size_t>(l)][static_cast<std::size_t>(r)],
+              out, constants);
+  }
+  return out;
+}
+
+/// The terms of level `l` of the QP, tau and the yaws at m.z0's.
+inline std::vector<PenaltyTerm> sqp_terms(const SqpProblem& sp, const FreeMap& m, int l, int& constants) {
+  std::vector<PenaltyTerm> out;
+  const solver::Level& L = sp.problem().levels[static_cast<std::size_t>(l)];
+  for (int r = 0; r < L.A.rows(); ++r) {
+    const Eigen::VectorXd coef = L.A.row(r).head(m.free).transpose();
+    const double offset = L.A.row(r).tail(L.A.cols() - m.free).dot(m.z0.tail(m.z0.size() - m.free));
+    add_terms(coef, offset, L.lb(r), L.ub(r), sp.tags(l)[static_cast<std::size_t>(r)], out, constants);
+  }
+  return out;
+}
+
+inline LevelDifference compare_level(const ProblemBuilder& fb, const SqpProblem& sp, const FreeMap& m, int l) {
+  LevelDifference d;
+  const std::vector<PenaltyTerm> f = fixed_terms(fb, m, l, d.constant_violations);
+  const std::vector<PenaltyTerm> q = sqp_terms(sp, m, l, d.constant_violations);
+  d.terms_fixed = static_cast<int>(f.size());
+  d.terms_sqp = static_cast<int>(q.size());
+  std::vector<bool> used(q.size(), false);
+  bool first = true;
+  for (const PenaltyTerm& t : f) {
+    bool found = false;
+    for (std::size_t k = 0; k < q.size() && !found; ++k) {
+      if (used[k] || !same_term(t, q[k])) continue;
+      used[k] = found = true;
+      const double ratio = q[k].weight2 / t.weight2;
+      if (first || ratio < d.min_ratio) {
+        d.min_ratio = ratio;
+        d.min_ratio_term = t;
+      }
+      if (first || ratio > d.max_ratio) {
+        d.max_ratio = ratio;
+        d.max_ratio_term = t;
+      }
+      first = false;
+    }
+    if (!found) d.only_fixed.push_back(t);
+  }
+  for (std::size_t k = 0; k < q.size(); ++k)
+    if (!used[k]) d.only_sqp.push_back(q[k]);
+  return d;
+}
+
+inline std::string describe(const PenaltyTerm& t) {
+  std::ostringstream o;
+  o << to_string(t.tag.kind) << " sample " << t.tag.sample << " slot " << t.tag.slot << (t.upper ? " <= " : " >= ")
+    << t.bound << " (w^2 " << t.weight2 << ")";
+  return o.str();
+}
+
+/// A plan's answer in ProblemBuilder's (scaled) variables: its jerks over
+/// the horizon and its footsteps 1..J (0 for the feet it has not).
+inline Eigen::VectorXd builder_variables(const Plan& p, const PlannerConfig& cfg, int J) {
+  const int N = cfg.mpc.horizon_samples;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(2 * N + 2 * J);
+  for (int i = 0; i < N && i < static_cast<int>(p.samples.size()); ++i)
+    for (int axis = 0; axis < 2; ++axis)
+      x(axis * N + i) = p.samples[static_cast<std::size_t>(i)].jerk(axis) / cfg.mpc.jerk_unit;
+  for (int j = 1; j <= J && j < static_cast<int>(p.footsteps.size()); ++j)
+    for (int axis = 0; axis < 2; ++axis)
+      x(2 * N + axis * J + (j - 1)) = p.footsteps[static_cast<std::size_t>(j)].position(axis);
+  return x;
+}
+
+/// The lexicographic objective of x: ||v_l||^2 per level of `problem`.
+inline std::vector<double> level_objective(const solver::Problem& problem, const Eigen::VectorXd& x) {
+  solver::Result r;
+  solver::evaluate(problem, x, r);
+  return r.squared_norm;
+}
+
+/// The period data a fixed-timing planner builds (planner.cpp,
+/// prepare_period) for a velocity goal and no map, from the plans it
+/// published: the tests' copy, to rebuild its problems outside it.
+class PeriodReplica {
+ public:
+  explicit PeriodReplica(const PlannerConfig& cfg) : cfg_(cfg), crowd_(cfg), obstacles_(cfg, nullptr) {
+    const int N = cfg.mpc.horizon_samples;
+    data_.velocity_ref.assign(static_cast<std::size_t>(N + 1), Vec2::Zero());
+    data_.obstacles.assign(static_cast<std::size_t>(N + 1), SampleHalfspace{});
+    crowd_.resize(0, data_);
+  }
+  /// The period of state s with the observation `o` (no people: none) and
+  /// the reference velocity v on samples 1..N.
+  PeriodData& prepare(const RobotState& s, const CrowdObservation& o, const Vec2& v) {
+    const auto& m = cfg_.mpc;
+    const double T = m.step_duration();
+    data_.x0x = AxisState(s.com.x(), s.com_velocity.x(), s.com_acceleration.x());
+    data_.x0y = AxisState(s.com.y(), s.com_velocity.y(), s.com_acceleration.y());
+    data_.support = s.support;
+    const double left = s.support.duration - s.step_elapsed;
+    data_.step_elapsed = std::clamp(T - left, T - (m.horizon_samples + 1) * m.tau, T - m.tau);
+    data_.follow_tau = m.tau;
+    crowd_.predict(o, s, previous_, data_);
+    for (int i = 0; i <= m.horizon_samples; ++i)
+      data_.velocity_ref[static_cast<std::size_t>(i)] = i == 0 ? Vec2::Zero() : v;
+    data_.stopping = false;
+    obstacles_.halfspaces(s, previous_, data_);
+    data_.active_horizon = m.horizon_samples;
+    return data_;
+  }
+  /// The plan the planner published for the period.
+  void published(const Plan& p) { previous_.keep(p); }
+  int slots() const { return crowd_.capacity(); }
+
+ private:
+  PlannerConfig cfg_;
+  CrowdPrediction crowd_;
+  StaticObstacles obstacles_;
+  PreviousPlan previous_;
+  PeriodData data_;
+};
+
+}  // namespace safewalk::planner::test
