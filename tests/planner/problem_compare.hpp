@@ -203,6 +203,70 @@ inline std::vector<double> level_objective(const solver::Problem& problem, const
   return r.squared_norm;
 }
 
+constexpr double kActiveTolerance = 1e-9;  // a row this close to a bound (scaled as the solver's) is held there
+constexpr double kRankTolerance = 1e-10;   // singular values below this times the largest are zero
+
+/// How well the lexicographic optimum x of `problem` is determined, level
+/// by level: level l minimizes its violation in the null space Z_l of the
+/// rows the earlier levels hold at x (at a bound or violated: their values
+/// are fixed for the later levels). The rows level l holds at x, in Z_l,
+/// have singular values sigma; the smallest over the largest is how much a
+/// change of the level's data moves the answer (relatively) in that space.
+/// A level with null(Z_l) of its held rows' rank smaller than dim Z_l
+/// leaves the rest to the next levels; the optimum is unique when the last
+/// level leaves nothing.
+struct Conditioning {
+  std::vector<int> entering;     // dim Z_l per level
+  std::vector<double> ratio;     // sigma_min / sigma_max of level l's held rows in Z_l (1 when none)
+  int left = 0;                  // dim of the null space after the last level
+  int worst_level = -1;          // the level of the smallest ratio
+  double worst_ratio = 1.0;
+};
+
+inline Conditioning conditioning(const solver::Problem& problem, const Eigen::VectorXd& x) {
+  Conditioning c;
+  const int n = problem.num_variables;
+  Eigen::MatrixXd Z = Eigen::MatrixXd::Identity(n, n);
+  for (std::size_t l = 0; l < problem.levels.size(); ++l) {
+    const solver::Level& L = problem.levels[l];
+    std::vector<Eigen::RowVectorXd> held;
+    for (int r = 0; r < L.A.rows(); ++r) {
+      const double v = L.A.row(r).dot(x);
+      const double tol = solver::row_tolerance(kActiveTolerance, L.A.row(r).norm(), L.lb(r), L.ub(r));
+      if ((std::isfinite(L.lb(r)) && v <= L.lb(r) + tol) || (std::isfinite(L.ub(r)) && v >= L.ub(r) - tol))
+        held.push_back(L.A.row(r));
+    }
+    for (int j = 0; j < L.x_lb.size(); ++j) {
+      const double tol = solver::row_tolerance(kActiveTolerance, 1.0, L.x_lb(j), L.x_ub(j));
+      if ((std::isfinite(L.x_lb(j)) && x(j) <= L.x_lb(j) + tol) || (std::isfinite(L.x_ub(j)) && x(j) >= L.x_ub(j) - tol)) {
+        Eigen::RowVectorXd e = Eigen::RowVectorXd::Zero(n);
+        e(j) = 1.0;
+        held.push_back(e);
+      }
+    }
+    c.entering.push_back(static_cast<int>(Z.cols()));
+    double ratio = 1.0;
+    if (!held.empty() && Z.cols() > 0) {
+      Eigen::MatrixXd H(static_cast<Eigen::Index>(held.size()), n);
+      for (std::size_t k = 0; k < held.size(); ++k) H.row(static_cast<Eigen::Index>(k)) = held[k];
+      const Eigen::MatrixXd HZ = H * Z;
+      Eigen::JacobiSVD<Eigen::MatrixXd> svd(HZ, Eigen::ComputeFullV);
+      const Eigen::VectorXd& sv = svd.singularValues();
+      int rank = 0;
+      while (rank < sv.size() && sv(rank) > kRankTolerance * sv(0)) ++rank;
+      if (rank > 0) ratio = sv(rank - 1) / sv(0);
+      Z = Eigen::MatrixXd(Z * svd.matrixV().rightCols(Z.cols() - rank));
+    }
+    c.ratio.push_back(ratio);
+    if (ratio < c.worst_ratio) {
+      c.worst_ratio = ratio;
+      c.worst_level = static_cast<int>(l);
+    }
+  }
+  c.left = static_cast<int>(Z.cols());
+  return c;
+}
+
 /// The period data a fixed-timing planner builds (planner.cpp,
 /// prepare_period) for a velocity goal and no map, from the plans it
 /// published: the tests' copy, to rebuild its problems outside it.

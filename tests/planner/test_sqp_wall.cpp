@@ -41,7 +41,75 @@ PlannerConfig tight(Strategy s) {
 
 }  // namespace
 
-TEST(SqpWallDiagnosis, Dump) {
+namespace {
+
+// The lexicographic comparison of objectives f and g (||v_l||^2 per level):
+// the first level where they differ by more than `tol` (relative to 1 +
+// the larger), -1 when none; `sign` +1 when f is the larger there.
+int first_difference(const std::vector<double>& f, const std::vector<double>& g, double tol, int* sign) {
+  for (std::size_t l = 0; l < f.size(); ++l)
+    if (std::abs(f[l] - g[l]) > tol * (1 + std::max(f[l], g[l]))) {
+      *sign = f[l] > g[l] ? 1 : -1;
+      return static_cast<int>(l);
+    }
+  *sign = 0;
+  return -1;
+}
+
+}  // namespace
+
+TEST(SqpWallDiagnosis, Optimality) {
+  for (Strategy strategy : {Strategy::MitigationRelaxed, Strategy::CollisionFirst}) {
+    const PlannerConfig cfg = tight(strategy);
+    PlannerConfig sqp_cfg = cfg;
+    sqp_cfg.sqp.always = true;
+    Planner fixed(cfg), sqp(sqp_cfg);
+    fixed.set_goal(velocity_goal(0.5));
+    sqp.set_goal(velocity_goal(0.5));
+    PeriodReplica rep_f(cfg), rep_q(cfg);
+    std::vector<Person> people = wall(4.0, 1.0);
+    RobotState s = standing_state();
+    const Hierarchy h = hierarchy_of(strategy);
+    for (int k = 0; k < 40; ++k) {
+      CrowdObservation o;
+      o.seq = static_cast<std::uint64_t>(k);
+      o.stamp = s.stamp;
+      o.people = people;
+      fixed.set_crowd(o);
+      sqp.set_crowd(o);
+      const Plan a = fixed.plan(s);
+      const Plan b = sqp.plan(s);
+      double d = 0;
+      for (std::size_t i = 0; i < std::min(a.samples.size(), b.samples.size()); ++i)
+        d = std::max({d, (a.samples[i].com - b.samples[i].com).norm(), (a.samples[i].cop - b.samples[i].cop).norm()});
+      std::printf("%s %2d: plans %.3g m;", to_string(strategy), k, d);
+      for (int who = 0; who < 2; ++who) {
+        PeriodReplica& rep = who == 0 ? rep_f : rep_q;
+        const Plan& p = who == 0 ? a : b;
+        PeriodData& data = rep.prepare(s, o, Vec2(0.5, 0.0));
+        ProblemBuilder fb(cfg, h, rep.slots());
+        fb.build(data);
+        solver::LexLsSolver lex(cfg.solver);
+        const solver::Result& r = lex.solve(fb.problem());
+        const std::vector<double> opt = level_objective(fb.problem(), r.x);
+        const Eigen::VectorXd x = builder_variables(p, cfg, fb.footstep_variables());
+        const std::vector<double> mine = level_objective(fb.problem(), x);
+        int sign = 0;
+        const int l = first_difference(mine, opt, 1e-9, &sign);
+        const Conditioning cx = conditioning(fb.problem(), r.x);
+        std::printf("  %s: |x - x*| %.3g, apart at %d (%s), cold kkt %.2g, left %d, worst %.2g at %d", who == 0 ? "fixed" : "sqp",
+                    (x - r.x).norm(), l, sign > 0 ? "worse" : sign < 0 ? "better" : "-", r.info.kkt_residual, cx.left,
+                    cx.worst_ratio, cx.worst_level);
+        rep.published(p);
+      }
+      std::printf("\n");
+      advance(s, a, cfg);
+      for (Person& q : people) q.position += cfg.mpc.tau * q.velocity;
+    }
+  }
+}
+
+TEST(SqpWallDiagnosis, DISABLED_Dump) {
   for (Strategy strategy : {Strategy::MitigationRelaxed, Strategy::CollisionFirst}) {
     const PlannerConfig cfg = tight(strategy);
     PlannerConfig sqp_cfg = cfg;
