@@ -310,3 +310,93 @@ class PeriodReplica {
 };
 
 }  // namespace safewalk::planner::test
+
+namespace safewalk::planner::test {
+
+constexpr double kSameObjective = 1e-8;    // relative (to 1 + the value): a level's optimum reached
+constexpr double kConverged = 1e-6;        // a cold solve with a larger KKT residual is no reference
+constexpr double kIllConditioned = 1e-6;   // a level's sigma_min / sigma_max below this: decided by round-off
+
+/// The first level where the lexicographic objectives f and g (||v_l||^2
+/// per level) differ by more than kSameObjective, -1 when none; *worse
+/// whether f is the larger there.
+inline int first_level_apart(const std::vector<double>& f, const std::vector<double>& g, bool* worse) {
+  for (std::size_t l = 0; l < f.size(); ++l)
+    if (std::abs(f[l] - g[l]) > kSameObjective * (1 + std::max(f[l], g[l]))) {
+      *worse = f[l] > g[l];
+      return static_cast<int>(l);
+    }
+  *worse = false;
+  return -1;
+}
+
+/// What the referee finds of one planner's plan in its own period.
+struct Judgement {
+  bool same_problem = true;  // both formulations: every level the same terms
+  std::string difference;    // the first level that is not, and why
+  bool converged = true;     // the cold solve of the fixed-timing problem is a reference (KKT residual)
+  double ratio = 1.0;        // the reference optimum's worst conditioning (Conditioning::worst_ratio)
+  int ratio_level = -1;
+  int left = 0;              // null space the optimum leaves (0: unique)
+  int apart = -1;            // first level where the plan's objective is not the reference's
+  bool worse = false;        // the plan's is the larger there
+  bool optimal() const { return converged && apart < 0; }
+  bool well_determined() const { return converged && left == 0 && ratio >= kIllConditioned; }
+};
+
+/// Rebuilds a planner's periods (PeriodReplica) and judges its plans: are
+/// the two formulations' problems of its period the same, and is the plan
+/// the lexicographic optimum of the fixed-timing one (a cold solve)?
+class Referee {
+ public:
+  Referee(const PlannerConfig& cfg, Strategy s) : cfg_(cfg), hierarchy_(hierarchy_of(s)), replica_(cfg) {}
+
+  Judgement judge(const RobotState& s, const CrowdObservation& o, const Vec2& v, const Plan& p) {
+    Judgement j;
+    PeriodData& data = replica_.prepare(s, o, v);
+    Hierarchy h = hierarchy_;
+    if (h == Hierarchy::TimeMitigation && !data.anyone_in_view()) h = Hierarchy::Plain;
+    ProblemBuilder fb(cfg_, h, replica_.slots());
+    fb.build(data);
+    SqpProblem sp(cfg_, h, replica_.slots());
+    SqpBox box;
+    box.tau = {cfg_.mpc.tau, cfg_.mpc.tau};
+    box.theta.assign(static_cast<std::size_t>(sp.footstep_variables()), Interval{s.support.theta, s.support.theta});
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(sp.num_variables());
+    z(sp.tau_var()) = cfg_.mpc.tau;
+    for (int k = 1; k <= sp.footstep_variables(); ++k) z(sp.theta_var(k)) = s.support.theta;
+    sp.build(data, cfg_.mpc.tau, box, z);
+    const FreeMap m = free_map(sp, cfg_, z);
+    for (int l = 0; l < static_cast<int>(fb.problem().levels.size()) && j.same_problem; ++l) {
+      const LevelDifference d = compare_level(fb, sp, m, l);
+      if (d.same()) continue;
+      j.same_problem = false;
+      std::ostringstream w;
+      w << "level " << l << ": " << d.only_fixed.size() << " terms only in the fixed-timing problem"
+        << (d.only_fixed.empty() ? "" : " (" + describe(d.only_fixed.front()) + ")") << ", " << d.only_sqp.size()
+        << " only in the QP" << (d.only_sqp.empty() ? "" : " (" + describe(d.only_sqp.front()) + ")")
+        << ", weight ratios " << d.min_ratio << " .. " << d.max_ratio << ", " << d.constant_violations
+        << " constant rows violated";
+      j.difference = w.str();
+    }
+    const solver::Result& r = cold_.solve(fb.problem());
+    j.converged = r.info.status == solver::Status::Solved && r.info.kkt_residual <= kConverged;
+    const Conditioning c = conditioning(fb.problem(), r.x);
+    j.ratio = c.worst_ratio;
+    j.ratio_level = c.worst_level;
+    j.left = c.left;
+    const std::vector<double> opt = level_objective(fb.problem(), r.x);
+    const std::vector<double> mine = level_objective(fb.problem(), builder_variables(p, cfg_, fb.footstep_variables()));
+    j.apart = first_level_apart(mine, opt, &j.worse);
+    replica_.published(p);
+    return j;
+  }
+
+ private:
+  PlannerConfig cfg_;
+  Hierarchy hierarchy_;
+  PeriodReplica replica_;
+  solver::LexLsSolver cold_{cfg_.solver};
+};
+
+}  // namespace safewalk::planner::test

@@ -5,6 +5,7 @@
 // loop with the same plans, period for period, for every strategy, walking
 // alone and among people.
 #include "closed_loop.hpp"
+#include "problem_compare.hpp"
 
 #include <gtest/gtest.h>
 
@@ -29,6 +30,11 @@ struct Comparison {
   int with_people = 0;   // of them, with someone in view
   double worst = 0.0;       // largest difference of a sample's CoM, CoM velocity or CoP
   double worst_foot = 0.0;  // largest difference of a footstep's position
+  // Scenario::refereed: the periods whose plans differ, by what explains it.
+  int stopped_short = 0;  // one plan is its problem's optimum, the other lexicographically worse
+  int round_off = 0;      // the optimum is not well determined (ill-conditioned, not unique, no reference)
+  int parted = 0;         // both plans are their own problem's optimum, after plans that differed
+  int first_round_off = -1;
 };
 
 double sample_difference(const Plan& a, const Plan& b) {
@@ -70,7 +76,40 @@ struct Scenario {
   // The samples: "the same plan" but for the deferrable stop facing a wall
   // of people (below).
   double sample_tolerance = kSameTolerance;
+  // Plans that differ by more than the tolerances are explained
+  // (problem_compare.hpp's Referee, below) rather than failed.
+  bool refereed = false;
 };
+
+// Why the two planners' plans of a period differ (Scenario::refereed), from
+// the referee's judgements of each (its own period's problems rebuilt):
+// - one is the optimum of its fixed-timing problem (a cold solve) and the
+//   other lexicographically worse: the other's warm-started solve stopped
+//   short of the optimum;
+// - the optimum is not well determined (a level's held rows in the null
+//   space of the earlier levels' have sigma_min / sigma_max below
+//   kIllConditioned, or a null space is left, or the cold solve is no
+//   reference): which answer the solver finds is decided by round-off;
+// - both are their own problem's optimum after a period whose plans
+//   differed: the problems differ (the normals follow each one's last plan).
+// Anything else fails: a plan better than its problem's optimum, or two
+// optima of a well-determined problem after equal plans.
+void explain(const Judgement& jf, const Judgement& jq, bool after_difference, int k, Comparison& c) {
+  if (!jf.well_determined() || !jq.well_determined()) {
+    ++c.round_off;
+    if (c.first_round_off < 0) c.first_round_off = k;
+    return;
+  }
+  if (jf.optimal() && jq.optimal()) {
+    EXPECT_TRUE(after_difference) << "period " << k << ": both plans optimal, a well-determined optimum";
+    ++c.parted;
+    return;
+  }
+  EXPECT_NE(jf.optimal(), jq.optimal()) << "period " << k << ": neither plan is its problem's optimum";
+  const Judgement& off = jf.optimal() ? jq : jf;
+  EXPECT_TRUE(off.worse) << "period " << k << ": a plan better than its problem's optimum at level " << off.apart;
+  ++c.stopped_short;
+}
 
 // Both planners answer the states of the first one's closed loop.
 Comparison compare(Strategy strategy, const Scenario& sc) {
@@ -92,7 +131,10 @@ Comparison compare(Strategy strategy, const Scenario& sc) {
   sqp.set_goal(velocity_goal(sc.vx));
   std::vector<Person> people = sc.crowd;
   RobotState s = standing_state();
+  EXPECT_TRUE(!sc.refereed || sc.stop_at < 0);  // the referee's periods have a velocity goal
   Comparison c;
+  Referee referee_fixed(fixed_cfg, strategy), referee_sqp(fixed_cfg, strategy);
+  bool after_difference = false;
   for (int k = 0; k < sc.periods; ++k) {
     if (k == sc.stop_at) {
       WalkGoal g;
@@ -117,8 +159,25 @@ Comparison compare(Strategy strategy, const Scenario& sc) {
       const double d = sample_difference(a, b), f = foot_difference(a, b);
       c.worst = std::max(c.worst, d);
       c.worst_foot = std::max(c.worst_foot, f);
-      EXPECT_LE(d, tolerance) << to_string(strategy) << " period " << k;
-      EXPECT_LE(f, sc.foot_tolerance) << to_string(strategy) << " period " << k;
+      const bool same = d <= tolerance && f <= sc.foot_tolerance;
+      if (!sc.refereed) {
+        EXPECT_LE(d, tolerance) << to_string(strategy) << " period " << k;
+        EXPECT_LE(f, sc.foot_tolerance) << to_string(strategy) << " period " << k;
+      }
+      if (sc.refereed) {
+        CrowdObservation o;
+        o.seq = static_cast<std::uint64_t>(k);
+        o.stamp = s.stamp;
+        o.people = people;
+        const Judgement jf = referee_fixed.judge(s, o, Vec2(sc.vx, 0.0), a);
+        const Judgement jq = referee_sqp.judge(s, o, Vec2(sc.vx, 0.0), b);
+        EXPECT_TRUE(jf.same_problem) << to_string(strategy) << " period " << k << ", the fixed-timing planner's: "
+                                     << jf.difference;
+        EXPECT_TRUE(jq.same_problem) << to_string(strategy) << " period " << k << ", the nonlinear formulation's: "
+                                     << jq.difference;
+        if (!same) explain(jf, jq, after_difference, k, c);
+        after_difference = !same;
+      }
     }
     advance(s, a, fixed_cfg);
     for (Person& p : people) p.position += fixed_cfg.mpc.tau * p.velocity;
@@ -129,6 +188,9 @@ Comparison compare(Strategy strategy, const Scenario& sc) {
 void print(const char* what, Strategy s, const Comparison& c) {
   std::printf("%-20s %-20s %3d periods (%3d planned, %3d among people), worst difference %.3g m (feet %.3g m)\n",
               to_string(s), what, c.periods, c.planned, c.with_people, c.worst, c.worst_foot);
+  if (c.stopped_short + c.round_off + c.parted > 0)
+    std::printf("%-20s %-20s plans apart: %d stopped short, %d decided by round-off (first: period %d), %d parted\n",
+                to_string(s), what, c.stopped_short, c.round_off, c.first_round_off, c.parted);
 }
 
 // A wall of people walking at the robot: nowhere to go (alarms, emergency
@@ -183,21 +245,16 @@ TEST(SqpAtZeroWidth, InACrowdGivesTheFixedTimingPlans) {
 // Its samples are compared to kWallDeferrableTolerance, every other
 // strategy's to 1e-7; its status, sample and footstep counts and collision
 // delays must still agree period for period.
-// Collision-first (Hierarchy 5) is left out: facing the wall it relaxes the
-// robot's rows by metres (rest velocity violated by 0.6-4 m/s), its later
-// levels are then ill-conditioned and the two formulations' answers part by
-// up to hundreds of metres (a cold solve of the fixed-timing problem agrees
-// with neither); walking and in the oncoming crowd it is compared above.
+// Hierarchies 4 and 5 relax the robot's rows facing the wall; their plans
+// are refereed (Scenario::refereed, explain() above).
 TEST(SqpAtZeroWidth, FacingAWallOfPeopleGivesTheFixedTimingPlans) {
   for (Strategy s : kAll) {
-    // Hierarchy 4 too (it relaxes the robot's rows facing the wall, as
-    // Hierarchy 5 above): one period of it differs by 0.30 m
-    // (docs/safe_sqp.md).
-    if (s == Strategy::CollisionFirst || s == Strategy::MitigationRelaxed) continue;
     Scenario sc;
     sc.crowd = wall_of_people(4.0, 1.0);
     sc.periods = 40;
-    sc.foot_tolerance = kWallFootTolerance;
+    const bool relaxed = s == Strategy::MitigationRelaxed || s == Strategy::CollisionFirst;
+    sc.refereed = relaxed;
+    sc.foot_tolerance = relaxed ? kSameTolerance : kWallFootTolerance;
     if (s == Strategy::DeferrableStop) sc.sample_tolerance = kWallDeferrableTolerance;
     const Comparison c = compare(s, sc);
     EXPECT_GT(c.with_people, 0);
