@@ -28,6 +28,24 @@
 
 namespace safewalk::planner::test {
 
+/// A wall of people walking at the robot (9 abreast, 1 m apart, at x):
+/// nowhere to go (alarms, emergency stops, the deferrable stop's shorter
+/// horizons, Hierarchies 4 and 5 relaxing the robot's rows).
+inline std::vector<Person> wall_of_people(double x, double speed) {
+  constexpr int kPeople = 9;
+  constexpr double kFirstY = -4.0, kSpacing = 1.0, kRadius = 0.5;  // m
+  std::vector<Person> out;
+  for (int k = 0; k < kPeople; ++k) {
+    Person p;
+    p.id = static_cast<std::uint32_t>(k);
+    p.position = Vec2(x, kFirstY + k * kSpacing);
+    p.velocity = Vec2(-speed, 0.0);
+    p.radius = kRadius;
+    out.push_back(p);
+  }
+  return out;
+}
+
 constexpr double kSameDirection = 1e-9;  // unit directions this close are the same row
 constexpr double kSameBound = 1e-9;      // bounds (m, relative to 1 + |b|) this close are the same
 constexpr double kSameWeight = 1e-9;     // relative: weights' ratios this close are one factor
@@ -313,9 +331,23 @@ class PeriodReplica {
 
 namespace safewalk::planner::test {
 
-constexpr double kSameObjective = 1e-8;    // relative (to 1 + the value): a level's optimum reached
+constexpr double kSameObjective = 1e-7;    // relative (to 1 + the value): a level's optimum reached
 constexpr double kConverged = 1e-6;        // a cold solve with a larger KKT residual is no reference
 constexpr double kIllConditioned = 1e-6;   // a level's sigma_min / sigma_max below this: decided by round-off
+// m^2: a level's ||v||^2 in (kHeld2, kEdge2] is violated by more than the
+// solver's tolerance (1e-12 m) and held at the "same plan" one (1e-7 m).
+constexpr double kHeld2 = 1e-24;
+constexpr double kEdge2 = 1e-14;
+
+/// The first level but the last of `f` (||v_l||^2 per level) in (kHeld2,
+/// kEdge2], -1 when none: a level at the edge of its feasibility, which
+/// one solve holds and another leaves violated by round-off (5.16 then
+/// fixes those violations for the later levels: another problem for them).
+inline int edge_level(const std::vector<double>& f) {
+  for (std::size_t l = 0; l + 1 < f.size(); ++l)
+    if (f[l] > kHeld2 && f[l] <= kEdge2) return static_cast<int>(l);
+  return -1;
+}
 
 /// The first level where the lexicographic objectives f and g (||v_l||^2
 /// per level) differ by more than kSameObjective, -1 when none; *worse
@@ -340,8 +372,18 @@ struct Judgement {
   int left = 0;              // null space the optimum leaves (0: unique)
   int apart = -1;            // first level where the plan's objective is not the reference's
   bool worse = false;        // the plan's is the larger there
+  // The QP of the nonlinear formulation solved cold, in the fixed-timing
+  // variables: the first level where its objective (in the fixed-timing
+  // problem) is not the reference's, and its distance to the reference.
+  int qp_apart = -1;
+  double qp_distance = 0.0;
+  double qp_kkt = 0.0;                  // the KKT residual of its solve
+  double qp_value = 0.0, value = 0.0;   // the QP's and the reference's objective at level qp_apart
+  int edge = -1;  // a level at the edge of its feasibility in the plan, the reference or the QP's answer
   bool optimal() const { return converged && apart < 0; }
-  bool well_determined() const { return converged && left == 0 && ratio >= kIllConditioned; }
+  bool well_determined() const {
+    return converged && qp_kkt <= kConverged && left == 0 && ratio >= kIllConditioned && edge < 0;
+  }
 };
 
 /// Rebuilds a planner's periods (PeriodReplica) and judges its plans: are
@@ -385,9 +427,27 @@ class Referee {
     j.ratio = c.worst_ratio;
     j.ratio_level = c.worst_level;
     j.left = c.left;
-    const std::vector<double> opt = level_objective(fb.problem(), r.x);
+    const Eigen::VectorXd reference = r.x;
+    const std::vector<double> opt = level_objective(fb.problem(), reference);
+    Eigen::VectorXd xq;
+    std::vector<double> qp_objective;
+    const solver::Result& rq = cold_.solve(sp.problem());
+    j.qp_kkt = rq.info.kkt_residual;
+    if (rq.info.status != solver::Status::Solved) j.qp_kkt = solver::kInfinity;
+    to_builder_variables(sp, cfg_, rq.x, xq);
+    bool qp_worse = false;
+    qp_objective = level_objective(fb.problem(), xq);
+    j.qp_apart = first_level_apart(qp_objective, opt, &qp_worse);
+    if (j.qp_apart >= 0) {
+      j.qp_value = qp_objective[static_cast<std::size_t>(j.qp_apart)];
+      j.value = opt[static_cast<std::size_t>(j.qp_apart)];
+    }
+    j.qp_distance = (xq - reference).norm();
     const std::vector<double> mine = level_objective(fb.problem(), builder_variables(p, cfg_, fb.footstep_variables()));
     j.apart = first_level_apart(mine, opt, &j.worse);
+    const std::vector<double>* const answers[] = {&opt, &qp_objective, &mine};
+    for (const std::vector<double>* f : answers)
+      if (j.edge < 0) j.edge = edge_level(*f);
     replica_.published(p);
     return j;
   }

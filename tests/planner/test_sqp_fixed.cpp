@@ -35,6 +35,8 @@ struct Comparison {
   int round_off = 0;      // the optimum is not well determined (ill-conditioned, not unique, no reference)
   int parted = 0;         // both plans are their own problem's optimum, after plans that differed
   int first_round_off = -1;
+  int well_determined = 0;  // judgements (two per period) of a well-determined optimum
+  std::string stopped;      // which plan stopped short, where
 };
 
 double sample_difference(const Plan& a, const Plan& b) {
@@ -109,6 +111,8 @@ void explain(const Judgement& jf, const Judgement& jq, bool after_difference, in
   const Judgement& off = jf.optimal() ? jq : jf;
   EXPECT_TRUE(off.worse) << "period " << k << ": a plan better than its problem's optimum at level " << off.apart;
   ++c.stopped_short;
+  c.stopped += " period " + std::to_string(k) + " (" + (jf.optimal() ? "nonlinear" : "fixed-timing") +
+               " plan, level " + std::to_string(off.apart) + ")";
 }
 
 // Both planners answer the states of the first one's closed loop.
@@ -175,6 +179,16 @@ Comparison compare(Strategy strategy, const Scenario& sc) {
                                      << jf.difference;
         EXPECT_TRUE(jq.same_problem) << to_string(strategy) << " period " << k << ", the nonlinear formulation's: "
                                      << jq.difference;
+        // Solved cold, the two formulations' problems have the same
+        // lexicographic optimum wherever it is well determined.
+        for (const Judgement* j : {&jf, &jq}) {
+          if (!j->well_determined()) continue;
+          ++c.well_determined;
+          EXPECT_LT(j->qp_apart, 0) << to_string(strategy) << " period " << k
+                                    << ": the QP's cold optimum is not the fixed-timing problem's at level " << j->qp_apart
+                                    << " (" << j->qp_value << " against " << j->value << ", " << j->qp_distance
+                                    << " apart)";
+        }
         if (!same) explain(jf, jq, after_difference, k, c);
         after_difference = !same;
       }
@@ -189,23 +203,11 @@ void print(const char* what, Strategy s, const Comparison& c) {
   std::printf("%-20s %-20s %3d periods (%3d planned, %3d among people), worst difference %.3g m (feet %.3g m)\n",
               to_string(s), what, c.periods, c.planned, c.with_people, c.worst, c.worst_foot);
   if (c.stopped_short + c.round_off + c.parted > 0)
-    std::printf("%-20s %-20s plans apart: %d stopped short, %d decided by round-off (first: period %d), %d parted\n",
-                to_string(s), what, c.stopped_short, c.round_off, c.first_round_off, c.parted);
-}
-
-// A wall of people walking at the robot: nowhere to go (alarms, emergency
-// stops, the deferrable stop's shorter horizons).
-std::vector<Person> wall_of_people(double x, double speed) {
-  std::vector<Person> out;
-  for (int k = 0; k < 9; ++k) {
-    Person p;
-    p.id = static_cast<std::uint32_t>(k);
-    p.position = Vec2(x, -4.0 + k * 1.0);
-    p.velocity = Vec2(-speed, 0.0);
-    p.radius = 0.5;
-    out.push_back(p);
-  }
-  return out;
+    std::printf("%-20s %-20s plans apart: %d stopped short, %d decided by round-off (first: period %d), %d parted; "
+                "%d of %d optima well determined\n",
+                to_string(s), what, c.stopped_short, c.round_off, c.first_round_off, c.parted, c.well_determined,
+                2 * c.planned);
+  if (!c.stopped.empty()) std::printf("%-20s %-20s stopped short:%s\n", to_string(s), what, c.stopped.c_str());
 }
 
 }  // namespace

@@ -1,9 +1,15 @@
-// Facing a wall of people, the fixed-timing problem and the nonlinear MPC's
-// QP on a point box, rebuilt from the fixed-timing planner's periods, are
-// the same lexicographic problem (problem_compare.hpp), and their answers
-// have the same lexicographic objective.
+// Facing a wall of people at zero width (tests/planner/test_sqp_fixed.cpp's
+// wall scenario), mitigation_relaxed (Hierarchy 4) parts from fixed timing
+// on one period, 36. There the two formulations pose the same lexicographic
+// problem (problem_compare.hpp, term by term), whose optimum is unique and
+// well conditioned; four cold solves (LexLsSolver and CascadeSolver, each
+// formulation) agree on it, and the nonlinear formulation's plan is it: the
+// fixed-timing planner's warm-started solve stops short of it.
+//
+// DISABLED_PeriodByPeriod prints every period of the scenario for
+// Hierarchies 4 and 5 (build/bin/test_planner_sqp_wall
+// --gtest_also_run_disabled_tests --gtest_filter='*PeriodByPeriod*').
 #include "problem_compare.hpp"
-#include "sqp.hpp"
 #include "warm_start.hpp"
 
 #include <gtest/gtest.h>
@@ -16,20 +22,13 @@ namespace solver = safewalk::solver;
 
 namespace {
 
-constexpr double kTightTolerance = 1e-12;  // the solver's feasibility and dual tolerances
-
-std::vector<Person> wall(double x, double speed) {
-  std::vector<Person> out;
-  for (int k = 0; k < 9; ++k) {
-    Person p;
-    p.id = static_cast<std::uint32_t>(k);
-    p.position = Vec2(x, -4.0 + k * 1.0);
-    p.velocity = Vec2(-speed, 0.0);
-    p.radius = 0.5;
-    out.push_back(p);
-  }
-  return out;
-}
+constexpr double kTightTolerance = 1e-12;   // the solver's feasibility and dual tolerances (as test_sqp_fixed.cpp)
+constexpr double kSamePlan = 1e-7;          // m (the jerks in mpc.jerk_unit): the same answer
+constexpr int kPeriods = 40;                // test_sqp_fixed.cpp's wall scenario
+constexpr int kPartingPeriod = 36;          // mitigation_relaxed's period apart
+constexpr double kWellConditioned = 1e-3;   // Conditioning::worst_ratio at period 36: 0.037
+constexpr double kWalkSpeed = 0.5;          // m/s, the reference
+constexpr double kWallX = 4.0, kWallSpeed = 1.0;  // m, m/s
 
 PlannerConfig tight(Strategy s) {
   PlannerConfig c = config_for(s);
@@ -39,173 +38,210 @@ PlannerConfig tight(Strategy s) {
   return c;
 }
 
-}  // namespace
+CrowdObservation observation(int k, double stamp, const std::vector<Person>& people) {
+  CrowdObservation o;
+  o.seq = static_cast<std::uint64_t>(k);
+  o.stamp = stamp;
+  o.people = people;
+  return o;
+}
 
-namespace {
+double plan_difference(const Plan& a, const Plan& b) {
+  double d = 0.0;
+  for (std::size_t i = 0; i < std::min(a.samples.size(), b.samples.size()); ++i)
+    d = std::max({d, (a.samples[i].com - b.samples[i].com).norm(),
+                  (a.samples[i].com_velocity - b.samples[i].com_velocity).norm(),
+                  (a.samples[i].cop - b.samples[i].cop).norm()});
+  return d;
+}
 
-// The lexicographic comparison of objectives f and g (||v_l||^2 per level):
-// the first level where they differ by more than `tol` (relative to 1 +
-// the larger), -1 when none; `sign` +1 when f is the larger there.
-int first_difference(const std::vector<double>& f, const std::vector<double>& g, double tol, int* sign) {
-  for (std::size_t l = 0; l < f.size(); ++l)
-    if (std::abs(f[l] - g[l]) > tol * (1 + std::max(f[l], g[l]))) {
-      *sign = f[l] > g[l] ? 1 : -1;
-      return static_cast<int>(l);
-    }
-  *sign = 0;
-  return -1;
+// The QP of the nonlinear formulation on the point box of `cfg` (tau, every
+// yaw at the support foot's), built for `data`; z is its point.
+void build_point_qp(const PlannerConfig& cfg, const PeriodData& data, SqpProblem& sp, Eigen::VectorXd& z) {
+  SqpBox box;
+  box.tau = {cfg.mpc.tau, cfg.mpc.tau};
+  const double yaw = data.support.theta;
+  box.theta.assign(static_cast<std::size_t>(sp.footstep_variables()), Interval{yaw, yaw});
+  z = Eigen::VectorXd::Zero(sp.num_variables());
+  z(sp.tau_var()) = cfg.mpc.tau;
+  for (int j = 1; j <= sp.footstep_variables(); ++j) z(sp.theta_var(j)) = yaw;
+  sp.build(data, cfg.mpc.tau, box, z);
+}
+
+void print_levels(const char* name, const std::vector<double>& f) {
+  std::printf("  %-28s", name);
+  for (double v : f) std::printf(" %.10g", v);
+  std::printf("\n");
 }
 
 }  // namespace
 
-TEST(SqpWallDiagnosis, Optimality) {
+TEST(SqpWall, Hierarchy4PartsWhereTheFixedTimingSolveStopsShortOfTheUniqueOptimum) {
+  const PlannerConfig cfg = tight(Strategy::MitigationRelaxed);
+  PlannerConfig sqp_cfg = cfg;
+  sqp_cfg.sqp.always = true;
+  Planner fixed(cfg), sqp(sqp_cfg);
+  fixed.set_goal(velocity_goal(kWalkSpeed));
+  sqp.set_goal(velocity_goal(kWalkSpeed));
+  PeriodReplica replica(cfg);
+  // The fixed-timing planner's hierarchy solver, fed the same periods: its
+  // guess and answer are the planner's (checked below).
+  std::unique_ptr<HierarchySolver> shadow;
+  std::vector<Person> people = wall_of_people(kWallX, kWallSpeed);
+  RobotState s = standing_state();
+  const Hierarchy h = hierarchy_of(Strategy::MitigationRelaxed);
+  for (int k = 0; k <= kPartingPeriod; ++k) {
+    const CrowdObservation o = observation(k, s.stamp, people);
+    ASSERT_EQ(fixed.set_crowd(o), "");
+    ASSERT_EQ(sqp.set_crowd(o), "");
+    const Plan a = fixed.plan(s);
+    const Plan b = sqp.plan(s);
+    PeriodData& data = replica.prepare(s, o, Vec2(kWalkSpeed, 0.0));
+    if (!shadow || shadow->builder().person_slots() != replica.slots())
+      shadow = std::make_unique<HierarchySolver>(cfg, h, replica.slots());
+    const SolveClock now{s.stamp, s.stamp - s.step_elapsed};
+    PeriodData shadow_data = data;
+    const solver::Result& rs = shadow->solve(shadow_data, cfg.mpc.horizon_samples, now);
+    const int J = shadow->builder().footstep_variables();
+    const Eigen::VectorXd xa = builder_variables(a, cfg, J), xb = builder_variables(b, cfg, J);
+    EXPECT_LE((rs.x - xa).norm(), kSamePlan) << "period " << k << ": the shadow solve is not the planner's";
+    if (k < kPartingPeriod) {
+      EXPECT_LE(plan_difference(a, b), kSamePlan) << "period " << k;
+      shadow->remember(rs, now);
+      replica.published(a);
+      advance(s, a, cfg);
+      for (Person& p : people) p.position += cfg.mpc.tau * p.velocity;
+      continue;
+    }
+    // Period 36. The same lexicographic problem, term by term.
+    ProblemBuilder fb(cfg, h, replica.slots());
+    fb.build(data);
+    SqpProblem sp(cfg, h, replica.slots());
+    Eigen::VectorXd z;
+    build_point_qp(cfg, data, sp, z);
+    const FreeMap m = free_map(sp, cfg, z);
+    for (int l = 0; l < static_cast<int>(fb.problem().levels.size()); ++l) {
+      const LevelDifference d = compare_level(fb, sp, m, l);
+      EXPECT_TRUE(d.same()) << "level " << l;
+    }
+    // Four cold solves at 1e-12: one answer.
+    solver::LexLsSolver lex(cfg.solver);
+    solver::CascadeSolver cascade(cfg.solver);
+    const Eigen::VectorXd x_lex = lex.solve(fb.problem()).x;
+    Eigen::VectorXd x_lex_qp, x_cascade_qp;
+    to_builder_variables(sp, cfg, lex.solve(sp.problem()).x, x_lex_qp);
+    const Eigen::VectorXd x_cascade = cascade.solve(fb.problem()).x;
+    to_builder_variables(sp, cfg, cascade.solve(sp.problem()).x, x_cascade_qp);
+    const std::vector<double> opt = level_objective(fb.problem(), x_lex);
+    bool worse = false;
+    const Eigen::VectorXd* const others[] = {&x_lex_qp, &x_cascade, &x_cascade_qp};
+    for (const Eigen::VectorXd* x : others) {
+      EXPECT_LE((*x - x_lex).norm(), kSamePlan);
+      EXPECT_LT(first_level_apart(level_objective(fb.problem(), *x), opt, &worse), 0);
+    }
+    // Unique and well conditioned: no null space left, every level's held
+    // rows far from singular in the null space of the earlier levels'.
+    const Conditioning c = conditioning(fb.problem(), x_lex);
+    EXPECT_EQ(c.left, 0);
+    EXPECT_GE(c.worst_ratio, kWellConditioned) << "level " << c.worst_level;
+    EXPECT_LT(edge_level(opt), 0);
+    // The nonlinear formulation's plan is the optimum; the fixed-timing
+    // planner's is it, or lexicographically worse (its warm-started solve
+    // stopped short: the solver reports it solved).
+    EXPECT_LE((xb - x_lex).norm(), kSamePlan);
+    const std::vector<double> fa = level_objective(fb.problem(), xa);
+    const int apart = first_level_apart(fa, opt, &worse);
+    EXPECT_TRUE(apart < 0 || worse) << "the fixed-timing plan better than the optimum at level " << apart;
+    std::printf("period %d: plans %.3g m apart; optimum unique (null space left %d), worst sigma ratio %.3g (level %d)\n",
+                kPartingPeriod, plan_difference(a, b), c.left, c.worst_ratio, c.worst_level);
+    std::printf("  fixed-timing solve: status %s, KKT residual %.3g, primal residual %.3g, %d levels certified, "
+                "%d level iterations, %d active-set changes; |x - x*| = %.3g, first level apart %d\n",
+                solver::to_string(rs.info.status), rs.info.kkt_residual, rs.info.primal_residual,
+                rs.info.certified_levels, rs.info.level_iterations, rs.info.active_set_changes, (xa - x_lex).norm(),
+                apart);
+    print_levels("optimum ||v_l||^2:", opt);
+    print_levels("fixed-timing plan ||v_l||^2:", fa);
+    // From the same guess, the solver stops at the planner's answer again;
+    // the cold solve of the same problem reaches the optimum.
+    solver::LexLsSolver warm(cfg.solver);
+    const solver::WarmStart ws{&shadow->warm_set(), &shadow->warm_x()};
+    const solver::Result& rw = warm.solve(fb.problem(), ws);
+    EXPECT_LE((rw.x - rs.x).norm(), kSamePlan);
+    std::printf("  the same problem from the same guess: KKT residual %.3g, |x - x*| = %.3g\n", rw.info.kkt_residual,
+                (rw.x - x_lex).norm());
+  }
+}
+
+namespace {
+
+// The first level where f and g differ by more than kSameObjective, -1 when
+// none; *sign +1 when f is the larger there.
+int first_difference(const std::vector<double>& f, const std::vector<double>& g, int* sign) {
+  bool worse = false;
+  const int l = first_level_apart(f, g, &worse);
+  *sign = l < 0 ? 0 : worse ? 1 : -1;
+  return l;
+}
+
+}  // namespace
+
+// Every period of the wall for Hierarchies 4 and 5: how far the plans are
+// apart, and for each planner (its own periods rebuilt) how far its plan is
+// from the cold optimum of its fixed-timing problem, the first level where
+// their objectives part, the cold solve's KKT residual, the null space left
+// and the worst conditioning; the QP's cold answer when it parts from it.
+TEST(SqpWall, DISABLED_PeriodByPeriod) {
   for (Strategy strategy : {Strategy::MitigationRelaxed, Strategy::CollisionFirst}) {
     const PlannerConfig cfg = tight(strategy);
     PlannerConfig sqp_cfg = cfg;
     sqp_cfg.sqp.always = true;
     Planner fixed(cfg), sqp(sqp_cfg);
-    fixed.set_goal(velocity_goal(0.5));
-    sqp.set_goal(velocity_goal(0.5));
+    fixed.set_goal(velocity_goal(kWalkSpeed));
+    sqp.set_goal(velocity_goal(kWalkSpeed));
     PeriodReplica rep_f(cfg), rep_q(cfg);
-    std::vector<Person> people = wall(4.0, 1.0);
+    std::vector<Person> people = wall_of_people(kWallX, kWallSpeed);
     RobotState s = standing_state();
     const Hierarchy h = hierarchy_of(strategy);
-    for (int k = 0; k < 40; ++k) {
-      CrowdObservation o;
-      o.seq = static_cast<std::uint64_t>(k);
-      o.stamp = s.stamp;
-      o.people = people;
+    for (int k = 0; k < kPeriods; ++k) {
+      const CrowdObservation o = observation(k, s.stamp, people);
       fixed.set_crowd(o);
       sqp.set_crowd(o);
       const Plan a = fixed.plan(s);
       const Plan b = sqp.plan(s);
-      double d = 0;
-      for (std::size_t i = 0; i < std::min(a.samples.size(), b.samples.size()); ++i)
-        d = std::max({d, (a.samples[i].com - b.samples[i].com).norm(), (a.samples[i].cop - b.samples[i].cop).norm()});
-      std::printf("%s %2d: plans %.3g m;", to_string(strategy), k, d);
+      std::printf("%s %2d: plans %.3g m;", to_string(strategy), k, plan_difference(a, b));
       for (int who = 0; who < 2; ++who) {
         PeriodReplica& rep = who == 0 ? rep_f : rep_q;
         const Plan& p = who == 0 ? a : b;
-        PeriodData& data = rep.prepare(s, o, Vec2(0.5, 0.0));
+        PeriodData& data = rep.prepare(s, o, Vec2(kWalkSpeed, 0.0));
         ProblemBuilder fb(cfg, h, rep.slots());
         fb.build(data);
         solver::LexLsSolver lex(cfg.solver);
-        const solver::Result& r = lex.solve(fb.problem());
+        const solver::Result r = lex.solve(fb.problem());
         const std::vector<double> opt = level_objective(fb.problem(), r.x);
         const Eigen::VectorXd x = builder_variables(p, cfg, fb.footstep_variables());
-        const std::vector<double> mine = level_objective(fb.problem(), x);
         int sign = 0;
-        const int l = first_difference(mine, opt, 1e-9, &sign);
+        const int l = first_difference(level_objective(fb.problem(), x), opt, &sign);
         const Conditioning cx = conditioning(fb.problem(), r.x);
-        std::printf("  %s: |x - x*| %.3g, apart at %d (%s), cold kkt %.2g, left %d, worst %.2g at %d", who == 0 ? "fixed" : "sqp",
-                    (x - r.x).norm(), l, sign > 0 ? "worse" : sign < 0 ? "better" : "-", r.info.kkt_residual, cx.left,
-                    cx.worst_ratio, cx.worst_level);
+        std::printf("  %s: |x - x*| %.3g, apart at %d (%s), cold KKT %.2g, left %d, worst %.2g at %d, edge %d",
+                    who == 0 ? "fixed" : "sqp", (x - r.x).norm(), l, sign > 0 ? "worse" : sign < 0 ? "better" : "-",
+                    r.info.kkt_residual, cx.left, cx.worst_ratio, cx.worst_level, edge_level(opt));
+        SqpProblem sp(cfg, h, rep.slots());
+        Eigen::VectorXd z;
+        build_point_qp(cfg, data, sp, z);
+        const solver::Result& rq = lex.solve(sp.problem());
+        Eigen::VectorXd xq;
+        to_builder_variables(sp, cfg, rq.x, xq);
+        const std::vector<double> fq = level_objective(fb.problem(), xq);
+        if (first_difference(fq, opt, &sign) >= 0) {
+          std::printf("\n   QP cold: KKT %.2g, |xq - x*| %.3g\n", rq.info.kkt_residual, (xq - r.x).norm());
+          print_levels(" reference ||v_l||^2:", opt);
+          print_levels(" QP's answer ||v_l||^2:", fq);
+        }
         rep.published(p);
       }
       std::printf("\n");
       advance(s, a, cfg);
       for (Person& q : people) q.position += cfg.mpc.tau * q.velocity;
-    }
-  }
-}
-
-TEST(SqpWallDiagnosis, DISABLED_Dump) {
-  for (Strategy strategy : {Strategy::MitigationRelaxed, Strategy::CollisionFirst}) {
-    const PlannerConfig cfg = tight(strategy);
-    PlannerConfig sqp_cfg = cfg;
-    sqp_cfg.sqp.always = true;
-    Planner fixed(cfg), sqp(sqp_cfg);
-    fixed.set_goal(velocity_goal(0.5));
-    sqp.set_goal(velocity_goal(0.5));
-    PeriodReplica replica(cfg);
-    std::vector<Person> people = wall(4.0, 1.0);
-    RobotState s = standing_state();
-    const Hierarchy h = hierarchy_of(strategy);
-    std::unique_ptr<HierarchySolver> shadow_fixed;
-    std::unique_ptr<SqpSolver> shadow_sqp;
-    for (int k = 0; k < 40; ++k) {
-      CrowdObservation o;
-      o.seq = static_cast<std::uint64_t>(k);
-      o.stamp = s.stamp;
-      o.people = people;
-      fixed.set_crowd(o);
-      sqp.set_crowd(o);
-      PeriodData& data = replica.prepare(s, o, Vec2(0.5, 0.0));
-      const Plan a = fixed.plan(s);
-      const Plan b = sqp.plan(s);
-      if (!shadow_fixed || shadow_fixed->builder().person_slots() != replica.slots()) {
-        shadow_fixed = std::make_unique<HierarchySolver>(cfg, h, replica.slots());
-        shadow_sqp = std::make_unique<SqpSolver>(sqp_cfg, h, replica.slots());
-      }
-      const SolveClock now{s.stamp, s.stamp - s.step_elapsed};
-      PeriodData d1 = data, d2 = data;
-      const solver::Result rf = shadow_fixed->solve(d1, cfg.mpc.horizon_samples, now);
-      shadow_fixed->remember(rf, now);
-      const WarmGuess guess = shadow_fixed->warm_guess();
-      const solver::Result rq = shadow_sqp->solve(d2, cfg.mpc.horizon_samples, now, cfg.mpc.tau);
-      shadow_sqp->remember(now);
-      double d = 0;
-      for (std::size_t i = 0; i < std::min(a.samples.size(), b.samples.size()); ++i)
-        d = std::max({d, (a.samples[i].com - b.samples[i].com).norm(), (a.samples[i].cop - b.samples[i].cop).norm()});
-      ProblemBuilder fb(cfg, h, replica.slots());
-      fb.build(data);
-      SqpProblem sp(cfg, h, replica.slots());
-      SqpBox box;
-      box.tau = {cfg.mpc.tau, cfg.mpc.tau};
-      box.theta.assign(static_cast<std::size_t>(sp.footstep_variables()), Interval{s.support.theta, s.support.theta});
-      Eigen::VectorXd z = Eigen::VectorXd::Zero(sp.num_variables());
-      z(sp.tau_var()) = cfg.mpc.tau;
-      for (int j = 1; j <= sp.footstep_variables(); ++j) z(sp.theta_var(j)) = s.support.theta;
-      sp.build(data, cfg.mpc.tau, box, z);
-      const FreeMap m = free_map(sp, cfg, z);
-      std::printf("%s period %d: plans differ by %.3g m (%s | %s)\n", to_string(strategy), k, d,
-                  to_string(a.status), to_string(b.status));
-      for (int l = 0; l < static_cast<int>(fb.problem().levels.size()); ++l) {
-        const LevelDifference ld = compare_level(fb, sp, m, l);
-        if (ld.same()) continue;
-        std::printf("  level %d: terms %d | %d, only fixed %zu, only sqp %zu, weight ratio %.6g..%.6g, consts %d\n", l,
-                    ld.terms_fixed, ld.terms_sqp, ld.only_fixed.size(), ld.only_sqp.size(), ld.min_ratio, ld.max_ratio,
-                    ld.constant_violations);
-        for (std::size_t t = 0; t < std::min<std::size_t>(ld.only_fixed.size(), 4); ++t)
-          std::printf("    fixed: %s\n", describe(ld.only_fixed[t]).c_str());
-        for (std::size_t t = 0; t < std::min<std::size_t>(ld.only_sqp.size(), 4); ++t)
-          std::printf("    sqp:   %s\n", describe(ld.only_sqp[t]).c_str());
-        if (ld.max_ratio > ld.min_ratio * (1 + kSameWeight))
-          std::printf("    ratio min at %s, max at %s\n", describe(ld.min_ratio_term).c_str(),
-                      describe(ld.max_ratio_term).c_str());
-      }
-      if (d > 1e-7) {
-        const int J = fb.footstep_variables();
-        solver::Settings st = cfg.solver;
-        std::vector<std::pair<std::string, Eigen::VectorXd>> answers;
-        answers.push_back({"fixed planner", builder_variables(a, cfg, J)});
-        answers.push_back({"sqp planner", builder_variables(b, cfg, J)});
-        answers.push_back({"fixed shadow", rf.x});
-        answers.push_back({"sqp shadow", rq.x});
-        std::printf("  fixed shadow: guess %d, certified %d, level iterations %d, changes %d, kkt %.3g, primal %.3g\n",
-                    static_cast<int>(guess), rf.info.certified_levels, rf.info.level_iterations,
-                    rf.info.active_set_changes, rf.info.kkt_residual, rf.info.primal_residual);
-        std::printf("  planner stats: periodic %u certified %u wrong rows %u\n", a.stats.periodic_guesses,
-                    a.stats.periodic_certified, a.stats.guess_wrong_rows);
-        solver::LexLsSolver lex(st);
-        answers.push_back({"fixed cold lexls", lex.solve(fb.problem()).x});
-        Eigen::VectorXd x;
-        to_builder_variables(sp, cfg, lex.solve(sp.problem()).x, x);
-        answers.push_back({"sqp cold lexls", x});
-        solver::CascadeSolver cas(st);
-        answers.push_back({"fixed cold cascade", cas.solve(fb.problem()).x});
-        to_builder_variables(sp, cfg, cas.solve(sp.problem()).x, x);
-        answers.push_back({"sqp cold cascade", x});
-        for (const auto& [name, xa] : answers) {
-          const std::vector<double> f = level_objective(fb.problem(), xa);
-          std::printf("  %-20s |x - x_fixed| %.3g, levels:", name.c_str(), (xa - answers[0].second).norm());
-          for (double v : f) std::printf(" %.10g", v);
-          std::printf("\n");
-        }
-      }
-      replica.published(a);
-      advance(s, a, cfg);
-      for (Person& p : people) p.position += cfg.mpc.tau * p.velocity;
     }
   }
 }
