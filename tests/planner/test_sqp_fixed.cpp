@@ -3,7 +3,10 @@
 // of the feet, a pinned tau and pinned yaws): two planners, one forced onto
 // the nonlinear formulation (sqp.always), answer the same states of a closed
 // loop with the same plans, period for period, for every strategy, walking
-// alone and among people.
+// alone and among people. Facing a wall of people, where Hierarchies 4 and
+// 5 relax the robot's rows, plans that differ are explained by a referee
+// (problem_compare.hpp): both formulations' problems of each period are
+// compared term by term and solved cold.
 #include "closed_loop.hpp"
 #include "problem_compare.hpp"
 
@@ -18,7 +21,6 @@ using namespace safewalk::planner::test;
 namespace {
 
 constexpr double kSameTolerance = 1e-7;  // m (and m/s, m/s^2): "the same plan"
-constexpr double kWallFootTolerance = 0.05;  // m: the last footstep facing the wall of people (below)
 // m: the deferrable stop's samples facing the wall of people (below)
 constexpr double kWallDeferrableTolerance = 5e-3;
 constexpr Strategy kAll[] = {Strategy::EmergencyStop, Strategy::DeferrableStop, Strategy::Mitigation,
@@ -73,7 +75,8 @@ struct Scenario {
   // places (weight 0.1) by up to 4 mm among people, in either direction (a
   // cold solve of the fixed-timing problem sides with one or the other).
   double tolerance = 1e-12;
-  // Footsteps: as the samples, but facing a wall of people (below).
+  // Footsteps: as the samples (the deferrable stop's facing a wall of
+  // people too, below).
   double foot_tolerance = kSameTolerance;
   // The samples: "the same plan" but for the deferrable stop facing a wall
   // of people (below).
@@ -189,6 +192,13 @@ Comparison compare(Strategy strategy, const Scenario& sc) {
                                     << " (" << j->qp_value << " against " << j->value << ", " << j->qp_distance
                                     << " apart)";
         }
+        // Equal plans of a well-determined optimum are it (the referee
+        // rebuilt the planners' periods).
+        for (const Judgement* j : {&jf, &jq}) {
+          if (same && j->well_determined()) {
+            EXPECT_TRUE(j->optimal()) << to_string(strategy) << " period " << k;
+          }
+        }
         if (!same) explain(jf, jq, after_difference, k, c);
         after_difference = !same;
       }
@@ -234,30 +244,31 @@ TEST(SqpAtZeroWidth, InACrowdGivesTheFixedTimingPlans) {
   }
 }
 
-// The last footstep of a mitigation plan facing the wall (placed by the
-// CoP-centring objective alone, its CoP samples at rest) differs by up to
-// 3.7 cm between the two solves on some periods, as at the shipped
-// tolerances elsewhere; the samples the robot follows agree to 1e-7.
 // The deferrable stop's shortened horizons facing the wall (periods 25-40:
 // 11 samples and fewer) have an optimum that even at tolerances of 1e-12
 // is decided by round-off, a row or a multiplier at the tolerance: the
 // same solver with its identification phase's Hessian factored at every
 // Newton step instead of updated, arithmetic otherwise unchanged, moves
 // those plans by 2.8 mm, from the first jerk on (decisions.md, "Solver").
-// Its samples are compared to kWallDeferrableTolerance, every other
-// strategy's to 1e-7; its status, sample and footstep counts and collision
-// delays must still agree period for period.
-// Hierarchies 4 and 5 relax the robot's rows facing the wall; their plans
-// are refereed (Scenario::refereed, explain() above).
+// Its samples and footsteps are compared to kWallDeferrableTolerance, every
+// other strategy's to 1e-7; its status, sample and footstep counts and
+// collision delays must still agree period for period.
+// Hierarchies 4 and 5 relax the robot's rows facing the wall. Their plans
+// are refereed (Scenario::refereed, explain() above): mitigation_relaxed's
+// agree to 1e-7 on every period but 36, where the fixed-timing planner's
+// warm-started solve stops short of the unique, well-conditioned optimum
+// that the nonlinear formulation's plan is (test_sqp_wall.cpp);
+// collision-first's agree on periods 0-30 and part from 31 on, where a
+// level is at the edge of its feasibility (held exactly by one solve,
+// violated by round-off in the other, which fixes that violation for the
+// later levels) or the cold reference solve breaks down (periods 35, 36).
 TEST(SqpAtZeroWidth, FacingAWallOfPeopleGivesTheFixedTimingPlans) {
   for (Strategy s : kAll) {
     Scenario sc;
     sc.crowd = wall_of_people(4.0, 1.0);
     sc.periods = 40;
-    const bool relaxed = s == Strategy::MitigationRelaxed || s == Strategy::CollisionFirst;
-    sc.refereed = relaxed;
-    sc.foot_tolerance = relaxed ? kSameTolerance : kWallFootTolerance;
-    if (s == Strategy::DeferrableStop) sc.sample_tolerance = kWallDeferrableTolerance;
+    sc.refereed = s == Strategy::MitigationRelaxed || s == Strategy::CollisionFirst;
+    if (s == Strategy::DeferrableStop) sc.sample_tolerance = sc.foot_tolerance = kWallDeferrableTolerance;
     const Comparison c = compare(s, sc);
     EXPECT_GT(c.with_people, 0);
     print("wall of people", s, c);
