@@ -318,6 +318,7 @@ class PeriodReplica {
   /// The plan the planner published for the period.
   void published(const Plan& p) { previous_.keep(p); }
   int slots() const { return crowd_.capacity(); }
+  const PeriodData& data() const { return data_; }
 
  private:
   PlannerConfig cfg_;
@@ -393,9 +394,20 @@ class Referee {
  public:
   Referee(const PlannerConfig& cfg, Strategy s) : cfg_(cfg), hierarchy_(hierarchy_of(s)), replica_(cfg) {}
 
-  Judgement judge(const RobotState& s, const CrowdObservation& o, const Vec2& v, const Plan& p) {
+  /// The plan `p` of state s: its period rebuilt (the observation o, the
+  /// reference v), its problems (over the plan's horizon: the deferrable
+  /// stop's may be shorter) compared and solved. A plan that is no solve
+  /// of the period (an emergency: the last safe plan followed, a hold or a
+  /// stopping plan) is not judged (*judged false), its period rebuilt.
+  Judgement judge(const RobotState& s, const CrowdObservation& o, const Vec2& v, const Plan& p, bool* judged) {
     Judgement j;
     PeriodData& data = replica_.prepare(s, o, v);
+    *judged = p.status != PlanStatus::EmergencyStop && !p.samples.empty();
+    if (!*judged) {
+      replica_.published(p);
+      return j;
+    }
+    data.active_horizon = static_cast<int>(p.samples.size()) - 1;
     Hierarchy h = hierarchy_;
     if (h == Hierarchy::TimeMitigation && !data.anyone_in_view()) h = Hierarchy::Plain;
     ProblemBuilder fb(cfg_, h, replica_.slots());
@@ -457,6 +469,27 @@ class Referee {
   Hierarchy hierarchy_;
   PeriodReplica replica_;
   solver::LexLsSolver cold_{cfg_.solver};
+
+ public:
+  /// The last period rebuilt.
+  const PeriodData& data() const { return replica_.data(); }
 };
+
+constexpr double kSameData = 1e-9;  // m (and unit normals): two periods' data this close are the same
+
+/// How far apart two periods' data are: the people's positions and
+/// linearization normals (m, and unit vectors), the initial states.
+inline double data_difference(const PeriodData& a, const PeriodData& b) {
+  double d = std::max((a.x0x - b.x0x).cwiseAbs().maxCoeff(), (a.x0y - b.x0y).cwiseAbs().maxCoeff());
+  for (std::size_t k = 0; k < std::min(a.people.size(), b.people.size()); ++k) {
+    const PredictedPerson &p = a.people[k], &q = b.people[k];
+    if (p.active != q.active) return solver::kInfinity;
+    if (!p.active) continue;
+    d = std::max(d, (p.position - q.position).norm());
+    for (std::size_t i = 1; i < std::min(p.normals.size(), q.normals.size()); ++i)
+      d = std::max(d, (p.normals[i] - q.normals[i]).norm());
+  }
+  return d;
+}
 
 }  // namespace safewalk::planner::test

@@ -21,8 +21,6 @@ using namespace safewalk::planner::test;
 namespace {
 
 constexpr double kSameTolerance = 1e-7;  // m (and m/s, m/s^2): "the same plan"
-// m: the deferrable stop's samples facing the wall of people (below)
-constexpr double kWallDeferrableTolerance = 5e-3;
 constexpr Strategy kAll[] = {Strategy::EmergencyStop, Strategy::DeferrableStop, Strategy::Mitigation,
                              Strategy::MitigationRelaxed, Strategy::CollisionFirst};
 
@@ -36,9 +34,13 @@ struct Comparison {
   int stopped_short = 0;  // one plan is its problem's optimum, the other lexicographically worse
   int round_off = 0;      // the optimum is not well determined (ill-conditioned, not unique, no reference)
   int parted = 0;         // both plans are their own problem's optimum, after plans that differed
+  int normals_tie = 0;    // both plans are their own problem's optimum, the normals apart after equal plans
+  int followed = 0;       // emergencies following last safe plans that differed
   int first_round_off = -1;
-  int well_determined = 0;  // judgements (two per period) of a well-determined optimum
+  int judged = 0;           // refereed periods whose plans are solves of the period (no emergency)
+  int well_determined = 0;  // judgements (two per judged period) of a well-determined optimum
   std::string stopped;      // which plan stopped short, where
+  std::string ties;         // the periods of normals_tie
 };
 
 double sample_difference(const Plan& a, const Plan& b) {
@@ -91,23 +93,33 @@ struct Scenario {
 // - one is the optimum of its fixed-timing problem (a cold solve) and the
 //   other lexicographically worse: the other's warm-started solve stopped
 //   short of the optimum;
-// - the optimum is not well determined (a level's held rows in the null
-//   space of the earlier levels' have sigma_min / sigma_max below
-//   kIllConditioned, or a null space is left, or the cold solve is no
-//   reference): which answer the solver finds is decided by round-off;
-// - both are their own problem's optimum after a period whose plans
-//   differed: the problems differ (the normals follow each one's last plan).
+// - the optimum is not well determined (a null space left, a level's held
+//   rows in the null space of the earlier levels' with sigma_min /
+//   sigma_max below kIllConditioned, a level at the edge of its
+//   feasibility, or a cold solve that is no reference): which answer the
+//   solver finds is decided by round-off;
+// - both are their own problem's optimum, and the problems differ: after a
+//   period whose plans differed (the normals follow each planner's last
+//   plan), or, after equal plans, because the period's data differ (the
+//   linearization normals: crowd_prediction.cpp takes the last plan's CoM
+//   when it is at least D from the person, which a plan touching the disc
+//   is to round-off, 1e-16 m either side).
 // Anything else fails: a plan better than its problem's optimum, or two
-// optima of a well-determined problem after equal plans.
-void explain(const Judgement& jf, const Judgement& jq, bool after_difference, int k, Comparison& c) {
+// optima of one well-determined problem.
+void explain(const Judgement& jf, const Judgement& jq, bool after_difference, bool data_apart, int k,
+             Comparison& c) {
   if (!jf.well_determined() || !jq.well_determined()) {
     ++c.round_off;
     if (c.first_round_off < 0) c.first_round_off = k;
     return;
   }
   if (jf.optimal() && jq.optimal()) {
-    EXPECT_TRUE(after_difference) << "period " << k << ": both plans optimal, a well-determined optimum";
-    ++c.parted;
+    EXPECT_TRUE(after_difference || data_apart) << "period " << k << ": both plans optimal, one well-determined optimum";
+    if (after_difference) ++c.parted;
+    else {
+      ++c.normals_tie;
+      c.ties += " " + std::to_string(k);
+    }
     return;
   }
   EXPECT_NE(jf.optimal(), jq.optimal()) << "period " << k << ": neither plan is its problem's optimum";
@@ -141,7 +153,7 @@ Comparison compare(Strategy strategy, const Scenario& sc) {
   EXPECT_TRUE(!sc.refereed || sc.stop_at < 0);  // the referee's periods have a velocity goal
   Comparison c;
   Referee referee_fixed(fixed_cfg, strategy), referee_sqp(fixed_cfg, strategy);
-  bool after_difference = false;
+  bool after_difference = false, ever_apart = false;
   for (int k = 0; k < sc.periods; ++k) {
     if (k == sc.stop_at) {
       WalkGoal g;
@@ -176,30 +188,41 @@ Comparison compare(Strategy strategy, const Scenario& sc) {
         o.seq = static_cast<std::uint64_t>(k);
         o.stamp = s.stamp;
         o.people = people;
-        const Judgement jf = referee_fixed.judge(s, o, Vec2(sc.vx, 0.0), a);
-        const Judgement jq = referee_sqp.judge(s, o, Vec2(sc.vx, 0.0), b);
-        EXPECT_TRUE(jf.same_problem) << to_string(strategy) << " period " << k << ", the fixed-timing planner's: "
-                                     << jf.difference;
-        EXPECT_TRUE(jq.same_problem) << to_string(strategy) << " period " << k << ", the nonlinear formulation's: "
-                                     << jq.difference;
-        // Solved cold, the two formulations' problems have the same
-        // lexicographic optimum wherever it is well determined.
-        for (const Judgement* j : {&jf, &jq}) {
-          if (!j->well_determined()) continue;
-          ++c.well_determined;
-          EXPECT_LT(j->qp_apart, 0) << to_string(strategy) << " period " << k
-                                    << ": the QP's cold optimum is not the fixed-timing problem's at level " << j->qp_apart
-                                    << " (" << j->qp_value << " against " << j->value << ", " << j->qp_distance
-                                    << " apart)";
-        }
-        // Equal plans of a well-determined optimum are it (the referee
-        // rebuilt the planners' periods).
-        for (const Judgement* j : {&jf, &jq}) {
-          if (same && j->well_determined()) {
-            EXPECT_TRUE(j->optimal()) << to_string(strategy) << " period " << k;
+        bool judged_f = false, judged_q = false;
+        const Judgement jf = referee_fixed.judge(s, o, Vec2(sc.vx, 0.0), a, &judged_f);
+        const Judgement jq = referee_sqp.judge(s, o, Vec2(sc.vx, 0.0), b, &judged_q);
+        EXPECT_EQ(judged_f, judged_q) << "period " << k;
+        const bool data_apart = data_difference(referee_fixed.data(), referee_sqp.data()) > kSameData;
+        if (!judged_f || !judged_q) {
+          // An emergency: its plan is the last safe one's rest (or a hold, a stop).
+          EXPECT_TRUE(same || ever_apart) << "period " << k << ": an emergency plan apart after equal plans";
+          if (!same) ++c.followed;
+        } else {
+          EXPECT_TRUE(jf.same_problem) << to_string(strategy) << " period " << k << ", the fixed-timing planner's: "
+                                       << jf.difference;
+          EXPECT_TRUE(jq.same_problem) << to_string(strategy) << " period " << k << ", the nonlinear formulation's: "
+                                       << jq.difference;
+          // Solved cold, the two formulations' problems have the same
+          // lexicographic optimum wherever it is well determined.
+          for (const Judgement* j : {&jf, &jq}) {
+            if (!j->well_determined()) continue;
+            ++c.well_determined;
+            EXPECT_LT(j->qp_apart, 0) << to_string(strategy) << " period " << k
+                                      << ": the QP's cold optimum is not the fixed-timing problem's at level "
+                                      << j->qp_apart << " (" << j->qp_value << " against " << j->value << ", "
+                                      << j->qp_distance << " apart)";
           }
+          // Equal plans of a well-determined optimum are it (the referee
+          // rebuilt the planners' periods).
+          for (const Judgement* j : {&jf, &jq}) {
+            if (same && j->well_determined()) {
+              EXPECT_TRUE(j->optimal()) << to_string(strategy) << " period " << k;
+            }
+          }
+          if (!same) explain(jf, jq, after_difference, data_apart, k, c);
+          ++c.judged;
         }
-        if (!same) explain(jf, jq, after_difference, k, c);
+        ever_apart = ever_apart || !same;
         after_difference = !same;
       }
     }
@@ -212,11 +235,12 @@ Comparison compare(Strategy strategy, const Scenario& sc) {
 void print(const char* what, Strategy s, const Comparison& c) {
   std::printf("%-20s %-20s %3d periods (%3d planned, %3d among people), worst difference %.3g m (feet %.3g m)\n",
               to_string(s), what, c.periods, c.planned, c.with_people, c.worst, c.worst_foot);
-  if (c.stopped_short + c.round_off + c.parted > 0)
-    std::printf("%-20s %-20s plans apart: %d stopped short, %d decided by round-off (first: period %d), %d parted; "
-                "%d of %d optima well determined\n",
-                to_string(s), what, c.stopped_short, c.round_off, c.first_round_off, c.parted, c.well_determined,
-                2 * c.planned);
+  if (c.judged > 0)
+    std::printf("%-20s %-20s plans apart: %d stopped short, %d decided by round-off (first: period %d), %d normals "
+                "apart at a tie (periods%s), %d parted, %d emergencies following them; %d of %d optima well "
+                "determined\n",
+                to_string(s), what, c.stopped_short, c.round_off, c.first_round_off, c.normals_tie, c.ties.c_str(),
+                c.parted, c.followed, c.well_determined, 2 * c.judged);
   if (!c.stopped.empty()) std::printf("%-20s %-20s stopped short:%s\n", to_string(s), what, c.stopped.c_str());
 }
 
@@ -244,31 +268,27 @@ TEST(SqpAtZeroWidth, InACrowdGivesTheFixedTimingPlans) {
   }
 }
 
-// The deferrable stop's shortened horizons facing the wall (periods 25-40:
-// 11 samples and fewer) have an optimum that even at tolerances of 1e-12
-// is decided by round-off, a row or a multiplier at the tolerance: the
-// same solver with its identification phase's Hessian factored at every
-// Newton step instead of updated, arithmetic otherwise unchanged, moves
-// those plans by 2.8 mm, from the first jerk on (decisions.md, "Solver").
-// Its samples and footsteps are compared to kWallDeferrableTolerance, every
-// other strategy's to 1e-7; its status, sample and footstep counts and
-// collision delays must still agree period for period.
-// Hierarchies 4 and 5 relax the robot's rows facing the wall. Their plans
-// are refereed (Scenario::refereed, explain() above): mitigation_relaxed's
-// agree to 1e-7 on every period but 36, where the fixed-timing planner's
-// warm-started solve stops short of the unique, well-conditioned optimum
-// that the nonlinear formulation's plan is (test_sqp_wall.cpp);
-// collision-first's agree on periods 0-30 and part from 31 on, where a
-// level is at the edge of its feasibility (held exactly by one solve,
-// violated by round-off in the other, which fixes that violation for the
-// later levels) or the cold reference solve breaks down (periods 35, 36).
+// Facing the wall every strategy's plans are refereed (Scenario::refereed,
+// explain() above), samples and footsteps at 1e-7. The deferrable stop's
+// shortened horizons part by 2.6 mm on periods 25, 26 and 28: the two
+// periods' normals differ by 0.03 (person 4 at sample 11 of period 25 is
+// D from the last plan's CoM to 2e-16 m, on one side in one planner's
+// last plan and on the other in the other's), each plan is the unique
+// optimum of its own problem; the emergencies after them follow last
+// plans that differ. mitigation_relaxed's plans agree to 1e-7 on every
+// period but 36, where the fixed-timing planner's warm-started solve
+// stops short of the unique, well-conditioned optimum that the nonlinear
+// formulation's plan is (test_sqp_wall.cpp); collision-first's agree on
+// periods 0-30 and part from 31 on, where a level is at the edge of its
+// feasibility (held exactly by one solve, violated by round-off in the
+// other, which fixes that violation for the later levels) or the cold
+// reference solve breaks down (periods 35, 36).
 TEST(SqpAtZeroWidth, FacingAWallOfPeopleGivesTheFixedTimingPlans) {
   for (Strategy s : kAll) {
     Scenario sc;
     sc.crowd = wall_of_people(4.0, 1.0);
     sc.periods = 40;
-    sc.refereed = s == Strategy::MitigationRelaxed || s == Strategy::CollisionFirst;
-    if (s == Strategy::DeferrableStop) sc.sample_tolerance = sc.foot_tolerance = kWallDeferrableTolerance;
+    sc.refereed = true;
     const Comparison c = compare(s, sc);
     EXPECT_GT(c.with_people, 0);
     print("wall of people", s, c);
