@@ -90,44 +90,50 @@ struct Scenario {
 
 // Why the two planners' plans of a period differ (Scenario::refereed), from
 // the referee's judgements of each (its own period's problems rebuilt):
-// - one is the optimum of its fixed-timing problem (a cold solve) and the
-//   other lexicographically worse: the other's warm-started solve stopped
-//   short of the optimum;
-// - the optimum is not well determined (a null space left, a level's held
-//   rows in the null space of the earlier levels' with sigma_min /
-//   sigma_max below kIllConditioned, a level at the edge of its
-//   feasibility, or a cold solve that is no reference): which answer the
-//   solver finds is decided by round-off;
-// - both are their own problem's optimum, and the problems differ: after a
+// - the two periods' data differ (the linearization normals): after a
 //   period whose plans differed (the normals follow each planner's last
-//   plan), or, after equal plans, because the period's data differ (the
-//   linearization normals: crowd_prediction.cpp takes the last plan's CoM
-//   when it is at least D from the person, which a plan touching the disc
-//   is to round-off, 1e-16 m either side).
-// Anything else fails: a plan better than its problem's optimum, or two
-// optima of one well-determined problem.
+//   plan: "parted"), or after equal plans ("a tie": crowd_prediction.cpp
+//   takes the last plan's CoM for the normal when it is at least D from the
+//   person, which a plan touching the disc is to round-off, 1e-16 m either
+//   side); each plan must then be its own problem's optimum wherever that
+//   is well determined (or lexicographically worse: stopped short);
+// - the same data, one plan the optimum of the fixed-timing problem (a cold
+//   solve) and the other lexicographically worse: the other's
+//   warm-started solve stopped short of the optimum;
+// - the same data, an optimum that is not well determined (a null space
+//   left, a level's held rows in the null space of the earlier levels'
+//   with sigma_min / sigma_max below kIllConditioned, a level at the edge
+//   of its feasibility, or a cold solve that is no reference): which
+//   answer the solver finds is decided by round-off.
+// Anything else fails: a plan better than its problem's optimum, two
+// optima of one well-determined problem, neither plan its optimum.
 void explain(const Judgement& jf, const Judgement& jq, bool after_difference, bool data_apart, int k,
              Comparison& c) {
+  const auto stopped_short = [&](const Judgement& off, const char* which) {
+    EXPECT_TRUE(off.worse) << "period " << k << ": a plan better than its problem's optimum at level " << off.apart;
+    ++c.stopped_short;
+    c.stopped += " period " + std::to_string(k) + " (" + which + " plan, level " + std::to_string(off.apart) + ")";
+  };
+  if (data_apart) {
+    if (after_difference) {
+      ++c.parted;
+    } else {
+      ++c.normals_tie;
+      c.ties += " " + std::to_string(k);
+    }
+    if (jf.well_determined() && !jf.optimal()) stopped_short(jf, "fixed-timing");
+    if (jq.well_determined() && !jq.optimal()) stopped_short(jq, "nonlinear");
+    return;
+  }
   if (!jf.well_determined() || !jq.well_determined()) {
     ++c.round_off;
     if (c.first_round_off < 0) c.first_round_off = k;
     return;
   }
-  if (jf.optimal() && jq.optimal()) {
-    EXPECT_TRUE(after_difference || data_apart) << "period " << k << ": both plans optimal, one well-determined optimum";
-    if (after_difference) ++c.parted;
-    else {
-      ++c.normals_tie;
-      c.ties += " " + std::to_string(k);
-    }
-    return;
-  }
-  EXPECT_NE(jf.optimal(), jq.optimal()) << "period " << k << ": neither plan is its problem's optimum";
-  const Judgement& off = jf.optimal() ? jq : jf;
-  EXPECT_TRUE(off.worse) << "period " << k << ": a plan better than its problem's optimum at level " << off.apart;
-  ++c.stopped_short;
-  c.stopped += " period " + std::to_string(k) + " (" + (jf.optimal() ? "nonlinear" : "fixed-timing") +
-               " plan, level " + std::to_string(off.apart) + ")";
+  EXPECT_FALSE(jf.optimal() && jq.optimal()) << "period " << k << ": two optima of one well-determined problem";
+  EXPECT_TRUE(jf.optimal() || jq.optimal()) << "period " << k << ": neither plan is its problem's optimum";
+  if (!jf.optimal()) stopped_short(jf, "fixed-timing");
+  if (!jq.optimal()) stopped_short(jq, "nonlinear");
 }
 
 // Both planners answer the states of the first one's closed loop.
