@@ -186,7 +186,8 @@ int first_difference(const std::vector<double>& f, const std::vector<double>& g,
 }  // namespace
 
 // Every period of the wall for Hierarchies 4 and 5: how far the plans are
-// apart, and for each planner (its own periods rebuilt) how far its plan is
+// apart, how far the two planners' periods' data are (the normals), and
+// for each planner (its own periods rebuilt) how far its plan is
 // from the cold optimum of its fixed-timing problem, the first level where
 // their objectives part, the cold solve's KKT residual, the null space left
 // and the worst conditioning; the QP's cold answer when it parts from it.
@@ -209,10 +210,12 @@ TEST(SqpWall, DISABLED_PeriodByPeriod) {
       const Plan a = fixed.plan(s);
       const Plan b = sqp.plan(s);
       std::printf("%s %2d: plans %.3g m;", to_string(strategy), k, plan_difference(a, b));
+      const PeriodData* datas[2] = {nullptr, nullptr};
       for (int who = 0; who < 2; ++who) {
         PeriodReplica& rep = who == 0 ? rep_f : rep_q;
         const Plan& p = who == 0 ? a : b;
         PeriodData& data = rep.prepare(s, o, Vec2(kWalkSpeed, 0.0));
+        datas[who] = &rep.data();
         ProblemBuilder fb(cfg, h, rep.slots());
         fb.build(data);
         solver::LexLsSolver lex(cfg.solver);
@@ -239,7 +242,7 @@ TEST(SqpWall, DISABLED_PeriodByPeriod) {
         }
         rep.published(p);
       }
-      std::printf("\n");
+      std::printf("  data apart %.3g\n", data_difference(*datas[0], *datas[1]));
       advance(s, a, cfg);
       for (Person& q : people) q.position += cfg.mpc.tau * q.velocity;
     }
