@@ -6,7 +6,8 @@
 // (the accelerations and the constant parts of the feet; tau and the yaws
 // are pinned by the box), the fixed-timing jerks and feet being an affine
 // map of them (SqpProblem::fixed_timing). A level is then a sum of penalty
-// terms w^2 dist(a^T z, bound)^2, one per finite bound of a row with a
+// terms w^2 dist(a^T z, bound)^2, one per finite bound of a row (or of a
+// simple bound, a row of one variable) with a
 // unit direction a: two levels are the same lexicographic level when their
 // terms (direction, side, bound, weight) agree, up to one common factor of
 // the weights (a level scaled as a whole has the same minimizers). Terms of
@@ -147,6 +148,10 @@ inline std::vector<PenaltyTerm> fixed_terms(const ProblemBuilder& fb, const Free
     add_terms(coef, L.A.row(r).dot(m.t), L.lb(r), L.ub(r), fb.tags()[static_cast<std::size_t>(l)][static_cast<std::size_t>(r)],
               out, constants);
   }
+  // Simple bounds (the jerk bound): rows of one variable.
+  for (int j = 0; j < L.x_lb.size(); ++j)
+    add_terms(m.T.row(j).transpose(), m.t(j), L.x_lb(j), L.x_ub(j), RowTag{0, RowKind::JerkX, static_cast<std::int16_t>(j)},
+              out, constants);
   return out;
 }
 
@@ -158,6 +163,12 @@ inline std::vector<PenaltyTerm> sqp_terms(const SqpProblem& sp, const FreeMap& m
     const Eigen::VectorXd coef = L.A.row(r).head(m.free).transpose();
     const double offset = L.A.row(r).tail(L.A.cols() - m.free).dot(m.z0.tail(m.z0.size() - m.free));
     add_terms(coef, offset, L.lb(r), L.ub(r), sp.tags(l)[static_cast<std::size_t>(r)], out, constants);
+  }
+  // Simple bounds of the free variables (those of tau and the yaws pin them).
+  for (int j = 0; j < std::min<int>(static_cast<int>(L.x_lb.size()), m.free); ++j) {
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(m.free);
+    e(j) = 1.0;
+    add_terms(e, 0.0, L.x_lb(j), L.x_ub(j), RowTag{0, RowKind::JerkX, static_cast<std::int16_t>(j)}, out, constants);
   }
   return out;
 }

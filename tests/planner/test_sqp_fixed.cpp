@@ -3,10 +3,10 @@
 // of the feet, a pinned tau and pinned yaws): two planners, one forced onto
 // the nonlinear formulation (sqp.always), answer the same states of a closed
 // loop with the same plans, period for period, for every strategy, walking
-// alone and among people. Facing a wall of people, where Hierarchies 4 and
-// 5 relax the robot's rows, plans that differ are explained by a referee
-// (problem_compare.hpp): both formulations' problems of each period are
-// compared term by term and solved cold.
+// alone and among people. Among people (an oncoming crowd, a wall of
+// people) a referee (problem_compare.hpp) rebuilds each planner's periods,
+// compares both formulations' problems term by term and solves them cold:
+// plans that differ must be explained (explain() below).
 #include "closed_loop.hpp"
 #include "problem_compare.hpp"
 
@@ -268,6 +268,7 @@ TEST(SqpAtZeroWidth, InACrowdGivesTheFixedTimingPlans) {
     sc.crowd = oncoming_crowd(16, 3);
     sc.position_uncertainty = 0.1;
     sc.velocity_uncertainty = 0.1;
+    sc.refereed = true;
     const Comparison c = compare(s, sc);
     EXPECT_GT(c.with_people, 0);
     print("oncoming crowd", s, c);
@@ -308,6 +309,7 @@ TEST(SqpAtZeroWidth, SplitUncertaintyAndJerkBoundGiveTheFixedTimingPlans) {
   sc.velocity_uncertainty = 0.1;
   sc.split_uncertainty = true;
   sc.max_jerk = 30.0;
+  sc.refereed = true;
   const Comparison c = compare(Strategy::Mitigation, sc);
   EXPECT_GT(c.with_people, 0);
   print("split, jerk bound", Strategy::Mitigation, c);
