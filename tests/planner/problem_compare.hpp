@@ -1,6 +1,10 @@
 // The fixed-timing problem (ProblemBuilder) and the nonlinear MPC's QP on a
-// point box (SqpProblem) compared as lexicographic problems, and the data of
-// a fixed-timing planner's period rebuilt outside the planner.
+// point box (SqpProblem) compared as lexicographic problems; a planner's
+// periods rebuilt outside it (PeriodReplica); and a referee of its plans
+// (Referee): the period's two problems compared, the fixed-timing one and
+// the QP solved cold, the plan's lexicographic objective against the cold
+// optimum's, and how well that optimum is determined (Conditioning,
+// edge_level).
 //
 // Comparison: every row of both is written in the free variables of the QP
 // (the accelerations and the constant parts of the feet; tau and the yaws
@@ -23,6 +27,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -211,6 +216,20 @@ inline std::string describe(const PenaltyTerm& t) {
   return o.str();
 }
 
+/// The QP of the nonlinear formulation on the point box of `cfg` (tau,
+/// every yaw at the support foot's: the box of a zero width) built for
+/// `data` into sp; z is its point.
+inline void build_point_qp(const PlannerConfig& cfg, const PeriodData& data, SqpProblem& sp, Eigen::VectorXd& z) {
+  SqpBox box;
+  box.tau = {cfg.mpc.tau, cfg.mpc.tau};
+  const double yaw = data.support.theta;
+  box.theta.assign(static_cast<std::size_t>(sp.footstep_variables()), Interval{yaw, yaw});
+  z = Eigen::VectorXd::Zero(sp.num_variables());
+  z(sp.tau_var()) = cfg.mpc.tau;
+  for (int j = 1; j <= sp.footstep_variables(); ++j) z(sp.theta_var(j)) = yaw;
+  sp.build(data, cfg.mpc.tau, box, z);
+}
+
 /// A plan's answer in ProblemBuilder's (scaled) variables: its jerks over
 /// the horizon and its footsteps 1..J (0 for the feet it has not).
 inline Eigen::VectorXd builder_variables(const Plan& p, const PlannerConfig& cfg, int J) {
@@ -238,14 +257,12 @@ constexpr double kRankTolerance = 1e-10;   // singular values below this times t
 /// How well the lexicographic optimum x of `problem` is determined, level
 /// by level: level l minimizes its violation in the null space Z_l of the
 /// rows the earlier levels hold at x (at a bound or violated: their values
-/// are fixed for the later levels). The rows level l holds at x, in Z_l,
-/// have singular values sigma; the smallest over the largest is how much a
-/// change of the level's data moves the answer (relatively) in that space.
-/// A level with null(Z_l) of its held rows' rank smaller than dim Z_l
-/// leaves the rest to the next levels; the optimum is unique when the last
-/// level leaves nothing.
+/// are fixed for the later levels). The rows level l holds at x, written in
+/// Z_l, have singular values sigma; sigma_min / sigma_max (of the nonzero
+/// ones) bounds how much a relative change of the level's data moves the
+/// answer in that space. Z_{l+1} is what they leave of Z_l; the optimum is
+/// unique when the last level leaves nothing.
 struct Conditioning {
-  std::vector<int> entering;     // dim Z_l per level
   std::vector<double> ratio;     // sigma_min / sigma_max of level l's held rows in Z_l (1 when none)
   int left = 0;                  // dim of the null space after the last level
   int worst_level = -1;          // the level of the smallest ratio
@@ -273,7 +290,6 @@ inline Conditioning conditioning(const solver::Problem& problem, const Eigen::Ve
         held.push_back(e);
       }
     }
-    c.entering.push_back(static_cast<int>(Z.cols()));
     double ratio = 1.0;
     if (!held.empty() && Z.cols() > 0) {
       Eigen::MatrixXd H(static_cast<Eigen::Index>(held.size()), n);
@@ -307,8 +323,8 @@ class PeriodReplica {
     data_.obstacles.assign(static_cast<std::size_t>(N + 1), SampleHalfspace{});
     crowd_.resize(0, data_);
   }
-  /// The period of state s with the observation `o` (no people: none) and
-  /// the reference velocity v on samples 1..N.
+  /// The period of state s with the observation `o` (the planner's latest)
+  /// and the reference velocity v on samples 1..N.
   PeriodData& prepare(const RobotState& s, const CrowdObservation& o, const Vec2& v) {
     const auto& m = cfg_.mpc;
     const double T = m.step_duration();
@@ -338,10 +354,6 @@ class PeriodReplica {
   PreviousPlan previous_;
   PeriodData data_;
 };
-
-}  // namespace safewalk::planner::test
-
-namespace safewalk::planner::test {
 
 constexpr double kSameObjective = 1e-7;    // relative (to 1 + the value): a level's optimum reached
 constexpr double kConverged = 1e-6;        // a cold solve with a larger KKT residual is no reference
@@ -391,7 +403,7 @@ struct Judgement {
   double qp_distance = 0.0;
   double qp_kkt = 0.0;                  // the KKT residual of its solve
   double qp_value = 0.0, value = 0.0;   // the QP's and the reference's objective at level qp_apart
-  int edge = -1;  // a level at the edge of its feasibility in the plan, the reference or the QP's answer
+  int edge = -1;  // a level at the edge of its feasibility (edge_level) in the plan, the reference or the QP's answer
   bool optimal() const { return converged && apart < 0; }
   bool well_determined() const {
     return converged && qp_kkt <= kConverged && left == 0 && ratio >= kIllConditioned && edge < 0;
@@ -404,6 +416,9 @@ struct Judgement {
 class Referee {
  public:
   Referee(const PlannerConfig& cfg, Strategy s) : cfg_(cfg), hierarchy_(hierarchy_of(s)), replica_(cfg) {}
+
+  /// The last period rebuilt.
+  const PeriodData& data() const { return replica_.data(); }
 
   /// The plan `p` of state s: its period rebuilt (the observation o, the
   /// reference v), its problems (over the plan's horizon: the deferrable
@@ -424,13 +439,8 @@ class Referee {
     ProblemBuilder fb(cfg_, h, replica_.slots());
     fb.build(data);
     SqpProblem sp(cfg_, h, replica_.slots());
-    SqpBox box;
-    box.tau = {cfg_.mpc.tau, cfg_.mpc.tau};
-    box.theta.assign(static_cast<std::size_t>(sp.footstep_variables()), Interval{s.support.theta, s.support.theta});
-    Eigen::VectorXd z = Eigen::VectorXd::Zero(sp.num_variables());
-    z(sp.tau_var()) = cfg_.mpc.tau;
-    for (int k = 1; k <= sp.footstep_variables(); ++k) z(sp.theta_var(k)) = s.support.theta;
-    sp.build(data, cfg_.mpc.tau, box, z);
+    Eigen::VectorXd z;
+    build_point_qp(cfg_, data, sp, z);
     const FreeMap m = free_map(sp, cfg_, z);
     for (int l = 0; l < static_cast<int>(fb.problem().levels.size()) && j.same_problem; ++l) {
       const LevelDifference d = compare_level(fb, sp, m, l);
@@ -480,10 +490,6 @@ class Referee {
   Hierarchy hierarchy_;
   PeriodReplica replica_;
   solver::LexLsSolver cold_{cfg_.solver};
-
- public:
-  /// The last period rebuilt.
-  const PeriodData& data() const { return replica_.data(); }
 };
 
 constexpr double kSameData = 1e-9;  // m (and unit normals): two periods' data this close are the same

@@ -55,19 +55,6 @@ double plan_difference(const Plan& a, const Plan& b) {
   return d;
 }
 
-// The QP of the nonlinear formulation on the point box of `cfg` (tau, every
-// yaw at the support foot's), built for `data`; z is its point.
-void build_point_qp(const PlannerConfig& cfg, const PeriodData& data, SqpProblem& sp, Eigen::VectorXd& z) {
-  SqpBox box;
-  box.tau = {cfg.mpc.tau, cfg.mpc.tau};
-  const double yaw = data.support.theta;
-  box.theta.assign(static_cast<std::size_t>(sp.footstep_variables()), Interval{yaw, yaw});
-  z = Eigen::VectorXd::Zero(sp.num_variables());
-  z(sp.tau_var()) = cfg.mpc.tau;
-  for (int j = 1; j <= sp.footstep_variables(); ++j) z(sp.theta_var(j)) = yaw;
-  sp.build(data, cfg.mpc.tau, box, z);
-}
-
 void print_levels(const char* name, const std::vector<double>& f) {
   std::printf("  %-28s", name);
   for (double v : f) std::printf(" %.10g", v);
