@@ -230,6 +230,23 @@ inline void build_point_qp(const PlannerConfig& cfg, const PeriodData& data, Sqp
   sp.build(data, cfg.mpc.tau, box, z);
 }
 
+/// Both formulations' problems of one period: the fixed-timing one, the QP
+/// on the point box (its point z), and the map between their variables.
+struct PeriodProblems {
+  ProblemBuilder fixed;
+  SqpProblem qp;
+  Eigen::VectorXd z;
+  FreeMap map;
+  PeriodProblems(const PlannerConfig& cfg, Hierarchy h, int slots, const PeriodData& data)
+      : fixed(cfg, h, slots), qp(cfg, h, slots) {
+    fixed.build(data);
+    build_point_qp(cfg, data, qp, z);
+    map = free_map(qp, cfg, z);
+  }
+  int levels() const { return static_cast<int>(fixed.problem().levels.size()); }
+  LevelDifference level(int l) const { return compare_level(fixed, qp, map, l); }
+};
+
 /// A plan's answer in ProblemBuilder's (scaled) variables: its jerks over
 /// the horizon and its footsteps 1..J (0 for the feet it has not).
 inline Eigen::VectorXd builder_variables(const Plan& p, const PlannerConfig& cfg, int J) {
@@ -436,14 +453,11 @@ class Referee {
     data.active_horizon = static_cast<int>(p.samples.size()) - 1;
     Hierarchy h = hierarchy_;
     if (h == Hierarchy::TimeMitigation && !data.anyone_in_view()) h = Hierarchy::Plain;
-    ProblemBuilder fb(cfg_, h, replica_.slots());
-    fb.build(data);
-    SqpProblem sp(cfg_, h, replica_.slots());
-    Eigen::VectorXd z;
-    build_point_qp(cfg_, data, sp, z);
-    const FreeMap m = free_map(sp, cfg_, z);
-    for (int l = 0; l < static_cast<int>(fb.problem().levels.size()) && j.same_problem; ++l) {
-      const LevelDifference d = compare_level(fb, sp, m, l);
+    const PeriodProblems pp(cfg_, h, replica_.slots(), data);
+    const ProblemBuilder& fb = pp.fixed;
+    const SqpProblem& sp = pp.qp;
+    for (int l = 0; l < pp.levels() && j.same_problem; ++l) {
+      const LevelDifference d = pp.level(l);
       if (d.same()) continue;
       j.same_problem = false;
       std::ostringstream w;

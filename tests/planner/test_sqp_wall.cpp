@@ -101,16 +101,10 @@ TEST(SqpWall, Hierarchy4PartsWhereTheFixedTimingSolveStopsShortOfTheUniqueOptimu
       continue;
     }
     // Period 36. The same lexicographic problem, term by term.
-    ProblemBuilder fb(cfg, h, replica.slots());
-    fb.build(data);
-    SqpProblem sp(cfg, h, replica.slots());
-    Eigen::VectorXd z;
-    build_point_qp(cfg, data, sp, z);
-    const FreeMap m = free_map(sp, cfg, z);
-    for (int l = 0; l < static_cast<int>(fb.problem().levels.size()); ++l) {
-      const LevelDifference d = compare_level(fb, sp, m, l);
-      EXPECT_TRUE(d.same()) << "level " << l;
-    }
+    const PeriodProblems pp(cfg, h, replica.slots(), data);
+    const ProblemBuilder& fb = pp.fixed;
+    const SqpProblem& sp = pp.qp;
+    for (int l = 0; l < pp.levels(); ++l) EXPECT_TRUE(pp.level(l).same()) << "level " << l;
     // Four cold solves at 1e-12: one answer.
     solver::LexLsSolver lex(cfg.solver);
     solver::CascadeSolver cascade(cfg.solver);
@@ -203,8 +197,9 @@ TEST(SqpWall, DISABLED_PeriodByPeriod) {
         const Plan& p = who == 0 ? a : b;
         PeriodData& data = rep.prepare(s, o, Vec2(kWalkSpeed, 0.0));
         datas[who] = &rep.data();
-        ProblemBuilder fb(cfg, h, rep.slots());
-        fb.build(data);
+        const PeriodProblems pp(cfg, h, rep.slots(), data);
+        const ProblemBuilder& fb = pp.fixed;
+        const SqpProblem& sp = pp.qp;
         solver::LexLsSolver lex(cfg.solver);
         const solver::Result r = lex.solve(fb.problem());
         const std::vector<double> opt = level_objective(fb.problem(), r.x);
@@ -215,9 +210,6 @@ TEST(SqpWall, DISABLED_PeriodByPeriod) {
         std::printf("  %s: |x - x*| %.3g, apart at %d (%s), cold KKT %.2g, left %d, worst %.2g at %d, edge %d",
                     who == 0 ? "fixed" : "sqp", (x - r.x).norm(), l, sign > 0 ? "worse" : sign < 0 ? "better" : "-",
                     r.info.kkt_residual, cx.left, cx.worst_ratio, cx.worst_level, edge_level(opt));
-        SqpProblem sp(cfg, h, rep.slots());
-        Eigen::VectorXd z;
-        build_point_qp(cfg, data, sp, z);
         const solver::Result& rq = lex.solve(sp.problem());
         Eigen::VectorXd xq;
         to_builder_variables(sp, cfg, rq.x, xq);
