@@ -31,10 +31,10 @@ struct Comparison {
   double worst = 0.0;       // largest difference of a sample's CoM, CoM velocity or CoP
   double worst_foot = 0.0;  // largest difference of a footstep's position
   // Scenario::refereed: the periods whose plans differ, by what explains it.
-  int stopped_short = 0;  // one plan is its problem's optimum, the other lexicographically worse
-  int round_off = 0;      // the optimum is not well determined (ill-conditioned, not unique, no reference)
-  int parted = 0;         // both plans are their own problem's optimum, after plans that differed
-  int normals_tie = 0;    // both plans are their own problem's optimum, the normals apart after equal plans
+  int stopped_short = 0;  // a plan lexicographically worse than its problem's well-determined optimum
+  int round_off = 0;      // the same data, an optimum not well determined (ill-conditioned, not unique, ...)
+  int parted = 0;         // the periods' data apart after plans that differed
+  int normals_tie = 0;    // the periods' data apart after equal plans (a tie of the normals' rule)
   int followed = 0;       // emergencies following last safe plans that differed
   int first_round_off = -1;
   int judged = 0;           // refereed periods whose plans are solves of the period (no emergency)
@@ -286,10 +286,9 @@ TEST(SqpAtZeroWidth, InACrowdGivesTheFixedTimingPlans) {
 // period but 36, where the fixed-timing planner's warm-started solve
 // stops short of the unique, well-conditioned optimum that the nonlinear
 // formulation's plan is (test_sqp_wall.cpp); collision-first's agree on
-// periods 0-30 and part from 31 on, where a level is at the edge of its
-// feasibility (held exactly by one solve, violated by round-off in the
-// other, which fixes that violation for the later levels) or the cold
-// reference solve breaks down (periods 35, 36).
+// periods 0-30 and part from 31 on, where the normals meet a tie (0.94
+// apart) and Hierarchy 5's problems, at the edge of their feasibility or
+// ill-conditioned, move their answers by metres.
 TEST(SqpAtZeroWidth, FacingAWallOfPeopleGivesTheFixedTimingPlans) {
   for (Strategy s : kAll) {
     Scenario sc;
