@@ -3,8 +3,12 @@
 // of the feet, a pinned tau and pinned yaws): two planners, one forced onto
 // the nonlinear formulation (sqp.always), answer the same states of a closed
 // loop with the same plans, period for period, for every strategy, walking
-// alone and among people.
+// alone and among people. Among people (an oncoming crowd, a wall of
+// people) a referee (problem_compare.hpp) rebuilds each planner's periods,
+// compares both formulations' problems term by term and solves them cold:
+// plans that differ must be explained (explain() below).
 #include "closed_loop.hpp"
+#include "problem_compare.hpp"
 
 #include <gtest/gtest.h>
 
@@ -17,9 +21,6 @@ using namespace safewalk::planner::test;
 namespace {
 
 constexpr double kSameTolerance = 1e-7;  // m (and m/s, m/s^2): "the same plan"
-constexpr double kWallFootTolerance = 0.05;  // m: the last footstep facing the wall of people (below)
-// m: the deferrable stop's samples facing the wall of people (below)
-constexpr double kWallDeferrableTolerance = 5e-3;
 constexpr Strategy kAll[] = {Strategy::EmergencyStop, Strategy::DeferrableStop, Strategy::Mitigation,
                              Strategy::MitigationRelaxed, Strategy::CollisionFirst};
 
@@ -29,6 +30,17 @@ struct Comparison {
   int with_people = 0;   // of them, with someone in view
   double worst = 0.0;       // largest difference of a sample's CoM, CoM velocity or CoP
   double worst_foot = 0.0;  // largest difference of a footstep's position
+  // Scenario::refereed: the periods whose plans differ, by what explains it.
+  int stopped_short = 0;  // a plan lexicographically worse than its problem's well-determined optimum
+  int round_off = 0;      // the same data, an optimum not well determined (ill-conditioned, not unique, ...)
+  int parted = 0;         // the periods' data apart after plans that differed
+  int normals_tie = 0;    // the periods' data apart after equal plans (a tie of the normals' rule)
+  int followed = 0;       // emergencies following last safe plans that differed
+  int first_round_off = -1;
+  int judged = 0;           // refereed periods whose plans are solves of the period (no emergency)
+  int well_determined = 0;  // judgements (two per judged period) of a well-determined optimum
+  std::string stopped;      // which plan stopped short, where
+  std::string ties;         // the periods of normals_tie
 };
 
 double sample_difference(const Plan& a, const Plan& b) {
@@ -65,12 +77,64 @@ struct Scenario {
   // places (weight 0.1) by up to 4 mm among people, in either direction (a
   // cold solve of the fixed-timing problem sides with one or the other).
   double tolerance = 1e-12;
-  // Footsteps: as the samples, but facing a wall of people (below).
+  // Footsteps: as the samples (the deferrable stop's facing a wall of
+  // people too, below).
   double foot_tolerance = kSameTolerance;
   // The samples: "the same plan" but for the deferrable stop facing a wall
   // of people (below).
   double sample_tolerance = kSameTolerance;
+  // Plans that differ by more than the tolerances are explained
+  // (problem_compare.hpp's Referee, below) rather than failed.
+  bool refereed = false;
 };
+
+// Why the two planners' plans of a period differ (Scenario::refereed), from
+// the referee's judgements of each (its own period's problems rebuilt):
+// - the two periods' data differ (the linearization normals): after a
+//   period whose plans differed (the normals follow each planner's last
+//   plan: "parted"), or after equal plans ("a tie": crowd_prediction.cpp
+//   takes the last plan's CoM for the normal when it is at least D from the
+//   person, which a plan touching the disc is to round-off, 1e-16 m either
+//   side); each plan must then be its own problem's optimum wherever that
+//   is well determined (or lexicographically worse: stopped short);
+// - the same data, one plan the optimum of the fixed-timing problem (a cold
+//   solve) and the other lexicographically worse: the other's
+//   warm-started solve stopped short of the optimum;
+// - the same data, an optimum that is not well determined (a null space
+//   left, a level's held rows in the null space of the earlier levels'
+//   with sigma_min / sigma_max below kIllConditioned, a level at the edge
+//   of its feasibility, or a cold solve that is no reference): which
+//   answer the solver finds is decided by round-off.
+// Anything else fails: a plan better than its problem's optimum, two
+// optima of one well-determined problem, neither plan its optimum.
+void explain(const Judgement& jf, const Judgement& jq, bool after_difference, bool data_apart, int k,
+             Comparison& c) {
+  const auto stopped_short = [&](const Judgement& off, const char* which) {
+    EXPECT_TRUE(off.worse) << "period " << k << ": a plan better than its problem's optimum at level " << off.apart;
+    ++c.stopped_short;
+    c.stopped += " period " + std::to_string(k) + " (" + which + " plan, level " + std::to_string(off.apart) + ")";
+  };
+  if (data_apart) {
+    if (after_difference) {
+      ++c.parted;
+    } else {
+      ++c.normals_tie;
+      c.ties += " " + std::to_string(k);
+    }
+    if (jf.well_determined() && !jf.optimal()) stopped_short(jf, "fixed-timing");
+    if (jq.well_determined() && !jq.optimal()) stopped_short(jq, "nonlinear");
+    return;
+  }
+  if (!jf.well_determined() || !jq.well_determined()) {
+    ++c.round_off;
+    if (c.first_round_off < 0) c.first_round_off = k;
+    return;
+  }
+  EXPECT_FALSE(jf.optimal() && jq.optimal()) << "period " << k << ": two optima of one well-determined problem";
+  EXPECT_TRUE(jf.optimal() || jq.optimal()) << "period " << k << ": neither plan is its problem's optimum";
+  if (!jf.optimal()) stopped_short(jf, "fixed-timing");
+  if (!jq.optimal()) stopped_short(jq, "nonlinear");
+}
 
 // Both planners answer the states of the first one's closed loop.
 Comparison compare(Strategy strategy, const Scenario& sc) {
@@ -92,7 +156,10 @@ Comparison compare(Strategy strategy, const Scenario& sc) {
   sqp.set_goal(velocity_goal(sc.vx));
   std::vector<Person> people = sc.crowd;
   RobotState s = standing_state();
+  EXPECT_TRUE(!sc.refereed || sc.stop_at < 0);  // the referee's periods have a velocity goal
   Comparison c;
+  Referee referee_fixed(fixed_cfg, strategy), referee_sqp(fixed_cfg, strategy);
+  bool after_difference = false, ever_apart = false;
   for (int k = 0; k < sc.periods; ++k) {
     if (k == sc.stop_at) {
       WalkGoal g;
@@ -117,8 +184,53 @@ Comparison compare(Strategy strategy, const Scenario& sc) {
       const double d = sample_difference(a, b), f = foot_difference(a, b);
       c.worst = std::max(c.worst, d);
       c.worst_foot = std::max(c.worst_foot, f);
-      EXPECT_LE(d, tolerance) << to_string(strategy) << " period " << k;
-      EXPECT_LE(f, sc.foot_tolerance) << to_string(strategy) << " period " << k;
+      const bool same = d <= tolerance && f <= sc.foot_tolerance;
+      if (!sc.refereed) {
+        EXPECT_LE(d, tolerance) << to_string(strategy) << " period " << k;
+        EXPECT_LE(f, sc.foot_tolerance) << to_string(strategy) << " period " << k;
+      }
+      if (sc.refereed) {
+        CrowdObservation o;
+        o.seq = static_cast<std::uint64_t>(k);
+        o.stamp = s.stamp;
+        o.people = people;
+        bool judged_f = false, judged_q = false;
+        const Judgement jf = referee_fixed.judge(s, o, Vec2(sc.vx, 0.0), a, &judged_f);
+        const Judgement jq = referee_sqp.judge(s, o, Vec2(sc.vx, 0.0), b, &judged_q);
+        EXPECT_EQ(judged_f, judged_q) << "period " << k;
+        const bool data_apart = data_difference(referee_fixed.data(), referee_sqp.data()) > kSameData;
+        if (!judged_f || !judged_q) {
+          // An emergency: its plan is the last safe one's rest (or a hold, a stop).
+          EXPECT_TRUE(same || ever_apart) << "period " << k << ": an emergency plan apart after equal plans";
+          if (!same) ++c.followed;
+        } else {
+          EXPECT_TRUE(jf.same_problem) << to_string(strategy) << " period " << k << ", the fixed-timing planner's: "
+                                       << jf.difference;
+          EXPECT_TRUE(jq.same_problem) << to_string(strategy) << " period " << k << ", the nonlinear formulation's: "
+                                       << jq.difference;
+          // Solved cold, the two formulations' problems have the same
+          // lexicographic optimum wherever it is well determined.
+          for (const Judgement* j : {&jf, &jq}) {
+            if (!j->well_determined()) continue;
+            ++c.well_determined;
+            EXPECT_LT(j->qp_apart, 0) << to_string(strategy) << " period " << k
+                                      << ": the QP's cold optimum is not the fixed-timing problem's at level "
+                                      << j->qp_apart << " (" << j->qp_value << " against " << j->value << ", "
+                                      << j->qp_distance << " apart)";
+          }
+          // Equal plans of a well-determined optimum are it (the referee
+          // rebuilt the planners' periods).
+          for (const Judgement* j : {&jf, &jq}) {
+            if (same && j->well_determined()) {
+              EXPECT_TRUE(j->optimal()) << to_string(strategy) << " period " << k;
+            }
+          }
+          if (!same) explain(jf, jq, after_difference, data_apart, k, c);
+          ++c.judged;
+        }
+        ever_apart = ever_apart || !same;
+        after_difference = !same;
+      }
     }
     advance(s, a, fixed_cfg);
     for (Person& p : people) p.position += fixed_cfg.mpc.tau * p.velocity;
@@ -129,21 +241,13 @@ Comparison compare(Strategy strategy, const Scenario& sc) {
 void print(const char* what, Strategy s, const Comparison& c) {
   std::printf("%-20s %-20s %3d periods (%3d planned, %3d among people), worst difference %.3g m (feet %.3g m)\n",
               to_string(s), what, c.periods, c.planned, c.with_people, c.worst, c.worst_foot);
-}
-
-// A wall of people walking at the robot: nowhere to go (alarms, emergency
-// stops, the deferrable stop's shorter horizons).
-std::vector<Person> wall_of_people(double x, double speed) {
-  std::vector<Person> out;
-  for (int k = 0; k < 9; ++k) {
-    Person p;
-    p.id = static_cast<std::uint32_t>(k);
-    p.position = Vec2(x, -4.0 + k * 1.0);
-    p.velocity = Vec2(-speed, 0.0);
-    p.radius = 0.5;
-    out.push_back(p);
-  }
-  return out;
+  if (c.judged > 0)
+    std::printf("%-20s %-20s plans apart: %d stopped short, %d decided by round-off (first: period %d), %d normals "
+                "apart at a tie (periods%s), %d parted, %d emergencies following them; %d of %d optima well "
+                "determined\n",
+                to_string(s), what, c.stopped_short, c.round_off, c.first_round_off, c.normals_tie, c.ties.c_str(),
+                c.parted, c.followed, c.well_determined, 2 * c.judged);
+  if (!c.stopped.empty()) std::printf("%-20s %-20s stopped short:%s\n", to_string(s), what, c.stopped.c_str());
 }
 
 }  // namespace
@@ -164,41 +268,33 @@ TEST(SqpAtZeroWidth, InACrowdGivesTheFixedTimingPlans) {
     sc.crowd = oncoming_crowd(16, 3);
     sc.position_uncertainty = 0.1;
     sc.velocity_uncertainty = 0.1;
+    sc.refereed = true;
     const Comparison c = compare(s, sc);
     EXPECT_GT(c.with_people, 0);
     print("oncoming crowd", s, c);
   }
 }
 
-// The last footstep of a mitigation plan facing the wall (placed by the
-// CoP-centring objective alone, its CoP samples at rest) differs by up to
-// 3.7 cm between the two solves on some periods, as at the shipped
-// tolerances elsewhere; the samples the robot follows agree to 1e-7.
-// The deferrable stop's shortened horizons facing the wall (periods 25-40:
-// 11 samples and fewer) have an optimum that even at tolerances of 1e-12
-// is decided by round-off, a row or a multiplier at the tolerance: the
-// same solver with its identification phase's Hessian factored at every
-// Newton step instead of updated, arithmetic otherwise unchanged, moves
-// those plans by 2.8 mm, from the first jerk on (decisions.md, "Solver").
-// Its samples are compared to kWallDeferrableTolerance, every other
-// strategy's to 1e-7; its status, sample and footstep counts and collision
-// delays must still agree period for period.
-// Collision-first (Hierarchy 5) is left out: facing the wall it relaxes the
-// robot's rows by metres (rest velocity violated by 0.6-4 m/s), its later
-// levels are then ill-conditioned and the two formulations' answers part by
-// up to hundreds of metres (a cold solve of the fixed-timing problem agrees
-// with neither); walking and in the oncoming crowd it is compared above.
+// Facing the wall every strategy's plans are refereed (Scenario::refereed,
+// explain() above), samples and footsteps at 1e-7. The deferrable stop's
+// shortened horizons part by 2.6 mm on periods 25, 26 and 28: the two
+// periods' normals differ by 0.03 (person 4 at sample 11 of period 25 is
+// D from the last plan's CoM to 2e-16 m, on one side in one planner's
+// last plan and on the other in the other's), each plan is the unique
+// optimum of its own problem; the emergencies after them follow last
+// plans that differ. mitigation_relaxed's plans agree to 1e-7 on every
+// period but 36, where the fixed-timing planner's warm-started solve
+// stops short of the unique, well-conditioned optimum that the nonlinear
+// formulation's plan is (test_sqp_wall.cpp); collision-first's agree on
+// periods 0-30 and part from 31 on, where the normals meet a tie (0.94
+// apart) and Hierarchy 5's problems, at the edge of their feasibility or
+// ill-conditioned, move their answers by metres.
 TEST(SqpAtZeroWidth, FacingAWallOfPeopleGivesTheFixedTimingPlans) {
   for (Strategy s : kAll) {
-    // Hierarchy 4 too (it relaxes the robot's rows facing the wall, as
-    // Hierarchy 5 above): one period of it differs by 0.30 m
-    // (docs/safe_sqp.md).
-    if (s == Strategy::CollisionFirst || s == Strategy::MitigationRelaxed) continue;
     Scenario sc;
     sc.crowd = wall_of_people(4.0, 1.0);
     sc.periods = 40;
-    sc.foot_tolerance = kWallFootTolerance;
-    if (s == Strategy::DeferrableStop) sc.sample_tolerance = kWallDeferrableTolerance;
+    sc.refereed = true;
     const Comparison c = compare(s, sc);
     EXPECT_GT(c.with_people, 0);
     print("wall of people", s, c);
@@ -212,6 +308,7 @@ TEST(SqpAtZeroWidth, SplitUncertaintyAndJerkBoundGiveTheFixedTimingPlans) {
   sc.velocity_uncertainty = 0.1;
   sc.split_uncertainty = true;
   sc.max_jerk = 30.0;
+  sc.refereed = true;
   const Comparison c = compare(Strategy::Mitigation, sc);
   EXPECT_GT(c.with_people, 0);
   print("split, jerk bound", Strategy::Mitigation, c);
