@@ -6,9 +6,10 @@
 // formulation) agree on it, and the nonlinear formulation's plan is it: the
 // fixed-timing planner's warm-started solve stops short of it.
 //
-// DISABLED_PeriodByPeriod prints every period of the scenario for
-// Hierarchies 4 and 5 (build/bin/test_planner_sqp_wall
-// --gtest_also_run_disabled_tests --gtest_filter='*PeriodByPeriod*').
+// PeriodByPeriod... prints every period of the scenario for Hierarchies 4
+// and 5 (build/bin/test_planner_sqp_wall --gtest_filter='*PeriodByPeriod*')
+// and checks that no plan is lexicographically better than a converged
+// cold solve of its period's problem.
 #include "problem_compare.hpp"
 #include "warm_start.hpp"
 
@@ -172,7 +173,7 @@ int first_difference(const std::vector<double>& f, const std::vector<double>& g,
 // from the cold optimum of its fixed-timing problem, the first level where
 // their objectives part, the cold solve's KKT residual, the null space left
 // and the worst conditioning; the QP's cold answer when it parts from it.
-TEST(SqpWall, DISABLED_PeriodByPeriod) {
+TEST(SqpWall, PeriodByPeriodNoPlanBeatsAConvergedColdOptimum) {
   for (Strategy strategy : {Strategy::MitigationRelaxed, Strategy::CollisionFirst}) {
     const PlannerConfig cfg = tight(strategy);
     PlannerConfig sqp_cfg = cfg;
@@ -207,6 +208,13 @@ TEST(SqpWall, DISABLED_PeriodByPeriod) {
         int sign = 0;
         const int l = first_difference(level_objective(fb.problem(), x), opt, &sign);
         const Conditioning cx = conditioning(fb.problem(), r.x);
+        // A converged cold solve is the lexicographic optimum: no plan is
+        // lexicographically better than it (it can be worse: a warm solve
+        // that stopped short).
+        if (r.info.status == solver::Status::Solved && r.info.kkt_residual <= kConverged) {
+          EXPECT_FALSE(l >= 0 && sign < 0) << to_string(strategy) << " period " << k << (who == 0 ? " fixed" : " sqp")
+                                           << ": the plan beats the cold optimum at level " << l;
+        }
         std::printf("  %s: |x - x*| %.3g, apart at %d (%s), cold KKT %.2g, left %d, worst %.2g at %d, edge %d",
                     who == 0 ? "fixed" : "sqp", (x - r.x).norm(), l, sign > 0 ? "worse" : sign < 0 ? "better" : "-",
                     r.info.kkt_residual, cx.left, cx.worst_ratio, cx.worst_level, edge_level(opt));
