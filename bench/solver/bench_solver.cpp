@@ -12,7 +12,9 @@
 //   *_exact_guess : warm-started from the problem's own answer (the floor of
 //                   a warm solve, whatever the guessing)
 // --no_residuals: Settings::compute_residuals off (Info's residuals not computed).
-// --dump_answers FILE: every solve's answer written out (see dump_answers), nothing timed.
+// --dump_answers FILE: every solve's answer written out (see dump_answers), nothing timed;
+//   with --identification_levels K, by solvers with Settings::identification_levels = K.
+// *_phase: the 20-level families with the identification phase on every level.
 // At the end, one line per family:
 //   <family>: <median solver time> vs Ipopt <median Ipopt time>: <ratio>x
 #include "safewalk/solver/lexls.hpp"
@@ -24,8 +26,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace sw = safewalk::solver;
@@ -51,7 +55,13 @@ std::vector<Sample> record(Family f) {
   o.hierarchy_of_time = f == Family::Hierarchy20;
   if (f == Family::Walking) o.people = 0;
   sw::testing::WalkingMpc mpc(o);
-  sw::LexLsSolver solver;
+  // The 20-level closed loop is recorded by the cascade alone (no
+  // identification phase): its degenerate optima make the loop's answers
+  // depend on the solver's path, and the family stays the same problems
+  // whatever the phase does.
+  sw::Settings settings;
+  if (f == Family::Hierarchy20) settings.identification_weight = 0.0;
+  sw::LexLsSolver solver(settings);
   std::vector<Sample> out;
   Eigen::VectorXd xg;
   sw::ActiveSet ag;
@@ -92,10 +102,17 @@ enum class Start { Cold, Shifted, Exact };
 // off, to measure what Info's residuals cost).
 bool g_compute_residuals = true;
 
-void BM_LexLs(benchmark::State& state, Family fam, Start start, const std::string& name, bool identification) {
+// Settings::identification_levels of the *_phase families (the identification
+// phase on every level of the hierarchy of time), and of the others.
+constexpr int kPhaseLevels = 64;
+const int kDefaultLevels = sw::Settings{}.identification_levels;
+
+void BM_LexLs(benchmark::State& state, Family fam, Start start, const std::string& name, bool identification,
+              int identification_levels) {
   const auto& samples = family(fam);
   sw::Settings settings;
   if (!identification) settings.identification_weight = 0.0;
+  settings.identification_levels = identification_levels;
   settings.compute_residuals = g_compute_residuals;
   sw::LexLsSolver solver(settings);
   for (const Sample& s : samples) solver.solve(s.problem);  // size the buffers
@@ -155,7 +172,7 @@ std::string human(double s) {
 // --dump_answers FILE: every family's solves (cold, shifted, exact guess), one
 // line each with the status, counters, Info's residuals and x in hexadecimal
 // floating point, to compare two builds of the solver bit for bit.
-int dump_answers(const char* path) {
+int dump_answers(const char* path, int identification_levels) {
   std::FILE* f = std::fopen(path, "w");
   if (f == nullptr) {
     std::fprintf(stderr, "cannot write %s\n", path);
@@ -166,7 +183,9 @@ int dump_answers(const char* path) {
   const std::pair<const char*, Start> starts[] = {{"cold", Start::Cold}, {"shifted", Start::Shifted}, {"exact", Start::Exact}};
   for (const auto& [fname, fam] : fams)
     for (const auto& [sname, start] : starts) {
-      sw::LexLsSolver solver;
+      sw::Settings settings;
+      settings.identification_levels = identification_levels;
+      sw::LexLsSolver solver(settings);
       int i = 0;
       for (const Sample& s : family(fam)) {
         sw::WarmStart ws;
@@ -187,34 +206,37 @@ int dump_answers(const char* path) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  int dump_levels = sw::Settings{}.identification_levels;
   for (int i = 1; i + 1 < argc; ++i)
-    if (std::string(argv[i]) == "--dump_answers") return dump_answers(argv[i + 1]);
+    if (std::string(argv[i]) == "--identification_levels") dump_levels = std::max(2, std::atoi(argv[i + 1]));
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::string(argv[i]) == "--dump_answers") return dump_answers(argv[i + 1], dump_levels);
   const int n_one = static_cast<int>(family(Family::OneLevel).size());
   const int n_hot = static_cast<int>(family(Family::Hierarchy20).size());
   const int n_walk = static_cast<int>(family(Family::Walking).size());
   using F = Family;
   const auto us = benchmark::kMicrosecond;
-  benchmark::RegisterBenchmark("one_level_cold", BM_LexLs, F::OneLevel, Start::Cold, std::string("one_level_cold"), true)
+  benchmark::RegisterBenchmark("one_level_cold", BM_LexLs, F::OneLevel, Start::Cold, std::string("one_level_cold"), true, kDefaultLevels)
       ->Iterations(20 * n_one)->Unit(us);
-  benchmark::RegisterBenchmark("one_level_warm", BM_LexLs, F::OneLevel, Start::Shifted, std::string("one_level_warm"), true)
+  benchmark::RegisterBenchmark("one_level_warm", BM_LexLs, F::OneLevel, Start::Shifted, std::string("one_level_warm"), true, kDefaultLevels)
       ->Iterations(20 * n_one)->Unit(us);
-  benchmark::RegisterBenchmark("hierarchy20_cold", BM_LexLs, F::Hierarchy20, Start::Cold, std::string("hierarchy20_cold"), true)
+  benchmark::RegisterBenchmark("hierarchy20_cold", BM_LexLs, F::Hierarchy20, Start::Cold, std::string("hierarchy20_cold"), true, kDefaultLevels)
       ->Iterations(5 * n_hot)->Unit(us);
-  benchmark::RegisterBenchmark("hierarchy20_warm", BM_LexLs, F::Hierarchy20, Start::Shifted, std::string("hierarchy20_warm"), true)
+  benchmark::RegisterBenchmark("hierarchy20_warm", BM_LexLs, F::Hierarchy20, Start::Shifted, std::string("hierarchy20_warm"), true, kDefaultLevels)
       ->Iterations(5 * n_hot)->Unit(us);
-  benchmark::RegisterBenchmark("walking_cold", BM_LexLs, F::Walking, Start::Cold, std::string("walking_cold"), true)
+  benchmark::RegisterBenchmark("walking_cold", BM_LexLs, F::Walking, Start::Cold, std::string("walking_cold"), true, kDefaultLevels)
       ->Iterations(20 * n_walk)->Unit(us);
-  benchmark::RegisterBenchmark("walking_warm", BM_LexLs, F::Walking, Start::Shifted, std::string("walking_warm"), true)
+  benchmark::RegisterBenchmark("walking_warm", BM_LexLs, F::Walking, Start::Shifted, std::string("walking_warm"), true, kDefaultLevels)
       ->Iterations(20 * n_walk)->Unit(us);
   // Warm-started from the exact answer: what a solve costs when nothing is left to find.
   benchmark::RegisterBenchmark("one_level_exact_guess", BM_LexLs, F::OneLevel, Start::Exact,
-                               std::string("one_level_exact_guess"), true)
+                               std::string("one_level_exact_guess"), true, kDefaultLevels)
       ->Iterations(20 * n_one)->Unit(us);
   benchmark::RegisterBenchmark("walking_exact_guess", BM_LexLs, F::Walking, Start::Exact,
-                               std::string("walking_exact_guess"), true)
+                               std::string("walking_exact_guess"), true, kDefaultLevels)
       ->Iterations(20 * n_walk)->Unit(us);
   benchmark::RegisterBenchmark("hierarchy20_exact_guess", BM_LexLs, F::Hierarchy20, Start::Exact,
-                               std::string("hierarchy20_exact_guess"), true)
+                               std::string("hierarchy20_exact_guess"), true, kDefaultLevels)
       ->Iterations(20 * n_hot)->Unit(us);
   // The same two-level families without the identification phase (Settings::identification_weight = 0),
   // the reference of the phase's speed-up in this process.
@@ -222,8 +244,15 @@ int main(int argc, char** argv) {
     for (const bool warm : {false, true}) {
       const std::string nm = fname + (warm ? "_warm" : "_cold") + "_no_identification";
       const int reps = 20 * static_cast<int>(family(fam).size());
-      benchmark::RegisterBenchmark(nm.c_str(), BM_LexLs, fam, warm ? Start::Shifted : Start::Cold, nm, false)->Iterations(reps)->Unit(us);
+      benchmark::RegisterBenchmark(nm.c_str(), BM_LexLs, fam, warm ? Start::Shifted : Start::Cold, nm, false, kDefaultLevels)->Iterations(reps)->Unit(us);
     }
+  // The hierarchy of time with the identification phase on its 20 levels
+  // (Settings::identification_levels), against the same families without it.
+  for (const auto& [nm, start, reps] : {std::tuple<std::string, Start, int>{"hierarchy20_cold_phase", Start::Cold, 5},
+                                        {"hierarchy20_warm_phase", Start::Shifted, 5},
+                                        {"hierarchy20_exact_guess_phase", Start::Exact, 20}})
+    benchmark::RegisterBenchmark(nm.c_str(), BM_LexLs, F::Hierarchy20, start, nm, true, kPhaseLevels)
+        ->Iterations(reps * n_hot)->Unit(us);
   benchmark::RegisterBenchmark("one_level_ipopt", BM_Ipopt, F::OneLevel, std::string("ipopt_one"))
       ->Iterations(n_one)->Unit(us);
   benchmark::RegisterBenchmark("hierarchy20_ipopt", BM_Ipopt, F::Hierarchy20, std::string("ipopt_hot"))
@@ -262,6 +291,14 @@ int main(int argc, char** argv) {
     const std::string ref = std::string(fam) + "_no_identification";
     if (times()[fam].empty() || times()[ref].empty()) continue;
     const double a = median(times()[fam]), b = median(times()[ref]);
+    std::printf("%s: %s with, %s without: %.2fx\n", fam, human(a).c_str(), human(b).c_str(), b / a);
+  }
+  std::printf("\nidentification phase on the 20 levels (identification_levels %d), median with / without:\n",
+              kPhaseLevels);
+  for (const char* fam : {"hierarchy20_cold", "hierarchy20_warm", "hierarchy20_exact_guess"}) {
+    const std::string with = std::string(fam) + "_phase";
+    if (times()[fam].empty() || times()[with].empty()) continue;
+    const double a = median(times()[with]), b = median(times()[fam]);
     std::printf("%s: %s with, %s without: %.2fx\n", fam, human(a).c_str(), human(b).c_str(), b / a);
   }
   std::printf("\nwarm start from the shifted guess vs from the exact answer (the floor of a warm solve):\n");

@@ -144,6 +144,12 @@ TEST(solver_input, SettingsAreValidated) {
   EXPECT_EQ(s.validate(), "identification_weight (-0.001) must be in [0, 1) (0 = off)");
   s.identification_weight = 0.0;
   EXPECT_EQ(s.validate(), "");
+  s = {};
+  s.identification_levels = 1;
+  EXPECT_EQ(s.validate(), "identification_levels (1) must be >= 2");
+  EXPECT_THROW(sw::LexLsSolver{s}, std::invalid_argument);
+  s.identification_levels = 30;
+  EXPECT_EQ(s.validate(), "");
 }
 
 TEST(solver_input, NotRunBeforeSolve) {

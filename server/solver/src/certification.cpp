@@ -364,7 +364,7 @@ bool LexLsSolver::Impl::certify_multipliers(int k, double scale) {
   double factor = 1.0;
   if (wrong_sign(r, gscale)) {
     r = cone_multipliers(k);
-    factor = detail::kNnlsResidualFactor;
+    factor = cone_factor;
   }
   if (r < 0 || wrong_sign(r, gscale)) return false;
   double mscale = 0.0;

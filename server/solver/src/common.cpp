@@ -74,6 +74,8 @@ std::string Settings::validate() const {
     return format("regularization (%g) must be finite and >= 0", regularization);
   if (!std::isfinite(identification_weight) || identification_weight < 0.0 || identification_weight >= 1.0)
     return format("identification_weight (%g) must be in [0, 1) (0 = off)", identification_weight);
+  if (identification_levels < 2)
+    return format("identification_levels (%g) must be >= 2", identification_levels);
   return {};
 }
 

@@ -40,6 +40,15 @@ inline constexpr double kTinyNorm = 1e-300;
 /// identification phase takes over (a good guess finishes in one or two).
 inline constexpr int kProbeIterations = 2;
 
+/// The cone test's accepted stationarity residual, times kCertifyTolerance,
+/// when a many-level problem certifies the identification phase's set: the
+/// basic multipliers' 1e-9 of the level's scale. With kNnlsResidualFactor
+/// (1e-6 of the scale, whose "1 +" floor makes it absolute for the small
+/// gradients of the collision levels) the hierarchy of time's shifted
+/// guesses got 4 of 55 non-optimal answers, levels accepted with
+/// violations 0.3% .. 1.7% above the optimum's (docs/decisions.md).
+inline constexpr double kIdentifiedConeFactor = 1.0;
+
 // ---- certification of a candidate active set ----
 
 /// Relative stationarity residual of both levels that certify() accepts.
@@ -88,6 +97,15 @@ inline constexpr double kContinuationStart = 1e4;
 
 /// Factor by which the weight decreases from one continuation stage to the next.
 inline constexpr double kContinuationFactor = 1e-2;
+
+/// The weight in the phase's F of the constraint levels after the first one
+/// of a many-level problem (the first weighs 1, the objective eps, some 1e-6
+/// relative: every weight stays >> eps). On the hierarchy of time from the
+/// shifted guess (instructions per solve, docs/decisions.md) 1e-3 and 1e-2
+/// cost the same (15.96 M) and the least of the weights measured (1 for
+/// every level 18.5 M, 0.1 17.4 M, geometric 0.7^k 15.9 M, 0.5^k 19.2 M);
+/// 1e-2 certifies more of the phase's sets in one pass (11 against 4 of 55).
+inline constexpr double kLaterLevelWeight = 1e-2;
 
 /// Newton iterations of the phase (over all stages): it only has to name the
 /// active set; the cascade verifies or corrects it.

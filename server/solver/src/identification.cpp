@@ -1,20 +1,25 @@
-// The identification phase of two-level problems.
+// The identification phase: the constraint levels, then an objective.
 //
-// A problem of two levels, constraints then an objective with at least n
-// equalities (Hierarchy 1: feasibility and collisions, then the walk's
-// objectives and the soft comfort rows), is first solved in its weighted form
-//   F(x) = 1/2 sum_{r in level 1} dist(a_r x, [lb_r, ub_r])^2
-//        + eps/2 (||Ro x - co||^2 + sum_{r in level 2, inequality} dist(a_r x, [lb_r, ub_r])^2)
-// (Ro, co: the objective's equalities reduced to n rows), which is strictly
-// convex, C1 and piecewise quadratic in x alone, by Newton's method with an
-// exact line search (the generalized Hessian sum_S w_r a_r a_r^T + eps
-// Ro^T Ro, S = the rows violated at x, w_r = 1 or eps). For a small eps its
+// A problem of L >= 2 levels (at most Settings::identification_levels) whose
+// last level has at least n equalities (Hierarchy 1: feasibility and
+// collisions, then the walk's objectives and the soft comfort rows; the
+// hierarchy of time: feasibility, a collision level per sample, objectives)
+// is first solved in its weighted form
+//   F(x) = sum_{k < L-1} w_k/2 sum_{r in level k} dist(a_r x, [lb_r, ub_r])^2
+//        + eps/2 (||Ro x - co||^2 + sum_{r in level L, inequality} dist(a_r x, [lb_r, ub_r])^2)
+// (Ro, co: the objective's equalities reduced to n rows; w_0 = 1, the later
+// constraint levels kLaterLevelWeight), which is strictly convex, C1 and
+// piecewise quadratic in x alone, by Newton's method with an exact line
+// search (the generalized Hessian sum_S w_r a_r a_r^T + eps Ro^T Ro, S = the
+// rows violated at x, w_r their level's weight). For a small eps its
 // minimizer violates exactly the rows the lexicographic optimum holds at a
-// bound (violated ones, and the ones the objective pushes against); that set
-// and the point start the exact cascade, which verifies (or corrects) them in
-// a few iterations, where the cascade's active-set walk from the shifted
-// guess alone takes many blocked steps on the first level (minimum-norm steps
-// on slightly violated guessed rows) that the second level undoes.
+// bound (violated ones, and the ones the objective pushes against) when the
+// weighted constraint levels agree with their order (two levels; feasible
+// later levels); that set and the point start the exact cascade, which
+// verifies (or corrects) them, where the cascade's active-set walk from the
+// shifted guess alone takes many blocked steps on the first level
+// (minimum-norm steps on slightly violated guessed rows) that the later
+// levels undo.
 // identify() returns false when the phase does not apply (the cascade
 // then starts from the caller's guess, as without it); a phase stopped early
 // (iteration budget, a singular objective) still hands over its point, where
@@ -29,13 +34,34 @@
 
 namespace safewalk::solver {
 
-// identify() applies: two levels, the last one with at least n equalities
-// (its other rows, one- or two-sided, enter F weighted like the equalities).
+// identify() applies: 2 .. identification_levels levels, some constraint
+// rows, the last level with at least n equalities (its other rows, one- or
+// two-sided, enter F weighted like the equalities).
 bool LexLsSolver::Impl::identification_applies() const {
-  if (num_levels != 2 || n == 0 || rows_a[0] + rows_b[0] == 0) return false;
+  if (num_levels < 2 || num_levels > settings.identification_levels || n == 0) return false;
+  const int kl = num_levels - 1;
+  if (offset[kl] == 0) return false;  // no constraint row
   int q1 = 0;
-  for (int gi = offset[1]; gi < offset[2]; ++gi) q1 += state[gi] != RowState::Free && lo[gi] == hi[gi];
+  for (int gi = offset[kl]; gi < offset[kl + 1]; ++gi) q1 += state[gi] != RowState::Free && lo[gi] == hi[gi];
   return q1 >= n;
+}
+
+// w_k of constraint level k < L - 1 in F: 1 for the first level; for a
+// problem of more levels kLaterLevelWeight for the others (the last level,
+// the objective, weighs eps).
+double LexLsSolver::Impl::level_weight(int k) const { return k == 0 ? 1.0 : detail::kLaterLevelWeight; }
+
+// The weight w_k of each constraint level k < L - 1 in F, row by row: idw,
+// and its square root idws (the rows of hS; exactly 1 for weight 1, so that
+// a two-level problem's arithmetic is the same as with a constant weight).
+// The last level's weight is eps.
+void LexLsSolver::Impl::set_row_weights() {
+  for (int k = 0; k + 1 < num_levels; ++k) {
+    const double w = level_weight(k);
+    const int o = offset[k], m = offset[k + 1] - offset[k];
+    idw.segment(o, m).setConstant(w);
+    idws.segment(o, m).setConstant(std::sqrt(w));
+  }
 }
 
 // Ro, co: the equalities of the last level (at least n: identification_applies())
@@ -73,6 +99,14 @@ bool LexLsSolver::Impl::identification_eps(int m0, double& eps_final) const {
   return true;
 }
 
+// a x (or a p) into out of the rows F weighs: every constraint level, and the
+// last level when its inequalities are in F (with_last).
+void LexLsSolver::Impl::weighted_product(bool with_last, const Eigen::Ref<const Eigen::VectorXd>& v,
+                                         Eigen::VectorXd& out) const {
+  for (int k = 0; k + 1 < num_levels; ++k) level_product(k, v, out);
+  if (with_last) level_product(num_levels - 1, v, out);
+}
+
 // H0 = eps Ro^T Ro (lower triangle used).
 void LexLsSolver::Impl::set_objective_hessian(double eps) {
   auto Rv = Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>();
@@ -100,7 +134,7 @@ int LexLsSolver::Impl::newton_system(int it, int m0, int m1, double eps, bool re
   for (int gi = 0; gi < m1; ++gi) {
     const bool second = gi >= m0;  // the objective's inequalities, weighted by eps
     if (state[gi] == RowState::Free || (second && lo[gi] == hi[gi])) continue;
-    const double w = second ? eps : 1.0;
+    const double w = second ? eps : idw[gi];
     double res = residual_at(gi, ax[gi]);
     RowState s1 = lo[gi] == hi[gi] ? RowState::Equal
                   : res > 0.0      ? RowState::Upper
@@ -110,7 +144,8 @@ int LexLsSolver::Impl::newton_system(int it, int m0, int m1, double eps, bool re
       // The first step is the guess's: its rows are held at their bound
       // (the Newton step of the guessed active set; the line search
       // then measures it on F itself).
-      const Bound gb = second ? guessed(1, gi - m0, guess) : guessed(0, gi, guess);
+      const int k = row_level[gi];
+      const Bound gb = guessed(k, gi - offset[k], guess);
       if (gb == Bound::Upper && std::isfinite(hi[gi])) {
         res = ax[gi] - hi[gi];
         s1 = RowState::Upper;
@@ -128,6 +163,7 @@ int LexLsSolver::Impl::newton_system(int it, int m0, int m1, double eps, bool re
     load_row(gi, col.data());
     hg.head(n) += (w * res) * col;
     if (second) col *= sqrt_eps;
+    else if (w != 1.0) col *= idws[gi];
   }
   if (refactor || hchg_count < 0 || moved > detail::kMaxFactorUpdates) {
     hessian_to_h();
@@ -177,7 +213,7 @@ bool LexLsSolver::Impl::update_factor(int m0, double eps) {
       if ((code > 0) != (pass == 0)) continue;
       const int gi = std::abs(code) - 1;
       load_row(gi, hv.data());
-      hv.head(n) *= std::sqrt(gi >= m0 ? eps : 1.0);
+      hv.head(n) *= gi >= m0 ? std::sqrt(eps) : idws[gi];
       ++result.info.newton_factor_updates;
       if (!cholesky_rank_one(Hn, hv.head(n), code > 0 ? 1.0 : -1.0)) return false;
     }
@@ -213,8 +249,7 @@ bool LexLsSolver::Impl::newton_direction(int m0, double eps) {
 double LexLsSolver::Impl::newton_step_length(int m0, int m1, double eps) {
   auto Rv = Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>();
   p.head(n) = hp.head(n);
-  level_product(0, p, ap);
-  if (m1 > m0) level_product(1, p, ap);
+  weighted_product(m1 > m0, p, ap);
   hr.head(n).noalias() = Rv * p.head(n);  // Ro p
   const double c2 = eps * hr.head(n).squaredNorm();
   tmp.head(n).noalias() = Rv * x.head(n);
@@ -226,9 +261,11 @@ double LexLsSolver::Impl::newton_step_length(int m0, int m1, double eps) {
 bool LexLsSolver::Impl::identify(const ActiveSet* guess) {
   if (!identification_applies()) return false;
   reduce_last_level();
-  // m1: the end of the rows F weighs (the objective's inequalities too, when it has some)
-  const int m0 = offset[1];
-  const int m1 = ro_ready ? m0 : offset[2];
+  set_row_weights();
+  // m0: the end of the constraint levels' rows; m1: the end of the rows F
+  // weighs (the objective's inequalities too, when it has some)
+  const int m0 = offset[num_levels - 1];
+  const int m1 = ro_ready ? m0 : offset[num_levels];
   double eps_final = 0.0;
   if (!identification_eps(m0, eps_final)) return false;
   // Without a guess, a continuation: eps from kContinuationStart times its
@@ -248,8 +285,7 @@ bool LexLsSolver::Impl::identify(const ActiveSet* guess) {
     prev_changes = -1;
     return true;
   };
-  level_product(0, x, ax);
-  if (m1 > m0) level_product(1, x, ax);
+  weighted_product(m1 > m0, x, ax);
   for (int it = 0; it < detail::kMaxNewtonIterations; ++it) {
     if (out_of_budget()) break;
     const bool refactor = it % detail::kHessianRebuildPeriod == 0 || force_rebuild;
@@ -283,7 +319,7 @@ bool LexLsSolver::Impl::identify(const ActiveSet* guess) {
 // the capacity reserved by ensure_capacity: no allocation); the rows' states
 // go back to Inactive.
 void LexLsSolver::Impl::write_identified_set() {
-  for (int k = 0; k < 2; ++k) {
+  for (int k = 0; k < num_levels; ++k) {
     id_guess.rows[k].resize(rows_a[k]);
     id_guess.bounds[k].resize(rows_b[k]);
     for (int r = 0; r < rows_a[k] + rows_b[k]; ++r) {
@@ -312,7 +348,7 @@ void LexLsSolver::Impl::line_search_slope(int cnt, int m0, double w1, double c1,
   double bl = 0.0, bh = kInfinity;
   for (int j = 0; j < cnt; ++j) {
     const int gi = widx[j];
-    const double a = ap[gi], w = gi < m0 ? 1.0 : w1, wa2 = w * a * a;
+    const double a = ap[gi], w = gi < m0 ? idw[gi] : w1, wa2 = w * a * a;
     const double v = ax[gi] + alpha * a;
     const double u = hi[gi], l = lo[gi];
     if (v > u || v < l) {
@@ -352,7 +388,7 @@ double LexLsSolver::Impl::exact_line_search(int m0, int m1, double w1, double c1
     if (!(bu > 0.0) && !(bl > 0.0)) {
       const double bound = a > 0.0 ? hi[gi] : lo[gi];
       if (std::isfinite(bound)) {
-        const double w = gi < m0 ? 1.0 : w1;
+        const double w = gi < m0 ? idw[gi] : w1;
         c1 += w * a * (ax[gi] - bound);
         c2 += w * a * a;
       }

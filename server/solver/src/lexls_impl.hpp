@@ -20,7 +20,7 @@
 //   working_set.cpp         W and S: insertion, deletion, sync, their updated QRs
 //   least_squares.cpp       the dense solves of a step (S's fast path, the COD, reductions)
 //   level_solve.cpp         one level's active-set iterations (run_level)
-//   identification.cpp      the weighted Newton phase of two-level problems
+//   identification.cpp      the weighted Newton phase (the constraint levels, then an objective)
 //   certification.cpp       certification of a candidate active set
 //   residuals.cpp           Info's primal and KKT residuals of the returned point
 //   lexls_solver.cpp        the driver (LexLsSolver::solve) and the public class
@@ -204,6 +204,9 @@ struct LexLsSolver::Impl : detail::Workspace {
 
   // ---- identification phase (identification.cpp) ----
   bool identification_applies() const;
+  double level_weight(int k) const;
+  void set_row_weights();
+  void weighted_product(bool with_last, const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::VectorXd& out) const;
   void reduce_last_level();
   bool identification_eps(int m0, double& eps_final) const;
   void set_objective_hessian(double eps);
@@ -255,6 +258,10 @@ struct LexLsSolver::Impl : detail::Workspace {
   int cone_rf = 0;      ///< independent fixed rows in CF (its reflectors)
   int cone_nh = 0;      ///< rows at a bound in NE (its columns)
   int cone_warm = 0;    ///< passive columns of the pass's last nonnegative least squares (nn_warm)
+  /// The stationarity residual the cone test accepts in this solve, times
+  /// kCertifyTolerance: kNnlsResidualFactor, or kIdentifiedConeFactor for the
+  /// identification phase's set of a many-level problem.
+  double cone_factor = detail::kNnlsResidualFactor;
   int cert_g1 = 0, cert_g2 = 0;  ///< hold_candidate's group ends (rows to fix; guessed rows)
   void accept_certified();
   int certification_handoff(int kf);

@@ -81,14 +81,19 @@ void LexLsSolver::Impl::start_point(const WarmStart& ws) {
 // problem's own answer, false of a crowd period's shifted guess), or one the
 // caller marks (WarmStart::certify), is first certified (certify()): a right guess costs one batch factorization per
 // level instead of the cascade's row-by-row updates, and a nearly right one
-// is repaired from its first wrong level. Otherwise, in the two-level
-// problems of the identification phase, the phase (identify()) names the
-// set; a warm start first gets a short probe: the
+// is repaired from its first wrong level. Otherwise, in the problems of the
+// identification phase, the phase (identify()) names the set; a warm start
+// of a two-level problem first gets a short probe: the
 // cascade's first level from the guess, a few iterations; when it finishes,
 // the guess was good and the cascade goes on from there (the phase would only
 // add its own iterations: a walk without people needs only a few changes from
 // the shifted guess); when it does not, the problem restarts with the phase,
-// whose set is certified in turn. Returns the first level the cascade still
+// whose set is certified in turn. A problem of more levels has no probe (its
+// first level is only the feasibility rows, which the shifted guess's probe
+// often finishes, and the cascade then walks the other levels alone), its
+// phase's set is certified with the cone test at kIdentifiedConeFactor, and a
+// failed certification of it is repaired and re-certified as the warm
+// start's guess is (repair_cand). Returns the first level the cascade still
 // has to solve; identified: the cascade starts from the phase's active set.
 int LexLsSolver::Impl::warm_start(const WarmStart& ws, bool& identified) {
   ro_ready = false;
@@ -97,6 +102,7 @@ int LexLsSolver::Impl::warm_start(const WarmStart& ws, bool& identified) {
   probe_limit = std::numeric_limits<int>::max();
   probe_exhausted = false;
   identified = false;
+  cone_factor = detail::kNnlsResidualFactor;
   const bool phase = identification_applies();
   if (ws.active_set != nullptr && (ws.certify || guess_is_consistent(*ws.active_set))) {
     const int k = certify(*ws.active_set);
@@ -104,11 +110,14 @@ int LexLsSolver::Impl::warm_start(const WarmStart& ws, bool& identified) {
     if (k > 0) return k;  // certified (num_levels), or repaired from level k
   }
   if (!(settings.identification_weight > 0.0 && phase)) return 0;
+  const bool many = num_levels > 2;
   int k0 = 0;
-  if (ws.active_set != nullptr && ws.x != nullptr) k0 = probe_first_level(ws);
+  if (ws.active_set != nullptr && ws.x != nullptr && !many) k0 = probe_first_level(ws);
   if (k0 == 0 && status == Status::Solved) identified = identify(ws.active_set);
   if (identified && status == Status::Solved) {
+    if (many) cone_factor = detail::kIdentifiedConeFactor;
     const int k = certify(id_guess);
+    if (many && k < num_levels) repair_cand = &id_guess;
     if (k > 0) return k;
   }
   return k0;

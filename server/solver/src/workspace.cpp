@@ -25,6 +25,10 @@ void Workspace::ensure_capacity(int nv, int total_rows, int max_level_rows, int 
     repair_guess.bounds.resize(std::max(cap_levels, 1));
     for (auto& r : repair_guess.rows) r.reserve(q);
     for (auto& b : repair_guess.bounds) b.reserve(q);
+    id_guess.rows.resize(std::max(cap_levels, 1));
+    id_guess.bounds.resize(std::max(cap_levels, 1));
+    for (auto& r : id_guess.rows) r.reserve(q);
+    for (auto& b : id_guess.bounds) b.reserve(q);
   }
   if (nv <= cap_n && total_rows <= cap_rows && max_level_rows <= cap_level) return;
   cap_n = std::max(nv, cap_n);
@@ -46,18 +50,13 @@ void Workspace::ensure_capacity(int nv, int total_rows, int max_level_rows, int 
   sflag.assign(R, 0); sord.resize(R);
   Ro.resize(N, N); H.resize(N, N); H0.resize(N, N); Hs.resize(N, N); lsu.resize(R); lsl.resize(R);
   co.resize(N); hg.resize(N); hp.resize(N); hr.resize(N); hchg.resize(R); hv.resize(N); hS.resize(N, R);
+  idw.resize(R); idws.resize(R);
   bk_state.resize(R); bk_held.resize(R); bk_fixed.resize(R); bk_ax.resize(R); bk_x.resize(N);
   cres.resize(R); cnorm2.resize(W); ctarget.resize(W);
   widx2.resize(R); sidx2.resize(2 * R); NE.resize(N, R); CF.resize(N, R); tauF.resize(W); permF.resize(W);
   cf_row.resize(N); ne_row.resize(R); nn_warm.resize(N); nn_x.resize(R); nn_w.resize(R); nn_state.resize(R); nn_pidx.resize(N);
   nn_z.resize(N); nn_r.resize(N); nn_f.resize(N);
   nn_G.resize(N, N); nn_U.resize(N, N); nn_bp.resize(N); nn_keep.resize(N);
-  id_guess.rows.resize(2);
-  id_guess.bounds.resize(2);
-  for (int k = 0; k < 2; ++k) {
-    id_guess.rows[k].reserve(R);
-    id_guess.bounds[k].reserve(R);
-  }
 }
 
 }  // namespace safewalk::solver::detail

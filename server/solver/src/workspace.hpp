@@ -105,13 +105,15 @@ struct Workspace {
   Eigen::MatrixXd hS;   ///< N x R: the identification phase's rows of S, times sqrt(w) (Hessian H0 + hS hS^T)
   std::vector<int> hchg;  ///< R: rows that entered (gi + 1) or left (-(gi + 1)) S at this Newton step
   Eigen::VectorXd hv;     ///< N: a row scaled by the square root of its weight (the factor's update)
+  Eigen::VectorXd idw;    ///< R: the weight in F of each constraint level's row (its level's w_k)
+  Eigen::VectorXd idws;   ///< R: its square root
   Eigen::VectorXd lsu;  ///< R: the line search's breakpoints at the upper bounds
   Eigen::VectorXd lsl;  ///< R: the line search's breakpoints at the lower bounds
   Eigen::VectorXd co;   ///< N: Q^T b of the reduced last level (Ro x = co)
   Eigen::VectorXd hg;   ///< N: gradient of the weighted function (certification: level 2's)
   Eigen::VectorXd hp;   ///< N: Newton direction (certification: the multipliers)
   Eigen::VectorXd hr;   ///< N: Ro x - co, Ro p (certification: the stationarity residual)
-  ActiveSet id_guess;   ///< two levels, R rows reserved: the phase's active set, handed to the cascade
+  ActiveSet id_guess;   ///< L levels, Q rows reserved each: the phase's active set, handed to the cascade
 
   // ---- certification of a candidate active set (any number of levels) ----
   Eigen::MatrixXd XL;            ///< N x L: the candidate's point after each level (the repair's start points)

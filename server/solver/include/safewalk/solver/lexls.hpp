@@ -124,12 +124,18 @@ struct Settings {
   int max_active_set_changes = 10000;   ///< activations + deactivations
   double time_limit = 0.0;              ///< seconds; 0 = none
   double regularization = 0.0;          ///< damping lambda >= 0 of (5.17); 0 = no last level
-  /// Two-level problems whose last level has at least n equalities (constraints,
-  /// then an objective; or one level and the damping) first solve their
-  /// weighted form, last level times identification_weight (relative to the
-  /// first level's rows), by Newton's method: its point and active set start
-  /// the exact cascade, which verifies or corrects them. 0 = off.
+  /// Problems of 2 .. identification_levels levels whose last level has at
+  /// least n equalities (constraints, then an objective; or one level and
+  /// the damping) first solve their weighted form, last level times
+  /// identification_weight (relative to the constraint rows), by Newton's
+  /// method: its point and active set start the exact cascade, which
+  /// verifies or corrects them. 0 = off.
   double identification_weight = 1e-6;
+  /// The most levels (the damping level counted) of a problem the
+  /// identification phase applies to, >= 2. 2: two-level problems only; on
+  /// the hierarchy of time (20 levels) the phase costs more than it saves
+  /// (docs/performance.md, "Solver"), so more is opt-in.
+  int identification_levels = 2;
   /// Info::primal_residual and Info::kkt_residual computed after every solve
   /// (no allocation). They cost two products of each level's rows with a
   /// vector (A x, A^T v) and one row per kept multiplier (measured in
