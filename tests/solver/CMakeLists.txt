@@ -30,3 +30,7 @@ safewalk_add_test(test_solver_cone_test SOURCES test_lexls_cone_test.cpp
 # leaving S, and refactorized when a downdate loses it.
 safewalk_add_test(test_solver_newton_factor SOURCES test_lexls_newton_factor.cpp
   LIBS safewalk_solver_testsupport LABELS solver)
+# The identification phase on problems of more than two levels
+# (Settings::identification_levels): the answer is the cascade's from every start.
+safewalk_add_test(test_solver_identification_levels SOURCES test_lexls_identification_levels.cpp
+  LIBS safewalk_solver_testsupport LABELS solver)

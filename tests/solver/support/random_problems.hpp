@@ -105,19 +105,10 @@ inline Problem random_problem(unsigned seed, const RandomProblemOptions& opt = {
   return pb;
 }
 
-/// A problem shaped like Hierarchy 1 (the solver's identification phase):
-/// one constraint level from random_problem (equalities, inequalities,
-/// infeasible, rank-deficient, duplicated rows, simple bounds), then an
-/// objective of at least n equalities (sometimes rank-deficient), for half of
-/// the seeds with one- and two-sided rows as well.
-inline Problem random_two_level_problem(unsigned seed, const RandomProblemOptions& opt = {}) {
-  RandomProblemOptions one = opt;
-  one.max_levels = 1;
-  one.max_rows_per_level = std::max(opt.max_rows_per_level, 60);
-  Problem pb = random_problem(seed, one);
-  while (pb.levels.size() > 1) pb.levels.pop_back();
-  if (pb.levels.empty()) pb.levels.emplace_back();
-  std::mt19937 rng(seed * 7919u + 17u);
+/// Appends to pb an objective level of at least n equalities (sometimes
+/// rank-deficient), for half of the draws with one- and two-sided rows as
+/// well (the planner's comfort rows).
+inline void append_objective(Problem& pb, std::mt19937& rng) {
   std::normal_distribution<double> gauss(0.0, 1.0);
   const int n = pb.num_variables;
   const int m = n + std::uniform_int_distribution<int>(0, 10)(rng);
@@ -129,7 +120,6 @@ inline Problem random_two_level_problem(unsigned seed, const RandomProblemOption
   obj.lb.resize(m);
   for (int i = 0; i < m; ++i) obj.lb[i] = gauss(rng);
   obj.ub = obj.lb;
-  // Half of them: inequality rows in the objective too (the planner's comfort rows).
   const int extra = std::uniform_int_distribution<int>(0, 1)(rng) ? std::uniform_int_distribution<int>(1, 12)(rng) : 0;
   if (extra > 0) {
     obj.A.conservativeResize(m + extra, n);
@@ -144,6 +134,32 @@ inline Problem random_two_level_problem(unsigned seed, const RandomProblemOption
     }
   }
   pb.levels.push_back(std::move(obj));
+}
+
+/// A problem shaped like Hierarchy 1 (the solver's identification phase):
+/// one constraint level from random_problem (equalities, inequalities,
+/// infeasible, rank-deficient, duplicated rows, simple bounds), then an
+/// objective (append_objective).
+inline Problem random_two_level_problem(unsigned seed, const RandomProblemOptions& opt = {}) {
+  RandomProblemOptions one = opt;
+  one.max_levels = 1;
+  one.max_rows_per_level = std::max(opt.max_rows_per_level, 60);
+  Problem pb = random_problem(seed, one);
+  while (pb.levels.size() > 1) pb.levels.pop_back();
+  if (pb.levels.empty()) pb.levels.emplace_back();
+  std::mt19937 rng(seed * 7919u + 17u);
+  append_objective(pb, rng);
+  return pb;
+}
+
+/// A problem shaped like the hierarchy of time: the constraint levels of
+/// random_problem (feasible and infeasible, rank-deficient and duplicated
+/// rows within and across levels, empty levels, simple bounds), then an
+/// objective (append_objective).
+inline Problem random_many_level_problem(unsigned seed, const RandomProblemOptions& opt = {}) {
+  Problem pb = random_problem(seed, opt);
+  std::mt19937 rng(seed * 104729u + 31u);
+  append_objective(pb, rng);
   return pb;
 }
 
