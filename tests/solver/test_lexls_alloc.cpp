@@ -57,6 +57,35 @@ TEST(solver_alloc, WalkingMpcSolvesDoNotAllocate) {
   }
 }
 
+// The identification phase on the 20 levels (Settings::identification_levels):
+// its weights, its set of every level and the repair's re-certification of it.
+TEST(solver_alloc, ManyLevelIdentificationPhaseDoesNotAllocate) {
+  sw::testing::WalkingMpcOptions o;
+  o.hierarchy_of_time = true;
+  sw::testing::WalkingMpc mpc(o);
+  sw::Problem pb;
+  sw::Settings settings;
+  settings.identification_levels = 64;
+  sw::LexLsSolver solver(settings);
+  Eigen::VectorXd x_guess;
+  sw::ActiveSet as_guess;
+  int phases = 0;
+  for (int k = 0; k < 20; ++k) {
+    mpc.build(pb);
+    sw::WarmStart ws;
+    if (k > 0) ws = {&as_guess, &x_guess};
+    const long allocations = count_during([&] { solver.solve(pb, ws); });
+    if (k > 0) {
+      EXPECT_EQ(allocations, 0) << "period " << k;
+      phases += solver.result().info.newton_factorizations > 0;
+    }
+    EXPECT_EQ(solver.result().info.status, sw::Status::Solved);
+    mpc.shift(solver.result().x, solver.result().active_set, x_guess, as_guess);
+    mpc.advance(solver.result().x);
+  }
+  EXPECT_GE(phases, 10);  // the path under test was taken
+}
+
 TEST(solver_alloc, RandomProblemsDoNotAllocateOnceSized) {
   for (unsigned seed = 1; seed <= 40; ++seed) {
     const sw::Problem pb = sw::testing::random_problem(seed);
