@@ -340,6 +340,7 @@ void LexLsSolver::Impl::write_identified_set() {
 
 // phi'(alpha) of the line search over its cnt moving rows (widx), the slopes
 // sl, sr of phi' left and right of alpha, and the nearest breakpoints bl < alpha < bh.
+template <bool kWeighted>
 void LexLsSolver::Impl::line_search_slope(int cnt, int m0, double w1, double c1, double c2, double alpha,
                                           LineSearchPoint& pt) const {
   // (locals, not pt's fields, in the loop: they stay in registers)
@@ -348,7 +349,7 @@ void LexLsSolver::Impl::line_search_slope(int cnt, int m0, double w1, double c1,
   double bl = 0.0, bh = kInfinity;
   for (int j = 0; j < cnt; ++j) {
     const int gi = widx[j];
-    const double a = ap[gi], w = gi < m0 ? idw[gi] : w1, wa2 = w * a * a;
+    const double a = ap[gi], w = gi < m0 ? (kWeighted ? idw[gi] : 1.0) : w1, wa2 = w * a * a;
     const double v = ax[gi] + alpha * a;
     const double u = hi[gi], l = lo[gi];
     if (v > u || v < l) {
@@ -372,6 +373,13 @@ void LexLsSolver::Impl::line_search_slope(int cnt, int m0, double w1, double c1,
 // over alpha > 0 (phi' nondecreasing and piecewise linear): Newton steps on
 // phi' inside the piece at hand, safeguarded by a bracket.
 double LexLsSolver::Impl::exact_line_search(int m0, int m1, double w1, double c1, double c2) {
+  return num_levels > 2 ? exact_line_search_t<true>(m0, m1, w1, c1, c2) : exact_line_search_t<false>(m0, m1, w1, c1, c2);
+}
+
+// (kWeighted: the constraint rows weigh idw, their level's weight; else 1,
+// a two-level problem's first level, without the load in the hottest loop)
+template <bool kWeighted>
+double LexLsSolver::Impl::exact_line_search_t(int m0, int m1, double w1, double c1, double c2) {
   // the rows that move with a breakpoint ahead (alpha > 0), and their
   // breakpoints (NaN: none on that side); rows m0..m1 (the objective's
   // inequalities) weigh w1. A row without a breakpoint ahead keeps its side
@@ -388,7 +396,7 @@ double LexLsSolver::Impl::exact_line_search(int m0, int m1, double w1, double c1
     if (!(bu > 0.0) && !(bl > 0.0)) {
       const double bound = a > 0.0 ? hi[gi] : lo[gi];
       if (std::isfinite(bound)) {
-        const double w = gi < m0 ? idw[gi] : w1;
+        const double w = gi < m0 ? (kWeighted ? idw[gi] : 1.0) : w1;
         c1 += w * a * (ax[gi] - bound);
         c2 += w * a * a;
       }
@@ -400,12 +408,12 @@ double LexLsSolver::Impl::exact_line_search(int m0, int m1, double w1, double c1
     ++cnt;
   }
   LineSearchPoint pt;
-  line_search_slope(cnt, m0, w1, c1, c2, 0.0, pt);
+  line_search_slope<kWeighted>(cnt, m0, w1, c1, c2, 0.0, pt);
   if (!(pt.dphi < 0.0)) return 0.0;
   const double eps = detail::kLineSearchSlopeTolerance * std::abs(pt.dphi);
   double a_lo = 0.0, a_hi = kInfinity, alpha = 1.0;
   for (int it = 0; it < detail::kMaxLineSearchSteps; ++it) {
-    line_search_slope(cnt, m0, w1, c1, c2, alpha, pt);
+    line_search_slope<kWeighted>(cnt, m0, w1, c1, c2, alpha, pt);
     if (std::abs(pt.dphi) <= eps) return alpha;
     if (pt.dphi > 0.0) a_hi = alpha;
     else a_lo = alpha;

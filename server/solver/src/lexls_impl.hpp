@@ -227,9 +227,12 @@ struct LexLsSolver::Impl : detail::Workspace {
     double bh = 0.0;    ///< the nearest breakpoint above alpha (inf: none)
   };
   // (inlined into exact_line_search, its only caller: its loop is the phase's hottest)
+  template <bool kWeighted>
   [[gnu::always_inline]] inline void line_search_slope(int cnt, int m0, double w1, double c1, double c2,
                                                        double alpha, LineSearchPoint& pt) const;
   double exact_line_search(int m0, int m1, double w1, double c1, double c2);
+  template <bool kWeighted>
+  double exact_line_search_t(int m0, int m1, double w1, double c1, double c2);
 
   // ---- certification (certification.cpp) ----
   bool guess_is_consistent(const ActiveSet& guess);
