@@ -33,57 +33,38 @@ TEST(solver_alloc, CountingAllocatorSeesAllocations) {
             1);
 }
 
+// Two levels, the 20 levels, and the 20 levels with the identification
+// phase on every level (Settings::identification_levels: its weights, its
+// set of every level, the repair's re-certification of it).
 TEST(solver_alloc, WalkingMpcSolvesDoNotAllocate) {
-  for (bool hot : {false, true}) {
+  for (const int config : {0, 1, 2}) {
+    const bool hot = config > 0;
+    const char* what = config == 0 ? "two levels" : config == 1 ? "hierarchy" : "hierarchy, phase on every level";
     sw::testing::WalkingMpcOptions o;
     o.hierarchy_of_time = hot;
     sw::testing::WalkingMpc mpc(o);
     sw::Problem pb;
-    sw::LexLsSolver solver;
+    sw::Settings settings;
+    if (config == 2) settings.identification_levels = 64;
+    sw::LexLsSolver solver(settings);
     Eigen::VectorXd x_guess;
     sw::ActiveSet as_guess;
+    int phases = 0;
     for (int k = 0; k < 20; ++k) {
       mpc.build(pb);
       sw::WarmStart ws;
       if (k > 0) ws = {&as_guess, &x_guess};
       const long allocations = count_during([&] { solver.solve(pb, ws); });
       if (k > 0) {
-        EXPECT_EQ(allocations, 0) << (hot ? "hierarchy" : "two levels") << " period " << k;
+        EXPECT_EQ(allocations, 0) << what << " period " << k;
+        phases += solver.result().info.newton_factorizations > 0;
       }
       EXPECT_EQ(solver.result().info.status, sw::Status::Solved);
       mpc.shift(solver.result().x, solver.result().active_set, x_guess, as_guess);
       mpc.advance(solver.result().x);
     }
+    if (config == 2) EXPECT_GE(phases, 10) << what;  // the path under test was taken
   }
-}
-
-// The identification phase on the 20 levels (Settings::identification_levels):
-// its weights, its set of every level and the repair's re-certification of it.
-TEST(solver_alloc, ManyLevelIdentificationPhaseDoesNotAllocate) {
-  sw::testing::WalkingMpcOptions o;
-  o.hierarchy_of_time = true;
-  sw::testing::WalkingMpc mpc(o);
-  sw::Problem pb;
-  sw::Settings settings;
-  settings.identification_levels = 64;
-  sw::LexLsSolver solver(settings);
-  Eigen::VectorXd x_guess;
-  sw::ActiveSet as_guess;
-  int phases = 0;
-  for (int k = 0; k < 20; ++k) {
-    mpc.build(pb);
-    sw::WarmStart ws;
-    if (k > 0) ws = {&as_guess, &x_guess};
-    const long allocations = count_during([&] { solver.solve(pb, ws); });
-    if (k > 0) {
-      EXPECT_EQ(allocations, 0) << "period " << k;
-      phases += solver.result().info.newton_factorizations > 0;
-    }
-    EXPECT_EQ(solver.result().info.status, sw::Status::Solved);
-    mpc.shift(solver.result().x, solver.result().active_set, x_guess, as_guess);
-    mpc.advance(solver.result().x);
-  }
-  EXPECT_GE(phases, 10);  // the path under test was taken
 }
 
 TEST(solver_alloc, RandomProblemsDoNotAllocateOnceSized) {
