@@ -63,7 +63,9 @@ TEST(solver_alloc, WalkingMpcSolvesDoNotAllocate) {
       mpc.shift(solver.result().x, solver.result().active_set, x_guess, as_guess);
       mpc.advance(solver.result().x);
     }
-    if (config == 2) EXPECT_GE(phases, 10) << what;  // the path under test was taken
+    if (config == 2) {
+      EXPECT_GE(phases, 10) << what;  // the path under test was taken
+    }
   }
 }
 
