@@ -6,8 +6,8 @@
 // hierarchy of time: feasibility, a collision level per sample, objectives)
 // is first solved in its weighted form
 //   F(x) = sum_{k < L-1} w_k/2 sum_{r in level k} dist(a_r x, [lb_r, ub_r])^2
-//        + eps/2 (||Ro x - co||^2 + sum_{r in level L, inequality} dist(a_r x, [lb_r, ub_r])^2)
-// (Ro, co: the objective's equalities reduced to n rows; w_0 = 1, the later
+//        + eps/2 (||Ro x - co||^2 + sum_{r in level L-1, inequality} dist(a_r x, [lb_r, ub_r])^2)
+// (levels 0 .. L-1; Ro, co: the objective's equalities reduced to n rows; w_0 = 1, the later
 // constraint levels kLaterLevelWeight), which is strictly convex, C1 and
 // piecewise quadratic in x alone, by Newton's method with an exact line
 // search (the generalized Hessian sum_S w_r a_r a_r^T + eps Ro^T Ro, S = the
