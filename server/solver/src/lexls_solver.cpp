@@ -91,9 +91,12 @@ void LexLsSolver::Impl::start_point(const WarmStart& ws) {
 // whose set is certified in turn. A problem of more levels has no probe (its
 // first level is only the feasibility rows, which the shifted guess's probe
 // often finishes, and the cascade then walks the other levels alone), its
-// phase's set is certified with the cone test at kIdentifiedConeFactor, and a
+// phase's set is certified with the cone test at kIdentifiedConeFactor, a
 // failed certification of it is repaired and re-certified as the warm
-// start's guess is (repair_cand). Returns the first level the cascade still
+// start's guess is (repair_cand), and one whose repair keeps no level (the
+// candidate's points before its failing level violate free rows of the
+// earlier levels) is dropped: the cascade starts from the warm start as
+// without the phase. Returns the first level the cascade still
 // has to solve; identified: the cascade starts from the phase's active set.
 int LexLsSolver::Impl::warm_start(const WarmStart& ws, bool& identified) {
   ro_ready = false;
@@ -116,9 +119,18 @@ int LexLsSolver::Impl::warm_start(const WarmStart& ws, bool& identified) {
   if (k0 == 0 && status == Status::Solved) identified = identify(ws.active_set);
   if (identified && status == Status::Solved) {
     if (many) cone_factor = detail::kIdentifiedConeFactor;
+    const ActiveSet* warm_cand = repair_cand;
     const int k = certify(id_guess);
     if (many && k < num_levels) repair_cand = &id_guess;
     if (k > 0) return k;
+    if (many && ws.active_set != nullptr) {  // nothing kept: the cascade from the warm start, as without the phase
+      restart(false);
+      start_point(ws);
+      identified = false;
+      repair_cand = warm_cand;
+      cone_factor = detail::kNnlsResidualFactor;
+      return 0;
+    }
   }
   return k0;
 }
