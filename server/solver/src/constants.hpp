@@ -101,10 +101,13 @@ inline constexpr double kContinuationFactor = 1e-2;
 /// The weight in the phase's F of the constraint levels after the first one
 /// of a many-level problem (the first weighs 1, the objective eps, some 1e-6
 /// relative: every weight stays >> eps). On the hierarchy of time from the
-/// shifted guess (instructions per solve, docs/decisions.md) 1e-3 and 1e-2
-/// cost the same (15.96 M) and the least of the weights measured (1 for
-/// every level 18.5 M, 0.1 17.4 M, geometric 0.7^k 15.9 M, 0.5^k 19.2 M);
-/// 1e-2 certifies more of the phase's sets in one pass (11 against 4 of 55).
+/// shifted guess (instructions per solve, docs/decisions.md; the cascade
+/// then running from the phase's point when a repair kept no level) 1e-3 and 1e-2
+/// cost the same (15.96 M), the least of the weights measured whose answers
+/// were all optimal (1 for every level 18.5 M, 0.1 17.4 M, 1e-4 18.3 M,
+/// geometric 0.5^k 19.2 M; 0.7^k 15.9 M with 2 of 55 answers above the
+/// optimum); 1e-2 certifies more of the phase's sets in one pass (11
+/// against 4 of 55).
 inline constexpr double kLaterLevelWeight = 1e-2;
 
 /// Newton iterations of the phase (over all stages): it only has to name the
