@@ -277,7 +277,7 @@ void LexLsSolver::Impl::certify_last_point(int m, int rc) {
 // multipliers against the held rows of the levels before it.
 bool LexLsSolver::Impl::certify_level_multipliers(int k, int m) {
   hg.head(n).setZero();
-  double scale = 1.0;
+  double scale = 0.0;
   bool violated = false;
   for (int j = 0; j < m; ++j) {
     const int gi = sidx[j];
@@ -289,11 +289,14 @@ bool LexLsSolver::Impl::certify_level_multipliers(int k, int m) {
 }
 
 // hg += v a_gi, the gradient of a level's least squares over its row gi of
-// residual v; scale += |v| ||a_gi|| (the level's 1 + sum_r |v_r| ||a_r||).
+// residual v = a_gi p - b at the point p; scale += (|v| + dv) ||a_gi||, dv
+// the round-off that v can carry (kViolationRoundoff (|a_gi| |p| + |b|)):
+// the level's sum_r (|v_r| + dv_r) ||a_r||, the size of its gradient's terms.
 void LexLsSolver::Impl::add_to_gradient(int gi, double v, double& scale) {
   load_row(gi, tmp.data());
   hg.head(n) += v * tmp.head(n);
-  scale += std::abs(v) * rnorm[gi];
+  const double dv = detail::kViolationRoundoff * (tmp.head(n).cwiseAbs().dot(p.head(n).cwiseAbs()) + std::abs(bound_of(gi)));
+  scale += (std::abs(v) + dv) * rnorm[gi];
 }
 
 // The final point p: every row that is not held within its bounds, every
@@ -320,7 +323,7 @@ int LexLsSolver::Impl::certify_final_point() {
   const int kl = num_levels - 1;
   const bool use_ro = ro_ready;
   hg.head(n).setZero();
-  double scale = 1.0;
+  double scale = 0.0;
   for (int gi = offset[kl]; gi < offset[kl + 1]; ++gi) {
     if (state[gi] == RowState::Free || state[gi] == RowState::Inactive) continue;
     if (use_ro && state[gi] == RowState::Equal) continue;
@@ -328,8 +331,9 @@ int LexLsSolver::Impl::certify_final_point() {
   }
   if (use_ro) {
     hr.head(n).noalias() = Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>() * p.head(n);
+    hp.head(n).noalias() = Ro.block(0, 0, n, n).cwiseAbs().template triangularView<Eigen::Upper>() * p.head(n).cwiseAbs();
     hr.head(n) -= co.head(n);
-    scale += hr.head(n).lpNorm<1>();
+    scale += hr.head(n).lpNorm<1>() + detail::kViolationRoundoff * (co.head(n).lpNorm<1>() + hp.head(n).sum());
     hg.head(n).noalias() += Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>().transpose() * hr.head(n);
   }
   return certify_multipliers(kl, scale) ? num_levels : kl;
@@ -350,7 +354,12 @@ int LexLsSolver::Impl::first_level_violating(int gi) {
 // dependent rows' 0), kept for Info's KKT residual; their signs on W's rows
 // at their bound with zero violation (not on fixed ones: violated rows and
 // equalities), and the stationarity residual hg + A_W^T mu recomputed from
-// the rows. scale: the level's 1 + sum_r |v_r| ||a_r||.
+// the rows. scale: the level's sum_r (|v_r| + dv_r) ||a_r|| (add_to_gradient).
+// Both tests are relative to the level's own terms, with no absolute floor:
+// the signs to the dual tolerance of that scale, the stationarity residual to
+// kCertifyTolerance of the gradient's and the multipliers' terms (a collision
+// level's gradient is often 1e-6 or less: "1 +" would accept nearly any
+// multipliers there).
 bool LexLsSolver::Impl::certify_multipliers(int k, double scale) {
   const int rb = cert_begin[k];
   const auto Cn = C.topRows(n);
@@ -358,7 +367,8 @@ bool LexLsSolver::Impl::certify_multipliers(int k, double scale) {
   c = -hg.head(n);
   detail::apply_qt(Cn, tauC.head(rb), rb, c, work.data());
   detail::solve_r(Cn, rb, c.data());
-  const double gscale = 1.0 + hg.head(n).lpNorm<Eigen::Infinity>();
+  const double gscale = std::max(scale, detail::kTinyNorm);
+  cone_scale = gscale;
   for (int i = 0; i < rb; ++i) widx2[i] = widx[i];
   int r = rb;
   double factor = 1.0;
@@ -380,7 +390,7 @@ bool LexLsSolver::Impl::certify_multipliers(int k, double scale) {
     mscale = std::max(mscale, std::abs(c[i]) * rnorm[gi]);
   }
   mult_count[k] = r;
-  return hr.head(n).lpNorm<Eigen::Infinity>() <= factor * detail::kCertifyTolerance * (std::max(gscale, scale) + mscale);
+  return hr.head(n).lpNorm<Eigen::Infinity>() <= factor * detail::kCertifyTolerance * (gscale + mscale);
 }
 
 // Whether a multiplier c_i of the rows widx2[0, r) has the wrong sign: a

@@ -141,7 +141,7 @@ int LexLsSolver::Impl::nnls(const Eigen::Ref<const Eigen::MatrixXd>& E, const Ei
     nn_x[j] = 0.0;
     nn_state[j] = 0;  // 0: at zero, 1: passive, 2: dependent on the passive ones
   }
-  const double fscale = 1.0 + f.lpNorm<Eigen::Infinity>();
+  const double fscale = cone_scale;  // the level's gradient terms (certify_multipliers)
   const double dep2 = detail::kNnlsGramDependence * detail::kNnlsGramDependence;
   auto r = nn_r.head(d);
   int np = 0;

@@ -54,6 +54,13 @@ inline constexpr double kIdentifiedConeFactor = 1.0;
 /// Relative stationarity residual of both levels that certify() accepts.
 inline constexpr double kCertifyTolerance = 1e-9;
 
+/// The round-off a level's violation v = a p - b carries in the certification's
+/// scale of its gradient terms, relative to |a| |p| + |b| (the bound of the
+/// dot product's round-off is a few eps of it): kViolationRoundoff times
+/// kCertifyTolerance is 1e-15. It stands in for the "1 +" floor of a relative
+/// test: a level whose violations are round-off is judged on that scale.
+inline constexpr double kViolationRoundoff = 1e-6;
+
 /// Iterations of the cone test's nonnegative least squares beyond three per
 /// column (Lawson-Hanson terminates in finitely many; this bounds round-off).
 inline constexpr int kMaxNnlsExtraIterations = 10;

@@ -265,6 +265,7 @@ struct LexLsSolver::Impl : detail::Workspace {
   /// kCertifyTolerance: kNnlsResidualFactor, or kIdentifiedConeFactor for the
   /// identification phase's set of a many-level problem.
   double cone_factor = detail::kNnlsResidualFactor;
+  double cone_scale = 1.0;  ///< the level's gradient scale, the NNLS's residual tolerance's unit (certify_multipliers)
   int cert_g1 = 0, cert_g2 = 0;  ///< hold_candidate's group ends (rows to fix; guessed rows)
   void accept_certified();
   int certification_handoff(int kf);
