@@ -12,6 +12,7 @@
 //     1, where an acceptance with an absolute floor passes nearly any
 //     multipliers), from nearly exact guesses.
 #include "safewalk/solver/lexls.hpp"
+#include "support/degenerate_hierarchy.hpp"
 #include "support/random_problems.hpp"
 #include "support/walking_mpc.hpp"
 
@@ -32,6 +33,10 @@ constexpr double kRelative = 1e-9;   // a level's objective may exceed the refer
 constexpr double kAbsolute = 1e-16;  // plus this, times the problem's scale squared (round-off of ~0 levels)
 constexpr int kPeriods = 60;         // closed-loop periods (as the benchmark)
 constexpr int kSkip = 5;             // start-up transient not compared
+constexpr unsigned kSeeds = 200;      // degenerate hierarchies drawn
+constexpr double kMinDemand = 1e-7;  // their demands beyond what the first level allows
+constexpr double kMaxDemand = 1e-5;
+constexpr int kFlips = 4;            // rows changed in a nearly exact guess
 
 // ||A x - clamp(A x, lb, ub)||^2 + ||x - clamp(x, x_lb, x_ub)||^2 per level.
 std::vector<double> level_objectives(const sw::Problem& pb, const Eigen::VectorXd& x) {
@@ -177,3 +182,35 @@ TEST(solver_optimal_levels, WalkingMpcHierarchyOfTimeShiftedAndExactGuesses) {
 }
 
 TEST(solver_optimal_levels, WalkingMpcNobodyNearShiftedAndExactGuesses) { check_family("walking", false, 0); }
+
+TEST(solver_optimal_levels, DegenerateHierarchiesOfSmallDemandsFromExactAndNearlyExactGuesses) {
+  sw::testing::DegenerateHierarchyOptions o;
+  o.min_demand = kMinDemand;
+  o.max_demand = kMaxDemand;
+  std::mt19937 flip_rng(11);
+  Tally exact, nearly;
+  int certified = 0;
+  for (unsigned seed = 1; seed <= kSeeds; ++seed) {
+    const sw::Problem pb = sw::testing::degenerate_hierarchy(seed, o);
+    const std::string id = "seed " + std::to_string(seed);
+    const double scale = sw::testing::problem_scale(pb);
+    const std::vector<double> f_ref = reference(pb, scale);
+    ASSERT_FALSE(f_ref.empty()) << id << ": no reference solved";
+    sw::LexLsSolver cold_solver, solver;
+    const sw::Result cold = cold_solver.solve(pb);
+    const sw::Result& re = solver.solve(pb, {&cold.active_set, &cold.x});
+    const Comparison ce = compare(level_objectives(pb, re.x), f_ref, scale);
+    EXPECT_FALSE(ce.above) << id << " exact: level " << ce.level << " above the optimum by " << ce.excess;
+    exact.add(ce);
+    certified += re.info.certified_levels == static_cast<int>(pb.levels.size()) && re.info.level_iterations == 0;
+    const sw::ActiveSet near = sw::testing::flip_rows(pb, cold.active_set, kFlips, flip_rng);
+    const sw::Result& rn = solver.solve(pb, {&near, &cold.x});
+    const Comparison cn = compare(level_objectives(pb, rn.x), f_ref, scale);
+    EXPECT_FALSE(cn.above) << id << " nearly exact: level " << cn.level << " above the optimum by " << cn.excess;
+    nearly.add(cn);
+  }
+  std::printf("small demands: exact %d answers (%d certified), %d above the cascade (worst %.3g), %d below; nearly "
+              "exact %d, %d above (worst %.3g), %d below\n",
+              exact.answers, certified, exact.above, exact.worst, exact.below, nearly.answers, nearly.above,
+              nearly.worst, nearly.below);
+}
