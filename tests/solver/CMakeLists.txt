@@ -34,6 +34,10 @@ safewalk_add_test(test_solver_newton_factor SOURCES test_lexls_newton_factor.cpp
 # (Settings::identification_levels): the answer is the cascade's from every start.
 safewalk_add_test(test_solver_identification_levels SOURCES test_lexls_identification_levels.cpp
   LIBS safewalk_solver_testsupport LABELS solver)
-# Certified answers optimal level by level against a cold CascadeSolver.
+# Certified answers optimal level by level against cold cascades: degenerate
+# hierarchies of small demands; the walking MPC's closed-loop families (slow:
+# the cold references).
 safewalk_add_test(test_solver_optimal_levels SOURCES test_lexls_optimal_levels.cpp
   LIBS safewalk_solver_testsupport LABELS solver)
+safewalk_add_test(test_solver_optimal_levels_mpc SOURCES test_lexls_optimal_levels_mpc.cpp
+  LIBS safewalk_solver_testsupport LABELS solver slow)

@@ -82,7 +82,7 @@ inline constexpr double kNnlsGramDependence = 1e-6;
 /// deep levels of the hierarchy of time have KKT residuals of 1e-8 at the
 /// 90th percentile; 1e-8 (a factor 10) certifies 31 of 55 walking-MPC
 /// periods from their own answer, 1e-7 35, 1e-6 43.
-inline constexpr double kNnlsResidualFactor = 1000.0;
+inline constexpr double kNnlsResidualFactor = 1.0;
 
 /// Certification passes after a repaired level (recertify) in one solve: the
 /// candidate of a degenerate hierarchy often fails at two or three levels,
