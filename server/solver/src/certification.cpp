@@ -36,11 +36,10 @@
 // hierarchy of time) says nothing of the optimum, the cone test decides:
 // the fixed rows' multipliers free, the others' signs imposed, by a
 // nonnegative least squares (cone_multipliers, cone_test.cpp, whose
-// factorizations are continued from level to level of a pass). That test accepts a
-// stationarity residual kNnlsResidualFactor times kCertifyTolerance (1e-6
-// of the level's scale, the accuracy of the cascade's own answers at the
-// deep levels of the hierarchy of time, whose KKT residuals reach 1e-8 at
-// the 90th percentile).
+// factorizations are continued from level to level of a pass). Both accept
+// a stationarity residual of kCertifyTolerance (1e-9) of the level's own
+// gradient and multiplier terms, with no absolute floor (certify_multipliers:
+// a collision level's gradient is itself 1e-6 or less).
 //
 // A candidate that fails is repaired, not restarted: the levels before the
 // first failing one are optimal at the point reached after them (checked:

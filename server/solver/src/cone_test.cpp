@@ -132,7 +132,8 @@ int LexLsSolver::Impl::cone_multipliers(int k) {
 // test's passive set (nn_warm, cone_warm columns; every one is still a
 // column of E), less the columns whose least-squares values are not
 // positive. nu into nn_x, the passive set into nn_warm. Returns how many are
-// passive, -1 when the residual is not small (the caller's stationarity test
+// passive, -1 when the residual is not small against the level's gradient
+// terms (cone_scale; the caller's stationarity test
 // decides with the full rows; this is its search).
 int LexLsSolver::Impl::nnls(const Eigen::Ref<const Eigen::MatrixXd>& E, const Eigen::Ref<const Eigen::VectorXd>& f,
                             int h) {
@@ -141,7 +142,7 @@ int LexLsSolver::Impl::nnls(const Eigen::Ref<const Eigen::MatrixXd>& E, const Ei
     nn_x[j] = 0.0;
     nn_state[j] = 0;  // 0: at zero, 1: passive, 2: dependent on the passive ones
   }
-  const double fscale = cone_scale;  // the level's gradient terms (certify_multipliers)
+  const double fscale = cone_scale;  // the level's gradient terms, no "1 +" floor (certify_multipliers)
   const double dep2 = detail::kNnlsGramDependence * detail::kNnlsGramDependence;
   auto r = nn_r.head(d);
   int np = 0;

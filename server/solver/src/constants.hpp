@@ -76,12 +76,15 @@ inline constexpr int kMaxNnlsExtraIterations = 10;
 inline constexpr double kNnlsGramDependence = 1e-6;
 
 /// The stationarity residual the cone test (a degenerate level's multipliers
-/// with their signs imposed) accepts, as a factor of kCertifyTolerance: 1e-6
-/// of the level's scale. The rows at a bound of a degenerate optimum are
-/// found to the feasibility tolerance, and the cascade's own answers at the
-/// deep levels of the hierarchy of time have KKT residuals of 1e-8 at the
-/// 90th percentile; 1e-8 (a factor 10) certifies 31 of 55 walking-MPC
-/// periods from their own answer, 1e-7 35, 1e-6 43.
+/// with their signs imposed) accepts, as a factor of kCertifyTolerance: the
+/// basic multipliers' 1e-9 of the level's own gradient and multiplier terms.
+/// A residual the NNLS leaves with no column of positive gradient is a
+/// descent direction of the level, not round-off: at 1e-6 of the level's
+/// terms (a factor 1000) the planner's Hierarchy 4 facing a wall was
+/// certified 1e-5 above a level's optimum, and the hierarchy of time from
+/// its own answer certifies 54 of 55 periods in one pass against 43 at 1e-9
+/// (4.11 M against 7.05 M instructions per solve; 10 and 100 certify 43 and
+/// 45; docs/decisions.md).
 inline constexpr double kNnlsResidualFactor = 1.0;
 
 /// Certification passes after a repaired level (recertify) in one solve: the
