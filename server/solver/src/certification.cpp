@@ -330,7 +330,8 @@ int LexLsSolver::Impl::certify_final_point() {
   }
   if (use_ro) {
     hr.head(n).noalias() = Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>() * p.head(n);
-    hp.head(n).noalias() = Ro.block(0, 0, n, n).cwiseAbs().template triangularView<Eigen::Upper>() * p.head(n).cwiseAbs();
+    for (int i = 0; i < n; ++i)  // |Ro| |p|, the round-off bound of Ro p
+      hp[i] = Ro.row(i).segment(i, n - i).cwiseAbs().dot(p.segment(i, n - i).cwiseAbs());
     hr.head(n) -= co.head(n);
     scale += hr.head(n).lpNorm<1>() + detail::kViolationRoundoff * (co.head(n).lpNorm<1>() + hp.head(n).sum());
     hg.head(n).noalias() += Ro.block(0, 0, n, n).template triangularView<Eigen::Upper>().transpose() * hr.head(n);
