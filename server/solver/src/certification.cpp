@@ -367,7 +367,7 @@ bool LexLsSolver::Impl::certify_multipliers(int k, double scale) {
   c = -hg.head(n);
   detail::apply_qt(Cn, tauC.head(rb), rb, c, work.data());
   detail::solve_r(Cn, rb, c.data());
-  const double gscale = std::max(scale, detail::kTinyNorm);
+  const double gscale = std::max(std::min(scale, 1.0 + hg.head(n).lpNorm<Eigen::Infinity>()), detail::kTinyNorm);
   cone_scale = gscale;
   for (int i = 0; i < rb; ++i) widx2[i] = widx[i];
   int r = rb;
@@ -390,7 +390,7 @@ bool LexLsSolver::Impl::certify_multipliers(int k, double scale) {
     mscale = std::max(mscale, std::abs(c[i]) * rnorm[gi]);
   }
   mult_count[k] = r;
-  return hr.head(n).lpNorm<Eigen::Infinity>() <= factor * detail::kCertifyTolerance * (gscale + mscale);
+  return hr.head(n).lpNorm<Eigen::Infinity>() <= factor * detail::kCertifyTolerance * (scale + mscale);
 }
 
 // Whether a multiplier c_i of the rows widx2[0, r) has the wrong sign: a
@@ -498,7 +498,6 @@ int LexLsSolver::Impl::recertify(int k1) {
   repair_backup(false);
   const int kept = certify(repair_guess);
   if (kept == num_levels) return kept;
-  if (kept > k1) return kept;
   repair_backup(true);
   return k1;
 }

@@ -142,7 +142,11 @@ int LexLsSolver::Impl::nnls(const Eigen::Ref<const Eigen::MatrixXd>& E, const Ei
     nn_x[j] = 0.0;
     nn_state[j] = 0;  // 0: at zero, 1: passive, 2: dependent on the passive ones
   }
-  const double fscale = cone_scale;  // the level's gradient terms, no "1 +" floor (certify_multipliers)
+  // the search enters columns of gradient above 1e-9 (1 + |f|); the residual
+  // is accepted relative to the level's gradient terms with no "1 +" floor
+  // (certify_multipliers), at most 1 + |f|
+  const double fenter = 1.0 + f.lpNorm<Eigen::Infinity>();
+  const double fscale = std::min(cone_scale, fenter);
   const double dep2 = detail::kNnlsGramDependence * detail::kNnlsGramDependence;
   auto r = nn_r.head(d);
   int np = 0;
@@ -247,7 +251,7 @@ int LexLsSolver::Impl::nnls(const Eigen::Ref<const Eigen::MatrixXd>& E, const Ei
   for (int outer = 0; outer < max_outer; ++outer) {
     // the column of largest gradient E^T r among those at zero
     int best = -1;
-    double best_w = detail::kCertifyTolerance * fscale;
+    double best_w = detail::kCertifyTolerance * fenter;
     auto w_all = nn_w.head(h);
     w_all.noalias() = E.transpose() * r;
     for (int j = 0; j < h; ++j) {
