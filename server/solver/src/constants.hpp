@@ -85,7 +85,7 @@ inline constexpr double kNnlsGramDependence = 1e-6;
 /// its own answer certifies 54 of 55 periods in one pass against 43 at 1e-9
 /// (4.11 M against 7.05 M instructions per solve; 10 and 100 certify 43 and
 /// 45; docs/decisions.md).
-inline constexpr double kNnlsResidualFactor = 1000.0;
+inline constexpr double kNnlsResidualFactor = 1.0;
 
 /// Certification passes after a repaired level (recertify) in one solve: the
 /// candidate of a degenerate hierarchy often fails at two or three levels,
