@@ -39,13 +39,8 @@ namespace {
 constexpr int kPeriods = 60;  // closed-loop periods recorded per family
 constexpr int kSkip = 5;      // start-up transient (robot at rest) not benchmarked
 
-struct Sample {
-  sw::Problem problem;
-  Eigen::VectorXd x_guess;  // the previous solution, shifted by one sample
-  sw::ActiveSet as_guess;
-  Eigen::VectorXd x_final;  // this problem's own solution: the exact guess
-  sw::ActiveSet as_final;
-};
+// A period's problem, its shifted guess and its own answer (the exact guess).
+using Sample = sw::testing::ClosedLoopPeriod;
 
 // A closed-loop run of the MPC: each period's problem with the shifted guess.
 enum class Family { OneLevel, Hierarchy20, Walking };
@@ -54,32 +49,13 @@ std::vector<Sample> record(Family f) {
   sw::testing::WalkingMpcOptions o;
   o.hierarchy_of_time = f == Family::Hierarchy20;
   if (f == Family::Walking) o.people = 0;
-  sw::testing::WalkingMpc mpc(o);
   // The 20-level closed loop is recorded by the cascade alone (no
   // identification phase): its degenerate optima make the loop's answers
   // depend on the solver's path, and the family stays the same problems
   // whatever the phase does.
   sw::Settings settings;
   if (f == Family::Hierarchy20) settings.identification_weight = 0.0;
-  sw::LexLsSolver solver(settings);
-  std::vector<Sample> out;
-  Eigen::VectorXd xg;
-  sw::ActiveSet ag;
-  for (int k = 0; k < kPeriods; ++k) {
-    Sample s;
-    mpc.build(s.problem);
-    sw::WarmStart ws;
-    if (k > 0) ws = {&ag, &xg};
-    const sw::Result& r = solver.solve(s.problem, ws);
-    s.x_guess = xg;
-    s.as_guess = ag;
-    s.x_final = r.x;
-    s.as_final = r.active_set;
-    if (k >= kSkip) out.push_back(s);
-    mpc.shift(r.x, r.active_set, xg, ag);
-    mpc.advance(r.x);
-  }
-  return out;
+  return sw::testing::closed_loop(o, settings, kPeriods, kSkip);
 }
 
 const std::vector<Sample>& family(Family f) {

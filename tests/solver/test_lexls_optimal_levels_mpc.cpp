@@ -25,46 +25,22 @@ namespace {
 constexpr int kPeriods = 60;  // closed-loop periods (as the benchmark)
 constexpr int kSkip = 5;      // start-up transient not compared
 
-struct Period {
-  sw::Problem problem;
-  Eigen::VectorXd x_guess, x_final;
-  sw::ActiveSet as_guess, as_final;
-};
-
-// The benchmark's closed loop: each period's problem, its shifted guess and
-// its own answer.
-std::vector<Period> closed_loop(bool hierarchy_of_time, int people) {
+// The benchmark's closed loop (its 20 levels recorded by the cascade alone).
+std::vector<sw::testing::ClosedLoopPeriod> closed_loop(bool hierarchy_of_time, int people) {
   sw::testing::WalkingMpcOptions o;
   o.hierarchy_of_time = hierarchy_of_time;
   o.people = people;
-  sw::testing::WalkingMpc mpc(o);
-  sw::LexLsSolver solver;
-  std::vector<Period> out;
-  Eigen::VectorXd xg;
-  sw::ActiveSet ag;
-  for (int k = 0; k < kPeriods; ++k) {
-    Period p;
-    mpc.build(p.problem);
-    sw::WarmStart ws;
-    if (k > 0) ws = {&ag, &xg};
-    const sw::Result& r = solver.solve(p.problem, ws);
-    p.x_guess = xg;
-    p.as_guess = ag;
-    p.x_final = r.x;
-    p.as_final = r.active_set;
-    if (k >= kSkip) out.push_back(p);
-    mpc.shift(r.x, r.active_set, xg, ag);
-    mpc.advance(r.x);
-  }
-  return out;
+  sw::Settings settings;
+  if (hierarchy_of_time) settings.identification_weight = 0.0;
+  return sw::testing::closed_loop(o, settings, kPeriods, kSkip);
 }
 
 void check_family(const char* name, bool hierarchy_of_time, int people) {
-  const std::vector<Period> periods = closed_loop(hierarchy_of_time, people);
+  const std::vector<sw::testing::ClosedLoopPeriod> periods = closed_loop(hierarchy_of_time, people);
   Tally shifted, exact;
   sw::LexLsSolver solver;
   for (std::size_t i = 0; i < periods.size(); ++i) {
-    const Period& p = periods[i];
+    const sw::testing::ClosedLoopPeriod& p = periods[i];
     const double scale = sw::testing::problem_scale(p.problem);
     const std::vector<double> f_ref = reference(p.problem, scale);
     ASSERT_FALSE(f_ref.empty()) << name << " period " << i << ": no reference solved";

@@ -472,9 +472,11 @@ namespace safewalk::solver {
 // (their rows fixed or held as it left them, x their optimum); the candidate
 // (repair_cand) is certified again with those levels' states in place of its
 // own, for the levels from k1 on. A pass that certifies the rest ends the
-// solve; one that fails at a later level hands the cascade over there (as
-// certify() does); one that keeps no level beyond k1 returns the cascade to
-// its state before the pass. Returns the level the cascade goes on from.
+// solve; any other returns the cascade to its state before the pass (the
+// cascade continuing from a later level that a pass kept, with the pass's
+// states on the levels before it, gave the hierarchy of time an answer
+// whose first level is violated: docs/decisions.md). Returns the level the
+// cascade goes on from.
 int LexLsSolver::Impl::recertify(int k1) {
   ++recertifications;
   for (int k = 0; k < num_levels; ++k) {

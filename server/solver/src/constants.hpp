@@ -81,10 +81,10 @@ inline constexpr double kNnlsGramDependence = 1e-6;
 /// A residual the NNLS leaves with no column of positive gradient is a
 /// descent direction of the level, not round-off: at 1e-6 of the level's
 /// terms (a factor 1000) the planner's Hierarchy 4 facing a wall was
-/// certified 1e-5 above a level's optimum, and the hierarchy of time from
-/// its own answer certifies 54 of 55 periods in one pass against 43 at 1e-9
-/// (4.11 M against 7.05 M instructions per solve; 10 and 100 certify 43 and
-/// 45; docs/decisions.md).
+/// certified 1e-5 above a level's optimum; the hierarchy of time from its
+/// own answer certifies 31 of 55 periods in one pass at 1e-9 (8.62 M
+/// instructions per solve), 50 at 1e-6 with the "1 +" floor (4.32 M;
+/// docs/decisions.md).
 inline constexpr double kNnlsResidualFactor = 1.0;
 
 /// Certification passes after a repaired level (recertify) in one solve: the

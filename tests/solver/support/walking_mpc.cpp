@@ -209,4 +209,28 @@ void WalkingMpc::advance(const Eigen::VectorXd& x) {
   }
 }
 
+std::vector<ClosedLoopPeriod> closed_loop(const WalkingMpcOptions& options, const Settings& settings, int periods,
+                                          int skip) {
+  WalkingMpc mpc(options);
+  LexLsSolver solver(settings);
+  std::vector<ClosedLoopPeriod> out;
+  Eigen::VectorXd xg;
+  ActiveSet ag;
+  for (int k = 0; k < periods; ++k) {
+    ClosedLoopPeriod p;
+    mpc.build(p.problem);
+    WarmStart ws;
+    if (k > 0) ws = {&ag, &xg};
+    const Result& r = solver.solve(p.problem, ws);
+    p.x_guess = xg;
+    p.as_guess = ag;
+    p.x_final = r.x;
+    p.as_final = r.active_set;
+    if (k >= skip) out.push_back(p);
+    mpc.shift(r.x, r.active_set, xg, ag);
+    mpc.advance(r.x);
+  }
+  return out;
+}
+
 }  // namespace safewalk::solver::testing

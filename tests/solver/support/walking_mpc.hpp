@@ -59,4 +59,20 @@ class WalkingMpc {
   std::mt19937 rng_;
 };
 
+/// One period of a closed-loop run: its problem, the guess shifted from the
+/// previous period's answer, and its own answer (the exact guess).
+struct ClosedLoopPeriod {
+  Problem problem;
+  Eigen::VectorXd x_guess;
+  ActiveSet as_guess;
+  Eigen::VectorXd x_final;
+  ActiveSet as_final;
+};
+
+/// The MPC of options in closed loop for `periods` periods, each solved by a
+/// LexLsSolver of settings from the shifted guess (the first cold); the
+/// first `skip` periods (the start-up transient) are left out.
+std::vector<ClosedLoopPeriod> closed_loop(const WalkingMpcOptions& options, const Settings& settings, int periods,
+                                          int skip);
+
 }  // namespace safewalk::solver::testing
