@@ -294,7 +294,8 @@ bool LexLsSolver::Impl::certify_level_multipliers(int k, int m) {
 void LexLsSolver::Impl::add_to_gradient(int gi, double v, double& scale) {
   load_row(gi, tmp.data());
   hg.head(n) += v * tmp.head(n);
-  const double dv = detail::kViolationRoundoff * (tmp.head(n).cwiseAbs().dot(p.head(n).cwiseAbs()) + std::abs(bound_of(gi)));
+  const double dot_bound = tmp.head(n).cwiseAbs().dot(p.head(n).cwiseAbs());
+  const double dv = detail::kViolationRoundoff * (dot_bound + std::abs(bound_of(gi)));
   scale += (std::abs(v) + dv) * rnorm[gi];
 }
 
@@ -356,7 +357,7 @@ int LexLsSolver::Impl::first_level_violating(int gi) {
 // equalities), and the stationarity residual hg + A_W^T mu recomputed from
 // the rows. scale: the level's sum_r (|v_r| + dv_r) ||a_r|| (add_to_gradient).
 // Both tests are relative to the level's own terms, with no absolute floor:
-// the signs to the dual tolerance of that scale, the stationarity residual to
+// the signs to the dual tolerance of min(scale, 1 + |g|), the stationarity residual to
 // kCertifyTolerance of the gradient's and the multipliers' terms (a collision
 // level's gradient is often 1e-6 or less: "1 +" would accept nearly any
 // multipliers there).
