@@ -132,7 +132,8 @@ int LexLsSolver::Impl::cone_multipliers(int k) {
 // test's passive set (nn_warm, cone_warm columns; every one is still a
 // column of E), less the columns whose least-squares values are not
 // positive. nu into nn_x, the passive set into nn_warm. Returns how many are
-// passive, -1 when the residual is not small (the caller's stationarity test
+// passive, -1 when the residual is not small against the level's gradient
+// terms (cone_scale; the caller's stationarity test
 // decides with the full rows; this is its search).
 int LexLsSolver::Impl::nnls(const Eigen::Ref<const Eigen::MatrixXd>& E, const Eigen::Ref<const Eigen::VectorXd>& f,
                             int h) {
@@ -141,7 +142,11 @@ int LexLsSolver::Impl::nnls(const Eigen::Ref<const Eigen::MatrixXd>& E, const Ei
     nn_x[j] = 0.0;
     nn_state[j] = 0;  // 0: at zero, 1: passive, 2: dependent on the passive ones
   }
-  const double fscale = 1.0 + f.lpNorm<Eigen::Infinity>();
+  // the search enters columns of gradient above 1e-9 (1 + |f|); the residual
+  // is accepted relative to the level's gradient terms with no "1 +" floor
+  // (certify_multipliers), at most 1 + |f|
+  const double fenter = 1.0 + f.lpNorm<Eigen::Infinity>();
+  const double fscale = std::min(cone_scale, fenter);
   const double dep2 = detail::kNnlsGramDependence * detail::kNnlsGramDependence;
   auto r = nn_r.head(d);
   int np = 0;
@@ -246,7 +251,7 @@ int LexLsSolver::Impl::nnls(const Eigen::Ref<const Eigen::MatrixXd>& E, const Ei
   for (int outer = 0; outer < max_outer; ++outer) {
     // the column of largest gradient E^T r among those at zero
     int best = -1;
-    double best_w = detail::kCertifyTolerance * fscale;
+    double best_w = detail::kCertifyTolerance * fenter;
     auto w_all = nn_w.head(h);
     w_all.noalias() = E.transpose() * r;
     for (int j = 0; j < h; ++j) {

@@ -54,6 +54,13 @@ inline constexpr double kIdentifiedConeFactor = 1.0;
 /// Relative stationarity residual of both levels that certify() accepts.
 inline constexpr double kCertifyTolerance = 1e-9;
 
+/// The round-off a level's violation v = a p - b carries in the certification's
+/// scale of its gradient terms, relative to |a| |p| + |b| (the bound of the
+/// dot product's round-off is a few eps of it): kViolationRoundoff times
+/// kCertifyTolerance is 1e-15. It stands in for the "1 +" floor of a relative
+/// test: a level whose violations are round-off is judged on that scale.
+inline constexpr double kViolationRoundoff = 1e-6;
+
 /// Iterations of the cone test's nonnegative least squares beyond three per
 /// column (Lawson-Hanson terminates in finitely many; this bounds round-off).
 inline constexpr int kMaxNnlsExtraIterations = 10;
@@ -69,13 +76,16 @@ inline constexpr int kMaxNnlsExtraIterations = 10;
 inline constexpr double kNnlsGramDependence = 1e-6;
 
 /// The stationarity residual the cone test (a degenerate level's multipliers
-/// with their signs imposed) accepts, as a factor of kCertifyTolerance: 1e-6
-/// of the level's scale. The rows at a bound of a degenerate optimum are
-/// found to the feasibility tolerance, and the cascade's own answers at the
-/// deep levels of the hierarchy of time have KKT residuals of 1e-8 at the
-/// 90th percentile; 1e-8 (a factor 10) certifies 31 of 55 walking-MPC
-/// periods from their own answer, 1e-7 35, 1e-6 43.
-inline constexpr double kNnlsResidualFactor = 1000.0;
+/// with their signs imposed) accepts, as a factor of kCertifyTolerance: the
+/// basic multipliers' 1e-9 of the level's own gradient and multiplier terms.
+/// A residual the NNLS leaves with no column of positive gradient is a
+/// descent direction of the level, not round-off: at 1e-6 of the level's
+/// terms (a factor 1000) the planner's Hierarchy 4 facing a wall was
+/// certified 1e-5 above a level's optimum; the hierarchy of time from its
+/// own answer certifies 31 of 55 periods in one pass at 1e-9 (8.62 M
+/// instructions per solve), 50 at 1e-6 with the "1 +" floor (4.32 M;
+/// docs/decisions.md).
+inline constexpr double kNnlsResidualFactor = 1.0;
 
 /// Certification passes after a repaired level (recertify) in one solve: the
 /// candidate of a degenerate hierarchy often fails at two or three levels,
