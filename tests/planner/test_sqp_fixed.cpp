@@ -283,12 +283,11 @@ TEST(SqpAtZeroWidth, InACrowdGivesTheFixedTimingPlans) {
 // last plan and on the other in the other's), each plan is the unique
 // optimum of its own problem; the emergencies after them follow last
 // plans that differ. mitigation_relaxed's plans agree to 1e-7 on every
-// period but 36, where the fixed-timing planner's warm-started solve
-// stops short of the unique, well-conditioned optimum that the nonlinear
-// formulation's plan is (test_sqp_wall.cpp); collision-first's agree on
-// periods 0-30 and part from 31 on, where the normals meet a tie (0.94
-// apart) and Hierarchy 5's problems, at the edge of their feasibility or
-// ill-conditioned, move their answers by metres.
+// period (its period 36 tests the solver's certification:
+// test_sqp_wall.cpp); collision-first's agree on periods 0-36 and part
+// from 37 on, where the normals meet a tie and Hierarchy 5's problems, at
+// the edge of their feasibility or ill-conditioned, move their answers by
+// metres.
 TEST(SqpAtZeroWidth, FacingAWallOfPeopleGivesTheFixedTimingPlans) {
   for (Strategy s : kAll) {
     Scenario sc;

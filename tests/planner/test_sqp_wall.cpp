@@ -1,10 +1,12 @@
 // Facing a wall of people at zero width (tests/planner/test_sqp_fixed.cpp's
-// wall scenario), mitigation_relaxed (Hierarchy 4) parts from fixed timing
-// on one period, 36. There the two formulations pose the same lexicographic
+// wall scenario), period 36 of mitigation_relaxed (Hierarchy 4) tests the
+// solver's certification: the two formulations pose the same lexicographic
 // problem (problem_compare.hpp, term by term), whose optimum is unique and
 // well conditioned; four cold solves (LexLsSolver and CascadeSolver, each
-// formulation) agree on it, and the nonlinear formulation's plan is it: the
-// fixed-timing planner's warm-started solve stops short of it.
+// formulation) agree on it, and both planners' plans are it. A
+// certification that accepts a level's stationarity to an absolute 1e-6
+// stops the fixed-timing planner's warm-started solve 0.30 m short of it,
+// level 10 above its optimum (docs/safe_sqp.md).
 //
 // PeriodByPeriod... prints every period of the scenario for Hierarchies 4
 // and 5 (build/bin/test_planner_sqp_wall --gtest_filter='*PeriodByPeriod*')
@@ -26,7 +28,7 @@ namespace {
 constexpr double kTightTolerance = 1e-12;   // the solver's feasibility and dual tolerances (as test_sqp_fixed.cpp)
 constexpr double kSamePlan = 1e-7;          // m (the jerks in mpc.jerk_unit): the same answer
 constexpr int kPeriods = 40;                // test_sqp_fixed.cpp's wall scenario
-constexpr int kPartingPeriod = 36;          // mitigation_relaxed's period apart
+constexpr int kPartingPeriod = 36;          // the period whose solve an absolute certification tolerance stops short
 constexpr double kWellConditioned = 1e-3;   // Conditioning::worst_ratio at period 36: 0.037
 constexpr double kWalkSpeed = 0.5;          // m/s, the reference
 constexpr double kWallX = 4.0, kWallSpeed = 1.0;  // m, m/s
@@ -64,7 +66,7 @@ void print_levels(const char* name, const std::vector<double>& f) {
 
 }  // namespace
 
-TEST(SqpWall, Hierarchy4PartsWhereTheFixedTimingSolveStopsShortOfTheUniqueOptimum) {
+TEST(SqpWall, Hierarchy4Period36IsTheUniqueOptimumInBothFormulations) {
   const PlannerConfig cfg = tight(Strategy::MitigationRelaxed);
   PlannerConfig sqp_cfg = cfg;
   sqp_cfg.sqp.always = true;
@@ -127,13 +129,14 @@ TEST(SqpWall, Hierarchy4PartsWhereTheFixedTimingSolveStopsShortOfTheUniqueOptimu
     EXPECT_EQ(c.left, 0);
     EXPECT_GE(c.worst_ratio, kWellConditioned) << "level " << c.worst_level;
     EXPECT_LT(edge_level(opt), 0);
-    // The nonlinear formulation's plan is the optimum; the fixed-timing
-    // planner's is it, or lexicographically worse (its warm-started solve
-    // stopped short: the solver reports it solved).
+    // Both planners' plans are the optimum: the fixed-timing planner's
+    // warm-started solve, from its shifted guess, reaches it too.
     EXPECT_LE((xb - x_lex).norm(), kSamePlan);
+    EXPECT_LE((xa - x_lex).norm(), kSamePlan);
     const std::vector<double> fa = level_objective(fb.problem(), xa);
     const int apart = first_level_apart(fa, opt, &worse);
-    EXPECT_TRUE(apart < 0 || worse) << "the fixed-timing plan better than the optimum at level " << apart;
+    EXPECT_LT(apart, 0) << "the fixed-timing plan " << (worse ? "worse" : "better") << " than the optimum at level "
+                        << apart;
     std::printf("period %d: plans %.3g m apart; optimum unique (null space left %d), worst sigma ratio %.3g (level %d)\n",
                 kPartingPeriod, plan_difference(a, b), c.left, c.worst_ratio, c.worst_level);
     std::printf("  fixed-timing solve: status %s, KKT residual %.3g, primal residual %.3g, %d levels certified, "
@@ -143,8 +146,7 @@ TEST(SqpWall, Hierarchy4PartsWhereTheFixedTimingSolveStopsShortOfTheUniqueOptimu
                 apart);
     print_levels("optimum ||v_l||^2:", opt);
     print_levels("fixed-timing plan ||v_l||^2:", fa);
-    // From the same guess, the solver stops at the planner's answer again;
-    // the cold solve of the same problem reaches the optimum.
+    // From the same guess, the solver gives the planner's answer again.
     solver::LexLsSolver warm(cfg.solver);
     const solver::WarmStart ws{&shadow->warm_set(), &shadow->warm_x()};
     const solver::Result& rw = warm.solve(fb.problem(), ws);
