@@ -375,7 +375,7 @@ bool LexLsSolver::Impl::certify_multipliers(int k, double scale) {
   double factor = 1.0;
   if (wrong_sign(r, gscale)) {
     r = cone_multipliers(k);
-    factor = cone_factor;
+    factor = detail::kNnlsResidualFactor;
   }
   if (r < 0 || wrong_sign(r, gscale)) return false;
   double mscale = 0.0;

@@ -321,7 +321,7 @@ int LexLsSolver::Impl::nnls(const Eigen::Ref<const Eigen::MatrixXd>& E, const Ei
   cone_warm = 0;
   for (int i = 0; i < np; ++i)
     if (nn_x[nn_pidx[i]] > 0.0) nn_warm[cone_warm++] = nn_pidx[i];
-  return r.lpNorm<Eigen::Infinity>() <= detail::kCertifyTolerance * fscale * cone_factor ? np : -1;
+  return r.lpNorm<Eigen::Infinity>() <= detail::kCertifyTolerance * fscale * detail::kNnlsResidualFactor ? np : -1;
 }
 
 }  // namespace safewalk::solver

@@ -40,15 +40,6 @@ inline constexpr double kTinyNorm = 1e-300;
 /// identification phase takes over (a good guess finishes in one or two).
 inline constexpr int kProbeIterations = 2;
 
-/// The cone test's accepted stationarity residual, times kCertifyTolerance,
-/// when a many-level problem certifies the identification phase's set: the
-/// basic multipliers' 1e-9 of the level's scale. With kNnlsResidualFactor
-/// (1e-6 of the scale, whose "1 +" floor makes it absolute for the small
-/// gradients of the collision levels) the hierarchy of time's shifted
-/// guesses got 4 of 55 non-optimal answers, levels accepted with
-/// violations 0.3% .. 1.7% above the optimum's (docs/decisions.md).
-inline constexpr double kIdentifiedConeFactor = 1.0;
-
 // ---- certification of a candidate active set ----
 
 /// Relative stationarity residual of both levels that certify() accepts.

@@ -261,10 +261,6 @@ struct LexLsSolver::Impl : detail::Workspace {
   int cone_rf = 0;      ///< independent fixed rows in CF (its reflectors)
   int cone_nh = 0;      ///< rows at a bound in NE (its columns)
   int cone_warm = 0;    ///< passive columns of the pass's last nonnegative least squares (nn_warm)
-  /// The stationarity residual the cone test accepts in this solve, times
-  /// kCertifyTolerance: kNnlsResidualFactor, or kIdentifiedConeFactor for the
-  /// identification phase's set of a many-level problem.
-  double cone_factor = detail::kNnlsResidualFactor;
   double cone_scale = 1.0;  ///< the level's gradient scale, the NNLS's residual tolerance's unit (certify_multipliers)
   int cert_g1 = 0, cert_g2 = 0;  ///< hold_candidate's group ends (rows to fix; guessed rows)
   void accept_certified();

@@ -91,8 +91,7 @@ void LexLsSolver::Impl::start_point(const WarmStart& ws) {
 // whose set is certified in turn. A problem of more levels has no probe (its
 // first level is only the feasibility rows, which the shifted guess's probe
 // often finishes, and the cascade then walks the other levels alone), its
-// phase's set is certified with the cone test at kIdentifiedConeFactor, a
-// failed certification of it is repaired and re-certified as the warm
+// phase's set is certified like any candidate, a failed certification of it is repaired and re-certified as the warm
 // start's guess is (repair_cand), and one whose repair keeps no level (the
 // candidate's points before its failing level violate free rows of the
 // earlier levels) is dropped: the cascade starts from the warm start as
@@ -105,7 +104,6 @@ int LexLsSolver::Impl::warm_start(const WarmStart& ws, bool& identified) {
   probe_limit = std::numeric_limits<int>::max();
   probe_exhausted = false;
   identified = false;
-  cone_factor = detail::kNnlsResidualFactor;
   const bool phase = identification_applies();
   if (ws.active_set != nullptr && (ws.certify || guess_is_consistent(*ws.active_set))) {
     const int k = certify(*ws.active_set);
@@ -118,7 +116,6 @@ int LexLsSolver::Impl::warm_start(const WarmStart& ws, bool& identified) {
   if (ws.active_set != nullptr && ws.x != nullptr && !many) k0 = probe_first_level(ws);
   if (k0 == 0 && status == Status::Solved) identified = identify(ws.active_set);
   if (identified && status == Status::Solved) {
-    if (many) cone_factor = detail::kIdentifiedConeFactor;
     const ActiveSet* warm_cand = repair_cand;
     const int k = certify(id_guess);
     if (many && k < num_levels) repair_cand = &id_guess;
@@ -128,7 +125,6 @@ int LexLsSolver::Impl::warm_start(const WarmStart& ws, bool& identified) {
       start_point(ws);
       identified = false;
       repair_cand = warm_cand;
-      cone_factor = detail::kNnlsResidualFactor;
       return 0;
     }
   }
